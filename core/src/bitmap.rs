@@ -1,0 +1,415 @@
+//! The bitmap convention of DESIGN.md: an RGBA image becomes obstacle pixels,
+//! one leader and the robots. Colour matching is tolerant: a pixel belongs to
+//! the nearest class colour within a threshold; a blob of touching pixels of
+//! one class is one robot, placed at the blob's centroid.
+
+use alloc::format;
+use alloc::string::String;
+use alloc::vec;
+use alloc::vec::Vec;
+use glam::DVec2;
+
+use crate::config::RobotKind;
+use crate::grid::ObstacleGrid;
+
+/// Largest bitmap side accepted, in pixels.
+pub const MAX_SIDE: u32 = 4096;
+
+/// Squared RGB distance within which a pixel takes a class colour.
+const MATCH_DISTANCE_SQ: i32 = 110 * 110;
+/// Every channel at or below this is obstacle black, whatever else matches.
+const DARK: u8 = 70;
+
+/// What a pixel means.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PixelClass {
+    /// Free space.
+    Free,
+    /// Obstacle (black).
+    Obstacle,
+    /// The leader (red).
+    Leader,
+    /// A holonomic robot (green), or one of `[robot] kind`.
+    Robot,
+    /// A differential-drive robot (blue).
+    Differential,
+    /// A robot of hierarchy group `n` (extra colours named in the scenario).
+    Group(u8),
+}
+
+/// A robot found in the bitmap.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Placement {
+    /// Centre in world metres.
+    pub position: DVec2,
+    /// Locomotion.
+    pub kind: RobotKind,
+    /// Hierarchy group, if painted in a group colour.
+    pub group: Option<u8>,
+    /// First pixel of the blob in scan order (col, row), for error messages.
+    pub pixel: (u32, u32),
+}
+
+/// A decoded world: obstacles, the leader, the robots.
+#[derive(Clone, Debug, PartialEq)]
+pub struct World {
+    /// Obstacle pixels.
+    pub grid: ObstacleGrid,
+    /// Leader start in metres.
+    pub leader: DVec2,
+    /// Followers in scan order of their first pixel.
+    pub robots: Vec<Placement>,
+}
+
+/// Why a bitmap is not a world.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum WorldError {
+    /// Zero-sized or too large.
+    BadSize {
+        /// Width in pixels.
+        width: u32,
+        /// Height in pixels.
+        height: u32,
+    },
+    /// The buffer does not hold width × height RGBA pixels.
+    BadBuffer,
+    /// No red pixel.
+    NoLeader,
+    /// More than one red blob.
+    SeveralLeaders {
+        /// First pixel of the first two blobs.
+        pixels: [(u32, u32); 2],
+    },
+    /// A robot's disc overlaps an obstacle.
+    RobotInObstacle {
+        /// First pixel of the robot's blob.
+        pixel: (u32, u32),
+    },
+}
+
+impl core::fmt::Display for WorldError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::BadSize { width, height } => {
+                write!(
+                    f,
+                    "bitmap is {width}×{height} pixels; each side must be 1..={MAX_SIDE}"
+                )
+            }
+            Self::BadBuffer => write!(f, "pixel buffer does not match the bitmap size"),
+            Self::NoLeader => write!(f, "no leader: paint one red pixel (255, 0, 0)"),
+            Self::SeveralLeaders { pixels: [a, b] } => write!(
+                f,
+                "more than one leader: red blobs at pixel ({}, {}) and ({}, {}); keep one",
+                a.0, a.1, b.0, b.1
+            ),
+            Self::RobotInObstacle { pixel } => {
+                write!(
+                    f,
+                    "the robot at pixel ({}, {}) is inside an obstacle",
+                    pixel.0, pixel.1
+                )
+            }
+        }
+    }
+}
+
+/// The palette: class colours, the three robot colours plus any group colours.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Palette {
+    groups: Vec<[u8; 3]>,
+}
+
+impl Palette {
+    /// The thesis' colours plus one extra colour per hierarchy group.
+    #[must_use]
+    pub fn new(groups: Vec<[u8; 3]>) -> Self {
+        Self { groups }
+    }
+
+    /// The class of one RGBA pixel.
+    #[must_use]
+    pub fn classify(&self, rgba: [u8; 4]) -> PixelClass {
+        let [r, g, b, a] = rgba;
+        if a < 128 {
+            return PixelClass::Free;
+        }
+        if r <= DARK && g <= DARK && b <= DARK {
+            return PixelClass::Obstacle;
+        }
+        let mut best = (MATCH_DISTANCE_SQ, PixelClass::Free);
+        let mut consider = |colour: [u8; 3], class: PixelClass| {
+            let d = dist_sq([r, g, b], colour);
+            if d < best.0 {
+                best = (d, class);
+            }
+        };
+        consider([255, 255, 255], PixelClass::Free);
+        consider([255, 0, 0], PixelClass::Leader);
+        consider([0, 255, 0], PixelClass::Robot);
+        consider([0, 0, 255], PixelClass::Differential);
+        for (i, colour) in self.groups.iter().enumerate() {
+            #[allow(clippy::cast_possible_truncation)]
+            consider(*colour, PixelClass::Group(i as u8));
+        }
+        best.1
+    }
+}
+
+fn dist_sq(a: [u8; 3], b: [u8; 3]) -> i32 {
+    a.iter()
+        .zip(b)
+        .map(|(&x, y)| (i32::from(x) - i32::from(y)).pow(2))
+        .sum()
+}
+
+/// Decodes an RGBA8 buffer (row 0 at the top) into a world.
+///
+/// `robot_kind` is the kind of green robots; group robots take it too.
+/// `radius` is the robots' radius, used to reject robots painted inside an obstacle.
+///
+/// # Errors
+/// See [`WorldError`].
+pub fn world_from_rgba(
+    width: u32,
+    height: u32,
+    rgba: &[u8],
+    meters_per_pixel: f64,
+    palette: &Palette,
+    robot_kind: RobotKind,
+    radius: f64,
+) -> Result<World, WorldError> {
+    if width == 0 || height == 0 || width > MAX_SIDE || height > MAX_SIDE {
+        return Err(WorldError::BadSize { width, height });
+    }
+    let n = width as usize * height as usize;
+    if rgba.len() != n * 4 {
+        return Err(WorldError::BadBuffer);
+    }
+    let classes: Vec<PixelClass> = rgba
+        .chunks_exact(4)
+        .map(|px| palette.classify([px[0], px[1], px[2], px[3]]))
+        .collect();
+    let mut grid = ObstacleGrid::new(width, height, meters_per_pixel);
+    for (i, class) in classes.iter().enumerate() {
+        if *class == PixelClass::Obstacle {
+            #[allow(clippy::cast_possible_truncation)]
+            grid.set(
+                (i % width as usize) as u32,
+                (i / width as usize) as u32,
+                true,
+            );
+        }
+    }
+    let blobs = blobs(width, height, &classes);
+    let mut leaders = blobs.iter().filter(|b| b.class == PixelClass::Leader);
+    let leader = leaders.next().ok_or(WorldError::NoLeader)?;
+    if let Some(second) = leaders.next() {
+        return Err(WorldError::SeveralLeaders {
+            pixels: [leader.first, second.first],
+        });
+    }
+    let to_world = |b: &Blob| {
+        let c = grid.pixel_center(0, height - 1);
+        let s = meters_per_pixel;
+        DVec2::new(
+            c.x + b.mean_col * s,
+            f64::from(height) * s - (b.mean_row + 0.5) * s,
+        )
+    };
+    let leader_position = to_world(leader);
+    let mut robots = Vec::new();
+    for blob in &blobs {
+        let (kind, group) = match blob.class {
+            PixelClass::Robot => (robot_kind, None),
+            PixelClass::Differential => (RobotKind::Differential, None),
+            PixelClass::Group(g) => (robot_kind, Some(g)),
+            _ => continue,
+        };
+        let position = to_world(blob);
+        if grid.disc_touches_obstacle(position, radius) {
+            return Err(WorldError::RobotInObstacle { pixel: blob.first });
+        }
+        robots.push(Placement {
+            position,
+            kind,
+            group,
+            pixel: blob.first,
+        });
+    }
+    Ok(World {
+        grid,
+        leader: leader_position,
+        robots,
+    })
+}
+
+struct Blob {
+    class: PixelClass,
+    first: (u32, u32),
+    mean_col: f64,
+    mean_row: f64,
+}
+
+/// 8-connected blobs of the non-free, non-obstacle classes, in scan order.
+fn blobs(width: u32, height: u32, classes: &[PixelClass]) -> Vec<Blob> {
+    let (w, h) = (width as usize, height as usize);
+    let mut seen = vec![false; classes.len()];
+    let mut out = Vec::new();
+    let mut stack = Vec::new();
+    for start in 0..classes.len() {
+        let class = classes[start];
+        if seen[start] || matches!(class, PixelClass::Free | PixelClass::Obstacle) {
+            continue;
+        }
+        seen[start] = true;
+        stack.push(start);
+        let (mut sum_c, mut sum_r, mut count) = (0.0, 0.0, 0.0);
+        while let Some(i) = stack.pop() {
+            let (c, r) = (i % w, i / w);
+            #[allow(clippy::cast_precision_loss)]
+            {
+                sum_c += c as f64;
+                sum_r += r as f64;
+            }
+            count += 1.0;
+            for dr in [-1i64, 0, 1] {
+                for dc in [-1i64, 0, 1] {
+                    #[allow(clippy::cast_possible_wrap)]
+                    let (nc, nr) = (c as i64 + dc, r as i64 + dr);
+                    #[allow(clippy::cast_possible_wrap)]
+                    if nc < 0 || nr < 0 || nc >= w as i64 || nr >= h as i64 {
+                        continue;
+                    }
+                    #[allow(clippy::cast_sign_loss, clippy::cast_possible_truncation)]
+                    let j = nr as usize * w + nc as usize;
+                    if !seen[j] && classes[j] == class {
+                        seen[j] = true;
+                        stack.push(j);
+                    }
+                }
+            }
+        }
+        #[allow(clippy::cast_possible_truncation)]
+        let first = ((start % w) as u32, (start / w) as u32);
+        out.push(Blob {
+            class,
+            first,
+            mean_col: sum_c / count,
+            mean_row: sum_r / count,
+        });
+    }
+    out
+}
+
+/// A readable name of a class, for messages.
+#[must_use]
+pub fn class_name(class: PixelClass) -> String {
+    match class {
+        PixelClass::Free => "free".into(),
+        PixelClass::Obstacle => "obstacle".into(),
+        PixelClass::Leader => "leader".into(),
+        PixelClass::Robot => "robot".into(),
+        PixelClass::Differential => "differential robot".into(),
+        PixelClass::Group(g) => format!("group {g} robot"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn image(width: u32, height: u32, paint: &[((u32, u32), [u8; 3])]) -> Vec<u8> {
+        let mut px = vec![255u8; (width * height * 4) as usize];
+        for &((c, r), [red, g, b]) in paint {
+            let i = ((r * width + c) * 4) as usize;
+            px[i..i + 4].copy_from_slice(&[red, g, b, 255]);
+        }
+        px
+    }
+
+    #[test]
+    fn colours_classify_tolerantly() {
+        let p = Palette::new(vec![[255, 128, 0]]);
+        assert_eq!(p.classify([10, 20, 30, 255]), PixelClass::Obstacle);
+        assert_eq!(p.classify([230, 30, 20, 255]), PixelClass::Leader);
+        assert_eq!(p.classify([20, 200, 40, 255]), PixelClass::Robot);
+        assert_eq!(p.classify([30, 30, 220, 255]), PixelClass::Differential);
+        assert_eq!(p.classify([250, 140, 10, 255]), PixelClass::Group(0));
+        assert_eq!(p.classify([240, 240, 240, 255]), PixelClass::Free);
+        assert_eq!(p.classify([128, 128, 128, 255]), PixelClass::Free);
+        assert_eq!(
+            p.classify([0, 0, 0, 0]),
+            PixelClass::Free,
+            "transparent is free"
+        );
+    }
+
+    #[test]
+    fn blobs_become_one_robot_at_their_centroid() {
+        let px = image(
+            10,
+            10,
+            &[
+                ((1, 1), [255, 0, 0]),
+                ((5, 5), [0, 255, 0]),
+                ((6, 5), [0, 255, 0]),
+                ((8, 2), [0, 0, 255]),
+            ],
+        );
+        let w = world_from_rgba(
+            10,
+            10,
+            &px,
+            1.0,
+            &Palette::new(vec![]),
+            RobotKind::Holonomic,
+            0.25,
+        )
+        .expect("valid");
+        assert_eq!(w.leader, DVec2::new(1.5, 8.5));
+        assert_eq!(w.robots.len(), 2);
+        assert_eq!(
+            w.robots[0].kind,
+            RobotKind::Differential,
+            "scan order: row 2 first"
+        );
+        assert_eq!(w.robots[1].position, DVec2::new(6.0, 4.5));
+    }
+
+    #[test]
+    fn missing_or_double_leader_and_robot_in_obstacle_are_errors() {
+        let pal = Palette::new(vec![]);
+        let none = image(4, 4, &[((1, 1), [0, 255, 0])]);
+        assert_eq!(
+            world_from_rgba(4, 4, &none, 1.0, &pal, RobotKind::Holonomic, 0.25),
+            Err(WorldError::NoLeader)
+        );
+        let two = image(4, 4, &[((0, 0), [255, 0, 0]), ((3, 3), [255, 0, 0])]);
+        assert!(matches!(
+            world_from_rgba(4, 4, &two, 1.0, &pal, RobotKind::Holonomic, 0.25),
+            Err(WorldError::SeveralLeaders { .. })
+        ));
+        let inside = image(
+            6,
+            6,
+            &[
+                ((0, 0), [255, 0, 0]),
+                ((3, 3), [0, 255, 0]),
+                ((4, 3), [0, 0, 0]),
+            ],
+        );
+        assert_eq!(
+            world_from_rgba(6, 6, &inside, 1.0, &pal, RobotKind::Holonomic, 0.6),
+            Err(WorldError::RobotInObstacle { pixel: (3, 3) })
+        );
+        assert!(matches!(
+            world_from_rgba(0, 4, &[], 1.0, &pal, RobotKind::Holonomic, 0.25),
+            Err(WorldError::BadSize { .. })
+        ));
+        assert_eq!(
+            world_from_rgba(2, 2, &[0; 3], 1.0, &pal, RobotKind::Holonomic, 0.25),
+            Err(WorldError::BadBuffer)
+        );
+    }
+}

@@ -1,0 +1,576 @@
+//! The scenario schema: every parameter of a run as plain serde structs, with
+//! the thesis defaults and validation. TOML files, the browser and share links
+//! all go through these types, so they can never disagree on a key.
+
+use alloc::format;
+use alloc::string::String;
+use alloc::vec;
+use alloc::vec::Vec;
+use serde::{Deserialize, Serialize};
+
+/// A whole scenario: world, integration, and every model parameter.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Config {
+    /// Human name of the scenario.
+    pub name: String,
+    /// Bitmap of the world, relative to the scenario file (black obstacles, red leader, green robots).
+    pub world: Option<String>,
+    /// Size of one bitmap pixel in metres.
+    pub meters_per_pixel: f64,
+    /// Fixed time step in seconds.
+    pub dt: f64,
+    /// Steps a batch run takes.
+    pub steps: u32,
+    /// Seed of the random forces.
+    pub seed: u64,
+    /// The follower robots.
+    pub robot: RobotConfig,
+    /// The interaction potentials.
+    pub potential: PotentialConfig,
+    /// Obstacle sensing and repulsion of the followers.
+    pub obstacles: ObstacleConfig,
+    /// The leader.
+    pub leader: LeaderConfig,
+    /// Following the leader's track log.
+    pub tracking: TrackingConfig,
+    /// Random forces.
+    pub noise: NoiseConfig,
+    /// Target area, for metrics.
+    pub goal: Option<GoalConfig>,
+    /// Two-level hierarchy of groups (Test 6).
+    pub hierarchy: Option<HierarchyConfig>,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Self {
+            name: String::from("untitled"),
+            world: None,
+            meters_per_pixel: 0.1,
+            dt: 0.01,
+            steps: 3000,
+            seed: 1,
+            robot: RobotConfig::default(),
+            potential: PotentialConfig::default(),
+            obstacles: ObstacleConfig::default(),
+            leader: LeaderConfig::default(),
+            tracking: TrackingConfig::default(),
+            noise: NoiseConfig::default(),
+            goal: None,
+            hierarchy: None,
+        }
+    }
+}
+
+/// Locomotion of a robot.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RobotKind {
+    /// Omnidirectional, unit-mass double integrator at its centre (eq. 2.10).
+    Holonomic,
+    /// Differential drive controlled through its holonomic point (eq. 2.21–2.28).
+    Differential,
+}
+
+/// Follower robots. `kind` is the kind of the robots painted green; blue pixels are always differential.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RobotConfig {
+    /// Kind of the green-pixel robots.
+    pub kind: RobotKind,
+    /// Body radius R in metres.
+    pub radius: f64,
+    /// Mass in kg.
+    pub mass: f64,
+    /// Moment of inertia J in kg·m² (differential robots).
+    pub inertia: f64,
+    /// Holonomic point offset L = α·R, α in (0, 1] (differential robots).
+    pub hp_alpha: f64,
+    /// Largest control force |u| in N.
+    pub f_max: f64,
+    /// Largest speed in m/s.
+    pub v_max: f64,
+    /// Dissipation κ: the control force includes −κ·v.
+    pub kappa: f64,
+    /// Initial heading of differential robots, degrees from the x axis.
+    pub heading_deg: f64,
+}
+
+impl Default for RobotConfig {
+    fn default() -> Self {
+        Self {
+            kind: RobotKind::Holonomic,
+            radius: 0.25,
+            mass: 1.0,
+            // A uniform disc: J = m R² / 2.
+            inertia: 0.031_25,
+            hp_alpha: 1.0,
+            f_max: 40.0,
+            v_max: 6.0,
+            kappa: 2.0,
+            heading_deg: 0.0,
+        }
+    }
+}
+
+/// Shape of the interaction potential.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PotentialKind {
+    /// V_I1, the spring (eq. 2.12–2.14).
+    Spring,
+    /// V_I2, constant force magnitude (eq. 2.17–2.18).
+    Constant,
+    /// V_I3, Leonard & Fiorelli's logarithmic potential (eq. 2.19–2.20).
+    Log,
+}
+
+/// ξ, d0, d1 of one link class.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LinkParams {
+    /// Scaling ξ.
+    pub xi: f64,
+    /// Desired distance d0 in metres.
+    pub d0: f64,
+    /// Range d1 in metres: no interaction beyond.
+    pub d1: f64,
+}
+
+impl Default for LinkParams {
+    /// Table 4.10 (Test 8), the first obstacle test.
+    fn default() -> Self {
+        Self {
+            xi: 0.05,
+            d0: 6.0,
+            d1: 100.0,
+        }
+    }
+}
+
+/// Interaction potentials of both link classes.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PotentialConfig {
+    /// Potential shape for every link.
+    pub kind: PotentialKind,
+    /// Bump start a as a fraction of d1 (eq. 2.15, b = d1); absent: no bump.
+    pub bump_a_fraction: Option<f64>,
+    /// Scale ξ by 1/(N(N−1)), N counting the leader (Test 1).
+    pub normalize: bool,
+    /// Vehicle–leader links.
+    pub leader: LinkParams,
+    /// Vehicle–vehicle links.
+    pub vehicle: LinkParams,
+}
+
+impl Default for PotentialConfig {
+    fn default() -> Self {
+        Self {
+            kind: PotentialKind::Log,
+            bump_a_fraction: None,
+            normalize: false,
+            leader: LinkParams::default(),
+            vehicle: LinkParams::default(),
+        }
+    }
+}
+
+/// Range sensors and obstacle repulsion of the followers (Table 4.9).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ObstacleConfig {
+    /// Repulsion scale η.
+    pub eta: f64,
+    /// Repulsion range d_l in metres.
+    pub d_l: f64,
+    /// Sensor bearings in degrees, relative to the robot's heading.
+    pub sensor_angles_deg: Vec<f64>,
+    /// Sensor range in metres.
+    pub sensor_range: f64,
+}
+
+/// The thesis' eight sensor bearings, −135° … 180° every 45° (sec. 4.3).
+#[must_use]
+pub fn thesis_sensor_angles() -> Vec<f64> {
+    vec![-135.0, -90.0, -45.0, 0.0, 45.0, 90.0, 135.0, 180.0]
+}
+
+impl Default for ObstacleConfig {
+    fn default() -> Self {
+        Self {
+            eta: 40.0,
+            d_l: 2.0,
+            sensor_angles_deg: thesis_sensor_angles(),
+            sensor_range: 4.0,
+        }
+    }
+}
+
+/// The leader: a holonomic vehicle following a velocity command.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LeaderConfig {
+    /// Repulsion scale η of the leader.
+    pub eta: f64,
+    /// Repulsion range d_l of the leader in metres.
+    pub d_l: f64,
+    /// Cruise speed along a path, and the fastest command, in m/s.
+    pub speed: f64,
+    /// A virtual leader has no body: it ignores obstacles.
+    #[serde(rename = "virtual")]
+    pub is_virtual: bool,
+    /// Scripted waypoints in metres; empty: the leader holds still until driven.
+    pub path: Vec<[f64; 2]>,
+    /// Gain in 1/s with which the leader's velocity follows its command.
+    pub response: f64,
+}
+
+impl Default for LeaderConfig {
+    fn default() -> Self {
+        Self {
+            eta: 100.0,
+            d_l: 4.0,
+            speed: 1.0,
+            is_virtual: false,
+            path: Vec::new(),
+            response: 4.0,
+        }
+    }
+}
+
+/// Which track-log algorithm the followers use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TrackingMode {
+    /// Always attracted to the leader itself.
+    Off,
+    /// Algorithm 1: search back from the leader for the first point with clearance.
+    V1,
+    /// Algorithm 4: roll from the last CAP up towards the leader, then back.
+    V2,
+}
+
+/// Following the leader's logged track (sec. 3.3).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrackingConfig {
+    /// Algorithm.
+    pub mode: TrackingMode,
+    /// Samples kept in the log.
+    pub log_len: u32,
+    /// Distance in metres the leader travels between samples.
+    pub log_spacing: f64,
+    /// Clearance threshold ξ_max1 (Version I uses it as its ξ_max; Version II while rolling up).
+    pub xi_max1: f64,
+    /// Clearance threshold ξ_max2 (Version II while rolling back).
+    pub xi_max2: f64,
+    /// Drop a vehicle link while the other robot has no clearance (sec. 3.3.2).
+    pub break_links: bool,
+    /// While tracking, the leader link's ξ is multiplied by this (and its d0 set to 0).
+    pub track_xi_scale: f64,
+}
+
+impl Default for TrackingConfig {
+    fn default() -> Self {
+        Self {
+            mode: TrackingMode::Off,
+            log_len: 400,
+            log_spacing: 0.25,
+            xi_max1: -0.8,
+            xi_max2: -0.4,
+            break_links: false,
+            track_xi_scale: 4.0,
+        }
+    }
+}
+
+/// Random forces (Test 5).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NoiseConfig {
+    /// Each force component is uniform in `[min, max]` N.
+    pub force: [f64; 2],
+}
+
+impl Default for NoiseConfig {
+    fn default() -> Self {
+        Self { force: [0.0, 0.0] }
+    }
+}
+
+/// A target circle, for the `reached_goal` metric.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GoalConfig {
+    /// Centre in metres.
+    pub center: [f64; 2],
+    /// Radius in metres.
+    pub radius: f64,
+}
+
+/// Groups painted in extra colours, and the level-2 links between their leaders.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct HierarchyConfig {
+    /// One `#rrggbb` colour per group; the group's first robot (scan order) leads it.
+    pub groups: Vec<String>,
+    /// Level 2: group leader to the operator's leader.
+    pub leader: LinkParams,
+    /// Level 2: group leader to group leader.
+    pub vehicle: LinkParams,
+}
+
+impl Default for HierarchyConfig {
+    /// Table 4.6, level 2.
+    fn default() -> Self {
+        let level2 = LinkParams {
+            xi: 0.5,
+            d0: 12.0,
+            d1: 100.0,
+        };
+        Self {
+            groups: Vec::new(),
+            leader: level2,
+            vehicle: level2,
+        }
+    }
+}
+
+/// A parameter that is out of its domain: which key, and why.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ConfigError {
+    /// Dotted key, e.g. `robot.radius`.
+    pub key: String,
+    /// What is wrong with it.
+    pub message: String,
+}
+
+impl core::fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(f, "key `{}`: {}", self.key, self.message)
+    }
+}
+
+fn positive(key: &str, value: f64) -> Result<(), ConfigError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError {
+            key: key.into(),
+            message: format!("must be a finite number above 0, got {value}"),
+        })
+    }
+}
+
+fn non_negative(key: &str, value: f64) -> Result<(), ConfigError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError {
+            key: key.into(),
+            message: format!("must be a finite number ≥ 0, got {value}"),
+        })
+    }
+}
+
+fn finite(key: &str, value: f64) -> Result<(), ConfigError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(ConfigError {
+            key: key.into(),
+            message: format!("must be finite, got {value}"),
+        })
+    }
+}
+
+fn link(key: &str, p: &LinkParams, kind: PotentialKind) -> Result<(), ConfigError> {
+    non_negative(&format!("{key}.xi"), p.xi)?;
+    if kind == PotentialKind::Log {
+        positive(&format!("{key}.d0"), p.d0)?;
+    } else {
+        non_negative(&format!("{key}.d0"), p.d0)?;
+    }
+    positive(&format!("{key}.d1"), p.d1)?;
+    if p.d1 <= p.d0 {
+        return Err(ConfigError {
+            key: format!("{key}.d1"),
+            message: format!("must be above d0 = {}, got {}", p.d0, p.d1),
+        });
+    }
+    Ok(())
+}
+
+/// Parses `#rrggbb` into its three channels.
+///
+/// # Errors
+/// When the text is not a `#` followed by six hex digits.
+pub fn parse_hex_color(text: &str) -> Result<[u8; 3], String> {
+    let digits = text.strip_prefix('#').unwrap_or(text);
+    if digits.len() != 6 || !digits.chars().all(|c| c.is_ascii_hexdigit()) {
+        return Err(format!("`{text}` is not a colour of the form #rrggbb"));
+    }
+    let channel =
+        |i: usize| u8::from_str_radix(&digits[i..i + 2], 16).map_err(|e| format!("`{text}`: {e}"));
+    Ok([channel(0)?, channel(2)?, channel(4)?])
+}
+
+impl Config {
+    /// Checks every parameter against its domain.
+    ///
+    /// # Errors
+    /// The first key whose value is out of range, with the reason.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        positive("meters_per_pixel", self.meters_per_pixel)?;
+        positive("dt", self.dt)?;
+        if self.dt > 1.0 {
+            return Err(ConfigError {
+                key: "dt".into(),
+                message: format!("must be at most 1 s, got {}", self.dt),
+            });
+        }
+        let r = &self.robot;
+        positive("robot.radius", r.radius)?;
+        positive("robot.mass", r.mass)?;
+        positive("robot.inertia", r.inertia)?;
+        positive("robot.hp_alpha", r.hp_alpha)?;
+        if r.hp_alpha > 1.0 {
+            return Err(ConfigError {
+                key: "robot.hp_alpha".into(),
+                message: format!("must be in (0, 1], got {}", r.hp_alpha),
+            });
+        }
+        positive("robot.f_max", r.f_max)?;
+        positive("robot.v_max", r.v_max)?;
+        non_negative("robot.kappa", r.kappa)?;
+        finite("robot.heading_deg", r.heading_deg)?;
+        let p = &self.potential;
+        link("potential.leader", &p.leader, p.kind)?;
+        link("potential.vehicle", &p.vehicle, p.kind)?;
+        if let Some(a) = p.bump_a_fraction {
+            if !(a.is_finite() && a > 0.0 && a < 1.0) {
+                return Err(ConfigError {
+                    key: "potential.bump_a_fraction".into(),
+                    message: format!("must be in (0, 1), got {a}"),
+                });
+            }
+        }
+        let o = &self.obstacles;
+        non_negative("obstacles.eta", o.eta)?;
+        positive("obstacles.d_l", o.d_l)?;
+        positive("obstacles.sensor_range", o.sensor_range)?;
+        if o.sensor_angles_deg.len() > 64 {
+            return Err(ConfigError {
+                key: "obstacles.sensor_angles_deg".into(),
+                message: format!("at most 64 sensors, got {}", o.sensor_angles_deg.len()),
+            });
+        }
+        for a in &o.sensor_angles_deg {
+            finite("obstacles.sensor_angles_deg", *a)?;
+        }
+        let l = &self.leader;
+        non_negative("leader.eta", l.eta)?;
+        positive("leader.d_l", l.d_l)?;
+        positive("leader.speed", l.speed)?;
+        positive("leader.response", l.response)?;
+        for w in &l.path {
+            finite("leader.path", w[0])?;
+            finite("leader.path", w[1])?;
+        }
+        let t = &self.tracking;
+        if t.log_len == 0 || t.log_len > 100_000 {
+            return Err(ConfigError {
+                key: "tracking.log_len".into(),
+                message: format!("must be in 1..=100000, got {}", t.log_len),
+            });
+        }
+        positive("tracking.log_spacing", t.log_spacing)?;
+        for (key, xi) in [
+            ("tracking.xi_max1", t.xi_max1),
+            ("tracking.xi_max2", t.xi_max2),
+        ] {
+            if !(-1.0..=1.0).contains(&xi) {
+                return Err(ConfigError {
+                    key: key.into(),
+                    message: format!("must be in [-1, 1], got {xi}"),
+                });
+            }
+        }
+        positive("tracking.track_xi_scale", t.track_xi_scale)?;
+        let [lo, hi] = self.noise.force;
+        finite("noise.force", lo)?;
+        finite("noise.force", hi)?;
+        if lo > hi {
+            return Err(ConfigError {
+                key: "noise.force".into(),
+                message: format!("min {lo} is above max {hi}"),
+            });
+        }
+        if let Some(g) = &self.goal {
+            finite("goal.center", g.center[0])?;
+            finite("goal.center", g.center[1])?;
+            positive("goal.radius", g.radius)?;
+        }
+        if let Some(h) = &self.hierarchy {
+            if h.groups.is_empty() {
+                return Err(ConfigError {
+                    key: "hierarchy.groups".into(),
+                    message: "names no group colour".into(),
+                });
+            }
+            for g in &h.groups {
+                parse_hex_color(g).map_err(|message| ConfigError {
+                    key: "hierarchy.groups".into(),
+                    message,
+                })?;
+            }
+            link("hierarchy.leader", &h.leader, p.kind)?;
+            link("hierarchy.vehicle", &h.vehicle, p.kind)?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid_and_follow_the_thesis_tables() {
+        let c = Config::default();
+        assert_eq!(c.validate(), Ok(()));
+        assert_eq!(c.obstacles.eta, 40.0);
+        assert_eq!(c.obstacles.d_l, 2.0);
+        assert_eq!(c.leader.eta, 100.0);
+        assert_eq!(c.leader.d_l, 4.0);
+        assert_eq!(c.obstacles.sensor_angles_deg.len(), 8);
+    }
+
+    #[test]
+    fn out_of_domain_values_name_their_key() {
+        let mut c = Config::default();
+        c.robot.radius = -1.0;
+        assert_eq!(c.validate().map_err(|e| e.key), Err("robot.radius".into()));
+        let mut c = Config::default();
+        c.potential.vehicle.d1 = 1.0;
+        assert_eq!(
+            c.validate().map_err(|e| e.key),
+            Err("potential.vehicle.d1".into())
+        );
+        let mut c = Config::default();
+        c.noise.force = [3.0, -3.0];
+        assert_eq!(c.validate().map_err(|e| e.key), Err("noise.force".into()));
+        let mut c = Config::default();
+        c.dt = f64::NAN;
+        assert_eq!(c.validate().map_err(|e| e.key), Err("dt".into()));
+    }
+
+    #[test]
+    fn hex_colours_parse_and_reject_garbage() {
+        assert_eq!(parse_hex_color("#ff8000"), Ok([255, 128, 0]));
+        assert!(parse_hex_color("#ff80").is_err());
+        assert!(parse_hex_color("#gg8000").is_err());
+    }
+}

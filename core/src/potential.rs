@@ -1,0 +1,252 @@
+//! Interaction potentials V_I1 (spring), V_I2 (constant) and V_I3 (log), the
+//! bump function β, and each potential's force magnitude f and energy V.
+//!
+//! Sign convention (eq. 2.13): the force on i is `−f(q_ij) q̂_ij`, so a
+//! positive f attracts and a negative f repels.
+
+use crate::config::{LinkParams, PotentialKind};
+use crate::math;
+
+/// One link class, ready to evaluate: shape, ξ, d0, d1 and the optional bump start a.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Potential {
+    /// Shape.
+    pub kind: PotentialKind,
+    /// Scaling ξ.
+    pub xi: f64,
+    /// Desired distance d0.
+    pub d0: f64,
+    /// Range d1 (also the bump's end b).
+    pub d1: f64,
+    /// Bump start a; `None` without the bump.
+    pub bump_a: Option<f64>,
+}
+
+/// Below this distance two bodies are treated as this far apart, so the log
+/// potential's `d0³/q` and `ln q` stay finite when robots coincide.
+pub const MIN_DISTANCE: f64 = 1e-6;
+
+/// Gauss–Legendre nodes and weights on [−1, 1], five points (exact to degree 9).
+const GL_NODES: [f64; 5] = [
+    -0.906_179_845_938_664,
+    -0.538_469_310_105_683,
+    0.0,
+    0.538_469_310_105_683,
+    0.906_179_845_938_664,
+];
+const GL_WEIGHTS: [f64; 5] = [
+    0.236_926_885_056_189,
+    0.478_628_670_499_366,
+    0.568_888_888_888_889,
+    0.478_628_670_499_366,
+    0.236_926_885_056_189,
+];
+/// Panels of the composite quadrature over the bump's interval.
+const GL_PANELS: usize = 16;
+
+/// The bump function β(x; a, b) of eq. 2.15: 1 up to a, sin² down to 0 at b.
+#[must_use]
+pub fn bump(x: f64, a: f64, b: f64) -> f64 {
+    if x <= a {
+        1.0
+    } else if x <= b {
+        let s = math::sin(core::f64::consts::FRAC_PI_2 * (x - b) / (a - b));
+        s * s
+    } else {
+        0.0
+    }
+}
+
+impl Potential {
+    /// A link class from its scenario parameters, with ξ scaled by `xi_scale`.
+    #[must_use]
+    pub fn new(
+        kind: PotentialKind,
+        params: LinkParams,
+        bump_a_fraction: Option<f64>,
+        xi_scale: f64,
+    ) -> Self {
+        Self {
+            kind,
+            xi: params.xi * xi_scale,
+            d0: params.d0,
+            d1: params.d1,
+            bump_a: bump_a_fraction.map(|f| f * params.d1),
+        }
+    }
+
+    /// The force without the bump or the cutoff: the shape itself.
+    fn raw_force(&self, q: f64) -> f64 {
+        let q = q.max(MIN_DISTANCE);
+        match self.kind {
+            PotentialKind::Spring => self.xi * (q - self.d0),
+            PotentialKind::Constant => {
+                if q > self.d0 {
+                    self.xi
+                } else if q < self.d0 {
+                    -self.xi
+                } else {
+                    0.0
+                }
+            }
+            PotentialKind::Log => {
+                let d03 = self.d0 * self.d0 * self.d0;
+                self.xi * (q * q - d03 / q)
+            }
+        }
+    }
+
+    /// The closed-form potential of the shape, zero at d0.
+    fn raw_energy(&self, q: f64) -> f64 {
+        let q = q.max(MIN_DISTANCE);
+        match self.kind {
+            PotentialKind::Spring => 0.5 * self.xi * (q - self.d0) * (q - self.d0),
+            // Erratum: eq. 2.17 writes ξ(q − d0), whose gradient would attract
+            // everywhere; the potential of the force of eq. 2.18 is ξ|q − d0|.
+            PotentialKind::Constant => self.xi * math::abs(q - self.d0),
+            PotentialKind::Log => {
+                let d03 = self.d0 * self.d0 * self.d0;
+                // d0³ ln d0 → 0 as d0 → 0 (the tracking links use d0 = 0).
+                let d0_term = if self.d0 > 0.0 {
+                    d03 * math::ln(self.d0)
+                } else {
+                    0.0
+                };
+                self.xi * (q * q * q / 3.0 - d03 * math::ln(q) - d03 / 3.0 + d0_term)
+            }
+        }
+    }
+
+    /// Force magnitude f(q): positive attracts, negative repels; zero beyond d1.
+    #[must_use]
+    pub fn force(&self, q: f64) -> f64 {
+        match self.bump_a {
+            Some(a) => self.raw_force(q) * bump(q, a, self.d1),
+            None if q > self.d1 => 0.0,
+            None => self.raw_force(q),
+        }
+    }
+
+    /// Potential V(q), with −dV/dq = −f: zero at d0 for every shape.
+    ///
+    /// Without the bump V drops to 0 beyond d1, as in eq. 2.12. With the bump V
+    /// is the integral of the scaled force (the thesis integrates it
+    /// numerically, Fig. 2.8b), here by composite Gauss–Legendre quadrature, and
+    /// is constant beyond d1, so it is continuous there.
+    #[must_use]
+    pub fn energy(&self, q: f64) -> f64 {
+        match self.bump_a {
+            None if q > self.d1 => 0.0,
+            None => self.raw_energy(q),
+            Some(a) if q <= a => self.raw_energy(q),
+            Some(a) => self.raw_energy(a) + self.bumped_integral(a, q.min(self.d1)),
+        }
+    }
+
+    /// ∫ f(s) β(s) ds from `from` to `to`.
+    fn bumped_integral(&self, from: f64, to: f64) -> f64 {
+        #[allow(clippy::cast_precision_loss)]
+        let h = (to - from) / GL_PANELS as f64;
+        let mut sum = 0.0;
+        for panel in 0..GL_PANELS {
+            #[allow(clippy::cast_precision_loss)]
+            let mid = from + h * (panel as f64 + 0.5);
+            for (node, weight) in GL_NODES.iter().zip(GL_WEIGHTS) {
+                let s = mid + 0.5 * h * node;
+                sum += weight * self.force(s);
+            }
+        }
+        sum * 0.5 * h
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn all_shapes(bump: Option<f64>) -> [Potential; 3] {
+        [
+            PotentialKind::Spring,
+            PotentialKind::Constant,
+            PotentialKind::Log,
+        ]
+        .map(|kind| Potential {
+            kind,
+            xi: 0.7,
+            d0: 3.0,
+            d1: 5.0,
+            bump_a: bump,
+        })
+    }
+
+    /// −dV/dq must equal −f: the energy used by tests and plots is the one the forces come from.
+    #[test]
+    fn energy_derivative_matches_force_with_and_without_bump() {
+        for bump in [None, Some(4.0)] {
+            for p in all_shapes(bump) {
+                for i in 1..48 {
+                    let q = 0.1 * f64::from(i);
+                    if (q - p.d0).abs() < 0.02 || (q - p.d1).abs() < 0.02 {
+                        continue; // the kink of V_I2 and the cutoff
+                    }
+                    let h = 1e-5;
+                    let dv = (p.energy(q + h) - p.energy(q - h)) / (2.0 * h);
+                    let f = p.force(q);
+                    assert!(
+                        (dv - f).abs() < 1e-5 * (1.0 + f.abs()),
+                        "{:?} bump {bump:?} q {q}: dV/dq {dv} f {f}",
+                        p.kind
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn equilibrium_at_d0_attracts_beyond_repels_inside() {
+        for p in all_shapes(None) {
+            assert!(p.force(p.d0).abs() < 1e-12, "{:?}", p.kind);
+            assert!(p.force(p.d0 + 0.5) > 0.0, "{:?} attracts beyond d0", p.kind);
+            assert!(p.force(p.d0 - 0.5) < 0.0, "{:?} repels inside d0", p.kind);
+            assert!(
+                p.energy(p.d0).abs() < 1e-12,
+                "{:?} zero energy at d0",
+                p.kind
+            );
+            assert_eq!(p.force(p.d1 + 0.1), 0.0);
+        }
+    }
+
+    #[test]
+    fn bump_makes_force_and_energy_continuous_at_d1() {
+        for p in all_shapes(Some(4.0)) {
+            let below = p.force(p.d1 - 1e-7);
+            assert!(
+                below.abs() < 1e-6,
+                "{:?} force {below} just below d1",
+                p.kind
+            );
+            let jump = (p.energy(p.d1 + 1e-7) - p.energy(p.d1 - 1e-7)).abs();
+            assert!(jump < 1e-6, "{:?} energy jump {jump}", p.kind);
+        }
+        assert_eq!(bump(1.0, 4.0, 5.0), 1.0);
+        assert!((bump(4.5, 4.0, 5.0) - 0.5).abs() < 1e-12);
+        assert_eq!(bump(5.5, 4.0, 5.0), 0.0);
+    }
+
+    #[test]
+    fn log_potential_is_finite_at_zero_distance_and_with_zero_d0() {
+        let p = Potential {
+            kind: PotentialKind::Log,
+            xi: 1.0,
+            d0: 3.0,
+            d1: 100.0,
+            bump_a: None,
+        };
+        assert!(p.force(0.0).is_finite() && p.force(0.0) < 0.0);
+        assert!(p.energy(0.0).is_finite());
+        let tracking = Potential { d0: 0.0, ..p };
+        assert!((tracking.energy(2.0) - 8.0 / 3.0).abs() < 1e-12);
+        assert!((tracking.force(2.0) - 4.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,335 @@
+//! Scenario files (std only): a `.toml` naming a bitmap and parameters, or a
+//! bare `.png`/`.bmp` with thesis defaults. Every error names the file, and
+//! where it can, the line and the key.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::string::{String, ToString};
+use std::vec::Vec;
+use std::{format, fs};
+
+use crate::bitmap::{self, Palette, World};
+use crate::config::{parse_hex_color, Config};
+use crate::sim::{BuildError, Simulation};
+
+/// Largest scenario or bitmap file read, in bytes.
+pub const MAX_FILE_BYTES: u64 = 64 * 1024 * 1024;
+
+/// A scenario that could not be loaded: file, line, key and what is wrong.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ScenarioError {
+    /// The file at fault.
+    pub file: PathBuf,
+    /// 1-based line, when known.
+    pub line: Option<usize>,
+    /// Dotted key, when the fault is one parameter.
+    pub key: Option<String>,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.file.display())?;
+        if let Some(line) = self.line {
+            write!(f, ":{line}")?;
+        }
+        f.write_str(": ")?;
+        if let Some(key) = &self.key {
+            write!(f, "key `{key}`: ")?;
+        }
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for ScenarioError {}
+
+impl ScenarioError {
+    fn file(file: &Path, message: impl Into<String>) -> Self {
+        Self {
+            file: file.to_path_buf(),
+            line: None,
+            key: None,
+            message: message.into(),
+        }
+    }
+}
+
+/// A loaded scenario: its parameters and its decoded world.
+#[derive(Clone, Debug)]
+pub struct Scenario {
+    /// Where it came from.
+    pub path: PathBuf,
+    /// Parameters.
+    pub config: Config,
+    /// The bitmap's world.
+    pub world: World,
+    /// The bitmap file.
+    pub bitmap_path: PathBuf,
+}
+
+fn read_limited(path: &Path) -> Result<Vec<u8>, ScenarioError> {
+    let meta =
+        fs::metadata(path).map_err(|e| ScenarioError::file(path, format!("cannot read: {e}")))?;
+    if !meta.is_file() {
+        return Err(ScenarioError::file(path, "is not a file"));
+    }
+    if meta.len() > MAX_FILE_BYTES {
+        return Err(ScenarioError::file(
+            path,
+            format!("is {} bytes; the limit is {MAX_FILE_BYTES}", meta.len()),
+        ));
+    }
+    fs::read(path).map_err(|e| ScenarioError::file(path, format!("cannot read: {e}")))
+}
+
+/// Decodes PNG or BMP bytes into (width, height, RGBA8), within size limits.
+///
+/// # Errors
+/// Not a PNG/BMP, corrupt, or larger than [`bitmap::MAX_SIDE`].
+pub fn decode_bitmap(bytes: &[u8]) -> Result<(u32, u32, Vec<u8>), String> {
+    let format = image::guess_format(bytes).map_err(|_| "not a PNG or BMP image".to_string())?;
+    if !matches!(format, image::ImageFormat::Png | image::ImageFormat::Bmp) {
+        return Err(format!("is a {format:?} image; only PNG and BMP are read"));
+    }
+    let mut reader = image::ImageReader::with_format(std::io::Cursor::new(bytes), format);
+    let mut limits = image::Limits::default();
+    limits.max_image_width = Some(bitmap::MAX_SIDE);
+    limits.max_image_height = Some(bitmap::MAX_SIDE);
+    limits.max_alloc = Some(256 * 1024 * 1024);
+    reader.limits(limits);
+    let img = reader.decode().map_err(|e| format!("broken image: {e}"))?;
+    let rgba = img.to_rgba8();
+    Ok((rgba.width(), rgba.height(), rgba.into_raw()))
+}
+
+/// Encodes RGBA8 as PNG bytes.
+///
+/// # Errors
+/// When the buffer does not match the size.
+pub fn encode_png(width: u32, height: u32, rgba: Vec<u8>) -> Result<Vec<u8>, String> {
+    let img = image::RgbaImage::from_raw(width, height, rgba)
+        .ok_or("pixel buffer does not match the size")?;
+    let mut out = std::io::Cursor::new(Vec::new());
+    img.write_to(&mut out, image::ImageFormat::Png)
+        .map_err(|e| e.to_string())?;
+    Ok(out.into_inner())
+}
+
+/// The 1-based line of byte `offset` in `text`.
+fn line_of(text: &str, offset: usize) -> usize {
+    text.as_bytes()
+        .iter()
+        .take(offset)
+        .filter(|&&b| b == b'\n')
+        .count()
+        + 1
+}
+
+/// Finds the line defining dotted `key` (`table.field` or `table.inline.field`).
+fn locate_key(text: &str, key: &str) -> Option<usize> {
+    let segments: Vec<&str> = key.split('.').filter(|s| !s.is_empty()).collect();
+    let (&last, tables) = segments.split_last()?;
+    let mut table = String::new();
+    let wanted_table = tables.first().copied().unwrap_or("");
+    for (n, raw) in text.lines().enumerate() {
+        let line = raw.trim();
+        if let Some(header) = line.strip_prefix('[') {
+            table = header
+                .trim_start_matches('[')
+                .split(']')
+                .next()
+                .unwrap_or("")
+                .trim()
+                .to_string();
+            continue;
+        }
+        let in_table = table == wanted_table || (tables.is_empty() && table.is_empty());
+        if !in_table {
+            continue;
+        }
+        let starts = |name: &str| {
+            line.strip_prefix(name)
+                .is_some_and(|rest| rest.trim_start().starts_with('='))
+        };
+        // `field = …` directly, or inside an inline table `inline = { field = … }`.
+        if tables.len() <= 1 && starts(last) {
+            return Some(n + 1);
+        }
+        if tables.len() == 2 && starts(tables[1]) && line.contains(last) {
+            return Some(n + 1);
+        }
+    }
+    None
+}
+
+/// Parses scenario TOML text; `file` is only for messages.
+///
+/// # Errors
+/// Syntax errors, unknown keys, wrong types and out-of-range values, with line and key.
+pub fn parse_config(text: &str, file: &Path) -> Result<Config, ScenarioError> {
+    let de = toml::Deserializer::new(text);
+    let config: Config = serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        let line = inner.span().map(|s| line_of(text, s.start));
+        let key = (!path.is_empty() && path != ".").then_some(path);
+        ScenarioError {
+            file: file.to_path_buf(),
+            line,
+            key,
+            message: inner.message().to_string(),
+        }
+    })?;
+    config.validate().map_err(|e| ScenarioError {
+        file: file.to_path_buf(),
+        line: locate_key(text, &e.key),
+        key: Some(e.key),
+        message: e.message,
+    })?;
+    Ok(config)
+}
+
+/// Decodes the bitmap at `path` into a world under `config`.
+///
+/// # Errors
+/// Unreadable or broken image, no leader, a robot in an obstacle.
+pub fn load_world(path: &Path, config: &Config) -> Result<World, ScenarioError> {
+    let bytes = read_limited(path)?;
+    let (w, h, rgba) = decode_bitmap(&bytes).map_err(|m| ScenarioError::file(path, m))?;
+    world_from_image(w, h, &rgba, config).map_err(|m| ScenarioError::file(path, m))
+}
+
+/// Turns decoded RGBA into a world under `config` (its palette, robot kind, radius, scale).
+///
+/// # Errors
+/// A bad group colour or a world error, as a message.
+pub fn world_from_image(w: u32, h: u32, rgba: &[u8], config: &Config) -> Result<World, String> {
+    let groups = match &config.hierarchy {
+        Some(hc) => hc
+            .groups
+            .iter()
+            .map(|g| parse_hex_color(g))
+            .collect::<Result<Vec<_>, _>>()?,
+        None => Vec::new(),
+    };
+    bitmap::world_from_rgba(
+        w,
+        h,
+        rgba,
+        config.meters_per_pixel,
+        &Palette::new(groups),
+        config.robot.kind,
+        config.robot.radius,
+    )
+    .map_err(|e| e.to_string())
+}
+
+impl Scenario {
+    /// Loads a `.toml` scenario or a bare `.png`/`.bmp` world.
+    ///
+    /// # Errors
+    /// Any problem with either file, named.
+    pub fn load(path: &Path) -> Result<Self, ScenarioError> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match ext.as_deref() {
+            Some("toml") => {
+                let bytes = read_limited(path)?;
+                let text = String::from_utf8(bytes)
+                    .map_err(|_| ScenarioError::file(path, "is not UTF-8 text"))?;
+                let config = parse_config(&text, path)?;
+                let Some(world) = config.world.as_deref() else {
+                    return Err(ScenarioError {
+                        file: path.to_path_buf(),
+                        line: None,
+                        key: Some("world".into()),
+                        message: "missing: name the bitmap, e.g. world = \"test8.png\"".into(),
+                    });
+                };
+                let bitmap_path = path.parent().unwrap_or(Path::new(".")).join(world);
+                let world = load_world(&bitmap_path, &config)?;
+                Ok(Self {
+                    path: path.to_path_buf(),
+                    config,
+                    world,
+                    bitmap_path,
+                })
+            }
+            Some("png" | "bmp") => {
+                let mut config = Config::default();
+                config.name = path
+                    .file_stem()
+                    .map_or_else(|| "world".into(), |s| s.to_string_lossy().into_owned());
+                let world = load_world(path, &config)?;
+                Ok(Self {
+                    path: path.to_path_buf(),
+                    config,
+                    world,
+                    bitmap_path: path.to_path_buf(),
+                })
+            }
+            _ => Err(ScenarioError::file(
+                path,
+                "is not a scenario: expected a .toml, .png or .bmp file",
+            )),
+        }
+    }
+
+    /// A simulation of this scenario.
+    ///
+    /// # Errors
+    /// Parameters and world that do not fit together (e.g. an empty hierarchy group).
+    pub fn simulation(&self) -> Result<Simulation, ScenarioError> {
+        Simulation::new(&self.config, self.world.clone()).map_err(|e| match e {
+            BuildError::Config(c) => ScenarioError {
+                file: self.path.clone(),
+                line: None,
+                key: Some(c.key),
+                message: c.message,
+            },
+            BuildError::World(m) => ScenarioError::file(&self.bitmap_path, m),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unknown_key_names_line_and_key() {
+        let text = "name = \"x\"\n[robot]\nradius = 0.3\nwheels = 4\n";
+        let e = parse_config(text, Path::new("w.toml")).expect_err("unknown key");
+        assert_eq!(e.line, Some(4), "{e}");
+        assert!(e.message.contains("wheels"), "{e}");
+    }
+
+    #[test]
+    fn wrong_type_names_line_and_key() {
+        let text = "[potential]\nkind = \"log\"\nleader = { xi = \"big\", d0 = 6.0, d1 = 100.0 }\n";
+        let e = parse_config(text, Path::new("w.toml")).expect_err("wrong type");
+        assert_eq!(e.line, Some(3), "{e}");
+        assert_eq!(e.key.as_deref(), Some("potential.leader.xi"), "{e}");
+    }
+
+    #[test]
+    fn out_of_range_value_names_line_and_key() {
+        let text = "dt = 0.01\n[robot]\nmass = 1.0\nradius = -2\n";
+        let e = parse_config(text, Path::new("w.toml")).expect_err("negative radius");
+        assert_eq!(
+            (e.line, e.key.as_deref()),
+            (Some(4), Some("robot.radius")),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn missing_keys_take_defaults() {
+        let c = parse_config("[leader]\nspeed = 2.0\n", Path::new("w.toml")).expect("valid");
+        assert_eq!(c.leader.speed, 2.0);
+        assert_eq!(c.leader.eta, Config::default().leader.eta);
+    }
+}

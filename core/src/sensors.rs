@@ -1,0 +1,149 @@
+//! The obstacle detection layer (sec. 3.1, 4.3): rays cast from the robot's
+//! boundary at fixed bearings, and the repulsion each reading makes (eq. 3.3).
+
+use alloc::vec::Vec;
+use glam::DVec2;
+
+use crate::grid::ObstacleGrid;
+use crate::math;
+
+/// A reading closer than this is taken as this close: eq. 3.3 diverges at 0,
+/// and the force clamp bounds the result anyway.
+pub const MIN_READING: f64 = 1e-3;
+
+/// One sensor's reading.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reading {
+    /// Where the ray starts, on the robot's boundary.
+    pub origin: DVec2,
+    /// Unit direction of the ray.
+    pub dir: DVec2,
+    /// Distance to the obstacle, or the range when nothing was seen.
+    pub distance: f64,
+    /// Whether an obstacle was seen.
+    pub hit: bool,
+}
+
+/// Sensor bearings (radians, relative to heading), range, and repulsion η, d_l.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SensorRing {
+    /// Bearings in radians.
+    pub bearings: Vec<f64>,
+    /// Range in metres.
+    pub range: f64,
+    /// Repulsion scale η.
+    pub eta: f64,
+    /// Repulsion range d_l.
+    pub d_l: f64,
+}
+
+impl SensorRing {
+    /// Reads every sensor of a body at `center` with `radius` and `heading`, into `out`.
+    pub fn read(
+        &self,
+        grid: &ObstacleGrid,
+        center: DVec2,
+        radius: f64,
+        heading: f64,
+        out: &mut Vec<Reading>,
+    ) {
+        out.clear();
+        for &bearing in &self.bearings {
+            let dir = math::unit(heading + bearing);
+            let origin = center + radius * dir;
+            let hit = grid.raycast(origin, dir, self.range);
+            out.push(Reading {
+                origin,
+                dir,
+                distance: hit.distance,
+                hit: hit.hit,
+            });
+        }
+    }
+
+    /// Repulsion of one reading (eq. 3.3), pointing back along the ray.
+    #[must_use]
+    pub fn repulsion(&self, reading: &Reading) -> DVec2 {
+        if !reading.hit || reading.distance > self.d_l {
+            return DVec2::ZERO;
+        }
+        let d = reading.distance.max(MIN_READING);
+        let magnitude = self.eta * (1.0 / d - 1.0 / self.d_l) / (d * d);
+        -reading.dir * magnitude
+    }
+
+    /// Total repulsion F_rep of a set of readings (eq. 3.1).
+    #[must_use]
+    pub fn total_repulsion(&self, readings: &[Reading]) -> DVec2 {
+        readings
+            .iter()
+            .map(|r| self.repulsion(r))
+            .fold(DVec2::ZERO, |a, b| a + b)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ring() -> SensorRing {
+        SensorRing {
+            bearings: [-135.0f64, -90.0, -45.0, 0.0, 45.0, 90.0, 135.0, 180.0]
+                .iter()
+                .map(|d| math::radians(*d))
+                .collect(),
+            range: 4.0,
+            eta: 40.0,
+            d_l: 2.0,
+        }
+    }
+
+    fn wall_at_x(x_col: u32) -> ObstacleGrid {
+        let mut g = ObstacleGrid::new(100, 100, 0.1);
+        for row in 0..100 {
+            g.set(x_col, row, true);
+        }
+        g
+    }
+
+    #[test]
+    fn wall_ahead_pushes_back_with_eq_3_3_magnitude() {
+        let g = wall_at_x(60); // face at x = 6.0
+        let s = ring();
+        let mut out = Vec::new();
+        s.read(&g, DVec2::new(4.75, 5.0), 0.25, 0.0, &mut out);
+        let ahead = out[3];
+        assert!(ahead.hit && (ahead.distance - 1.0).abs() < 1e-9);
+        let f = s.repulsion(&ahead);
+        // η (1/d − 1/d_l) / d² = 40 (1 − 0.5) / 1 = 20, pointing to −x.
+        assert!((f - DVec2::new(-20.0, 0.0)).length() < 1e-9, "{f}");
+        let total = s.total_repulsion(&out);
+        assert!(
+            total.x < -20.0 && total.y.abs() < 1e-9,
+            "diagonal sensors add, symmetric in y: {total}"
+        );
+    }
+
+    #[test]
+    fn nothing_within_d_l_means_no_repulsion() {
+        let g = wall_at_x(60);
+        let s = ring();
+        let mut out = Vec::new();
+        s.read(&g, DVec2::new(3.0, 5.0), 0.25, 0.0, &mut out);
+        assert!(out[3].hit, "the wall is within range 4");
+        assert_eq!(s.total_repulsion(&out), DVec2::ZERO, "but beyond d_l");
+    }
+
+    #[test]
+    fn zero_reading_gives_a_finite_force() {
+        let g = wall_at_x(60);
+        let s = ring();
+        let mut out = Vec::new();
+        s.read(&g, DVec2::new(6.05, 5.0), 0.25, 0.0, &mut out);
+        let total = s.total_repulsion(&out);
+        assert!(total.is_finite(), "robot inside the wall: {total}");
+        assert!(out
+            .iter()
+            .all(|r| r.distance == 0.0 || r.distance.is_finite()));
+    }
+}
