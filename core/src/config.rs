@@ -225,6 +225,8 @@ pub struct LeaderConfig {
     pub path: Vec<[f64; 2]>,
     /// Gain in 1/s with which the leader's velocity follows its command.
     pub response: f64,
+    /// Seconds the leader waits before starting along its path.
+    pub start_s: f64,
 }
 
 impl Default for LeaderConfig {
@@ -236,6 +238,7 @@ impl Default for LeaderConfig {
             is_virtual: false,
             path: Vec::new(),
             response: 4.0,
+            start_s: 0.0,
         }
     }
 }
@@ -475,6 +478,7 @@ impl Config {
         positive("leader.d_l", l.d_l)?;
         positive("leader.speed", l.speed)?;
         positive("leader.response", l.response)?;
+        non_negative("leader.start_s", l.start_s)?;
         for w in &l.path {
             finite("leader.path", w[0])?;
             finite("leader.path", w[1])?;

@@ -382,7 +382,12 @@ impl Simulation {
     pub fn step(&mut self) {
         let dt = self.config.dt;
         let lc = &self.config.leader;
-        let v_cmd = self.leader.command(lc.speed);
+        let waiting = matches!(self.leader.drive, Drive::Path { .. }) && self.time() < lc.start_s;
+        let v_cmd = if waiting {
+            DVec2::ZERO
+        } else {
+            self.leader.command(lc.speed)
+        };
         self.leader.advance(
             v_cmd,
             self.leader_repulsion,

@@ -1,1 +1,11 @@
-//! The harness.
+//! formica-headless: runs Formica scenarios without a screen — the metrics of a
+//! run, its trajectory as CSV, and figures in the thesis' own style — for
+//! tests, figures and batch runs. The `formica` binary is its command line.
+
+pub mod clearance;
+pub mod cli;
+pub mod csv;
+pub mod figure;
+pub mod metrics;
+pub mod raster;
+pub mod runner;

@@ -1,1 +1,5 @@
-fn main() {}
+//! The `formica` command: see `formica --help`.
+
+fn main() -> std::process::ExitCode {
+    formica_headless::cli::main()
+}

@@ -1,0 +1,293 @@
+//! Draws the bitmaps of `worlds/` from their descriptions here, so each world
+//! can be read as code and regenerated: `cargo run -p formica-headless --bin make-worlds -- worlds`.
+//! Coordinates are in metres in the world frame (x right, y up); 0.1 m per pixel.
+
+use std::path::Path;
+
+const MPP: f64 = 0.1;
+
+struct World {
+    w: u32,
+    h: u32,
+    px: Vec<u8>,
+}
+
+impl World {
+    fn new(width_m: f64, height_m: f64) -> Self {
+        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        let (w, h) = (
+            (width_m / MPP).round() as u32,
+            (height_m / MPP).round() as u32,
+        );
+        Self {
+            w,
+            h,
+            px: vec![255; (w * h * 4) as usize],
+        }
+    }
+
+    fn put(&mut self, col: i64, row: i64, c: [u8; 3]) {
+        if col >= 0 && row >= 0 && col < i64::from(self.w) && row < i64::from(self.h) {
+            #[allow(clippy::cast_sign_loss, clippy::cast_possible_truncation)]
+            let i = ((row as u32 * self.w + col as u32) * 4) as usize;
+            self.px[i..i + 3].copy_from_slice(&c);
+        }
+    }
+
+    /// (col, row) of world point (x, y).
+    #[allow(clippy::cast_possible_truncation)]
+    fn pixel(&self, x: f64, y: f64) -> (i64, i64) {
+        (
+            (x / MPP).floor() as i64,
+            i64::from(self.h) - 1 - (y / MPP).floor() as i64,
+        )
+    }
+
+    /// An obstacle rectangle [x0, x1] × [y0, y1] in metres.
+    fn rect(&mut self, x0: f64, y0: f64, x1: f64, y1: f64) {
+        let (c0, r1) = self.pixel(x0, y0);
+        let (c1, r0) = self.pixel(x1 - 1e-9, y1 - 1e-9);
+        for r in r0..=r1 {
+            for c in c0..=c1 {
+                self.put(c, r, [0, 0, 0]);
+            }
+        }
+    }
+
+    /// An obstacle disc.
+    fn disc(&mut self, cx: f64, cy: f64, radius: f64) {
+        let (c0, r1) = self.pixel(cx - radius, cy - radius);
+        let (c1, r0) = self.pixel(cx + radius, cy + radius);
+        for r in r0..=r1 {
+            for c in c0..=c1 {
+                #[allow(clippy::cast_precision_loss)]
+                let (x, y) = (
+                    (c as f64 + 0.5) * MPP,
+                    (f64::from(self.h) - r as f64 - 0.5) * MPP,
+                );
+                if (x - cx).hypot(y - cy) <= radius {
+                    self.put(c, r, [0, 0, 0]);
+                }
+            }
+        }
+    }
+
+    /// One robot pixel of colour `c` at (x, y).
+    fn body(&mut self, x: f64, y: f64, c: [u8; 3]) {
+        let (col, row) = self.pixel(x, y);
+        self.put(col, row, c);
+    }
+
+    fn leader(&mut self, x: f64, y: f64) {
+        self.body(x, y, [255, 0, 0]);
+    }
+
+    fn robot(&mut self, x: f64, y: f64) {
+        self.body(x, y, [0, 255, 0]);
+    }
+
+    fn differential(&mut self, x: f64, y: f64) {
+        self.body(x, y, [0, 0, 255]);
+    }
+
+    /// `n` robots on a jittered grid of `spacing` around (cx, cy), skipping the centre.
+    fn cloud(&mut self, cx: f64, cy: f64, n: usize, spacing: f64, colour: [u8; 3]) {
+        let side = (n as f64).sqrt().ceil() as i64 + 1;
+        let mut placed = 0;
+        let mut k: u64 = 12345;
+        'outer: for j in 0..side {
+            for i in 0..side {
+                #[allow(clippy::cast_precision_loss)]
+                let (gx, gy) = (
+                    (i as f64 - (side - 1) as f64 / 2.0) * spacing,
+                    (j as f64 - (side - 1) as f64 / 2.0) * spacing,
+                );
+                if gx.abs() < spacing / 2.0 && gy.abs() < spacing / 2.0 {
+                    continue;
+                }
+                // A fixed pseudo-random jitter, so the start is not a perfect lattice.
+                k = k
+                    .wrapping_mul(6_364_136_223_846_793_005)
+                    .wrapping_add(1_442_695_040_888_963_407);
+                #[allow(clippy::cast_precision_loss)]
+                let jx = ((k >> 33) % 1000) as f64 / 1000.0 - 0.5;
+                #[allow(clippy::cast_precision_loss)]
+                let jy = ((k >> 13) % 1000) as f64 / 1000.0 - 0.5;
+                self.body(
+                    cx + gx + 0.3 * spacing * jx,
+                    cy + gy + 0.3 * spacing * jy,
+                    colour,
+                );
+                placed += 1;
+                if placed == n {
+                    break 'outer;
+                }
+            }
+        }
+    }
+
+    fn save(&self, dir: &Path, name: &str) -> Result<(), String> {
+        let path = dir.join(name);
+        let img =
+            image::RgbaImage::from_raw(self.w, self.h, self.px.clone()).ok_or("size mismatch")?;
+        img.save(&path)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        println!("wrote {}", path.display());
+        Ok(())
+    }
+}
+
+const GREEN: [u8; 3] = [0, 255, 0];
+const BLUE: [u8; 3] = [0, 0, 255];
+
+fn main() -> std::process::ExitCode {
+    let dir = std::env::args().nth(1).unwrap_or_else(|| "worlds".into());
+    match make(Path::new(&dir)) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::ExitCode::from(2)
+        }
+    }
+}
+
+fn make(dir: &Path) -> Result<(), String> {
+    // Test 1 / Fig. 5.1: equilibria of 3, 4, 5 and 16 robots.
+    for (n, size) in [(3usize, 30.0), (4, 30.0), (5, 30.0), (16, 40.0)] {
+        let mut w = World::new(size, size);
+        w.leader(size / 2.0, size / 2.0);
+        w.cloud(size / 2.0, size / 2.0, n, 3.0, GREEN);
+        w.save(dir, &format!("free-{n}.png"))?;
+    }
+    // Fig. 5.2: 45 robots.
+    let mut w = World::new(70.0, 70.0);
+    w.leader(35.0, 35.0);
+    w.cloud(35.0, 35.0, 45, 3.5, GREEN);
+    w.save(dir, "free-45.png")?;
+    // Test 2 / Fig. 5.3: 24 robots and the leader.
+    let mut w = World::new(40.0, 40.0);
+    w.leader(20.0, 20.0);
+    w.cloud(20.0, 20.0, 24, 2.6, GREEN);
+    w.save(dir, "free-24.png")?;
+    // Test 3 / Fig. 5.4: 7 robots that settle and then follow a moving leader.
+    let mut w = World::new(60.0, 40.0);
+    w.leader(15.0, 20.0);
+    w.cloud(15.0, 20.0, 7, 4.0, GREEN);
+    w.save(dir, "free-7.png")?;
+    // Test 4 / Fig. 5.5: two robots and a static leader, no dissipation.
+    let mut w = World::new(30.0, 30.0);
+    w.leader(15.0, 15.0);
+    w.robot(9.0, 16.0);
+    w.robot(19.0, 8.0);
+    w.save(dir, "three-body.png")?;
+    // Test 5 / Fig. 5.6: 22 robots and the leader.
+    let mut w = World::new(50.0, 50.0);
+    w.leader(25.0, 25.0);
+    w.cloud(25.0, 25.0, 22, 3.0, GREEN);
+    w.save(dir, "free-22.png")?;
+    // Test 6 / Fig. 5.7: four groups of seven around the operator's leader.
+    let mut w = World::new(60.0, 60.0);
+    w.leader(30.0, 30.0);
+    for (k, (cx, cy)) in [(20.0, 40.0), (40.0, 40.0), (20.0, 20.0), (40.0, 20.0)]
+        .into_iter()
+        .enumerate()
+    {
+        let colour = [[255, 128, 0], [128, 0, 255], [0, 190, 190], [255, 0, 255]][k];
+        // The group leader first (scan order: topmost pixel), then six members.
+        w.body(cx, cy + 3.0, colour);
+        for m in 0..6 {
+            #[allow(clippy::cast_precision_loss)]
+            let a = f64::from(m) * std::f64::consts::PI / 3.0;
+            w.body(cx + 2.0 * a.cos(), cy + 2.0 * a.sin() - 0.5, colour);
+        }
+    }
+    w.save(dir, "hierarchy.png")?;
+    // Test 7a / Fig. 5.8: 20 differential robots.
+    let mut w = World::new(50.0, 50.0);
+    w.leader(25.0, 25.0);
+    w.cloud(25.0, 25.0, 20, 4.0, BLUE);
+    w.save(dir, "diff-20.png")?;
+    // Test 7b / Fig. 5.9: 6 differential robots following.
+    let mut w = World::new(60.0, 40.0);
+    w.leader(12.0, 20.0);
+    w.cloud(12.0, 20.0, 6, 3.5, BLUE);
+    w.save(dir, "diff-6.png")?;
+    // Tests 8, 9 / Figs. 5.10, 5.11, 5.13: an obstacle field.
+    let mut w = field(80.0, 50.0);
+    w.leader(8.0, 25.0);
+    for (x, y) in [(4.0, 21.0), (4.0, 29.0), (2.0, 25.0), (6.0, 17.0)] {
+        w.robot(x, y);
+    }
+    w.save(dir, "field.png")?;
+    let mut w = field(80.0, 50.0);
+    w.leader(8.0, 25.0);
+    w.robot(3.0, 25.0);
+    w.save(dir, "field-1.png")?;
+    // Test 9 (arena 40 m): differential robots among obstacles.
+    let mut w = World::new(40.0, 40.0);
+    border(&mut w);
+    w.disc(18.0, 14.0, 2.5);
+    w.rect(24.0, 24.0, 27.0, 32.0);
+    w.disc(12.0, 28.0, 2.0);
+    w.leader(5.0, 8.0);
+    for (x, y) in [(2.5, 4.0), (2.5, 12.0), (6.0, 3.0), (7.0, 12.5), (2.0, 8.0)] {
+        w.differential(x, y);
+    }
+    w.save(dir, "field-diff.png")?;
+    // Tests 8, 11 / Figs. 5.12, 5.18: the U trap, its mouth towards the robots.
+    // The leader passes below the cup; the robots above it are dragged into the mouth.
+    let mut w = World::new(80.0, 50.0);
+    border(&mut w);
+    u_trap(&mut w);
+    w.leader(10.0, 28.0);
+    for (x, y) in [(4.0, 31.0), (8.0, 35.0), (3.0, 25.0), (12.0, 36.0)] {
+        w.robot(x, y);
+    }
+    w.save(dir, "u-trap.png")?;
+    let mut w = World::new(80.0, 50.0);
+    border(&mut w);
+    u_trap(&mut w);
+    w.leader(10.0, 28.0);
+    for (x, y) in [(4.0, 31.0), (8.0, 35.0), (12.0, 36.0)] {
+        w.differential(x, y);
+    }
+    w.save(dir, "u-trap-diff.png")?;
+    // Test 10 / Fig. 5.17: a long wall the leader passes sideways behind.
+    let mut w = World::new(70.0, 50.0);
+    border(&mut w);
+    w.rect(30.0, 12.0, 32.0, 38.0);
+    w.leader(22.0, 25.0);
+    w.robot(27.0, 25.0);
+    w.save(dir, "wall.png")?;
+    Ok(())
+}
+
+/// A one-pixel wall around the world.
+fn border(w: &mut World) {
+    #[allow(clippy::cast_precision_loss)]
+    let (wm, hm) = (f64::from(w.w) * MPP, f64::from(w.h) * MPP);
+    w.rect(0.0, 0.0, wm, 0.2);
+    w.rect(0.0, hm - 0.2, wm, hm);
+    w.rect(0.0, 0.0, 0.2, hm);
+    w.rect(wm - 0.2, 0.0, wm, hm);
+}
+
+/// The obstacle field of Figs. 5.10–5.11: discs and blocks between start and goal.
+fn field(wm: f64, hm: f64) -> World {
+    let mut w = World::new(wm, hm);
+    border(&mut w);
+    w.disc(24.0, 30.0, 3.0);
+    w.rect(22.0, 10.0, 26.0, 18.0);
+    w.disc(40.0, 20.0, 3.5);
+    w.rect(38.0, 32.0, 44.0, 36.0);
+    w.disc(55.0, 30.0, 2.5);
+    w.rect(54.0, 10.0, 57.0, 19.0);
+    w
+}
+
+/// A U-shaped cup with its mouth to the left: arms at y 19–20 and 30–31, back at x 39–40.
+fn u_trap(w: &mut World) {
+    w.rect(26.0, 19.0, 40.0, 20.0);
+    w.rect(26.0, 30.0, 40.0, 31.0);
+    w.rect(39.0, 19.0, 40.0, 31.0);
+}

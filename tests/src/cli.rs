@@ -1,0 +1,152 @@
+//! The `formica` command line: `formica run SCENARIO [options]`. Bad input
+//! exits with status 2 and one line `error: …`; nothing panics.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand, ValueEnum};
+use formica_core::config::TrackingMode;
+use formica_core::scenario::Scenario;
+
+use crate::figure::{self, FigureOptions};
+use crate::runner;
+
+/// Formica: robot formations held by potential fields, run headless.
+#[derive(Debug, Parser)]
+#[command(name = "formica", version, about)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// Subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run a scenario (.toml, or a bare .png/.bmp world) and report on it.
+    Run(RunArgs),
+}
+
+/// Track-log algorithm, as on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Tracking {
+    /// Always follow the leader itself.
+    Off,
+    /// Version I (Algorithm 1).
+    V1,
+    /// Version II (Algorithm 4).
+    V2,
+}
+
+/// `formica run` options.
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// Scenario file: .toml, .png or .bmp.
+    pub scenario: PathBuf,
+    /// Steps to run (default: the scenario's `steps`).
+    #[arg(long)]
+    pub steps: Option<u64>,
+    /// Seed of the random forces (default: the scenario's `seed`).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Track-log algorithm (default: the scenario's `tracking.mode`).
+    #[arg(long, value_enum)]
+    pub tracking: Option<Tracking>,
+    /// Write the metrics as JSON here.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Write a thesis-style figure of the run here (PNG).
+    #[arg(long)]
+    pub png: Option<PathBuf>,
+    /// Write the trajectory here (CSV: step,robot,x,y,heading; robot 0 is the leader).
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// Draw the sensor rays in the figure.
+    #[arg(long)]
+    pub rays: bool,
+}
+
+/// Runs the command line; returns the process exit code.
+#[must_use]
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    match cli.command {
+        Command::Run(args) => match run(&args) {
+            Ok(summary) => {
+                print!("{summary}");
+                ExitCode::SUCCESS
+            }
+            Err(message) => {
+                eprintln!("error: {}", message.replace('\n', " "));
+                ExitCode::from(2)
+            }
+        },
+    }
+}
+
+fn write_file(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    std::fs::write(path, bytes).map_err(|e| format!("{}: cannot write: {e}", path.display()))
+}
+
+/// Runs `formica run` and returns the human summary.
+///
+/// # Errors
+/// A one-line message naming the file and what is wrong.
+pub fn run(args: &RunArgs) -> Result<String, String> {
+    let mut scenario = Scenario::load(&args.scenario).map_err(|e| e.to_string())?;
+    if let Some(seed) = args.seed {
+        scenario.config.seed = seed;
+    }
+    if let Some(t) = args.tracking {
+        scenario.config.tracking.mode = match t {
+            Tracking::Off => TrackingMode::Off,
+            Tracking::V1 => TrackingMode::V1,
+            Tracking::V2 => TrackingMode::V2,
+        };
+    }
+    let mut sim = scenario.simulation().map_err(|e| e.to_string())?;
+    let steps = args.steps.unwrap_or(u64::from(scenario.config.steps));
+    let record = args.png.is_some() || args.csv.is_some();
+    let outcome = runner::run(&mut sim, steps, record);
+    let m = &outcome.metrics;
+    if let Some(path) = &args.json {
+        let text = serde_json::to_string_pretty(m).map_err(|e| e.to_string())?;
+        write_file(path, format!("{text}\n").as_bytes())?;
+    }
+    if let Some(path) = &args.csv {
+        write_file(
+            path,
+            crate::csv::trajectory_csv(&outcome.trajectory).as_bytes(),
+        )?;
+    }
+    if let Some(path) = &args.png {
+        let img = figure::render(&sim, &outcome.trajectory, FigureOptions { rays: args.rays });
+        let png = formica_core::scenario::encode_png(img.width(), img.height(), img.into_raw())?;
+        write_file(path, &png)?;
+    }
+    let opt = |x: Option<f64>| x.map_or_else(|| "n/a".into(), |v| format!("{v:.3} m"));
+    let goal = m.reached_goal.map_or_else(String::new, |n| {
+        format!("; {n}/{} robots in the goal", m.robots)
+    });
+    Ok(format!(
+        "{}: {} robots, {} steps ({:.1} s){goal}\n  collisions: {} robot pairs, {} robots with obstacles; min separation {}, min obstacle clearance {}\n  final energy {:.6}; tracking at end {}; trajectory hash {}\n",
+        m.scenario,
+        m.robots,
+        m.steps,
+        m.time_s,
+        m.robot_collisions,
+        m.obstacle_collisions,
+        opt(m.min_separation_m),
+        opt(m.min_obstacle_clearance_m),
+        m.final_energy,
+        m.tracking_at_end,
+        m.trajectory_hash,
+    ))
+}

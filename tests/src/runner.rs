@@ -1,0 +1,80 @@
+//! Runs a simulation for a number of steps, hashing every position and
+//! recording the trajectory and the metrics as it goes.
+
+use formica_core::hash::Fnv1a64;
+use formica_core::sim::Simulation;
+
+use crate::metrics::{Metrics, MetricsRecorder};
+
+/// Every body's centre and heading at every step: body 0 is the leader.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Trajectory {
+    /// Bodies per frame.
+    pub bodies: usize,
+    /// Frames, each `bodies` × (x, y, heading); frame 0 is the initial state.
+    pub frames: Vec<Vec<[f64; 3]>>,
+}
+
+impl Trajectory {
+    fn record(&mut self, sim: &Simulation) {
+        let mut frame = Vec::with_capacity(self.bodies);
+        let l = sim.leader().position;
+        frame.push([l.x, l.y, 0.0]);
+        for r in sim.robots() {
+            let c = r.body.center();
+            frame.push([c.x, c.y, r.body.heading()]);
+        }
+        self.frames.push(frame);
+    }
+
+    /// Path of one body over the run.
+    pub fn path(&self, body: usize) -> impl Iterator<Item = (f64, f64)> + '_ {
+        self.frames
+            .iter()
+            .filter_map(move |f| f.get(body).map(|p| (p[0], p[1])))
+    }
+}
+
+/// The outcome of a run.
+#[derive(Clone, Debug)]
+pub struct RunOutcome {
+    /// Metrics.
+    pub metrics: Metrics,
+    /// Trajectory (empty unless asked for).
+    pub trajectory: Trajectory,
+}
+
+/// Runs `sim` for `steps` steps; `record` keeps the trajectory.
+pub fn run(sim: &mut Simulation, steps: u64, record: bool) -> RunOutcome {
+    let mut hash = Fnv1a64::new();
+    let mut recorder = MetricsRecorder::new(sim);
+    let mut trajectory = Trajectory {
+        bodies: sim.robots().len() + 1,
+        frames: Vec::new(),
+    };
+    if record {
+        trajectory.record(sim);
+    }
+    for _ in 0..steps {
+        sim.step();
+        sim.hash_positions(&mut hash);
+        recorder.observe(sim);
+        if record {
+            trajectory.record(sim);
+        }
+    }
+    RunOutcome {
+        metrics: recorder.finish(sim, hash.finish()),
+        trajectory,
+    }
+}
+
+/// Just the trajectory hash of `steps` steps.
+pub fn trajectory_hash(sim: &mut Simulation, steps: u64) -> u64 {
+    let mut hash = Fnv1a64::new();
+    for _ in 0..steps {
+        sim.step();
+        sim.hash_positions(&mut hash);
+    }
+    hash.finish()
+}

@@ -1,0 +1,43 @@
+//! Helpers shared by the integration tests: loading the thesis scenarios of `worlds/`.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+use formica_core::scenario::Scenario;
+use formica_core::sim::Simulation;
+
+/// Path of a file in `worlds/`.
+pub fn world_path(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../worlds")
+        .join(name)
+}
+
+/// A scenario of `worlds/`.
+pub fn scenario(name: &str) -> Scenario {
+    Scenario::load(&world_path(name)).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// A simulation of a scenario of `worlds/`.
+pub fn sim(name: &str) -> Simulation {
+    scenario(name)
+        .simulation()
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Distances from every robot's control point to the leader.
+pub fn leader_distances(sim: &Simulation) -> Vec<f64> {
+    let l = sim.leader().position;
+    sim.robots()
+        .iter()
+        .map(|r| (r.body.control_point() - l).length())
+        .collect()
+}
+
+/// Largest control-point speed of any robot.
+pub fn max_speed(sim: &Simulation) -> f64 {
+    sim.robots()
+        .iter()
+        .map(|r| r.body.control_velocity().length())
+        .fold(0.0, f64::max)
+}
