@@ -177,7 +177,7 @@ mod tests {
         c.disc((20.0, 25.0), 5.0, [255, 0, 0, 255]);
         assert_eq!(c.image.get_pixel(20, 25).0, [255, 0, 0, 255]);
         assert_eq!(c.image.get_pixel(20, 32).0, [255, 255, 255, 255]);
-        c.dashed_line((0.0, 38.0), (40.0, 38.0), 1.0, [0, 0, 0, 255], 4.0, 4.0);
+        c.dashed_line((0.0, 38.0), (40.0, 38.0), 2.0, [0, 0, 0, 255], 4.0, 4.0);
         assert_eq!(c.image.get_pixel(1, 37).0[0], 0, "first dash");
         assert_eq!(c.image.get_pixel(6, 37).0[0], 255, "first gap");
     }

@@ -235,30 +235,32 @@ fn make(dir: &Path) -> Result<(), String> {
     }
     w.save(dir, "field-diff.png")?;
     // Tests 8, 11 / Figs. 5.12, 5.18: the U trap, its mouth towards the robots.
-    // The leader passes below the cup; the robots above it are dragged into the mouth.
+    // The robots start in the cup; the leader hurries round it to the goal behind.
     let mut w = World::new(80.0, 50.0);
     border(&mut w);
     u_trap(&mut w);
-    w.leader(10.0, 28.0);
-    for (x, y) in [(4.0, 31.0), (8.0, 35.0), (3.0, 25.0), (12.0, 36.0)] {
+    w.leader(21.0, 25.0);
+    for (x, y) in [(33.0, 25.0), (35.0, 22.5), (35.0, 27.5), (30.0, 26.0)] {
         w.robot(x, y);
     }
     w.save(dir, "u-trap.png")?;
     let mut w = World::new(80.0, 50.0);
     border(&mut w);
     u_trap(&mut w);
-    w.leader(10.0, 28.0);
-    for (x, y) in [(4.0, 31.0), (8.0, 35.0), (12.0, 36.0)] {
+    w.leader(21.0, 25.0);
+    for (x, y) in [(33.0, 25.0), (35.0, 22.5), (35.0, 27.5)] {
         w.differential(x, y);
     }
     w.save(dir, "u-trap-diff.png")?;
-    // Test 10 / Fig. 5.17: a long wall the leader passes sideways behind.
-    let mut w = World::new(70.0, 50.0);
+    // Test 10 / Fig. 5.17: an L-shaped wall; the robot sits in its inner corner
+    // while the leader goes over the wall and away sideways down its far side.
+    let mut w = World::new(60.0, 40.0);
     border(&mut w);
-    w.rect(30.0, 12.0, 32.0, 38.0);
-    w.leader(22.0, 25.0);
-    w.robot(27.0, 25.0);
-    w.save(dir, "wall.png")?;
+    w.rect(30.0, 8.0, 31.0, 32.0);
+    w.rect(16.0, 8.0, 31.0, 9.0);
+    w.leader(36.0, 24.0);
+    w.robot(27.0, 12.0);
+    w.save(dir, "l-wall.png")?;
     Ok(())
 }
 

@@ -1,0 +1,197 @@
+//! The `formica` command as a user meets it: real files in, real files out,
+//! and bad input answered with status 2 and one `error:` line naming the file.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use common::world_path;
+
+fn formica(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_formica"))
+        .args(args)
+        .output()
+        .expect("formica runs")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli");
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    dir.join(name)
+}
+
+fn assert_bad_input(out: &Output, names: &str, says: &str) {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "status for {names}: {stderr}");
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "one line: {stderr}");
+    assert!(lines[0].starts_with("error: "), "{stderr}");
+    assert!(lines[0].contains(names), "names {names}: {stderr}");
+    assert!(lines[0].contains(says), "says {says}: {stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
+#[test]
+fn run_writes_metrics_figure_and_trajectory() {
+    let (json, png, csv) = (scratch("t8.json"), scratch("t8.png"), scratch("t8.csv"));
+    let scenario = world_path("test8.toml");
+    let out = formica(&[
+        "run",
+        scenario.to_str().expect("utf-8"),
+        "--steps",
+        "300",
+        "--json",
+        json.to_str().expect("utf-8"),
+        "--png",
+        png.to_str().expect("utf-8"),
+        "--csv",
+        csv.to_str().expect("utf-8"),
+        "--rays",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("test8: 4 robots, 300 steps"));
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).expect("json written"))
+            .expect("valid JSON");
+    for key in [
+        "scenario",
+        "steps",
+        "time_s",
+        "robots",
+        "reached_goal",
+        "robot_collisions",
+        "obstacle_collisions",
+        "min_separation_m",
+        "min_obstacle_clearance_m",
+        "final_energy",
+        "trajectory_hash",
+    ] {
+        assert!(m.get(key).is_some(), "metrics key {key}: {m}");
+    }
+    assert_eq!(m["steps"], 300);
+    assert_eq!(m["robots"], 4);
+    assert_eq!(m["trajectory_hash"].as_str().map(str::len), Some(16));
+    let img = image::open(&png).expect("a PNG").to_rgba8();
+    assert!(
+        img.pixels()
+            .any(|p| p.0[0] > 200 && p.0[1] < 60 && p.0[2] < 60),
+        "a red leader is drawn"
+    );
+    assert!(
+        img.pixels().any(|p| p.0[1] > 150 && p.0[0] < 60),
+        "green robots are drawn"
+    );
+    let text = std::fs::read_to_string(&csv).expect("csv written");
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("step,robot,x,y,heading"));
+    assert_eq!(text.lines().count(), 1 + 301 * 5, "301 frames of 5 bodies");
+}
+
+#[test]
+fn overrides_change_the_run_and_a_bare_bitmap_is_a_scenario() {
+    let scenario = world_path("test5.toml");
+    let s = scenario.to_str().expect("utf-8");
+    let hash = |args: &[&str]| {
+        let out = formica(args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stdout)
+            .rsplit(' ')
+            .next()
+            .unwrap_or_default()
+            .trim()
+            .to_string()
+    };
+    assert_eq!(
+        hash(&["run", s, "--steps", "100"]),
+        hash(&["run", s, "--steps", "100"])
+    );
+    assert_ne!(
+        hash(&["run", s, "--steps", "100"]),
+        hash(&["run", s, "--steps", "100", "--seed", "99"])
+    );
+    let trap = world_path("test8-trap.toml");
+    let t = trap.to_str().expect("utf-8");
+    assert_ne!(
+        hash(&["run", t, "--steps", "3000"]),
+        hash(&["run", t, "--steps", "3000", "--tracking", "v2"])
+    );
+    let bmp = world_path("field.png");
+    let out = formica(&["run", bmp.to_str().expect("utf-8"), "--steps", "50"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).starts_with("field: 4 robots"));
+}
+
+fn write(name: &str, bytes: &[u8]) -> PathBuf {
+    let p = scratch(name);
+    std::fs::write(&p, bytes).expect("write");
+    p
+}
+
+fn png_of(w: u32, h: u32, paint: &[((u32, u32), [u8; 3])]) -> Vec<u8> {
+    let mut img = image::RgbaImage::from_pixel(w, h, image::Rgba([255, 255, 255, 255]));
+    for &((x, y), [r, g, b]) in paint {
+        img.put_pixel(x, y, image::Rgba([r, g, b, 255]));
+    }
+    let mut out = std::io::Cursor::new(Vec::new());
+    img.write_to(&mut out, image::ImageFormat::Png)
+        .expect("encode");
+    out.into_inner()
+}
+
+fn run_path(p: &Path) -> Output {
+    formica(&["run", p.to_str().expect("utf-8"), "--steps", "10"])
+}
+
+#[test]
+fn bad_input_exits_2_with_one_line_naming_the_file() {
+    let missing = scratch("nope.toml");
+    assert_bad_input(&run_path(&missing), "nope.toml", "cannot read");
+    let broken = write("broken.png", b"\x89PNG\r\n\x1a\n not really a png");
+    assert_bad_input(&run_path(&broken), "broken.png", "broken image");
+    let text = write("text.png", b"hello");
+    assert_bad_input(&run_path(&text), "text.png", "not a PNG or BMP");
+    let no_leader = write("no-leader.png", &png_of(20, 20, &[((5, 5), [0, 255, 0])]));
+    assert_bad_input(&run_path(&no_leader), "no-leader.png", "no leader");
+    let inside = write(
+        "inside.png",
+        &png_of(
+            20,
+            20,
+            &[
+                ((2, 2), [255, 0, 0]),
+                ((10, 10), [0, 255, 0]),
+                ((11, 10), [0, 0, 0]),
+            ],
+        ),
+    );
+    assert_bad_input(&run_path(&inside), "inside.png", "inside an obstacle");
+    let bad_toml = write("bad.toml", b"name = \"x\"\n[robot\nradius = 1\n");
+    assert_bad_input(&run_path(&bad_toml), "bad.toml:2", "");
+    let unknown = write(
+        "unknown.toml",
+        b"world = \"no-leader.png\"\n[leader]\nspeed = 1.0\nturbo = true\n",
+    );
+    assert_bad_input(&run_path(&unknown), "unknown.toml:4", "turbo");
+    let wrong = write(
+        "wrong.toml",
+        b"world = \"x.png\"\n[obstacles]\neta = \"strong\"\n",
+    );
+    assert_bad_input(&run_path(&wrong), "wrong.toml:3", "obstacles.eta");
+    let no_world = write("noworld.toml", b"name = \"x\"\n");
+    assert_bad_input(&run_path(&no_world), "noworld.toml", "world");
+    let txt = write("scenario.txt", b"");
+    assert_bad_input(&run_path(&txt), "scenario.txt", "expected a .toml");
+}

@@ -1,0 +1,38 @@
+//! Determinism: one scenario gives one trajectory, bit for bit. The golden
+//! hashes below were recorded from this code on x86_64; the wasm build must
+//! reproduce them (DESIGN.md), and any change to the model's arithmetic shows
+//! here first. Update them only for a deliberate change of the model.
+
+mod common;
+
+use common::{scenario, sim};
+use formica_headless::runner::trajectory_hash;
+
+/// (scenario, steps, FNV-1a 64 of every position at every step).
+const GOLDEN: [(&str, u64, u64); 3] = [
+    ("test1.toml", 2000, GOLDEN_TEST1),
+    ("test5.toml", 2000, GOLDEN_TEST5),
+    ("test11.toml", 3000, GOLDEN_TEST11),
+];
+const GOLDEN_TEST1: u64 = 0xd55a_7ffe_e209_36f1;
+const GOLDEN_TEST5: u64 = 0xe96b_581a_429f_85fb;
+const GOLDEN_TEST11: u64 = 0x5328_24ef_429a_b694;
+
+#[test]
+fn golden_trajectory_hashes_are_stable() {
+    for (name, steps, golden) in GOLDEN {
+        let hash = trajectory_hash(&mut sim(name), steps);
+        assert_eq!(hash, golden, "{name}: trajectory hash {hash:#018x}");
+    }
+}
+
+#[test]
+fn the_same_run_twice_is_identical_and_the_seed_matters() {
+    let a = trajectory_hash(&mut sim("test5.toml"), 500);
+    let b = trajectory_hash(&mut sim("test5.toml"), 500);
+    assert_eq!(a, b);
+    let mut other = scenario("test5.toml");
+    other.config.seed += 1;
+    let c = trajectory_hash(&mut other.simulation().expect("valid"), 500);
+    assert_ne!(a, c, "another seed, other random forces");
+}

@@ -1,0 +1,120 @@
+//! Obstacle avoidance and the track log against the thesis' Tests 8–12:
+//! no collisions, the U trap with and without Version II, Version I's false
+//! clearance, non-holonomic robots following the track.
+
+mod common;
+
+use common::{scenario, sim};
+use formica_core::tracklog::Cap;
+use formica_headless::runner::run;
+
+fn outcome(name: &str) -> formica_headless::metrics::Metrics {
+    let mut s = sim(name);
+    let steps = u64::from(s.config().steps);
+    run(&mut s, steps, false).metrics
+}
+
+#[test]
+fn obstacle_runs_have_no_collisions() {
+    for name in [
+        "test8.toml",
+        "test8-1.toml",
+        "test8-trap.toml",
+        "test9.toml",
+        "test10.toml",
+        "test11.toml",
+        "test12.toml",
+    ] {
+        let m = outcome(name);
+        assert_eq!(
+            m.obstacle_collisions, 0,
+            "{name}: robots touched obstacles: {m:?}"
+        );
+        assert_eq!(
+            m.robot_collisions, 0,
+            "{name}: robots touched each other: {m:?}"
+        );
+        assert!(
+            m.min_obstacle_clearance_m.is_some_and(|c| c > 0.0),
+            "{name}: {m:?}"
+        );
+    }
+}
+
+#[test]
+fn obstacle_fields_are_crossed_to_the_goal() {
+    for name in ["test8.toml", "test8-1.toml", "test9.toml"] {
+        let m = outcome(name);
+        assert_eq!(m.reached_goal, Some(m.robots), "{name}: {m:?}");
+    }
+}
+
+#[test]
+fn plain_repulsion_stays_trapped_where_version_two_escapes() {
+    let plain = outcome("test8-trap.toml");
+    assert_eq!(
+        plain.reached_goal,
+        Some(0),
+        "plain repulsion leaves the formation in the U trap: {plain:?}"
+    );
+    let tracked = outcome("test11.toml");
+    assert_eq!(
+        tracked.reached_goal,
+        Some(tracked.robots),
+        "Version II brings every robot to the goal: {tracked:?}"
+    );
+    // The same world and parameters, only the tracking differs.
+    let (a, b) = (scenario("test8-trap.toml"), scenario("test11.toml"));
+    assert_eq!(a.world, b.world);
+    assert_eq!(a.config.potential, b.config.potential);
+}
+
+#[test]
+fn version_one_takes_points_behind_the_wall_for_clear_and_stays_behind() {
+    let mut s = sim("test10.toml");
+    let (mut false_clear, mut switches) = (0, 0);
+    let mut last = Cap::Leader;
+    for _ in 0..s.config().steps {
+        s.step();
+        let r = &s.robots()[0];
+        if r.cap != last {
+            switches += 1;
+            last = r.cap;
+        }
+        // The CAP passed the clearance test, yet the straight way to it crosses the wall.
+        let q = r.body.control_point();
+        let p = s.attraction_point(0);
+        let d = (p - q).length();
+        if d > 0.0 && s.grid().raycast(q, (p - q) / d, d).hit {
+            false_clear += 1;
+        }
+    }
+    let goal = s.config().goal.clone().expect("goal");
+    let end = s.robots()[0].body.center();
+    let to_goal = (end - formica_core::DVec2::new(goal.center[0], goal.center[1])).length();
+    assert!(
+        to_goal > goal.radius,
+        "the robot stays behind the wall, {to_goal} m from the goal"
+    );
+    assert!(
+        false_clear > 1000,
+        "steps with a CAP behind the wall: {false_clear}"
+    );
+    assert!(switches > 10, "the CAP keeps switching: {switches}");
+}
+
+#[test]
+fn differential_robots_follow_the_track_log_out_of_the_trap() {
+    let m = outcome("test12.toml");
+    assert_eq!(m.robots, 3);
+    assert_eq!(m.reached_goal, Some(3), "{m:?}");
+    let mut plain = scenario("test12.toml");
+    plain.config.tracking.mode = formica_core::config::TrackingMode::Off;
+    let mut s = plain.simulation().expect("valid");
+    let steps = u64::from(plain.config.steps);
+    let m = run(&mut s, steps, false).metrics;
+    assert!(
+        m.reached_goal.is_some_and(|n| n < 3),
+        "without the track log they stay trapped: {m:?}"
+    );
+}
