@@ -34,11 +34,11 @@ impl Canvas {
         }
         let a = (alpha.min(1.0) * f64::from(colour[3]) / 255.0).clamp(0.0, 1.0);
         let p = self.image.get_pixel_mut(x, y);
-        for c in 0..3 {
-            let mixed = f64::from(p.0[c]).mul_add(1.0 - a, f64::from(colour[c]) * a);
+        for (channel, &target) in p.0.iter_mut().zip(&colour).take(3) {
+            let mixed = f64::from(*channel).mul_add(1.0 - a, f64::from(target) * a);
             #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
             {
-                p.0[c] = mixed.round().clamp(0.0, 255.0) as u8;
+                *channel = mixed.round().clamp(0.0, 255.0) as u8;
             }
         }
         p.0[3] = 255;

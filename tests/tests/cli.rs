@@ -1,5 +1,6 @@
 //! The `formica` command as a user meets it: real files in, real files out,
 //! and bad input answered with status 2 and one `error:` line naming the file.
+#![allow(clippy::expect_used, clippy::unwrap_used)] // tests: a failed expectation is a failed test
 
 mod common;
 

@@ -1,6 +1,7 @@
 //! The formation framework of chapter 2 against the thesis' Tests 1–7: the
 //! potentials' equilibria, Lyapunov decrease, conservation without
 //! dissipation and chaos, Brownian cohesion, the hierarchy, non-holonomic robots.
+#![allow(clippy::expect_used, clippy::unwrap_used)] // tests: a failed expectation is a failed test
 
 mod common;
 
