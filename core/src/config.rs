@@ -356,37 +356,38 @@ impl core::fmt::Display for ConfigError {
     }
 }
 
-fn positive(key: &str, value: f64) -> Result<(), ConfigError> {
-    if value.is_finite() && value > 0.0 {
+/// `Ok` when `ok`, else an error on `key` saying the value must be `domain`.
+fn check(key: &str, value: f64, ok: bool, domain: &str) -> Result<(), ConfigError> {
+    if ok {
         Ok(())
     } else {
         Err(ConfigError {
             key: key.into(),
-            message: format!("must be a finite number above 0, got {value}"),
+            message: format!("must be {domain}, got {value}"),
         })
     }
+}
+
+fn positive(key: &str, value: f64) -> Result<(), ConfigError> {
+    check(
+        key,
+        value,
+        value.is_finite() && value > 0.0,
+        "a finite number above 0",
+    )
 }
 
 fn non_negative(key: &str, value: f64) -> Result<(), ConfigError> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(())
-    } else {
-        Err(ConfigError {
-            key: key.into(),
-            message: format!("must be a finite number ≥ 0, got {value}"),
-        })
-    }
+    check(
+        key,
+        value,
+        value.is_finite() && value >= 0.0,
+        "a finite number ≥ 0",
+    )
 }
 
 fn finite(key: &str, value: f64) -> Result<(), ConfigError> {
-    if value.is_finite() {
-        Ok(())
-    } else {
-        Err(ConfigError {
-            key: key.into(),
-            message: format!("must be finite, got {value}"),
-        })
-    }
+    check(key, value, value.is_finite(), "finite")
 }
 
 fn link(key: &str, p: &LinkParams, kind: PotentialKind) -> Result<(), ConfigError> {

@@ -521,3 +521,67 @@ impl Simulation {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bitmap::Placement;
+
+    fn walled(is_virtual: bool) -> Simulation {
+        let mut grid = ObstacleGrid::new(200, 100, 0.1);
+        for row in 0..100 {
+            grid.set(120, row, true); // a wall at x = 12 m
+        }
+        let mut c = Config::default();
+        c.leader.is_virtual = is_virtual;
+        c.leader.speed = 2.0;
+        let robots = alloc::vec![Placement {
+            position: DVec2::new(3.0, 5.0),
+            kind: RobotKind::Holonomic,
+            group: None,
+            pixel: (0, 0)
+        }];
+        Simulation::new(
+            &c,
+            World {
+                grid,
+                leader: DVec2::new(6.0, 5.0),
+                robots,
+            },
+        )
+        .expect("valid")
+    }
+
+    #[test]
+    fn velocity_command_drives_the_leader_and_obstacles_stop_it_unless_virtual() {
+        let mut real = walled(false);
+        let mut ghost = walled(true);
+        for s in [&mut real, &mut ghost] {
+            s.set_leader_velocity(DVec2::new(2.0, 0.0));
+            s.run(1500);
+        }
+        let x = real.leader().position.x;
+        assert!(
+            x > 8.0 && x < 12.0 - real.config().robot.radius,
+            "the leader is held off the wall: x = {x}"
+        );
+        assert!(
+            ghost.leader().position.x > 20.0,
+            "a virtual leader passes through: {}",
+            ghost.leader().position.x
+        );
+        assert!(
+            real.robots()[0].body.center().x > 3.5,
+            "the follower followed"
+        );
+    }
+
+    #[test]
+    fn non_finite_command_holds_the_leader() {
+        let mut s = walled(false);
+        s.set_leader_velocity(DVec2::new(f64::NAN, 1.0));
+        s.run(100);
+        assert!(s.leader().position.is_finite());
+        assert_eq!(s.leader().drive, Drive::Hold);
+    }
+}

@@ -195,3 +195,70 @@ impl View {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bitmap::{Placement, World};
+    use crate::config::{Config, RobotKind};
+    use crate::grid::ObstacleGrid;
+    use glam::DVec2;
+
+    fn sim() -> Simulation {
+        let mut grid = ObstacleGrid::new(100, 100, 0.1);
+        grid.set(50, 50, true);
+        let robots = [
+            (2.0, 2.0, RobotKind::Holonomic),
+            (8.0, 2.0, RobotKind::Differential),
+        ]
+        .map(|(x, y, kind)| Placement {
+            position: DVec2::new(x, y),
+            kind,
+            group: None,
+            pixel: (0, 0),
+        })
+        .to_vec();
+        let world = World {
+            grid,
+            leader: DVec2::new(5.0, 5.0),
+            robots,
+        };
+        Simulation::new(&Config::default(), world).expect("valid")
+    }
+
+    #[test]
+    fn view_holds_every_body_link_and_ray_in_flat_arrays() {
+        let mut s = sim();
+        s.run(10);
+        let mut v = View::default();
+        v.fill(&s);
+        assert_eq!(v.bodies(), 3);
+        assert_eq!(v.center.len(), 6);
+        assert_eq!(
+            v.body_kind,
+            [
+                BodyKind::Leader as u32,
+                BodyKind::Holonomic as u32,
+                BodyKind::Differential as u32
+            ]
+        );
+        #[allow(clippy::cast_possible_truncation)]
+        let leader = [s.leader().position.x as f32, s.leader().position.y as f32];
+        assert_eq!(&v.center[..2], &leader);
+        // The differential robot's control point is its HP, ahead of its centre.
+        assert!((v.control[4] - v.center[4]).hypot(v.control[5] - v.center[5]) > 0.2);
+        // Two leader links and one pair link, ends as body indices.
+        assert_eq!(v.link_ends, [1, 0, 2, 0, 1, 2]);
+        assert_eq!(v.link_class, [0, 0, 1]);
+        // Eight rays for each of the three bodies.
+        assert_eq!(v.rays_per_body, 8);
+        assert_eq!(v.ray_body, [0, 1, 2]);
+        assert_eq!(v.ray_segment.len(), 3 * 8 * 4);
+        assert!(!v.track.is_empty());
+        // Refilling reuses the arrays and gives the same sizes.
+        s.step();
+        v.fill(&s);
+        assert_eq!(v.center.len(), 6);
+        assert_eq!(v.step, 11);
+    }
+}

@@ -47,9 +47,9 @@ impl Frame {
     }
 }
 
-/// Figure pixels per bitmap pixel: long side near 1200 pixels, never below one.
-fn zoom(width: u32, height: u32) -> u32 {
-    (1200 / width.max(height).max(1)).clamp(1, 16)
+/// Figure pixels per bitmap pixel: the long side near 1200 pixels.
+fn zoom(width: u32, height: u32) -> f64 {
+    (1200.0 / f64::from(width.max(height).max(1))).clamp(1.0, 16.0)
 }
 
 /// Draws `sim`'s current state over the tracks of `trajectory`.
@@ -61,20 +61,23 @@ pub fn render(
 ) -> image::RgbaImage {
     let grid = sim.grid();
     let z = zoom(grid.width(), grid.height());
-    let (w, h) = (grid.width() * z, grid.height() * z);
+    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    let (w, h) = (
+        (f64::from(grid.width()) * z).round() as u32,
+        (f64::from(grid.height()) * z).round() as u32,
+    );
     let mut canvas = Canvas::new(w, h, WHITE);
     let frame = Frame {
-        scale: f64::from(z) / grid.meters_per_pixel(),
+        scale: z / grid.meters_per_pixel(),
         height: f64::from(h),
     };
-    let zi = i64::from(z);
+    #[allow(clippy::cast_possible_truncation, clippy::cast_precision_loss)]
+    let edge = |i: usize| (i as f64 * z).round() as i64;
+    let gw = grid.width() as usize;
     for (i, &obstacle) in grid.cells().iter().enumerate() {
         if obstacle {
-            let (col, row) = (
-                (i % grid.width() as usize) as i64,
-                (i / grid.width() as usize) as i64,
-            );
-            canvas.fill_rect(col * zi, row * zi, (col + 1) * zi, (row + 1) * zi, BLACK);
+            let (col, row) = (i % gw, i / gw);
+            canvas.fill_rect(edge(col), edge(row), edge(col + 1), edge(row + 1), BLACK);
         }
     }
     if let Some(goal) = &sim.config().goal {
@@ -113,6 +116,14 @@ pub fn render(
 }
 
 fn draw_links(canvas: &mut Canvas, frame: &Frame, view: &View, width: f64) {
+    // Hundreds of links would paint the formation solid: fade them as they multiply.
+    #[allow(
+        clippy::cast_precision_loss,
+        clippy::cast_possible_truncation,
+        clippy::cast_sign_loss
+    )]
+    let alpha =
+        (200.0 * (60.0 / view.link_state.len().max(1) as f64).sqrt()).clamp(50.0, 200.0) as u8;
     for (k, ends) in view.link_ends.chunks_exact(2).enumerate() {
         let state = view.link_state[k];
         if state == LinkState::OutOfRange as u32 {
@@ -135,7 +146,7 @@ fn draw_links(canvas: &mut Canvas, frame: &Frame, view: &View, width: f64) {
                     colour,
                 )
             };
-        let colour = [colour[0], colour[1], colour[2], 200];
+        let colour = [colour[0], colour[1], colour[2], alpha];
         if state == LinkState::Broken as u32 {
             canvas.dashed_line(pa, pb, width, colour, 6.0 * width, 4.0 * width);
         } else {

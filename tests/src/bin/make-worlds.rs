@@ -154,26 +154,39 @@ fn main() -> std::process::ExitCode {
 fn make(dir: &Path) -> Result<(), String> {
     // Test 1 / Fig. 5.1: equilibria of 3, 4, 5 and 16 robots.
     for (n, size) in [(3usize, 30.0), (4, 30.0), (5, 30.0), (16, 40.0)] {
-        let mut w = World::new(size, size);
-        w.leader(size / 2.0, size / 2.0);
-        w.cloud(size / 2.0, size / 2.0, n, 3.0, GREEN);
-        w.save(dir, &format!("free-{n}.png"))?;
+        let name = format!("free-{n}.png");
+        swarm(
+            dir,
+            &name,
+            (size, size),
+            (size / 2.0, size / 2.0),
+            n,
+            3.0,
+            GREEN,
+        )?;
     }
     // Fig. 5.2: 45 robots.
-    let mut w = World::new(70.0, 70.0);
-    w.leader(35.0, 35.0);
-    w.cloud(35.0, 35.0, 45, 3.5, GREEN);
-    w.save(dir, "free-45.png")?;
+    swarm(
+        dir,
+        "free-45.png",
+        (50.0, 50.0),
+        (25.0, 25.0),
+        45,
+        3.5,
+        GREEN,
+    )?;
     // Test 2 / Fig. 5.3: 24 robots and the leader.
-    let mut w = World::new(40.0, 40.0);
-    w.leader(20.0, 20.0);
-    w.cloud(20.0, 20.0, 24, 2.6, GREEN);
-    w.save(dir, "free-24.png")?;
+    swarm(
+        dir,
+        "free-24.png",
+        (40.0, 40.0),
+        (20.0, 20.0),
+        24,
+        2.6,
+        GREEN,
+    )?;
     // Test 3 / Fig. 5.4: 7 robots that settle and then follow a moving leader.
-    let mut w = World::new(60.0, 40.0);
-    w.leader(15.0, 20.0);
-    w.cloud(15.0, 20.0, 7, 4.0, GREEN);
-    w.save(dir, "free-7.png")?;
+    swarm(dir, "free-7.png", (60.0, 40.0), (15.0, 20.0), 7, 4.0, GREEN)?;
     // Test 4 / Fig. 5.5: two robots and a static leader, no dissipation.
     let mut w = World::new(30.0, 30.0);
     w.leader(15.0, 15.0);
@@ -181,10 +194,15 @@ fn make(dir: &Path) -> Result<(), String> {
     w.robot(19.0, 8.0);
     w.save(dir, "three-body.png")?;
     // Test 5 / Fig. 5.6: 22 robots and the leader.
-    let mut w = World::new(50.0, 50.0);
-    w.leader(25.0, 25.0);
-    w.cloud(25.0, 25.0, 22, 3.0, GREEN);
-    w.save(dir, "free-22.png")?;
+    swarm(
+        dir,
+        "free-22.png",
+        (50.0, 50.0),
+        (25.0, 25.0),
+        22,
+        3.0,
+        GREEN,
+    )?;
     // Test 6 / Fig. 5.7: four groups of seven around the operator's leader.
     let mut w = World::new(60.0, 60.0);
     w.leader(30.0, 30.0);
@@ -203,15 +221,17 @@ fn make(dir: &Path) -> Result<(), String> {
     }
     w.save(dir, "hierarchy.png")?;
     // Test 7a / Fig. 5.8: 20 differential robots.
-    let mut w = World::new(50.0, 50.0);
-    w.leader(25.0, 25.0);
-    w.cloud(25.0, 25.0, 20, 4.0, BLUE);
-    w.save(dir, "diff-20.png")?;
+    swarm(
+        dir,
+        "diff-20.png",
+        (50.0, 50.0),
+        (25.0, 25.0),
+        20,
+        4.0,
+        BLUE,
+    )?;
     // Test 7b / Fig. 5.9: 6 differential robots following.
-    let mut w = World::new(60.0, 40.0);
-    w.leader(12.0, 20.0);
-    w.cloud(12.0, 20.0, 6, 3.5, BLUE);
-    w.save(dir, "diff-6.png")?;
+    swarm(dir, "diff-6.png", (60.0, 40.0), (12.0, 20.0), 6, 3.5, BLUE)?;
     // Tests 8, 9 / Figs. 5.10, 5.11, 5.13: an obstacle field.
     let mut w = field(80.0, 50.0);
     w.leader(8.0, 25.0);
@@ -236,22 +256,18 @@ fn make(dir: &Path) -> Result<(), String> {
     w.save(dir, "field-diff.png")?;
     // Tests 8, 11 / Figs. 5.12, 5.18: the U trap, its mouth towards the robots.
     // The robots start in the cup; the leader hurries round it to the goal behind.
-    let mut w = World::new(80.0, 50.0);
-    border(&mut w);
-    u_trap(&mut w);
-    w.leader(21.0, 25.0);
-    for (x, y) in [(33.0, 25.0), (35.0, 22.5), (35.0, 27.5), (30.0, 26.0)] {
-        w.robot(x, y);
-    }
-    w.save(dir, "u-trap.png")?;
-    let mut w = World::new(80.0, 50.0);
-    border(&mut w);
-    u_trap(&mut w);
-    w.leader(21.0, 25.0);
-    for (x, y) in [(33.0, 25.0), (35.0, 22.5), (35.0, 27.5)] {
-        w.differential(x, y);
-    }
-    w.save(dir, "u-trap-diff.png")?;
+    trap_world(
+        dir,
+        "u-trap.png",
+        &[(33.0, 25.0), (35.0, 22.5), (35.0, 27.5), (30.0, 26.0)],
+        GREEN,
+    )?;
+    trap_world(
+        dir,
+        "u-trap-diff.png",
+        &[(33.0, 25.0), (35.0, 22.5), (35.0, 27.5)],
+        BLUE,
+    )?;
     // Test 10 / Fig. 5.17: an L-shaped wall; the robot sits in its inner corner
     // while the leader goes over the wall and away sideways down its far side.
     let mut w = World::new(60.0, 40.0);
@@ -262,6 +278,39 @@ fn make(dir: &Path) -> Result<(), String> {
     w.robot(27.0, 12.0);
     w.save(dir, "l-wall.png")?;
     Ok(())
+}
+
+/// A world with no obstacle: the leader and `n` robots of `colour` round it.
+fn swarm(
+    dir: &Path,
+    name: &str,
+    size: (f64, f64),
+    leader: (f64, f64),
+    n: usize,
+    spacing: f64,
+    colour: [u8; 3],
+) -> Result<(), String> {
+    let mut w = World::new(size.0, size.1);
+    w.leader(leader.0, leader.1);
+    w.cloud(leader.0, leader.1, n, spacing, colour);
+    w.save(dir, name)
+}
+
+/// The U trap with robots of `colour` in the cup and the leader at its mouth.
+fn trap_world(
+    dir: &Path,
+    name: &str,
+    robots: &[(f64, f64)],
+    colour: [u8; 3],
+) -> Result<(), String> {
+    let mut w = World::new(80.0, 50.0);
+    border(&mut w);
+    u_trap(&mut w);
+    w.leader(21.0, 25.0);
+    for &(x, y) in robots {
+        w.body(x, y, colour);
+    }
+    w.save(dir, name)
 }
 
 /// A one-pixel wall around the world.
