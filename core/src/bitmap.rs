@@ -21,7 +21,7 @@ const MATCH_DISTANCE_SQ: i32 = 110 * 110;
 const DARK: u8 = 70;
 
 /// What a pixel means.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum PixelClass {
     /// Free space.
     Free,
@@ -163,6 +163,264 @@ fn dist_sq(a: [u8; 3], b: [u8; 3]) -> i32 {
         .sum()
 }
 
+/// The world as the bitmap convention sees it: one class per pixel, row 0 at
+/// the top. This is what an editor paints and what a share link carries.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ClassMap {
+    width: u32,
+    height: u32,
+    classes: Vec<PixelClass>,
+}
+
+impl PixelClass {
+    /// A compact code: 0 free, 1 obstacle, 2 leader, 3 robot, 4 differential, 5 + g group g.
+    #[must_use]
+    pub fn code(self) -> u8 {
+        match self {
+            Self::Free => 0,
+            Self::Obstacle => 1,
+            Self::Leader => 2,
+            Self::Robot => 3,
+            Self::Differential => 4,
+            Self::Group(g) => 5u8.saturating_add(g),
+        }
+    }
+
+    /// The class of a code; unknown codes are `None`.
+    #[must_use]
+    pub fn from_code(code: u8) -> Option<Self> {
+        Some(match code {
+            0 => Self::Free,
+            1 => Self::Obstacle,
+            2 => Self::Leader,
+            3 => Self::Robot,
+            4 => Self::Differential,
+            g => Self::Group(g - 5),
+        })
+    }
+}
+
+fn check_size(width: u32, height: u32) -> Result<usize, WorldError> {
+    if width == 0 || height == 0 || width > MAX_SIDE || height > MAX_SIDE {
+        return Err(WorldError::BadSize { width, height });
+    }
+    Ok(width as usize * height as usize)
+}
+
+impl ClassMap {
+    /// An all-free map.
+    ///
+    /// # Errors
+    /// A side of 0 or above [`MAX_SIDE`].
+    pub fn new(width: u32, height: u32) -> Result<Self, WorldError> {
+        let n = check_size(width, height)?;
+        Ok(Self {
+            width,
+            height,
+            classes: vec![PixelClass::Free; n],
+        })
+    }
+
+    /// Classifies an RGBA8 buffer.
+    ///
+    /// # Errors
+    /// Bad size or a buffer that does not match it.
+    pub fn from_rgba(
+        width: u32,
+        height: u32,
+        rgba: &[u8],
+        palette: &Palette,
+    ) -> Result<Self, WorldError> {
+        let n = check_size(width, height)?;
+        if rgba.len() != n * 4 {
+            return Err(WorldError::BadBuffer);
+        }
+        let classes = rgba
+            .chunks_exact(4)
+            .map(|px| palette.classify([px[0], px[1], px[2], px[3]]))
+            .collect();
+        Ok(Self {
+            width,
+            height,
+            classes,
+        })
+    }
+
+    /// A map from class codes (see [`PixelClass::code`]).
+    ///
+    /// # Errors
+    /// Bad size, or a code count that does not match it.
+    pub fn from_codes(width: u32, height: u32, codes: &[u8]) -> Result<Self, WorldError> {
+        let n = check_size(width, height)?;
+        if codes.len() != n {
+            return Err(WorldError::BadBuffer);
+        }
+        let classes = codes
+            .iter()
+            .map(|&c| PixelClass::from_code(c).unwrap_or(PixelClass::Free))
+            .collect();
+        Ok(Self {
+            width,
+            height,
+            classes,
+        })
+    }
+
+    /// Width in pixels.
+    #[must_use]
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// Height in pixels.
+    #[must_use]
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// Class codes, row-major.
+    #[must_use]
+    pub fn codes(&self) -> Vec<u8> {
+        self.classes.iter().map(|c| c.code()).collect()
+    }
+
+    /// The class at (col, row); outside is free.
+    #[must_use]
+    pub fn get(&self, col: u32, row: u32) -> PixelClass {
+        if col < self.width && row < self.height {
+            self.classes[row as usize * self.width as usize + col as usize]
+        } else {
+            PixelClass::Free
+        }
+    }
+
+    /// Sets (col, row); outside is ignored.
+    pub fn set(&mut self, col: u32, row: u32, class: PixelClass) {
+        if col < self.width && row < self.height {
+            self.classes[row as usize * self.width as usize + col as usize] = class;
+        }
+    }
+
+    /// Paints a disc of `radius` pixels centred on pixel (col, row).
+    /// Returns the pixels changed, as (col, row).
+    pub fn paint_disc(
+        &mut self,
+        col: f64,
+        row: f64,
+        radius: f64,
+        class: PixelClass,
+    ) -> Vec<(u32, u32)> {
+        let mut changed = Vec::new();
+        if !(col.is_finite() && row.is_finite() && radius.is_finite()) {
+            return changed;
+        }
+        let r = radius.max(0.5);
+        #[allow(clippy::cast_possible_truncation)]
+        let (c0, c1, r0, r1) = (
+            crate::math::floor(col - r) as i64,
+            crate::math::floor(col + r) as i64,
+            crate::math::floor(row - r) as i64,
+            crate::math::floor(row + r) as i64,
+        );
+        for y in r0.max(0)..=r1.min(i64::from(self.height) - 1) {
+            for x in c0.max(0)..=c1.min(i64::from(self.width) - 1) {
+                #[allow(clippy::cast_precision_loss)]
+                let (dx, dy) = (x as f64 + 0.5 - col, y as f64 + 0.5 - row);
+                #[allow(clippy::cast_sign_loss, clippy::cast_possible_truncation)]
+                let (cx, cy) = (x as u32, y as u32);
+                if dx * dx + dy * dy <= r * r && self.get(cx, cy) != class {
+                    self.set(cx, cy, class);
+                    changed.push((cx, cy));
+                }
+            }
+        }
+        changed
+    }
+
+    /// Canonical RGBA8 of the map: the class colours, group colours from `groups`.
+    #[must_use]
+    pub fn to_rgba(&self, groups: &[[u8; 3]]) -> Vec<u8> {
+        let mut out = Vec::with_capacity(self.classes.len() * 4);
+        for c in &self.classes {
+            let [r, g, b] = match c {
+                PixelClass::Free => [255, 255, 255],
+                PixelClass::Obstacle => [0, 0, 0],
+                PixelClass::Leader => [255, 0, 0],
+                PixelClass::Robot => [0, 255, 0],
+                PixelClass::Differential => [0, 0, 255],
+                PixelClass::Group(g) => groups.get(usize::from(*g)).copied().unwrap_or([0, 255, 0]),
+            };
+            out.extend_from_slice(&[r, g, b, 255]);
+        }
+        out
+    }
+
+    /// The world of this map: obstacles, the one leader, the robots.
+    ///
+    /// # Errors
+    /// No leader, several leaders, a robot overlapping an obstacle.
+    pub fn world(
+        &self,
+        meters_per_pixel: f64,
+        robot_kind: RobotKind,
+        radius: f64,
+    ) -> Result<World, WorldError> {
+        let (width, height) = (self.width, self.height);
+        let classes = &self.classes;
+        let mut grid = ObstacleGrid::new(width, height, meters_per_pixel);
+        for (i, class) in classes.iter().enumerate() {
+            if *class == PixelClass::Obstacle {
+                #[allow(clippy::cast_possible_truncation)]
+                grid.set(
+                    (i % width as usize) as u32,
+                    (i / width as usize) as u32,
+                    true,
+                );
+            }
+        }
+        let blobs = blobs(width, height, classes);
+        let mut leaders = blobs.iter().filter(|b| b.class == PixelClass::Leader);
+        let leader = leaders.next().ok_or(WorldError::NoLeader)?;
+        if let Some(second) = leaders.next() {
+            return Err(WorldError::SeveralLeaders {
+                pixels: [leader.first, second.first],
+            });
+        }
+        let s = meters_per_pixel;
+        let to_world = |b: &Blob| {
+            DVec2::new(
+                (b.mean_col + 0.5) * s,
+                f64::from(height) * s - (b.mean_row + 0.5) * s,
+            )
+        };
+        let leader_position = to_world(leader);
+        let mut robots = Vec::new();
+        for blob in &blobs {
+            let (kind, group) = match blob.class {
+                PixelClass::Robot => (robot_kind, None),
+                PixelClass::Differential => (RobotKind::Differential, None),
+                PixelClass::Group(g) => (robot_kind, Some(g)),
+                _ => continue,
+            };
+            let position = to_world(blob);
+            if grid.disc_touches_obstacle(position, radius) {
+                return Err(WorldError::RobotInObstacle { pixel: blob.first });
+            }
+            robots.push(Placement {
+                position,
+                kind,
+                group,
+                pixel: blob.first,
+            });
+        }
+        Ok(World {
+            grid,
+            leader: leader_position,
+            robots,
+        })
+    }
+}
+
 /// Decodes an RGBA8 buffer (row 0 at the top) into a world.
 ///
 /// `robot_kind` is the kind of green robots; group robots take it too.
@@ -179,69 +437,7 @@ pub fn world_from_rgba(
     robot_kind: RobotKind,
     radius: f64,
 ) -> Result<World, WorldError> {
-    if width == 0 || height == 0 || width > MAX_SIDE || height > MAX_SIDE {
-        return Err(WorldError::BadSize { width, height });
-    }
-    let n = width as usize * height as usize;
-    if rgba.len() != n * 4 {
-        return Err(WorldError::BadBuffer);
-    }
-    let classes: Vec<PixelClass> = rgba
-        .chunks_exact(4)
-        .map(|px| palette.classify([px[0], px[1], px[2], px[3]]))
-        .collect();
-    let mut grid = ObstacleGrid::new(width, height, meters_per_pixel);
-    for (i, class) in classes.iter().enumerate() {
-        if *class == PixelClass::Obstacle {
-            #[allow(clippy::cast_possible_truncation)]
-            grid.set(
-                (i % width as usize) as u32,
-                (i / width as usize) as u32,
-                true,
-            );
-        }
-    }
-    let blobs = blobs(width, height, &classes);
-    let mut leaders = blobs.iter().filter(|b| b.class == PixelClass::Leader);
-    let leader = leaders.next().ok_or(WorldError::NoLeader)?;
-    if let Some(second) = leaders.next() {
-        return Err(WorldError::SeveralLeaders {
-            pixels: [leader.first, second.first],
-        });
-    }
-    let to_world = |b: &Blob| {
-        let c = grid.pixel_center(0, height - 1);
-        let s = meters_per_pixel;
-        DVec2::new(
-            c.x + b.mean_col * s,
-            f64::from(height) * s - (b.mean_row + 0.5) * s,
-        )
-    };
-    let leader_position = to_world(leader);
-    let mut robots = Vec::new();
-    for blob in &blobs {
-        let (kind, group) = match blob.class {
-            PixelClass::Robot => (robot_kind, None),
-            PixelClass::Differential => (RobotKind::Differential, None),
-            PixelClass::Group(g) => (robot_kind, Some(g)),
-            _ => continue,
-        };
-        let position = to_world(blob);
-        if grid.disc_touches_obstacle(position, radius) {
-            return Err(WorldError::RobotInObstacle { pixel: blob.first });
-        }
-        robots.push(Placement {
-            position,
-            kind,
-            group,
-            pixel: blob.first,
-        });
-    }
-    Ok(World {
-        grid,
-        leader: leader_position,
-        robots,
-    })
+    ClassMap::from_rgba(width, height, rgba, palette)?.world(meters_per_pixel, robot_kind, radius)
 }
 
 struct Blob {

@@ -38,6 +38,8 @@ pub mod math;
 pub mod potential;
 pub mod rng;
 pub mod sensors;
+pub mod session;
+pub mod share;
 pub mod sim;
 pub mod tracklog;
 pub mod view;

@@ -211,6 +211,69 @@ impl Simulation {
         &self.grid
     }
 
+    /// The obstacle grid, for live editing (painting obstacles while running).
+    pub fn grid_mut(&mut self) -> &mut ObstacleGrid {
+        &mut self.grid
+    }
+
+    /// Applies new parameters to the running formation: links, sensors,
+    /// limits and tracking change at once; bodies keep their state. The
+    /// seed only matters at the start and the random stream goes on.
+    ///
+    /// # Errors
+    /// An invalid parameter or a hierarchy the robots do not fit; then nothing changes.
+    pub fn reconfigure(&mut self, config: &Config) -> Result<(), BuildError> {
+        config.validate().map_err(BuildError::Config)?;
+        let placements: Vec<crate::bitmap::Placement> = self
+            .robots
+            .iter()
+            .map(|r| crate::bitmap::Placement {
+                position: r.body.center(),
+                kind: r.kind(),
+                group: r.group,
+                pixel: (0, 0),
+            })
+            .collect();
+        let links = formation::build(config, &placements).map_err(BuildError::World)?;
+        let o = &config.obstacles;
+        self.robot_ring = ring(&o.sensor_angles_deg, o.sensor_range, o.eta, o.d_l);
+        self.leader_ring = ring(
+            &o.sensor_angles_deg,
+            o.sensor_range,
+            config.leader.eta,
+            config.leader.d_l,
+        );
+        self.broken = alloc::vec![(false, false); links.pairs.len()];
+        self.links = links;
+        let t = &config.tracking;
+        self.track.reconfigure(t.log_len as usize, t.log_spacing);
+        let l = config.robot.hp_alpha * config.robot.radius;
+        for r in &mut self.robots {
+            // The body keeps its centre; its holonomic point moves to the new offset.
+            if let Body::Differential { l: old, .. } = &mut r.body {
+                *old = l;
+            }
+        }
+        if config.leader.path != self.config.leader.path {
+            self.leader.drive = if config.leader.path.is_empty() {
+                Drive::Hold
+            } else {
+                Drive::Path {
+                    waypoints: config
+                        .leader
+                        .path
+                        .iter()
+                        .map(|w| DVec2::new(w[0], w[1]))
+                        .collect(),
+                    next: 0,
+                }
+            };
+        }
+        self.config = config.clone();
+        self.sense();
+        Ok(())
+    }
+
     /// The leader.
     #[must_use]
     pub fn leader(&self) -> &Leader {

@@ -51,6 +51,13 @@ impl TrackLog {
         }
     }
 
+    /// Changes capacity and spacing, keeping the newest samples that fit.
+    pub fn reconfigure(&mut self, capacity: usize, spacing: f64) {
+        self.capacity = capacity.max(1);
+        self.spacing = spacing;
+        self.samples.truncate(self.capacity);
+    }
+
     /// Logs the leader at `p` if it moved at least the spacing since the last sample.
     pub fn record(&mut self, p: DVec2) {
         let far = self

@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand, ValueEnum};
 use formica_core::config::TrackingMode;
 use formica_core::scenario::Scenario;
+use formica_core::session::Session;
 
 use crate::figure::{self, FigureOptions};
 use crate::runner;
@@ -25,6 +26,19 @@ pub struct Cli {
 pub enum Command {
     /// Run a scenario (.toml, or a bare .png/.bmp world) and report on it.
     Run(RunArgs),
+    /// Serve the web page (a folder) on a local address.
+    Serve(ServeArgs),
+}
+
+/// `formica serve` options.
+#[derive(Debug, clap::Args)]
+pub struct ServeArgs {
+    /// Folder to serve.
+    #[arg(default_value = "web")]
+    pub dir: PathBuf,
+    /// Address to listen on.
+    #[arg(long, default_value = "127.0.0.1:8000")]
+    pub address: String,
 }
 
 /// Track-log algorithm, as on the command line.
@@ -42,7 +56,11 @@ pub enum Tracking {
 #[derive(Debug, clap::Args)]
 pub struct RunArgs {
     /// Scenario file: .toml, .png or .bmp.
-    pub scenario: PathBuf,
+    #[arg(required_unless_present = "url")]
+    pub scenario: Option<PathBuf>,
+    /// Replay a share link of the web page instead (the whole URL, or what follows `#s=`).
+    #[arg(long, conflicts_with = "scenario")]
+    pub url: Option<String>,
     /// Steps to run (default: the scenario's `steps`).
     #[arg(long)]
     pub steps: Option<u64>,
@@ -77,17 +95,16 @@ pub fn main() -> ExitCode {
             return ExitCode::from(code);
         }
     };
-    match cli.command {
-        Command::Run(args) => match run(&args) {
-            Ok(summary) => {
-                print!("{summary}");
-                ExitCode::SUCCESS
-            }
-            Err(message) => {
-                eprintln!("error: {}", message.replace('\n', " "));
-                ExitCode::from(2)
-            }
-        },
+    let result = match cli.command {
+        Command::Run(args) => run(&args).map(|summary| print!("{summary}")),
+        Command::Serve(args) => crate::serve::serve(&args.dir, &args.address),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("error: {}", message.replace('\n', " "));
+            ExitCode::from(2)
+        }
     }
 }
 
@@ -100,21 +117,44 @@ fn write_file(path: &Path, bytes: &[u8]) -> Result<(), String> {
 /// # Errors
 /// A one-line message naming the file and what is wrong.
 pub fn run(args: &RunArgs) -> Result<String, String> {
-    let mut scenario = Scenario::load(&args.scenario).map_err(|e| e.to_string())?;
-    if let Some(seed) = args.seed {
-        scenario.config.seed = seed;
+    let overrides = |config: &mut formica_core::config::Config| {
+        if let Some(seed) = args.seed {
+            config.seed = seed;
+        }
+        if let Some(t) = args.tracking {
+            config.tracking.mode = match t {
+                Tracking::Off => TrackingMode::Off,
+                Tracking::V1 => TrackingMode::V1,
+                Tracking::V2 => TrackingMode::V2,
+            };
+        }
+    };
+    let record = args.png.is_some() || args.csv.is_some();
+    if let Some(url) = &args.url {
+        let mut shared = formica_core::share::decode(url).map_err(|e| format!("--url: {e}"))?;
+        overrides(&mut shared.config);
+        let steps = args.steps.unwrap_or(shared.steps);
+        let mut session = Session::from_shared(shared).map_err(|e| format!("--url: {e}"))?;
+        let outcome = runner::run(&mut session, steps, record);
+        return report(args, &outcome, session.sim());
     }
-    if let Some(t) = args.tracking {
-        scenario.config.tracking.mode = match t {
-            Tracking::Off => TrackingMode::Off,
-            Tracking::V1 => TrackingMode::V1,
-            Tracking::V2 => TrackingMode::V2,
-        };
-    }
+    let Some(path) = &args.scenario else {
+        return Err("name a SCENARIO file or give --url".into());
+    };
+    let mut scenario = Scenario::load(path).map_err(|e| e.to_string())?;
+    overrides(&mut scenario.config);
     let mut sim = scenario.simulation().map_err(|e| e.to_string())?;
     let steps = args.steps.unwrap_or(u64::from(scenario.config.steps));
-    let record = args.png.is_some() || args.csv.is_some();
     let outcome = runner::run(&mut sim, steps, record);
+    report(args, &outcome, &sim)
+}
+
+/// Writes the files asked for and returns the summary.
+fn report(
+    args: &RunArgs,
+    outcome: &runner::RunOutcome,
+    sim: &formica_core::sim::Simulation,
+) -> Result<String, String> {
     let m = &outcome.metrics;
     if let Some(path) = &args.json {
         let text = serde_json::to_string_pretty(m).map_err(|e| e.to_string())?;
@@ -127,7 +167,7 @@ pub fn run(args: &RunArgs) -> Result<String, String> {
         )?;
     }
     if let Some(path) = &args.png {
-        let img = figure::render(&sim, &outcome.trajectory, FigureOptions { rays: args.rays });
+        let img = figure::render(sim, &outcome.trajectory, FigureOptions { rays: args.rays });
         let png = formica_core::scenario::encode_png(img.width(), img.height(), img.into_raw())?;
         write_file(path, &png)?;
     }

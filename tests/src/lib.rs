@@ -9,3 +9,4 @@ pub mod figure;
 pub mod metrics;
 pub mod raster;
 pub mod runner;
+pub mod serve;

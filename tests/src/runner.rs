@@ -2,6 +2,7 @@
 //! recording the trajectory and the metrics as it goes.
 
 use formica_core::hash::Fnv1a64;
+use formica_core::session::Session;
 use formica_core::sim::Simulation;
 
 use crate::metrics::{Metrics, MetricsRecorder};
@@ -44,10 +45,38 @@ pub struct RunOutcome {
     pub trajectory: Trajectory,
 }
 
-/// Runs `sim` for `steps` steps; `record` keeps the trajectory.
-pub fn run(sim: &mut Simulation, steps: u64, record: bool) -> RunOutcome {
+/// Something that advances a simulation one step at a time: a bare
+/// simulation, or a session replaying recorded inputs.
+pub trait Stepper {
+    /// One step.
+    fn advance(&mut self);
+    /// The simulation being advanced.
+    fn simulation(&self) -> &Simulation;
+}
+
+impl Stepper for Simulation {
+    fn advance(&mut self) {
+        self.step();
+    }
+    fn simulation(&self) -> &Simulation {
+        self
+    }
+}
+
+impl Stepper for Session {
+    fn advance(&mut self) {
+        self.step();
+    }
+    fn simulation(&self) -> &Simulation {
+        self.sim()
+    }
+}
+
+/// Runs `stepper` for `steps` steps; `record` keeps the trajectory.
+pub fn run<S: Stepper>(stepper: &mut S, steps: u64, record: bool) -> RunOutcome {
     let mut hash = Fnv1a64::new();
-    let mut recorder = MetricsRecorder::new(sim);
+    let mut recorder = MetricsRecorder::new(stepper.simulation());
+    let sim = stepper.simulation();
     let mut trajectory = Trajectory {
         bodies: sim.robots().len() + 1,
         frames: Vec::new(),
@@ -56,7 +85,8 @@ pub fn run(sim: &mut Simulation, steps: u64, record: bool) -> RunOutcome {
         trajectory.record(sim);
     }
     for _ in 0..steps {
-        sim.step();
+        stepper.advance();
+        let sim = stepper.simulation();
         sim.hash_positions(&mut hash);
         recorder.observe(sim);
         if record {
@@ -64,7 +94,7 @@ pub fn run(sim: &mut Simulation, steps: u64, record: bool) -> RunOutcome {
         }
     }
     RunOutcome {
-        metrics: recorder.finish(sim, hash.finish()),
+        metrics: recorder.finish(stepper.simulation(), hash.finish()),
         trajectory,
     }
 }

@@ -196,3 +196,46 @@ fn bad_input_exits_2_with_one_line_naming_the_file() {
     let txt = write("scenario.txt", b"");
     assert_bad_input(&run_path(&txt), "scenario.txt", "expected a .toml");
 }
+
+#[test]
+fn a_share_link_replays_natively_to_the_same_hash() {
+    use formica_core::bitmap::{ClassMap, Palette};
+    use formica_core::session::Session;
+    let s = common::scenario("test8.toml");
+    let bytes = std::fs::read(&s.bitmap_path).expect("bitmap");
+    let (w, h, rgba) = formica_core::scenario::decode_bitmap(&bytes).expect("decodes");
+    let map = ClassMap::from_rgba(w, h, &rgba, &Palette::new(vec![])).expect("map");
+    let mut session = Session::new(s.config.clone(), map).expect("builds");
+    for step in 0..400u32 {
+        if step % 100 == 0 {
+            session.drive(formica_core::DVec2::new(1.0, f64::from(step) / 400.0));
+        }
+        session.step();
+    }
+    let link = format!(
+        "http://127.0.0.1:8000/#s={}",
+        formica_core::share::encode(&session.shared())
+    );
+    let json = scratch("url.json");
+    let out = formica(&[
+        "run",
+        "--url",
+        &link,
+        "--json",
+        json.to_str().expect("utf-8"),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).expect("json")).expect("JSON");
+    assert_eq!(m["steps"], 400);
+    assert_eq!(
+        m["trajectory_hash"].as_str(),
+        Some(format!("{:016x}", session.hash()).as_str())
+    );
+    let bad = formica(&["run", "--url", "http://127.0.0.1:8000/#s=AQ-not-a-link"]);
+    assert_bad_input(&bad, "--url", "link");
+}

@@ -1,0 +1,351 @@
+//! A recorded session: the simulation plus the world it started from and every
+//! input since — drives, parameter changes, painted obstacles — so the run can
+//! be shared as a link and replayed bit for bit, in the browser or natively.
+
+use alloc::string::String;
+use alloc::vec::Vec;
+use glam::DVec2;
+
+use crate::bitmap::{ClassMap, PixelClass};
+use crate::config::{parse_hex_color, Config};
+use crate::hash::Fnv1a64;
+use crate::share::{Event, Shared};
+use crate::sim::Simulation;
+
+/// The simulation and its recording.
+#[derive(Clone, Debug)]
+pub struct Session {
+    start_config: Config,
+    start_map: ClassMap,
+    config: Config,
+    map: ClassMap,
+    sim: Simulation,
+    recorded: Vec<(u64, Event)>,
+    pending: Vec<(u64, Event)>,
+    next_pending: usize,
+    hash: Fnv1a64,
+}
+
+fn group_colours(config: &Config) -> Vec<[u8; 3]> {
+    config.hierarchy.as_ref().map_or_else(Vec::new, |h| {
+        h.groups
+            .iter()
+            .filter_map(|g| parse_hex_color(g).ok())
+            .collect()
+    })
+}
+
+fn build(config: &Config, map: &ClassMap) -> Result<Simulation, String> {
+    config.validate().map_err(|e| alloc::format!("{e}"))?;
+    let world = map
+        .world(
+            config.meters_per_pixel,
+            config.robot.kind,
+            config.robot.radius,
+        )
+        .map_err(|e| alloc::format!("{e}"))?;
+    Simulation::new(config, world).map_err(|e| alloc::format!("{e}"))
+}
+
+impl Session {
+    /// A session of `map` under `config`, at step 0 with nothing recorded.
+    ///
+    /// # Errors
+    /// Invalid parameters or a world that is not one (no leader, …), as a message.
+    pub fn new(config: Config, map: ClassMap) -> Result<Self, String> {
+        let sim = build(&config, &map)?;
+        Ok(Self {
+            start_config: config.clone(),
+            start_map: map.clone(),
+            config,
+            map,
+            sim,
+            recorded: Vec::new(),
+            pending: Vec::new(),
+            next_pending: 0,
+            hash: Fnv1a64::new(),
+        })
+    }
+
+    /// A session from a share link's contents, ready to replay its inputs.
+    ///
+    /// # Errors
+    /// A world or parameters that do not build.
+    pub fn from_shared(shared: Shared) -> Result<Self, String> {
+        let mut s = Self::new(shared.config, shared.map)?;
+        s.pending = shared.events;
+        Ok(s)
+    }
+
+    /// The simulation.
+    #[must_use]
+    pub fn sim(&self) -> &Simulation {
+        &self.sim
+    }
+
+    /// The parameters in force.
+    #[must_use]
+    pub fn config(&self) -> &Config {
+        &self.config
+    }
+
+    /// The world as painted now.
+    #[must_use]
+    pub fn map(&self) -> &ClassMap {
+        &self.map
+    }
+
+    /// The current world as canonical RGBA (group colours included).
+    #[must_use]
+    pub fn map_rgba(&self) -> Vec<u8> {
+        self.map.to_rgba(&group_colours(&self.config))
+    }
+
+    /// FNV-1a 64 over every position at every step so far.
+    #[must_use]
+    pub fn hash(&self) -> u64 {
+        self.hash.finish()
+    }
+
+    /// Whether recorded inputs remain to be replayed.
+    #[must_use]
+    pub fn replaying(&self) -> bool {
+        self.next_pending < self.pending.len()
+    }
+
+    /// Steps of the recording that is being replayed (0 when none).
+    #[must_use]
+    pub fn replay_len(&self) -> usize {
+        self.pending.len()
+    }
+
+    fn apply(&mut self, event: &Event) -> Result<(), String> {
+        match event {
+            Event::Drive { vx, vy } => {
+                self.sim
+                    .set_leader_velocity(DVec2::new(f64::from(*vx), f64::from(*vy)));
+            }
+            Event::Config(c) => {
+                self.sim.reconfigure(c).map_err(|e| alloc::format!("{e}"))?;
+                self.config = (**c).clone();
+            }
+            Event::Paint {
+                col,
+                row,
+                radius,
+                class,
+            } => {
+                let class = PixelClass::from_code(*class).unwrap_or(PixelClass::Free);
+                let obstacle = class == PixelClass::Obstacle;
+                let changed = self.map.paint_disc(
+                    f64::from(*col),
+                    f64::from(*row),
+                    f64::from(*radius),
+                    class,
+                );
+                for (c, r) in changed {
+                    self.sim.grid_mut().set(c, r, obstacle);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn record(&mut self, event: Event) -> Result<(), String> {
+        self.apply(&event)?;
+        self.recorded.push((self.sim.step_count(), event));
+        Ok(())
+    }
+
+    /// Drives the leader with a velocity command (m/s), recorded as `f32`.
+    #[allow(clippy::cast_possible_truncation)]
+    pub fn drive(&mut self, v: DVec2) {
+        let (vx, vy) = (v.x as f32, v.y as f32);
+        if !(vx.is_finite() && vy.is_finite()) {
+            return;
+        }
+        let same = matches!(self.recorded.iter().rev().find(|(_, e)| matches!(e, Event::Drive { .. })), Some((_, Event::Drive { vx: a, vy: b })) if *a == vx && *b == vy);
+        if !same {
+            // Applying a drive cannot fail.
+            let _ = self.record(Event::Drive { vx, vy });
+        }
+    }
+
+    /// Applies new parameters now and records them.
+    ///
+    /// # Errors
+    /// Invalid parameters; nothing changes then.
+    pub fn set_config(&mut self, config: Config) -> Result<(), String> {
+        config.validate().map_err(|e| alloc::format!("{e}"))?;
+        self.record(Event::Config(alloc::boxed::Box::new(config)))
+    }
+
+    /// Paints obstacle or free space (a disc, in pixels) into the running world.
+    pub fn paint(&mut self, col: f64, row: f64, radius: f64, obstacle: bool) {
+        #[allow(clippy::cast_possible_truncation)]
+        let event = Event::Paint {
+            col: col as f32,
+            row: row as f32,
+            radius: radius as f32,
+            class: if obstacle { 1 } else { 0 },
+        };
+        let _ = self.record(event);
+    }
+
+    /// Places or removes bodies (leader, robots): the world changes, so the run
+    /// restarts from the edited world, keeping the parameters in force.
+    ///
+    /// # Errors
+    /// A world that is not one (two leaders, a robot in a wall); nothing changes then.
+    pub fn edit_bodies(
+        &mut self,
+        col: f64,
+        row: f64,
+        radius: f64,
+        class: PixelClass,
+    ) -> Result<(), String> {
+        let mut map = self.map.clone();
+        if class == PixelClass::Leader {
+            // There is one leader: placing it moves it.
+            for r in 0..map.height() {
+                for c in 0..map.width() {
+                    if map.get(c, r) == PixelClass::Leader {
+                        map.set(c, r, PixelClass::Free);
+                    }
+                }
+            }
+        }
+        map.paint_disc(col, row, radius, class);
+        self.restart(self.config.clone(), map)
+    }
+
+    /// Starts over from `map` and `config`, with an empty recording.
+    ///
+    /// # Errors
+    /// When they do not build; nothing changes then.
+    pub fn restart(&mut self, config: Config, map: ClassMap) -> Result<(), String> {
+        *self = Self::new(config, map)?;
+        Ok(())
+    }
+
+    /// Back to the start of the recording: same world and parameters, and the
+    /// recorded inputs armed for replay.
+    pub fn rewind(&mut self) {
+        let mut events = core::mem::take(&mut self.recorded);
+        if self.replaying() {
+            events.extend(self.pending.drain(self.next_pending..));
+        }
+        if let Ok(mut fresh) = Self::new(self.start_config.clone(), self.start_map.clone()) {
+            fresh.pending = events;
+            *self = fresh;
+        }
+    }
+
+    /// Advances one step, first applying any replayed inputs due now.
+    pub fn step(&mut self) {
+        while let Some((at, _)) = self.pending.get(self.next_pending) {
+            if *at > self.sim.step_count() {
+                break;
+            }
+            let event = self.pending[self.next_pending].1.clone();
+            self.next_pending += 1;
+            let _ = self.record(event);
+        }
+        self.sim.step();
+        self.sim.hash_positions(&mut self.hash);
+    }
+
+    /// The whole session as share-link contents: start world, start parameters,
+    /// every input and the steps taken.
+    #[must_use]
+    pub fn shared(&self) -> Shared {
+        let mut events = self.recorded.clone();
+        events.extend(self.pending[self.next_pending..].iter().cloned());
+        Shared {
+            config: self.start_config.clone(),
+            map: self.start_map.clone(),
+            steps: self.sim.step_count().max(events.last().map_or(0, |e| e.0)),
+            events,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn map() -> ClassMap {
+        let mut m = ClassMap::new(200, 120).expect("size");
+        m.set(50, 60, PixelClass::Leader);
+        for (c, r) in [(20, 40), (30, 80), (25, 60)] {
+            m.set(c, r, PixelClass::Robot);
+        }
+        m.paint_disc(120.0, 60.0, 8.0, PixelClass::Obstacle);
+        m
+    }
+
+    fn drive_around(s: &mut Session) {
+        for step in 0..600u32 {
+            if step % 50 == 0 {
+                let a = f64::from(step) / 100.0;
+                s.drive(DVec2::new(a.cos(), a.sin()));
+            }
+            if step == 200 {
+                let mut c = s.config().clone();
+                c.potential.vehicle.xi *= 2.0;
+                s.set_config(c).expect("valid");
+            }
+            if step == 300 {
+                s.paint(80.0, 40.0, 3.0, true);
+            }
+            s.step();
+        }
+    }
+
+    #[test]
+    fn a_shared_session_replays_to_the_same_hash() {
+        let mut live = Session::new(Config::default(), map()).expect("valid");
+        drive_around(&mut live);
+        let text = crate::share::encode(&live.shared());
+        let shared = crate::share::decode(&text).expect("decodes");
+        assert_eq!(shared.steps, 600);
+        let mut replay = Session::from_shared(shared).expect("builds");
+        for _ in 0..600 {
+            replay.step();
+        }
+        assert!(!replay.replaying());
+        assert_eq!(replay.hash(), live.hash());
+        assert_eq!(
+            replay.map(),
+            live.map(),
+            "the painted obstacle is replayed too"
+        );
+        // Rewinding the live session replays it once more, identically.
+        live.rewind();
+        for _ in 0..600 {
+            live.step();
+        }
+        assert_eq!(live.hash(), replay.hash());
+    }
+
+    #[test]
+    fn inputs_change_the_hash_and_bad_edits_change_nothing() {
+        let mut a = Session::new(Config::default(), map()).expect("valid");
+        let mut b = a.clone();
+        a.drive(DVec2::new(1.0, 0.0));
+        for _ in 0..100 {
+            a.step();
+            b.step();
+        }
+        assert_ne!(a.hash(), b.hash());
+        let before = b.map().clone();
+        // A robot painted into the obstacle is refused.
+        assert!(b.edit_bodies(120.0, 60.0, 1.0, PixelClass::Robot).is_err());
+        assert_eq!(b.map(), &before);
+        // Moving the leader restarts the run at step 0.
+        b.edit_bodies(10.0, 10.0, 1.0, PixelClass::Leader)
+            .expect("valid");
+        assert_eq!(b.sim().step_count(), 0);
+        assert!(b.sim().leader().position.x < 2.0);
+    }
+}

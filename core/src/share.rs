@@ -1,0 +1,374 @@
+//! Share links: a whole scenario — the world's class map, every parameter and
+//! the recorded inputs — in one URL-safe string. Layout, before compression:
+//!
+//! ```text
+//! "FMC"  config-json  width height codes[width·height]  steps  events
+//! ```
+//!
+//! with unsigned LEB128 varints for lengths and counts, little-endian `f32`s,
+//! each event as (step delta, tag, payload). The body is deflated; the link
+//! text is base64url of one version byte followed by the deflated body.
+
+use alloc::string::String;
+use alloc::vec::Vec;
+use base64::Engine as _;
+
+use crate::bitmap::{ClassMap, WorldError};
+use crate::config::{Config, ConfigError};
+
+/// The format version written first in every link.
+pub const VERSION: u8 = 1;
+/// The body's magic.
+const MAGIC: &[u8; 3] = b"FMC";
+/// Largest inflated body accepted, bytes.
+const MAX_BODY: usize = 64 * 1024 * 1024;
+
+/// One recorded input, applied before the step it is stamped with.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Event {
+    /// A leader velocity command, m/s (stored as `f32`, so replay is exact).
+    Drive {
+        /// x component.
+        vx: f32,
+        /// y component.
+        vy: f32,
+    },
+    /// New parameters (boxed: a config is large, drives are many).
+    Config(alloc::boxed::Box<Config>),
+    /// A disc painted on the class map: pixel centre, radius in pixels, class code.
+    Paint {
+        /// Column, pixels.
+        col: f32,
+        /// Row, pixels.
+        row: f32,
+        /// Radius, pixels.
+        radius: f32,
+        /// Class code ([`crate::bitmap::PixelClass::code`]).
+        class: u8,
+    },
+}
+
+/// Everything a link carries.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Shared {
+    /// Parameters at the start.
+    pub config: Config,
+    /// The world at the start.
+    pub map: ClassMap,
+    /// Steps recorded.
+    pub steps: u64,
+    /// Inputs, stamped with the step before which they apply, in order.
+    pub events: Vec<(u64, Event)>,
+}
+
+/// Why a link cannot be read.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum ShareError {
+    /// Not base64url text.
+    Encoding,
+    /// Written by a version this build does not read.
+    Version(u8),
+    /// The deflated body is corrupt or too large.
+    Compression,
+    /// The body ends early or has bytes of the wrong kind.
+    Corrupt(&'static str),
+    /// The parameters inside are not valid.
+    Config(String),
+    /// The world inside is not valid.
+    World(WorldError),
+}
+
+impl core::fmt::Display for ShareError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Encoding => f.write_str("the link is not valid base64url text"),
+            Self::Version(v) => write!(
+                f,
+                "the link has format version {v}; this Formica reads version {VERSION}"
+            ),
+            Self::Compression => f.write_str("the link's data is corrupt (it does not inflate)"),
+            Self::Corrupt(what) => write!(f, "the link's data is corrupt: {what}"),
+            Self::Config(e) => write!(f, "the link's parameters are invalid: {e}"),
+            Self::World(e) => write!(f, "the link's world is invalid: {e}"),
+        }
+    }
+}
+
+impl core::error::Error for ShareError {}
+
+impl From<ConfigError> for ShareError {
+    fn from(e: ConfigError) -> Self {
+        Self::Config(alloc::format!("{e}"))
+    }
+}
+
+fn put_varint(out: &mut Vec<u8>, mut v: u64) {
+    loop {
+        #[allow(clippy::cast_possible_truncation)]
+        let byte = (v & 0x7f) as u8;
+        v >>= 7;
+        if v == 0 {
+            out.push(byte);
+            return;
+        }
+        out.push(byte | 0x80);
+    }
+}
+
+fn put_bytes(out: &mut Vec<u8>, bytes: &[u8]) {
+    put_varint(out, bytes.len() as u64);
+    out.extend_from_slice(bytes);
+}
+
+fn put_f32(out: &mut Vec<u8>, x: f32) {
+    out.extend_from_slice(&x.to_bits().to_le_bytes());
+}
+
+fn config_json(c: &Config) -> Vec<u8> {
+    // Serialising plain structs of numbers, strings and vectors cannot fail.
+    serde_json::to_vec(c).unwrap_or_default()
+}
+
+/// Encodes `shared` as link text (no `#`).
+#[must_use]
+pub fn encode(shared: &Shared) -> String {
+    let mut body = Vec::new();
+    body.extend_from_slice(MAGIC);
+    put_bytes(&mut body, &config_json(&shared.config));
+    put_varint(&mut body, u64::from(shared.map.width()));
+    put_varint(&mut body, u64::from(shared.map.height()));
+    body.extend_from_slice(&shared.map.codes());
+    put_varint(&mut body, shared.steps);
+    put_varint(&mut body, shared.events.len() as u64);
+    let mut last = 0;
+    for (step, event) in &shared.events {
+        put_varint(&mut body, step.saturating_sub(last));
+        last = *step;
+        match event {
+            Event::Drive { vx, vy } => {
+                body.push(0);
+                put_f32(&mut body, *vx);
+                put_f32(&mut body, *vy);
+            }
+            Event::Config(c) => {
+                body.push(1);
+                put_bytes(&mut body, &config_json(c));
+            }
+            Event::Paint {
+                col,
+                row,
+                radius,
+                class,
+            } => {
+                body.push(2);
+                put_f32(&mut body, *col);
+                put_f32(&mut body, *row);
+                put_f32(&mut body, *radius);
+                body.push(*class);
+            }
+        }
+    }
+    let mut bytes = alloc::vec![VERSION];
+    bytes.extend_from_slice(&miniz_oxide::deflate::compress_to_vec(&body, 9));
+    base64::engine::general_purpose::URL_SAFE_NO_PAD.encode(bytes)
+}
+
+struct Reader<'a> {
+    bytes: &'a [u8],
+    at: usize,
+}
+
+impl Reader<'_> {
+    fn take(&mut self, n: usize, what: &'static str) -> Result<&[u8], ShareError> {
+        let end = self
+            .at
+            .checked_add(n)
+            .filter(|&e| e <= self.bytes.len())
+            .ok_or(ShareError::Corrupt(what))?;
+        let s = &self.bytes[self.at..end];
+        self.at = end;
+        Ok(s)
+    }
+
+    fn varint(&mut self, what: &'static str) -> Result<u64, ShareError> {
+        let mut v = 0u64;
+        for shift in (0..64).step_by(7) {
+            let b = self.take(1, what)?[0];
+            v |= u64::from(b & 0x7f) << shift;
+            if b & 0x80 == 0 {
+                return Ok(v);
+            }
+        }
+        Err(ShareError::Corrupt(what))
+    }
+
+    fn len(&mut self, what: &'static str) -> Result<usize, ShareError> {
+        usize::try_from(self.varint(what)?).map_err(|_| ShareError::Corrupt(what))
+    }
+
+    fn f32(&mut self, what: &'static str) -> Result<f32, ShareError> {
+        let b = self.take(4, what)?;
+        Ok(f32::from_bits(u32::from_le_bytes([b[0], b[1], b[2], b[3]])))
+    }
+
+    fn config(&mut self, what: &'static str) -> Result<Config, ShareError> {
+        let n = self.len(what)?;
+        let json = self.take(n, what)?;
+        let c: Config =
+            serde_json::from_slice(json).map_err(|e| ShareError::Config(alloc::format!("{e}")))?;
+        c.validate()?;
+        Ok(c)
+    }
+}
+
+/// Decodes link text: the part after `#s=`, or a whole URL containing it.
+///
+/// # Errors
+/// See [`ShareError`]; nothing in the text can make this panic.
+pub fn decode(text: &str) -> Result<Shared, ShareError> {
+    let text = text.trim();
+    let payload = text.rsplit_once("s=").map_or(text, |(_, p)| p);
+    let payload = payload.split(['&', '#']).next().unwrap_or(payload);
+    let bytes = base64::engine::general_purpose::URL_SAFE_NO_PAD
+        .decode(payload)
+        .map_err(|_| ShareError::Encoding)?;
+    let (&version, deflated) = bytes.split_first().ok_or(ShareError::Encoding)?;
+    if version != VERSION {
+        return Err(ShareError::Version(version));
+    }
+    let body = miniz_oxide::inflate::decompress_to_vec_with_limit(deflated, MAX_BODY)
+        .map_err(|_| ShareError::Compression)?;
+    let mut r = Reader {
+        bytes: &body,
+        at: 0,
+    };
+    if r.take(3, "magic")? != MAGIC {
+        return Err(ShareError::Corrupt("not a Formica scenario"));
+    }
+    let config = r.config("parameters")?;
+    let width = u32::try_from(r.varint("width")?).map_err(|_| ShareError::Corrupt("width"))?;
+    let height = u32::try_from(r.varint("height")?).map_err(|_| ShareError::Corrupt("height"))?;
+    let n = usize::try_from(u64::from(width) * u64::from(height))
+        .map_err(|_| ShareError::Corrupt("size"))?;
+    if width == 0
+        || height == 0
+        || width > crate::bitmap::MAX_SIDE
+        || height > crate::bitmap::MAX_SIDE
+    {
+        return Err(ShareError::World(WorldError::BadSize { width, height }));
+    }
+    let codes = r.take(n, "world pixels")?;
+    let map = ClassMap::from_codes(width, height, codes).map_err(ShareError::World)?;
+    let steps = r.varint("steps")?;
+    let count = r.len("event count")?;
+    let mut events = Vec::with_capacity(count.min(1 << 16));
+    let mut step = 0u64;
+    for _ in 0..count {
+        step = step
+            .checked_add(r.varint("event step")?)
+            .ok_or(ShareError::Corrupt("event step"))?;
+        let event = match r.take(1, "event tag")?[0] {
+            0 => Event::Drive {
+                vx: r.f32("drive")?,
+                vy: r.f32("drive")?,
+            },
+            1 => Event::Config(alloc::boxed::Box::new(r.config("parameter change")?)),
+            2 => Event::Paint {
+                col: r.f32("paint")?,
+                row: r.f32("paint")?,
+                radius: r.f32("paint")?,
+                class: r.take(1, "paint")?[0],
+            },
+            _ => return Err(ShareError::Corrupt("unknown event")),
+        };
+        events.push((step, event));
+    }
+    if r.at != body.len() {
+        return Err(ShareError::Corrupt("trailing bytes"));
+    }
+    Ok(Shared {
+        config,
+        map,
+        steps,
+        events,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bitmap::PixelClass;
+
+    fn sample() -> Shared {
+        let mut map = ClassMap::new(40, 30).expect("size");
+        map.set(3, 3, PixelClass::Leader);
+        map.set(10, 10, PixelClass::Robot);
+        map.paint_disc(20.0, 15.0, 4.0, PixelClass::Obstacle);
+        let mut config = Config::default();
+        config.leader.speed = 0.1 + 0.2; // not exactly representable: must survive
+        let mut changed = config.clone();
+        changed.potential.leader.xi = 1.0 / 3.0;
+        Shared {
+            config,
+            map,
+            steps: 500,
+            events: alloc::vec![
+                (0, Event::Drive { vx: 0.5, vy: -0.25 }),
+                (120, Event::Config(alloc::boxed::Box::new(changed))),
+                (
+                    121,
+                    Event::Paint {
+                        col: 5.5,
+                        row: 6.5,
+                        radius: 2.0,
+                        class: 1
+                    }
+                ),
+                (400, Event::Drive { vx: 0.0, vy: 0.0 }),
+            ],
+        }
+    }
+
+    #[test]
+    fn links_round_trip_exactly() {
+        let s = sample();
+        let text = encode(&s);
+        assert!(
+            text.bytes()
+                .all(|b| b.is_ascii_alphanumeric() || b == b'-' || b == b'_'),
+            "URL-safe: {text}"
+        );
+        assert_eq!(decode(&text), Ok(s.clone()));
+        assert_eq!(
+            decode(&alloc::format!("http://127.0.0.1:8000/#s={text}")),
+            Ok(s)
+        );
+    }
+
+    #[test]
+    fn corrupt_links_are_errors_not_panics() {
+        let text = encode(&sample());
+        assert_eq!(decode("not base64 !!"), Err(ShareError::Encoding));
+        assert_eq!(decode(""), Err(ShareError::Encoding));
+        let mut other = base64::engine::general_purpose::URL_SAFE_NO_PAD
+            .decode(&text)
+            .expect("b64");
+        other[0] = 9;
+        assert_eq!(
+            decode(&base64::engine::general_purpose::URL_SAFE_NO_PAD.encode(&other)),
+            Err(ShareError::Version(9))
+        );
+        // Every truncation and many bit flips give an error, never a panic.
+        for cut in 1..text.len() {
+            let _ = decode(&text[..cut]);
+        }
+        let raw = base64::engine::general_purpose::URL_SAFE_NO_PAD
+            .decode(&text)
+            .expect("b64");
+        for i in 1..raw.len() {
+            let mut flipped = raw.clone();
+            flipped[i] ^= 0x5a;
+            let _ = decode(&base64::engine::general_purpose::URL_SAFE_NO_PAD.encode(&flipped));
+        }
+    }
+}
