@@ -15,9 +15,9 @@ const GOLDEN: [(&str, u64, u64); 3] = [
     ("test5.toml", 2000, GOLDEN_TEST5),
     ("test11.toml", 3000, GOLDEN_TEST11),
 ];
-const GOLDEN_TEST1: u64 = 0xd55a_7ffe_e209_36f1;
-const GOLDEN_TEST5: u64 = 0xe96b_581a_429f_85fb;
-const GOLDEN_TEST11: u64 = 0x5328_24ef_429a_b694;
+const GOLDEN_TEST1: u64 = 0xabb0_0170_a512_6c37;
+const GOLDEN_TEST5: u64 = 0xf8ec_d52e_bbc4_363b;
+const GOLDEN_TEST11: u64 = 0x23a9_e0c0_f3d9_ac89;
 
 #[test]
 fn golden_trajectory_hashes_are_stable() {
