@@ -341,6 +341,17 @@ impl Default for HierarchyConfig {
     }
 }
 
+/// The keys whose values are one of a few names, and those names, for editors
+/// that offer a choice (the serde names of [`RobotKind`], [`PotentialKind`], [`TrackingMode`]).
+#[must_use]
+pub fn choices() -> [(&'static str, &'static [&'static str]); 3] {
+    [
+        ("robot.kind", &["holonomic", "differential"]),
+        ("potential.kind", &["spring", "constant", "log"]),
+        ("tracking.mode", &["off", "v1", "v2"]),
+    ]
+}
+
 /// A parameter that is out of its domain: which key, and why.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct ConfigError {
@@ -570,6 +581,23 @@ mod tests {
         let mut c = Config::default();
         c.dt = f64::NAN;
         assert_eq!(c.validate().map_err(|e| e.key), Err("dt".into()));
+    }
+
+    #[test]
+    fn every_offered_choice_is_a_valid_value() {
+        for (key, names) in choices() {
+            for name in names {
+                let json = match key {
+                    "robot.kind" => alloc::format!("{{\"robot\": {{\"kind\": \"{name}\"}}}}"),
+                    "potential.kind" => {
+                        alloc::format!("{{\"potential\": {{\"kind\": \"{name}\"}}}}")
+                    }
+                    _ => alloc::format!("{{\"tracking\": {{\"mode\": \"{name}\"}}}}"),
+                };
+                let c: Result<Config, _> = serde_json::from_str(&json);
+                assert!(c.is_ok(), "{key} = {name}: {c:?}");
+            }
+        }
     }
 
     #[test]

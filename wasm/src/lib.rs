@@ -1,0 +1,469 @@
+//! formica-wasm: Formica in the browser. A thin wasm-bindgen layer over
+//! formica-core: one [`Formica`] handle owns a recorded session, steps it,
+//! draws it on a canvas, exposes its state as typed-array views over wasm
+//! memory, and turns it into a share link and back. No model logic lives here.
+
+mod draw;
+mod presets;
+
+use formica_core::bitmap::{ClassMap, Palette, PixelClass};
+use formica_core::config::{parse_hex_color, Config};
+use formica_core::scenario;
+use formica_core::session::Session;
+use formica_core::view::View;
+use formica_core::DVec2;
+use wasm_bindgen::prelude::*;
+use web_sys::{CanvasRenderingContext2d, HtmlCanvasElement};
+
+pub use draw::overlay;
+
+/// Installs the panic hook, so a bug shows as a readable console message.
+#[wasm_bindgen(start)]
+pub fn start() {
+    console_error_panic_hook::set_once();
+}
+
+fn js_err(e: impl core::fmt::Display) -> JsError {
+    JsError::new(&e.to_string())
+}
+
+/// The preset scenarios: `[{ name, title, figure }]`.
+///
+/// # Errors
+/// Never in practice (plain strings).
+#[wasm_bindgen]
+pub fn presets() -> Result<JsValue, JsError> {
+    let list: Vec<[&str; 3]> = presets::PRESETS
+        .iter()
+        .map(|p| [p.name, p.title, p.figure])
+        .collect();
+    serde_wasm_bindgen::to_value(&list).map_err(js_err)
+}
+
+/// The thesis defaults of every parameter, as a plain object.
+///
+/// # Errors
+/// Never in practice.
+#[wasm_bindgen(js_name = defaultParams)]
+pub fn default_params() -> Result<JsValue, JsError> {
+    to_js(&Config::default())
+}
+
+/// The keys that take one of a few names: `{ "robot.kind": [...], ... }`.
+///
+/// # Errors
+/// Never in practice.
+#[wasm_bindgen(js_name = paramChoices)]
+pub fn param_choices() -> Result<JsValue, JsError> {
+    let map: std::collections::BTreeMap<&str, &[&str]> =
+        formica_core::config::choices().into_iter().collect();
+    serde_wasm_bindgen::to_value(&map).map_err(js_err)
+}
+
+fn to_js(c: &Config) -> Result<JsValue, JsError> {
+    let s = serde_wasm_bindgen::Serializer::json_compatible();
+    serde::Serialize::serialize(c, &s).map_err(js_err)
+}
+
+fn palette(config: &Config) -> Palette {
+    let groups = config.hierarchy.as_ref().map_or_else(Vec::new, |h| {
+        h.groups
+            .iter()
+            .filter_map(|g| parse_hex_color(g).ok())
+            .collect()
+    });
+    Palette::new(groups)
+}
+
+fn class_map(bitmap: &[u8], config: &Config) -> Result<ClassMap, JsError> {
+    let (w, h, rgba) = scenario::decode_bitmap(bitmap).map_err(js_err)?;
+    ClassMap::from_rgba(w, h, &rgba, &palette(config)).map_err(js_err)
+}
+
+/// The simulation behind the page.
+#[wasm_bindgen]
+pub struct Formica {
+    session: Session,
+    view: View,
+    trails: draw::Trails,
+    obstacles: Option<HtmlCanvasElement>,
+    obstacles_stale: bool,
+    layout: Vec<u32>,
+}
+
+#[wasm_bindgen]
+impl Formica {
+    fn from_session(session: Session) -> Self {
+        let mut f = Self {
+            session,
+            view: View::default(),
+            trails: draw::Trails::default(),
+            obstacles: None,
+            obstacles_stale: true,
+            layout: Vec::new(),
+        };
+        f.refresh();
+        f
+    }
+
+    fn refresh(&mut self) {
+        self.view.fill(self.session.sim());
+        self.trails.record(&self.view);
+    }
+
+    /// A preset scenario by name (see [`presets`]).
+    ///
+    /// # Errors
+    /// An unknown name.
+    #[wasm_bindgen(js_name = fromPreset)]
+    pub fn from_preset(name: &str) -> Result<Formica, JsError> {
+        let p = presets::find(name)
+            .ok_or_else(|| JsError::new(&format!("no preset called `{name}`")))?;
+        Self::from_scenario(p.toml, p.bitmap)
+    }
+
+    /// A scenario from TOML text and its bitmap's bytes (PNG or BMP).
+    ///
+    /// # Errors
+    /// A bad scenario or a bad image, with the key or the reason.
+    #[wasm_bindgen(js_name = fromScenario)]
+    pub fn from_scenario(toml: &str, bitmap: &[u8]) -> Result<Formica, JsError> {
+        let config =
+            scenario::parse_config(toml, std::path::Path::new("scenario.toml")).map_err(js_err)?;
+        let map = class_map(bitmap, &config)?;
+        Ok(Self::from_session(
+            Session::new(config, map).map_err(js_err)?,
+        ))
+    }
+
+    /// A share link's scenario (the whole URL, its fragment, or the payload).
+    ///
+    /// # Errors
+    /// A corrupt or foreign link.
+    #[wasm_bindgen(js_name = fromLink)]
+    pub fn from_link(link: &str) -> Result<Formica, JsError> {
+        let shared = formica_core::share::decode(link).map_err(js_err)?;
+        Ok(Self::from_session(
+            Session::from_shared(shared).map_err(js_err)?,
+        ))
+    }
+
+    /// Loads a new world bitmap (PNG/BMP bytes), keeping the parameters.
+    ///
+    /// # Errors
+    /// A broken image or a world without exactly one leader; the old world stays.
+    #[wasm_bindgen(js_name = loadBitmap)]
+    pub fn load_bitmap(&mut self, bitmap: &[u8]) -> Result<(), JsError> {
+        let config = self.session.config().clone();
+        let map = class_map(bitmap, &config)?;
+        self.session.restart(config, map).map_err(js_err)?;
+        self.trails.clear();
+        self.obstacles_stale = true;
+        self.refresh();
+        Ok(())
+    }
+
+    /// Advances `n` steps.
+    pub fn step(&mut self, n: u32) {
+        for _ in 0..n {
+            self.session.step();
+            if self.session.sim().step_count() % 4 == 0 {
+                self.view.fill(self.session.sim());
+                self.trails.record(&self.view);
+            }
+        }
+        self.refresh();
+    }
+
+    /// Drives the leader with a velocity command in m/s (drag, keys, gamepad).
+    pub fn drive(&mut self, vx: f64, vy: f64) {
+        self.session.drive(DVec2::new(vx, vy));
+    }
+
+    /// Every parameter in force, as a plain object.
+    ///
+    /// # Errors
+    /// Never in practice.
+    pub fn params(&self) -> Result<JsValue, JsError> {
+        to_js(self.session.config())
+    }
+
+    /// Applies parameters (a plain object of the scenario's keys) live.
+    ///
+    /// # Errors
+    /// An unknown key, a wrong type or a value out of range, named; nothing changes then.
+    #[wasm_bindgen(js_name = setParams)]
+    pub fn set_params(&mut self, params: JsValue) -> Result<(), JsError> {
+        let config: Config = serde_wasm_bindgen::from_value(params).map_err(js_err)?;
+        self.session.set_config(config).map_err(js_err)?;
+        self.obstacles_stale = true;
+        self.refresh();
+        Ok(())
+    }
+
+    /// Paints with a tool at world point (x, y) metres, `radius` metres:
+    /// `obstacle` or `erase` change the running world; `leader`, `robot`,
+    /// `differential` and `remove` edit the bodies and restart the run.
+    ///
+    /// # Errors
+    /// An unknown tool, or an edit that would leave no valid world (nothing changes then).
+    pub fn paint(&mut self, tool: &str, x: f64, y: f64, radius: f64) -> Result<(), JsError> {
+        let s = self.session.config().meters_per_pixel;
+        let map = self.session.map();
+        let (col, row) = (x / s, f64::from(map.height()) - y / s);
+        let r = radius / s;
+        match tool {
+            "obstacle" => self.session.paint(col, row, r, true),
+            "erase" => self.session.paint(col, row, r, false),
+            "leader" | "robot" | "differential" | "remove" => {
+                let class = match tool {
+                    "leader" => PixelClass::Leader,
+                    "robot" => PixelClass::Robot,
+                    "differential" => PixelClass::Differential,
+                    _ => PixelClass::Free,
+                };
+                // One body is one pixel blob: a small dot places it, a wider one removes.
+                let r = if class == PixelClass::Free {
+                    r.max(1.0)
+                } else {
+                    0.5
+                };
+                self.session
+                    .edit_bodies(col, row, r, class)
+                    .map_err(js_err)?;
+                self.trails.clear();
+            }
+            _ => return Err(JsError::new(&format!("unknown tool `{tool}`"))),
+        }
+        self.obstacles_stale = true;
+        self.refresh();
+        Ok(())
+    }
+
+    /// The world as it is painted now, as PNG bytes (`formica run` reads it as is).
+    ///
+    /// # Errors
+    /// Never in practice.
+    #[wasm_bindgen(js_name = worldPng)]
+    pub fn world_png(&self) -> Result<Vec<u8>, JsError> {
+        let map = self.session.map();
+        scenario::encode_png(map.width(), map.height(), self.session.map_rgba()).map_err(js_err)
+    }
+
+    /// The share-link payload (for `#s=`): start world, parameters, every input.
+    #[wasm_bindgen(js_name = shareLink)]
+    pub fn share_link(&self) -> String {
+        formica_core::share::encode(&self.session.shared())
+    }
+
+    /// Back to the start of the recording, ready to replay it.
+    pub fn rewind(&mut self) {
+        self.session.rewind();
+        self.trails.clear();
+        self.obstacles_stale = true;
+        self.refresh();
+    }
+
+    /// Whether recorded inputs are still being replayed.
+    pub fn replaying(&self) -> bool {
+        self.session.replaying()
+    }
+
+    /// Simulated seconds.
+    pub fn time(&self) -> f64 {
+        self.session.sim().time()
+    }
+
+    /// Steps taken.
+    #[allow(clippy::cast_precision_loss)]
+    pub fn steps(&self) -> f64 {
+        self.session.sim().step_count() as f64
+    }
+
+    /// The fixed time step, s.
+    pub fn dt(&self) -> f64 {
+        self.session.config().dt
+    }
+
+    /// Total energy.
+    pub fn energy(&self) -> f64 {
+        self.session.sim().energy()
+    }
+
+    /// Smallest distance between two bodies now, metres (`Infinity` with one body).
+    #[wasm_bindgen(js_name = minSeparation)]
+    pub fn min_separation(&self) -> f64 {
+        let c = &self.view.center;
+        let n = self.view.bodies();
+        let mut best = f64::INFINITY;
+        for a in 0..n {
+            for b in a + 1..n {
+                let d =
+                    f64::from(c[2 * a] - c[2 * b]).hypot(f64::from(c[2 * a + 1] - c[2 * b + 1]));
+                best = best.min(d);
+            }
+        }
+        best
+    }
+
+    /// Robots following the track log now.
+    #[wasm_bindgen(js_name = trackingCount)]
+    pub fn tracking_count(&self) -> u32 {
+        self.view.tracking.iter().sum()
+    }
+
+    /// FNV-1a 64 of every position at every step, as 16 hex digits — the same
+    /// number `formica run` prints for the same scenario and inputs.
+    pub fn hash(&self) -> String {
+        format!("{:016x}", self.session.hash())
+    }
+
+    /// World width in metres.
+    #[wasm_bindgen(js_name = worldWidth)]
+    pub fn world_width(&self) -> f64 {
+        self.session.sim().grid().size().x
+    }
+
+    /// World height in metres.
+    #[wasm_bindgen(js_name = worldHeight)]
+    pub fn world_height(&self) -> f64 {
+        self.session.sim().grid().size().y
+    }
+
+    /// Scenario name.
+    pub fn name(&self) -> String {
+        self.session.config().name.clone()
+    }
+
+    /// Where each state array lives in wasm memory, one call per frame:
+    /// `[ptr, len]` pairs in the order of [`Formica::layout_names`]. JS makes
+    /// `Float32Array`/`Uint32Array` views over `memory.buffer` from them, and
+    /// makes them again when the memory grows.
+    pub fn layout(&mut self) -> Vec<u32> {
+        let v = &self.view;
+        #[allow(clippy::cast_possible_truncation)]
+        let entry = |ptr: *const u8, len: usize| [ptr as usize as u32, len as u32];
+        let f = |x: &Vec<f32>| entry(x.as_ptr().cast(), x.len());
+        let u = |x: &Vec<u32>| entry(x.as_ptr().cast(), x.len());
+        let parts = [
+            f(&v.center),
+            f(&v.control),
+            f(&v.heading),
+            f(&v.repulsion),
+            f(&v.cap),
+            f(&v.ray_segment),
+            f(&v.ray_distance),
+            f(&v.track),
+            u(&v.body_kind),
+            u(&v.tracking),
+            u(&v.link_ends),
+            u(&v.link_class),
+            u(&v.link_state),
+            u(&v.ray_hit),
+            u(&v.ray_body),
+        ];
+        self.layout.clear();
+        self.layout.extend(parts.iter().flatten());
+        self.layout.clone()
+    }
+
+    /// Names of the arrays of [`Formica::layout`]: the first eight are `f32`, the rest `u32`.
+    #[wasm_bindgen(js_name = layoutNames)]
+    pub fn layout_names() -> Vec<String> {
+        [
+            "center",
+            "control",
+            "heading",
+            "repulsion",
+            "cap",
+            "raySegment",
+            "rayDistance",
+            "track",
+            "bodyKind",
+            "tracking",
+            "linkEnds",
+            "linkClass",
+            "linkState",
+            "rayHit",
+            "rayBody",
+        ]
+        .map(String::from)
+        .to_vec()
+    }
+
+    fn obstacle_canvas(&mut self) -> Result<HtmlCanvasElement, JsError> {
+        if let (Some(c), false) = (&self.obstacles, self.obstacles_stale) {
+            return Ok(c.clone());
+        }
+        let document = web_sys::window()
+            .and_then(|w| w.document())
+            .ok_or_else(|| JsError::new("no document"))?;
+        let canvas: HtmlCanvasElement = document
+            .create_element("canvas")
+            .map_err(|_| JsError::new("cannot create a canvas"))?
+            .dyn_into()
+            .map_err(|_| JsError::new("not a canvas"))?;
+        let map = self.session.map();
+        canvas.set_width(map.width());
+        canvas.set_height(map.height());
+        let ctx: CanvasRenderingContext2d = canvas
+            .get_context("2d")
+            .ok()
+            .flatten()
+            .and_then(|c| c.dyn_into().ok())
+            .ok_or_else(|| JsError::new("no 2d context"))?;
+        let mut rgba = vec![0u8; map.width() as usize * map.height() as usize * 4];
+        for (i, code) in map.codes().iter().enumerate() {
+            if *code == PixelClass::Obstacle.code() {
+                rgba[4 * i + 3] = 255;
+            }
+        }
+        let data = web_sys::ImageData::new_with_u8_clamped_array_and_sh(
+            wasm_bindgen::Clamped(&rgba),
+            map.width(),
+            map.height(),
+        )
+        .map_err(|_| JsError::new("cannot make image data"))?;
+        ctx.put_image_data(&data, 0.0, 0.0)
+            .map_err(|_| JsError::new("cannot draw the world"))?;
+        self.obstacles = Some(canvas.clone());
+        self.obstacles_stale = false;
+        Ok(canvas)
+    }
+
+    /// Draws the scene on `ctx`, scaled to its canvas; `overlays` is a sum of
+    /// [`overlay`] bits (1 links, 2 rays, 4 repulsion, 8 tracks, 16 track log).
+    ///
+    /// # Errors
+    /// When the page offers no canvas to draw the world with.
+    pub fn draw(&mut self, ctx: &CanvasRenderingContext2d, overlays: u32) -> Result<(), JsError> {
+        let obstacles = self.obstacle_canvas()?;
+        let canvas = ctx
+            .canvas()
+            .ok_or_else(|| JsError::new("the context has no canvas"))?;
+        let size = (f64::from(canvas.width()), f64::from(canvas.height()));
+        let frame = draw::Frame {
+            scale: size.0 / self.world_width(),
+            height: size.1,
+        };
+        let goal = self
+            .session
+            .config()
+            .goal
+            .as_ref()
+            .map(|g| [g.center[0], g.center[1], g.radius]);
+        draw::draw(
+            &draw::Scene {
+                ctx,
+                frame,
+                obstacles: &obstacles,
+                size,
+                goal,
+            },
+            &self.view,
+            &self.trails,
+            overlays,
+        );
+        Ok(())
+    }
+}

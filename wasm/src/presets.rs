@@ -1,0 +1,165 @@
+//! The thesis scenarios of `worlds/`, built into the module so the page can
+//! offer them with no server behind it: file, title, the figure each
+//! reproduces, the TOML and its bitmap.
+
+/// One preset scenario.
+pub struct Preset {
+    /// File stem in `worlds/`.
+    pub name: &'static str,
+    /// Menu title.
+    pub title: &'static str,
+    /// The thesis figure it reproduces.
+    pub figure: &'static str,
+    /// The scenario file.
+    pub toml: &'static str,
+    /// Its bitmap's file name (the scenario's `world` key).
+    pub bitmap_name: &'static str,
+    /// Its bitmap.
+    pub bitmap: &'static [u8],
+}
+
+macro_rules! preset {
+    ($name:literal, $bitmap:literal, $title:literal, $figure:literal) => {
+        Preset {
+            name: $name,
+            title: $title,
+            figure: $figure,
+            toml: include_str!(concat!("../../worlds/", $name, ".toml")),
+            bitmap_name: $bitmap,
+            bitmap: include_bytes!(concat!("../../worlds/", $bitmap)),
+        }
+    };
+}
+
+/// Every preset, in the order of the thesis.
+pub const PRESETS: &[Preset] = &[
+    preset!(
+        "test1",
+        "free-5.png",
+        "Test 1 · five robots settle under V_I3",
+        "Fig. 5.1"
+    ),
+    preset!(
+        "test1-3",
+        "free-3.png",
+        "Test 1 · three robots, every link at d0",
+        "Fig. 5.1"
+    ),
+    preset!(
+        "test1-45",
+        "free-45.png",
+        "Test 1 · 45 robots, ξ scaled by 1/N(N−1)",
+        "Fig. 5.2"
+    ),
+    preset!(
+        "test2",
+        "free-24.png",
+        "Test 2 · short vehicle range: the leader's circle",
+        "Fig. 5.3"
+    ),
+    preset!(
+        "test3",
+        "free-7.png",
+        "Test 3 · tracks settling, then following",
+        "Fig. 5.4"
+    ),
+    preset!(
+        "test4",
+        "three-body.png",
+        "Test 4 · no dissipation: three bodies, chaos",
+        "Fig. 5.5"
+    ),
+    preset!(
+        "test5",
+        "free-22.png",
+        "Test 5 · Brownian swarm",
+        "Fig. 5.6"
+    ),
+    preset!(
+        "test6",
+        "hierarchy.png",
+        "Test 6 · two-level hierarchy, four groups",
+        "Fig. 5.7"
+    ),
+    preset!(
+        "test7",
+        "diff-20.png",
+        "Test 7a · 20 differential-drive robots",
+        "Fig. 5.8"
+    ),
+    preset!(
+        "test7b",
+        "diff-6.png",
+        "Test 7b · differential robots following",
+        "Fig. 5.9"
+    ),
+    preset!(
+        "test8-1",
+        "field-1.png",
+        "Test 8 · one robot through an obstacle field",
+        "Fig. 5.10"
+    ),
+    preset!(
+        "test8",
+        "field.png",
+        "Test 8 · four robots through an obstacle field",
+        "Fig. 5.11"
+    ),
+    preset!(
+        "test8-trap",
+        "u-trap.png",
+        "Test 8 · trapped in the U",
+        "Fig. 5.12"
+    ),
+    preset!(
+        "test9",
+        "field-diff.png",
+        "Test 9 · differential robots among obstacles",
+        "Fig. 5.15"
+    ),
+    preset!(
+        "test10",
+        "l-wall.png",
+        "Test 10 · Version I's false clearance",
+        "Fig. 5.17"
+    ),
+    preset!(
+        "test11",
+        "u-trap.png",
+        "Test 11 · Version II out of the U trap",
+        "Fig. 5.18"
+    ),
+    preset!(
+        "test12",
+        "u-trap-diff.png",
+        "Test 12 · differential robots follow the track",
+        "Fig. 5.20"
+    ),
+];
+
+/// The preset called `name`.
+#[must_use]
+pub fn find(name: &str) -> Option<&'static Preset> {
+    PRESETS.iter().find(|p| p.name == name)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::PRESETS;
+    use formica_core::scenario::{decode_bitmap, parse_config, world_from_image};
+
+    /// Every preset's TOML names the bitmap embedded with it, and builds.
+    #[test]
+    fn presets_match_their_files_and_build() {
+        assert!(PRESETS.len() >= 12);
+        for p in PRESETS {
+            let c = parse_config(p.toml, std::path::Path::new(p.name))
+                .unwrap_or_else(|e| panic!("{e}"));
+            assert_eq!(c.world.as_deref(), Some(p.bitmap_name), "{}", p.name);
+            assert_eq!(c.name, p.name);
+            let (w, h, rgba) =
+                decode_bitmap(p.bitmap).unwrap_or_else(|e| panic!("{}: {e}", p.name));
+            world_from_image(w, h, &rgba, &c).unwrap_or_else(|e| panic!("{}: {e}", p.name));
+        }
+    }
+}

@@ -1,0 +1,217 @@
+// Formica's page: wires the DOM to the wasm handle. All the model, the drawing
+// and the share format live in Rust; this file only routes input and output.
+
+import init, { Formica, presets, defaultParams, paramChoices } from './pkg/formica_wasm.js';
+import { Driver } from './input.js';
+import { buildParams } from './params.js';
+
+const $ = (id) => document.getElementById(id);
+const canvas = $('world');
+const ctx = canvas.getContext('2d');
+const query = new URLSearchParams(location.search);
+const embed = query.get('embed') === '1';
+if (embed) document.body.classList.add('embed');
+
+let wasm;            // the module's exports (for memory)
+let sim = null;      // the Formica handle
+let playing = false;
+let speed = 1;
+let carry = 0;       // simulated seconds owed to the clock
+let lastTime = null;
+let overlays = 1 | 8;
+let views = null;    // typed arrays over wasm memory
+let choices = {};
+
+function showError(e) {
+  const text = e instanceof Error ? e.message : String(e);
+  $('error-text').textContent = text;
+  $('error').hidden = false;
+}
+$('error-close').onclick = () => { $('error').hidden = true; };
+
+/** Typed-array views over the handle's state, rebuilt when memory grows or the arrays move. */
+function stateViews() {
+  const layout = sim.layout();
+  const buffer = wasm.memory.buffer;
+  if (views && views.buffer === buffer && views.layout.every((x, i) => x === layout[i]) && views.layout.length === layout.length) return views;
+  const names = Formica.layoutNames();
+  const out = { buffer, layout: Array.from(layout) };
+  names.forEach((name, i) => {
+    const [ptr, len] = [layout[2 * i], layout[2 * i + 1]];
+    out[name] = i < 8 ? new Float32Array(buffer, ptr, len) : new Uint32Array(buffer, ptr, len);
+  });
+  views = out;
+  return views;
+}
+
+function toWorld(event) {
+  const r = canvas.getBoundingClientRect();
+  const x = (event.clientX - r.left) / r.width * sim.worldWidth();
+  const y = (1 - (event.clientY - r.top) / r.height) * sim.worldHeight();
+  return [x, y];
+}
+const driver = new Driver(canvas, toWorld);
+
+function fitCanvas() {
+  const ratio = sim.worldHeight() / sim.worldWidth();
+  const width = Math.min(1400, Math.max(320, Math.round(canvas.parentElement.clientWidth * (window.devicePixelRatio || 1))));
+  canvas.width = width;
+  canvas.height = Math.round(width * ratio);
+}
+
+function adopt(handle, label) {
+  if (sim) sim.free();
+  sim = handle;
+  views = null;
+  carry = 0;
+  fitCanvas();
+  rebuildParams();
+  $('figure').textContent = label ?? '';
+  $('error').hidden = true;
+  render();
+}
+
+function rebuildParams() {
+  buildParams($('params'), sim.params(), choices, (params, input) => {
+    try {
+      sim.setParams(params);
+      input.classList.remove('invalid');
+      $('error').hidden = true;
+    } catch (e) {
+      input.classList.add('invalid');
+      showError(e);
+    }
+  });
+}
+
+function loadPreset(name) {
+  const p = presets().find(([n]) => n === name);
+  try {
+    adopt(Formica.fromPreset(name), p ? `${p[2]} · ${p[1]}` : '');
+    $('preset').value = name;
+  } catch (e) { showError(e); }
+}
+
+function readouts() {
+  $('r-time').textContent = `${sim.time().toFixed(2)} s`;
+  $('r-step').textContent = String(sim.steps());
+  $('r-energy').textContent = sim.energy().toPrecision(5);
+  const sep = sim.minSeparation();
+  $('r-sep').textContent = Number.isFinite(sep) ? `${sep.toFixed(2)} m` : '—';
+  $('r-track').textContent = String(sim.trackingCount());
+  $('r-hash').textContent = sim.hash();
+  $('replay-note').hidden = !sim.replaying();
+  $('play').textContent = playing ? '❚❚ Pause' : '▶ Play';
+}
+
+function render() {
+  try { sim.draw(ctx, overlays); } catch (e) { showError(e); }
+  readouts();
+}
+
+function frame(now) {
+  requestAnimationFrame(frame);
+  if (!sim) return;
+  const elapsed = lastTime === null ? 0 : Math.min(0.1, (now - lastTime) / 1000);
+  lastTime = now;
+  if (playing) {
+    if (!sim.replaying()) {
+      const v = stateViews();
+      const cmd = driver.command([v.center[0], v.center[1]], sim.params().leader.speed);
+      if (cmd) { sim.drive(cmd[0], cmd[1]); driver.active = true; } else if (driver.active) { sim.drive(0, 0); driver.active = false; }
+    }
+    carry += elapsed * speed;
+    const dt = sim.dt();
+    const n = Math.min(800, Math.floor(carry / dt));
+    carry -= n * dt;
+    if (n > 0) sim.step(n);
+  }
+  render();
+}
+
+// Pointer: drive or paint, by tool. Pointer Events cover mouse, touch and pen.
+let painting = false;
+const tool = () => document.querySelector('input[name=tool]:checked').value;
+const brush = () => Number($('brush').value);
+function paintAt(e) {
+  const [x, y] = toWorld(e);
+  try { sim.paint(tool(), x, y, brush()); views = null; } catch (err) { showError(err); }
+}
+canvas.addEventListener('pointerdown', (e) => {
+  canvas.focus();
+  canvas.setPointerCapture(e.pointerId);
+  if (tool() === 'drive') { driver.dragTo(e); if (!playing) { playing = true; } return; }
+  painting = true;
+  paintAt(e);
+  render();
+});
+canvas.addEventListener('pointermove', (e) => {
+  if (tool() === 'drive') { if (driver.target) driver.dragTo(e); return; }
+  if (painting && (tool() === 'obstacle' || tool() === 'erase')) { paintAt(e); render(); }
+});
+const up = () => { driver.release(); painting = false; };
+canvas.addEventListener('pointerup', up);
+canvas.addEventListener('pointercancel', up);
+
+// Files: upload by picker or drag-and-drop; download the world as PNG.
+async function loadFile(file) {
+  try {
+    sim.loadBitmap(new Uint8Array(await file.arrayBuffer()));
+    adopt(sim, file.name);
+  } catch (e) { showError(`${file.name}: ${e.message ?? e}`); }
+}
+$('upload').onchange = (e) => { if (e.target.files[0]) loadFile(e.target.files[0]); e.target.value = ''; };
+canvas.addEventListener('dragover', (e) => e.preventDefault());
+canvas.addEventListener('drop', (e) => { e.preventDefault(); const f = e.dataTransfer.files[0]; if (f) loadFile(f); });
+$('download').onclick = () => {
+  try {
+    const blob = new Blob([sim.worldPng()], { type: 'image/png' });
+    const a = document.createElement('a');
+    a.href = URL.createObjectURL(blob);
+    a.download = `${sim.name() || 'world'}.png`;
+    a.click();
+    setTimeout(() => URL.revokeObjectURL(a.href), 1000);
+  } catch (e) { showError(e); }
+};
+
+// Run control.
+$('play').onclick = () => { playing = !playing; readouts(); };
+$('step').onclick = () => { playing = false; sim.step(1); render(); };
+$('reset').onclick = () => { sim.rewind(); views = null; render(); };
+$('speed').onchange = (e) => { speed = Number(e.target.value); };
+$('brush').oninput = () => { $('brush-size').textContent = `${brush().toFixed(1)} m`; };
+for (const box of document.querySelectorAll('[data-overlay]')) {
+  box.onchange = () => {
+    overlays = [...document.querySelectorAll('[data-overlay]')].reduce((s, b) => s | (b.checked ? Number(b.dataset.overlay) : 0), 0);
+    render();
+  };
+}
+$('defaults').onclick = () => {
+  try { sim.setParams(defaultParams()); rebuildParams(); $('error').hidden = true; } catch (e) { showError(e); }
+};
+$('preset').onchange = (e) => { playing = false; history.replaceState(null, '', `?preset=${e.target.value}${embed ? '&embed=1' : ''}`); loadPreset(e.target.value); };
+
+// Share: the whole scenario and the drive so far, in the URL fragment.
+$('copy-link').onclick = async () => {
+  const url = `${location.origin}${location.pathname}${embed ? '?embed=1' : ''}#s=${sim.shareLink()}`;
+  $('link').value = url;
+  history.replaceState(null, '', url);
+  try { await navigator.clipboard.writeText(url); } catch { $('link').select(); }
+};
+
+async function boot() {
+  wasm = await init();
+  choices = paramChoices();
+  for (const [name, title, figure] of presets()) $('preset').add(new Option(`${title} (${figure})`, name));
+  const hash = location.hash.startsWith('#s=') ? location.hash.slice(3) : '';
+  loadPreset(query.get('preset') ?? 'test11');
+  if (hash) {
+    try { adopt(Formica.fromLink(hash), 'shared link: press Play to replay the recorded drive'); } catch (e) { showError(`This link cannot be opened: ${e.message ?? e}`); }
+  }
+  window.addEventListener('resize', () => { fitCanvas(); render(); });
+  requestAnimationFrame(frame);
+  // For tests and the curious: the handle and its typed-array views.
+  window.formica = { get sim() { return sim; }, views: stateViews, get playing() { return playing; }, set playing(p) { playing = p; } };
+}
+
+boot().catch(showError);
