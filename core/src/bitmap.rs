@@ -322,13 +322,20 @@ impl ClassMap {
             crate::math::floor(row - r) as i64,
             crate::math::floor(row + r) as i64,
         );
+        #[allow(clippy::cast_possible_truncation)]
+        let home = (
+            crate::math::floor(col) as i64,
+            crate::math::floor(row) as i64,
+        );
         for y in r0.max(0)..=r1.min(i64::from(self.height) - 1) {
             for x in c0.max(0)..=c1.min(i64::from(self.width) - 1) {
                 #[allow(clippy::cast_precision_loss)]
                 let (dx, dy) = (x as f64 + 0.5 - col, y as f64 + 0.5 - row);
                 #[allow(clippy::cast_sign_loss, clippy::cast_possible_truncation)]
                 let (cx, cy) = (x as u32, y as u32);
-                if dx * dx + dy * dy <= r * r && self.get(cx, cy) != class {
+                // The pixel under the centre is always painted, however small the disc.
+                let inside = dx * dx + dy * dy <= r * r || (x, y) == home;
+                if inside && self.get(cx, cy) != class {
                     self.set(cx, cy, class);
                     changed.push((cx, cy));
                 }

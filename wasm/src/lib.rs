@@ -194,7 +194,16 @@ impl Formica {
     /// An unknown key, a wrong type or a value out of range, named; nothing changes then.
     #[wasm_bindgen(js_name = setParams)]
     pub fn set_params(&mut self, params: JsValue) -> Result<(), JsError> {
-        let config: Config = serde_wasm_bindgen::from_value(params).map_err(js_err)?;
+        // Through JSON text rather than serde-wasm-bindgen's deserializer, which
+        // skips unknown keys: a misspelt key must be an error here as in TOML.
+        let text: String = js_sys::JSON::stringify(&params)
+            .map_err(|_| JsError::new("parameters must be a plain object"))?
+            .into();
+        let mut de = serde_json::Deserializer::from_str(&text);
+        let config: Config = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+            let key = e.path().to_string();
+            JsError::new(&format!("key `{key}`: {}", e.into_inner()))
+        })?;
         self.session.set_config(config).map_err(js_err)?;
         self.obstacles_stale = true;
         self.refresh();

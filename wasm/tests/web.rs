@@ -1,0 +1,110 @@
+//! The wasm exports in a real browser (`wasm-pack test --headless --chrome`):
+//! presets, stepping, parameters, painting, share links, and the golden
+//! trajectory hash of the native determinism test, which must come out the
+//! same in the browser.
+#![allow(clippy::expect_used, clippy::unwrap_used)] // tests: a failed expectation is a failed test
+
+use formica_wasm::Formica;
+use wasm_bindgen_test::{wasm_bindgen_test, wasm_bindgen_test_configure};
+
+wasm_bindgen_test_configure!(run_in_browser);
+
+/// `tests/tests/determinism.rs`: test1.toml, 2000 steps.
+const GOLDEN_TEST1: &str = "abb00170a5126c37";
+/// `tests/tests/determinism.rs`: test11.toml, 3000 steps.
+const GOLDEN_TEST11: &str = "23a9e0c0f3d9ac89";
+
+#[wasm_bindgen_test]
+fn the_browser_reproduces_the_native_golden_hashes() {
+    let mut f = Formica::from_preset("test1").expect("preset");
+    f.step(2000);
+    assert_eq!(f.hash(), GOLDEN_TEST1);
+    let mut f = Formica::from_preset("test11").expect("preset");
+    for _ in 0..30 {
+        f.step(100);
+    }
+    assert_eq!(f.hash(), GOLDEN_TEST11);
+}
+
+#[wasm_bindgen_test]
+fn every_preset_loads_and_steps() {
+    let list: Vec<[String; 3]> =
+        serde_wasm_bindgen::from_value(formica_wasm::presets().expect("list")).expect("shape");
+    assert!(list.len() >= 12);
+    for [name, _, figure] in list {
+        assert!(figure.starts_with("Fig. 5."), "{name}: {figure}");
+        let mut f = Formica::from_preset(&name).expect("preset");
+        f.step(10);
+        assert!((f.time() - 10.0 * f.dt()).abs() < 1e-9);
+        assert!(f.energy().is_finite());
+    }
+    assert!(Formica::from_preset("no-such").is_err());
+}
+
+#[wasm_bindgen_test]
+fn views_over_memory_hold_the_bodies() {
+    let mut f = Formica::from_preset("test8").expect("preset");
+    f.step(5);
+    let layout = f.layout();
+    let names = Formica::layout_names();
+    assert_eq!(layout.len(), 2 * names.len());
+    let centers = names.iter().position(|n| n == "center").expect("center");
+    assert_eq!(layout[2 * centers + 1], 2 * 5, "leader + 4 robots, x and y");
+    let kinds = names.iter().position(|n| n == "bodyKind").expect("kinds");
+    assert_eq!(layout[2 * kinds + 1], 5);
+}
+
+#[wasm_bindgen_test]
+fn params_round_trip_and_bad_params_are_refused() {
+    let mut f = Formica::from_preset("test8").expect("preset");
+    let params = f.params().expect("params");
+    if let Err(e) = f.set_params(params) {
+        let e: js_sys::Error = wasm_bindgen::JsValue::from(e).into();
+        panic!(
+            "the same params must be valid: {}",
+            String::from(e.message())
+        );
+    }
+    let bad = js_sys::JSON::parse(r#"{"robot": {"radius": -1}}"#).expect("json");
+    assert!(f.set_params(bad).is_err(), "negative radius");
+    let unknown = js_sys::JSON::parse(r#"{"robot": {"wheels": 3}}"#).expect("json");
+    assert!(f.set_params(unknown).is_err(), "unknown key");
+    let ok = js_sys::JSON::parse(r#"{"robot": {"kappa": 3.5}}"#).expect("json");
+    f.set_params(ok)
+        .expect("partial params take defaults for the rest");
+}
+
+#[wasm_bindgen_test]
+fn share_links_replay_identically_and_corrupt_links_fail() {
+    let mut live = Formica::from_preset("test8").expect("preset");
+    live.drive(1.0, 0.5);
+    live.step(100);
+    live.paint("obstacle", 30.0, 40.0, 1.0).expect("paint");
+    live.drive(-0.5, 0.0);
+    live.step(150);
+    let link = live.share_link();
+    let mut replay = Formica::from_link(&format!("http://127.0.0.1:8000/#s={link}")).expect("link");
+    assert!(replay.replaying());
+    replay.step(250);
+    assert_eq!(replay.hash(), live.hash());
+    assert_eq!(
+        replay.world_png().expect("png"),
+        live.world_png().expect("png"),
+        "the painted obstacle came along"
+    );
+    assert!(Formica::from_link("AQ-definitely-not-a-link").is_err());
+    assert!(Formica::from_link(&link[..link.len() / 2]).is_err());
+}
+
+#[wasm_bindgen_test]
+fn painting_bodies_edits_the_world_and_bad_edits_are_refused() {
+    let mut f = Formica::from_preset("test8").expect("preset");
+    assert!(f.paint("robot", 10.0, 10.0, 0.5).is_ok());
+    assert_eq!(f.layout()[1], 2 * 6, "a fifth robot");
+    assert!(f.paint("laser", 1.0, 1.0, 1.0).is_err());
+    let png = f.world_png().expect("png");
+    let mut g = Formica::from_preset("test1").expect("preset");
+    g.load_bitmap(&png)
+        .expect("the downloaded world loads back");
+    assert!(g.load_bitmap(b"not an image").is_err());
+}
