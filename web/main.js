@@ -52,15 +52,19 @@ function toWorld(event) {
 }
 const driver = new Driver(canvas, toWorld);
 
+/** Sizes the canvas to the world's aspect, as large as the stage and the window allow. */
 function fitCanvas() {
   const ratio = sim.worldHeight() / sim.worldWidth();
-  const width = Math.min(1400, Math.max(320, Math.round(canvas.parentElement.clientWidth * (window.devicePixelRatio || 1))));
+  const room = embed ? window.innerHeight - 60 : window.innerHeight - 110;
+  const cssWidth = Math.max(240, Math.min(canvas.parentElement.clientWidth, room / ratio));
+  canvas.style.width = `${cssWidth}px`;
+  const width = Math.min(2000, Math.round(cssWidth * (window.devicePixelRatio || 1)));
   canvas.width = width;
   canvas.height = Math.round(width * ratio);
 }
 
 function adopt(handle, label) {
-  if (sim) sim.free();
+  if (sim && sim !== handle) sim.free();
   sim = handle;
   views = null;
   carry = 0;

@@ -1,0 +1,264 @@
+// End-to-end tests of the page in Debian's headless Chromium, driven by
+// playwright-core: the page is served by `formica serve` on localhost and used
+// as a person would — presets, dragging, keys, a gamepad, painting, files,
+// parameters, share links (replayed in a fresh page and natively), embed mode
+// and the error path. Screenshots land in out/e2e/.
+//
+// node e2e.mjs [path/to/formica] — the binary defaults to target/release/formica.
+
+import { chromium } from 'playwright-core';
+import { spawn, execFileSync } from 'node:child_process';
+import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { dirname, join, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import assert from 'node:assert/strict';
+
+const root = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
+const formica = process.argv[2] ?? join(root, 'target/release/formica');
+const shots = join(root, 'out/e2e');
+mkdirSync(shots, { recursive: true });
+const port = 8000 + Math.floor(Math.random() * 900) + 50;
+const base = `http://127.0.0.1:${port}`;
+
+const server = spawn(formica, ['serve', join(root, 'web'), '--address', `127.0.0.1:${port}`], { stdio: ['ignore', 'pipe', 'inherit'] });
+await new Promise((ok, fail) => {
+  server.stdout.once('data', ok);
+  server.once('exit', (code) => fail(new Error(`formica serve exited with ${code}`)));
+});
+
+const browser = await chromium.launch({
+  executablePath: '/usr/bin/chromium',
+  args: ['--headless', '--no-sandbox', '--disable-gpu', '--no-first-run', '--disable-background-networking',
+    '--disable-component-update', '--disable-sync'],
+});
+
+// Every page of a test is closed after it, so no page animates behind the next test.
+const contexts = [];
+
+/** A fresh page at `path`, with the handle ready. */
+async function open(path, init) {
+  const context = await browser.newContext({ viewport: { width: 1400, height: 900 }, acceptDownloads: true });
+  contexts.push(context);
+  const page = await context.newPage();
+  const errors = [];
+  page.on('pageerror', (e) => errors.push(e.message));
+  if (init) await page.addInitScript(init);
+  await page.goto(base + path);
+  await page.waitForFunction(() => window.formica && window.formica.sim);
+  page.errors = errors;
+  return page;
+}
+
+/** Pixels of the world canvas that are close to `rgb`. */
+async function countColour(page, rgb, tolerance = 40) {
+  return page.evaluate(([rgb, tol]) => {
+    const c = document.getElementById('world');
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) {
+      if (Math.abs(d[i] - rgb[0]) < tol && Math.abs(d[i + 1] - rgb[1]) < tol && Math.abs(d[i + 2] - rgb[2]) < tol) n++;
+    }
+    return n;
+  }, [rgb, tolerance]);
+}
+
+/** Body centres [[x, y], …] in metres, leader first, from the typed-array views. */
+const bodies = (page) => page.evaluate(() => {
+  const c = window.formica.views().center;
+  const out = [];
+  for (let i = 0; i < c.length; i += 2) out.push([c[i], c[i + 1]]);
+  return out;
+});
+
+/** Page coordinates of world point (x, y) metres. */
+const toPage = (page, [x, y]) => page.evaluate(([x, y]) => {
+  const r = document.getElementById('world').getBoundingClientRect();
+  const s = window.formica.sim;
+  return [r.left + x / s.worldWidth() * r.width, r.top + (1 - y / s.worldHeight()) * r.height];
+}, [x, y]);
+
+const mean = (xs) => xs.reduce((a, b) => a + b, 0) / xs.length;
+
+const tests = {
+  async 'a preset loads and draws its robots'() {
+    const page = await open('/?preset=test8');
+    await page.waitForTimeout(300);
+    assert.ok(await countColour(page, [20, 170, 40]) > 50, 'green robots on the canvas');
+    assert.ok(await countColour(page, [220, 20, 20]) > 10, 'a red leader on the canvas');
+    assert.ok(await countColour(page, [0, 0, 0], 20) > 1000, 'black obstacles on the canvas');
+    assert.equal((await bodies(page)).length, 5);
+    assert.match(await page.textContent('#figure'), /Fig\. 5\.11/);
+    await page.screenshot({ path: join(shots, 'preset.png') });
+    assert.deepEqual(page.errors, []);
+  },
+
+  async 'dragging the leader moves it, and the followers after it'() {
+    const page = await open('/?preset=test1');
+    await page.selectOption('#speed', '4');
+    const before = await bodies(page);
+    const from = await toPage(page, before[0]);
+    const to = await toPage(page, [before[0][0] + 8, before[0][1]]);
+    await page.mouse.move(from[0], from[1]);
+    await page.mouse.down();
+    await page.mouse.move(to[0], to[1], { steps: 10 });
+    await page.waitForTimeout(4000);
+    await page.mouse.up();
+    const after = await bodies(page);
+    assert.ok(after[0][0] - before[0][0] > 5, `leader moved right: ${before[0][0]} → ${after[0][0]}`);
+    const dx = mean(after.slice(1).map((p, i) => p[0] - before[i + 1][0]));
+    assert.ok(dx > 3, `followers moved after it by ${dx} m`);
+    await page.screenshot({ path: join(shots, 'drag.png') });
+  },
+
+  async 'arrow keys and a gamepad drive the leader'() {
+    const page = await open('/?preset=test1');
+    await page.click('#play');
+    await page.focus('#world');
+    const x0 = (await bodies(page))[0][0];
+    await page.keyboard.down('ArrowRight');
+    await page.waitForTimeout(2000);
+    await page.keyboard.up('ArrowRight');
+    const x1 = (await bodies(page))[0][0];
+    assert.ok(x1 - x0 > 0.8, `keys: ${x0} → ${x1}`);
+    // A gamepad whose stick points left.
+    const pad = await open('/?preset=test1', () => {
+      navigator.getGamepads = () => [{ axes: [-0.9, 0], buttons: [], connected: true }];
+    });
+    await pad.click('#play');
+    const g0 = (await bodies(pad))[0][0];
+    await pad.waitForTimeout(2000);
+    const g1 = (await bodies(pad))[0][0];
+    assert.ok(g0 - g1 > 0.8, `gamepad: ${g0} → ${g1}`);
+  },
+
+  async 'painting adds an obstacle, the eraser removes it'() {
+    const page = await open('/?preset=test1');
+    const black0 = await countColour(page, [0, 0, 0], 20);
+    await page.check('input[name=tool][value=obstacle]');
+    await page.fill('#brush', '2');
+    const p = await toPage(page, [5, 25]);
+    await page.mouse.move(p[0], p[1]);
+    await page.mouse.down();
+    await page.mouse.move(p[0] + 60, p[1], { steps: 6 });
+    await page.mouse.up();
+    await page.waitForTimeout(200);
+    const black1 = await countColour(page, [0, 0, 0], 20);
+    assert.ok(black1 > black0 + 500, `obstacle pixels ${black0} → ${black1}`);
+    await page.screenshot({ path: join(shots, 'paint.png') });
+    await page.check('input[name=tool][value=erase]');
+    await page.fill('#brush', '4');
+    await page.mouse.click(p[0] + 30, p[1]);
+    await page.waitForTimeout(200);
+    assert.ok(await countColour(page, [0, 0, 0], 20) < black1, 'erased');
+    // A robot placed with the robot tool joins the world.
+    await page.check('input[name=tool][value=robot]');
+    const q = await toPage(page, [25, 22]);
+    await page.mouse.click(q[0], q[1]);
+    assert.equal((await bodies(page)).length, 7);
+  },
+
+  async 'upload and download of the world as PNG'() {
+    const page = await open('/?preset=test1');
+    await page.setInputFiles('#upload', join(root, 'worlds/field.png'));
+    await page.waitForFunction(() => window.formica.views().center.length === 10);
+    const [download] = await Promise.all([page.waitForEvent('download'), page.click('#download')]);
+    const saved = join(shots, 'downloaded-world.png');
+    await download.saveAs(saved);
+    assert.deepEqual([...readFileSync(saved).subarray(0, 4)], [0x89, 0x50, 0x4e, 0x47], 'a PNG');
+    const out = execFileSync(formica, ['run', saved, '--steps', '20']).toString();
+    assert.match(out, /4 robots/, `formica run accepts the download: ${out}`);
+    // A broken upload is an error on the page, and the world stays.
+    writeFileSync(join(shots, 'broken.png'), 'not an image');
+    await page.setInputFiles('#upload', join(shots, 'broken.png'));
+    await page.waitForSelector('#error:not([hidden])');
+    assert.match(await page.textContent('#error'), /broken\.png/);
+    assert.equal((await bodies(page)).length, 5);
+  },
+
+  async 'parameters apply live and bad values are refused'() {
+    const page = await open('/?preset=test8');
+    await page.fill('input[data-key="robot.kappa"]', '3.5');
+    await page.dispatchEvent('input[data-key="robot.kappa"]', 'change');
+    assert.equal(await page.evaluate(() => window.formica.sim.params().robot.kappa), 3.5);
+    await page.fill('input[data-key="robot.radius"]', '-1');
+    await page.dispatchEvent('input[data-key="robot.radius"]', 'change');
+    await page.waitForSelector('#error:not([hidden])');
+    assert.match(await page.textContent('#error'), /robot\.radius/);
+    assert.equal(await page.evaluate(() => window.formica.sim.params().robot.radius), 0.25, 'unchanged');
+    await page.click('#defaults');
+    assert.equal(await page.evaluate(() => window.formica.sim.params().robot.kappa), 2);
+  },
+
+  async 'a copied link opens in a fresh page with the same world, parameters and hash'() {
+    const page = await open('/?preset=test8');
+    await page.fill('input[data-key="potential.vehicle.xi"]', '0.07');
+    await page.dispatchEvent('input[data-key="potential.vehicle.xi"]', 'change');
+    await page.click('#play');
+    await page.focus('#world');
+    await page.keyboard.down('ArrowUp');
+    await page.waitForTimeout(1200);
+    await page.keyboard.up('ArrowUp');
+    await page.waitForTimeout(600);
+    await page.click('#play');
+    const a = await page.evaluate(() => ({ hash: window.formica.sim.hash(), steps: window.formica.sim.steps(), params: window.formica.sim.params(), png: Array.from(window.formica.sim.worldPng()) }));
+    await page.click('#copy-link');
+    const link = await page.inputValue('#link');
+    assert.match(link, /#s=[A-Za-z0-9_-]+$/);
+    const fresh = await open(link.replace(base, ''));
+    assert.match(await fresh.textContent('#figure'), /shared link/);
+    await fresh.evaluate((n) => window.formica.sim.step(n), a.steps);
+    const b = await fresh.evaluate(() => ({ hash: window.formica.sim.hash(), params: window.formica.sim.params(), png: Array.from(window.formica.sim.worldPng()) }));
+    assert.equal(b.hash, a.hash, 'the replayed drive gives the same trajectory');
+    assert.deepEqual(b.params, a.params);
+    assert.deepEqual(b.png, a.png);
+    await fresh.screenshot({ path: join(shots, 'shared.png') });
+    const native = execFileSync(formica, ['run', '--url', link]).toString();
+    assert.ok(native.includes(a.hash), `formica run --url prints ${a.hash}: ${native}`);
+  },
+
+  async 'a corrupt link shows the error and the page still runs'() {
+    const page = await open('/#s=AQ-this-is-not-a-scenario');
+    await page.waitForSelector('#error:not([hidden])');
+    assert.match(await page.textContent('#error'), /link cannot be opened/);
+    await page.screenshot({ path: join(shots, 'corrupt-link.png') });
+    await page.click('#play');
+    await page.waitForTimeout(500);
+    assert.ok(await page.evaluate(() => window.formica.sim.steps()) > 10, 'still running');
+  },
+
+  async 'embed mode shows the canvas and minimal controls'() {
+    const page = await open('/?embed=1&preset=test11');
+    assert.ok(await page.isVisible('#world'));
+    assert.ok(await page.isVisible('#play'));
+    assert.ok(!(await page.isVisible('.params')), 'no parameter panel');
+    assert.ok(!(await page.isVisible('header')), 'no header');
+    await page.screenshot({ path: join(shots, 'embed.png') });
+  },
+
+  async 'the 45-robot formation of Fig. 5.2 runs and draws'() {
+    const page = await open('/?preset=test1-45');
+    await page.click('#play');
+    await page.waitForTimeout(1500);
+    assert.equal((await bodies(page)).length, 46);
+    assert.ok(await page.evaluate(() => window.formica.sim.steps()) > 50, 'it runs');
+    assert.ok(await countColour(page, [20, 170, 40]) > 45 * 20, 'every robot drawn');
+    await page.screenshot({ path: join(shots, 'formation-45.png') });
+  },
+};
+
+let failed = 0;
+for (const [name, test] of Object.entries(tests)) {
+  try {
+    await test();
+    console.log(`ok   ${name}`);
+  } catch (e) {
+    failed++;
+    console.log(`FAIL ${name}\n     ${e.stack ?? e}`);
+  } finally {
+    for (const c of contexts.splice(0)) await c.close();
+  }
+}
+await browser.close();
+server.kill();
+console.log(failed ? `${failed} end-to-end test(s) failed` : 'all end-to-end tests passed');
+process.exit(failed ? 1 : 0);
