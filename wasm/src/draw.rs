@@ -207,11 +207,14 @@ pub fn draw(scene: &Scene<'_>, view: &View, trails: &Trails, overlays: u32) {
     draw_bodies(ctx, f, view, r);
 }
 
+/// Whether a link of this class (and going to a CAP or not) is drawn in a style.
+type LinkFilter = fn(u32, bool) -> bool;
+
 fn draw_links(ctx: &CanvasRenderingContext2d, f: Frame, view: &View, width: f64) {
     let n = view.link_state.len();
     #[allow(clippy::cast_precision_loss)]
     let alpha = (0.8 * (60.0 / n.max(1) as f64).sqrt()).clamp(0.2, 0.8);
-    let styles: [(&str, fn(u32, bool) -> bool); 4] = [
+    let styles: [(&str, LinkFilter); 4] = [
         ("30,60,220", |class, _| {
             class == LinkClass::VehicleVehicle as u32
         }),

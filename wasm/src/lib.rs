@@ -27,15 +27,15 @@ fn js_err(e: impl core::fmt::Display) -> JsError {
     JsError::new(&e.to_string())
 }
 
-/// The preset scenarios: `[{ name, title, figure }]`.
+/// The preset scenarios: `[[name, title, figure, bitmap file], …]`.
 ///
 /// # Errors
 /// Never in practice (plain strings).
 #[wasm_bindgen]
 pub fn presets() -> Result<JsValue, JsError> {
-    let list: Vec<[&str; 3]> = presets::PRESETS
+    let list: Vec<[&str; 4]> = presets::PRESETS
         .iter()
-        .map(|p| [p.name, p.title, p.figure])
+        .map(|p| [p.name, p.title, p.figure, p.bitmap_name])
         .collect();
     serde_wasm_bindgen::to_value(&list).map_err(js_err)
 }

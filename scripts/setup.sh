@@ -1,0 +1,30 @@
+# Shared by scripts/check and scripts/serve: installs, when missing, what the
+# browser side needs. Source it; each function is idempotent and quick when
+# everything is already there.
+
+# The wasm32 target and wasm-pack (wasm-pack fetches its matching
+# wasm-bindgen-cli from crates.io itself, on first use).
+need_wasm_tools() {
+  rustup target add wasm32-unknown-unknown
+  if ! command -v wasm-pack >/dev/null 2>&1; then
+    echo "== installing wasm-pack (about 2 minutes, once)"
+    cargo install wasm-pack --locked
+  fi
+}
+
+# Debian's Chromium and ChromeDriver, for the browser tests.
+need_chromium() {
+  if command -v chromium >/dev/null 2>&1 && command -v chromedriver >/dev/null 2>&1; then
+    return
+  fi
+  echo "== installing Debian's chromium and chromium-driver"
+  local sudo=""
+  [ "$(id -u)" = 0 ] || sudo="sudo"
+  $sudo apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q chromium chromium-driver
+}
+
+# Builds the wasm module into web/pkg, where index.html loads it.
+build_web() {
+  wasm-pack build wasm --target web --out-dir ../web/pkg --release
+}
