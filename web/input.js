@@ -11,14 +11,18 @@ const DEADZONE = 0.15;
 const DRAG_GAIN = 1.5;
 
 export class Driver {
-  constructor(canvas, toWorld) {
+  constructor(toWorld) {
     this.toWorld = toWorld;
     this.target = null;
     this.keys = new Set();
     this.active = false; // whether any input drove the leader last frame
-    canvas.addEventListener('keydown', (e) => { if (KEYS[e.code]) { this.keys.add(e.code); e.preventDefault(); } });
-    canvas.addEventListener('keyup', (e) => { this.keys.delete(e.code); });
-    canvas.addEventListener('blur', () => this.keys.clear());
+    // Keys drive from anywhere on the page except while typing in a field.
+    const typing = (e) => e.target instanceof HTMLElement && e.target.closest('input, select, textarea');
+    window.addEventListener('keydown', (e) => {
+      if (KEYS[e.code] && !typing(e)) { this.keys.add(e.code); e.preventDefault(); }
+    });
+    window.addEventListener('keyup', (e) => { this.keys.delete(e.code); });
+    window.addEventListener('blur', () => this.keys.clear());
   }
 
   /** Starts or moves a drag towards a canvas point. */

@@ -50,7 +50,7 @@ function toWorld(event) {
   const y = (1 - (event.clientY - r.top) / r.height) * sim.worldHeight();
   return [x, y];
 }
-const driver = new Driver(canvas, toWorld);
+const driver = new Driver(toWorld);
 
 /** Sizes the canvas to the world's aspect, as large as the stage and the window allow. */
 function fitCanvas() {

@@ -196,8 +196,9 @@ pub fn draw(scene: &Scene<'_>, view: &View, trails: &Trails, overlays: u32) {
             let (fx, fy) = (view.repulsion[2 * b], view.repulsion[2 * b + 1]);
             let len = fx.hypot(fy);
             if len > 1e-6 {
-                // 0.1 m per newton, at most 3 m: long enough to see, short enough to read.
-                let k = (0.1 * len).min(3.0) / len;
+                // 0.4 m per newton, at most 4 m: long enough to see beyond the
+                // body, short enough not to cross the world.
+                let k = (0.4 * len).min(4.0) / len;
                 ctx.move_to(f.x(x), f.y(y));
                 ctx.line_to(f.x(x + fx * k), f.y(y + fy * k));
             }

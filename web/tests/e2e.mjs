@@ -113,7 +113,6 @@ const tests = {
   async 'arrow keys and a gamepad drive the leader'() {
     const page = await open('/?preset=test1');
     await page.click('#play');
-    await page.focus('#world');
     const x0 = (await bodies(page))[0][0];
     await page.keyboard.down('ArrowRight');
     await page.waitForTimeout(2000);
@@ -129,6 +128,43 @@ const tests = {
     await pad.waitForTimeout(2000);
     const g1 = (await bodies(pad))[0][0];
     assert.ok(g0 - g1 > 0.8, `gamepad: ${g0} → ${g1}`);
+  },
+
+  async 'overlays switch rays, links and the track log on and off'() {
+    const page = await open('/?preset=test11');
+    await page.evaluate(() => window.formica.sim.step(1200));
+    await page.uncheck('input[data-overlay="2"]');
+    const blue = await countColour(page, [30, 60, 220], 60);
+    const rays = async () => [await countColour(page, [255, 120, 0], 50), await countColour(page, [202, 202, 202], 12)];
+    const [hit0, miss0] = await rays();
+    await page.check('input[data-overlay="2"]');
+    const [hit1, miss1] = await rays();
+    assert.ok(hit1 > hit0 + 5, `rays that see a wall are drawn orange: ${hit0} → ${hit1}`);
+    assert.ok(miss1 > miss0 + 200, `rays that see nothing are drawn grey: ${miss0} → ${miss1}`);
+    await page.uncheck('input[data-overlay="1"]');
+    const blueOff = await countColour(page, [30, 60, 220], 60);
+    assert.ok(blueOff < blue / 2, `links off: blue ${blue} → ${blueOff}`);
+    // Run on until some robot is pushed off a wall, then show the repulsion.
+    await page.evaluate(() => {
+      const pushed = () => { const r = window.formica.views().repulsion; for (let i = 2; i < r.length; i += 2) if (Math.hypot(r[i], r[i + 1]) > 1) return true; return false; };
+      for (let k = 0; k < 200 && !pushed(); k++) window.formica.sim.step(10);
+    });
+    await page.check('input[data-overlay="16"]');
+    await page.check('input[data-overlay="4"]');
+    await page.screenshot({ path: join(shots, 'overlays.png') });
+    assert.ok(await countColour(page, [200, 0, 200], 50) > 5, 'repulsion vectors are drawn');
+  },
+
+  async 'differential robots are drawn with their wheel axis and holonomic point'() {
+    const page = await open('/?preset=test12');
+    await page.evaluate(() => window.formica.sim.step(300));
+    await page.waitForTimeout(100);
+    // Three small robots in an 80 m world: a few pixels each.
+    const blue = await countColour(page, [30, 60, 220], 40);
+    const yellow = await countColour(page, [235, 190, 0], 40);
+    assert.ok(blue >= 6, `blue bodies: ${blue} pixels`);
+    assert.ok(yellow >= 3, `yellow holonomic points: ${yellow} pixels`);
+    await page.screenshot({ path: join(shots, 'differential.png') });
   },
 
   async 'painting adds an obstacle, the eraser removes it'() {
@@ -167,6 +203,15 @@ const tests = {
     assert.deepEqual([...readFileSync(saved).subarray(0, 4)], [0x89, 0x50, 0x4e, 0x47], 'a PNG');
     const out = execFileSync(formica, ['run', saved, '--steps', '20']).toString();
     assert.match(out, /4 robots/, `formica run accepts the download: ${out}`);
+    // Dropping a file on the world loads it too.
+    const png = readFileSync(join(root, 'worlds/u-trap.png')).toString('base64');
+    await page.evaluate(async (b64) => {
+      const bytes = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+      const data = new DataTransfer();
+      data.items.add(new File([bytes], 'u-trap.png', { type: 'image/png' }));
+      document.getElementById('world').dispatchEvent(new DragEvent('drop', { dataTransfer: data, bubbles: true, cancelable: true }));
+    }, png);
+    await page.waitForFunction(() => window.formica.views().center.length === 10 && window.formica.sim.worldWidth() === 80);
     // A broken upload is an error on the page, and the world stays.
     writeFileSync(join(shots, 'broken.png'), 'not an image');
     await page.setInputFiles('#upload', join(shots, 'broken.png'));
@@ -193,17 +238,24 @@ const tests = {
     const page = await open('/?preset=test8');
     await page.fill('input[data-key="potential.vehicle.xi"]', '0.07');
     await page.dispatchEvent('input[data-key="potential.vehicle.xi"]', 'change');
+    const leaderStart = (await bodies(page))[0];
     await page.click('#play');
-    await page.focus('#world');
     await page.keyboard.down('ArrowUp');
     await page.waitForTimeout(1200);
     await page.keyboard.up('ArrowUp');
     await page.waitForTimeout(600);
     await page.click('#play');
     const a = await page.evaluate(() => ({ hash: window.formica.sim.hash(), steps: window.formica.sim.steps(), params: window.formica.sim.params(), png: Array.from(window.formica.sim.worldPng()) }));
+    a.leaderStart = leaderStart;
     await page.click('#copy-link');
     const link = await page.inputValue('#link');
     assert.match(link, /#s=[A-Za-z0-9_-]+$/);
+    const watch = await open(link.replace(base, ''));
+    await watch.click('#play');
+    await watch.waitForSelector('#replay-note:not([hidden])');
+    await watch.waitForTimeout(1500);
+    const moved = await bodies(watch);
+    assert.ok(moved[0][1] > a.leaderStart[1] + 0.3, `Play replays the recorded drive: y ${a.leaderStart[1]} → ${moved[0][1]}`);
     const fresh = await open(link.replace(base, ''));
     assert.match(await fresh.textContent('#figure'), /shared link/);
     await fresh.evaluate((n) => window.formica.sim.step(n), a.steps);
