@@ -530,6 +530,12 @@ impl Config {
             positive("goal.radius", g.radius)?;
         }
         if let Some(h) = &self.hierarchy {
+            if h.groups.len() > 32 {
+                return Err(ConfigError {
+                    key: "hierarchy.groups".into(),
+                    message: format!("at most 32 groups, got {}", h.groups.len()),
+                });
+            }
             if h.groups.is_empty() {
                 return Err(ConfigError {
                     key: "hierarchy.groups".into(),

@@ -171,12 +171,26 @@ impl Session {
         }
     }
 
-    /// Applies new parameters now and records them.
+    /// Applies new parameters now and records them. Parameters that decide
+    /// what the bitmap means (scale, robot kind and radius, hierarchy groups)
+    /// restart the run from the world as painted now, since the bodies change.
     ///
     /// # Errors
-    /// Invalid parameters; nothing changes then.
+    /// Invalid parameters, or a world they do not fit; nothing changes then.
     pub fn set_config(&mut self, config: Config) -> Result<(), String> {
         config.validate().map_err(|e| alloc::format!("{e}"))?;
+        let shapes_world = |c: &Config| {
+            (
+                c.meters_per_pixel,
+                c.robot.kind,
+                c.robot.radius,
+                c.hierarchy.as_ref().map(|h| h.groups.clone()),
+            )
+        };
+        if shapes_world(&config) != shapes_world(&self.config) {
+            let map = self.map.clone();
+            return self.restart(config, map);
+        }
         self.record(Event::Config(alloc::boxed::Box::new(config)))
     }
 
@@ -255,6 +269,13 @@ impl Session {
         self.sim.hash_positions(&mut self.hash);
     }
 
+    /// Advances `n` steps.
+    pub fn run_steps(&mut self, n: u64) {
+        for _ in 0..n {
+            self.step();
+        }
+    }
+
     /// The whole session as share-link contents: start world, start parameters,
     /// every input and the steps taken.
     #[must_use]
@@ -326,6 +347,33 @@ mod tests {
             live.step();
         }
         assert_eq!(live.hash(), replay.hash());
+    }
+
+    #[test]
+    fn world_shaping_parameters_restart_with_the_new_bodies() {
+        let mut s = Session::new(Config::default(), map()).expect("valid");
+        s.run_steps(50);
+        let mut c = s.config().clone();
+        c.robot.kind = crate::config::RobotKind::Differential;
+        s.set_config(c).expect("valid");
+        assert_eq!(s.sim().step_count(), 0, "restarted");
+        assert!(s
+            .sim()
+            .robots()
+            .iter()
+            .all(|r| r.kind() == crate::config::RobotKind::Differential));
+        let mut c = s.config().clone();
+        c.robot.radius = 5.0; // robots would overlap the obstacle... and each other
+        c.potential.leader.xi = 0.2;
+        let before = s.config().clone();
+        if s.set_config(c).is_err() {
+            assert_eq!(s.config(), &before, "a refused change changes nothing");
+        }
+        let mut c = s.config().clone();
+        c.robot.kappa = 3.0;
+        s.run_steps(10);
+        s.set_config(c).expect("valid");
+        assert_eq!(s.sim().step_count(), 10, "other parameters apply live");
     }
 
     #[test]

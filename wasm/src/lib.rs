@@ -205,6 +205,10 @@ impl Formica {
             JsError::new(&format!("key `{key}`: {}", e.into_inner()))
         })?;
         self.session.set_config(config).map_err(js_err)?;
+        if self.session.sim().step_count() == 0 {
+            // A world-shaping change restarted the run.
+            self.trails.clear();
+        }
         self.obstacles_stale = true;
         self.refresh();
         Ok(())
