@@ -4,7 +4,8 @@
 // parameters, share links (replayed in a fresh page and natively), embed mode
 // and the error path. Screenshots land in out/e2e/.
 //
-// node e2e.mjs [path/to/formica] — the binary defaults to target/release/formica.
+// node e2e.mjs [path/to/formica] — the binary defaults to target/release/formica;
+// E2E_ONLY=word runs only the tests whose names contain the word.
 
 import { chromium } from 'playwright-core';
 import { spawn, execFileSync } from 'node:child_process';
@@ -284,6 +285,8 @@ const tests = {
     assert.ok(await page.isVisible('#play'));
     assert.ok(!(await page.isVisible('.params')), 'no parameter panel');
     assert.ok(!(await page.isVisible('header')), 'no header');
+    const box = await page.locator('#world').boundingBox();
+    assert.ok(box.width > 1000 || box.height > 700, `the world fills the frame: ${box.width}×${box.height}`);
     await page.screenshot({ path: join(shots, 'embed.png') });
   },
 
@@ -299,7 +302,10 @@ const tests = {
 };
 
 let failed = 0;
+// E2E_ONLY=word runs just the tests whose names contain it.
+const only = process.env.E2E_ONLY;
 for (const [name, test] of Object.entries(tests)) {
+  if (only && !name.includes(only)) continue;
   try {
     await test();
     console.log(`ok   ${name}`);
