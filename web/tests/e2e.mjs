@@ -213,6 +213,22 @@ const tests = {
       document.getElementById('world').dispatchEvent(new DragEvent('drop', { dataTransfer: data, bubbles: true, cancelable: true }));
     }, png);
     await page.waitForFunction(() => window.formica.views().center.length === 10 && window.formica.sim.worldWidth() === 80);
+    // A world without a leader is refused with a message, and the world stays.
+    await page.evaluate(async () => {
+      const c = document.createElement('canvas');
+      c.width = 60; c.height = 40;
+      const g = c.getContext('2d');
+      g.fillStyle = '#fff'; g.fillRect(0, 0, 60, 40);
+      g.fillStyle = '#00ff00'; g.fillRect(10, 10, 1, 1);
+      const blob = await new Promise((done) => c.toBlob(done, 'image/png'));
+      const data = new DataTransfer();
+      data.items.add(new File([blob], 'no-leader.png', { type: 'image/png' }));
+      document.getElementById('world').dispatchEvent(new DragEvent('drop', { dataTransfer: data, bubbles: true, cancelable: true }));
+    });
+    await page.waitForSelector('#error:not([hidden])');
+    assert.match(await page.textContent('#error'), /no-leader\.png: no leader/);
+    assert.equal(await page.evaluate(() => window.formica.sim.worldWidth()), 80, 'the U trap stays');
+    await page.click('#error-close');
     // A broken upload is an error on the page, and the world stays.
     writeFileSync(join(shots, 'broken.png'), 'not an image');
     await page.setInputFiles('#upload', join(shots, 'broken.png'));
