@@ -157,10 +157,13 @@ impl Session {
         Ok(())
     }
 
-    /// Drives the leader with a velocity command (m/s), recorded as `f32`.
+    /// Drives the leader with a velocity command (m/s), rounded to 1/128 m/s
+    /// and recorded as `f32`: a drag then repeats the same command for many
+    /// frames, so links stay short, and the replayed value is the same bits.
     #[allow(clippy::cast_possible_truncation)]
     pub fn drive(&mut self, v: DVec2) {
-        let (vx, vy) = (v.x as f32, v.y as f32);
+        let round = |x: f64| (crate::math::floor(x * 128.0 + 0.5) / 128.0) as f32;
+        let (vx, vy) = (round(v.x), round(v.y));
         if !(vx.is_finite() && vy.is_finite()) {
             return;
         }

@@ -53,6 +53,8 @@ pub struct View {
     pub heading: Vec<f32>,
     /// Per body: [`BodyKind`].
     pub body_kind: Vec<u32>,
+    /// Per body: hierarchy group + 1, or 0 outside any group (and for the leader).
+    pub group: Vec<u32>,
     /// Per body: obstacle repulsion x, y.
     pub repulsion: Vec<f32>,
     /// Per body: attraction point x, y (its own position for the leader).
@@ -112,6 +114,7 @@ impl View {
         }
         for v in [
             &mut self.body_kind,
+            &mut self.group,
             &mut self.tracking,
             &mut self.link_ends,
             &mut self.link_class,
@@ -130,6 +133,7 @@ impl View {
         } else {
             BodyKind::Leader
         } as u32);
+        self.group.push(0);
         push2(&mut self.repulsion, sim.leader_repulsion());
         push2(&mut self.cap, leader.position);
         self.tracking.push(0);
@@ -141,6 +145,7 @@ impl View {
                 Body::Holonomic { .. } => BodyKind::Holonomic,
                 Body::Differential { .. } => BodyKind::Differential,
             } as u32);
+            self.group.push(r.group.map_or(0, |g| u32::from(g) + 1));
             push2(&mut self.repulsion, r.repulsion);
             push2(&mut self.cap, sim.attraction_point(i));
             self.tracking.push(u32::from(r.is_tracking()));

@@ -2,6 +2,7 @@
 //! vehicle–vehicle links blue, vehicle–leader links red, broken links dashed,
 //! the link to the current attraction point (CAP) yellow, sensor rays optional.
 
+use formica_core::config::parse_hex_color;
 use formica_core::formation::LinkClass;
 use formica_core::sim::Simulation;
 use formica_core::view::{BodyKind, LinkState, View};
@@ -111,7 +112,13 @@ pub fn render(
         }
     }
     draw_links(&mut canvas, &frame, &view, line_w);
-    draw_bodies(&mut canvas, &frame, &view, body_px);
+    let groups: Vec<[u8; 3]> = sim.config().hierarchy.as_ref().map_or_else(Vec::new, |h| {
+        h.groups
+            .iter()
+            .filter_map(|g| parse_hex_color(g).ok())
+            .collect()
+    });
+    draw_bodies(&mut canvas, &frame, &view, body_px, &groups);
     canvas.image
 }
 
@@ -155,7 +162,7 @@ fn draw_links(canvas: &mut Canvas, frame: &Frame, view: &View, width: f64) {
     }
 }
 
-fn draw_bodies(canvas: &mut Canvas, frame: &Frame, view: &View, r: f64) {
+fn draw_bodies(canvas: &mut Canvas, frame: &Frame, view: &View, r: f64, groups: &[[u8; 3]]) {
     // Leader last, on top.
     for b in (1..view.bodies()).chain(core::iter::once(0)) {
         let c = frame.pxf(view.center[2 * b], view.center[2 * b + 1]);
@@ -176,7 +183,12 @@ fn draw_bodies(canvas: &mut Canvas, frame: &Frame, view: &View, r: f64) {
             let hp = frame.pxf(view.control[2 * b], view.control[2 * b + 1]);
             canvas.disc(hp, (r / 3.0).max(1.5), YELLOW);
         } else {
-            let fill = if b == 0 { RED } else { GREEN };
+            // Robots of a hierarchy group wear its colour, as in the bitmap.
+            let fill = match (b, view.group[b] as usize) {
+                (0, _) => RED,
+                (_, 0) => GREEN,
+                (_, g) => groups.get(g - 1).map_or(GREEN, |c| [c[0], c[1], c[2], 255]),
+            };
             canvas.disc(c, r + 1.0, BLACK);
             if kind == BodyKind::VirtualLeader as u32 {
                 canvas.disc(c, r, WHITE);

@@ -111,6 +111,8 @@ pub struct Scene<'a> {
     pub size: (f64, f64),
     /// Goal circle (centre x, y, radius), metres.
     pub goal: Option<[f64; 3]>,
+    /// CSS colours of the hierarchy groups.
+    pub groups: &'a [String],
 }
 
 /// Draws a frame.
@@ -121,6 +123,7 @@ pub fn draw(scene: &Scene<'_>, view: &View, trails: &Trails, overlays: u32) {
         obstacles,
         size,
         goal,
+        groups,
     } = *scene;
     ctx.set_fill_style_str("#ffffff");
     ctx.fill_rect(0.0, 0.0, size.0, size.1);
@@ -205,7 +208,7 @@ pub fn draw(scene: &Scene<'_>, view: &View, trails: &Trails, overlays: u32) {
         }
         stroke(ctx, "rgba(200,0,200,0.9)", 2.0, false);
     }
-    draw_bodies(ctx, f, view, r);
+    draw_bodies(ctx, f, view, r, groups);
 }
 
 /// Whether a link of this class (and going to a CAP or not) is drawn in a style.
@@ -271,17 +274,26 @@ fn disc_path(ctx: &CanvasRenderingContext2d, x: f64, y: f64, r: f64) {
     let _ = ctx.arc(x, y, r.max(0.0), 0.0, core::f64::consts::TAU);
 }
 
-fn draw_bodies(ctx: &CanvasRenderingContext2d, f: Frame, view: &View, r: f64) {
+fn draw_bodies(ctx: &CanvasRenderingContext2d, f: Frame, view: &View, r: f64, groups: &[String]) {
     let _ = ctx.set_line_dash(&js_sys::Array::new());
     let r = r.max(2.5);
-    let kinds = [
-        (BodyKind::Holonomic, "#14aa28"),
-        (BodyKind::Differential, "#1e3cdc"),
+    // One path per fill: plain holonomic robots, each hierarchy group in its colour, differential ones.
+    let mut fills: Vec<(BodyKind, u32, &str)> = vec![
+        (BodyKind::Holonomic, 0, "#14aa28"),
+        (BodyKind::Differential, 0, "#1e3cdc"),
     ];
-    for (kind, fill) in kinds {
+    #[allow(clippy::cast_possible_truncation)]
+    fills.extend(
+        groups
+            .iter()
+            .enumerate()
+            .map(|(g, c)| (BodyKind::Holonomic, g as u32 + 1, c.as_str())),
+    );
+    for (kind, group, fill) in fills {
         ctx.begin_path();
         for b in 1..view.bodies() {
-            if view.body_kind[b] == kind as u32 {
+            let in_group = kind == BodyKind::Differential || view.group[b] == group;
+            if view.body_kind[b] == kind as u32 && in_group {
                 disc_path(ctx, f.x(view.center[2 * b]), f.y(view.center[2 * b + 1]), r);
             }
         }

@@ -368,6 +368,7 @@ impl Formica {
             f(&v.ray_distance),
             f(&v.track),
             u(&v.body_kind),
+            u(&v.group),
             u(&v.tracking),
             u(&v.link_ends),
             u(&v.link_class),
@@ -393,6 +394,7 @@ impl Formica {
             "rayDistance",
             "track",
             "bodyKind",
+            "group",
             "tracking",
             "linkEnds",
             "linkClass",
@@ -465,6 +467,12 @@ impl Formica {
             .goal
             .as_ref()
             .map(|g| [g.center[0], g.center[1], g.radius]);
+        let groups: Vec<String> = self
+            .session
+            .config()
+            .hierarchy
+            .as_ref()
+            .map_or_else(Vec::new, |h| h.groups.clone());
         draw::draw(
             &draw::Scene {
                 ctx,
@@ -472,6 +480,7 @@ impl Formica {
                 obstacles: &obstacles,
                 size,
                 goal,
+                groups: &groups,
             },
             &self.view,
             &self.trails,
