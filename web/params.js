@@ -58,6 +58,8 @@ export function buildParams(form, params, choices, onChange) {
   const walk = (obj, path, parent) => {
     for (const [k, v] of Object.entries(obj)) {
       const p = [...path, k];
+      // The bitmap's file name means nothing here: the world is on the canvas.
+      if (p.join('.') === 'world') continue;
       if (v && typeof v === 'object' && !Array.isArray(v) && !choices[p.join('.')]) {
         const set = document.createElement('fieldset');
         const legend = document.createElement('legend');

@@ -2,7 +2,7 @@
 //! enough for a browser on this machine (GET and HEAD, correct MIME types,
 //! `application/wasm` included), nothing outside the served folder.
 
-use std::io::{BufRead, BufReader, Write};
+use std::io::{BufRead, BufReader, Read, Write};
 use std::net::{TcpListener, TcpStream};
 use std::path::{Component, Path, PathBuf};
 
@@ -42,7 +42,8 @@ pub fn resolve(root: &Path, request_path: &str) -> Option<PathBuf> {
 }
 
 fn respond(mut stream: TcpStream, root: &Path) -> std::io::Result<()> {
-    let mut reader = BufReader::new(stream.try_clone()?);
+    // A request's line and headers are small: cap what one client can make us read.
+    let mut reader = BufReader::new(stream.try_clone()?.take(64 * 1024));
     let mut request = String::new();
     reader.read_line(&mut request)?;
     loop {
