@@ -119,3 +119,40 @@ fn differential_robots_follow_the_track_log_out_of_the_trap() {
         "without the track log they stay trapped: {m:?}"
     );
 }
+
+/// Direction reversals of differential robots' wheels after `settle` steps, over `steps` steps.
+fn late_reversals(name: &str, settle: u64, steps: u64) -> usize {
+    let mut s = sim(name);
+    s.run(settle);
+    let mut last: Vec<f64> = vec![0.0; s.robots().len()];
+    let mut reversals = 0;
+    for _ in 0..steps {
+        s.step();
+        for (r, l) in s.robots().iter().zip(&mut last) {
+            if let formica_core::body::Body::Differential { state, .. } = r.body {
+                if state.v * *l < 0.0 {
+                    reversals += 1;
+                }
+                if state.v.abs() > 1e-3 {
+                    *l = state.v;
+                }
+            }
+        }
+    }
+    reversals
+}
+
+#[test]
+fn test9_non_holonomic_robots_oscillate_until_the_thesis_adjustments() {
+    // The leader ends its path at about 60 s; from 60 s to 120 s the formation should rest.
+    let raw = late_reversals("test9-oscillation.toml", 6000, 6000);
+    let adjusted = late_reversals("test9.toml", 6000, 6000);
+    assert!(
+        raw > 100,
+        "with Test 8's parameters the robots keep reversing: {raw}"
+    );
+    assert!(
+        adjusted < 5,
+        "v_max 2, κ 5 and Table 5.1 settle them: {adjusted}"
+    );
+}
