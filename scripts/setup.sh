@@ -24,7 +24,8 @@ need_chromium() {
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q chromium chromium-driver
 }
 
-# Builds the wasm module into web/pkg, where index.html loads it.
+# Builds the wasm module into web/pkg, where index.html loads it, with the
+# size-minded `web` profile (wasm-opt would take off only another 1-2 %).
 build_web() {
-  wasm-pack build wasm --target web --out-dir ../web/pkg --release
+  wasm-pack build wasm --target web --out-dir ../web/pkg --profile web
 }
