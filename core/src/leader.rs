@@ -26,6 +26,21 @@ pub enum Drive {
     },
 }
 
+impl Drive {
+    /// The drive of a scenario's `[leader] path`: hold without waypoints.
+    #[must_use]
+    pub fn scripted(path: &[[f64; 2]]) -> Self {
+        if path.is_empty() {
+            Self::Hold
+        } else {
+            Self::Path {
+                waypoints: path.iter().map(|w| DVec2::new(w[0], w[1])).collect(),
+                next: 0,
+            }
+        }
+    }
+}
+
 /// The leader's state.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Leader {

@@ -158,19 +158,7 @@ impl Simulation {
                 }
             })
             .collect::<Vec<_>>();
-        let drive = if config.leader.path.is_empty() {
-            Drive::Hold
-        } else {
-            Drive::Path {
-                waypoints: config
-                    .leader
-                    .path
-                    .iter()
-                    .map(|w| DVec2::new(w[0], w[1]))
-                    .collect(),
-                next: 0,
-            }
-        };
+        let drive = Drive::scripted(&config.leader.path);
         let o = &config.obstacles;
         let t = &config.tracking;
         let mut sim = Self {
@@ -255,19 +243,7 @@ impl Simulation {
             }
         }
         if config.leader.path != self.config.leader.path {
-            self.leader.drive = if config.leader.path.is_empty() {
-                Drive::Hold
-            } else {
-                Drive::Path {
-                    waypoints: config
-                        .leader
-                        .path
-                        .iter()
-                        .map(|w| DVec2::new(w[0], w[1]))
-                        .collect(),
-                    next: 0,
-                }
-            };
+            self.leader.drive = Drive::scripted(&config.leader.path);
         }
         self.config = config.clone();
         self.sense();
