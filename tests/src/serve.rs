@@ -87,8 +87,12 @@ pub fn serve(root: &Path, address: &str) -> Result<(), String> {
     }
     let listener =
         TcpListener::bind(address).map_err(|e| format!("{address}: cannot listen: {e}"))?;
+    // Port 0 asks the system for a free port: say which one it gave.
+    let bound = listener
+        .local_addr()
+        .map_or_else(|_| address.to_string(), |a| a.to_string());
     println!(
-        "Formica is served at http://{address}/ (folder {}); Ctrl-C stops it",
+        "Formica is served at http://{bound}/ (folder {}); Ctrl-C stops it",
         root.display()
     );
     for stream in listener.incoming().flatten() {

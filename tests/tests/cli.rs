@@ -239,3 +239,67 @@ fn a_share_link_replays_natively_to_the_same_hash() {
     let bad = formica(&["run", "--url", "http://127.0.0.1:8000/#s=AQ-not-a-link"]);
     assert_bad_input(&bad, "--url", "link");
 }
+
+#[test]
+fn serve_answers_files_with_their_types_and_nothing_outside() {
+    use std::io::{BufRead, BufReader, Read, Write};
+    let dir = scratch("site");
+    std::fs::create_dir_all(dir.join("pkg")).expect("dir");
+    std::fs::write(dir.join("index.html"), "<!doctype html><title>t</title>").expect("write");
+    std::fs::write(dir.join("pkg/m.wasm"), b"\0asm\x01\0\0\0").expect("write");
+    /// Stops the server however the test ends, so no orphan holds the pipes.
+    struct Server(std::process::Child);
+    impl Drop for Server {
+        fn drop(&mut self) {
+            let _ = self.0.kill();
+            let _ = self.0.wait();
+        }
+    }
+    let mut server = Server(
+        Command::new(env!("CARGO_BIN_EXE_formica"))
+            .args([
+                "serve",
+                dir.to_str().expect("utf-8"),
+                "--address",
+                "127.0.0.1:0",
+            ])
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .expect("serve starts"),
+    );
+    let mut line = String::new();
+    BufReader::new(server.0.stdout.take().expect("stdout"))
+        .read_line(&mut line)
+        .expect("banner");
+    let address = line
+        .split("http://")
+        .nth(1)
+        .and_then(|r| r.split('/').next())
+        .expect("address")
+        .to_string();
+    let get = |path: &str| {
+        let mut s = std::net::TcpStream::connect(&address).expect("connect");
+        write!(s, "GET {path} HTTP/1.1\r\nHost: x\r\n\r\n").expect("send");
+        let mut out = Vec::new();
+        s.read_to_end(&mut out).expect("read");
+        String::from_utf8_lossy(&out).into_owned()
+    };
+    let index = get("/");
+    assert!(
+        index.starts_with("HTTP/1.1 200")
+            && index.contains("text/html")
+            && index.contains("<title>t</title>"),
+        "{index}"
+    );
+    let wasm = get("/pkg/m.wasm");
+    assert!(wasm.contains("Content-Type: application/wasm"), "{wasm}");
+    assert!(get("/missing.js").starts_with("HTTP/1.1 404"));
+    assert!(
+        get("/../Cargo.toml").starts_with("HTTP/1.1 404"),
+        "no climbing out of the folder"
+    );
+    drop(server);
+    let missing = formica(&["serve", "/definitely/not/here"]);
+    assert_bad_input(&missing, "/definitely/not/here", "not a folder");
+}
