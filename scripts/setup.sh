@@ -24,8 +24,18 @@ need_chromium() {
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q chromium chromium-driver
 }
 
+# binaryen's wasm-opt, from npm: wasm-pack's own download of it cannot reach
+# the web from here. Optional — the page works without it, 40 % larger.
+need_wasm_opt() {
+  command -v wasm-opt >/dev/null 2>&1 || npm install -g binaryen --no-audit --no-fund
+}
+
 # Builds the wasm module into web/pkg, where index.html loads it, with the
-# size-minded `web` profile (wasm-opt would take off only another 1-2 %).
+# size-minded `web` profile, then shrinks it with wasm-opt when that is installed.
 build_web() {
   wasm-pack build wasm --target web --out-dir ../web/pkg --profile web
+  if command -v wasm-opt >/dev/null 2>&1; then
+    wasm-opt -Oz --enable-bulk-memory --enable-nontrapping-float-to-int --enable-sign-ext \
+      --enable-mutable-globals web/pkg/formica_wasm_bg.wasm -o web/pkg/formica_wasm_bg.wasm
+  fi
 }
