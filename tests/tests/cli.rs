@@ -133,6 +133,25 @@ fn overrides_change_the_run_and_a_bare_bitmap_is_a_scenario() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(String::from_utf8_lossy(&out.stdout).starts_with("field: 4 robots"));
+    // The same world saved as BMP runs the same.
+    let bmp_path = scratch("field.bmp");
+    image::open(world_path("field.png"))
+        .expect("png")
+        .save(&bmp_path)
+        .expect("bmp");
+    let out = formica(&["run", bmp_path.to_str().expect("utf-8"), "--steps", "50"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).starts_with("field: 4 robots"));
+    let png_hash = hash(&["run", bmp.to_str().expect("utf-8"), "--steps", "50"]);
+    assert_eq!(
+        hash(&["run", bmp_path.to_str().expect("utf-8"), "--steps", "50"]),
+        png_hash,
+        "BMP and PNG are the same world"
+    );
 }
 
 fn write(name: &str, bytes: &[u8]) -> PathBuf {
