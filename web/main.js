@@ -180,6 +180,10 @@ $('download').onclick = () => {
 
 // Run control.
 $('play').onclick = () => { playing = !playing; readouts(); };
+window.addEventListener('keydown', (e) => {
+  const typing = e.target instanceof HTMLElement && e.target.closest('input, select, textarea, button');
+  if (e.code === 'Space' && !typing) { e.preventDefault(); playing = !playing; readouts(); }
+});
 $('step').onclick = () => { playing = false; sim.step(1); render(); };
 $('reset').onclick = () => { sim.rewind(); views = null; render(); };
 $('speed').onchange = (e) => { speed = Number(e.target.value); };

@@ -121,6 +121,11 @@ const tests = {
     const x1 = (await bodies(page))[0][0];
     assert.ok(x1 - x0 > 0.8, `keys: ${x0} → ${x1}`);
     // A gamepad whose stick points left.
+    // Space pauses and plays.
+    await page.keyboard.press('Space');
+    assert.equal(await page.evaluate(() => window.formica.playing), false, 'Space paused');
+    await page.keyboard.press('Space');
+    assert.equal(await page.evaluate(() => window.formica.playing), true, 'Space plays');
     const pad = await open('/?preset=test1', () => {
       navigator.getGamepads = () => [{ axes: [-0.9, 0], buttons: [], connected: true }];
     });
