@@ -1,4 +1,4 @@
-# Shared by scripts/check and scripts/serve: installs, when missing, what the
+# Shared by scripts/check.sh and scripts/serve.sh: installs, when missing, what the
 # browser side needs. Source it; each function is idempotent and quick when
 # everything is already there.
 
