@@ -21,6 +21,7 @@ let lastTime = null;
 let overlays = 1 | 8;
 let views = null;    // typed arrays over wasm memory
 let choices = {};
+let leaderSpeed = 1; // m/s, the [leader] speed in force
 
 function showError(e) {
   const text = e instanceof Error ? e.message : String(e);
@@ -76,9 +77,12 @@ function adopt(handle, label) {
 }
 
 function rebuildParams() {
-  buildParams($('params'), sim.params(), choices, (params, input) => {
+  const current = sim.params();
+  leaderSpeed = current.leader.speed;
+  buildParams($('params'), current, choices, (params, input) => {
     try {
       sim.setParams(params);
+      leaderSpeed = params.leader.speed;
       input.classList.remove('invalid');
       $('error').hidden = true;
     } catch (e) {
@@ -121,7 +125,7 @@ function frame(now) {
   if (playing) {
     if (!sim.replaying()) {
       const v = stateViews();
-      const cmd = driver.command([v.center[0], v.center[1]], sim.params().leader.speed);
+      const cmd = driver.command([v.center[0], v.center[1]], leaderSpeed);
       if (cmd) { sim.drive(cmd[0], cmd[1]); driver.active = true; } else if (driver.active) { sim.drive(0, 0); driver.active = false; }
     }
     carry += elapsed * speed;

@@ -3,8 +3,6 @@
 //! the nearest class colour within a threshold; a blob of touching pixels of
 //! one class is one robot, placed at the blob's centroid.
 
-use alloc::format;
-use alloc::string::String;
 use alloc::vec;
 use alloc::vec::Vec;
 use glam::DVec2;
@@ -503,19 +501,6 @@ fn blobs(width: u32, height: u32, classes: &[PixelClass]) -> Vec<Blob> {
         });
     }
     out
-}
-
-/// A readable name of a class, for messages.
-#[must_use]
-pub fn class_name(class: PixelClass) -> String {
-    match class {
-        PixelClass::Free => "free".into(),
-        PixelClass::Obstacle => "obstacle".into(),
-        PixelClass::Leader => "leader".into(),
-        PixelClass::Robot => "robot".into(),
-        PixelClass::Differential => "differential robot".into(),
-        PixelClass::Group(g) => format!("group {g} robot"),
-    }
 }
 
 #[cfg(test)]

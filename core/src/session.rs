@@ -135,8 +135,14 @@ impl Session {
                 radius,
                 class,
             } => {
-                let class = PixelClass::from_code(*class).unwrap_or(PixelClass::Free);
-                let obstacle = class == PixelClass::Obstacle;
+                // Paint events carry obstacle or free space only; any other code
+                // (a hand-made link) paints free space, so map and grid agree.
+                let obstacle = *class == PixelClass::Obstacle.code();
+                let class = if obstacle {
+                    PixelClass::Obstacle
+                } else {
+                    PixelClass::Free
+                };
                 let changed = self.map.paint_disc(
                     f64::from(*col),
                     f64::from(*row),
@@ -350,6 +356,27 @@ mod tests {
             live.step();
         }
         assert_eq!(live.hash(), replay.hash());
+    }
+
+    #[test]
+    fn a_replayed_paint_never_adds_bodies() {
+        let mut live = Session::new(Config::default(), map()).expect("valid");
+        live.step();
+        let mut shared = live.shared();
+        // A hand-made link that "paints" a robot (code 3) paints free space.
+        shared.events.push((
+            0,
+            Event::Paint {
+                col: 150.0,
+                row: 20.0,
+                radius: 2.0,
+                class: 3,
+            },
+        ));
+        let mut replay = Session::from_shared(shared).expect("builds");
+        replay.step();
+        assert_eq!(replay.map().get(150, 20), PixelClass::Free);
+        assert_eq!(replay.sim().robots().len(), 3);
     }
 
     #[test]

@@ -3,6 +3,7 @@
 //! then the bodies on top.
 
 use formica_core::formation::LinkClass;
+use formica_core::sim::Simulation;
 use formica_core::view::{BodyKind, LinkState, View};
 use web_sys::{CanvasRenderingContext2d, HtmlCanvasElement};
 
@@ -55,12 +56,14 @@ impl Trails {
         self.paths.clear();
     }
 
-    /// Adds the bodies' current centres where they moved far enough.
-    pub fn record(&mut self, view: &View) {
-        let n = view.bodies();
-        self.paths.resize_with(n, Vec::new);
-        for (b, path) in self.paths.iter_mut().enumerate() {
-            let p = [view.center[2 * b], view.center[2 * b + 1]];
+    /// Adds the bodies' current centres (leader first) where they moved far enough.
+    #[allow(clippy::cast_possible_truncation)]
+    pub fn record(&mut self, sim: &Simulation) {
+        let centres = core::iter::once(sim.leader().position)
+            .chain(sim.robots().iter().map(|r| r.body.center()));
+        self.paths.resize_with(sim.robots().len() + 1, Vec::new);
+        for (path, c) in self.paths.iter_mut().zip(centres) {
+            let p = [c.x as f32, c.y as f32];
             let far = path
                 .last()
                 .is_none_or(|q| (p[0] - q[0]).hypot(p[1] - q[1]) >= TRAIL_SPACING);

@@ -88,7 +88,6 @@ pub struct Formica {
     trails: draw::Trails,
     obstacles: Option<HtmlCanvasElement>,
     obstacles_stale: bool,
-    layout: Vec<u32>,
 }
 
 #[wasm_bindgen]
@@ -100,7 +99,6 @@ impl Formica {
             trails: draw::Trails::default(),
             obstacles: None,
             obstacles_stale: true,
-            layout: Vec::new(),
         };
         f.refresh();
         f
@@ -108,7 +106,7 @@ impl Formica {
 
     fn refresh(&mut self) {
         self.view.fill(self.session.sim());
-        self.trails.record(&self.view);
+        self.trails.record(self.session.sim());
     }
 
     /// A preset scenario by name (see [`presets`]).
@@ -167,12 +165,9 @@ impl Formica {
     pub fn step(&mut self, n: u32) {
         for _ in 0..n {
             self.session.step();
-            if self.session.sim().step_count() % 4 == 0 {
-                self.view.fill(self.session.sim());
-                self.trails.record(&self.view);
-            }
+            self.trails.record(self.session.sim());
         }
-        self.refresh();
+        self.view.fill(self.session.sim());
     }
 
     /// Drives the leader with a velocity command in m/s (drag, keys, gamepad).
@@ -352,7 +347,7 @@ impl Formica {
     /// `[ptr, len]` pairs in the order of [`Formica::layout_names`]. JS makes
     /// `Float32Array`/`Uint32Array` views over `memory.buffer` from them, and
     /// makes them again when the memory grows.
-    pub fn layout(&mut self) -> Vec<u32> {
+    pub fn layout(&self) -> Vec<u32> {
         let v = &self.view;
         #[allow(clippy::cast_possible_truncation)]
         let entry = |ptr: *const u8, len: usize| [ptr as usize as u32, len as u32];
@@ -376,9 +371,7 @@ impl Formica {
             u(&v.ray_hit),
             u(&v.ray_body),
         ];
-        self.layout.clear();
-        self.layout.extend(parts.iter().flatten());
-        self.layout.clone()
+        parts.iter().flatten().copied().collect()
     }
 
     /// Names of the arrays of [`Formica::layout`]: the first eight are `f32`, the rest `u32`.

@@ -90,6 +90,10 @@ const tests = {
     assert.equal((await bodies(page)).length, 5);
     assert.match(await page.textContent('#figure'), /Fig\. 5\.11/);
     await page.screenshot({ path: join(shots, 'preset.png') });
+    // Choosing from the menu loads that preset.
+    await page.selectOption('#preset', 'test6');
+    await page.waitForFunction(() => window.formica.views().center.length === 2 * 29);
+    assert.match(await page.textContent('#figure'), /Fig\. 5\.7/);
     assert.deepEqual(page.errors, []);
   },
 
