@@ -127,6 +127,25 @@ impl Body {
         }
     }
 
+    /// The same body where it is, with every velocity zero.
+    #[must_use]
+    pub fn at_rest(self) -> Self {
+        match self {
+            Self::Holonomic { position, .. } => Self::Holonomic {
+                position,
+                velocity: DVec2::ZERO,
+            },
+            Self::Differential { state, l } => Self::Differential {
+                state: DiffState {
+                    v: 0.0,
+                    omega: 0.0,
+                    ..state
+                },
+                l,
+            },
+        }
+    }
+
     /// Advances one step of `dt` under control-point acceleration `c`, by
     /// semi-implicit Euler: velocities first, then positions with the new
     /// velocities. Speed of the control point is clamped to `v_max`.

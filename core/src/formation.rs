@@ -1,13 +1,18 @@
-//! Who is linked to whom, with which potential: the flat formation of
+//! Who is linked to whom, with which potential — the flat formation of
 //! chapter 2 (every robot to the leader and to every other robot) or the
-//! two-level hierarchy of sec. 2.5 / Test 6.
+//! two-level hierarchy of sec. 2.5 / Test 6 — held in O(N) memory.
+//!
+//! No pair list is stored. Every robot has one one-way link (to the leader or
+//! to its group's leader) and belongs to one *pair set*; two robots are linked
+//! both ways exactly when they are in the same pair set, and the set says
+//! which potential the pair uses. So a pair's link follows from the two
+//! robots' groups, and the pair kernel decides it lane by lane.
 
-use alloc::format;
-use alloc::string::String;
 use alloc::vec::Vec;
 
 use crate::bitmap::Placement;
 use crate::config::Config;
+use crate::error::FormationError;
 use crate::potential::Potential;
 
 /// Index of a body: 0 is the operator's leader, `i + 1` is robot `i`.
@@ -30,51 +35,58 @@ pub enum LinkClass {
     GroupVehicle = 3,
 }
 
-/// A one-way link: robot `follower` is attracted to body `target`, which ignores it.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct LeaderLink {
-    /// Robot index.
-    pub follower: usize,
-    /// Body followed: the leader, or a group leader.
-    pub target: BodyIndex,
-    /// Parameters.
-    pub potential: Potential,
-    /// Class, for drawing.
-    pub class: LinkClass,
+/// The pair set of robots in no hierarchy group (and of every robot without a hierarchy).
+pub const UNGROUPED_SET: u8 = 254;
+/// The pair set of the group leaders, linked to each other at level 2.
+pub const GROUP_LEADERS_SET: u8 = 255;
+
+/// The links of a formation, one entry per robot.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Topology {
+    /// Per robot: the body its one-way link follows (the leader or a group leader).
+    pub target: Vec<BodyIndex>,
+    /// Per robot: the class of that one-way link.
+    pub leader_class: Vec<LinkClass>,
+    /// Per robot: its pair set — a group index, [`UNGROUPED_SET`] or [`GROUP_LEADERS_SET`].
+    pub pair_set: Vec<u8>,
+    /// The potential of each [`LinkClass`], indexed by `class as usize`.
+    pub potentials: [Potential; 4],
 }
 
-/// A two-way link between robots `i < j`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PairLink {
-    /// First robot.
-    pub i: usize,
-    /// Second robot.
-    pub j: usize,
-    /// Parameters.
-    pub potential: Potential,
-    /// Class, for drawing.
-    pub class: LinkClass,
-}
+impl Topology {
+    /// Number of robots.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.target.len()
+    }
 
-/// Every link of a formation.
-#[derive(Clone, Debug, PartialEq, Default)]
-pub struct Links {
-    /// One per robot: what it follows.
-    pub leader: Vec<LeaderLink>,
-    /// Robot–robot links.
-    pub pairs: Vec<PairLink>,
-}
+    /// Whether there is no robot.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.target.is_empty()
+    }
 
-fn all_pairs(members: &[usize], potential: Potential, class: LinkClass, out: &mut Vec<PairLink>) {
-    for (a, &i) in members.iter().enumerate() {
-        for &j in &members[a + 1..] {
-            out.push(PairLink {
-                i: i.min(j),
-                j: i.max(j),
-                potential,
-                class,
-            });
+    /// The class of the pair link of a pair set.
+    #[must_use]
+    pub fn pair_class(set: u8) -> LinkClass {
+        if set == GROUP_LEADERS_SET {
+            LinkClass::GroupVehicle
+        } else {
+            LinkClass::VehicleVehicle
         }
+    }
+
+    /// The class of the two-way link between robots `i` and `j`, if they are linked.
+    #[must_use]
+    pub fn pair(&self, i: usize, j: usize) -> Option<LinkClass> {
+        let set = self.pair_set[i];
+        (i != j && set == self.pair_set[j]).then(|| Self::pair_class(set))
+    }
+
+    /// The potential of a class.
+    #[must_use]
+    pub fn potential(&self, class: LinkClass) -> Potential {
+        self.potentials[class as usize]
     }
 }
 
@@ -82,9 +94,12 @@ fn all_pairs(members: &[usize], potential: Potential, class: LinkClass, out: &mu
 ///
 /// # Errors
 /// A hierarchy group colour that no robot is painted in.
-pub fn build(config: &Config, robots: &[Placement]) -> Result<Links, String> {
+pub fn build(config: &Config, robots: &[Placement]) -> Result<Topology, FormationError> {
     let p = &config.potential;
-    #[allow(clippy::cast_precision_loss)]
+    #[expect(
+        clippy::cast_precision_loss,
+        reason = "robot counts are far below 2^52"
+    )]
     let n = (robots.len() + 1) as f64;
     let scale = if p.normalize && n > 1.0 {
         1.0 / (n * (n - 1.0))
@@ -93,72 +108,43 @@ pub fn build(config: &Config, robots: &[Placement]) -> Result<Links, String> {
     };
     let vl = Potential::new(p.kind, p.leader, p.bump_a_fraction, scale);
     let vv = Potential::new(p.kind, p.vehicle, p.bump_a_fraction, scale);
-    let mut links = Links::default();
-    let Some(h) = &config.hierarchy else {
-        for i in 0..robots.len() {
-            links.leader.push(LeaderLink {
-                follower: i,
-                target: crate::formation::LEADER,
-                potential: vl,
-                class: LinkClass::VehicleLeader,
-            });
-        }
-        let everyone: Vec<usize> = (0..robots.len()).collect();
-        all_pairs(&everyone, vv, LinkClass::VehicleVehicle, &mut links.pairs);
-        return Ok(links);
+    let (gl, gv) = config.hierarchy.as_ref().map_or((vl, vv), |h| {
+        (
+            Potential::new(p.kind, h.leader, p.bump_a_fraction, scale),
+            Potential::new(p.kind, h.vehicle, p.bump_a_fraction, scale),
+        )
+    });
+    let mut t = Topology {
+        target: alloc::vec![LEADER; robots.len()],
+        leader_class: alloc::vec![LinkClass::VehicleLeader; robots.len()],
+        pair_set: alloc::vec![UNGROUPED_SET; robots.len()],
+        potentials: [vl, vv, gl, gv],
     };
-    let gl = Potential::new(p.kind, h.leader, p.bump_a_fraction, scale);
-    let gv = Potential::new(p.kind, h.vehicle, p.bump_a_fraction, scale);
-    let mut group_leaders = Vec::new();
-    let mut links_of_followers = Vec::new();
+    let Some(h) = &config.hierarchy else {
+        return Ok(t);
+    };
+    // A group's topmost robot (scan order) leads it: it joins the group
+    // leaders' set and follows the operator; the rest follow it and form
+    // their group's set. Robots in no group follow the operator directly.
     for (g, colour) in h.groups.iter().enumerate() {
-        let members: Vec<usize> = (0..robots.len())
-            .filter(|&i| robots[i].group.map(usize::from) == Some(g))
-            .collect();
-        let Some((&head, rest)) = members.split_first() else {
-            return Err(format!(
-                "hierarchy group {colour} has no robot painted in its colour"
-            ));
-        };
-        group_leaders.push(head);
-        for &m in rest {
-            links_of_followers.push(LeaderLink {
-                follower: m,
-                target: head + 1,
-                potential: vl,
-                class: LinkClass::VehicleLeader,
+        let mut members =
+            (0..robots.len()).filter(|&i| robots[i].group.map(usize::from) == Some(g));
+        let Some(head) = members.next() else {
+            return Err(FormationError::EmptyGroup {
+                colour: colour.clone(),
             });
+        };
+        t.pair_set[head] = GROUP_LEADERS_SET;
+        t.leader_class[head] = LinkClass::GroupLeader;
+        for m in members {
+            t.target[m] = head + 1;
+            #[expect(
+                clippy::cast_possible_truncation,
+                reason = "at most 32 groups (validated)"
+            )]
+            let set = g as u8;
+            t.pair_set[m] = set;
         }
-        all_pairs(rest, vv, LinkClass::VehicleVehicle, &mut links.pairs);
     }
-    // Robots in no group form one more group, led by the operator's leader.
-    let ungrouped: Vec<usize> = (0..robots.len())
-        .filter(|&i| robots[i].group.is_none())
-        .collect();
-    for &m in &ungrouped {
-        links_of_followers.push(LeaderLink {
-            follower: m,
-            target: LEADER,
-            potential: vl,
-            class: LinkClass::VehicleLeader,
-        });
-    }
-    all_pairs(&ungrouped, vv, LinkClass::VehicleVehicle, &mut links.pairs);
-    for &g in &group_leaders {
-        links.leader.push(LeaderLink {
-            follower: g,
-            target: LEADER,
-            potential: gl,
-            class: LinkClass::GroupLeader,
-        });
-    }
-    all_pairs(
-        &group_leaders,
-        gv,
-        LinkClass::GroupVehicle,
-        &mut links.pairs,
-    );
-    links.leader.extend(links_of_followers);
-    links.leader.sort_by_key(|l| l.follower);
-    Ok(links)
+    Ok(t)
 }

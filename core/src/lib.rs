@@ -30,17 +30,24 @@ extern crate std;
 pub mod bitmap;
 pub mod body;
 pub mod config;
+pub mod error;
 pub mod formation;
 pub mod grid;
 pub mod hash;
 pub mod leader;
+pub mod limits;
 pub mod math;
+pub mod pairs;
+pub mod params;
 pub mod potential;
 pub mod rng;
+pub mod scratch;
 pub mod sensors;
 pub mod session;
 pub mod share;
 pub mod sim;
+pub mod state;
+pub mod step;
 pub mod tracklog;
 pub mod view;
 
@@ -51,4 +58,3 @@ pub use glam::DVec2;
 
 impl core::error::Error for bitmap::WorldError {}
 impl core::error::Error for config::ConfigError {}
-impl core::error::Error for sim::BuildError {}

@@ -44,14 +44,44 @@ const GL_WEIGHTS: [f64; 5] = [
 /// Panels of the composite quadrature over the bump's interval.
 const GL_PANELS: usize = 16;
 
+/// Taylor coefficients of sin s = s·Σ c_k s^(2k), k = 0…5: on |s| ≤ π/2 the
+/// error is below 6·10⁻⁸. The bump uses this polynomial (not `libm::sin`) so
+/// that the vectorised pair kernel and the scalar code evaluate the same
+/// function, and every lane of every target gets the same bits.
+pub const SIN_TAYLOR: [f64; 6] = [
+    1.0,
+    -1.0 / 6.0,
+    1.0 / 120.0,
+    -1.0 / 5040.0,
+    1.0 / 362_880.0,
+    -1.0 / 39_916_800.0,
+];
+
+/// sin s for |s| ≤ π/2 by [`SIN_TAYLOR`], Horner from the highest term.
+#[must_use]
+pub fn sin_poly(s: f64) -> f64 {
+    let s2 = s * s;
+    let mut acc = SIN_TAYLOR[5];
+    for c in SIN_TAYLOR[..5].iter().rev() {
+        acc = acc * s2 + c;
+    }
+    acc * s
+}
+
+/// The smooth part of the bump on t = (b − x)/(b − a) ∈ [0, 1]:
+/// sin²(πt/2) = ½ + ½ sin(π(t − ½)).
+#[must_use]
+pub fn bump_of_t(t: f64) -> f64 {
+    0.5 + 0.5 * sin_poly(core::f64::consts::PI * (t - 0.5))
+}
+
 /// The bump function β(x; a, b) of eq. 2.15: 1 up to a, sin² down to 0 at b.
 #[must_use]
 pub fn bump(x: f64, a: f64, b: f64) -> f64 {
     if x <= a {
         1.0
     } else if x <= b {
-        let s = math::sin(core::f64::consts::FRAC_PI_2 * (x - b) / (a - b));
-        s * s
+        bump_of_t((b - x) / (b - a))
     } else {
         0.0
     }

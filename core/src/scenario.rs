@@ -290,7 +290,7 @@ impl Scenario {
                 key: Some(c.key),
                 message: c.message,
             },
-            BuildError::World(m) => ScenarioError::file(&self.bitmap_path, m),
+            e => ScenarioError::file(&self.bitmap_path, alloc::format!("{e}")),
         })
     }
 }

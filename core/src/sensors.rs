@@ -64,12 +64,18 @@ impl SensorRing {
     /// Repulsion of one reading (eq. 3.3), pointing back along the ray.
     #[must_use]
     pub fn repulsion(&self, reading: &Reading) -> DVec2 {
-        if !reading.hit || reading.distance > self.d_l {
+        self.repulsion_of(reading.distance, reading.hit, reading.dir)
+    }
+
+    /// Repulsion of a ray along unit `dir` that read `distance` (eq. 3.3).
+    #[must_use]
+    pub fn repulsion_of(&self, distance: f64, hit: bool, dir: DVec2) -> DVec2 {
+        if !hit || distance > self.d_l {
             return DVec2::ZERO;
         }
-        let d = reading.distance.max(MIN_READING);
+        let d = distance.max(MIN_READING);
         let magnitude = self.eta * (1.0 / d - 1.0 / self.d_l) / (d * d);
-        -reading.dir * magnitude
+        -dir * magnitude
     }
 
     /// Total repulsion F_rep of a set of readings (eq. 3.1).

@@ -150,7 +150,7 @@ impl Session {
                     class,
                 );
                 for (c, r) in changed {
-                    self.sim.grid_mut().set(c, r, obstacle);
+                    self.sim.paint(c, r, obstacle);
                 }
             }
         }
@@ -390,7 +390,6 @@ mod tests {
         assert!(s
             .sim()
             .robots()
-            .iter()
             .all(|r| r.kind() == crate::config::RobotKind::Differential));
         let mut c = s.config().clone();
         c.robot.radius = 5.0; // robots would overlap the obstacle... and each other

@@ -17,6 +17,14 @@ pub enum Cap {
     Sample(u64),
 }
 
+impl Cap {
+    /// Whether this is the leader itself (the robot is not following the log).
+    #[must_use]
+    pub fn is_leader(self) -> bool {
+        self == Self::Leader
+    }
+}
+
 /// The last `capacity` leader positions, one every `spacing` metres travelled, newest first.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrackLog {

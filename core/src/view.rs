@@ -81,7 +81,46 @@ pub struct View {
     pub track: Vec<f32>,
 }
 
-#[allow(clippy::cast_possible_truncation)]
+/// Which links a view lists.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum LinkSelection {
+    /// Every link while the formation has at most [`ALL_LINKS_UP_TO`] robots, else none.
+    #[default]
+    Auto,
+    /// Every one-way link and every pair link (O(N²) pairs).
+    All,
+    /// Only the one-way links (robot to leader or group leader).
+    OneWay,
+    /// No link.
+    None,
+}
+
+/// The formation size up to which [`LinkSelection::Auto`] lists every pair
+/// link: beyond it the lines cover the world and the listing costs O(N²).
+pub const ALL_LINKS_UP_TO: usize = 300;
+
+/// What a view holds besides the bodies.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ViewOptions {
+    /// Which links.
+    pub links: LinkSelection,
+    /// Whether to list every sensor ray.
+    pub rays: bool,
+}
+
+impl Default for ViewOptions {
+    fn default() -> Self {
+        Self {
+            links: LinkSelection::Auto,
+            rays: true,
+        }
+    }
+}
+
+#[expect(
+    clippy::cast_possible_truncation,
+    reason = "the view is f32 for renderers"
+)]
 fn push2(out: &mut Vec<f32>, v: glam::DVec2) {
     out.push(v.x as f32);
     out.push(v.y as f32);
@@ -94,9 +133,17 @@ impl View {
         self.body_kind.len()
     }
 
-    /// Refills this view from `sim`, reusing its allocations.
-    #[allow(clippy::cast_possible_truncation)]
+    /// Refills this view from `sim` with the default options, reusing its allocations.
     pub fn fill(&mut self, sim: &Simulation) {
+        self.fill_with(sim, ViewOptions::default());
+    }
+
+    /// Refills this view from `sim`, reusing its allocations.
+    #[expect(
+        clippy::cast_possible_truncation,
+        reason = "the view is f32 and u32 for renderers"
+    )]
+    pub fn fill_with(&mut self, sim: &Simulation, options: ViewOptions) {
         self.time = sim.time();
         self.step = sim.step_count();
         self.radius = sim.config().robot.radius as f32;
@@ -137,7 +184,7 @@ impl View {
         push2(&mut self.repulsion, sim.leader_repulsion());
         push2(&mut self.cap, leader.position);
         self.tracking.push(0);
-        for (i, r) in sim.robots().iter().enumerate() {
+        for (i, r) in sim.robots().enumerate() {
             push2(&mut self.center, r.body.center());
             push2(&mut self.control, r.body.control_point());
             self.heading.push(r.body.heading() as f32);
@@ -150,53 +197,86 @@ impl View {
             push2(&mut self.cap, sim.attraction_point(i));
             self.tracking.push(u32::from(r.is_tracking()));
         }
-        let links = sim.links();
-        for l in &links.leader {
-            let a = sim.body_position(l.follower + 1);
-            let b = sim.body_position(l.target);
-            self.link_ends.push((l.follower + 1) as u32);
-            self.link_ends.push(l.target as u32);
-            self.link_class.push(l.class as u32);
-            let in_range = (a - b).length() <= l.potential.d1;
-            self.link_state.push(if in_range {
-                LinkState::Active
-            } else {
-                LinkState::OutOfRange
-            } as u32);
-        }
-        for (p, &(x, y)) in links.pairs.iter().zip(sim.broken()) {
-            self.link_ends.push((p.i + 1) as u32);
-            self.link_ends.push((p.j + 1) as u32);
-            self.link_class.push(p.class as u32);
-            let q = (sim.body_position(p.i + 1) - sim.body_position(p.j + 1)).length();
-            let state = if q > p.potential.d1 {
-                LinkState::OutOfRange
-            } else if x || y {
-                LinkState::Broken
-            } else {
-                LinkState::Active
-            };
-            self.link_state.push(state as u32);
-        }
+        self.fill_links(sim, options.links);
         self.rays_per_body = sim.config().obstacles.sensor_angles_deg.len() as u32;
-        let mut rays = |body: usize, readings: &[crate::sensors::Reading]| {
-            if readings.is_empty() {
-                return;
-            }
-            self.ray_body.push(body as u32);
-            for r in readings {
-                push2(&mut self.ray_segment, r.origin);
-                push2(&mut self.ray_segment, r.origin + r.dir * r.distance);
-                self.ray_hit.push(u32::from(r.hit));
-                self.ray_distance.push(r.distance as f32);
-            }
-        };
-        rays(LEADER, sim.leader_readings());
-        for (i, r) in sim.robots().iter().enumerate() {
-            rays(i + 1, &r.readings);
+        if options.rays {
+            self.fill_rays(sim);
         }
         for (_, p) in sim.track().samples() {
             push2(&mut self.track, p);
+        }
+    }
+
+    #[expect(
+        clippy::cast_possible_truncation,
+        reason = "body indices fit u32 (MAX_ROBOTS)"
+    )]
+    fn fill_links(&mut self, sim: &Simulation, selection: LinkSelection) {
+        let n = sim.robot_count();
+        let (one_way, pairs) = match selection {
+            LinkSelection::Auto => (n <= ALL_LINKS_UP_TO, n <= ALL_LINKS_UP_TO),
+            LinkSelection::All => (true, true),
+            LinkSelection::OneWay => (true, false),
+            LinkSelection::None => (false, false),
+        };
+        let t = sim.topology();
+        if one_way {
+            for i in 0..n {
+                let a = sim.body_position(i + 1);
+                let b = sim.body_position(t.target[i]);
+                let class = t.leader_class[i];
+                self.link_ends.extend([(i + 1) as u32, t.target[i] as u32]);
+                self.link_class.push(class as u32);
+                let in_range = (a - b).length() <= t.potential(class).d1;
+                self.link_state.push(if in_range {
+                    LinkState::Active
+                } else {
+                    LinkState::OutOfRange
+                } as u32);
+            }
+        }
+        if pairs {
+            for i in 0..n {
+                for j in i + 1..n {
+                    let Some(class) = t.pair(i, j) else { continue };
+                    self.link_ends.extend([(i + 1) as u32, (j + 1) as u32]);
+                    self.link_class.push(class as u32);
+                    let q = (sim.body_position(i + 1) - sim.body_position(j + 1)).length();
+                    let state = if q > t.potential(class).d1 {
+                        LinkState::OutOfRange
+                    } else if sim.drops_link(i, j) || sim.drops_link(j, i) {
+                        LinkState::Broken
+                    } else {
+                        LinkState::Active
+                    };
+                    self.link_state.push(state as u32);
+                }
+            }
+        }
+    }
+
+    #[expect(
+        clippy::cast_possible_truncation,
+        reason = "the view is f32 and u32 for renderers"
+    )]
+    fn fill_rays(&mut self, sim: &Simulation) {
+        let mut rays =
+            |body: usize, readings: &mut dyn Iterator<Item = crate::sensors::Reading>| {
+                let mut any = false;
+                for r in readings {
+                    if !any {
+                        self.ray_body.push(body as u32);
+                        any = true;
+                    }
+                    push2(&mut self.ray_segment, r.origin);
+                    push2(&mut self.ray_segment, r.origin + r.dir * r.distance);
+                    self.ray_hit.push(u32::from(r.hit));
+                    self.ray_distance.push(r.distance as f32);
+                }
+            };
+        rays(LEADER, &mut sim.leader_readings().iter().copied());
+        for i in 0..sim.robot_count() {
+            rays(i + 1, &mut sim.readings(i));
         }
     }
 }

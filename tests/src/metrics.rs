@@ -70,7 +70,6 @@ impl MetricsRecorder {
         }
         centres.extend(
             sim.robots()
-                .iter()
                 .enumerate()
                 .map(|(i, r)| (i + 1, r.body.center())),
         );
@@ -84,7 +83,7 @@ impl MetricsRecorder {
             }
         }
         let grid = sim.grid();
-        for (i, r) in sim.robots().iter().enumerate() {
+        for (i, r) in sim.robots().enumerate() {
             let c = r.body.center();
             if grid.disc_touches_obstacle(c, radius) {
                 self.obstacle_hits.insert(i);
@@ -99,7 +98,6 @@ impl MetricsRecorder {
         let reached_goal = sim.config().goal.as_ref().map(|g| {
             let c = formica_core::DVec2::new(g.center[0], g.center[1]);
             sim.robots()
-                .iter()
                 .filter(|r| (r.body.center() - c).length() <= g.radius)
                 .count()
         });
@@ -116,7 +114,7 @@ impl MetricsRecorder {
             min_obstacle_clearance_m: finite(self.clearance.min),
             final_energy: sim.energy(),
             trajectory_hash: format!("{hash:016x}"),
-            tracking_at_end: sim.robots().iter().filter(|r| r.is_tracking()).count(),
+            tracking_at_end: sim.robots().filter(|r| r.is_tracking()).count(),
         }
     }
 }

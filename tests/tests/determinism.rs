@@ -15,15 +15,34 @@ const GOLDEN: [(&str, u64, u64); 3] = [
     ("test5.toml", 2000, GOLDEN_TEST5),
     ("test11.toml", 3000, GOLDEN_TEST11),
 ];
-const GOLDEN_TEST1: u64 = 0xabb0_0170_a512_6c37;
-const GOLDEN_TEST5: u64 = 0xf8ec_d52e_bbc4_363b;
-const GOLDEN_TEST11: u64 = 0x23a9_e0c0_f3d9_ac89;
+const GOLDEN_TEST1: u64 = 0x4e83_94f6_c4be_dd09;
+const GOLDEN_TEST5: u64 = 0x0880_490c_3aee_3103;
+const GOLDEN_TEST11: u64 = 0x6dba_adee_098f_1397;
 
 #[test]
 fn golden_trajectory_hashes_are_stable() {
     for (name, steps, golden) in GOLDEN {
         let hash = trajectory_hash(&mut sim(name), steps);
         assert_eq!(hash, golden, "{name}: trajectory hash {hash:#018x}");
+    }
+}
+
+/// Every pair-kernel backend this machine runs (portable, SSE2, AVX) gives the golden bits.
+#[test]
+fn every_kernel_backend_gives_the_golden_hash() {
+    use formica_core::pairs::Backend;
+    for backend in [Backend::Portable, Backend::Sse2, Backend::Avx] {
+        if !backend.available() {
+            continue;
+        }
+        let (name, steps, golden) = GOLDEN[2];
+        let mut s = sim(name);
+        s.set_backend(backend);
+        assert_eq!(
+            trajectory_hash(&mut s, steps),
+            golden,
+            "{name} on {backend:?}"
+        );
     }
 }
 

@@ -29,7 +29,7 @@ fn triangle(kind: PotentialKind) -> Simulation {
 }
 
 fn pair_distances(sim: &Simulation) -> Vec<f64> {
-    let rs = sim.robots();
+    let rs: Vec<_> = sim.robots().collect();
     let mut d = Vec::new();
     for i in 0..rs.len() {
         for j in i + 1..rs.len() {
@@ -81,12 +81,8 @@ fn constant_potential_never_settles() {
     for _ in 0..500 {
         s.step();
         fastest = fastest.max(max_speed(&s));
-        largest_force = largest_force.max(
-            s.robots()
-                .iter()
-                .map(|r| r.control.length())
-                .fold(0.0, f64::max),
-        );
+        largest_force =
+            largest_force.max(s.robots().map(|r| r.control.length()).fold(0.0, f64::max));
     }
     let xi = s.config().potential.vehicle.xi;
     assert!(
@@ -166,7 +162,7 @@ fn test4_without_dissipation_conserves_energy_and_is_chaotic() {
     nudged.world.robots[0].position.x += 1e-9;
     let mut b = nudged.simulation().expect("valid");
     b.run(u64::from(base.config.steps));
-    let gap = (a.robots()[0].body.center() - b.robots()[0].body.center()).length();
+    let gap = (a.robot(0).body.center() - b.robot(0).body.center()).length();
     assert!(
         gap > 1.0,
         "1e-9 m apart at the start, {gap} m apart after {} s",
@@ -183,13 +179,13 @@ fn test5_brownian_swarm_stays_cohesive_and_keeps_moving() {
     calm.run(6000);
     let calm_radius = leader_distances(&calm).into_iter().fold(0.0, f64::max);
     noisy.run(2000);
-    let mut last: Vec<DVec2> = noisy.robots().iter().map(|r| r.body.center()).collect();
+    let mut last: Vec<DVec2> = noisy.robots().map(|r| r.body.center()).collect();
     let mut travelled = vec![0.0; last.len()];
     let mut widest: f64 = 0.0;
     for _ in 0..4000 {
         noisy.step();
         widest = widest.max(leader_distances(&noisy).into_iter().fold(0.0, f64::max));
-        for ((r, l), t) in noisy.robots().iter().zip(&mut last).zip(&mut travelled) {
+        for ((r, l), t) in noisy.robots().zip(&mut last).zip(&mut travelled) {
             *t += (r.body.center() - *l).length();
             *l = r.body.center();
         }
@@ -214,13 +210,15 @@ fn test5_brownian_swarm_stays_cohesive_and_keeps_moving() {
 fn test6_hierarchy_keeps_group_and_level_two_spacing() {
     let mut s = sim("test6.toml");
     s.run(8000);
-    let links = s.links();
-    let level2: Vec<_> = links.leader.iter().filter(|l| l.target == 0).collect();
+    let t = s.topology();
+    // (follower, target) of every one-way link.
+    let one_way: Vec<(usize, usize)> = t.target.iter().copied().enumerate().collect();
+    let level2: Vec<_> = one_way.iter().filter(|l| l.1 == 0).collect();
     assert_eq!(level2.len(), 4, "four group leaders follow the operator");
     let d0_2 = s.config().hierarchy.as_ref().expect("hierarchy").leader.d0;
     // Five bodies cannot all be d0 apart in the plane: the level-2 distances
     // straddle d0, their mean near it, none collapsed.
-    let mut level2_bodies: Vec<usize> = level2.iter().map(|l| l.follower + 1).collect();
+    let mut level2_bodies: Vec<usize> = level2.iter().map(|l| l.0 + 1).collect();
     level2_bodies.push(0);
     let mut distances = Vec::new();
     for (k, &a) in level2_bodies.iter().enumerate() {
@@ -237,17 +235,16 @@ fn test6_hierarchy_keeps_group_and_level_two_spacing() {
     assert!(min2 > 0.6 * d0_2, "level-2 closest pair {min2}, d0 {d0_2}");
     let d0_1 = s.config().potential.leader.d0;
     let mut own = Vec::new();
-    for l in links.leader.iter().filter(|l| l.target != 0) {
-        let me = s.body_position(l.follower + 1);
-        let d = (me - s.body_position(l.target)).length();
+    for &&(follower, target) in &one_way.iter().filter(|l| l.1 != 0).collect::<Vec<_>>() {
+        let me = s.body_position(follower + 1);
+        let d = (me - s.body_position(target)).length();
         own.push(d);
         // Closer to its own group leader than to any other.
         for g in &level2 {
-            if g.follower + 1 != l.target {
+            if g.0 + 1 != target {
                 assert!(
-                    (me - s.body_position(g.follower + 1)).length() > 2.0 * d,
-                    "robot {} strays to another group",
-                    l.follower
+                    (me - s.body_position(g.0 + 1)).length() > 2.0 * d,
+                    "robot {follower} strays to another group"
                 );
             }
         }

@@ -77,7 +77,7 @@ fn version_one_takes_points_behind_the_wall_for_clear_and_stays_behind() {
     let mut last = Cap::Leader;
     for _ in 0..s.config().steps {
         s.step();
-        let r = &s.robots()[0];
+        let r = &s.robot(0);
         if r.cap != last {
             switches += 1;
             last = r.cap;
@@ -91,7 +91,7 @@ fn version_one_takes_points_behind_the_wall_for_clear_and_stays_behind() {
         }
     }
     let goal = s.config().goal.clone().expect("goal");
-    let end = s.robots()[0].body.center();
+    let end = s.robot(0).body.center();
     let to_goal = (end - formica_core::DVec2::new(goal.center[0], goal.center[1])).length();
     assert!(
         to_goal > goal.radius,
@@ -128,7 +128,7 @@ fn late_reversals(name: &str, settle: u64, steps: u64) -> usize {
     let mut reversals = 0;
     for _ in 0..steps {
         s.step();
-        for (r, l) in s.robots().iter().zip(&mut last) {
+        for (r, l) in s.robots().zip(&mut last) {
             if let formica_core::body::Body::Differential { state, .. } = r.body {
                 if state.v * *l < 0.0 {
                     reversals += 1;

@@ -34,7 +34,7 @@ fn world(robots: &[(f64, f64, RobotKind)], wall: bool) -> World {
 
 fn assert_finite(sim: &Simulation, what: &str) {
     assert!(sim.leader().position.is_finite(), "{what}: leader");
-    for (i, r) in sim.robots().iter().enumerate() {
+    for (i, r) in sim.robots().enumerate() {
         assert!(
             r.body.control_point().is_finite() && r.body.control_velocity().is_finite(),
             "{what}: robot {i} {:?}",
@@ -67,7 +67,7 @@ fn robots_on_the_same_point_separate_without_nan() {
                 sim.step();
                 assert_finite(&sim, &format!("{kind:?} {body:?}"));
             }
-            let gap = (sim.robots()[0].body.center() - sim.robots()[1].body.center()).length();
+            let gap = (sim.robot(0).body.center() - sim.robot(1).body.center()).length();
             assert!(
                 gap > 0.5,
                 "{kind:?} {body:?}: coinciding robots pushed apart, gap {gap}"
@@ -84,10 +84,7 @@ fn robot_inside_an_obstacle_stays_finite() {
         let w = world(&[(10.5, 10.0, body), (10.02, 5.0, body)], true);
         let mut sim = Simulation::new(&c, w).expect("valid");
         assert!(
-            sim.robots()[0]
-                .readings
-                .iter()
-                .any(|r| r.hit && r.distance == 0.0),
+            sim.readings(0).any(|r| r.hit && r.distance == 0.0),
             "a zero reading"
         );
         for _ in 0..2000 {

@@ -59,8 +59,8 @@ impl Trails {
     /// Adds the bodies' current centres (leader first) where they moved far enough.
     #[allow(clippy::cast_possible_truncation)]
     pub fn record(&mut self, sim: &Simulation) {
-        let centres = core::iter::once(sim.leader().position)
-            .chain(sim.robots().iter().map(|r| r.body.center()));
+        let centres =
+            core::iter::once(sim.leader().position).chain(sim.robots().map(|r| r.body.center()));
         self.paths.resize_with(sim.robots().len() + 1, Vec::new);
         for (path, c) in self.paths.iter_mut().zip(centres) {
             let p = [c.x as f32, c.y as f32];

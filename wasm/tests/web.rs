@@ -10,9 +10,9 @@ use wasm_bindgen_test::{wasm_bindgen_test, wasm_bindgen_test_configure};
 wasm_bindgen_test_configure!(run_in_browser);
 
 /// `tests/tests/determinism.rs`: test1.toml, 2000 steps.
-const GOLDEN_TEST1: &str = "abb00170a5126c37";
+const GOLDEN_TEST1: &str = "4e8394f6c4bedd09";
 /// `tests/tests/determinism.rs`: test11.toml, 3000 steps.
-const GOLDEN_TEST11: &str = "23a9e0c0f3d9ac89";
+const GOLDEN_TEST11: &str = "6dbaadee098f1397";
 
 #[wasm_bindgen_test]
 fn the_browser_reproduces_the_native_golden_hashes() {

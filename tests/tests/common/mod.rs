@@ -30,7 +30,6 @@ pub fn sim(name: &str) -> Simulation {
 pub fn leader_distances(sim: &Simulation) -> Vec<f64> {
     let l = sim.leader().position;
     sim.robots()
-        .iter()
         .map(|r| (r.body.control_point() - l).length())
         .collect()
 }
@@ -38,7 +37,6 @@ pub fn leader_distances(sim: &Simulation) -> Vec<f64> {
 /// Largest control-point speed of any robot.
 pub fn max_speed(sim: &Simulation) -> f64 {
     sim.robots()
-        .iter()
         .map(|r| r.body.control_velocity().length())
         .fold(0.0, f64::max)
 }

@@ -1,0 +1,60 @@
+//! Typed errors of building a simulation: each names what is wrong and by how much.
+
+use alloc::string::String;
+
+use crate::config::ConfigError;
+
+/// Why a formation's links cannot be built from the robots painted.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum FormationError {
+    /// A hierarchy group colour that no robot is painted in.
+    EmptyGroup {
+        /// The group's `#rrggbb` colour.
+        colour: String,
+    },
+}
+
+impl core::fmt::Display for FormationError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::EmptyGroup { colour } => {
+                write!(
+                    f,
+                    "hierarchy group {colour} has no robot painted in its colour"
+                )
+            }
+        }
+    }
+}
+
+/// Why a simulation cannot be built.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum BuildError {
+    /// A parameter out of its domain.
+    Config(ConfigError),
+    /// The robots do not fit the hierarchy.
+    Formation(FormationError),
+    /// More robots than [`crate::limits::MAX_ROBOTS`].
+    TooManyRobots {
+        /// Robots in the world.
+        count: usize,
+        /// The limit.
+        limit: usize,
+    },
+}
+
+impl core::fmt::Display for BuildError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Config(e) => e.fmt(f),
+            Self::Formation(e) => e.fmt(f),
+            Self::TooManyRobots { count, limit } => write!(
+                f,
+                "the world has {count} robots; at most {limit} are supported"
+            ),
+        }
+    }
+}
+
+impl core::error::Error for FormationError {}
+impl core::error::Error for BuildError {}

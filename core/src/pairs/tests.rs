@@ -1,0 +1,205 @@
+//! The pair pass against the model: every backend gives the same bits, and
+//! those bits are the f64 model's forces up to f32 rounding.
+
+use alloc::vec::Vec;
+use glam::DVec2;
+
+use super::{accumulate, accumulate_baseline, Backend, PairLanes, PairParams};
+use crate::bitmap::Placement;
+use crate::config::{Config, HierarchyConfig, PotentialKind, RobotKind};
+use crate::formation::{self, Topology};
+use crate::rng::Rng;
+use crate::tracklog::has_clearance;
+
+struct Case {
+    topology: Topology,
+    params: PairParams,
+    lanes: PairLanes,
+    q: Vec<DVec2>,
+    rep: Vec<DVec2>,
+    breaking: bool,
+}
+
+/// `n` robots in a 30 m square, some coinciding, some in hierarchy groups, some feeling repulsion.
+fn case(
+    n: usize,
+    kind: PotentialKind,
+    bump: bool,
+    hierarchy: bool,
+    breaking: bool,
+    seed: u64,
+) -> Case {
+    let mut rng = Rng::new(seed);
+    let mut c = Config::default();
+    c.potential.kind = kind;
+    c.potential.bump_a_fraction = bump.then_some(0.6);
+    c.potential.vehicle.d1 = 12.0;
+    c.potential.vehicle.d0 = 3.0;
+    c.potential.vehicle.xi = 0.7;
+    if hierarchy {
+        c.hierarchy = Some(HierarchyConfig {
+            groups: alloc::vec!["#ff8000".into(), "#00ffff".into()],
+            ..HierarchyConfig::default()
+        });
+    }
+    let mut q: Vec<DVec2> = (0..n)
+        .map(|_| DVec2::new(rng.uniform(0.0, 30.0), rng.uniform(0.0, 30.0)))
+        .collect();
+    q[n - 1] = q[0]; // two robots on top of each other
+    let placements: Vec<Placement> = (0..n)
+        .map(|i| Placement {
+            position: q[i],
+            kind: RobotKind::Holonomic,
+            group: if hierarchy && i % 3 != 2 {
+                Some(u8::from(i % 3 == 1))
+            } else {
+                None
+            },
+            pixel: (0, 0),
+        })
+        .collect();
+    let topology = formation::build(&c, &placements).expect("groups painted");
+    let rep: Vec<DVec2> = (0..n)
+        .map(|i| {
+            if i % 2 == 0 {
+                DVec2::new(rng.uniform(-5.0, 5.0), rng.uniform(-5.0, 5.0))
+            } else {
+                DVec2::ZERO
+            }
+        })
+        .collect();
+    let mut lanes = PairLanes::default();
+    lanes.reset(&topology);
+    #[expect(clippy::cast_possible_truncation, reason = "lanes are f32")]
+    for i in 0..n {
+        lanes.x[i] = q[i].x as f32;
+        lanes.y[i] = q[i].y as f32;
+        let len = rep[i].length();
+        if breaking && len > 0.0 {
+            lanes.rx[i] = (rep[i].x / len) as f32;
+            lanes.ry[i] = (rep[i].y / len) as f32;
+            lanes.judges[i] = 1.0;
+        }
+    }
+    let params = PairParams::new(&topology, -0.3);
+    Case {
+        topology,
+        params,
+        lanes,
+        q,
+        rep,
+        breaking,
+    }
+}
+
+fn run(c: &Case, backend: Backend) -> (Vec<f32>, Vec<f32>) {
+    let mut lanes = c.lanes.clone();
+    accumulate(&mut lanes, &c.params, backend);
+    let n = lanes.len();
+    (lanes.fx[..n].to_vec(), lanes.fy[..n].to_vec())
+}
+
+/// The model's pair force on each robot, in f64, straight from `Potential::force`.
+fn oracle(c: &Case) -> Vec<DVec2> {
+    let n = c.q.len();
+    (0..n)
+        .map(|i| {
+            let mut f = DVec2::ZERO;
+            for j in 0..n {
+                let Some(class) = c.topology.pair(i, j) else {
+                    continue;
+                };
+                let d = c.q[i] - c.q[j];
+                let len = d.length();
+                let (q, dir) = if len < 1e-6 {
+                    (1e-6, if i < j { DVec2::X } else { -DVec2::X })
+                } else {
+                    (len, d / len)
+                };
+                if len >= 1e-6 && c.breaking && !has_clearance(c.q[i], c.rep[i], c.q[j], -0.3) {
+                    continue;
+                }
+                f -= c.topology.potential(class).force(q) * dir;
+            }
+            f
+        })
+        .collect()
+}
+
+fn all_cases() -> Vec<Case> {
+    let mut out = Vec::new();
+    let mut seed = 1;
+    for kind in [
+        PotentialKind::Spring,
+        PotentialKind::Constant,
+        PotentialKind::Log,
+    ] {
+        for bump in [false, true] {
+            for (hierarchy, breaking) in [(false, false), (true, true), (false, true)] {
+                // 37 robots: four full chunks and a ragged tail for most rows.
+                out.push(case(37, kind, bump, hierarchy, breaking, seed));
+                seed += 1;
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn every_backend_gives_the_same_bits() {
+    let backends = [
+        Backend::Portable,
+        Backend::Sse2,
+        Backend::Avx,
+        Backend::Simd128,
+        Backend::Auto,
+    ];
+    for c in all_cases() {
+        let reference = run(&c, Backend::Portable);
+        for b in backends.into_iter().filter(|b| b.available()) {
+            let (fx, fy) = run(&c, b);
+            let same = fx
+                .iter()
+                .zip(&reference.0)
+                .chain(fy.iter().zip(&reference.1))
+                .all(|(a, r)| a.to_bits() == r.to_bits());
+            assert!(same, "{b:?} differs from the portable lanes");
+        }
+    }
+}
+
+#[test]
+fn the_kernel_computes_the_models_pair_forces() {
+    for c in all_cases() {
+        let (fx, fy) = run(&c, Backend::Auto);
+        let mut base = c.lanes.clone();
+        accumulate_baseline(&mut base, &c.params);
+        for (i, want) in oracle(&c).iter().enumerate() {
+            let got = DVec2::new(f64::from(fx[i]), f64::from(fy[i]));
+            // f32 positions and sums: a relative error of a few 1e-6 of the largest term.
+            let tol = 1e-4 * (1.0 + want.length());
+            assert!(
+                (got - *want).length() < tol,
+                "robot {i}: kernel {got}, model {want}"
+            );
+            let b = DVec2::new(f64::from(base.fx[i]), f64::from(base.fy[i]));
+            assert!(
+                (b - *want).length() < tol,
+                "robot {i}: baseline {b}, model {want}"
+            );
+        }
+    }
+}
+
+#[test]
+fn robots_in_different_pair_sets_do_not_interact() {
+    let c = case(30, PotentialKind::Spring, false, true, false, 99);
+    let (fx, _) = run(&c, Backend::Auto);
+    let lone: Vec<usize> = (0..30)
+        .filter(|&i| (0..30).all(|j| c.topology.pair(i, j).is_none()))
+        .collect();
+    for i in lone {
+        assert_eq!(fx[i], 0.0, "robot {i} has no partner");
+    }
+    assert!(fx.iter().any(|f| *f != 0.0));
+}

@@ -1,0 +1,67 @@
+//! The parameters of a run ready for the step: the scenario's configuration
+//! plus what is derived from it once — the formation's topology, the pair
+//! kernel's `f32` parameters, the sensor rings — and never changed by a step.
+
+use crate::config::Config;
+use crate::error::BuildError;
+use crate::formation::{self, Topology};
+use crate::math;
+use crate::pairs::{Backend, PairParams};
+use crate::sensors::SensorRing;
+
+/// Read-only during a step.
+#[derive(Clone, Debug)]
+pub struct Params {
+    /// The scenario's parameters.
+    pub config: Config,
+    /// Who is linked to whom.
+    pub topology: Topology,
+    /// The pair kernel's parameters.
+    pub pair: PairParams,
+    /// Which code runs the pair pass.
+    pub backend: Backend,
+    /// The followers' sensors and repulsion.
+    pub robot_ring: SensorRing,
+    /// The leader's sensors and repulsion.
+    pub leader_ring: SensorRing,
+    /// Holonomic-point offset L = α R of differential robots.
+    pub hp_l: f64,
+}
+
+fn ring(angles: &[f64], range: f64, eta: f64, d_l: f64) -> SensorRing {
+    SensorRing {
+        bearings: angles.iter().map(|a| math::radians(*a)).collect(),
+        range,
+        eta,
+        d_l,
+    }
+}
+
+impl Params {
+    /// The parameters of `config` for robots placed as `placements`.
+    ///
+    /// # Errors
+    /// An invalid parameter, or hierarchy groups the robots do not fill.
+    pub fn new(
+        config: &Config,
+        placements: &[crate::bitmap::Placement],
+    ) -> Result<Self, BuildError> {
+        config.validate().map_err(BuildError::Config)?;
+        let topology = formation::build(config, placements).map_err(BuildError::Formation)?;
+        let o = &config.obstacles;
+        Ok(Self {
+            pair: PairParams::new(&topology, config.tracking.xi_max1),
+            topology,
+            backend: Backend::Auto,
+            robot_ring: ring(&o.sensor_angles_deg, o.sensor_range, o.eta, o.d_l),
+            leader_ring: ring(
+                &o.sensor_angles_deg,
+                o.sensor_range,
+                config.leader.eta,
+                config.leader.d_l,
+            ),
+            hp_l: config.robot.hp_alpha * config.robot.radius,
+            config: config.clone(),
+        })
+    }
+}

@@ -1,0 +1,66 @@
+//! Per-step buffers: what one stage computes and a later one reads, kept
+//! between steps so a step allocates nothing. After a step they hold that
+//! step's sensor readings, repulsions and control forces, for readouts.
+
+use alloc::vec::Vec;
+use glam::DVec2;
+
+use crate::pairs::PairLanes;
+use crate::sensors::Reading;
+
+/// Buffers of one step, indexed by robot (rays: robot × sensor).
+#[derive(Clone, Debug, Default)]
+pub struct Scratch {
+    /// Control point (the HP of a differential robot), x.
+    pub qx: Vec<f64>,
+    /// Control point, y.
+    pub qy: Vec<f64>,
+    /// Control point velocity, x.
+    pub qvx: Vec<f64>,
+    /// Control point velocity, y.
+    pub qvy: Vec<f64>,
+    /// Per ray: the reading in metres (the range when nothing was seen).
+    pub ray_distance: Vec<f64>,
+    /// Per ray: whether an obstacle was seen.
+    pub ray_hit: Vec<bool>,
+    /// Obstacle repulsion F_rep, x.
+    pub rep_x: Vec<f64>,
+    /// Obstacle repulsion F_rep, y.
+    pub rep_y: Vec<f64>,
+    /// The pair kernel's lanes.
+    pub lanes: PairLanes,
+    /// Total force before the clamp, x.
+    pub fx: Vec<f64>,
+    /// Total force before the clamp, y.
+    pub fy: Vec<f64>,
+    /// Control force u after the clamp, x.
+    pub ux: Vec<f64>,
+    /// Control force u after the clamp, y.
+    pub uy: Vec<f64>,
+    /// The leader's readings (empty for a virtual leader).
+    pub leader_readings: Vec<Reading>,
+    /// The leader's repulsion.
+    pub leader_repulsion: DVec2,
+}
+
+impl Scratch {
+    /// Sizes every buffer for `n` robots with `sensors` rays each.
+    pub fn resize(&mut self, n: usize, sensors: usize) {
+        for v in [
+            &mut self.qx,
+            &mut self.qy,
+            &mut self.qvx,
+            &mut self.qvy,
+            &mut self.rep_x,
+            &mut self.rep_y,
+            &mut self.fx,
+            &mut self.fy,
+            &mut self.ux,
+            &mut self.uy,
+        ] {
+            v.resize(n, 0.0);
+        }
+        self.ray_distance.resize(n * sensors, 0.0);
+        self.ray_hit.resize(n * sensors, false);
+    }
+}

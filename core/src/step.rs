@@ -1,0 +1,249 @@
+//! The step as named stages, run in order by [`crate::sim::Simulation::step`]:
+//! leader, track log, sense, choose attraction points, judge links,
+//! accumulate forces, integrate, and the new state's control points. Each is a function over flat arrays
+//! that reads the parameters, the state and what earlier stages left in the
+//! scratch buffers, and writes only its own outputs.
+//!
+//! Forces are computed from one snapshot (Jacobi), so the result does not
+//! depend on robot order. Integration is semi-implicit (symplectic) Euler:
+//! velocity first, then position with the new velocity — as cheap as forward
+//! Euler, but its energy error stays bounded, so a dissipation-free formation
+//! (Test 4) keeps its energy and a damped one loses it monotonically.
+
+use glam::DVec2;
+
+use crate::body::psi;
+use crate::config::{RobotKind, TrackingMode};
+use crate::formation::LEADER;
+use crate::grid::ObstacleGrid;
+use crate::leader::Drive;
+use crate::math;
+use crate::pairs;
+use crate::params::Params;
+use crate::potential::{Potential, MIN_DISTANCE};
+use crate::scratch::Scratch;
+use crate::state::State;
+
+/// Stage 1: the leader follows its command, pushed off obstacles unless virtual.
+pub fn drive_leader(p: &Params, s: &mut State, leader_repulsion: DVec2) {
+    let lc = &p.config.leader;
+    #[expect(
+        clippy::cast_precision_loss,
+        reason = "step counts stay far below 2^52"
+    )]
+    let time = s.step as f64 * p.config.dt;
+    let waiting = matches!(s.leader.drive, Drive::Path { .. }) && time < lc.start_s;
+    let v_cmd = if waiting {
+        DVec2::ZERO
+    } else {
+        s.leader.command(lc.speed)
+    };
+    s.leader.advance(
+        v_cmd,
+        leader_repulsion,
+        lc.response,
+        p.config.robot.f_max,
+        p.config.dt,
+    );
+    if !s.leader.position.is_finite() {
+        s.leader.position = DVec2::ZERO;
+        s.leader.velocity = DVec2::ZERO;
+    }
+}
+
+/// Stage 2: the track log records the leader.
+pub fn log_track(s: &mut State) {
+    s.track.record(s.leader.position);
+}
+
+/// Stage 8: every robot's control point and its velocity (Ψ of eq. 2.25 for a differential robot).
+pub fn control_points(p: &Params, s: &State, out: &mut Scratch) {
+    let r = &s.robots;
+    for i in 0..r.len() {
+        let (q, v) = match r.kind[i] {
+            RobotKind::Holonomic => (DVec2::new(r.x[i], r.y[i]), DVec2::new(r.vx[i], r.vy[i])),
+            RobotKind::Differential => {
+                let hp = psi(
+                    &crate::body::DiffState {
+                        center: DVec2::new(r.x[i], r.y[i]),
+                        theta: r.theta[i],
+                        v: r.v[i],
+                        omega: r.omega[i],
+                    },
+                    p.hp_l,
+                );
+                (hp.position, hp.velocity)
+            }
+        };
+        (out.qx[i], out.qy[i], out.qvx[i], out.qvy[i]) = (q.x, q.y, v.x, v.y);
+    }
+}
+
+/// Stage 3: every robot and the leader read their range sensors; the readings give F_rep (eq. 3.3).
+pub fn sense(p: &Params, grid: &ObstacleGrid, s: &State, out: &mut Scratch) {
+    let ring = &p.robot_ring;
+    let sensors = ring.bearings.len();
+    let radius = p.config.robot.radius;
+    let r = &s.robots;
+    for i in 0..r.len() {
+        let center = DVec2::new(r.x[i], r.y[i]);
+        let mut rep = DVec2::ZERO;
+        for (k, &bearing) in ring.bearings.iter().enumerate() {
+            let dir = math::unit(r.theta[i] + bearing);
+            let hit = grid.raycast(center + radius * dir, dir, ring.range);
+            out.ray_distance[i * sensors + k] = hit.distance;
+            out.ray_hit[i * sensors + k] = hit.hit;
+            rep += ring.repulsion_of(hit.distance, hit.hit, dir);
+        }
+        (out.rep_x[i], out.rep_y[i]) = (rep.x, rep.y);
+    }
+    if p.config.leader.is_virtual {
+        out.leader_readings.clear();
+        out.leader_repulsion = DVec2::ZERO;
+    } else {
+        p.leader_ring.read(
+            grid,
+            s.leader.position,
+            radius,
+            0.0,
+            &mut out.leader_readings,
+        );
+        out.leader_repulsion = p.leader_ring.total_repulsion(&out.leader_readings);
+    }
+}
+
+/// Stage 4: each robot linked to the operator's leader picks its attraction point on the track log.
+pub fn choose_caps(p: &Params, s: &mut State, scratch: &Scratch) {
+    let t = &p.config.tracking;
+    let leader = s.leader.position;
+    for i in 0..s.robots.len() {
+        if p.topology.target[i] != LEADER {
+            continue;
+        }
+        let q = DVec2::new(scratch.qx[i], scratch.qy[i]);
+        let rep = DVec2::new(scratch.rep_x[i], scratch.rep_y[i]);
+        s.robots.cap[i] = match t.mode {
+            TrackingMode::Off => crate::tracklog::Cap::Leader,
+            TrackingMode::V1 => s.track.search_v1(q, rep, leader, t.xi_max1),
+            TrackingMode::V2 => {
+                s.track
+                    .search_v2(q, rep, leader, s.robots.cap[i], t.xi_max1, t.xi_max2)
+            }
+        };
+    }
+}
+
+/// Stage 5: the pair kernel's lanes — control points in `f32`, and for link
+/// breaking (sec. 3.3.2) each robot's repulsion direction: the kernel drops
+/// the link from i to j wherever j is not clear from i.
+pub fn judge_links(p: &Params, scratch: &mut Scratch) {
+    let on = p.config.tracking.break_links;
+    let Scratch {
+        qx,
+        qy,
+        rep_x,
+        rep_y,
+        lanes,
+        ..
+    } = scratch;
+    #[expect(
+        clippy::cast_possible_truncation,
+        reason = "the pair kernel works in f32"
+    )]
+    for i in 0..qx.len() {
+        lanes.x[i] = qx[i] as f32;
+        lanes.y[i] = qy[i] as f32;
+        let len = math::sqrt(rep_x[i] * rep_x[i] + rep_y[i] * rep_y[i]);
+        // Eq. 3.5 counts a robot without repulsion as clear in every direction.
+        let judges = on && len > 0.0 && len.is_finite();
+        let (ux, uy) = if judges {
+            (rep_x[i] / len, rep_y[i] / len)
+        } else {
+            (0.0, 0.0)
+        };
+        lanes.rx[i] = ux as f32;
+        lanes.ry[i] = uy as f32;
+        lanes.judges[i] = if judges { 1.0 } else { 0.0 };
+    }
+}
+
+/// Unit vector from `b` to `a`, with a fixed fallback when they coincide.
+#[must_use]
+pub fn direction(a: DVec2, b: DVec2) -> (f64, DVec2) {
+    let d = a - b;
+    let len = math::length(d);
+    if len < MIN_DISTANCE || !len.is_finite() {
+        (MIN_DISTANCE, DVec2::X)
+    } else {
+        (len, d / len)
+    }
+}
+
+/// The leader link's potential while a robot follows the track log: d0 = 0, stronger ξ.
+#[must_use]
+pub fn tracking_potential(p: &Params, base: Potential) -> Potential {
+    Potential {
+        d0: 0.0,
+        xi: base.xi * p.config.tracking.track_xi_scale,
+        ..base
+    }
+}
+
+/// Where robot `i`'s one-way link pulls it now.
+#[must_use]
+pub fn attraction_point(p: &Params, s: &State, scratch: &Scratch, i: usize) -> DVec2 {
+    match p.topology.target[i] {
+        LEADER => s.track.position(s.robots.cap[i], s.leader.position),
+        t => DVec2::new(scratch.qx[t - 1], scratch.qy[t - 1]),
+    }
+}
+
+/// Stage 6: the control force of every robot — repulsion (eq. 3.4), dissipation,
+/// noise, its one-way link in `f64`, and every pair link from the kernel.
+pub fn accumulate_forces(p: &Params, s: &mut State, scratch: &mut Scratch) {
+    let rc = &p.config.robot;
+    let [lo, hi] = p.config.noise.force;
+    // Eq. 3.4 writes −F_rep, but F_rep of eq. 3.3 already points away from the
+    // obstacle (ê = θ ± π): obstacles must repel, so F_rep is added here.
+    for i in 0..s.robots.len() {
+        let mut f = DVec2::new(scratch.rep_x[i], scratch.rep_y[i])
+            - rc.kappa * DVec2::new(scratch.qvx[i], scratch.qvy[i]);
+        if hi > lo {
+            f += DVec2::new(s.rng.uniform(lo, hi), s.rng.uniform(lo, hi));
+        }
+        let base = p.topology.potential(p.topology.leader_class[i]);
+        let potential = if s.robots.cap[i].is_leader() {
+            base
+        } else {
+            tracking_potential(p, base)
+        };
+        let q = DVec2::new(scratch.qx[i], scratch.qy[i]);
+        let (dist, dir) = direction(q, attraction_point(p, s, scratch, i));
+        f -= potential.force(dist) * dir;
+        (scratch.fx[i], scratch.fy[i]) = (f.x, f.y);
+    }
+    pairs::accumulate(&mut scratch.lanes, &p.pair, p.backend);
+    for i in 0..s.robots.len() {
+        scratch.fx[i] += f64::from(scratch.lanes.fx[i]);
+        scratch.fy[i] += f64::from(scratch.lanes.fy[i]);
+    }
+}
+
+/// Stage 7: clamp every force to f_max and advance every robot one step.
+/// A robot whose state turns non-finite is put back at rest where it was and counted as a fault.
+pub fn integrate(p: &Params, s: &mut State, scratch: &mut Scratch) {
+    let rc = &p.config.robot;
+    let dt = p.config.dt;
+    for i in 0..s.robots.len() {
+        let u = math::clamp_length(DVec2::new(scratch.fx[i], scratch.fy[i]), rc.f_max);
+        (scratch.ux[i], scratch.uy[i]) = (u.x, u.y);
+        let before = s.robots.body(i, p.hp_l);
+        let mut body = before;
+        body.advance(u / rc.mass, dt, rc.v_max, rc.mass, rc.inertia);
+        if !(body.control_point().is_finite() && body.control_velocity().is_finite()) {
+            body = before.at_rest();
+            s.faults += 1;
+        }
+        s.robots.set_body(i, &body);
+    }
+}
