@@ -29,6 +29,7 @@ extern crate std;
 
 pub mod bitmap;
 pub mod body;
+pub mod cells;
 pub mod config;
 pub mod error;
 pub mod formation;

@@ -38,19 +38,25 @@ fn ring(angles: &[f64], range: f64, eta: f64, d_l: f64) -> SensorRing {
 }
 
 impl Params {
-    /// The parameters of `config` for robots placed as `placements`.
+    /// The parameters of `config` for robots placed as `placements` in an arena of `arena` metres.in an arena of `arena` metres.
     ///
     /// # Errors
     /// An invalid parameter, or hierarchy groups the robots do not fill.
     pub fn new(
         config: &Config,
         placements: &[crate::bitmap::Placement],
+        arena: glam::DVec2,
     ) -> Result<Self, BuildError> {
         config.validate().map_err(BuildError::Config)?;
         let topology = formation::build(config, placements).map_err(BuildError::Formation)?;
         let o = &config.obstacles;
         Ok(Self {
-            pair: PairParams::new(&topology, config.tracking.xi_max1),
+            pair: PairParams::new(
+                &topology,
+                config.tracking.xi_max1,
+                config.tracking.break_links,
+                arena,
+            ),
             topology,
             backend: Backend::Auto,
             robot_ring: ring(&o.sensor_angles_deg, o.sensor_range, o.eta, o.d_l),

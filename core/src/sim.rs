@@ -20,7 +20,7 @@ use crate::rng::Rng;
 use crate::scratch::Scratch;
 use crate::sensors::Reading;
 use crate::state::{Robots, State};
-use crate::step;
+use crate::step::{self, Stage};
 use crate::tracklog::{Cap, TrackLog};
 
 pub use crate::error::BuildError;
@@ -79,7 +79,7 @@ impl Simulation {
                 limit: MAX_ROBOTS,
             });
         }
-        let params = Params::new(config, &world.robots)?;
+        let params = Params::new(config, &world.robots, world.grid.size())?;
         let heading = math::radians(config.robot.heading_deg);
         let mut robots = Robots::default();
         for p in &world.robots {
@@ -172,7 +172,7 @@ impl Simulation {
                 pixel: (0, 0),
             })
             .collect();
-        let mut params = Params::new(config, &placements)?;
+        let mut params = Params::new(config, &placements, self.grid.size())?;
         params.backend = self.params.backend;
         let t = &config.tracking;
         self.state
@@ -332,16 +332,32 @@ impl Simulation {
 
     /// Advances the simulation one fixed step, stage by stage.
     pub fn step(&mut self) {
+        self.step_observed(&mut |_| {});
+    }
+
+    /// [`Self::step`], calling `done` after each stage (a host can time them;
+    /// the core has no clock).
+    pub fn step_observed(&mut self, done: &mut dyn FnMut(Stage)) {
         let (p, s, scratch) = (&self.params, &mut self.state, &mut self.scratch);
         step::drive_leader(p, s, scratch.leader_repulsion);
+        done(Stage::Leader);
         step::log_track(s);
+        done(Stage::TrackLog);
         step::sense(p, &self.grid, s, scratch);
+        done(Stage::Sense);
         step::choose_caps(p, s, scratch);
+        done(Stage::AttractionPoints);
         step::judge_links(p, scratch);
-        step::accumulate_forces(p, s, scratch);
+        done(Stage::Links);
+        step::base_forces(p, s, scratch);
+        done(Stage::BaseForces);
+        step::pair_forces(p, scratch);
+        done(Stage::PairForces);
         step::integrate(p, s, scratch);
+        done(Stage::Integrate);
         step::control_points(p, s, scratch);
         s.step += 1;
+        done(Stage::ControlPoints);
     }
 
     /// Advances `n` steps.

@@ -1,6 +1,6 @@
 //! The step as named stages, run in order by [`crate::sim::Simulation::step`]:
-//! leader, track log, sense, choose attraction points, judge links,
-//! accumulate forces, integrate, and the new state's control points. Each is a function over flat arrays
+//! leader, track log, sense, choose attraction points, judge links, base
+//! forces, pair forces, integrate, and the new state's control points. Each is a function over flat arrays
 //! that reads the parameters, the state and what earlier stages left in the
 //! scratch buffers, and writes only its own outputs.
 //!
@@ -23,6 +23,60 @@ use crate::params::Params;
 use crate::potential::{Potential, MIN_DISTANCE};
 use crate::scratch::Scratch;
 use crate::state::State;
+
+/// The stages of a step, in the order they run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stage {
+    /// [`drive_leader`].
+    Leader,
+    /// [`log_track`].
+    TrackLog,
+    /// [`sense`].
+    Sense,
+    /// [`choose_caps`].
+    AttractionPoints,
+    /// [`judge_links`].
+    Links,
+    /// [`base_forces`].
+    BaseForces,
+    /// [`pair_forces`].
+    PairForces,
+    /// [`integrate`].
+    Integrate,
+    /// [`control_points`].
+    ControlPoints,
+}
+
+impl Stage {
+    /// Every stage, in order.
+    pub const ALL: [Self; 9] = [
+        Self::Leader,
+        Self::TrackLog,
+        Self::Sense,
+        Self::AttractionPoints,
+        Self::Links,
+        Self::BaseForces,
+        Self::PairForces,
+        Self::Integrate,
+        Self::ControlPoints,
+    ];
+
+    /// A short name, for reports.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Leader => "leader",
+            Self::TrackLog => "track_log",
+            Self::Sense => "sense",
+            Self::AttractionPoints => "attraction_points",
+            Self::Links => "links",
+            Self::BaseForces => "base_forces",
+            Self::PairForces => "pair_forces",
+            Self::Integrate => "integrate",
+            Self::ControlPoints => "control_points",
+        }
+    }
+}
 
 /// Stage 1: the leader follows its command, pushed off obstacles unless virtual.
 pub fn drive_leader(p: &Params, s: &mut State, leader_repulsion: DVec2) {
@@ -56,7 +110,7 @@ pub fn log_track(s: &mut State) {
     s.track.record(s.leader.position);
 }
 
-/// Stage 8: every robot's control point and its velocity (Ψ of eq. 2.25 for a differential robot).
+/// Stage 9: every robot's control point and its velocity (Ψ of eq. 2.25 for a differential robot).
 pub fn control_points(p: &Params, s: &State, out: &mut Scratch) {
     let r = &s.robots;
     for i in 0..r.len() {
@@ -198,9 +252,9 @@ pub fn attraction_point(p: &Params, s: &State, scratch: &Scratch, i: usize) -> D
     }
 }
 
-/// Stage 6: the control force of every robot — repulsion (eq. 3.4), dissipation,
-/// noise, its one-way link in `f64`, and every pair link from the kernel.
-pub fn accumulate_forces(p: &Params, s: &mut State, scratch: &mut Scratch) {
+/// Stage 6: the force of every robot besides its pair links — repulsion
+/// (eq. 3.4), dissipation, noise and its one-way link, in `f64`.
+pub fn base_forces(p: &Params, s: &mut State, scratch: &mut Scratch) {
     let rc = &p.config.robot;
     let [lo, hi] = p.config.noise.force;
     // Eq. 3.4 writes −F_rep, but F_rep of eq. 3.3 already points away from the
@@ -222,14 +276,18 @@ pub fn accumulate_forces(p: &Params, s: &mut State, scratch: &mut Scratch) {
         f -= potential.force(dist) * dir;
         (scratch.fx[i], scratch.fy[i]) = (f.x, f.y);
     }
+}
+
+/// Stage 7: every pair link's force, by the pair kernel, added to the base forces.
+pub fn pair_forces(p: &Params, scratch: &mut Scratch) {
     pairs::accumulate(&mut scratch.lanes, &p.pair, p.backend);
-    for i in 0..s.robots.len() {
+    for i in 0..scratch.fx.len() {
         scratch.fx[i] += f64::from(scratch.lanes.fx[i]);
         scratch.fy[i] += f64::from(scratch.lanes.fy[i]);
     }
 }
 
-/// Stage 7: clamp every force to f_max and advance every robot one step.
+/// Stage 8: clamp every force to f_max and advance every robot one step.
 /// A robot whose state turns non-finite is put back at rest where it was and counted as a fault.
 pub fn integrate(p: &Params, s: &mut State, scratch: &mut Scratch) {
     let rc = &p.config.robot;

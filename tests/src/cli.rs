@@ -28,6 +28,8 @@ pub enum Command {
     Run(RunArgs),
     /// Serve the web page (a folder) on a local address.
     Serve(ServeArgs),
+    /// Time the step on a reproducible swarm (a benchmark, not a test).
+    Bench(crate::bench::BenchArgs),
 }
 
 /// `formica serve` options.
@@ -98,6 +100,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run(args) => run(&args).map(|summary| print!("{summary}")),
         Command::Serve(args) => crate::serve::serve(&args.dir, &args.address),
+        Command::Bench(args) => bench(&args).map(|summary| print!("{summary}")),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -110,6 +113,19 @@ pub fn main() -> ExitCode {
 
 fn write_file(path: &Path, bytes: &[u8]) -> Result<(), String> {
     std::fs::write(path, bytes).map_err(|e| format!("{}: cannot write: {e}", path.display()))
+}
+
+/// Runs `formica bench`, writes its JSON if asked, and returns the human summary.
+///
+/// # Errors
+/// A one-line message naming what is wrong.
+pub fn bench(args: &crate::bench::BenchArgs) -> Result<String, String> {
+    let report = crate::bench::bench(args)?;
+    if let Some(path) = &args.json {
+        let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
+        write_file(path, json.as_bytes())?;
+    }
+    Ok(report.summary())
 }
 
 /// Runs `formica run` and returns the human summary.

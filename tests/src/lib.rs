@@ -2,6 +2,7 @@
 //! run, its trajectory as CSV, and figures in the thesis' own style — for
 //! tests, figures and batch runs. The `formica` binary is its command line.
 
+pub mod bench;
 pub mod clearance;
 pub mod cli;
 pub mod csv;

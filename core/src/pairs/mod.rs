@@ -11,6 +11,7 @@ mod x86;
 
 use alloc::vec::Vec;
 
+use crate::cells::CellList;
 use crate::config::PotentialKind;
 use crate::formation::{Topology, GROUP_LEADERS_SET};
 use crate::potential::Potential;
@@ -76,9 +77,35 @@ impl RowParams {
     }
 }
 
+/// How the pass finds the partners of a robot.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Neighbours {
+    /// Every other robot: for small formations and a range d1 that covers the arena.
+    AllPairs,
+    /// The robots of the neighbouring cells of a uniform grid of cell d1, rebuilt each step.
+    Grid,
+}
+
+impl Neighbours {
+    /// A short name, for reports.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::AllPairs => "all_pairs",
+            Self::Grid => "grid",
+        }
+    }
+}
+
+/// Below this many robots the all-pairs pass is used whatever the range:
+/// sorting into cells would cost more than it saves.
+pub const GRID_MIN_ROBOTS: usize = 128;
+
 /// Everything the pass needs besides the lanes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PairParams {
+    /// How partners are found.
+    pub neighbours: Neighbours,
     /// Potential shape of every link.
     pub shape: Shape,
     /// Whether the bump scales the force.
@@ -87,17 +114,28 @@ pub struct PairParams {
     pub rows: [RowParams; 2],
     /// The clearance threshold ξ_max1 a robot judges its links by.
     pub xi_max: f32,
+    /// Whether robots drop links for lack of clearance (sec. 3.3.2).
+    pub breaking: bool,
 }
 
 impl PairParams {
-    /// The pair parameters of a formation.
+    /// The pair parameters of a formation in an arena of `arena` metres:
+    /// the neighbour grid when the range d1 is shorter than the arena's
+    /// diagonal and there are at least [`GRID_MIN_ROBOTS`] robots.
     #[must_use]
-    pub fn new(topology: &Topology, xi_max: f64) -> Self {
+    pub fn new(topology: &Topology, xi_max: f64, breaking: bool, arena: glam::DVec2) -> Self {
         let vv = topology.potential(crate::formation::LinkClass::VehicleVehicle);
         let gv = topology.potential(crate::formation::LinkClass::GroupVehicle);
         #[expect(clippy::cast_possible_truncation, reason = "the kernel works in f32")]
         let xi_max = xi_max as f32;
+        let d1 = vv.d1.max(gv.d1);
+        let neighbours = if topology.len() >= GRID_MIN_ROBOTS && d1 * d1 < arena.length_squared() {
+            Neighbours::Grid
+        } else {
+            Neighbours::AllPairs
+        };
         Self {
+            neighbours,
             shape: vv.kind.into(),
             bump: vv.bump_a.is_some(),
             rows: [
@@ -105,6 +143,7 @@ impl PairParams {
                 RowParams::from_potential(&gv),
             ],
             xi_max,
+            breaking,
         }
     }
 }
@@ -130,6 +169,10 @@ pub struct PairLanes {
     pub fx: Vec<f32>,
     /// Output: pair force y.
     pub fy: Vec<f32>,
+    /// The neighbour grid (used by [`Neighbours::Grid`]).
+    pub cells: CellList,
+    /// The lanes in cell order (used by [`Neighbours::Grid`]).
+    sorted: Option<alloc::boxed::Box<PairLanes>>,
 }
 
 impl PairLanes {
@@ -244,6 +287,64 @@ fn avx_available() -> bool {
 /// Computes every pair force of `lanes` into `lanes.fx`, `lanes.fy` on `backend`
 /// (an unavailable backend falls back to the portable one).
 pub fn accumulate(lanes: &mut PairLanes, params: &PairParams, backend: Backend) {
+    match params.neighbours {
+        Neighbours::AllPairs => pass(lanes, params, backend, &kernel::AllAfter),
+        Neighbours::Grid => grid_pass(lanes, params, backend),
+    }
+}
+
+/// The partners of a sorted robot: its cell's later robots and the four forward cells.
+struct CellPartners<'a>(&'a CellList);
+
+impl kernel::Partners for CellPartners<'_> {
+    #[inline(always)]
+    fn spans(&self, i: usize, _n: usize, out: &mut [(usize, usize); 5]) -> usize {
+        self.0.forward_spans(i, out)
+    }
+}
+
+/// Sorts the lanes into cells of side d1, runs the pass over the sorted lanes
+/// with [`CellPartners`], and writes the forces back in robot order.
+fn grid_pass(lanes: &mut PairLanes, params: &PairParams, backend: Backend) {
+    let n = lanes.len;
+    let d1 = params.rows[0].d1.max(params.rows[1].d1);
+    lanes.cells.rebuild(&lanes.x[..n], &lanes.y[..n], d1);
+    let sorted = lanes.sorted.get_or_insert_with(Default::default);
+    sorted.len = n;
+    for v in [
+        &mut sorted.x,
+        &mut sorted.y,
+        &mut sorted.rx,
+        &mut sorted.ry,
+        &mut sorted.judges,
+        &mut sorted.fx,
+        &mut sorted.fy,
+    ] {
+        v.resize(n + LANES, 0.0);
+    }
+    sorted.set.resize(n + LANES, PAD_SET);
+    for (s, &i) in lanes.cells.order().iter().enumerate() {
+        let i = i as usize;
+        sorted.x[s] = lanes.x[i];
+        sorted.y[s] = lanes.y[i];
+        sorted.set[s] = lanes.set[i];
+        sorted.rx[s] = lanes.rx[i];
+        sorted.ry[s] = lanes.ry[i];
+        sorted.judges[s] = lanes.judges[i];
+    }
+    pass(sorted, params, backend, &CellPartners(&lanes.cells));
+    for (s, &i) in lanes.cells.order().iter().enumerate() {
+        lanes.fx[i as usize] = sorted.fx[s];
+        lanes.fy[i as usize] = sorted.fy[s];
+    }
+}
+
+fn pass<P: kernel::Partners>(
+    lanes: &mut PairLanes,
+    params: &PairParams,
+    backend: Backend,
+    partners: &P,
+) {
     let PairLanes {
         len,
         x,
@@ -254,6 +355,7 @@ pub fn accumulate(lanes: &mut PairLanes, params: &PairParams, backend: Backend) 
         judges,
         fx,
         fy,
+        ..
     } = lanes;
     fx.fill(0.0);
     fy.fill(0.0);
@@ -269,12 +371,12 @@ pub fn accumulate(lanes: &mut PairLanes, params: &PairParams, backend: Backend) 
     let mut out = PairOutput { fx, fy };
     match backend.resolve() {
         #[cfg(target_arch = "x86_64")]
-        Backend::Avx if avx_available() => x86::accumulate_avx(&input, params, &mut out),
+        Backend::Avx if avx_available() => x86::accumulate_avx(partners, &input, params, &mut out),
         #[cfg(target_arch = "x86_64")]
-        Backend::Sse2 => x86::accumulate_sse2(&input, params, &mut out),
+        Backend::Sse2 => x86::accumulate_sse2(partners, &input, params, &mut out),
         #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
-        Backend::Simd128 => wasm::accumulate_simd128(&input, params, &mut out),
-        _ => kernel::accumulate::<lanes::Scalar8>((), &input, params, &mut out),
+        Backend::Simd128 => wasm::accumulate_simd128(partners, &input, params, &mut out),
+        _ => kernel::accumulate::<lanes::Scalar8, _>((), partners, &input, params, &mut out),
     }
 }
 

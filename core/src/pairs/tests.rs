@@ -81,7 +81,7 @@ fn case(
             lanes.judges[i] = 1.0;
         }
     }
-    let params = PairParams::new(&topology, -0.3);
+    let params = PairParams::new(&topology, -0.3, breaking, DVec2::splat(1.0));
     Case {
         topology,
         params,
@@ -202,4 +202,36 @@ fn robots_in_different_pair_sets_do_not_interact() {
         assert_eq!(fx[i], 0.0, "robot {i} has no partner");
     }
     assert!(fx.iter().any(|f| *f != 0.0));
+}
+
+/// The grid pass finds the same pairs as the all-pairs pass (forces equal up
+/// to the summation order), and its bits too agree across backends.
+#[test]
+fn the_grid_pass_matches_all_pairs() {
+    for (kind, bump, hierarchy, breaking) in [
+        (PotentialKind::Log, false, false, false),
+        (PotentialKind::Spring, true, true, true),
+        (PotentialKind::Constant, false, false, true),
+    ] {
+        let mut c = case(300, kind, bump, hierarchy, breaking, 5);
+        let all = run(&c, Backend::Auto);
+        c.params.neighbours = super::Neighbours::Grid;
+        let grid = run(&c, Backend::Portable);
+        for i in 0..300 {
+            let (a, g) = (
+                DVec2::new(f64::from(all.0[i]), f64::from(all.1[i])),
+                DVec2::new(f64::from(grid.0[i]), f64::from(grid.1[i])),
+            );
+            assert!(
+                (a - g).length() < 1e-4 * (1.0 + a.length()),
+                "robot {i}: all pairs {a}, grid {g}"
+            );
+        }
+        for b in [Backend::Sse2, Backend::Avx, Backend::Simd128]
+            .into_iter()
+            .filter(|b| b.available())
+        {
+            assert_eq!(run(&c, b), grid, "{b:?} on the grid");
+        }
+    }
 }

@@ -8,7 +8,7 @@ use core::arch::wasm32::{
     f32x4_sub, v128, v128_and, v128_bitselect, v128_load, v128_or, v128_store,
 };
 
-use super::kernel;
+use super::kernel::{self, Partners};
 use super::lanes::Lanes;
 use super::{PairInput, PairOutput, PairParams};
 
@@ -104,10 +104,11 @@ impl Lanes for Simd128x2 {
 }
 
 /// The pass on SIMD128.
-pub(crate) fn accumulate_simd128(
+pub(crate) fn accumulate_simd128<P: Partners>(
+    partners: &P,
     input: &PairInput<'_>,
     params: &PairParams,
     out: &mut PairOutput<'_>,
 ) {
-    kernel::accumulate::<Simd128x2>((), input, params, out);
+    kernel::accumulate::<Simd128x2, _>((), partners, input, params, out);
 }

@@ -13,7 +13,7 @@ use core::arch::x86_64::{
     _mm_sub_ps, _CMP_EQ_OQ, _CMP_LE_OQ, _CMP_LT_OQ,
 };
 
-use super::kernel;
+use super::kernel::{self, Partners};
 use super::lanes::Lanes;
 use super::{PairInput, PairOutput, PairParams};
 
@@ -110,12 +110,13 @@ impl Lanes for Sse2x2 {
 }
 
 /// The pass on SSE2.
-pub(crate) fn accumulate_sse2(
+pub(crate) fn accumulate_sse2<P: Partners>(
+    partners: &P,
     input: &PairInput<'_>,
     params: &PairParams,
     out: &mut PairOutput<'_>,
 ) {
-    kernel::accumulate::<Sse2x2>(Sse2Token, input, params, out);
+    kernel::accumulate::<Sse2x2, _>(Sse2Token, partners, input, params, out);
 }
 
 /// One AVX vector of eight.
@@ -207,16 +208,26 @@ impl Lanes for Avx {
 }
 
 #[target_feature(enable = "avx")]
-fn avx_pass(input: &PairInput<'_>, params: &PairParams, out: &mut PairOutput<'_>) {
-    kernel::accumulate::<Avx>(AvxToken(()), input, params, out);
+fn avx_pass<P: Partners>(
+    partners: &P,
+    input: &PairInput<'_>,
+    params: &PairParams,
+    out: &mut PairOutput<'_>,
+) {
+    kernel::accumulate::<Avx, _>(AvxToken(()), partners, input, params, out);
 }
 
 /// The pass on AVX; falls back to SSE2 on a CPU without it.
-pub(crate) fn accumulate_avx(input: &PairInput<'_>, params: &PairParams, out: &mut PairOutput<'_>) {
+pub(crate) fn accumulate_avx<P: Partners>(
+    partners: &P,
+    input: &PairInput<'_>,
+    params: &PairParams,
+    out: &mut PairOutput<'_>,
+) {
     if super::avx_available() {
         // SAFETY: the CPU has AVX, checked just above.
-        unsafe { avx_pass(input, params, out) }
+        unsafe { avx_pass(partners, input, params, out) }
     } else {
-        accumulate_sse2(input, params, out);
+        accumulate_sse2(partners, input, params, out);
     }
 }

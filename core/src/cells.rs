@@ -1,0 +1,250 @@
+//! A uniform grid of square cells over a set of points, rebuilt from scratch
+//! by a counting sort (count per cell, prefix sums, scatter): O(N) time and
+//! memory, no allocation once sized. Points of one cell are contiguous in
+//! [`CellList::order`], so a cell's points are one span of a sorted array.
+//! The pair kernel's neighbour search and the harness' pairwise metrics both
+//! use it.
+
+use alloc::vec::Vec;
+
+/// Points sorted by cell.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CellList {
+    cell: f32,
+    min: [f32; 2],
+    cols: usize,
+    rows: usize,
+    /// Per cell: first position in `order`; one more entry closes the last cell.
+    start: Vec<u32>,
+    /// Sorted position → point index.
+    order: Vec<u32>,
+    /// Sorted position → its cell.
+    sorted_cell: Vec<u32>,
+    /// Point index → its cell (scratch of the sort).
+    cell_of: Vec<u32>,
+}
+
+/// The forward half of a cell's neighbourhood: with the cell itself, every
+/// pair of neighbouring cells is visited exactly once.
+const FORWARD: [(isize, isize); 4] = [(1, -1), (1, 0), (1, 1), (0, 1)];
+
+impl CellList {
+    /// Sorts the points (`x[i]`, `y[i]`) into cells of at least `cell` metres.
+    /// The cell grows when the points spread so far that there would be more
+    /// than four cells per point, so memory stays O(N) whatever the spread.
+    ///
+    /// # Panics
+    /// When `x` and `y` differ in length or hold more than `u32::MAX` points.
+    #[expect(
+        clippy::cast_possible_truncation,
+        clippy::cast_sign_loss,
+        clippy::cast_precision_loss,
+        reason = "cell indices are bounded by the cell count, itself O(N)"
+    )]
+    pub fn rebuild(&mut self, x: &[f32], y: &[f32], cell: f32) {
+        assert_eq!(x.len(), y.len(), "one y per x");
+        let n = x.len();
+        assert!(u32::try_from(n).is_ok(), "at most u32::MAX points");
+        let finite = |v: f32| if v.is_finite() { v } else { 0.0 };
+        let (mut lo, mut hi) = ([f32::MAX; 2], [f32::MIN; 2]);
+        for i in 0..n {
+            let p = [finite(x[i]), finite(y[i])];
+            for a in 0..2 {
+                lo[a] = if p[a] < lo[a] { p[a] } else { lo[a] };
+                hi[a] = if p[a] > hi[a] { p[a] } else { hi[a] };
+            }
+        }
+        if n == 0 {
+            (lo, hi) = ([0.0; 2], [0.0; 2]);
+        }
+        let (w, h) = (hi[0] - lo[0], hi[1] - lo[1]);
+        let budget = (4 * n + 64) as f32;
+        let spread = libm::sqrtf(w * h / budget);
+        let cell = if cell.is_finite() && cell > 0.0 {
+            cell
+        } else {
+            1.0
+        };
+        let cell = if spread > cell { spread } else { cell };
+        // Also bound each side alone (points on a line).
+        let cell = cell.max(w / budget).max(h / budget);
+        self.cell = cell;
+        self.min = lo;
+        self.cols = (w / cell) as usize + 1;
+        self.rows = (h / cell) as usize + 1;
+        let cells = self.cols * self.rows;
+        self.start.clear();
+        self.start.resize(cells + 1, 0);
+        self.cell_of.clear();
+        for i in 0..n {
+            let c = self.cell_at(finite(x[i]), finite(y[i]));
+            self.cell_of.push(c as u32);
+            self.start[c + 1] += 1;
+        }
+        for c in 0..cells {
+            self.start[c + 1] += self.start[c];
+        }
+        self.order.clear();
+        self.order.resize(n, 0);
+        self.sorted_cell.clear();
+        self.sorted_cell.resize(n, 0);
+        // Scatter in point order, so each cell keeps its points in index order.
+        let mut next: Vec<u32> = self.start[..cells].to_vec();
+        for i in 0..n {
+            let c = self.cell_of[i] as usize;
+            let at = next[c] as usize;
+            self.order[at] = i as u32;
+            self.sorted_cell[at] = c as u32;
+            next[c] += 1;
+        }
+    }
+
+    #[expect(
+        clippy::cast_possible_truncation,
+        clippy::cast_sign_loss,
+        reason = "non-negative, clamped to the grid"
+    )]
+    fn cell_at(&self, x: f32, y: f32) -> usize {
+        let col = (((x - self.min[0]) / self.cell) as usize).min(self.cols - 1);
+        let row = (((y - self.min[1]) / self.cell) as usize).min(self.rows - 1);
+        row * self.cols + col
+    }
+
+    /// The cell side in use, metres (at least the one asked for).
+    #[must_use]
+    pub fn cell_size(&self) -> f32 {
+        self.cell
+    }
+
+    /// Sorted position → point index.
+    #[must_use]
+    pub fn order(&self) -> &[u32] {
+        &self.order
+    }
+
+    /// Points sorted.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.order.len()
+    }
+
+    /// Whether no point was sorted.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.order.is_empty()
+    }
+
+    /// The spans of sorted positions that may pair with the point at sorted
+    /// position `s` and come after it in the visit order: the rest of its own
+    /// cell, then the four forward neighbour cells. Writes them to `out` and
+    /// returns how many there are.
+    #[expect(
+        clippy::cast_possible_wrap,
+        clippy::cast_sign_loss,
+        reason = "cell coordinates are far below isize::MAX"
+    )]
+    #[inline]
+    pub fn forward_spans(&self, s: usize, out: &mut [(usize, usize); 5]) -> usize {
+        let c = self.sorted_cell[s] as usize;
+        out[0] = (s + 1, self.start[c + 1] as usize);
+        let mut count = 1;
+        let (col, row) = ((c % self.cols) as isize, (c / self.cols) as isize);
+        for (dc, dr) in FORWARD {
+            let (nc, nr) = (col + dc, row + dr);
+            if nc < 0 || nr < 0 || nc >= self.cols as isize || nr >= self.rows as isize {
+                continue;
+            }
+            let k = nr as usize * self.cols + nc as usize;
+            let (from, to) = (self.start[k] as usize, self.start[k + 1] as usize);
+            if from < to {
+                out[count] = (from, to);
+                count += 1;
+            }
+        }
+        count
+    }
+
+    /// Calls `pair(i, j)` once for every pair of points (by point index) in
+    /// the same or neighbouring cells: every pair closer than the cell size, and some farther.
+    pub fn for_each_candidate_pair(&self, pair: &mut dyn FnMut(usize, usize)) {
+        let mut spans = [(0, 0); 5];
+        for s in 0..self.order.len() {
+            let i = self.order[s] as usize;
+            let count = self.forward_spans(s, &mut spans);
+            for &(from, to) in &spans[..count] {
+                for &j in &self.order[from..to] {
+                    pair(i, j as usize);
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+
+    #[expect(clippy::cast_possible_truncation, reason = "test points in f32")]
+    fn points(n: usize, seed: u64, spread: f64) -> (Vec<f32>, Vec<f32>) {
+        let mut rng = Rng::new(seed);
+        (0..n)
+            .map(|_| {
+                (
+                    rng.uniform(0.0, spread) as f32,
+                    rng.uniform(0.0, spread) as f32,
+                )
+            })
+            .unzip()
+    }
+
+    /// Every pair closer than the cell is visited exactly once, whatever the spread.
+    #[test]
+    fn candidate_pairs_hold_every_close_pair_once() {
+        for (n, spread, cell) in [
+            (300, 20.0, 1.5),
+            (500, 1000.0, 0.5),
+            (50, 3.0, 10.0),
+            (1, 1.0, 1.0),
+        ] {
+            let (x, y) = points(n, 7, spread);
+            let mut list = CellList::default();
+            list.rebuild(&x, &y, cell);
+            let mut seen = alloc::collections::BTreeMap::new();
+            list.for_each_candidate_pair(&mut |i, j| {
+                *seen.entry((i.min(j), i.max(j))).or_insert(0) += 1;
+            });
+            assert!(seen.values().all(|&c| c == 1), "a pair visited twice");
+            for i in 0..n {
+                for j in i + 1..n {
+                    let (dx, dy) = (x[i] - x[j], y[i] - y[j]);
+                    let d = libm::sqrtf(dx * dx + dy * dy);
+                    if d < list.cell_size() {
+                        assert!(
+                            seen.contains_key(&(i, j)),
+                            "pair {i},{j} at {d} missed (cell {})",
+                            list.cell_size()
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn cells_stay_o_of_n_for_points_far_apart() {
+        let (x, y) = (
+            alloc::vec![0.0, 1.0e7, -1.0e7],
+            alloc::vec![0.0, 1.0e7, 5.0],
+        );
+        let mut list = CellList::default();
+        list.rebuild(&x, &y, 0.001);
+        // At most (w/c + 1)(h/c + 1) ≤ 3·budget + 1 cells, the budget being 4N + 64.
+        assert!(
+            list.start.len() <= 3 * (4 * 3 + 64) + 2,
+            "{} cells",
+            list.start.len()
+        );
+        assert_eq!(list.len(), 3);
+    }
+}
