@@ -49,6 +49,7 @@ pub mod share;
 pub mod sim;
 pub mod state;
 pub mod step;
+pub mod swarm;
 pub mod tracklog;
 pub mod view;
 

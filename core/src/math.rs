@@ -43,6 +43,13 @@ pub fn floor(x: f64) -> f64 {
     libm::floor(x)
 }
 
+/// Smallest integer not below `x`.
+#[must_use]
+#[inline]
+pub fn ceil(x: f64) -> f64 {
+    libm::ceil(x)
+}
+
 /// Absolute value.
 #[must_use]
 #[inline]

@@ -468,3 +468,52 @@ mod tests {
         assert_eq!(s.leader().drive, Drive::Hold);
     }
 }
+
+#[cfg(test)]
+mod limit_tests {
+    use super::*;
+    use crate::limits::MAX_ROBOTS;
+
+    fn crowd(n: usize) -> World {
+        let side = 600;
+        let robots = (0..n)
+            .map(|k| Placement {
+                #[expect(clippy::cast_precision_loss, reason = "test lattice")]
+                position: DVec2::new((k % side) as f64 * 0.4 + 0.2, (k / side) as f64 * 0.4 + 0.2),
+                kind: RobotKind::Holonomic,
+                group: None,
+                pixel: (0, 0),
+            })
+            .collect();
+        World {
+            grid: ObstacleGrid::new(2400, 2400, 0.1),
+            leader: DVec2::splat(120.0),
+            robots,
+        }
+    }
+
+    /// The robot bound, just inside and just outside, with the count in the error.
+    #[test]
+    fn worlds_up_to_the_robot_limit_build_and_one_more_is_refused() {
+        let mut c = Config::default();
+        c.obstacles.sensor_angles_deg.clear();
+        let at_limit = Simulation::new(&c, crowd(MAX_ROBOTS)).expect("at the limit");
+        assert_eq!(at_limit.robot_count(), MAX_ROBOTS);
+        let over = Simulation::new(&c, crowd(MAX_ROBOTS + 1)).map(|_| ());
+        assert_eq!(
+            over,
+            Err(BuildError::TooManyRobots {
+                count: MAX_ROBOTS + 1,
+                limit: MAX_ROBOTS
+            })
+        );
+        let message = over
+            .err()
+            .map(|e| alloc::format!("{e}"))
+            .unwrap_or_default();
+        assert!(
+            message.contains("250001") && message.contains("250000"),
+            "{message}"
+        );
+    }
+}

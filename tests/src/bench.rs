@@ -5,13 +5,9 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use formica_core::bitmap::{Placement, World};
-use formica_core::config::{Config, RobotKind};
-use formica_core::grid::ObstacleGrid;
-use formica_core::rng::Rng;
 use formica_core::sim::Simulation;
 use formica_core::step::Stage;
-use formica_core::DVec2;
+use formica_core::swarm;
 use serde::Serialize;
 
 /// `formica bench` options.
@@ -35,6 +31,9 @@ pub struct BenchArgs {
     /// Seed of the lattice jitter.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Run the pair stage on the straightforward scalar baseline instead of the kernel.
+    #[arg(long)]
+    pub baseline: bool,
     /// Write the report as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -78,105 +77,6 @@ pub struct BenchReport {
     pub peak_memory_bytes: Option<u64>,
 }
 
-/// Lattice spacing, metres: the swarm is one robot per square metre.
-const SPACING: f64 = 1.0;
-/// Free margin round the lattice, metres.
-const MARGIN: f64 = 12.0;
-
-/// The bench world: `n` robots on a jittered square lattice, the leader at its
-/// centre, and with sensors on a ring of square obstacles inside it.
-#[must_use]
-pub fn swarm_world(n: usize, sensors: bool, seed: u64) -> (World, f64) {
-    #[expect(clippy::cast_precision_loss, reason = "robot counts are small")]
-    let side = (n as f64).sqrt().ceil();
-    let extent = side * SPACING + 2.0 * MARGIN;
-    // Pixels of 0.25 m keep a 100 000-robot arena at about 1 300 × 1 300 pixels.
-    let mpp = 0.25;
-    #[expect(
-        clippy::cast_possible_truncation,
-        clippy::cast_sign_loss,
-        reason = "a positive size"
-    )]
-    let pixels = (extent / mpp).ceil() as u32;
-    let mut grid = ObstacleGrid::new(pixels, pixels, mpp);
-    let centre = DVec2::splat(extent / 2.0);
-    let mut blocks = Vec::new();
-    if sensors {
-        // Eight 3 m boxes on a circle through the lattice.
-        for k in 0..8 {
-            let a = f64::from(k) * core::f64::consts::FRAC_PI_4;
-            let c = centre + 0.3 * side * SPACING * DVec2::new(a.cos(), a.sin());
-            blocks.push((c, 1.5));
-        }
-        for &(c, h) in &blocks {
-            let (c0, r1) = grid.pixel_at(c - DVec2::splat(h));
-            let (c1, r0) = grid.pixel_at(c + DVec2::splat(h));
-            for row in r0.max(0)..=r1 {
-                for col in c0.max(0)..=c1 {
-                    #[expect(
-                        clippy::cast_possible_truncation,
-                        clippy::cast_sign_loss,
-                        reason = "clamped to the grid"
-                    )]
-                    grid.set(col as u32, row as u32, true);
-                }
-            }
-        }
-    }
-    let mut rng = Rng::new(seed);
-    let mut robots = Vec::with_capacity(n);
-    let origin = DVec2::splat(MARGIN + 0.5 * SPACING);
-    let mut k = 0u64;
-    while robots.len() < n {
-        #[expect(clippy::cast_precision_loss, reason = "lattice indices are small")]
-        let cell = DVec2::new((k % side as u64) as f64, (k / side as u64) as f64);
-        k += 1;
-        let jitter = DVec2::new(rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2));
-        let p = origin + cell * SPACING + jitter;
-        // Leave the obstacles and the leader's spot free.
-        let blocked = blocks
-            .iter()
-            .any(|&(c, h)| (p - c).abs().max_element() < h + 0.6);
-        if blocked || (p - centre).length() < 1.0 {
-            if k > 4 * n as u64 + 16 {
-                break;
-            }
-            continue;
-        }
-        robots.push(Placement {
-            position: p,
-            kind: RobotKind::Holonomic,
-            group: None,
-            pixel: (0, 0),
-        });
-    }
-    (
-        World {
-            grid,
-            leader: centre,
-            robots,
-        },
-        extent,
-    )
-}
-
-/// The bench parameters: thesis defaults, every link with range `d1` (and d0 at most d1/2).
-#[must_use]
-pub fn swarm_config(d1: f64, sensors: bool) -> Config {
-    let mut c = Config::default();
-    c.name = "bench".into();
-    c.potential.leader.d1 = d1;
-    c.potential.vehicle.d1 = d1;
-    // Thesis defaults have d0 = 6 m; a shorter range must stay above it.
-    c.potential.vehicle.d0 = c.potential.vehicle.d0.min(d1 * 0.5);
-    c.potential.leader.d0 = c.potential.leader.d0.min(d1 * 0.5);
-    c.leader.speed = 2.0;
-    if !sensors {
-        c.obstacles.sensor_angles_deg.clear();
-    }
-    c
-}
-
 fn peak_memory() -> Option<u64> {
     let status = std::fs::read_to_string("/proc/self/status").ok()?;
     let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
@@ -186,10 +86,8 @@ fn peak_memory() -> Option<u64> {
 
 /// Drives the leader on a circle of `radius` metres at the leader's speed.
 fn circle_drive(sim: &mut Simulation, radius: f64) {
-    let speed = sim.config().leader.speed;
-    let w = speed / radius;
-    let a = w * sim.time();
-    sim.set_leader_velocity(speed * DVec2::new(-a.sin(), a.cos()));
+    let v = swarm::circle_command(sim.config().leader.speed, radius, sim.time());
+    sim.set_leader_velocity(v);
 }
 
 /// Runs the bench.
@@ -207,9 +105,12 @@ pub fn bench(args: &BenchArgs) -> Result<BenchReport, String> {
             args.d1
         ));
     }
-    let (world, extent) = swarm_world(args.robots, sensors, args.seed);
-    let config = swarm_config(args.d1, sensors);
+    let (world, extent) = swarm::world(args.robots, sensors, args.seed);
+    let config = swarm::config(args.d1, sensors);
     let mut sim = Simulation::new(&config, world).map_err(|e| e.to_string())?;
+    if args.baseline {
+        sim.set_backend(formica_core::pairs::Backend::Baseline);
+    }
     let radius = extent / 4.0;
     for _ in 0..args.warmup {
         circle_drive(&mut sim, radius);
@@ -236,7 +137,11 @@ pub fn bench(args: &BenchArgs) -> Result<BenchReport, String> {
         steps: args.steps,
         d1: args.d1,
         sensors,
-        neighbours: sim.params().pair.neighbours.name(),
+        neighbours: if args.baseline {
+            "all_pairs"
+        } else {
+            sim.params().pair.neighbours.name()
+        },
         backend: format!("{:?}", sim.params().backend.resolve()),
         steps_per_s: steps / elapsed,
         ns_per_robot_step: elapsed * 1e9 / (steps * n.max(1.0)),

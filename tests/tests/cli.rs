@@ -322,3 +322,54 @@ fn serve_answers_files_with_their_types_and_nothing_outside() {
     let missing = formica(&["serve", "/definitely/not/here"]);
     assert_bad_input(&missing, "/definitely/not/here", "not a folder");
 }
+
+/// `formica bench` reports what it ran, as the issue defines the fields; its
+/// timings are not checked (benchmarks, not tests).
+#[test]
+fn bench_reports_its_swarm_in_json() {
+    let json = scratch("bench.json");
+    for (extra, neighbours, backend_is_baseline) in [
+        (&["--d1", "5"][..], "grid", false),
+        (&["--baseline"][..], "all_pairs", true),
+    ] {
+        let mut args = vec![
+            "bench",
+            "--robots",
+            "300",
+            "--steps",
+            "2",
+            "--json",
+            json.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let out = formica(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let report: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        assert_eq!(report["robots"], 300);
+        assert_eq!(report["steps"], 2);
+        assert_eq!(report["neighbours"], neighbours);
+        assert_eq!(report["backend"] == "Baseline", backend_is_baseline);
+        for key in ["steps_per_s", "ns_per_robot_step", "pairs_per_s"] {
+            assert!(
+                report[key].as_f64().is_some_and(|v| v > 0.0),
+                "{key}: {report}"
+            );
+        }
+        assert_eq!(report["stage_s"].as_array().map(Vec::len), Some(9));
+    }
+    let out = formica(&[
+        "bench",
+        "--robots",
+        "250001",
+        "--steps",
+        "1",
+        "--sensors",
+        "off",
+    ]);
+    assert_bad_input(&out, "250001 robots", "at most 250000");
+}

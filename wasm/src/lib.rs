@@ -3,6 +3,7 @@
 //! draws it on a canvas, exposes its state as typed-array views over wasm
 //! memory, and turns it into a share link and back. No model logic lives here.
 
+mod bench;
 mod draw;
 mod presets;
 
@@ -15,6 +16,7 @@ use formica_core::DVec2;
 use wasm_bindgen::prelude::*;
 use web_sys::{CanvasRenderingContext2d, HtmlCanvasElement};
 
+pub use bench::SwarmBench;
 pub use draw::overlay;
 
 /// Installs the panic hook, so a bug shows as a readable console message.

@@ -142,7 +142,7 @@ const tests = {
 
   async 'overlays switch rays, links and the track log on and off'() {
     const page = await open('/?preset=test11');
-    await page.evaluate(() => window.formica.sim.step(1200));
+    await page.evaluate(() => window.formica.sim.step(300)); // 3 s: the robots are inside the U, their rays on its walls
     await page.uncheck('input[data-overlay="2"]');
     const blue = await countColour(page, [30, 60, 220], 60);
     const rays = async () => [await countColour(page, [255, 120, 0], 50), await countColour(page, [202, 202, 202], 12)];

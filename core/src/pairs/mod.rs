@@ -242,6 +242,10 @@ pub enum Backend {
     Avx,
     /// wasm SIMD128, two vectors of four (when the module is built with it).
     Simd128,
+    /// The straightforward scalar baseline ([`accumulate_baseline`]), all
+    /// pairs whatever the range: the same forces up to rounding but not the
+    /// same bits. For measuring the kernel against, never for a real run.
+    Baseline,
 }
 
 impl Backend {
@@ -249,7 +253,7 @@ impl Backend {
     #[must_use]
     pub fn available(self) -> bool {
         match self {
-            Self::Auto | Self::Portable => true,
+            Self::Auto | Self::Portable | Self::Baseline => true,
             Self::Sse2 => cfg!(target_arch = "x86_64"),
             Self::Avx => avx_available(),
             Self::Simd128 => cfg!(all(target_arch = "wasm32", target_feature = "simd128")),
@@ -287,6 +291,9 @@ fn avx_available() -> bool {
 /// Computes every pair force of `lanes` into `lanes.fx`, `lanes.fy` on `backend`
 /// (an unavailable backend falls back to the portable one).
 pub fn accumulate(lanes: &mut PairLanes, params: &PairParams, backend: Backend) {
+    if backend == Backend::Baseline {
+        return accumulate_baseline(lanes, params);
+    }
     match params.neighbours {
         Neighbours::AllPairs => pass(lanes, params, backend, &kernel::AllAfter),
         Neighbours::Grid => grid_pass(lanes, params, backend),

@@ -1,0 +1,139 @@
+//! The benchmark swarm: robots on a jittered square lattice one metre apart,
+//! drawn from a seed, the leader at its centre and — with sensors on — a ring
+//! of square obstacles inside it, plus the circle the leader drives. Native
+//! `formica bench` and the page's bench build exactly this scenario.
+
+use alloc::vec::Vec;
+
+use crate::bitmap::{Placement, World};
+use crate::config::{Config, RobotKind};
+use crate::grid::ObstacleGrid;
+use crate::math;
+use crate::rng::Rng;
+use crate::DVec2;
+
+/// Lattice spacing, metres: the swarm is one robot per square metre.
+const SPACING: f64 = 1.0;
+/// Free margin round the lattice, metres.
+const MARGIN: f64 = 12.0;
+
+/// The bench world: `n` robots on a jittered square lattice, the leader at its
+/// centre, and with sensors on a ring of square obstacles inside it.
+#[must_use]
+pub fn world(n: usize, sensors: bool, seed: u64) -> (World, f64) {
+    #[expect(clippy::cast_precision_loss, reason = "robot counts are small")]
+    let side = math::ceil(math::sqrt(n as f64));
+    let extent = side * SPACING + 2.0 * MARGIN;
+    // Pixels of 0.25 m keep a 100 000-robot arena at about 1 300 × 1 300 pixels.
+    let mpp = 0.25;
+    #[expect(
+        clippy::cast_possible_truncation,
+        clippy::cast_sign_loss,
+        reason = "a positive size"
+    )]
+    let pixels = math::ceil(extent / mpp) as u32;
+    let mut grid = ObstacleGrid::new(pixels, pixels, mpp);
+    let centre = DVec2::splat(extent / 2.0);
+    let mut blocks = Vec::new();
+    if sensors {
+        // Eight 3 m boxes on a circle through the lattice.
+        for k in 0..8 {
+            let a = f64::from(k) * core::f64::consts::FRAC_PI_4;
+            let c = centre + 0.3 * side * SPACING * DVec2::new(math::cos(a), math::sin(a));
+            blocks.push((c, 1.5));
+        }
+        for &(c, h) in &blocks {
+            let (c0, r1) = grid.pixel_at(c - DVec2::splat(h));
+            let (c1, r0) = grid.pixel_at(c + DVec2::splat(h));
+            for row in r0.max(0)..=r1 {
+                for col in c0.max(0)..=c1 {
+                    #[expect(
+                        clippy::cast_possible_truncation,
+                        clippy::cast_sign_loss,
+                        reason = "clamped to the grid"
+                    )]
+                    grid.set(col as u32, row as u32, true);
+                }
+            }
+        }
+    }
+    let mut rng = Rng::new(seed);
+    let mut robots = Vec::with_capacity(n.min(crate::limits::MAX_ROBOTS + 1));
+    let origin = DVec2::splat(MARGIN + 0.5 * SPACING);
+    let mut k = 0u64;
+    while robots.len() < n {
+        #[expect(clippy::cast_precision_loss, reason = "lattice indices are small")]
+        let cell = DVec2::new((k % side as u64) as f64, (k / side as u64) as f64);
+        k += 1;
+        let jitter = DVec2::new(rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2));
+        let p = origin + cell * SPACING + jitter;
+        // Leave the obstacles and the leader's spot free.
+        let blocked = blocks
+            .iter()
+            .any(|&(c, h)| (p - c).abs().max_element() < h + 0.6);
+        if blocked || math::length(p - centre) < 1.0 {
+            if k > 4 * n as u64 + 16 {
+                break;
+            }
+            continue;
+        }
+        robots.push(Placement {
+            position: p,
+            kind: RobotKind::Holonomic,
+            group: None,
+            pixel: (0, 0),
+        });
+    }
+    (
+        World {
+            grid,
+            leader: centre,
+            robots,
+        },
+        extent,
+    )
+}
+
+/// The bench parameters: thesis defaults, every link with range `d1` (and d0 at most d1/2).
+#[must_use]
+pub fn config(d1: f64, sensors: bool) -> Config {
+    let mut c = Config::default();
+    c.name = "swarm".into();
+    c.potential.leader.d1 = d1;
+    c.potential.vehicle.d1 = d1;
+    // Thesis defaults have d0 = 6 m; a shorter range must stay above it.
+    c.potential.vehicle.d0 = c.potential.vehicle.d0.min(d1 * 0.5);
+    c.potential.leader.d0 = c.potential.leader.d0.min(d1 * 0.5);
+    c.leader.speed = 2.0;
+    if !sensors {
+        c.obstacles.sensor_angles_deg.clear();
+    }
+    c
+}
+
+/// The velocity command that drives the leader round a circle of `radius`
+/// metres at `speed` m/s, at simulated time `time`.
+#[must_use]
+pub fn circle_command(speed: f64, radius: f64, time: f64) -> DVec2 {
+    let a = speed / radius * time;
+    speed * DVec2::new(-math::sin(a), math::cos(a))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_swarm_has_the_robots_asked_for_off_the_obstacles() {
+        let (w, extent) = world(1000, true, 3);
+        assert_eq!(w.robots.len(), 1000);
+        assert!(extent > 31.0);
+        let r = config(100.0, true).robot.radius;
+        assert!(w
+            .robots
+            .iter()
+            .all(|p| !w.grid.disc_touches_obstacle(p.position, r)));
+        let (again, _) = world(1000, true, 3);
+        assert_eq!(again.robots, w.robots, "the same seed, the same swarm");
+    }
+}
