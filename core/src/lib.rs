@@ -50,6 +50,7 @@ pub mod sim;
 pub mod state;
 pub mod step;
 pub mod swarm;
+pub mod tiles;
 pub mod tracklog;
 pub mod view;
 

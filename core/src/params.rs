@@ -26,6 +26,9 @@ pub struct Params {
     pub leader_ring: SensorRing,
     /// Holonomic-point offset L = α R of differential robots.
     pub hp_l: f64,
+    /// Unit ray directions at heading 0 (every holonomic robot), one per bearing:
+    /// `math::unit(bearing)`, the same bits the step would compute.
+    pub ray_dirs: alloc::vec::Vec<glam::DVec2>,
 }
 
 fn ring(angles: &[f64], range: f64, eta: f64, d_l: f64) -> SensorRing {
@@ -38,6 +41,12 @@ fn ring(angles: &[f64], range: f64, eta: f64, d_l: f64) -> SensorRing {
 }
 
 impl Params {
+    /// How far from a robot's centre its rays reach: body radius plus range.
+    #[must_use]
+    pub fn sensor_reach(&self) -> f64 {
+        self.config.robot.radius + self.config.obstacles.sensor_range
+    }
+
     /// The parameters of `config` for robots placed as `placements` in an arena of `arena` metres.in an arena of `arena` metres.
     ///
     /// # Errors
@@ -67,6 +76,11 @@ impl Params {
                 config.leader.d_l,
             ),
             hp_l: config.robot.hp_alpha * config.robot.radius,
+            ray_dirs: o
+                .sensor_angles_deg
+                .iter()
+                .map(|a| math::unit(math::radians(*a)))
+                .collect(),
             config: config.clone(),
         })
     }

@@ -21,6 +21,7 @@ use crate::scratch::Scratch;
 use crate::sensors::Reading;
 use crate::state::{Robots, State};
 use crate::step::{self, Stage};
+use crate::tiles::ObstacleTiles;
 use crate::tracklog::{Cap, TrackLog};
 
 pub use crate::error::BuildError;
@@ -62,6 +63,8 @@ impl Robot {
 pub struct Simulation {
     params: Params,
     grid: ObstacleGrid,
+    /// Derived from the grid, kept current by [`Self::paint`].
+    tiles: ObstacleTiles,
     state: State,
     scratch: Scratch,
 }
@@ -95,6 +98,7 @@ impl Simulation {
             faults: 0,
         };
         let mut sim = Self {
+            tiles: ObstacleTiles::new(&world.grid, params.sensor_reach()),
             params,
             grid: world.grid,
             state,
@@ -113,7 +117,13 @@ impl Simulation {
             .resize(n, self.params.robot_ring.bearings.len());
         self.scratch.lanes.reset(&self.params.topology);
         step::control_points(&self.params, &self.state, &mut self.scratch);
-        step::sense(&self.params, &self.grid, &self.state, &mut self.scratch);
+        step::sense(
+            &self.params,
+            &self.grid,
+            &self.tiles,
+            &self.state,
+            &mut self.scratch,
+        );
     }
 
     /// The parameters in force.
@@ -151,9 +161,16 @@ impl Simulation {
         &self.grid
     }
 
-    /// Marks or clears obstacle pixel (col, row) of the running world.
+    /// Marks or clears obstacle pixel (col, row) of the running world
+    /// (outside the bitmap is ignored), keeping the sensor tiles current.
     pub fn paint(&mut self, col: u32, row: u32, obstacle: bool) {
-        self.grid.set(col, row, obstacle);
+        if col >= self.grid.width() || row >= self.grid.height() {
+            return;
+        }
+        if self.grid.is_obstacle(col.into(), row.into()) != obstacle {
+            self.grid.set(col, row, obstacle);
+            self.tiles.changed(col, row, obstacle);
+        }
     }
 
     /// Applies new parameters to the running formation: links, sensors,
@@ -182,6 +199,9 @@ impl Simulation {
             self.state.leader.drive = Drive::scripted(&config.leader.path);
         }
         // Bodies keep their centres; a differential robot's HP moves to the new offset.
+        if params.sensor_reach() != self.params.sensor_reach() {
+            self.tiles = ObstacleTiles::new(&self.grid, params.sensor_reach());
+        }
         self.params = params;
         self.refresh();
         Ok(())
@@ -343,7 +363,7 @@ impl Simulation {
         done(Stage::Leader);
         step::log_track(s);
         done(Stage::TrackLog);
-        step::sense(p, &self.grid, s, scratch);
+        step::sense(p, &self.grid, &self.tiles, s, scratch);
         done(Stage::Sense);
         step::choose_caps(p, s, scratch);
         done(Stage::AttractionPoints);

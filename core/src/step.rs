@@ -23,6 +23,7 @@ use crate::params::Params;
 use crate::potential::{Potential, MIN_DISTANCE};
 use crate::scratch::Scratch;
 use crate::state::State;
+use crate::tiles::ObstacleTiles;
 
 /// The stages of a step, in the order they run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -134,7 +135,10 @@ pub fn control_points(p: &Params, s: &State, out: &mut Scratch) {
 }
 
 /// Stage 3: every robot and the leader read their range sensors; the readings give F_rep (eq. 3.3).
-pub fn sense(p: &Params, grid: &ObstacleGrid, s: &State, out: &mut Scratch) {
+///
+/// A robot with no obstacle within its reach (by `tiles`) reads a miss on
+/// every ray without casting it — the same readings the cast would give.
+pub fn sense(p: &Params, grid: &ObstacleGrid, tiles: &ObstacleTiles, s: &State, out: &mut Scratch) {
     let ring = &p.robot_ring;
     let sensors = ring.bearings.len();
     let radius = p.config.robot.radius;
@@ -142,9 +146,29 @@ pub fn sense(p: &Params, grid: &ObstacleGrid, s: &State, out: &mut Scratch) {
     for i in 0..r.len() {
         let center = DVec2::new(r.x[i], r.y[i]);
         let mut rep = DVec2::ZERO;
+        if tiles.clear_around(center) {
+            out.ray_distance[i * sensors..(i + 1) * sensors].fill(ring.range);
+            out.ray_hit[i * sensors..(i + 1) * sensors].fill(false);
+            (out.rep_x[i], out.rep_y[i]) = (0.0, 0.0);
+            continue;
+        }
         for (k, &bearing) in ring.bearings.iter().enumerate() {
-            let dir = math::unit(r.theta[i] + bearing);
-            let hit = grid.raycast(center + radius * dir, dir, ring.range);
+            // 0 + bearing is the bearing exactly: the cached direction has the same bits.
+            let dir = if r.theta[i] == 0.0 {
+                p.ray_dirs[k]
+            } else {
+                math::unit(r.theta[i] + bearing)
+            };
+            let origin = center + radius * dir;
+            // A ray whose box holds no obstacle misses: no need to cast it.
+            let hit = if tiles.box_clear(origin, origin + ring.range * dir) {
+                crate::grid::RayHit {
+                    distance: ring.range,
+                    hit: false,
+                }
+            } else {
+                grid.raycast(origin, dir, ring.range)
+            };
             out.ray_distance[i * sensors + k] = hit.distance;
             out.ray_hit[i * sensors + k] = hit.hit;
             rep += ring.repulsion_of(hit.distance, hit.hit, dir);

@@ -1,0 +1,251 @@
+//! What makes a range reading cheap, precomputed from the obstacle grid: the
+//! number of obstacle pixels in each square tile of side at least half the
+//! sensors' reach (body radius + range). A body whose own tile and the two
+//! rings of tiles round it hold no obstacle — and lie inside the bitmap, since
+//! outside counts as obstacle —
+//! cannot see one with any ray, so its readings are known without casting:
+//! every ray misses at the range, exactly as the ray cast would report.
+//! Painting a pixel updates one count; the map is rebuilt only when the reach
+//! or the grid's size changes.
+
+use alloc::vec::Vec;
+use glam::DVec2;
+
+use crate::grid::ObstacleGrid;
+use crate::math;
+
+/// Tiles of reach/SPAN, so a body looks SPAN tiles each way: smaller tiles
+/// hug the obstacles closer and leave fewer bodies to cast rays.
+const SPAN: u32 = 2;
+
+/// Obstacle pixels per tile.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ObstacleTiles {
+    /// Tile side in pixels.
+    tile: u32,
+    cols: u32,
+    rows: u32,
+    /// Per tile, row-major from the top: obstacle pixels, plus one for a tile
+    /// that reaches past the bitmap's edge (outside counts as obstacle).
+    counts: Vec<u32>,
+    /// Per tile: whether it and every tile within SPAN of it exist and are empty.
+    clear: Vec<bool>,
+    meters_per_pixel: f64,
+    height_px: u32,
+}
+
+impl ObstacleTiles {
+    /// The tiles of `grid` for bodies whose rays reach `reach` metres from their centre.
+    #[must_use]
+    pub fn new(grid: &ObstacleGrid, reach: f64) -> Self {
+        let s = grid.meters_per_pixel();
+        #[expect(
+            clippy::cast_possible_truncation,
+            clippy::cast_sign_loss,
+            reason = "a positive tile size, bounded below"
+        )]
+        let tile = (math::ceil(reach / (f64::from(SPAN) * s)) as u32)
+            .clamp(1, grid.width().max(grid.height()).max(1));
+        let cols = grid.width().div_ceil(tile);
+        let rows = grid.height().div_ceil(tile);
+        let mut t = Self {
+            tile,
+            cols,
+            rows,
+            counts: alloc::vec![0; cols as usize * rows as usize],
+            clear: alloc::vec![false; cols as usize * rows as usize],
+            meters_per_pixel: s,
+            height_px: grid.height(),
+        };
+        for row in 0..grid.height() {
+            for col in 0..grid.width() {
+                if grid.is_obstacle(i64::from(col), i64::from(row)) {
+                    let i = t.index(col, row);
+                    t.counts[i] += 1;
+                }
+            }
+        }
+        // A tile cut by the right or bottom edge holds outside pixels: obstacle.
+        for r in 0..rows {
+            for c in 0..cols {
+                if (c + 1) * tile > grid.width() || (r + 1) * tile > grid.height() {
+                    t.counts[(r * cols + c) as usize] += 1;
+                }
+            }
+        }
+        for r in 0..rows {
+            for c in 0..cols {
+                t.refresh(c, r);
+            }
+        }
+        t
+    }
+
+    /// Recomputes whether tile (c, r)'s neighbourhood is clear.
+    fn refresh(&mut self, c: u32, r: u32) {
+        let inside = c >= SPAN && r >= SPAN && c + SPAN < self.cols && r + SPAN < self.rows;
+        self.clear[(r * self.cols + c) as usize] = inside
+            && (r - SPAN..=r + SPAN).all(|r| {
+                (c - SPAN..=c + SPAN).all(|c| self.counts[(r * self.cols + c) as usize] == 0)
+            });
+    }
+
+    fn index(&self, col: u32, row: u32) -> usize {
+        (row / self.tile * self.cols + col / self.tile) as usize
+    }
+
+    /// Records that pixel (col, row) became an obstacle (`true`) or free.
+    pub fn changed(&mut self, col: u32, row: u32, obstacle: bool) {
+        if col / self.tile >= self.cols || row / self.tile >= self.rows {
+            return;
+        }
+        let i = self.index(col, row);
+        let was_empty = self.counts[i] == 0;
+        if obstacle {
+            self.counts[i] += 1;
+        } else {
+            self.counts[i] = self.counts[i].saturating_sub(1);
+        }
+        if was_empty != (self.counts[i] == 0) {
+            let (tc, tr) = (col / self.tile, row / self.tile);
+            for r in tr.saturating_sub(SPAN)..=(tr + SPAN).min(self.rows - 1) {
+                for c in tc.saturating_sub(SPAN)..=(tc + SPAN).min(self.cols - 1) {
+                    self.refresh(c, r);
+                }
+            }
+        }
+    }
+
+    /// Whether no obstacle (nor the outside) touches the box spanned by `a`
+    /// and `b`: then a ray from `a` to `b` cannot hit anything, since every
+    /// pixel it crosses lies in that box.
+    #[must_use]
+    pub fn box_clear(&self, a: DVec2, b: DVec2) -> bool {
+        if !(a.is_finite() && b.is_finite()) || self.counts.is_empty() {
+            return false;
+        }
+        let s = self.meters_per_pixel;
+        let tile = f64::from(self.tile);
+        let h = f64::from(self.height_px);
+        let (lo, hi) = (a.min(b), a.max(b));
+        let c0 = math::floor(math::floor(lo.x / s) / tile);
+        let c1 = math::floor(math::floor(hi.x / s) / tile);
+        // Rows grow downwards: the top of the box is the lower row.
+        let r0 = math::floor((h - 1.0 - math::floor(hi.y / s)) / tile);
+        let r1 = math::floor((h - 1.0 - math::floor(lo.y / s)) / tile);
+        if c0 < 0.0 || r0 < 0.0 || c1 >= f64::from(self.cols) || r1 >= f64::from(self.rows) {
+            return false;
+        }
+        #[expect(
+            clippy::cast_possible_truncation,
+            clippy::cast_sign_loss,
+            reason = "checked inside the tile grid above"
+        )]
+        let (c0, c1, r0, r1) = (c0 as u32, c1 as u32, r0 as u32, r1 as u32);
+        (r0..=r1).all(|r| (c0..=c1).all(|c| self.counts[(r * self.cols + c) as usize] == 0))
+    }
+
+    /// Whether no obstacle (nor the outside) lies within the reach of a body at `center`.
+    #[must_use]
+    pub fn clear_around(&self, center: DVec2) -> bool {
+        if !center.is_finite() || self.counts.is_empty() {
+            return false;
+        }
+        let s = self.meters_per_pixel;
+        let col = math::floor(center.x / s);
+        let row = f64::from(self.height_px) - 1.0 - math::floor(center.y / s);
+        let tile = f64::from(self.tile);
+        let (tc, tr) = (math::floor(col / tile), math::floor(row / tile));
+        if tc < 0.0 || tr < 0.0 || tc >= f64::from(self.cols) || tr >= f64::from(self.rows) {
+            return false;
+        }
+        #[expect(
+            clippy::cast_possible_truncation,
+            clippy::cast_sign_loss,
+            reason = "checked inside the tile grid above"
+        )]
+        let (tc, tr) = (tc as u32, tr as u32);
+        self.clear[(tr * self.cols + tc) as usize]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sensors::SensorRing;
+
+    /// Wherever the tiles say "clear", casting every ray finds nothing — in a
+    /// field of random obstacles, painted and erased after the map was built.
+    #[test]
+    fn clear_tiles_mean_every_ray_misses() {
+        let mut grid = ObstacleGrid::new(600, 400, 0.1);
+        let mut rng = crate::rng::Rng::new(4);
+        for _ in 0..8 {
+            #[expect(
+                clippy::cast_possible_truncation,
+                clippy::cast_sign_loss,
+                reason = "test pixels"
+            )]
+            let (c, r) = (
+                rng.uniform(0.0, 300.0) as u32,
+                rng.uniform(0.0, 200.0) as u32,
+            );
+            grid.set(c, r, true);
+        }
+        let ring = SensorRing {
+            bearings: (0..16)
+                .map(|k| math::radians(22.5 * f64::from(k)))
+                .collect(),
+            range: 4.0,
+            eta: 40.0,
+            d_l: 2.0,
+        };
+        let radius = 0.25;
+        let mut tiles = ObstacleTiles::new(&grid, radius + ring.range);
+        for (c, r, on) in [(300, 200, true), (301, 200, true), (30, 30, false)] {
+            let was = grid.is_obstacle(c.into(), r.into());
+            grid.set(c, r, on);
+            if was != on {
+                tiles.changed(c, r, on);
+            }
+        }
+        assert_eq!(tiles, {
+            let mut fresh = ObstacleTiles::new(&grid, radius + ring.range);
+            fresh.meters_per_pixel = tiles.meters_per_pixel;
+            fresh
+        });
+        let mut clear = 0;
+        let mut readings = Vec::new();
+        // Every point of a 0.2 m lattice over the world, heading varied.
+        for i in 0..300 {
+            for j in 0..200 {
+                let p = DVec2::new(0.1 + 0.2 * f64::from(i), 0.1 + 0.2 * f64::from(j));
+                ring.read(&grid, p, radius, f64::from(i + j) * 0.01, &mut readings);
+                if tiles.clear_around(p) {
+                    clear += 1;
+                    assert!(
+                        readings.iter().all(|r| !r.hit && r.distance == ring.range),
+                        "a ray hit at {p}"
+                    );
+                }
+            }
+        }
+        assert!(clear > 100, "the test sees clear tiles: {clear}");
+    }
+
+    /// An obstacle one metre away across a tile border is within reach: not clear.
+    #[test]
+    fn an_obstacle_in_the_next_tile_is_seen() {
+        let mut grid = ObstacleGrid::new(400, 400, 0.1);
+        let reach = 4.25; // tiles of 22 pixels
+        grid.set(220, 200, true); // first pixel column of tile 10 (x = 22.0 m)
+        let tiles = ObstacleTiles::new(&grid, reach);
+        let beside = DVec2::new(18.3, 20.05); // in tile 8, 3.7 m from the obstacle
+        assert!(!tiles.clear_around(beside));
+        assert!(tiles.clear_around(DVec2::new(8.0, 8.0)), "far from it");
+        assert!(
+            !tiles.clear_around(DVec2::new(2.0, 20.0)),
+            "near the bitmap's edge"
+        );
+    }
+}
