@@ -22,6 +22,12 @@ let overlays = 1 | 8;
 let views = null;    // typed arrays over wasm memory
 let choices = {};
 let leaderSpeed = 1; // m/s, the [leader] speed in force
+// Measured cost of the loop, smoothed: ms per simulation step, ms per draw, frames per second.
+const perf = { stepMs: 0, drawMs: 0, fps: 60, shown: 0 };
+// A frame spends at most this long stepping; beyond, the run goes slower than
+// real time instead of freezing the page (a swarm's step is not free).
+const STEP_BUDGET_MS = 10;
+const smooth = (old, now) => (old === 0 ? now : 0.9 * old + 0.1 * now);
 
 function showError(e) {
   const text = e instanceof Error ? e.message : String(e);
@@ -57,7 +63,7 @@ const driver = new Driver(toWorld);
 function fitCanvas() {
   const ratio = sim.worldHeight() / sim.worldWidth();
   const room = embed ? window.innerHeight - 60 : window.innerHeight - 110;
-  const cssWidth = Math.max(240, Math.min(canvas.parentElement.clientWidth, room / ratio));
+  const cssWidth = Math.max(240, Math.min($('stage').clientWidth, room / ratio));
   canvas.style.width = `${cssWidth}px`;
   const width = Math.min(2000, Math.round(cssWidth * (window.devicePixelRatio || 1)));
   canvas.width = width;
@@ -112,15 +118,24 @@ function readouts() {
   $('play').textContent = playing ? '❚❚ Pause' : '▶ Play';
 }
 
-function render() {
+function render(now) {
+  const t0 = performance.now();
   try { sim.draw(ctx, overlays); } catch (e) { showError(e); }
-  readouts();
+  perf.drawMs = smooth(perf.drawMs, performance.now() - t0);
+  // Readouts and the overlay four times a second: they are for reading, and
+  // a swarm's minimum separation is not free either.
+  if (now === undefined || now - perf.shown > 250) {
+    perf.shown = now ?? 0;
+    readouts();
+    $('perf').textContent = `step ${perf.stepMs.toFixed(2)} ms · draw ${perf.drawMs.toFixed(1)} ms · ${Math.round(perf.fps)} fps`;
+  }
 }
 
 function frame(now) {
   requestAnimationFrame(frame);
   if (!sim) return;
   const elapsed = lastTime === null ? 0 : Math.min(0.1, (now - lastTime) / 1000);
+  if (elapsed > 0) perf.fps = smooth(perf.fps, 1 / elapsed);
   lastTime = now;
   if (playing) {
     if (!sim.replaying()) {
@@ -130,11 +145,19 @@ function frame(now) {
     }
     carry += elapsed * speed;
     const dt = sim.dt();
-    const n = Math.min(800, Math.floor(carry / dt));
-    carry -= n * dt;
-    if (n > 0) sim.step(n);
+    const affordable = Math.max(1, Math.floor(STEP_BUDGET_MS / Math.max(perf.stepMs, 0.001)));
+    let n = Math.min(800, Math.floor(carry / dt));
+    if (n > affordable) { n = affordable; carry = 0; } else { carry -= n * dt; }
+    if (n > 0) {
+      const t0 = performance.now();
+      sim.step(n);
+      perf.stepMs = smooth(perf.stepMs, (performance.now() - t0) / n);
+    }
+    render(now);
+  } else if (now - perf.shown > 250) {
+    // Paused: nothing moves, so nothing is redrawn but the readouts.
+    render(now);
   }
-  render();
 }
 
 // Pointer: drive or paint, by tool. Pointer Events cover mouse, touch and pen.

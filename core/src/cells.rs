@@ -180,6 +180,71 @@ impl CellList {
     }
 }
 
+/// Up to this many points the pair helpers below visit every pair.
+pub const ALL_PAIRS_UP_TO: usize = 512;
+
+/// The smallest distance between two of `points` (exact, in `f64`), calling
+/// `close(i, j, d)` once for every pair closer than `within`. Uses `list`
+/// beyond [`ALL_PAIRS_UP_TO`] points: every pair closer than the cell is
+/// visited, and the cell grows until the closest pair is among them.
+/// `Infinity` for fewer than two points.
+pub fn closest_pairs(
+    list: &mut CellList,
+    points: &[glam::DVec2],
+    within: f64,
+    close: &mut dyn FnMut(usize, usize, f64),
+) -> f64 {
+    let mut min = f64::INFINITY;
+    if points.len() <= ALL_PAIRS_UP_TO {
+        for a in 0..points.len() {
+            for b in a + 1..points.len() {
+                let d = crate::math::length(points[a] - points[b]);
+                min = min.min(d);
+                if d < within {
+                    close(a, b, d);
+                }
+            }
+        }
+        return min;
+    }
+    #[expect(
+        clippy::cast_possible_truncation,
+        reason = "cells sort in f32; distances are f64"
+    )]
+    let (xs, ys): (Vec<f32>, Vec<f32>) = points.iter().map(|p| (p.x as f32, p.y as f32)).unzip();
+    let (lo, hi) = points.iter().fold(
+        (glam::DVec2::INFINITY, glam::DVec2::NEG_INFINITY),
+        |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+    );
+    let diagonal = crate::math::length(hi - lo);
+    let mut cell = if within.is_finite() && within > 0.0 {
+        within
+    } else {
+        1.0
+    };
+    loop {
+        #[expect(clippy::cast_possible_truncation, reason = "cells sort in f32")]
+        list.rebuild(&xs, &ys, cell as f32);
+        let size = f64::from(list.cell_size());
+        let mut found = f64::INFINITY;
+        // Close pairs are reported on the first pass only (the cell is at least `within`).
+        let first = cell == within;
+        list.for_each_candidate_pair(&mut |a, b| {
+            let d = crate::math::length(points[a] - points[b]);
+            found = found.min(d);
+            if first && d < within {
+                close(a.min(b), a.max(b), d);
+            }
+        });
+        // Allow for the f32 rounding of positions at cell borders; a cell as
+        // wide as the points' spread has visited every pair.
+        if found < size * (1.0 - 1e-4) || size >= diagonal || !diagonal.is_finite() {
+            return found;
+        }
+        cell = size * 4.0;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -406,14 +406,64 @@ impl Simulation {
                 .energy(step::direction(q(i), target).0);
         }
         let mut pairs = 0.0;
-        for i in 0..n {
-            for j in i + 1..n {
-                if let Some(class) = t.pair(i, j) {
-                    pairs += t.potential(class).energy(step::direction(q(i), q(j)).0);
+        if n <= crate::cells::ALL_PAIRS_UP_TO {
+            for i in 0..n {
+                for j in i + 1..n {
+                    if let Some(class) = t.pair(i, j) {
+                        pairs += t.potential(class).energy(step::direction(q(i), q(j)).0);
+                    }
                 }
             }
+        } else {
+            pairs = self.pair_energy_by_cells();
         }
         kinetic + links + pairs
+    }
+
+    /// The pair energy of a large formation in O(N): the pairs the cell list
+    /// visits (every pair within d1, and some beyond) are summed; every other
+    /// pair is beyond d1, where a potential is constant (0 without the bump),
+    /// so those add their count times that constant.
+    fn pair_energy_by_cells(&self) -> f64 {
+        let s = &self.scratch;
+        let t = &self.params.topology;
+        let n = self.robot_count();
+        let mut list = crate::cells::CellList::default();
+        #[expect(clippy::cast_possible_truncation, reason = "cells sort in f32")]
+        let (xs, ys): (Vec<f32>, Vec<f32>) =
+            (0..n).map(|i| (s.qx[i] as f32, s.qy[i] as f32)).unzip();
+        let d1 = t
+            .potential(crate::formation::LinkClass::VehicleVehicle)
+            .d1
+            .max(t.potential(crate::formation::LinkClass::GroupVehicle).d1);
+        #[expect(clippy::cast_possible_truncation, reason = "cells sort in f32")]
+        list.rebuild(&xs, &ys, d1 as f32);
+        // Pairs visited per pair set, and in all per set.
+        let mut visited = [0u64; 256];
+        let mut members = [0u64; 256];
+        for &set in &t.pair_set {
+            members[usize::from(set)] += 1;
+        }
+        let mut sum = 0.0;
+        list.for_each_candidate_pair(&mut |i, j| {
+            if let Some(class) = t.pair(i, j) {
+                let (qi, qj) = (DVec2::new(s.qx[i], s.qy[i]), DVec2::new(s.qx[j], s.qy[j]));
+                sum += t.potential(class).energy(step::direction(qi, qj).0);
+                visited[usize::from(t.pair_set[i])] += 1;
+            }
+        });
+        for set in 0..256 {
+            let all = members[set] * members[set].saturating_sub(1) / 2;
+            let far = all - visited[set];
+            if far > 0 {
+                #[expect(clippy::cast_possible_truncation, reason = "set indices are u8")]
+                let class = Topology::pair_class(set as u8);
+                #[expect(clippy::cast_precision_loss, reason = "pair counts far below 2^52")]
+                let far = far as f64;
+                sum += far * t.potential(class).energy(f64::INFINITY);
+            }
+        }
+        sum
     }
 
     /// Feeds the bits of every body's position (leader first) to `h`.
@@ -535,5 +585,39 @@ mod limit_tests {
             message.contains("250001") && message.contains("250000"),
             "{message}"
         );
+    }
+}
+
+#[cfg(test)]
+mod energy_tests {
+    use super::*;
+
+    /// Beyond [`crate::cells::ALL_PAIRS_UP_TO`] robots the pair energy comes
+    /// from the cell list; it must be the all-pairs sum, with and without the
+    /// bump (where every pair beyond d1 adds a constant).
+    #[test]
+    fn cell_list_energy_is_the_all_pairs_energy() {
+        for bump in [None, Some(0.5)] {
+            let (world, _) = crate::swarm::world(900, false, 2);
+            let mut c = crate::swarm::config(4.0, false);
+            c.potential.bump_a_fraction = bump;
+            let sim = Simulation::new(&c, world).expect("valid");
+            let t = sim.topology();
+            let s = sim.scratch();
+            let mut pairs = 0.0;
+            for i in 0..sim.robot_count() {
+                for j in i + 1..sim.robot_count() {
+                    let class = t.pair(i, j).expect("one pair set");
+                    let d = (DVec2::new(s.qx[i], s.qy[i]) - DVec2::new(s.qx[j], s.qy[j])).length();
+                    pairs += t.potential(class).energy(d);
+                }
+            }
+            let by_cells = sim.pair_energy_by_cells();
+            assert!(
+                (by_cells - pairs).abs() < 1e-9 * pairs.abs().max(1.0),
+                "bump {bump:?}: cells {by_cells}, all pairs {pairs}"
+            );
+            assert!(pairs.abs() > 1.0, "the test has pair energy: {pairs}");
+        }
     }
 }

@@ -3,7 +3,7 @@
 
 use std::collections::BTreeSet;
 
-use formica_core::cells::CellList;
+use formica_core::cells::{closest_pairs, CellList};
 use formica_core::sim::Simulation;
 use formica_core::DVec2;
 use serde::Serialize;
@@ -49,9 +49,6 @@ pub struct MetricsRecorder {
     cells: CellList,
 }
 
-/// Bodies up to which the pairwise metrics visit every pair; beyond, the cell list.
-const ALL_PAIRS_UP_TO: usize = 512;
-
 impl MetricsRecorder {
     /// A recorder for `sim`'s world, observing its initial state.
     #[must_use]
@@ -80,64 +77,11 @@ impl MetricsRecorder {
                 .enumerate()
                 .map(|(i, r)| (i + 1, r.body.center())),
         );
-        let radius2 = 2.0 * radius;
-        let mut visit = |ia: usize, pa: DVec2, ib: usize, pb: DVec2, min: &mut f64| {
-            let d = (pa - pb).length();
-            *min = min.min(d);
-            if d < radius2 {
-                self.colliding_pairs.insert((ia.min(ib), ia.max(ib)));
-            }
-        };
-        let mut min = f64::INFINITY;
-        if centres.len() <= ALL_PAIRS_UP_TO {
-            for (a, &(ia, pa)) in centres.iter().enumerate() {
-                for &(ib, pb) in &centres[a + 1..] {
-                    visit(ia, pa, ib, pb, &mut min);
-                }
-            }
-        } else {
-            // Every pair closer than the cell is visited; grow the cell until
-            // the closest pair is one of those, so the minimum is exact.
-            #[expect(
-                clippy::cast_possible_truncation,
-                reason = "cell sorting in f32; distances in f64"
-            )]
-            let (xs, ys): (Vec<f32>, Vec<f32>) = centres
-                .iter()
-                .map(|(_, p)| (p.x as f32, p.y as f32))
-                .unzip();
-            let (lo, hi) = centres.iter().fold(
-                (DVec2::INFINITY, DVec2::NEG_INFINITY),
-                |(lo, hi), (_, p)| (lo.min(*p), hi.max(*p)),
-            );
-            let diagonal = (hi - lo).length();
-            let mut cell = radius2.max(1.0);
-            loop {
-                #[expect(clippy::cast_possible_truncation, reason = "cell sorting in f32")]
-                self.cells.rebuild(&xs, &ys, cell as f32);
-                let mut found = f64::INFINITY;
-                self.cells.for_each_candidate_pair(&mut |a, b| {
-                    visit(
-                        centres[a].0,
-                        centres[a].1,
-                        centres[b].0,
-                        centres[b].1,
-                        &mut found,
-                    );
-                });
-                // Allow for the f32 rounding of positions at cell borders.
-                let sure = f64::from(self.cells.cell_size()) * (1.0 - 1e-4);
-                // A cell as wide as the bodies' spread has visited every pair.
-                if found < sure
-                    || f64::from(self.cells.cell_size()) >= diagonal
-                    || !diagonal.is_finite()
-                {
-                    min = found;
-                    break;
-                }
-                cell = f64::from(self.cells.cell_size()) * 4.0;
-            }
-        }
+        let points: Vec<DVec2> = centres.iter().map(|c| c.1).collect();
+        let pairs = &mut self.colliding_pairs;
+        let min = closest_pairs(&mut self.cells, &points, 2.0 * radius, &mut |a, b, _| {
+            pairs.insert((centres[a].0, centres[b].0));
+        });
         self.min_separation = self.min_separation.min(min);
         let grid = sim.grid();
         for (i, r) in sim.robots().enumerate() {

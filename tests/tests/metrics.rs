@@ -22,7 +22,11 @@ fn crowd(n: usize, side: f64, seed: u64) -> Simulation {
         .collect();
     #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
     let px = (side / 0.5) as u32;
-    let world = World { grid: ObstacleGrid::new(px, px, 0.5), leader: DVec2::splat(side / 2.0), robots };
+    let world = World {
+        grid: ObstacleGrid::new(px, px, 0.5),
+        leader: DVec2::splat(side / 2.0),
+        robots,
+    };
     let mut c = Config::default();
     c.obstacles.sensor_angles_deg.clear();
     Simulation::new(&c, world).expect("valid")
@@ -50,8 +54,15 @@ fn cell_list_metrics_equal_the_brute_force_ones() {
         let sim = crowd(n, side, seed);
         let metrics = MetricsRecorder::new(&sim).finish(&sim, 0);
         let (min, hits) = brute_force(&sim);
-        assert_eq!(metrics.min_separation_m, Some(min), "{n} robots in {side} m");
+        assert_eq!(
+            metrics.min_separation_m,
+            Some(min),
+            "{n} robots in {side} m"
+        );
         assert_eq!(metrics.robot_collisions, hits, "{n} robots in {side} m");
-        assert!(n < 1000 || hits > 0 || side > 100.0, "the dense crowd has overlaps");
+        assert!(
+            n < 1000 || hits > 0 || side > 100.0,
+            "the dense crowd has overlaps"
+        );
     }
 }

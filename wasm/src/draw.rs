@@ -47,6 +47,9 @@ pub struct Trails {
 
 /// Points kept per trail before the oldest half is dropped.
 const TRAIL_CAP: usize = 4000;
+/// Bodies up to which every body keeps a trail (beyond, the leader alone):
+/// trails cost memory per body and a swarm's would cover the world.
+const TRAIL_BODIES: usize = 500;
 /// A new trail point every this many metres.
 const TRAIL_SPACING: f32 = 0.1;
 
@@ -59,9 +62,13 @@ impl Trails {
     /// Adds the bodies' current centres (leader first) where they moved far enough.
     #[allow(clippy::cast_possible_truncation)]
     pub fn record(&mut self, sim: &Simulation) {
-        let centres =
-            core::iter::once(sim.leader().position).chain(sim.robots().map(|r| r.body.center()));
-        self.paths.resize_with(sim.robots().len() + 1, Vec::new);
+        // A swarm of more than TRAIL_BODIES bodies keeps only the leader's trail.
+        let bodies = sim.robot_count() + 1;
+        let kept = if bodies > TRAIL_BODIES { 1 } else { bodies };
+        let centres = core::iter::once(sim.leader().position)
+            .chain(sim.robots().map(|r| r.body.center()))
+            .take(kept);
+        self.paths.resize_with(kept, Vec::new);
         for (path, c) in self.paths.iter_mut().zip(centres) {
             let p = [c.x as f32, c.y as f32];
             let far = path
@@ -277,9 +284,17 @@ fn disc_path(ctx: &CanvasRenderingContext2d, x: f64, y: f64, r: f64) {
     let _ = ctx.arc(x, y, r.max(0.0), 0.0, core::f64::consts::TAU);
 }
 
+/// Below this radius in canvas pixels a body is drawn as a plain square.
+const SMALL_BODY_PX: f64 = 3.0;
+
 fn draw_bodies(ctx: &CanvasRenderingContext2d, f: Frame, view: &View, r: f64, groups: &[String]) {
     let _ = ctx.set_line_dash(&js_sys::Array::new());
-    let r = r.max(2.5);
+    // Never smaller than a pixel and a half, so every robot shows.
+    let r = if r < SMALL_BODY_PX {
+        r.max(1.5)
+    } else {
+        r.max(2.5)
+    };
     // One path per fill: plain holonomic robots, each hierarchy group in its colour, differential ones.
     let mut fills: Vec<(BodyKind, u32, &str)> = vec![
         (BodyKind::Holonomic, 0, "#14aa28"),
@@ -292,17 +307,28 @@ fn draw_bodies(ctx: &CanvasRenderingContext2d, f: Frame, view: &View, r: f64, gr
             .enumerate()
             .map(|(g, c)| (BodyKind::Holonomic, g as u32 + 1, c.as_str())),
     );
+    // Bodies a few pixels across (a swarm seen whole) are filled squares with
+    // no outline: an outline would cover them, and squares are far cheaper
+    // than arcs for the canvas to fill.
+    let small = r < SMALL_BODY_PX;
     for (kind, group, fill) in fills {
         ctx.begin_path();
         for b in 1..view.bodies() {
             let in_group = kind == BodyKind::Differential || view.group[b] == group;
             if view.body_kind[b] == kind as u32 && in_group {
-                disc_path(ctx, f.x(view.center[2 * b]), f.y(view.center[2 * b + 1]), r);
+                let (x, y) = (f.x(view.center[2 * b]), f.y(view.center[2 * b + 1]));
+                if small {
+                    ctx.rect(x - r, y - r, 2.0 * r, 2.0 * r);
+                } else {
+                    disc_path(ctx, x, y, r);
+                }
             }
         }
         ctx.set_fill_style_str(fill);
         ctx.fill();
-        stroke(ctx, "#000000", 1.0, false);
+        if !small {
+            stroke(ctx, "#000000", 1.0, false);
+        }
     }
     // Differential robots: the wheel axis across the body and the holonomic point.
     ctx.begin_path();

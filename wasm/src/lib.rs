@@ -11,7 +11,7 @@ use formica_core::bitmap::{ClassMap, Palette, PixelClass};
 use formica_core::config::{parse_hex_color, Config};
 use formica_core::scenario;
 use formica_core::session::Session;
-use formica_core::view::View;
+use formica_core::view::{View, ViewOptions};
 use formica_core::DVec2;
 use wasm_bindgen::prelude::*;
 use web_sys::{CanvasRenderingContext2d, HtmlCanvasElement};
@@ -90,6 +90,10 @@ pub struct Formica {
     trails: draw::Trails,
     obstacles: Option<HtmlCanvasElement>,
     obstacles_stale: bool,
+    /// For the readouts' closest-pair search.
+    cells: formica_core::cells::CellList,
+    /// What the view holds: rays only while the rays overlay is on.
+    view_options: ViewOptions,
 }
 
 #[wasm_bindgen]
@@ -101,13 +105,15 @@ impl Formica {
             trails: draw::Trails::default(),
             obstacles: None,
             obstacles_stale: true,
+            cells: formica_core::cells::CellList::default(),
+            view_options: ViewOptions::default(),
         };
         f.refresh();
         f
     }
 
     fn refresh(&mut self) {
-        self.view.fill(self.session.sim());
+        self.view.fill_with(self.session.sim(), self.view_options);
         self.trails.record(self.session.sim());
     }
 
@@ -169,7 +175,7 @@ impl Formica {
             self.session.step();
             self.trails.record(self.session.sim());
         }
-        self.view.fill(self.session.sim());
+        self.view.fill_with(self.session.sim(), self.view_options);
     }
 
     /// Drives the leader with a velocity command in m/s (drag, keys, gamepad).
@@ -302,18 +308,12 @@ impl Formica {
 
     /// Smallest distance between two bodies now, metres (`Infinity` with one body).
     #[wasm_bindgen(js_name = minSeparation)]
-    pub fn min_separation(&self) -> f64 {
-        let c = &self.view.center;
-        let n = self.view.bodies();
-        let mut best = f64::INFINITY;
-        for a in 0..n {
-            for b in a + 1..n {
-                let d =
-                    f64::from(c[2 * a] - c[2 * b]).hypot(f64::from(c[2 * a + 1] - c[2 * b + 1]));
-                best = best.min(d);
-            }
-        }
-        best
+    pub fn min_separation(&mut self) -> f64 {
+        let sim = self.session.sim();
+        let points: Vec<DVec2> = core::iter::once(sim.leader().position)
+            .chain(sim.robots().map(|r| r.body.center()))
+            .collect();
+        formica_core::cells::closest_pairs(&mut self.cells, &points, 0.0, &mut |_, _, _| {})
     }
 
     /// Robots following the track log now.
@@ -447,6 +447,12 @@ impl Formica {
     /// # Errors
     /// When the page offers no canvas to draw the world with.
     pub fn draw(&mut self, ctx: &CanvasRenderingContext2d, overlays: u32) -> Result<(), JsError> {
+        let rays = overlays & overlay::RAYS != 0;
+        if rays != self.view_options.rays {
+            // A swarm's rays are many: the view lists them only while they are drawn.
+            self.view_options.rays = rays;
+            self.view.fill_with(self.session.sim(), self.view_options);
+        }
         let obstacles = self.obstacle_canvas()?;
         let canvas = ctx
             .canvas()

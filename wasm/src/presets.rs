@@ -135,6 +135,12 @@ pub const PRESETS: &[Preset] = &[
         "Test 12 · differential robots follow the track",
         "Fig. 5.20"
     ),
+    preset!(
+        "swarm",
+        "swarm.png",
+        "Swarm · 10 000 robots follow the leader through obstacles",
+        "beyond the thesis"
+    ),
 ];
 
 /// The preset called `name`.

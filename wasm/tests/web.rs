@@ -32,7 +32,10 @@ fn every_preset_loads_and_steps() {
         serde_wasm_bindgen::from_value(formica_wasm::presets().expect("list")).expect("shape");
     assert!(list.len() >= 12);
     for [name, _, figure] in list {
-        assert!(figure.starts_with("Fig. 5."), "{name}: {figure}");
+        assert!(
+            figure.starts_with("Fig. 5.") || name == "swarm",
+            "{name}: {figure}"
+        );
         let mut f = Formica::from_preset(&name).expect("preset");
         f.step(10);
         assert!((f.time() - 10.0 * f.dt()).abs() < 1e-9);

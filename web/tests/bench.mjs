@@ -19,7 +19,7 @@ const browser = await chromium.launch({
   args: ['--headless', '--no-sandbox', '--disable-gpu', '--no-first-run', '--disable-background-networking', '--disable-component-update', '--disable-sync'],
 });
 const page = await (await browser.newContext({ viewport: { width: 1400, height: 900 } })).newPage();
-for (const preset of ['test1-45', 'test11']) {
+for (const preset of ['test1-45', 'test11', 'swarm']) {
   await page.goto(`http://127.0.0.1:${port}/?preset=${preset}`);
   await page.waitForFunction(() => window.formica && window.formica.sim);
   const r = await page.evaluate(() => {

@@ -326,6 +326,60 @@ const tests = {
   },
 };
 
+Object.assign(tests, {
+  async 'the swarm preset runs 10 000 robots with the leader dragged through it'() {
+    const page = await open('/?preset=swarm');
+    assert.equal((await bodies(page)).length, 10001);
+    await page.click('#play');
+    // Drag the leader east, as a person would.
+    const box = await page.locator('#world').boundingBox();
+    const [lx, ly] = (await bodies(page))[0];
+    const w = await page.evaluate(() => window.formica.sim.worldWidth());
+    const px = (x) => box.x + (x / w) * box.width;
+    const py = (y) => box.y + box.height - (y / (w * box.height / box.width)) * box.height;
+    await page.mouse.move(px(lx), py(ly));
+    await page.mouse.down();
+    await page.mouse.move(px(lx + 30), py(ly), { steps: 10 });
+    await page.waitForTimeout(3000);
+    await page.mouse.up();
+    const [lx1] = (await bodies(page))[0];
+    assert.ok(lx1 - lx > 1, `the leader was dragged east: ${lx} → ${lx1}`);
+    assert.ok(await page.evaluate(() => window.formica.sim.steps()) > 20, 'it runs');
+    const perf = await page.textContent('#perf');
+    const m = perf.match(/step ([\d.]+) ms · draw ([\d.]+) ms · (\d+) fps/);
+    assert.ok(m, `the overlay shows step time and frame rate: ${perf}`);
+    assert.ok(Number(m[1]) > 0 && Number(m[3]) > 0, perf);
+    await page.screenshot({ path: join(shots, 'swarm.png') });
+    assert.ok(await countColour(page, [20, 170, 40]) > 20000, 'the swarm is drawn');
+  },
+
+  async 'a world over the robot limit is refused with its count and the page runs on'() {
+    const page = await open('/?preset=test1');
+    // 1100 × 1000 pixels, a robot every second pixel both ways: 275 000 robots.
+    const [b64, count] = await page.evaluate(() => {
+      const c = document.createElement('canvas');
+      c.width = 1100; c.height = 1000;
+      const g = c.getContext('2d');
+      g.fillStyle = '#fff'; g.fillRect(0, 0, 1100, 1000);
+      g.fillStyle = '#ff0000'; g.fillRect(2, 2, 1, 1);
+      g.fillStyle = '#00ff00';
+      let n = 0; // off the bitmap's edge, which counts as obstacle
+      for (let y = 6; y < 996; y += 2) for (let x = 4; x < 1096; x += 2) { g.fillRect(x, y, 1, 1); n++; }
+      return [c.toDataURL('image/png').split(',')[1], n];
+    });
+    assert.ok(count > 250000, `${count} robots`);
+    await page.setInputFiles('#upload', { name: 'crowd.png', mimeType: 'image/png', buffer: Buffer.from(b64, 'base64') });
+    await page.waitForSelector('#error:not([hidden])');
+    const text = await page.textContent('#error');
+    assert.ok(text.includes(`${count} robots`), `the error names the count ${count}: ${text}`);
+    assert.match(text, /at most 250 ?000|at most 250000/, text);
+    assert.equal((await bodies(page)).length, 6, 'the old world stays');
+    await page.click('#play');
+    await page.waitForTimeout(300);
+    assert.ok(await page.evaluate(() => window.formica.sim.steps()) > 5, 'still running');
+  },
+});
+
 let failed = 0;
 // E2E_ONLY=word runs just the tests whose names contain it.
 const only = process.env.E2E_ONLY;

@@ -277,6 +277,28 @@ fn make(dir: &Path) -> Result<(), String> {
     w.leader(36.0, 24.0);
     w.robot(27.0, 12.0);
     w.save(dir, "l-wall.png")?;
+    // The Swarm preset: 10 000 robots a metre apart, an obstacle field to the east.
+    let mut w = World::new(200.0, 130.0);
+    border(&mut w);
+    for (k, (x, y, r)) in [
+        (140.0, 40.0, 5.0),
+        (150.0, 85.0, 6.0),
+        (168.0, 60.0, 4.0),
+        (182.0, 30.0, 5.0),
+        (185.0, 100.0, 4.5),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        if k % 2 == 0 {
+            w.disc(x, y, r);
+        } else {
+            w.rect(x - r, y - r, x + r, y + r);
+        }
+    }
+    w.leader(118.0, 65.0);
+    w.cloud(60.0, 65.0, 10_000, 1.0, GREEN);
+    w.save(dir, "swarm.png")?;
     Ok(())
 }
 
