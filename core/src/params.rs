@@ -20,6 +20,9 @@ pub struct Params {
     pub pair: PairParams,
     /// Which code runs the pair pass.
     pub backend: Backend,
+    /// Whether the sensor pass may use every core (only with the `parallel`
+    /// feature; the bits are the same either way).
+    pub parallel: bool,
     /// The followers' sensors and repulsion.
     pub robot_ring: SensorRing,
     /// The leader's sensors and repulsion.
@@ -68,6 +71,7 @@ impl Params {
             ),
             topology,
             backend: Backend::Auto,
+            parallel: false,
             robot_ring: ring(&o.sensor_angles_deg, o.sensor_range, o.eta, o.d_l),
             leader_ring: ring(
                 &o.sensor_angles_deg,

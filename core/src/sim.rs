@@ -143,6 +143,12 @@ impl Simulation {
         self.params.backend = backend;
     }
 
+    /// Lets the sensor pass use every core (with the `parallel` feature; the
+    /// result is the same bits as on one thread).
+    pub fn set_parallel(&mut self, parallel: bool) {
+        self.params.parallel = parallel;
+    }
+
     /// The state: leader, robots, track log.
     #[must_use]
     pub fn state(&self) -> &State {
@@ -191,6 +197,7 @@ impl Simulation {
             .collect();
         let mut params = Params::new(config, &placements, self.grid.size())?;
         params.backend = self.params.backend;
+        params.parallel = self.params.parallel;
         let t = &config.tracking;
         self.state
             .track

@@ -139,42 +139,48 @@ pub fn control_points(p: &Params, s: &State, out: &mut Scratch) {
 /// A robot with no obstacle within its reach (by `tiles`) reads a miss on
 /// every ray without casting it — the same readings the cast would give.
 pub fn sense(p: &Params, grid: &ObstacleGrid, tiles: &ObstacleTiles, s: &State, out: &mut Scratch) {
-    let ring = &p.robot_ring;
-    let sensors = ring.bearings.len();
-    let radius = p.config.robot.radius;
+    let sensors = p.robot_ring.bearings.len();
     let r = &s.robots;
-    for i in 0..r.len() {
-        let center = DVec2::new(r.x[i], r.y[i]);
-        let mut rep = DVec2::ZERO;
-        if tiles.clear_around(center) {
-            out.ray_distance[i * sensors..(i + 1) * sensors].fill(ring.range);
-            out.ray_hit[i * sensors..(i + 1) * sensors].fill(false);
-            (out.rep_x[i], out.rep_y[i]) = (0.0, 0.0);
-            continue;
-        }
-        for (k, &bearing) in ring.bearings.iter().enumerate() {
-            // 0 + bearing is the bearing exactly: the cached direction has the same bits.
-            let dir = if r.theta[i] == 0.0 {
-                p.ray_dirs[k]
-            } else {
-                math::unit(r.theta[i] + bearing)
-            };
-            let origin = center + radius * dir;
-            // A ray whose box holds no obstacle misses: no need to cast it.
-            let hit = if tiles.box_clear(origin, origin + ring.range * dir) {
-                crate::grid::RayHit {
-                    distance: ring.range,
-                    hit: false,
+    let Scratch {
+        ray_distance,
+        ray_hit,
+        rep_x,
+        rep_y,
+        ..
+    } = out;
+    if sensors == 0 {
+        rep_x.fill(0.0);
+        rep_y.fill(0.0);
+    } else if p.parallel && cfg!(feature = "parallel") && r.len() >= PARALLEL_MIN_ROBOTS {
+        #[cfg(feature = "parallel")]
+        {
+            // One contiguous block of robots per thread, each the serial loop.
+            let threads = rayon::current_num_threads().max(1);
+            let block = r.len().div_ceil(threads);
+            rayon::scope(|scope| {
+                let mut rest = (
+                    &mut ray_distance[..],
+                    &mut ray_hit[..],
+                    &mut rep_x[..],
+                    &mut rep_y[..],
+                );
+                let mut first = 0;
+                while first < r.len() {
+                    let len = block.min(r.len() - first);
+                    let (d, d_rest) = core::mem::take(&mut rest.0).split_at_mut(len * sensors);
+                    let (h, h_rest) = core::mem::take(&mut rest.1).split_at_mut(len * sensors);
+                    let (x, x_rest) = core::mem::take(&mut rest.2).split_at_mut(len);
+                    let (y, y_rest) = core::mem::take(&mut rest.3).split_at_mut(len);
+                    rest = (d_rest, h_rest, x_rest, y_rest);
+                    scope.spawn(move |_| sense_block(p, grid, tiles, r, first, d, h, x, y));
+                    first += len;
                 }
-            } else {
-                grid.raycast(origin, dir, ring.range)
-            };
-            out.ray_distance[i * sensors + k] = hit.distance;
-            out.ray_hit[i * sensors + k] = hit.hit;
-            rep += ring.repulsion_of(hit.distance, hit.hit, dir);
+            });
         }
-        (out.rep_x[i], out.rep_y[i]) = (rep.x, rep.y);
+    } else {
+        sense_block(p, grid, tiles, r, 0, ray_distance, ray_hit, rep_x, rep_y);
     }
+    let radius = p.config.robot.radius;
     if p.config.leader.is_virtual {
         out.leader_readings.clear();
         out.leader_repulsion = DVec2::ZERO;
@@ -188,6 +194,81 @@ pub fn sense(p: &Params, grid: &ObstacleGrid, tiles: &ObstacleTiles, s: &State, 
         );
         out.leader_repulsion = p.leader_ring.total_repulsion(&out.leader_readings);
     }
+}
+
+/// Below this many robots the sensor pass stays on one thread even when parallel.
+pub const PARALLEL_MIN_ROBOTS: usize = 2048;
+
+/// The robots `first..first + rep_x.len()`: their readings and F_rep.
+#[expect(clippy::too_many_arguments, reason = "one block of the flat arrays")]
+fn sense_block(
+    p: &Params,
+    grid: &ObstacleGrid,
+    tiles: &ObstacleTiles,
+    r: &crate::state::Robots,
+    first: usize,
+    distances: &mut [f64],
+    hits: &mut [bool],
+    rep_x: &mut [f64],
+    rep_y: &mut [f64],
+) {
+    let sensors = p.robot_ring.bearings.len();
+    for k in 0..rep_x.len() {
+        let i = first + k;
+        let span = k * sensors..(k + 1) * sensors;
+        let rep = sense_robot(
+            p,
+            grid,
+            tiles,
+            DVec2::new(r.x[i], r.y[i]),
+            r.theta[i],
+            &mut distances[span.clone()],
+            &mut hits[span],
+        );
+        (rep_x[k], rep_y[k]) = (rep.x, rep.y);
+    }
+}
+
+/// One robot's rays: writes its readings and returns its F_rep. The same
+/// function serially and on every thread, so both give the same bits.
+fn sense_robot(
+    p: &Params,
+    grid: &ObstacleGrid,
+    tiles: &ObstacleTiles,
+    center: DVec2,
+    theta: f64,
+    distances: &mut [f64],
+    hits: &mut [bool],
+) -> DVec2 {
+    let ring = &p.robot_ring;
+    if tiles.clear_around(center) {
+        distances.fill(ring.range);
+        hits.fill(false);
+        return DVec2::ZERO;
+    }
+    let mut rep = DVec2::ZERO;
+    for (k, &bearing) in ring.bearings.iter().enumerate() {
+        // 0 + bearing is the bearing exactly: the cached direction has the same bits.
+        let dir = if theta == 0.0 {
+            p.ray_dirs[k]
+        } else {
+            math::unit(theta + bearing)
+        };
+        let origin = center + p.config.robot.radius * dir;
+        // A ray whose box holds no obstacle misses: no need to cast it.
+        let hit = if tiles.box_clear(origin, origin + ring.range * dir) {
+            crate::grid::RayHit {
+                distance: ring.range,
+                hit: false,
+            }
+        } else {
+            grid.raycast(origin, dir, ring.range)
+        };
+        distances[k] = hit.distance;
+        hits[k] = hit.hit;
+        rep += ring.repulsion_of(hit.distance, hit.hit, dir);
+    }
+    rep
 }
 
 /// Stage 4: each robot linked to the operator's leader picks its attraction point on the track log.

@@ -31,6 +31,9 @@ pub struct BenchArgs {
     /// Seed of the lattice jitter.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Run the sensor pass on every core (rayon); the same bits as on one.
+    #[arg(long)]
+    pub parallel: bool,
     /// Run the pair stage on the straightforward scalar baseline instead of the kernel.
     #[arg(long)]
     pub baseline: bool,
@@ -63,6 +66,8 @@ pub struct BenchReport {
     pub neighbours: &'static str,
     /// The pair kernel's backend.
     pub backend: String,
+    /// Threads the sensor pass may use.
+    pub sensor_threads: usize,
     /// Whole steps per second.
     pub steps_per_s: f64,
     /// Nanoseconds per robot per step.
@@ -111,6 +116,7 @@ pub fn bench(args: &BenchArgs) -> Result<BenchReport, String> {
     if args.baseline {
         sim.set_backend(formica_core::pairs::Backend::Baseline);
     }
+    sim.set_parallel(args.parallel);
     let radius = extent / 4.0;
     for _ in 0..args.warmup {
         circle_drive(&mut sim, radius);
@@ -143,6 +149,11 @@ pub fn bench(args: &BenchArgs) -> Result<BenchReport, String> {
             sim.params().pair.neighbours.name()
         },
         backend: format!("{:?}", sim.params().backend.resolve()),
+        sensor_threads: if args.parallel {
+            rayon::current_num_threads()
+        } else {
+            1
+        },
         steps_per_s: steps / elapsed,
         ns_per_robot_step: elapsed * 1e9 / (steps * n.max(1.0)),
         pairs_per_s: ordered_pairs / elapsed,

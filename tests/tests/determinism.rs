@@ -56,3 +56,28 @@ fn the_same_run_twice_is_identical_and_the_seed_matters() {
     let c = trajectory_hash(&mut other.simulation().expect("valid"), 500);
     assert_ne!(a, c, "another seed, other random forces");
 }
+
+/// The sensor pass on every core gives the bits of the serial pass.
+#[test]
+fn the_parallel_sensor_pass_gives_the_serial_bits() {
+    use formica_core::sim::Simulation;
+    use formica_core::swarm;
+    let run = |parallel: bool| {
+        let (world, _) = swarm::world(5000, true, 9);
+        let mut sim = Simulation::new(&swarm::config(5.0, true), world).expect("valid");
+        sim.set_parallel(parallel);
+        let mut h = formica_core::hash::Fnv1a64::new();
+        for _ in 0..30 {
+            sim.set_leader_velocity(formica_core::DVec2::new(2.0, 0.5));
+            sim.step();
+            sim.hash_positions(&mut h);
+        }
+        (
+            h.finish(),
+            sim.scratch().rep_x.iter().filter(|x| **x != 0.0).count(),
+        )
+    };
+    let (serial, felt) = run(false);
+    assert!(felt > 50, "robots feel the obstacles: {felt}");
+    assert_eq!(run(true), (serial, felt));
+}
