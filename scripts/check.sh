@@ -32,6 +32,7 @@ echo "== wasm tests in headless Chromium"
 echo "== benchmark smoke runs (a few steps; timings are reported, never judged)"
 cargo build --release --locked -p formica-headless --bin formica
 target_dir="${CARGO_TARGET_DIR:-target}"
+scripts/check-kernel-asm.sh "$target_dir/release/formica"
 "$target_dir/release/formica" bench --robots 20000 --steps 2 --warmup 1 --d1 5
 "$target_dir/release/formica" bench --robots 2000 --steps 2 --warmup 1 --d1 10000 --sensors off
 "$target_dir/release/formica" bench --robots 1000 --steps 1 --warmup 0 --d1 10000 --sensors off --baseline

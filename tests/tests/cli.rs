@@ -373,3 +373,29 @@ fn bench_reports_its_swarm_in_json() {
     ]);
     assert_bad_input(&out, "250001 robots", "at most 250000");
 }
+
+/// A link whose world holds more robots than the core accepts is refused
+/// with the count, not an out-of-memory abort.
+#[test]
+fn a_link_over_the_robot_limit_is_refused_with_its_count() {
+    use formica_core::bitmap::{ClassMap, PixelClass};
+    let mut map = ClassMap::new(1100, 1000).expect("size");
+    map.set(2, 2, PixelClass::Leader);
+    let mut robots = 0;
+    for row in (6..996).step_by(2) {
+        for col in (4..1096).step_by(2) {
+            map.set(col, row, PixelClass::Robot);
+            robots += 1;
+        }
+    }
+    assert!(robots > formica_core::limits::MAX_ROBOTS);
+    let shared = formica_core::share::Shared {
+        config: formica_core::config::Config::default(),
+        map,
+        steps: 1,
+        events: Vec::new(),
+    };
+    let link = format!("#s={}", formica_core::share::encode(&shared));
+    let out = formica(&["run", "--url", &link]);
+    assert_bad_input(&out, &format!("{robots} robots"), "at most 250000");
+}
