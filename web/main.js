@@ -34,6 +34,9 @@ function showError(e) {
   $('error-text').textContent = text;
   $('error').hidden = false;
 }
+
+/** Says what just happened in the live region screen readers announce. */
+function announce(text) { $('status').textContent = text; }
 $('error-close').onclick = () => { $('error').hidden = true; };
 
 /** Typed-array views over the handle's state, rebuilt when memory grows or the arrays move. */
@@ -82,31 +85,44 @@ function adopt(handle, label) {
   render();
 }
 
+let refreshPanel = () => {};
+let panelShows = '';  // the parameters the panel shows, as JSON text
+
 function rebuildParams() {
   const current = sim.params();
   leaderSpeed = current.leader.speed;
-  buildParams($('params'), current, choices, (params, input) => {
-    try {
-      sim.setParams(params);
-      leaderSpeed = params.leader.speed;
-      input.classList.remove('invalid');
-      $('error').hidden = true;
-    } catch (e) {
-      input.classList.add('invalid');
-      showError(e);
-    }
+  panelShows = JSON.stringify(current);
+  refreshPanel = buildParams($('params'), current, choices, () => sim.params(), (params) => {
+    sim.setParams(params);
+    syncPanel();
   });
 }
 
+/** Shows the core's parameters in the panel if they changed (an edit, a replay, a reset). */
+function syncPanel() {
+  const now = sim.params();
+  const text = JSON.stringify(now);
+  if (text === panelShows) return;
+  panelShows = text;
+  leaderSpeed = now.leader.speed;
+  refreshPanel(now);
+}
+
+const DEFAULT_PRESET = 'test11';
+
 function loadPreset(name) {
-  const p = presets().find(([n]) => n === name);
+  let p = presets().find(([n]) => n === name);
+  const unknown = !p;
+  if (unknown) p = presets().find(([n]) => n === DEFAULT_PRESET);
   try {
-    adopt(Formica.fromPreset(name), p ? `${p[2]} · ${p[1]}` : '');
-    $('preset').value = name;
+    adopt(Formica.fromPreset(p[0]), `${p[2]} · ${p[1]}`);
+    $('preset').value = p[0];
   } catch (e) { showError(e); }
+  if (unknown) showError(`There is no preset called “${name}”; showing ${p[1]} instead.`);
 }
 
 function readouts() {
+  syncPanel();
   $('r-time').textContent = `${sim.time().toFixed(2)} s`;
   $('r-step').textContent = String(sim.steps());
   $('r-energy').textContent = sim.energy().toPrecision(5);
@@ -138,9 +154,11 @@ function frame(now) {
   if (elapsed > 0) perf.fps = smooth(perf.fps, 1 / elapsed);
   lastTime = now;
   if (playing) {
+    const v = stateViews();
+    const cmd = driver.command([v.center[0], v.center[1]], leaderSpeed);
+    // Any input during a replay takes the drive over: the recording is cut here.
+    if (cmd && sim.replaying()) { sim.takeOver(); announce('You took over the drive; the rest of the recording is dropped.'); }
     if (!sim.replaying()) {
-      const v = stateViews();
-      const cmd = driver.command([v.center[0], v.center[1]], leaderSpeed);
       if (cmd) { sim.drive(cmd[0], cmd[1]); driver.active = true; } else if (driver.active) { sim.drive(0, 0); driver.active = false; }
     }
     carry += elapsed * speed;
@@ -187,10 +205,13 @@ canvas.addEventListener('pointercancel', up);
 // Files: upload by picker or drag-and-drop; download the world as PNG.
 async function loadFile(file) {
   try {
-    sim.loadBitmap(new Uint8Array(await file.arrayBuffer()));
-    adopt(sim, file.name);
+    // A new world starts from the thesis defaults, as a bare bitmap does in `formica run`.
+    adopt(Formica.fromBitmap(new Uint8Array(await file.arrayBuffer())), file.name);
+    $('preset').value = 'custom';
+    announce(`Loaded ${file.name} with the thesis defaults.`);
   } catch (e) { showError(`${file.name}: ${e.message ?? e}`); }
 }
+$('upload-button').onclick = () => $('upload').click();
 $('upload').onchange = (e) => { if (e.target.files[0]) loadFile(e.target.files[0]); e.target.value = ''; };
 canvas.addEventListener('dragover', (e) => e.preventDefault());
 canvas.addEventListener('drop', (e) => { e.preventDefault(); const f = e.dataTransfer.files[0]; if (f) loadFile(f); });
@@ -206,10 +227,15 @@ $('download').onclick = () => {
 };
 
 // Run control.
-$('play').onclick = () => { playing = !playing; readouts(); };
+function setPlaying(on) {
+  playing = on;
+  announce(playing ? 'Playing.' : 'Paused.');
+  readouts();
+}
+$('play').onclick = () => setPlaying(!playing);
 window.addEventListener('keydown', (e) => {
   const typing = e.target instanceof HTMLElement && e.target.closest('input, select, textarea, button');
-  if (e.code === 'Space' && !typing) { e.preventDefault(); playing = !playing; readouts(); }
+  if (e.code === 'Space' && !typing) { e.preventDefault(); setPlaying(!playing); }
 });
 $('step').onclick = () => { playing = false; sim.step(1); render(); };
 $('reset').onclick = () => { sim.rewind(); views = null; render(); };
@@ -222,26 +248,38 @@ for (const box of document.querySelectorAll('[data-overlay]')) {
   };
 }
 $('defaults').onclick = () => {
-  try { sim.setParams(defaultParams()); rebuildParams(); $('error').hidden = true; } catch (e) { showError(e); }
+  try { sim.setParams(defaultParams()); rebuildParams(); $('error').hidden = true; announce('Thesis defaults in force.'); } catch (e) { showError(e); }
 };
-$('preset').onchange = (e) => { playing = false; history.replaceState(null, '', `?preset=${e.target.value}${embed ? '&embed=1' : ''}`); loadPreset(e.target.value); };
+$('preset').onchange = (e) => {
+  if (e.target.value === 'custom') return;
+  playing = false; history.replaceState(null, '', `?preset=${e.target.value}${embed ? '&embed=1' : ''}`); loadPreset(e.target.value); };
 
 // Share: the whole scenario and the drive so far, in the URL fragment.
 $('copy-link').onclick = async () => {
   const url = `${location.origin}${location.pathname}${embed ? '?embed=1' : ''}#s=${sim.shareLink()}`;
   $('link').value = url;
   history.replaceState(null, '', url);
-  try { await navigator.clipboard.writeText(url); } catch { $('link').select(); }
+  try {
+    await navigator.clipboard.writeText(url);
+    announce('Link copied to the clipboard.');
+  } catch {
+    $('link').select();
+    announce('Link ready in the box below: copy it from there.');
+  }
 };
 
 async function boot() {
   wasm = await init();
   choices = paramChoices();
   for (const [name, title, figure] of presets()) $('preset').add(new Option(`${title} (${figure})`, name));
+  $('preset').add(new Option('Custom world (an upload or a link)', 'custom'));
   const hash = location.hash.startsWith('#s=') ? location.hash.slice(3) : '';
   loadPreset(query.get('preset') ?? 'test11');
   if (hash) {
-    try { adopt(Formica.fromLink(hash), 'shared link: press Play to replay the recorded drive'); } catch (e) { showError(`This link cannot be opened: ${e.message ?? e}`); }
+    try {
+      adopt(Formica.fromLink(hash), 'shared link: press Play to replay the recorded drive');
+      $('preset').value = 'custom';
+    } catch (e) { showError(`This link cannot be opened: ${e.message ?? e}`); }
   }
   window.addEventListener('resize', () => { fitCanvas(); render(); });
   requestAnimationFrame(frame);

@@ -1,76 +1,141 @@
-// The parameter panel, built from the parameter object the core hands out:
-// one field per key, so the page, the TOML files and the share links can never
-// disagree. Every change sends the whole object back for the core to validate.
+// The parameter panel: a view of the core's configuration, one field per key,
+// built from the parameter object the core hands out — so the page, the TOML
+// files and the share links can never disagree. An edit changes one key of the
+// core's current parameters (never a copy kept here), and a refused value is
+// explained next to its own field; every other field keeps working.
 
-/** Builds the form for `params` into `form`; `onChange(params)` gets every edit. */
-export function buildParams(form, params, choices, onChange) {
+const pathOf = (key) => key.split('.');
+
+/** The value at dotted `key` of `obj`. */
+const get = (obj, key) => pathOf(key).reduce((o, k) => (o == null ? o : o[k]), obj);
+
+/** A copy of `obj` with dotted `key` set to `value`. */
+function with_(obj, key, value) {
+  const copy = JSON.parse(JSON.stringify(obj));
+  const path = pathOf(key);
+  let o = copy;
+  for (const k of path.slice(0, -1)) o = o[k];
+  o[path.at(-1)] = value;
+  return copy;
+}
+
+/** The text a field shows for a value. */
+const shown = (value) => (typeof value === 'string' ? value : typeof value === 'number' ? String(value) : JSON.stringify(value));
+
+/**
+ * Builds the form for `params` into `form`. `current()` returns the core's
+ * parameters now; `apply(params)` hands it a whole new set and throws the
+ * core's error when it refuses them. Returns `refresh(params)`, which shows
+ * new core parameters in every field the user is not in the middle of fixing.
+ */
+export function buildParams(form, params, choices, current, apply) {
   form.replaceChildren();
-  const read = () => JSON.parse(JSON.stringify(params));
-  const set = (path, value) => {
-    let o = params;
-    for (const k of path.slice(0, -1)) o = o[k];
-    o[path.at(-1)] = value;
+  const fields = new Map(); // key → { input, note, kind }
+
+  const report = (key, message) => {
+    const { input, note } = fields.get(key);
+    input.classList.toggle('invalid', Boolean(message));
+    input.setAttribute('aria-invalid', message ? 'true' : 'false');
+    note.textContent = message ?? '';
+    note.hidden = !message;
   };
-  const field = (path, value, parent) => {
-    const key = path.join('.');
+
+  // Reads a field's text as the value its key takes, or says why it cannot.
+  const parse = (kind, input) => {
+    if (kind === 'boolean') return { value: input.checked };
+    if (kind === 'choice' || kind === 'string') return { value: input.value };
+    const text = input.value.trim();
+    if (kind === 'number') {
+      const x = Number(text);
+      if (text === '' || Number.isNaN(x)) return { error: `is not a number: “${input.value}”` };
+      if (!Number.isFinite(x)) return { error: `is too large to be a number: “${input.value}”` };
+      return { value: x };
+    }
+    try { return { value: JSON.parse(text) }; } catch { return { error: 'is not valid JSON text (a list [..] or a table {..})' }; }
+  };
+
+  const edit = (key, kind, input) => {
+    const parsed = parse(kind, input);
+    if (parsed.error) { report(key, `${key} ${parsed.error}`); return; }
+    try {
+      apply(with_(current(), key, parsed.value));
+      report(key, null);
+    } catch (e) {
+      // The core names the key first ("key `robot.radius`: …"): say it in words.
+      const text = (e.message ?? String(e)).replace(/^key `([^`]*)`: /, '$1 ');
+      report(key, text);
+    }
+  };
+
+  const field = (key, value, parent) => {
     const label = document.createElement('label');
-    label.textContent = path.at(-1);
+    const name = document.createElement('span');
+    name.textContent = pathOf(key).at(-1);
     let input;
+    let kind;
     if (choices[key]) {
+      kind = 'choice';
       input = document.createElement('select');
       for (const c of choices[key]) input.add(new Option(c, c, false, c === value));
-      input.onchange = () => { set(path, input.value); onChange(read(), input); };
     } else if (typeof value === 'boolean') {
+      kind = 'boolean';
       input = document.createElement('input');
       input.type = 'checkbox';
       input.checked = value;
-      input.onchange = () => { set(path, input.checked); onChange(read(), input); };
     } else if (typeof value === 'number') {
-      input = document.createElement('input');
-      input.type = 'number';
-      input.step = 'any';
-      input.value = String(value);
-      input.onchange = () => {
-        const x = Number(input.value);
-        if (input.value.trim() === '' || !Number.isFinite(x)) { input.classList.add('invalid'); return; }
-        set(path, x);
-        onChange(read(), input);
-      };
-    } else {
-      // Strings, lists and optional tables: JSON text, checked by the core.
+      kind = 'number';
+      // Text, not type=number: a number input turns what it cannot read into
+      // '' and would hide whether the user typed letters or 1e400.
       input = document.createElement('input');
       input.type = 'text';
-      input.value = typeof value === 'string' ? value : JSON.stringify(value);
-      input.onchange = () => {
-        let x;
-        if (typeof value === 'string') { x = input.value; } else {
-          try { x = JSON.parse(input.value); } catch { input.classList.add('invalid'); return; }
-        }
-        set(path, x);
-        onChange(read(), input);
-      };
+      input.inputMode = 'decimal';
+      input.value = String(value);
+    } else {
+      // Strings, lists and optional tables: text, checked by the core.
+      kind = typeof value === 'string' ? 'string' : 'json';
+      input = document.createElement('input');
+      input.type = 'text';
+      input.value = shown(value);
     }
     input.name = key;
     input.dataset.key = key;
-    label.append(input);
+    input.onchange = () => edit(key, kind, input);
+    const note = document.createElement('span');
+    note.className = 'field-error';
+    note.id = `error-${key.replaceAll('.', '-')}`;
+    note.hidden = true;
+    input.setAttribute('aria-describedby', note.id);
+    label.append(name, input, note);
     parent.append(label);
+    fields.set(key, { input, note, kind });
   };
+
   const walk = (obj, path, parent) => {
     for (const [k, v] of Object.entries(obj)) {
-      const p = [...path, k];
+      const key = [...path, k].join('.');
       // The bitmap's file name means nothing here: the world is on the canvas.
-      if (p.join('.') === 'world') continue;
-      if (v && typeof v === 'object' && !Array.isArray(v) && !choices[p.join('.')]) {
+      if (key === 'world') continue;
+      if (v && typeof v === 'object' && !Array.isArray(v) && !choices[key]) {
         const set = document.createElement('fieldset');
         const legend = document.createElement('legend');
-        legend.textContent = p.join('.');
+        legend.textContent = key;
         set.append(legend);
-        walk(v, p, set);
+        walk(v, [...path, k], set);
         parent.append(set);
       } else {
-        field(p, v, parent);
+        field(key, v, parent);
       }
     }
   };
   walk(params, [], form);
+
+  return (now) => {
+    for (const [key, { input, kind }] of fields) {
+      // A field being typed in, or holding a refused value, stays as it is.
+      if (document.activeElement === input || input.classList.contains('invalid')) continue;
+      const value = get(now, key);
+      if (kind === 'boolean') input.checked = Boolean(value);
+      else input.value = shown(value);
+    }
+  };
 }

@@ -264,6 +264,12 @@ impl Session {
         }
     }
 
+    /// Drops the replayed inputs not yet applied: from here the run takes
+    /// new inputs (the user takes over a replay).
+    pub fn take_over(&mut self) {
+        self.pending.truncate(self.next_pending);
+    }
+
     /// Advances one step, first applying any replayed inputs due now.
     pub fn step(&mut self) {
         while let Some((at, _)) = self.pending.get(self.next_pending) {
@@ -330,6 +336,29 @@ mod tests {
             }
             s.step();
         }
+    }
+
+    /// Taking over a replay keeps what was replayed and records the new drive.
+    #[test]
+    fn taking_over_cuts_the_replay_and_records_the_new_drive() {
+        let mut live = Session::new(Config::default(), map()).expect("valid");
+        drive_around(&mut live);
+        live.rewind();
+        live.run_steps(100);
+        assert!(live.replaying());
+        live.take_over();
+        assert!(!live.replaying(), "the rest of the recording is dropped");
+        live.drive(DVec2::new(0.0, -2.0));
+        live.run_steps(50);
+        let shared = live.shared();
+        assert_eq!(shared.steps, 150, "the link ends where the run is");
+        assert!(
+            matches!(shared.events.last(), Some((100, Event::Drive { vx, vy })) if *vx == 0.0 && *vy == -2.0)
+        );
+        // The cut recording replays to the same run.
+        let mut again = Session::from_shared(shared).expect("builds");
+        again.run_steps(150);
+        assert_eq!(again.hash(), live.hash());
     }
 
     #[test]

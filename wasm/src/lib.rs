@@ -13,6 +13,7 @@ use formica_core::scenario;
 use formica_core::session::Session;
 use formica_core::view::{View, ViewOptions};
 use formica_core::DVec2;
+use serde::Serialize;
 use wasm_bindgen::prelude::*;
 use web_sys::{CanvasRenderingContext2d, HtmlCanvasElement};
 
@@ -27,6 +28,33 @@ pub fn start() {
 
 fn js_err(e: impl core::fmt::Display) -> JsError {
     JsError::new(&e.to_string())
+}
+
+/// A serde_json message about a parameter's type, in the page's words: no
+/// parser positions, no Rust type names.
+fn in_words(message: &str) -> String {
+    let message = message.split(" at line ").next().unwrap_or(message);
+    let wanted = [
+        ("expected u32", "must be a whole number, 0 or more"),
+        ("expected u64", "must be a whole number, 0 or more"),
+        ("expected u8", "must be a whole number from 0 to 255"),
+        ("expected f64", "must be a number"),
+        ("expected a boolean", "must be on or off"),
+        ("expected a string", "must be text"),
+    ];
+    for (rust, words) in wanted {
+        if message.contains(rust) {
+            let got = message
+                .strip_prefix("invalid type: ")
+                .or_else(|| message.strip_prefix("invalid value: "))
+                .and_then(|m| m.split(", expected").next());
+            return match got {
+                Some(got) => format!("{words} (got {})", got.replace('`', "")),
+                None => words.to_string(),
+            };
+        }
+    }
+    message.to_string()
 }
 
 /// The preset scenarios: `[[name, title, figure, bitmap file], …]`.
@@ -59,7 +87,9 @@ pub fn default_params() -> Result<JsValue, JsError> {
 pub fn param_choices() -> Result<JsValue, JsError> {
     let map: std::collections::BTreeMap<&str, &[&str]> =
         formica_core::config::choices().into_iter().collect();
-    serde_wasm_bindgen::to_value(&map).map_err(js_err)
+    // A plain object (not a JS Map), so the page can index it by key.
+    map.serialize(&serde_wasm_bindgen::Serializer::json_compatible())
+        .map_err(js_err)
 }
 
 fn to_js(c: &Config) -> Result<JsValue, JsError> {
@@ -154,6 +184,26 @@ impl Formica {
         ))
     }
 
+    /// A world bitmap (PNG/BMP bytes) with the thesis defaults, as a bare
+    /// bitmap opens in `formica run`: nothing carries over from another scenario.
+    ///
+    /// # Errors
+    /// A broken image or a world that is not one (no leader, too many robots).
+    #[wasm_bindgen(js_name = fromBitmap)]
+    pub fn from_bitmap(bitmap: &[u8]) -> Result<Formica, JsError> {
+        let config = Config::default();
+        let map = class_map(bitmap, &config)?;
+        Ok(Self::from_session(
+            Session::new(config, map).map_err(js_err)?,
+        ))
+    }
+
+    /// Cuts the replayed recording here: the user takes over the drive.
+    #[wasm_bindgen(js_name = takeOver)]
+    pub fn take_over(&mut self) {
+        self.session.take_over();
+    }
+
     /// Loads a new world bitmap (PNG/BMP bytes), keeping the parameters.
     ///
     /// # Errors
@@ -205,7 +255,10 @@ impl Formica {
         let mut de = serde_json::Deserializer::from_str(&text);
         let config: Config = serde_path_to_error::deserialize(&mut de).map_err(|e| {
             let key = e.path().to_string();
-            JsError::new(&format!("key `{key}`: {}", e.into_inner()))
+            JsError::new(&format!(
+                "key `{key}`: {}",
+                in_words(&e.into_inner().to_string())
+            ))
         })?;
         self.session.set_config(config).map_err(js_err)?;
         if self.session.sim().step_count() == 0 {

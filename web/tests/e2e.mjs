@@ -253,8 +253,8 @@ const tests = {
     assert.equal(await page.evaluate(() => window.formica.sim.params().robot.kappa), 3.5);
     await page.fill('input[data-key="robot.radius"]', '-1');
     await page.dispatchEvent('input[data-key="robot.radius"]', 'change');
-    await page.waitForSelector('#error:not([hidden])');
-    assert.match(await page.textContent('#error'), /robot\.radius/);
+    // The reason sits next to the field, not in the page-wide error box.
+    assert.match(await page.textContent('#error-robot-radius'), /robot\.radius/);
     assert.equal(await page.evaluate(() => window.formica.sim.params().robot.radius), 0.25, 'unchanged');
     await page.click('#defaults');
     assert.equal(await page.evaluate(() => window.formica.sim.params().robot.kappa), 2);
@@ -377,6 +377,133 @@ Object.assign(tests, {
     await page.click('#play');
     await page.waitForTimeout(300);
     assert.ok(await page.evaluate(() => window.formica.sim.steps()) > 5, 'still running');
+  },
+});
+
+// Issue 7's bugs: the panel is a view of the core, never a second state.
+const setField = (page, key, value) => page.evaluate(([key, value]) => {
+  const input = document.querySelector(`[data-key="${key}"]`);
+  if (input.type === 'checkbox') input.checked = value; else input.value = value;
+  input.dispatchEvent(new Event('change', { bubbles: true }));
+}, [key, value]);
+const fieldState = (page, key) => page.evaluate((key) => {
+  const input = document.querySelector(`[data-key="${key}"]`);
+  const note = input.closest('label').querySelector('.field-error');
+  return { tag: input.tagName, value: input.value, invalid: input.classList.contains('invalid'), error: note && !note.hidden ? note.textContent : '' };
+}, key);
+const core = (page) => page.evaluate(() => window.formica.sim.params());
+
+Object.assign(tests, {
+  async 'keys with a few names are menus of those names'() {
+    const page = await open('/?preset=test1');
+    for (const [key, names] of [['potential.kind', ['spring', 'constant', 'log']], ['robot.kind', ['holonomic', 'differential']], ['tracking.mode', ['off', 'v1', 'v2']]]) {
+      const options = await page.evaluate((key) => {
+        const el = document.querySelector(`[data-key="${key}"]`);
+        return el.tagName === 'SELECT' ? [...el.options].map((o) => o.value) : el.tagName;
+      }, key);
+      assert.deepEqual(options, names, key);
+    }
+  },
+
+  async 'a bad value blocks no other edit and says what is wrong next to its field'() {
+    const page = await open('/?preset=test1');
+    await setField(page, 'robot.radius', '-1');
+    let radius = await fieldState(page, 'robot.radius');
+    assert.ok(radius.invalid && /radius/.test(radius.error) && /above 0/.test(radius.error), JSON.stringify(radius));
+    await setField(page, 'robot.kappa', '3');
+    assert.equal((await core(page)).robot.kappa, 3, 'κ applied despite the bad radius');
+    assert.equal((await fieldState(page, 'robot.kappa')).invalid, false);
+    await setField(page, 'robot.radius', '0.3');
+    radius = await fieldState(page, 'robot.radius');
+    assert.ok(!radius.invalid && radius.error === '', JSON.stringify(radius));
+    assert.equal((await core(page)).robot.radius, 0.3);
+    await setField(page, 'robot.kappa', 'abc');
+    assert.match((await fieldState(page, 'robot.kappa')).error, /not a number/);
+    await setField(page, 'robot.kappa', '1e400');
+    assert.match((await fieldState(page, 'robot.kappa')).error, /too large/);
+    assert.equal((await core(page)).robot.kappa, 3, 'a refused value changes nothing');
+    await setField(page, 'tracking.log_len', '2.5');
+    const len = await fieldState(page, 'tracking.log_len');
+    assert.ok(/whole number/.test(len.error) && !/line \d|column/.test(len.error), len.error);
+  },
+
+  async 'the panel shows what the core has, through replays and resets'() {
+    const page = await open('/?preset=test1');
+    await page.evaluate(() => window.formica.sim.step(30));
+    await setField(page, 'robot.kappa', '7');
+    await page.evaluate(() => window.formica.sim.step(30));
+    await page.click('#copy-link');
+    const link = await page.inputValue('#link');
+    const fresh = await open(link.slice(link.indexOf('/', 8)));
+    assert.equal((await fieldState(fresh, 'robot.kappa')).value, '2', 'the link starts at κ = 2');
+    await fresh.evaluate(() => window.formica.sim.step(45));
+    await fresh.waitForTimeout(400);
+    assert.equal((await core(fresh)).robot.kappa, 7);
+    assert.equal((await fieldState(fresh, 'robot.kappa')).value, '7', 'the replayed change shows');
+    await setField(fresh, 'robot.v_max', '5');
+    assert.equal((await core(fresh)).robot.kappa, 7, 'another edit keeps the replayed κ');
+    await fresh.click('#reset');
+    await fresh.waitForTimeout(400);
+    assert.equal((await core(fresh)).robot.kappa, 2);
+    assert.equal((await fieldState(fresh, 'robot.kappa')).value, '2', 'reset shows the start');
+  },
+
+  async 'an upload starts from bitmap defaults and the menu says custom'() {
+    const page = await open('/?preset=test11');
+    await page.setInputFiles('#upload', join(root, 'worlds/field.png'));
+    await page.waitForFunction(() => window.formica.views().center.length === 10);
+    const p = await core(page);
+    assert.deepEqual(p.leader.path, [], 'no waypoints inherited from Test 11');
+    assert.equal(p.tracking.mode, 'off');
+    assert.equal(await page.inputValue('#preset'), 'custom');
+    const hier = await open('/?preset=test6');
+    await hier.setInputFiles('#upload', join(root, 'worlds/field.png'));
+    await hier.waitForFunction(() => window.formica.views().center.length === 10);
+    assert.ok(await hier.isHidden('#error'), await hier.textContent('#error'));
+    assert.equal((await core(hier)).hierarchy, null, 'no hierarchy inherited from Test 6');
+  },
+
+  async 'an unknown preset opens the default one with a notice'() {
+    for (const path of ['/?preset=nope', '/?embed=1&preset=nope']) {
+      const page = await open(path);
+      assert.match(await page.textContent('#error'), /nope/, path);
+      await page.click('#play');
+      await page.waitForTimeout(300);
+      assert.ok(await page.evaluate(() => window.formica.sim.steps()) > 3, `${path}: the page runs`);
+      await page.click('#play');
+      await page.click('#step');
+    }
+  },
+
+  async 'after a reset the user can take over the replayed drive'() {
+    const page = await open('/?preset=test1');
+    await page.click('#play');
+    await page.keyboard.down('ArrowUp');
+    await page.waitForTimeout(600);
+    await page.keyboard.up('ArrowUp');
+    await page.click('#reset');
+    // Reset keeps the run playing: the recorded drive replays at once.
+    assert.ok(await page.evaluate(() => window.formica.playing), 'still playing after reset');
+    assert.ok(await page.evaluate(() => window.formica.sim.replaying()), 'the drive replays');
+    const y0 = (await bodies(page))[0][1];
+    await page.keyboard.down('ArrowDown');
+    await page.waitForTimeout(1200);
+    await page.keyboard.up('ArrowDown');
+    assert.equal(await page.evaluate(() => window.formica.sim.replaying()), false, 'the recording is cut');
+    const y1 = (await bodies(page))[0][1];
+    assert.ok(y1 < y0 - 0.3, `the leader follows the key: ${y0} → ${y1}`);
+  },
+
+  async 'copy link answers, upload is a keyboard button, and the run state is announced'() {
+    const page = await open('/?preset=test1');
+    await page.click('#copy-link');
+    assert.match(await page.textContent('#status'), /[Ll]ink/);
+    assert.equal(await page.getAttribute('#status', 'aria-live'), 'polite');
+    await page.click('#play');
+    assert.match(await page.textContent('#status'), /[Pp]laying/);
+    await page.focus('#upload-button');
+    const [chooser] = await Promise.all([page.waitForEvent('filechooser'), page.keyboard.press('Enter')]);
+    assert.ok(chooser, 'Enter on the upload button opens the file picker');
   },
 });
 
