@@ -9,6 +9,7 @@ use glam::DVec2;
 
 use crate::config::RobotKind;
 use crate::grid::ObstacleGrid;
+use crate::math;
 
 /// Largest bitmap side accepted, in pixels.
 pub const MAX_SIDE: u32 = 4096;
@@ -82,6 +83,8 @@ pub enum WorldError {
     RobotInObstacle {
         /// First pixel of the robot's blob.
         pixel: (u32, u32),
+        /// The robot's centre in the world frame, centimetres (whole, so the error stays `Eq`).
+        at_cm: (i64, i64),
     },
 }
 
@@ -101,10 +104,12 @@ impl core::fmt::Display for WorldError {
                 "more than one leader: red blobs at pixel ({}, {}) and ({}, {}); keep one",
                 a.0, a.1, b.0, b.1
             ),
-            Self::RobotInObstacle { pixel } => {
+            Self::RobotInObstacle { pixel, at_cm } => {
+                #[expect(clippy::cast_precision_loss, reason = "centimetres of a bounded world")]
+                let (x, y) = (at_cm.0 as f64 / 100.0, at_cm.1 as f64 / 100.0);
                 write!(
                     f,
-                    "the robot at pixel ({}, {}) is inside an obstacle",
+                    "the robot at ({x:.2} m, {y:.2} m) — pixel ({}, {}) of the bitmap — is inside an obstacle",
                     pixel.0, pixel.1
                 )
             }
@@ -409,7 +414,18 @@ impl ClassMap {
             };
             let position = to_world(blob);
             if grid.disc_touches_obstacle(position, radius) {
-                return Err(WorldError::RobotInObstacle { pixel: blob.first });
+                #[expect(
+                    clippy::cast_possible_truncation,
+                    reason = "centimetres of a bounded world"
+                )]
+                let at_cm = (
+                    math::floor(position.x * 100.0 + 0.5) as i64,
+                    math::floor(position.y * 100.0 + 0.5) as i64,
+                );
+                return Err(WorldError::RobotInObstacle {
+                    pixel: blob.first,
+                    at_cm,
+                });
             }
             robots.push(Placement {
                 position,
@@ -589,7 +605,10 @@ mod tests {
         );
         assert_eq!(
             world_from_rgba(6, 6, &inside, 1.0, &pal, RobotKind::Holonomic, 0.6),
-            Err(WorldError::RobotInObstacle { pixel: (3, 3) })
+            Err(WorldError::RobotInObstacle {
+                pixel: (3, 3),
+                at_cm: (350, 250)
+            })
         );
         assert!(matches!(
             world_from_rgba(0, 4, &[], 1.0, &pal, RobotKind::Holonomic, 0.25),

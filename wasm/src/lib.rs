@@ -299,7 +299,15 @@ impl Formica {
                 };
                 self.session
                     .edit_bodies(col, row, r, class)
-                    .map_err(js_err)?;
+                    .map_err(|e| {
+                        // The bitmap's words ("paint one red pixel") are for files;
+                        // on the page the leader is moved, never removed.
+                        if e.starts_with("no leader") {
+                            JsError::new("The world needs its leader: move it with the Leader tool instead of removing it.")
+                        } else {
+                            js_err(e)
+                        }
+                    })?;
                 self.trails.clear();
             }
             _ => return Err(JsError::new(&format!("unknown tool `{tool}`"))),

@@ -507,6 +507,78 @@ Object.assign(tests, {
   },
 });
 
+Object.assign(tests, {
+  async 'removing the leader says to move it, in the words of the page, and the world stays'() {
+    const page = await open('/?preset=test1');
+    await page.check('input[name=tool][value=remove]');
+    const box = await page.locator('#world').boundingBox();
+    const [lx, ly] = (await bodies(page))[0];
+    const [w, h] = await page.evaluate(() => [window.formica.sim.worldWidth(), window.formica.sim.worldHeight()]);
+    await page.mouse.click(box.x + (lx / w) * box.width, box.y + (1 - ly / h) * box.height);
+    const text = await page.textContent('#error');
+    assert.match(text, /Leader tool/, text);
+    assert.doesNotMatch(text, /red pixel/, text);
+    assert.equal((await bodies(page)).length, 6, 'nothing removed');
+  },
+
+  async 'a paused page does not redraw every frame'() {
+    const page = await open('/?preset=test1');
+    const draws = await page.evaluate(async () => {
+      const sim = window.formica.sim;
+      let n = 0;
+      const draw = sim.draw.bind(sim);
+      sim.draw = (...a) => { n++; return draw(...a); };
+      await new Promise((ok) => setTimeout(ok, 1000));
+      return n;
+    });
+    assert.ok(draws <= 6, `${draws} draws in a paused second`);
+  },
+
+  async 'five hundred robots do not drown the world in link lines'() {
+    const page = await open('/?preset=test1');
+    const b64 = await page.evaluate(() => {
+      const c = document.createElement('canvas');
+      c.width = 400; c.height = 300;
+      const g = c.getContext('2d');
+      g.fillStyle = '#fff'; g.fillRect(0, 0, 400, 300);
+      g.fillStyle = '#ff0000'; g.fillRect(200, 150, 1, 1);
+      g.fillStyle = '#00ff00';
+      let n = 0;
+      for (let y = 40; y < 260 && n < 500; y += 8) for (let x = 40; x < 360 && n < 500; x += 8) { if (Math.abs(x - 200) + Math.abs(y - 150) > 6) { g.fillRect(x, y, 1, 1); n++; } }
+      return c.toDataURL('image/png').split(',')[1];
+    });
+    await page.setInputFiles('#upload', { name: 'crowd.png', mimeType: 'image/png', buffer: Buffer.from(b64, 'base64') });
+    await page.waitForFunction(() => window.formica.views().center.length === 2 * 501);
+    assert.ok(await page.isChecked('input[data-overlay="1"]'), 'links on');
+    const area = await page.evaluate(() => { const c = document.getElementById('world'); return c.width * c.height; });
+    const blue = await countColour(page, [30, 60, 220], 60);
+    assert.ok(blue < 0.02 * area, `link blue covers ${(100 * blue / area).toFixed(1)} % of the world`);
+  },
+});
+
+Object.assign(tests, {
+  async 'on a 390 px phone nothing overflows and Play is under the world'() {
+    const context = await browser.newContext({ viewport: { width: 390, height: 844 }, hasTouch: true, isMobile: true, deviceScaleFactor: 2 });
+    contexts.push(context);
+    const page = await context.newPage();
+    await page.goto(`${base}/?preset=test11`);
+    await page.waitForFunction(() => window.formica && window.formica.sim);
+    const m = await page.evaluate(() => {
+      const play = document.getElementById('play').getBoundingClientRect();
+      const world = document.getElementById('world').getBoundingClientRect();
+      return { width: document.documentElement.scrollWidth, play: [play.top, play.bottom, play.height], world: [world.left, world.right, world.bottom] };
+    });
+    assert.ok(m.width <= 390, `page ${m.width} px wide`);
+    assert.ok(m.world[0] >= 0 && m.world[1] <= 390, `world inside the screen: ${m.world}`);
+    assert.ok(m.play[0] > m.world[2] && m.play[1] <= 844, `Play under the world, on the first screen: ${m.play}`);
+    assert.ok(m.play[2] >= 44, `Play is a 44 px touch target: ${m.play[2]}`);
+    await page.tap('#play');
+    await page.waitForTimeout(400);
+    assert.ok(await page.evaluate(() => window.formica.sim.steps()) > 5, 'a tap plays');
+    await page.screenshot({ path: join(shots, 'phone.png') });
+  },
+});
+
 let failed = 0;
 // E2E_ONLY=word runs just the tests whose names contain it.
 const only = process.env.E2E_ONLY;
