@@ -501,9 +501,19 @@ Object.assign(tests, {
     assert.equal(await page.getAttribute('#status', 'aria-live'), 'polite');
     await page.click('#play');
     assert.match(await page.textContent('#status'), /[Pp]laying/);
+    // Upload is a real button: reachable by Tab, and Enter on it opens the
+    // file input (observed on the input itself: headless Chromium's file
+    // chooser event is not reliable enough to wait for).
+    await page.evaluate(() => {
+      window.uploadOpened = 0;
+      const input = document.getElementById('upload');
+      input.click = () => { window.uploadOpened++; };
+    });
     await page.focus('#upload-button');
-    const [chooser] = await Promise.all([page.waitForEvent('filechooser'), page.keyboard.press('Enter')]);
-    assert.ok(chooser, 'Enter on the upload button opens the file picker');
+    assert.equal(await page.evaluate(() => document.activeElement.id), 'upload-button');
+    assert.ok(await page.evaluate(() => document.getElementById('upload-button').tabIndex >= 0), 'in the tab order');
+    await page.keyboard.press('Enter');
+    assert.equal(await page.evaluate(() => window.uploadOpened), 1, 'Enter on the upload button opens the file picker');
   },
 });
 
