@@ -85,6 +85,10 @@ function adopt(handle, label) {
   render();
 }
 
+// A link's own trajectory hash (`&h=` in its fragment) and the step its
+// recording ends at: the replay is checked against them when it gets there.
+let linkCheck = null; // { hash, end }
+
 let refreshPanel = () => {};
 let panelShows = '';  // the parameters the panel shows, as JSON text
 
@@ -94,8 +98,10 @@ function rebuildParams() {
   panelShows = JSON.stringify(current);
   refreshPanel = buildParams($('params'), current, choices, () => sim.params(), (params) => {
     sim.setParams(params);
+    linkCheck = null; // the run is no longer the link's
     syncPanel();
   });
+  $('preset-params').disabled = $('preset').value === 'custom';
 }
 
 /** Shows the core's parameters in the panel if they changed (an edit, a replay, a reset). */
@@ -117,6 +123,7 @@ function loadPreset(name) {
   try {
     adopt(Formica.fromPreset(p[0]), `${p[2]} · ${p[1]}`);
     $('preset').value = p[0];
+    $('preset-params').disabled = false;
   } catch (e) { showError(e); }
   if (unknown) showError(`There is no preset called “${name}”; showing ${p[1]} instead.`);
 }
@@ -147,6 +154,20 @@ function render(now) {
   }
 }
 
+/** Pauses at the end of a replayed recording and says whether it came out as recorded. */
+function replayFinished(end) {
+  playing = false;
+  const hash = sim.hash();
+  let text = `Replay finished at step ${end}; trajectory hash ${hash}.`;
+  if (linkCheck && linkCheck.end === end) {
+    text = hash === linkCheck.hash
+      ? `Replay finished at step ${end}: the trajectory hash ${hash} matches the link's.`
+      : `Replay finished at step ${end}: the trajectory hash ${hash} differs from the link's ${linkCheck.hash}.`;
+  }
+  announce(text);
+  readouts();
+}
+
 function frame(now) {
   requestAnimationFrame(frame);
   if (!sim) return;
@@ -157,7 +178,11 @@ function frame(now) {
     const v = stateViews();
     const cmd = driver.command([v.center[0], v.center[1]], leaderSpeed);
     // Any input during a replay takes the drive over: the recording is cut here.
-    if (cmd && sim.replaying()) { sim.takeOver(); announce('You took over the drive; the rest of the recording is dropped.'); }
+    if (cmd && sim.replaying()) {
+      sim.takeOver();
+      linkCheck = null;
+      announce('You took over the drive; the rest of the recording is dropped.');
+    }
     if (!sim.replaying()) {
       if (cmd) { sim.drive(cmd[0], cmd[1]); driver.active = true; } else if (driver.active) { sim.drive(0, 0); driver.active = false; }
     }
@@ -165,11 +190,15 @@ function frame(now) {
     const dt = sim.dt();
     const affordable = Math.max(1, Math.floor(STEP_BUDGET_MS / Math.max(perf.stepMs, 0.001)));
     let n = Math.min(800, Math.floor(carry / dt));
+    // A replay stops exactly where its recording ends.
+    const end = sim.replayEnd();
+    if (end > 0) n = Math.min(n, end - sim.steps());
     if (n > affordable) { n = affordable; carry = 0; } else { carry -= n * dt; }
     if (n > 0) {
       const t0 = performance.now();
       sim.step(n);
       perf.stepMs = smooth(perf.stepMs, (performance.now() - t0) / n);
+      if (end > 0 && sim.steps() >= end) replayFinished(end);
     }
     render(now);
   } else if (now - perf.shown > 250) {
@@ -208,6 +237,7 @@ async function loadFile(file) {
     // A new world starts from the thesis defaults, as a bare bitmap does in `formica run`.
     adopt(Formica.fromBitmap(new Uint8Array(await file.arrayBuffer())), file.name);
     $('preset').value = 'custom';
+    $('preset-params').disabled = true;
     announce(`Loaded ${file.name} with the thesis defaults.`);
   } catch (e) { showError(`${file.name}: ${e.message ?? e}`); }
 }
@@ -247,6 +277,14 @@ for (const box of document.querySelectorAll('[data-overlay]')) {
     render();
   };
 }
+$('preset-params').onclick = () => {
+  try {
+    sim.setParams(Formica.presetParams($('preset').value));
+    linkCheck = null;
+    syncPanel();
+    announce('The preset\'s parameters are back in force.');
+  } catch (e) { showError(e); }
+};
 $('defaults').onclick = () => {
   try { sim.setParams(defaultParams()); rebuildParams(); $('error').hidden = true; announce('Thesis defaults in force.'); } catch (e) { showError(e); }
 };
@@ -256,7 +294,8 @@ $('preset').onchange = (e) => {
 
 // Share: the whole scenario and the drive so far, in the URL fragment.
 $('copy-link').onclick = async () => {
-  const url = `${location.origin}${location.pathname}${embed ? '?embed=1' : ''}#s=${sim.shareLink()}`;
+  // The hash lets whoever opens the link check that the replay came out the same.
+  const url = `${location.origin}${location.pathname}${embed ? '?embed=1' : ''}#s=${sim.shareLink()}&h=${sim.hash()}`;
   $('link').value = url;
   history.replaceState(null, '', url);
   try {
@@ -273,12 +312,16 @@ async function boot() {
   choices = paramChoices();
   for (const [name, title, figure] of presets()) $('preset').add(new Option(`${title} (${figure})`, name));
   $('preset').add(new Option('Custom world (an upload or a link)', 'custom'));
-  const hash = location.hash.startsWith('#s=') ? location.hash.slice(3) : '';
+  const fragment = new URLSearchParams(location.hash.slice(1));
+  const hash = fragment.get('s') ?? '';
   loadPreset(query.get('preset') ?? 'test11');
   if (hash) {
     try {
       adopt(Formica.fromLink(hash), 'shared link: press Play to replay the recorded drive');
       $('preset').value = 'custom';
+      $('preset-params').disabled = true;
+      const h = fragment.get('h');
+      if (h && /^[0-9a-f]{16}$/.test(h)) linkCheck = { hash: h, end: sim.replayEnd() };
     } catch (e) { showError(`This link cannot be opened: ${e.message ?? e}`); }
   }
   window.addEventListener('resize', () => { fitCanvas(); render(); });

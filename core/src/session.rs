@@ -24,6 +24,8 @@ pub struct Session {
     pending: Vec<(u64, Event)>,
     next_pending: usize,
     hash: Fnv1a64,
+    /// The step a replayed recording ends at (0: no recording to replay).
+    replay_end: u64,
 }
 
 fn group_colours(config: &Config) -> Vec<[u8; 3]> {
@@ -64,6 +66,7 @@ impl Session {
             pending: Vec::new(),
             next_pending: 0,
             hash: Fnv1a64::new(),
+            replay_end: 0,
         })
     }
 
@@ -74,6 +77,7 @@ impl Session {
     pub fn from_shared(shared: Shared) -> Result<Self, String> {
         let mut s = Self::new(shared.config, shared.map)?;
         s.pending = shared.events;
+        s.replay_end = shared.steps;
         Ok(s)
     }
 
@@ -111,6 +115,13 @@ impl Session {
     #[must_use]
     pub fn replaying(&self) -> bool {
         self.next_pending < self.pending.len()
+    }
+
+    /// The step the recording being replayed ends at, while the run has not
+    /// reached it (`None` without a recording, after the end, or once taken over).
+    #[must_use]
+    pub fn replay_end(&self) -> Option<u64> {
+        (self.replay_end > self.sim.step_count()).then_some(self.replay_end)
     }
 
     /// Steps of the recording that is being replayed (0 when none).
@@ -254,12 +265,14 @@ impl Session {
     /// Back to the start of the recording: same world and parameters, and the
     /// recorded inputs armed for replay.
     pub fn rewind(&mut self) {
+        let end = self.shared().steps;
         let mut events = core::mem::take(&mut self.recorded);
         if self.replaying() {
             events.extend(self.pending.drain(self.next_pending..));
         }
         if let Ok(mut fresh) = Self::new(self.start_config.clone(), self.start_map.clone()) {
             fresh.pending = events;
+            fresh.replay_end = end;
             *self = fresh;
         }
     }
@@ -268,6 +281,7 @@ impl Session {
     /// new inputs (the user takes over a replay).
     pub fn take_over(&mut self) {
         self.pending.truncate(self.next_pending);
+        self.replay_end = 0;
     }
 
     /// Advances one step, first applying any replayed inputs due now.
@@ -344,10 +358,16 @@ mod tests {
         let mut live = Session::new(Config::default(), map()).expect("valid");
         drive_around(&mut live);
         live.rewind();
+        assert_eq!(
+            live.replay_end(),
+            Some(600),
+            "the replay knows where the recording ends"
+        );
         live.run_steps(100);
         assert!(live.replaying());
         live.take_over();
         assert!(!live.replaying(), "the rest of the recording is dropped");
+        assert_eq!(live.replay_end(), None, "no end to stop at any more");
         live.drive(DVec2::new(0.0, -2.0));
         live.run_steps(50);
         let shared = live.shared();

@@ -341,6 +341,31 @@ impl Formica {
         self.refresh();
     }
 
+    /// The step the replayed recording ends at, or 0 when there is none to
+    /// reach (no recording, past its end, or taken over).
+    #[wasm_bindgen(js_name = replayEnd)]
+    pub fn replay_end(&self) -> f64 {
+        #[expect(
+            clippy::cast_precision_loss,
+            reason = "step counts stay far below 2^52"
+        )]
+        let end = self.session.replay_end().map_or(0.0, |e| e as f64);
+        end
+    }
+
+    /// The parameters of the preset called `name`, as a plain object.
+    ///
+    /// # Errors
+    /// An unknown name.
+    #[wasm_bindgen(js_name = presetParams)]
+    pub fn preset_params(name: &str) -> Result<JsValue, JsError> {
+        let p = presets::find(name)
+            .ok_or_else(|| JsError::new(&format!("no preset called `{name}`")))?;
+        let config = scenario::parse_config(p.toml, std::path::Path::new("scenario.toml"))
+            .map_err(js_err)?;
+        to_js(&config)
+    }
+
     /// Whether recorded inputs are still being replayed.
     pub fn replaying(&self) -> bool {
         self.session.replaying()

@@ -275,7 +275,7 @@ const tests = {
     a.leaderStart = leaderStart;
     await page.click('#copy-link');
     const link = await page.inputValue('#link');
-    assert.match(link, /#s=[A-Za-z0-9_-]+$/);
+    assert.match(link, /#s=[A-Za-z0-9_-]+&h=[0-9a-f]{16}$/);
     const watch = await open(link.replace(base, ''));
     await watch.click('#play');
     await watch.waitForSelector('#replay-note:not([hidden])');
@@ -586,6 +586,43 @@ Object.assign(tests, {
     await page.waitForTimeout(400);
     assert.ok(await page.evaluate(() => window.formica.sim.steps()) > 5, 'a tap plays');
     await page.screenshot({ path: join(shots, 'phone.png') });
+  },
+});
+
+Object.assign(tests, {
+  async 'a replay stops at the end of its recording and says whether the hash matches'() {
+    const page = await open('/?preset=test1');
+    await page.click('#play');
+    await page.keyboard.down('ArrowRight');
+    await page.waitForTimeout(700);
+    await page.keyboard.up('ArrowRight');
+    await page.waitForTimeout(300);
+    await page.click('#play');
+    await page.click('#copy-link');
+    const link = await page.inputValue('#link');
+    const steps = await page.evaluate(() => window.formica.sim.steps());
+    assert.match(link, /&h=[0-9a-f]{16}$/, link);
+    for (const [url, says] of [[link, /matches the link/], [link.replace(/&h=[0-9a-f]{16}$/, '&h=0123456789abcdef'), /differs from the link/]]) {
+      const fresh = await open(url.slice(url.indexOf('/', 8)));
+      await fresh.click('#play');
+      await fresh.waitForFunction(() => !window.formica.playing, null, { timeout: 30000 });
+      assert.equal(await fresh.evaluate(() => window.formica.sim.steps()), steps, 'stopped at the end of the recording');
+      assert.match(await fresh.textContent('#status'), says);
+    }
+  },
+
+  async 'reset to this preset brings back the preset, thesis defaults the thesis'() {
+    const page = await open('/?preset=test11');
+    await setField(page, 'potential.leader.xi', '0.3');
+    assert.equal((await core(page)).potential.leader.xi, 0.3);
+    await page.click('#preset-params');
+    assert.equal((await core(page)).potential.leader.xi, 0.1, 'Test 11 has ξ = 0.1');
+    assert.equal((await fieldState(page, 'potential.leader.xi')).value, '0.1');
+    await page.click('#defaults');
+    assert.equal((await core(page)).potential.leader.xi, 0.05, 'the thesis default');
+    await page.setInputFiles('#upload', join(root, 'worlds/field.png'));
+    await page.waitForFunction(() => window.formica.views().center.length === 10);
+    assert.ok(await page.isDisabled('#preset-params'), 'no preset behind an upload');
   },
 });
 
