@@ -50,7 +50,7 @@ fn neighbour_search(c: &mut Criterion) {
     for (name, params) in [("grid", grid), ("all_pairs", all)] {
         let mut lanes = sim.scratch().lanes.clone();
         g.bench_function(name, |b| {
-            b.iter(|| pairs::accumulate(&mut lanes, &params, Backend::Auto))
+            b.iter(|| pairs::accumulate(&mut lanes, &params, Backend::Auto));
         });
     }
     g.finish();
@@ -75,7 +75,7 @@ fn sensor_pass(c: &mut Criterion) {
                     &tiles,
                     sim.state(),
                     &mut scratch,
-                )
+                );
             });
         });
     }

@@ -1,4 +1,4 @@
-//! The bitmap convention of DESIGN.md: an RGBA image becomes obstacle pixels,
+//! The bitmap convention of worlds/README.md: an RGBA image becomes obstacle pixels,
 //! one leader and the robots. Colour matching is tolerant: a pixel belongs to
 //! the nearest class colour within a threshold; a blob of touching pixels of
 //! one class is one robot, placed at the blob's centroid.
@@ -152,7 +152,10 @@ impl Palette {
         consider([0, 255, 0], PixelClass::Robot);
         consider([0, 0, 255], PixelClass::Differential);
         for (i, colour) in self.groups.iter().enumerate() {
-            #[allow(clippy::cast_possible_truncation)]
+            #[expect(
+                clippy::cast_possible_truncation,
+                reason = "the value fits the narrower type here"
+            )]
             consider(*colour, PixelClass::Group(i as u8));
         }
         best.1
@@ -318,23 +321,36 @@ impl ClassMap {
             return changed;
         }
         let r = radius.max(0.5);
-        #[allow(clippy::cast_possible_truncation)]
+        #[expect(
+            clippy::cast_possible_truncation,
+            reason = "the value fits the narrower type here"
+        )]
         let (c0, c1, r0, r1) = (
             crate::math::floor(col - r) as i64,
             crate::math::floor(col + r) as i64,
             crate::math::floor(row - r) as i64,
             crate::math::floor(row + r) as i64,
         );
-        #[allow(clippy::cast_possible_truncation)]
+        #[expect(
+            clippy::cast_possible_truncation,
+            reason = "the value fits the narrower type here"
+        )]
         let home = (
             crate::math::floor(col) as i64,
             crate::math::floor(row) as i64,
         );
         for y in r0.max(0)..=r1.min(i64::from(self.height) - 1) {
             for x in c0.max(0)..=c1.min(i64::from(self.width) - 1) {
-                #[allow(clippy::cast_precision_loss)]
+                #[expect(
+                    clippy::cast_precision_loss,
+                    reason = "counts and indices stay far below 2^52"
+                )]
                 let (dx, dy) = (x as f64 + 0.5 - col, y as f64 + 0.5 - row);
-                #[allow(clippy::cast_sign_loss, clippy::cast_possible_truncation)]
+                #[expect(
+                    clippy::cast_sign_loss,
+                    clippy::cast_possible_truncation,
+                    reason = "the value is not negative here; the value fits the narrower type here"
+                )]
                 let (cx, cy) = (x as u32, y as u32);
                 // The pixel under the centre is always painted, however small the disc.
                 let inside = dx * dx + dy * dy <= r * r || (x, y) == home;
@@ -380,7 +396,10 @@ impl ClassMap {
         let mut grid = ObstacleGrid::new(width, height, meters_per_pixel);
         for (i, class) in classes.iter().enumerate() {
             if *class == PixelClass::Obstacle {
-                #[allow(clippy::cast_possible_truncation)]
+                #[expect(
+                    clippy::cast_possible_truncation,
+                    reason = "the value fits the narrower type here"
+                )]
                 grid.set(
                     (i % width as usize) as u32,
                     (i / width as usize) as u32,
@@ -484,7 +503,10 @@ fn blobs(width: u32, height: u32, classes: &[PixelClass]) -> Vec<Blob> {
         let (mut sum_c, mut sum_r, mut count) = (0.0, 0.0, 0.0);
         while let Some(i) = stack.pop() {
             let (c, r) = (i % w, i / w);
-            #[allow(clippy::cast_precision_loss)]
+            #[expect(
+                clippy::cast_precision_loss,
+                reason = "counts and indices stay far below 2^52"
+            )]
             {
                 sum_c += c as f64;
                 sum_r += r as f64;
@@ -492,13 +514,23 @@ fn blobs(width: u32, height: u32, classes: &[PixelClass]) -> Vec<Blob> {
             count += 1.0;
             for dr in [-1i64, 0, 1] {
                 for dc in [-1i64, 0, 1] {
-                    #[allow(clippy::cast_possible_wrap)]
+                    #[expect(
+                        clippy::cast_possible_wrap,
+                        reason = "the value stays far below the signed maximum"
+                    )]
                     let (nc, nr) = (c as i64 + dc, r as i64 + dr);
-                    #[allow(clippy::cast_possible_wrap)]
+                    #[expect(
+                        clippy::cast_possible_wrap,
+                        reason = "the value stays far below the signed maximum"
+                    )]
                     if nc < 0 || nr < 0 || nc >= w as i64 || nr >= h as i64 {
                         continue;
                     }
-                    #[allow(clippy::cast_sign_loss, clippy::cast_possible_truncation)]
+                    #[expect(
+                        clippy::cast_sign_loss,
+                        clippy::cast_possible_truncation,
+                        reason = "the value is not negative here; the value fits the narrower type here"
+                    )]
                     let j = nr as usize * w + nc as usize;
                     if !seen[j] && classes[j] == class {
                         seen[j] = true;
@@ -507,7 +539,10 @@ fn blobs(width: u32, height: u32, classes: &[PixelClass]) -> Vec<Blob> {
                 }
             }
         }
-        #[allow(clippy::cast_possible_truncation)]
+        #[expect(
+            clippy::cast_possible_truncation,
+            reason = "the value fits the narrower type here"
+        )]
         let first = ((start % w) as u32, (start / w) as u32);
         out.push(Blob {
             class,

@@ -437,6 +437,10 @@ impl Config {
     ///
     /// # Errors
     /// The first key whose value is out of range, with the reason.
+    #[expect(
+        clippy::too_many_lines,
+        reason = "one check per key, in the schema's order"
+    )]
     pub fn validate(&self) -> Result<(), ConfigError> {
         positive("meters_per_pixel", self.meters_per_pixel)?;
         positive("dt", self.dt)?;

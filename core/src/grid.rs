@@ -1,4 +1,4 @@
-//! The obstacle grid: one cell per bitmap pixel, the world frame of DESIGN.md
+//! The obstacle grid: one cell per bitmap pixel, the world frame of worlds/README.md
 //! (x right, y up, origin at the lower-left corner), ray casting for the range
 //! sensors, and exact disc–pixel tests for collisions and clearance.
 
@@ -75,7 +75,11 @@ impl ObstacleGrid {
         if col < 0 || row < 0 || col >= i64::from(self.width) || row >= i64::from(self.height) {
             return true;
         }
-        #[allow(clippy::cast_sign_loss, clippy::cast_possible_truncation)]
+        #[expect(
+            clippy::cast_sign_loss,
+            clippy::cast_possible_truncation,
+            reason = "the value is not negative here; the value fits the narrower type here"
+        )]
         let index = row as usize * self.width as usize + col as usize;
         self.cells[index]
     }
@@ -101,9 +105,15 @@ impl ObstacleGrid {
     #[must_use]
     pub fn pixel_at(&self, p: DVec2) -> (i64, i64) {
         let s = self.meters_per_pixel;
-        #[allow(clippy::cast_possible_truncation)]
+        #[expect(
+            clippy::cast_possible_truncation,
+            reason = "the value fits the narrower type here"
+        )]
         let col = math::floor(p.x / s) as i64;
-        #[allow(clippy::cast_possible_truncation)]
+        #[expect(
+            clippy::cast_possible_truncation,
+            reason = "the value fits the narrower type here"
+        )]
         let row = i64::from(self.height) - 1 - math::floor(p.y / s) as i64;
         (col, row)
     }
@@ -140,7 +150,10 @@ impl ObstacleGrid {
         let mut iy = math::floor(g.y);
         let h = f64::from(self.height);
         let obstacle = |ix: f64, iy: f64| {
-            #[allow(clippy::cast_possible_truncation)]
+            #[expect(
+                clippy::cast_possible_truncation,
+                reason = "the value fits the narrower type here"
+            )]
             let (col, row) = (ix as i64, (h - 1.0 - iy) as i64);
             self.is_obstacle(col, row)
         };
@@ -200,7 +213,10 @@ impl ObstacleGrid {
     /// Distance from `p` to the nearest point of obstacle pixel (col, row).
     fn distance_to_pixel(&self, p: DVec2, col: i64, row: i64) -> f64 {
         let s = self.meters_per_pixel;
-        #[allow(clippy::cast_precision_loss)]
+        #[expect(
+            clippy::cast_precision_loss,
+            reason = "counts and indices stay far below 2^52"
+        )]
         let (x0, y0) = (
             col as f64 * s,
             (f64::from(self.height) - 1.0 - row as f64) * s,

@@ -175,11 +175,17 @@ impl Potential {
 
     /// ∫ f(s) β(s) ds from `from` to `to`.
     fn bumped_integral(&self, from: f64, to: f64) -> f64 {
-        #[allow(clippy::cast_precision_loss)]
+        #[expect(
+            clippy::cast_precision_loss,
+            reason = "counts and indices stay far below 2^52"
+        )]
         let h = (to - from) / GL_PANELS as f64;
         let mut sum = 0.0;
         for panel in 0..GL_PANELS {
-            #[allow(clippy::cast_precision_loss)]
+            #[expect(
+                clippy::cast_precision_loss,
+                reason = "counts and indices stay far below 2^52"
+            )]
             let mid = from + h * (panel as f64 + 0.5);
             for (node, weight) in GL_NODES.iter().zip(GL_WEIGHTS) {
                 let s = mid + 0.5 * h * node;

@@ -25,7 +25,10 @@ impl Rng {
 
     /// Uniform in `[0, 1)` with 53 random bits.
     pub fn next_f64(&mut self) -> f64 {
-        #[allow(clippy::cast_precision_loss)]
+        #[expect(
+            clippy::cast_precision_loss,
+            reason = "counts and indices stay far below 2^52"
+        )]
         let mantissa = (self.next_u64() >> 11) as f64;
         mantissa * (1.0 / 9_007_199_254_740_992.0)
     }

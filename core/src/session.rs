@@ -177,7 +177,10 @@ impl Session {
     /// Drives the leader with a velocity command (m/s), rounded to 1/128 m/s
     /// and recorded as `f32`: a drag then repeats the same command for many
     /// frames, so links stay short, and the replayed value is the same bits.
-    #[allow(clippy::cast_possible_truncation)]
+    #[expect(
+        clippy::cast_possible_truncation,
+        reason = "the value fits the narrower type here"
+    )]
     pub fn drive(&mut self, v: DVec2) {
         let round = |x: f64| (crate::math::floor(x * 128.0 + 0.5) / 128.0) as f32;
         let (vx, vy) = (round(v.x), round(v.y));
@@ -216,12 +219,15 @@ impl Session {
 
     /// Paints obstacle or free space (a disc, in pixels) into the running world.
     pub fn paint(&mut self, col: f64, row: f64, radius: f64, obstacle: bool) {
-        #[allow(clippy::cast_possible_truncation)]
+        #[expect(
+            clippy::cast_possible_truncation,
+            reason = "the value fits the narrower type here"
+        )]
         let event = Event::Paint {
             col: col as f32,
             row: row as f32,
             radius: radius as f32,
-            class: if obstacle { 1 } else { 0 },
+            class: u8::from(obstacle),
         };
         let _ = self.record(event);
     }

@@ -104,7 +104,6 @@ impl From<ConfigError> for ShareError {
 
 fn put_varint(out: &mut Vec<u8>, mut v: u64) {
     loop {
-        #[allow(clippy::cast_possible_truncation)]
         let byte = (v & 0x7f) as u8;
         v >>= 7;
         if v == 0 {

@@ -256,11 +256,13 @@ impl Simulation {
     }
 
     /// Every follower, in index order.
+    #[must_use]
     pub fn robots(&self) -> impl ExactSizeIterator<Item = Robot> + '_ {
         (0..self.robot_count()).map(|i| self.robot(i))
     }
 
     /// Follower `i`'s sensor readings of the last step.
+    #[must_use]
     pub fn readings(&self, i: usize) -> impl ExactSizeIterator<Item = Reading> + '_ {
         let ring = &self.params.robot_ring;
         let n = ring.bearings.len();

@@ -61,9 +61,15 @@ pub fn world(n: usize, sensors: bool, seed: u64) -> (World, f64) {
     let mut robots = Vec::with_capacity(n.min(crate::limits::MAX_ROBOTS + 1));
     let origin = DVec2::splat(MARGIN + 0.5 * SPACING);
     let mut k = 0u64;
+    #[expect(
+        clippy::cast_possible_truncation,
+        clippy::cast_sign_loss,
+        reason = "a positive whole side, at most a few thousand"
+    )]
+    let side_n = side as u64;
     while robots.len() < n {
         #[expect(clippy::cast_precision_loss, reason = "lattice indices are small")]
-        let cell = DVec2::new((k % side as u64) as f64, (k / side as u64) as f64);
+        let cell = DVec2::new((k % side_n) as f64, (k / side_n) as f64);
         k += 1;
         let jitter = DVec2::new(rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2));
         let p = origin + cell * SPACING + jitter;

@@ -327,7 +327,10 @@ mod tests {
                 BodyKind::Differential as u32
             ]
         );
-        #[allow(clippy::cast_possible_truncation)]
+        #[expect(
+            clippy::cast_possible_truncation,
+            reason = "the value fits the narrower type here"
+        )]
         let leader = [s.leader().position.x as f32, s.leader().position.y as f32];
         assert_eq!(&v.center[..2], &leader);
         // The differential robot's control point is its HP, ahead of its centre.

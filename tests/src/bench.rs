@@ -2,6 +2,7 @@
 //! seed, the leader driving a circle through it, a few obstacles when sensors
 //! are on — warmed up, then timed step by step and stage by stage.
 
+use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -184,11 +185,11 @@ impl BenchReport {
             self.pair_stage_pairs_per_s
         );
         for (name, s) in &self.stage_s {
-            out.push_str(&format!(" {name} {:.3}", s * 1e3));
+            let _ = write!(out, " {name} {:.3}", s * 1e3);
         }
         if let Some(m) = self.peak_memory_bytes {
             #[expect(clippy::cast_precision_loss, reason = "a readout")]
-            out.push_str(&format!("\n  peak memory {:.1} MB", m as f64 / 1e6));
+            let _ = write!(out, "\n  peak memory {:.1} MB", m as f64 / 1e6);
         }
         out.push('\n');
         out

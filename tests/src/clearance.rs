@@ -22,7 +22,10 @@ fn transform_1d(f: &[f64], out: &mut [f64], v: &mut [usize], z: &mut [f64]) {
     v[0] = 0;
     z[0] = f64::NEG_INFINITY;
     z[1] = f64::INFINITY;
-    #[allow(clippy::cast_precision_loss)]
+    #[expect(
+        clippy::cast_precision_loss,
+        reason = "counts and indices stay far below 2^52"
+    )]
     for q in 1..n {
         let qf = q as f64;
         // z[0] = −∞ and every s is finite, so k never drops below 0.
@@ -42,7 +45,10 @@ fn transform_1d(f: &[f64], out: &mut [f64], v: &mut [usize], z: &mut [f64]) {
         z[k + 1] = f64::INFINITY;
     }
     k = 0;
-    #[allow(clippy::cast_precision_loss)]
+    #[expect(
+        clippy::cast_precision_loss,
+        reason = "counts and indices stay far below 2^52"
+    )]
     for (q, o) in out.iter_mut().enumerate() {
         let qf = q as f64;
         while z[k + 1] < qf {
@@ -62,7 +68,10 @@ impl DistanceField {
         let mut g = vec![big; w * h];
         for row in 0..h {
             for col in 0..w {
-                #[allow(clippy::cast_possible_wrap)]
+                #[expect(
+                    clippy::cast_possible_wrap,
+                    reason = "the value stays far below the signed maximum"
+                )]
                 if grid.is_obstacle(col as i64 - 1, row as i64 - 1) {
                     g[row * w + col] = 0.0;
                 }
@@ -100,11 +109,18 @@ impl DistanceField {
     #[must_use]
     pub fn pixels(&self, col: i64, row: i64) -> f64 {
         let (c, r) = (col + 1, row + 1);
-        #[allow(clippy::cast_possible_wrap)]
+        #[expect(
+            clippy::cast_possible_wrap,
+            reason = "the value stays far below the signed maximum"
+        )]
         if c < 0 || r < 0 || c >= self.width as i64 || r >= self.height as i64 {
             return 0.0;
         }
-        #[allow(clippy::cast_sign_loss, clippy::cast_possible_truncation)]
+        #[expect(
+            clippy::cast_sign_loss,
+            clippy::cast_possible_truncation,
+            reason = "the value is not negative here; the value fits the narrower type here"
+        )]
         let i = r as usize * self.width + c as usize;
         self.squared[i].sqrt()
     }
@@ -162,7 +178,10 @@ mod tests {
                 for r in -1..=17i64 {
                     for c in -1..=23i64 {
                         if g.is_obstacle(c, r) {
-                            #[allow(clippy::cast_precision_loss)]
+                            #[expect(
+                                clippy::cast_precision_loss,
+                                reason = "counts and indices stay far below 2^52"
+                            )]
                             let d = (((c - col).pow(2) + (r - row).pow(2)) as f64).sqrt();
                             best = best.min(d);
                         }

@@ -42,7 +42,6 @@ impl Frame {
         (p.x * self.scale, self.height - p.y * self.scale)
     }
 
-    #[allow(clippy::cast_possible_truncation)]
     fn pxf(&self, x: f32, y: f32) -> (f64, f64) {
         self.px(DVec2::new(f64::from(x), f64::from(y)))
     }
@@ -62,7 +61,11 @@ pub fn render(
 ) -> image::RgbaImage {
     let grid = sim.grid();
     let z = zoom(grid.width(), grid.height());
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    #[expect(
+        clippy::cast_possible_truncation,
+        clippy::cast_sign_loss,
+        reason = "the value fits the narrower type here; the value is not negative here"
+    )]
     let (w, h) = (
         (f64::from(grid.width()) * z).round() as u32,
         (f64::from(grid.height()) * z).round() as u32,
@@ -72,7 +75,11 @@ pub fn render(
         scale: z / grid.meters_per_pixel(),
         height: f64::from(h),
     };
-    #[allow(clippy::cast_possible_truncation, clippy::cast_precision_loss)]
+    #[expect(
+        clippy::cast_possible_truncation,
+        clippy::cast_precision_loss,
+        reason = "the value fits the narrower type here; counts and indices stay far below 2^52"
+    )]
     let edge = |i: usize| (i as f64 * z).round() as i64;
     let gw = grid.width() as usize;
     for (i, &obstacle) in grid.cells().iter().enumerate() {

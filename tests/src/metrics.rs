@@ -115,7 +115,10 @@ impl MetricsRecorder {
             min_obstacle_clearance_m: finite(self.clearance.min),
             final_energy: sim.energy(),
             trajectory_hash: format!("{hash:016x}"),
-            tracking_at_end: sim.robots().filter(|r| r.is_tracking()).count(),
+            tracking_at_end: sim
+                .robots()
+                .filter(formica_core::sim::Robot::is_tracking)
+                .count(),
         }
     }
 }

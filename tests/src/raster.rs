@@ -36,7 +36,11 @@ impl Canvas {
         let p = self.image.get_pixel_mut(x, y);
         for (channel, &target) in p.0.iter_mut().zip(&colour).take(3) {
             let mixed = f64::from(*channel).mul_add(1.0 - a, f64::from(target) * a);
-            #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+            #[expect(
+                clippy::cast_possible_truncation,
+                clippy::cast_sign_loss,
+                reason = "the value fits the narrower type here; the value is not negative here"
+            )]
             {
                 *channel = mixed.round().clamp(0.0, 255.0) as u8;
             }
@@ -60,12 +64,18 @@ impl Canvas {
         }
         let half = width / 2.0;
         let pad = half + 1.0;
-        #[allow(clippy::cast_possible_truncation)]
+        #[expect(
+            clippy::cast_possible_truncation,
+            reason = "the value fits the narrower type here"
+        )]
         let (x0, x1) = (
             (a.0.min(b.0) - pad).floor() as i64,
             (a.0.max(b.0) + pad).ceil() as i64,
         );
-        #[allow(clippy::cast_possible_truncation)]
+        #[expect(
+            clippy::cast_possible_truncation,
+            reason = "the value fits the narrower type here"
+        )]
         let (y0, y1) = (
             (a.1.min(b.1) - pad).floor() as i64,
             (a.1.max(b.1) + pad).ceil() as i64,
@@ -74,7 +84,10 @@ impl Canvas {
         let len2 = dx * dx + dy * dy;
         for y in y0.max(-1)..=y1.min(i64::from(self.image.height())) {
             for x in x0.max(-1)..=x1.min(i64::from(self.image.width())) {
-                #[allow(clippy::cast_precision_loss)]
+                #[expect(
+                    clippy::cast_precision_loss,
+                    reason = "counts and indices stay far below 2^52"
+                )]
                 let (px, py) = (x as f64 + 0.5, y as f64 + 0.5);
                 let t = if len2 == 0.0 {
                     0.0
@@ -121,7 +134,10 @@ impl Canvas {
         if !(c.0.is_finite() && c.1.is_finite()) {
             return;
         }
-        #[allow(clippy::cast_possible_truncation)]
+        #[expect(
+            clippy::cast_possible_truncation,
+            reason = "the value fits the narrower type here"
+        )]
         let (x0, x1, y0, y1) = (
             (c.0 - radius - 1.0).floor() as i64,
             (c.0 + radius + 1.0).ceil() as i64,
@@ -130,7 +146,10 @@ impl Canvas {
         );
         for y in y0..=y1 {
             for x in x0..=x1 {
-                #[allow(clippy::cast_precision_loss)]
+                #[expect(
+                    clippy::cast_precision_loss,
+                    reason = "counts and indices stay far below 2^52"
+                )]
                 let d = ((x as f64 + 0.5 - c.0).powi(2) + (y as f64 + 0.5 - c.1).powi(2)).sqrt();
                 self.blend(x, y, colour, radius + 0.5 - d);
             }
@@ -143,7 +162,10 @@ impl Canvas {
             return;
         }
         let r_out = radius + width / 2.0 + 1.0;
-        #[allow(clippy::cast_possible_truncation)]
+        #[expect(
+            clippy::cast_possible_truncation,
+            reason = "the value fits the narrower type here"
+        )]
         let (x0, x1, y0, y1) = (
             (c.0 - r_out).floor() as i64,
             (c.0 + r_out).ceil() as i64,
@@ -152,7 +174,10 @@ impl Canvas {
         );
         for y in y0..=y1 {
             for x in x0..=x1 {
-                #[allow(clippy::cast_precision_loss)]
+                #[expect(
+                    clippy::cast_precision_loss,
+                    reason = "counts and indices stay far below 2^52"
+                )]
                 let d = ((x as f64 + 0.5 - c.0).powi(2) + (y as f64 + 0.5 - c.1).powi(2)).sqrt();
                 self.blend(x, y, colour, width / 2.0 + 0.5 - (d - radius).abs());
             }

@@ -1,6 +1,9 @@
 //! The `formica` command as a user meets it: real files in, real files out,
 //! and bad input answered with status 2 and one `error:` line naming the file.
-#![allow(clippy::expect_used, clippy::unwrap_used)] // tests: a failed expectation is a failed test
+#![expect(
+    clippy::expect_used,
+    reason = "tests: a failed expectation is a failed test"
+)]
 
 mod common;
 
@@ -267,7 +270,15 @@ fn serve_answers_files_with_their_types_and_nothing_outside() {
     std::fs::write(dir.join("index.html"), "<!doctype html><title>t</title>").expect("write");
     std::fs::write(dir.join("pkg/m.wasm"), b"\0asm\x01\0\0\0").expect("write");
     /// Stops the server however the test ends, so no orphan holds the pipes.
+    #[expect(
+        clippy::items_after_statements,
+        reason = "the guard belongs to this test alone"
+    )]
     struct Server(std::process::Child);
+    #[expect(
+        clippy::items_after_statements,
+        reason = "the guard belongs to this test alone"
+    )]
     impl Drop for Server {
         fn drop(&mut self) {
             let _ = self.0.kill();

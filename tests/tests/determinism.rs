@@ -1,8 +1,7 @@
 //! Determinism: one scenario gives one trajectory, bit for bit. The golden
 //! hashes below were recorded from this code on x86_64; the wasm build must
-//! reproduce them (DESIGN.md), and any change to the model's arithmetic shows
+//! reproduce them (ARCHITECTURE.md, "Determinism"), and any change to the model's arithmetic shows
 //! here first. Update them only for a deliberate change of the model.
-#![allow(clippy::expect_used, clippy::unwrap_used)] // tests: a failed expectation is a failed test
 
 mod common;
 

@@ -1,7 +1,6 @@
 //! The formation framework of chapter 2 against the thesis' Tests 1–7: the
 //! potentials' equilibria, Lyapunov decrease, conservation without
 //! dissipation and chaos, Brownian cohesion, the hierarchy, non-holonomic robots.
-#![allow(clippy::expect_used, clippy::unwrap_used)] // tests: a failed expectation is a failed test
 
 mod common;
 
@@ -226,6 +225,7 @@ fn test6_hierarchy_keeps_group_and_level_two_spacing() {
             distances.push((s.body_position(a) - s.body_position(b)).length());
         }
     }
+    #[expect(clippy::cast_precision_loss, reason = "a handful of distances")]
     let mean2 = distances.iter().sum::<f64>() / distances.len() as f64;
     let min2 = distances.iter().copied().fold(f64::INFINITY, f64::min);
     assert!(
@@ -249,6 +249,7 @@ fn test6_hierarchy_keeps_group_and_level_two_spacing() {
             }
         }
     }
+    #[expect(clippy::cast_precision_loss, reason = "a handful of distances")]
     let mean = own.iter().sum::<f64>() / own.len() as f64;
     assert!(
         (mean - d0_1).abs() < 0.5 * d0_1,

@@ -1,6 +1,9 @@
 //! The pairwise metrics of a swarm come from the cell list, not from every
 //! pair: they must be the very numbers the brute-force pass gives.
-#![allow(clippy::expect_used, clippy::unwrap_used)] // tests: a failed expectation is a failed test
+#![expect(
+    clippy::expect_used,
+    reason = "tests: a failed expectation is a failed test"
+)]
 
 use formica_core::bitmap::{Placement, World};
 use formica_core::config::{Config, RobotKind};
@@ -20,7 +23,11 @@ fn crowd(n: usize, side: f64, seed: u64) -> Simulation {
             pixel: (0, 0),
         })
         .collect();
-    #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+    #[expect(
+        clippy::cast_possible_truncation,
+        clippy::cast_sign_loss,
+        reason = "the value fits the narrower type here; the value is not negative here"
+    )]
     let px = (side / 0.5) as u32;
     let world = World {
         grid: ObstacleGrid::new(px, px, 0.5),

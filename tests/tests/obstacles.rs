@@ -1,7 +1,6 @@
 //! Obstacle avoidance and the track log against the thesis' Tests 8–12:
 //! no collisions, the U trap with and without Version II, Version I's false
 //! clearance, non-holonomic robots following the track.
-#![allow(clippy::expect_used, clippy::unwrap_used)] // tests: a failed expectation is a failed test
 
 mod common;
 

@@ -1,6 +1,5 @@
 //! A step never produces NaN or infinity: coinciding robots, a robot inside an
 //! obstacle, a zero distance reading, hostile parameters.
-#![allow(clippy::expect_used, clippy::unwrap_used)] // tests: a failed expectation is a failed test
 
 use formica_core::bitmap::{Placement, World};
 use formica_core::config::{Config, PotentialKind, RobotKind};

@@ -60,7 +60,10 @@ impl Trails {
     }
 
     /// Adds the bodies' current centres (leader first) where they moved far enough.
-    #[allow(clippy::cast_possible_truncation)]
+    #[expect(
+        clippy::cast_possible_truncation,
+        reason = "the value fits the narrower type here"
+    )]
     pub fn record(&mut self, sim: &Simulation) {
         // A swarm of more than TRAIL_BODIES bodies keeps only the leader's trail.
         let bodies = sim.robot_count() + 1;
@@ -146,7 +149,10 @@ pub fn draw(scene: &Scene<'_>, view: &View, trails: &Trails, overlays: u32) {
     let line = (r / 4.0).clamp(1.0, 3.0);
     if let Some([x, y, radius]) = goal {
         ctx.begin_path();
-        #[allow(clippy::cast_possible_truncation)]
+        #[expect(
+            clippy::cast_possible_truncation,
+            reason = "the value fits the narrower type here"
+        )]
         let _ = ctx.arc(
             f.x(x as f32),
             f.y(y as f32),
@@ -226,7 +232,10 @@ type LinkFilter = fn(u32, bool) -> bool;
 
 fn draw_links(ctx: &CanvasRenderingContext2d, f: Frame, view: &View, width: f64) {
     let n = view.link_state.len();
-    #[allow(clippy::cast_precision_loss)]
+    #[expect(
+        clippy::cast_precision_loss,
+        reason = "counts and indices stay far below 2^52"
+    )]
     let alpha = (0.8 * (60.0 / n.max(1) as f64).sqrt()).clamp(0.2, 0.8);
     let styles: [(&str, LinkFilter); 4] = [
         ("30,60,220", |class, _| {
@@ -300,7 +309,10 @@ fn draw_bodies(ctx: &CanvasRenderingContext2d, f: Frame, view: &View, r: f64, gr
         (BodyKind::Holonomic, 0, "#14aa28"),
         (BodyKind::Differential, 0, "#1e3cdc"),
     ];
-    #[allow(clippy::cast_possible_truncation)]
+    #[expect(
+        clippy::cast_possible_truncation,
+        reason = "the value fits the narrower type here"
+    )]
     fills.extend(
         groups
             .iter()

@@ -246,10 +246,10 @@ impl Formica {
     /// # Errors
     /// An unknown key, a wrong type or a value out of range, named; nothing changes then.
     #[wasm_bindgen(js_name = setParams)]
-    pub fn set_params(&mut self, params: JsValue) -> Result<(), JsError> {
+    pub fn set_params(&mut self, params: &JsValue) -> Result<(), JsError> {
         // Through JSON text rather than serde-wasm-bindgen's deserializer, which
         // skips unknown keys: a misspelt key must be an error here as in TOML.
-        let text: String = js_sys::JSON::stringify(&params)
+        let text: String = js_sys::JSON::stringify(params)
             .map_err(|_| JsError::new("parameters must be a plain object"))?
             .into();
         let mut de = serde_json::Deserializer::from_str(&text);
@@ -329,6 +329,7 @@ impl Formica {
 
     /// The share-link payload (for `#s=`): start world, parameters, every input.
     #[wasm_bindgen(js_name = shareLink)]
+    #[must_use]
     pub fn share_link(&self) -> String {
         formica_core::share::encode(&self.session.shared())
     }
@@ -344,6 +345,7 @@ impl Formica {
     /// The step the replayed recording ends at, or 0 when there is none to
     /// reach (no recording, past its end, or taken over).
     #[wasm_bindgen(js_name = replayEnd)]
+    #[must_use]
     pub fn replay_end(&self) -> f64 {
         #[expect(
             clippy::cast_precision_loss,
@@ -367,27 +369,35 @@ impl Formica {
     }
 
     /// Whether recorded inputs are still being replayed.
+    #[must_use]
     pub fn replaying(&self) -> bool {
         self.session.replaying()
     }
 
     /// Simulated seconds.
+    #[must_use]
     pub fn time(&self) -> f64 {
         self.session.sim().time()
     }
 
     /// Steps taken.
-    #[allow(clippy::cast_precision_loss)]
+    #[expect(
+        clippy::cast_precision_loss,
+        reason = "counts and indices stay far below 2^52"
+    )]
+    #[must_use]
     pub fn steps(&self) -> f64 {
         self.session.sim().step_count() as f64
     }
 
     /// The fixed time step, s.
+    #[must_use]
     pub fn dt(&self) -> f64 {
         self.session.config().dt
     }
 
     /// Total energy.
+    #[must_use]
     pub fn energy(&self) -> f64 {
         self.session.sim().energy()
     }
@@ -404,29 +414,34 @@ impl Formica {
 
     /// Robots following the track log now.
     #[wasm_bindgen(js_name = trackingCount)]
+    #[must_use]
     pub fn tracking_count(&self) -> u32 {
         self.view.tracking.iter().sum()
     }
 
     /// FNV-1a 64 of every position at every step, as 16 hex digits — the same
     /// number `formica run` prints for the same scenario and inputs.
+    #[must_use]
     pub fn hash(&self) -> String {
         format!("{:016x}", self.session.hash())
     }
 
     /// World width in metres.
     #[wasm_bindgen(js_name = worldWidth)]
+    #[must_use]
     pub fn world_width(&self) -> f64 {
         self.session.sim().grid().size().x
     }
 
     /// World height in metres.
     #[wasm_bindgen(js_name = worldHeight)]
+    #[must_use]
     pub fn world_height(&self) -> f64 {
         self.session.sim().grid().size().y
     }
 
     /// Scenario name.
+    #[must_use]
     pub fn name(&self) -> String {
         self.session.config().name.clone()
     }
@@ -435,9 +450,13 @@ impl Formica {
     /// `[ptr, len]` pairs in the order of [`Formica::layout_names`]. JS makes
     /// `Float32Array`/`Uint32Array` views over `memory.buffer` from them, and
     /// makes them again when the memory grows.
+    #[must_use]
     pub fn layout(&self) -> Vec<u32> {
         let v = &self.view;
-        #[allow(clippy::cast_possible_truncation)]
+        #[expect(
+            clippy::cast_possible_truncation,
+            reason = "the value fits the narrower type here"
+        )]
         let entry = |ptr: *const u8, len: usize| [ptr as usize as u32, len as u32];
         let f = |x: &Vec<f32>| entry(x.as_ptr().cast(), x.len());
         let u = |x: &Vec<u32>| entry(x.as_ptr().cast(), x.len());

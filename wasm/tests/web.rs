@@ -2,7 +2,10 @@
 //! presets, stepping, parameters, painting, share links, and the golden
 //! trajectory hash of the native determinism test, which must come out the
 //! same in the browser.
-#![allow(clippy::expect_used, clippy::unwrap_used)] // tests: a failed expectation is a failed test
+#![expect(
+    clippy::expect_used,
+    reason = "tests: a failed expectation is a failed test"
+)]
 
 use formica_wasm::Formica;
 use wasm_bindgen_test::{wasm_bindgen_test, wasm_bindgen_test_configure};
@@ -61,7 +64,7 @@ fn views_over_memory_hold_the_bodies() {
 fn params_round_trip_and_bad_params_are_refused() {
     let mut f = Formica::from_preset("test8").expect("preset");
     let params = f.params().expect("params");
-    if let Err(e) = f.set_params(params) {
+    if let Err(e) = f.set_params(&params) {
         let e: js_sys::Error = wasm_bindgen::JsValue::from(e).into();
         panic!(
             "the same params must be valid: {}",
@@ -69,11 +72,11 @@ fn params_round_trip_and_bad_params_are_refused() {
         );
     }
     let bad = js_sys::JSON::parse(r#"{"robot": {"radius": -1}}"#).expect("json");
-    assert!(f.set_params(bad).is_err(), "negative radius");
+    assert!(f.set_params(&bad).is_err(), "negative radius");
     let unknown = js_sys::JSON::parse(r#"{"robot": {"wheels": 3}}"#).expect("json");
-    assert!(f.set_params(unknown).is_err(), "unknown key");
+    assert!(f.set_params(&unknown).is_err(), "unknown key");
     let ok = js_sys::JSON::parse(r#"{"robot": {"kappa": 3.5}}"#).expect("json");
-    f.set_params(ok)
+    f.set_params(&ok)
         .expect("partial params take defaults for the rest");
 }
 

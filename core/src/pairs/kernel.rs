@@ -12,6 +12,10 @@
 //! `j`'s slot at once.
 //! Both orders are fixed by the indices alone, so the sums have the same bits
 //! on every backend and every lane width.
+#![expect(
+    clippy::inline_always,
+    reason = "lane operations must inline into the function compiled with the lanes' target feature, or each would be a call through a frame without it"
+)]
 
 use super::lanes::Lanes;
 use super::{PairInput, PairOutput, PairParams, RowParams, Shape};
@@ -156,14 +160,14 @@ pub(crate) fn accumulate<L: Lanes, P: Partners>(
 ) {
     match (params.shape, params.bump) {
         (Shape::Spring, false) => {
-            by_breaking::<L, P, Spring, false>(t, partners, input, params, out)
+            by_breaking::<L, P, Spring, false>(t, partners, input, params, out);
         }
         (Shape::Spring, true) => by_breaking::<L, P, Spring, true>(t, partners, input, params, out),
         (Shape::Constant, false) => {
-            by_breaking::<L, P, Constant, false>(t, partners, input, params, out)
+            by_breaking::<L, P, Constant, false>(t, partners, input, params, out);
         }
         (Shape::Constant, true) => {
-            by_breaking::<L, P, Constant, true>(t, partners, input, params, out)
+            by_breaking::<L, P, Constant, true>(t, partners, input, params, out);
         }
         (Shape::Log, false) => by_breaking::<L, P, Log, false>(t, partners, input, params, out),
         (Shape::Log, true) => by_breaking::<L, P, Log, true>(t, partners, input, params, out),
@@ -260,10 +264,10 @@ fn rows<L: Lanes, P: Partners, S: ShapeFn, const BUMP: bool, const BREAKING: boo
             set: L::splat(t, input.set[i]),
             rx: L::splat(t, input.rx[i]),
             ry: L::splat(t, input.ry[i]),
-            keeps_all: if input.judges[i] != 0.0 {
-                zero
-            } else {
+            keeps_all: if input.judges[i] == 0.0 {
                 k.true_mask
+            } else {
+                zero
             },
             acc_x: zero,
             acc_y: zero,

@@ -6,6 +6,10 @@
 //! bitwise select; no FMA, no approximate reciprocal — so one scenario gives
 //! the same bits whether eight lanes are one AVX vector, two SSE2 or wasm
 //! SIMD128 vectors, or eight scalars.
+#![expect(
+    clippy::inline_always,
+    reason = "lane operations must inline into the function compiled with the lanes' target feature, or each would be a call through a frame without it"
+)]
 
 /// Eight `f32` lanes and their masks (a mask is a lane value with all bits set or clear).
 pub(crate) trait Lanes: Copy {

@@ -1,6 +1,10 @@
 //! Robot–robot forces: the all-pairs pass over flat `f32` lanes, its
 //! backends (AVX, SSE2, wasm SIMD128, portable scalars) chosen at run time,
 //! and a straightforward scalar baseline to measure them against.
+#![expect(
+    clippy::inline_always,
+    reason = "lane operations must inline into the function compiled with the lanes' target feature, or each would be a call through a frame without it"
+)]
 
 mod kernel;
 mod lanes;

@@ -2,6 +2,14 @@
 //! when the module is built with `-C target-feature=+simd128`.
 #![cfg(target_feature = "simd128")]
 #![expect(unsafe_code, reason = "v128 loads and stores within checked slices")]
+#![expect(
+    clippy::cast_ptr_alignment,
+    reason = "wasm's v128.load and v128.store take any alignment"
+)]
+#![expect(
+    clippy::inline_always,
+    reason = "lane operations must inline into the function compiled with the lanes' target feature, or each would be a call through a frame without it"
+)]
 
 use core::arch::wasm32::{
     f32x4_add, f32x4_div, f32x4_eq, f32x4_le, f32x4_lt, f32x4_mul, f32x4_splat, f32x4_sqrt,

@@ -4,6 +4,10 @@
     unsafe_code,
     reason = "core::arch intrinsics: unaligned loads and stores within checked slices, and AVX only after run-time detection"
 )]
+#![expect(
+    clippy::inline_always,
+    reason = "lane operations must inline into the function compiled with the lanes' target feature, or each would be a call through a frame without it"
+)]
 
 use core::arch::x86_64::{
     __m128, __m256, _mm256_add_ps, _mm256_and_ps, _mm256_blendv_ps, _mm256_cmp_ps, _mm256_div_ps,

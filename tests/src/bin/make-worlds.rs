@@ -14,7 +14,11 @@ struct World {
 
 impl World {
     fn new(width_m: f64, height_m: f64) -> Self {
-        #[allow(clippy::cast_possible_truncation, clippy::cast_sign_loss)]
+        #[expect(
+            clippy::cast_possible_truncation,
+            clippy::cast_sign_loss,
+            reason = "the value fits the narrower type here; the value is not negative here"
+        )]
         let (w, h) = (
             (width_m / MPP).round() as u32,
             (height_m / MPP).round() as u32,
@@ -28,14 +32,21 @@ impl World {
 
     fn put(&mut self, col: i64, row: i64, c: [u8; 3]) {
         if col >= 0 && row >= 0 && col < i64::from(self.w) && row < i64::from(self.h) {
-            #[allow(clippy::cast_sign_loss, clippy::cast_possible_truncation)]
+            #[expect(
+                clippy::cast_sign_loss,
+                clippy::cast_possible_truncation,
+                reason = "the value is not negative here; the value fits the narrower type here"
+            )]
             let i = ((row as u32 * self.w + col as u32) * 4) as usize;
             self.px[i..i + 3].copy_from_slice(&c);
         }
     }
 
     /// (col, row) of world point (x, y).
-    #[allow(clippy::cast_possible_truncation)]
+    #[expect(
+        clippy::cast_possible_truncation,
+        reason = "the value fits the narrower type here"
+    )]
     fn pixel(&self, x: f64, y: f64) -> (i64, i64) {
         (
             (x / MPP).floor() as i64,
@@ -60,7 +71,10 @@ impl World {
         let (c1, r0) = self.pixel(cx + radius, cy + radius);
         for r in r0..=r1 {
             for c in c0..=c1 {
-                #[allow(clippy::cast_precision_loss)]
+                #[expect(
+                    clippy::cast_precision_loss,
+                    reason = "counts and indices stay far below 2^52"
+                )]
                 let (x, y) = (
                     (c as f64 + 0.5) * MPP,
                     (f64::from(self.h) - r as f64 - 0.5) * MPP,
@@ -92,12 +106,20 @@ impl World {
 
     /// `n` robots on a jittered grid of `spacing` around (cx, cy), skipping the centre.
     fn cloud(&mut self, cx: f64, cy: f64, n: usize, spacing: f64, colour: [u8; 3]) {
+        #[expect(
+            clippy::cast_precision_loss,
+            clippy::cast_possible_truncation,
+            reason = "robot counts of a few thousand"
+        )]
         let side = (n as f64).sqrt().ceil() as i64 + 1;
         let mut placed = 0;
         let mut k: u64 = 12345;
         'outer: for j in 0..side {
             for i in 0..side {
-                #[allow(clippy::cast_precision_loss)]
+                #[expect(
+                    clippy::cast_precision_loss,
+                    reason = "counts and indices stay far below 2^52"
+                )]
                 let (gx, gy) = (
                     (i as f64 - (side - 1) as f64 / 2.0) * spacing,
                     (j as f64 - (side - 1) as f64 / 2.0) * spacing,
@@ -109,9 +131,15 @@ impl World {
                 k = k
                     .wrapping_mul(6_364_136_223_846_793_005)
                     .wrapping_add(1_442_695_040_888_963_407);
-                #[allow(clippy::cast_precision_loss)]
+                #[expect(
+                    clippy::cast_precision_loss,
+                    reason = "counts and indices stay far below 2^52"
+                )]
                 let jx = ((k >> 33) % 1000) as f64 / 1000.0 - 0.5;
-                #[allow(clippy::cast_precision_loss)]
+                #[expect(
+                    clippy::cast_precision_loss,
+                    reason = "counts and indices stay far below 2^52"
+                )]
                 let jy = ((k >> 13) % 1000) as f64 / 1000.0 - 0.5;
                 self.body(
                     cx + gx + 0.3 * spacing * jx,
@@ -151,6 +179,10 @@ fn main() -> std::process::ExitCode {
     }
 }
 
+#[expect(
+    clippy::too_many_lines,
+    reason = "one block per world, read top to bottom"
+)]
 fn make(dir: &Path) -> Result<(), String> {
     // Test 1 / Fig. 5.1: equilibria of 3, 4, 5 and 16 robots.
     for (n, size) in [(3usize, 30.0), (4, 30.0), (5, 30.0), (16, 40.0)] {
@@ -214,7 +246,6 @@ fn make(dir: &Path) -> Result<(), String> {
         // The group leader first (scan order: topmost pixel), then six members.
         w.body(cx, cy + 3.0, colour);
         for m in 0..6 {
-            #[allow(clippy::cast_precision_loss)]
             let a = f64::from(m) * std::f64::consts::PI / 3.0;
             w.body(cx + 2.0 * a.cos(), cy + 2.0 * a.sin() - 0.5, colour);
         }
@@ -337,7 +368,6 @@ fn trap_world(
 
 /// A one-pixel wall around the world.
 fn border(w: &mut World) {
-    #[allow(clippy::cast_precision_loss)]
     let (wm, hm) = (f64::from(w.w) * MPP, f64::from(w.h) * MPP);
     w.rect(0.0, 0.0, wm, 0.2);
     w.rect(0.0, hm - 0.2, wm, hm);

@@ -1,5 +1,4 @@
 //! Helpers shared by the integration tests: loading the thesis scenarios of `worlds/`.
-#![allow(clippy::expect_used, clippy::unwrap_used)] // tests: a failed expectation is a failed test
 #![allow(dead_code)]
 
 use std::path::PathBuf;
