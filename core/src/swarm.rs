@@ -17,6 +17,19 @@ const SPACING: f64 = 1.0;
 /// Free margin round the lattice, metres.
 const MARGIN: f64 = 12.0;
 
+/// Refuses a robot count over [`crate::limits::MAX_ROBOTS`] before anything is
+/// built for it, with the words of [`crate::error::BuildError::TooManyRobots`].
+///
+/// # Errors
+/// More robots than the limit.
+pub fn check_count(n: usize) -> Result<(), crate::error::BuildError> {
+    let limit = crate::limits::MAX_ROBOTS;
+    if n > limit {
+        return Err(crate::error::BuildError::TooManyRobots { count: n, limit });
+    }
+    Ok(())
+}
+
 /// The bench world: `n` robots on a jittered square lattice, the leader at its
 /// centre, and with sensors on a ring of square obstacles inside it.
 #[must_use]

@@ -111,6 +111,8 @@ pub fn bench(args: &BenchArgs) -> Result<BenchReport, String> {
             args.d1
         ));
     }
+    // Before a placement is made for each: `--robots 1000000000` must not allocate first.
+    swarm::check_count(args.robots).map_err(|e| e.to_string())?;
     let (world, extent) = swarm::world(args.robots, sensors, args.seed);
     let config = swarm::config(args.d1, sensors);
     let mut sim = Simulation::new(&config, world).map_err(|e| e.to_string())?;

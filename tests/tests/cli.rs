@@ -383,6 +383,9 @@ fn bench_reports_its_swarm_in_json() {
         "off",
     ]);
     assert_bad_input(&out, "250001 robots", "at most 250000");
+    // Refused before a placement is made for each, so this is no allocation abort.
+    let out = formica(&["bench", "--robots", "1000000000000", "--steps", "1"]);
+    assert_bad_input(&out, "1000000000000 robots", "at most 250000");
 }
 
 /// A link whose world holds more robots than the core accepts is refused

@@ -27,6 +27,7 @@ impl SwarmBench {
             )));
         }
         let n = usize::try_from(robots).map_err(|e| JsError::new(&e.to_string()))?;
+        swarm::check_count(n).map_err(|e| JsError::new(&e.to_string()))?;
         let (world, extent) = swarm::world(n, sensors, u64::from(seed));
         let sim = Simulation::new(&swarm::config(d1, sensors), world)
             .map_err(|e| JsError::new(&e.to_string()))?;
