@@ -1,9 +1,11 @@
 // Formica's page: wires the DOM to the wasm handle. All the model, the drawing
 // and the share format live in Rust; this file only routes input and output.
 
-import init, { Formica, presets, defaultParams, paramChoices } from './pkg/formica_wasm.js';
+import init, { Formica, Tool, Overlay, presets, defaultParams, paramChoices } from './pkg/formica_wasm.js';
 import { Driver } from './input.js';
 import { buildParams } from './params.js';
+import { showInspection } from './inspector.js';
+import { download, fitPlots, Recorder } from './plots.js';
 
 const $ = (id) => document.getElementById(id);
 const canvas = $('world');
@@ -12,13 +14,37 @@ const query = new URLSearchParams(location.search);
 const embed = query.get('embed') === '1';
 if (embed) document.body.classList.add('embed');
 
+// Overlays by the names links and embeds use (`overlays=links,potential`).
+const OVERLAYS = {
+  links: Overlay.Links, rays: Overlay.Rays, repulsion: Overlay.Repulsion, trails: Overlay.Trails,
+  tracklog: Overlay.TrackLog, potential: Overlay.Potential, forces: Overlay.Forces, scale: Overlay.ScaleBar,
+};
+const DEFAULT_OVERLAYS = Overlay.Links | Overlay.Trails | Overlay.ScaleBar;
+/** The overlay bits of a comma list of names; unknown names are reported, not fatal. */
+function parseOverlays(text, unknown) {
+  let bits = 0;
+  for (const name of text.split(',').map((n) => n.trim().toLowerCase()).filter(Boolean)) {
+    if (name in OVERLAYS) bits |= OVERLAYS[name]; else unknown.push(name);
+  }
+  return bits;
+}
+const overlayNames = (bits) => Object.entries(OVERLAYS).filter(([, b]) => bits & b).map(([n]) => n).join(',');
+// The page's tools: radio values to the module's Tool enum (Pan is the page's own).
+const TOOLS = {
+  drive: Tool.Drive, obstacle: Tool.Obstacle, erase: Tool.Erase, leader: Tool.Leader,
+  robot: Tool.Robot, differential: Tool.Differential, remove: Tool.Remove, inspect: Tool.Inspect,
+};
+const RESTARTS = new Set(['leader', 'robot', 'differential', 'remove']);
+// Sections an embed may show (`controls=run,plots`); an embed shows the run controls alone by default.
+const SECTIONS = ['run', 'tools', 'overlays', 'share', 'params', 'plots', 'inspector', 'view'];
+
 let wasm;            // the module's exports (for memory)
 let sim = null;      // the Formica handle
 let playing = false;
 let speed = 1;
 let carry = 0;       // simulated seconds owed to the clock
 let lastTime = null;
-let overlays = 1 | 8;
+let overlays = DEFAULT_OVERLAYS;
 let views = null;    // typed arrays over wasm memory
 let choices = {};
 let leaderSpeed = 1; // m/s, the [leader] speed in force
@@ -54,11 +80,14 @@ function stateViews() {
   return views;
 }
 
-function toWorld(event) {
+/** Canvas pixels of a pointer event (the canvas is scaled by CSS and the device ratio). */
+function canvasPx(event) {
   const r = canvas.getBoundingClientRect();
-  const x = (event.clientX - r.left) / r.width * sim.worldWidth();
-  const y = (1 - (event.clientY - r.top) / r.height) * sim.worldHeight();
-  return [x, y];
+  return [(event.clientX - r.left) * canvas.width / r.width, (event.clientY - r.top) * canvas.height / r.height];
+}
+function toWorld(event) {
+  const [px, py] = canvasPx(event);
+  return Array.from(sim.toWorld(px, py));
 }
 const driver = new Driver(toWorld);
 
@@ -117,15 +146,15 @@ function syncPanel() {
 const DEFAULT_PRESET = 'test11';
 
 function loadPreset(name) {
-  let p = presets().find(([n]) => n === name);
+  let p = presets().find((q) => q.name === name);
   const unknown = !p;
-  if (unknown) p = presets().find(([n]) => n === DEFAULT_PRESET);
+  if (unknown) p = presets().find((q) => q.name === DEFAULT_PRESET);
   try {
-    adopt(Formica.fromPreset(p[0]), `${p[2]} · ${p[1]}`);
-    $('preset').value = p[0];
+    adopt(Formica.fromPreset(p.name), `${p.figure} · ${p.title}`);
+    $('preset').value = p.name;
     $('preset-params').disabled = false;
   } catch (e) { showError(e); }
-  if (unknown) showError(`There is no preset called “${name}”; showing ${p[1]} instead.`);
+  if (unknown) showError(`There is no preset called “${name}”; showing ${p.title} instead.`);
 }
 
 function readouts() {
@@ -139,6 +168,17 @@ function readouts() {
   $('r-hash').textContent = sim.hash();
   $('replay-note').hidden = !sim.replaying();
   $('play').textContent = playing ? '❚❚ Pause' : '▶ Play';
+  $('zoom-level').textContent = `×${sim.zoom().toFixed(sim.zoom() < 10 ? 1 : 0)}`;
+  try { showInspection($('inspector'), sim.inspection()); } catch (e) { showError(e); }
+  drawPlots();
+}
+
+/** The live plots, when their panel shows. */
+function drawPlots() {
+  const plots = $('plots');
+  if (plots.offsetParent === null) return;
+  fitPlots(plots);
+  try { sim.drawPlots(plots); } catch (e) { showError(e); }
 }
 
 function render(now) {
@@ -174,6 +214,7 @@ function frame(now) {
   const elapsed = lastTime === null ? 0 : Math.min(0.1, (now - lastTime) / 1000);
   if (elapsed > 0) perf.fps = smooth(perf.fps, 1 / elapsed);
   lastTime = now;
+  if (driver.target) sim.setDragTarget(driver.target[0], driver.target[1]); else sim.clearDragTarget();
   if (playing) {
     const v = stateViews();
     const cmd = driver.command([v.center[0], v.center[1]], leaderSpeed);
@@ -207,29 +248,103 @@ function frame(now) {
   }
 }
 
-// Pointer: drive or paint, by tool. Pointer Events cover mouse, touch and pen.
+// Pointer: drive, paint, inspect or pan, by tool; two fingers pinch to zoom
+// and pan; the wheel zooms about the pointer. Pointer Events cover mouse,
+// touch and pen.
 let painting = false;
-const tool = () => document.querySelector('input[name=tool]:checked').value;
+let panning = null;          // the last canvas point of a pan drag
+const pointers = new Map();  // active pointers: id → canvas point
+let pinch = null;            // { distance, mid } of the last two-finger frame
+const toolName = () => document.querySelector('input[name=tool]:checked').value;
 const brush = () => Number($('brush').value);
 function paintAt(e) {
   const [x, y] = toWorld(e);
-  try { sim.paint(tool(), x, y, brush()); views = null; } catch (err) { showError(err); }
+  const name = toolName();
+  try {
+    sim.paint(TOOLS[name], x, y, brush());
+    views = null;
+    if (RESTARTS.has(name)) {
+      playing = false;
+      notice('Placing or removing a body restarted the run from the edited world (step 0).');
+    }
+  } catch (err) { showError(err); }
 }
+function notice(text) {
+  $('notice').textContent = text;
+  $('notice').hidden = false;
+  announce(text);
+  clearTimeout(notice.timer);
+  notice.timer = setTimeout(() => { $('notice').hidden = true; }, 6000);
+}
+function select(e) {
+  const [x, y] = toWorld(e);
+  const i = sim.selectAt(x, y);
+  announce(i >= 0 ? `Robot ${i + 1} selected: its forces are drawn on the world and listed in the inspector.` : 'No robot there: selection cleared.');
+  readouts();
+}
+const twoFingers = () => {
+  const [a, b] = [...pointers.values()];
+  return { distance: Math.hypot(a[0] - b[0], a[1] - b[1]), mid: [(a[0] + b[0]) / 2, (a[1] + b[1]) / 2] };
+};
 canvas.addEventListener('pointerdown', (e) => {
   canvas.focus();
   canvas.setPointerCapture(e.pointerId);
-  if (tool() === 'drive') { driver.dragTo(e); if (!playing) { playing = true; } return; }
+  pointers.set(e.pointerId, canvasPx(e));
+  if (pointers.size === 2) {
+    // A second finger: pinch and pan, nothing else.
+    driver.release(); painting = false; panning = null;
+    pinch = twoFingers();
+    return;
+  }
+  if (pointers.size > 2) return;
+  const name = toolName();
+  if (name === 'pan' || e.button === 1 || e.shiftKey) { panning = canvasPx(e); e.preventDefault(); return; }
+  if (name === 'inspect') { select(e); render(); return; }
+  if (name === 'drive') { driver.dragTo(e); if (!playing) { playing = true; } return; }
   painting = true;
   paintAt(e);
   render();
 });
 canvas.addEventListener('pointermove', (e) => {
-  if (tool() === 'drive') { if (driver.target) driver.dragTo(e); return; }
-  if (painting && (tool() === 'obstacle' || tool() === 'erase')) { paintAt(e); render(); }
+  if (!pointers.has(e.pointerId)) return;
+  pointers.set(e.pointerId, canvasPx(e));
+  if (pinch && pointers.size === 2) {
+    const now = twoFingers();
+    if (pinch.distance > 0) sim.zoomAt(now.mid[0], now.mid[1], now.distance / pinch.distance);
+    sim.panBy(now.mid[0] - pinch.mid[0], now.mid[1] - pinch.mid[1]);
+    pinch = now;
+    render();
+    return;
+  }
+  if (panning) {
+    const p = canvasPx(e);
+    sim.panBy(p[0] - panning[0], p[1] - panning[1]);
+    panning = p;
+    render();
+    return;
+  }
+  const name = toolName();
+  if (name === 'drive') { if (driver.target) driver.dragTo(e); return; }
+  if (painting && (name === 'obstacle' || name === 'erase')) { paintAt(e); render(); }
 });
-const up = () => { driver.release(); painting = false; };
+const up = (e) => {
+  pointers.delete(e.pointerId);
+  if (pointers.size < 2) pinch = null;
+  if (pointers.size === 0) { driver.release(); painting = false; panning = null; }
+};
 canvas.addEventListener('pointerup', up);
 canvas.addEventListener('pointercancel', up);
+canvas.addEventListener('wheel', (e) => {
+  e.preventDefault();
+  const [px, py] = canvasPx(e);
+  sim.zoomAt(px, py, Math.exp(-e.deltaY * 0.0015));
+  render();
+}, { passive: false });
+canvas.addEventListener('contextmenu', (e) => { if (toolName() === 'pan') e.preventDefault(); });
+const zoomCentre = (factor) => { sim.zoomAt(canvas.width / 2, canvas.height / 2, factor); render(); };
+$('zoom-in').onclick = () => zoomCentre(1.5);
+$('zoom-out').onclick = () => zoomCentre(1 / 1.5);
+$('zoom-fit').onclick = () => { sim.resetView(); render(); };
 
 // Files: upload by picker or drag-and-drop; download the world as PNG.
 async function loadFile(file) {
@@ -247,12 +362,7 @@ canvas.addEventListener('dragover', (e) => e.preventDefault());
 canvas.addEventListener('drop', (e) => { e.preventDefault(); const f = e.dataTransfer.files[0]; if (f) loadFile(f); });
 $('download').onclick = () => {
   try {
-    const blob = new Blob([sim.worldPng()], { type: 'image/png' });
-    const a = document.createElement('a');
-    a.href = URL.createObjectURL(blob);
-    a.download = `${sim.name() || 'world'}.png`;
-    a.click();
-    setTimeout(() => URL.revokeObjectURL(a.href), 1000);
+    download(new Blob([sim.worldPng()], { type: 'image/png' }), `${sim.name() || 'world'}.png`);
   } catch (e) { showError(e); }
 };
 
@@ -271,12 +381,37 @@ $('step').onclick = () => { playing = false; sim.step(1); render(); };
 $('reset').onclick = () => { sim.rewind(); views = null; render(); };
 $('speed').onchange = (e) => { speed = Number(e.target.value); };
 $('brush').oninput = () => { $('brush-size').textContent = `${brush().toFixed(1)} m`; };
+/** Shows `bits` in the overlay checkboxes and draws with them. */
+function setOverlays(bits) {
+  overlays = bits;
+  for (const box of document.querySelectorAll('[data-overlay]')) box.checked = (bits & Number(box.dataset.overlay)) !== 0;
+  render();
+}
 for (const box of document.querySelectorAll('[data-overlay]')) {
   box.onchange = () => {
-    overlays = [...document.querySelectorAll('[data-overlay]')].reduce((s, b) => s | (b.checked ? Number(b.dataset.overlay) : 0), 0);
-    render();
+    setOverlays([...document.querySelectorAll('[data-overlay]')].reduce((s, b) => s | (b.checked ? Number(b.dataset.overlay) : 0), 0));
   };
 }
+
+// Plots: CSV and PNG of the history; WebM of the world.
+$('plots-csv').onclick = () => download(new Blob([sim.historyCsv()], { type: 'text/csv' }), `${sim.name() || 'run'}-history.csv`);
+$('plots-png').onclick = () => { drawPlots(); $('plots').toBlob((b) => download(b, `${sim.name() || 'run'}-plots.png`), 'image/png'); };
+const recorder = new Recorder(canvas);
+$('record').disabled = !Recorder.supported();
+$('record').onclick = async () => {
+  try {
+    if (!recorder.recording) {
+      recorder.start();
+      $('record').textContent = '■ Stop recording';
+      announce('Recording the world as WebM.');
+    } else {
+      const blob = await recorder.stop();
+      $('record').textContent = '● Record WebM';
+      download(blob, `${sim.name() || 'world'}.webm`);
+      announce(`Recording saved (${Math.round(blob.size / 1024)} KB).`);
+    }
+  } catch (e) { showError(e); }
+};
 $('preset-params').onclick = () => {
   try {
     sim.setParams(Formica.presetParams($('preset').value));
@@ -295,7 +430,9 @@ $('preset').onchange = (e) => {
 // Share: the whole scenario and the drive so far, in the URL fragment.
 $('copy-link').onclick = async () => {
   // The hash lets whoever opens the link check that the replay came out the same.
-  const url = `${location.origin}${location.pathname}${embed ? '?embed=1' : ''}#s=${sim.shareLink()}&h=${sim.hash()}`;
+  // It carries what is shown: the overlays and the inspected robot.
+  const inspected = sim.selected() >= 0 ? `&i=${sim.selected() + 1}` : '';
+  const url = `${location.origin}${location.pathname}${embed ? '?embed=1' : ''}#s=${sim.shareLink()}&h=${sim.hash()}&o=${overlayNames(overlays)}${inspected}`;
   $('link').value = url;
   history.replaceState(null, '', url);
   try {
@@ -307,10 +444,28 @@ $('copy-link').onclick = async () => {
   }
 };
 
+/** Shows only the sections an embed asks for (`controls=`). */
+function embedControls() {
+  const asked = (query.get('controls') ?? 'run').split(',').map((c) => c.trim()).filter(Boolean);
+  const unknown = asked.filter((c) => c !== 'none' && !SECTIONS.includes(c));
+  for (const name of SECTIONS) {
+    for (const el of document.querySelectorAll(`[data-section=${name}]`)) el.hidden = !asked.includes(name);
+  }
+  return unknown;
+}
+
+/** Robot `n` (1-based, as links and the panel count) selected, if it exists. */
+function inspectRobot(n, problems) {
+  const i = Number(n) - 1;
+  if (!Number.isInteger(i) || i < 0) { problems.push(`inspect=${n} is not a robot number`); return; }
+  sim.select(i);
+  if (sim.selected() !== i) problems.push(`there is no robot ${n} to inspect`);
+}
+
 async function boot() {
   wasm = await init();
   choices = paramChoices();
-  for (const [name, title, figure] of presets()) $('preset').add(new Option(`${title} (${figure})`, name));
+  for (const p of presets()) $('preset').add(new Option(`${p.title} (${p.figure})`, p.name));
   $('preset').add(new Option('Custom world (an upload or a link)', 'custom'));
   const fragment = new URLSearchParams(location.hash.slice(1));
   const hash = fragment.get('s') ?? '';
@@ -324,10 +479,28 @@ async function boot() {
       if (h && /^[0-9a-f]{16}$/.test(h)) linkCheck = { hash: h, end: sim.replayEnd() };
     } catch (e) { showError(`This link cannot be opened: ${e.message ?? e}`); }
   }
+  // What to show: the link's own choice, then the page address's, else the defaults.
+  const problems = [];
+  const shownOverlays = fragment.get('o') ?? query.get('overlays');
+  setOverlays(shownOverlays === null ? DEFAULT_OVERLAYS : parseOverlays(shownOverlays, problems));
+  const inspect = fragment.get('i') ?? query.get('inspect');
+  if (inspect !== null) inspectRobot(inspect, problems);
+  if (embed) problems.push(...embedControls().map((c) => `controls=${c} is not a section`));
+  if (problems.length) {
+    // Unknown names are reported, the rest of the page works.
+    const names = problems.filter((p) => !p.includes(' ')).map((n) => `“${n}”`);
+    const text = [...(names.length ? [`unknown overlay ${names.join(', ')}`] : []), ...problems.filter((p) => p.includes(' '))];
+    notice(`Ignored: ${text.join('; ')}.`);
+  }
   window.addEventListener('resize', () => { fitCanvas(); render(); });
   requestAnimationFrame(frame);
+  if (query.get('autoplay') === '1') setPlaying(true);
+  readouts();
   // For tests and the curious: the handle and its typed-array views.
-  window.formica = { get sim() { return sim; }, views: stateViews, get playing() { return playing; }, set playing(p) { playing = p; } };
+  window.formica = {
+    get sim() { return sim; }, views: stateViews, get playing() { return playing; }, set playing(p) { playing = p; },
+    get overlays() { return overlays; },
+  };
 }
 
 boot().catch(showError);

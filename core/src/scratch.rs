@@ -1,6 +1,7 @@
 //! Per-step buffers: what one stage computes and a later one reads, kept
 //! between steps so a step allocates nothing. After a step they hold that
-//! step's sensor readings, repulsions and control forces, for readouts.
+//! step's sensor readings, repulsions, force terms and control forces, for
+//! readouts and the inspector.
 
 use alloc::vec::Vec;
 use glam::DVec2;
@@ -29,6 +30,18 @@ pub struct Scratch {
     pub rep_y: Vec<f64>,
     /// The pair kernel's lanes.
     pub lanes: PairLanes,
+    /// The one-way link's force (to the leader, its attraction point or the group leader), x.
+    pub attr_x: Vec<f64>,
+    /// The one-way link's force, y.
+    pub attr_y: Vec<f64>,
+    /// Dissipation −κ q̇, x.
+    pub damp_x: Vec<f64>,
+    /// Dissipation, y.
+    pub damp_y: Vec<f64>,
+    /// Random force, x.
+    pub noise_x: Vec<f64>,
+    /// Random force, y.
+    pub noise_y: Vec<f64>,
     /// Total force before the clamp, x.
     pub fx: Vec<f64>,
     /// Total force before the clamp, y.
@@ -53,6 +66,12 @@ impl Scratch {
             &mut self.qvy,
             &mut self.rep_x,
             &mut self.rep_y,
+            &mut self.attr_x,
+            &mut self.attr_y,
+            &mut self.damp_x,
+            &mut self.damp_y,
+            &mut self.noise_x,
+            &mut self.noise_y,
             &mut self.fx,
             &mut self.fy,
             &mut self.ux,

@@ -12,6 +12,23 @@ use crate::hash::Fnv1a64;
 use crate::share::{Event, Shared};
 use crate::sim::Simulation;
 
+/// What a brush paints, in [`Session::paint_at`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Brush {
+    /// Obstacle pixels (a live input of the running world).
+    Obstacle,
+    /// Free pixels (a live input).
+    Erase,
+    /// Moves the leader (restarts the run).
+    Leader,
+    /// Places a holonomic robot (restarts the run).
+    Robot,
+    /// Places a differential-drive robot (restarts the run).
+    Differential,
+    /// Removes the robots under the brush (restarts the run).
+    Remove,
+}
+
 /// The simulation and its recording.
 #[derive(Clone, Debug)]
 pub struct Session {
@@ -257,6 +274,44 @@ impl Session {
         }
         map.paint_disc(col, row, radius, class);
         self.restart(self.config.clone(), map)
+    }
+
+    /// Paints with `brush` a disc of `radius` metres at world point `at`
+    /// (metres, y up): obstacles change the running world and are recorded;
+    /// bodies restart the run from the edited world. A body brush places one
+    /// body (a one-pixel blob) whatever the radius; removing takes at least
+    /// one pixel.
+    ///
+    /// # Errors
+    /// An edit that leaves no valid world — removing the leader, two bodies
+    /// in one blob, a robot in a wall — in words; nothing changes then.
+    pub fn paint_at(&mut self, brush: Brush, at: DVec2, radius: f64) -> Result<(), String> {
+        let s = self.config.meters_per_pixel;
+        let (col, row) = (at.x / s, f64::from(self.map.height()) - at.y / s);
+        let r = radius / s;
+        if !(col.is_finite() && row.is_finite() && r.is_finite()) {
+            return Err(String::from("a brush needs a finite point and radius"));
+        }
+        let class = match brush {
+            Brush::Obstacle | Brush::Erase => {
+                self.paint(col, row, r, brush == Brush::Obstacle);
+                return Ok(());
+            }
+            Brush::Leader => PixelClass::Leader,
+            Brush::Robot => PixelClass::Robot,
+            Brush::Differential => PixelClass::Differential,
+            Brush::Remove => PixelClass::Free,
+        };
+        let r = if class == PixelClass::Free { r.max(1.0) } else { 0.5 };
+        self.edit_bodies(col, row, r, class).map_err(|e| {
+            // The bitmap's own words ("paint one red pixel") are for files;
+            // here the leader is moved, never removed.
+            if e.starts_with("no leader") {
+                String::from("the world needs its leader: move it with the leader tool instead of removing it")
+            } else {
+                e
+            }
+        })
     }
 
     /// Starts over from `map` and `config`, with an empty recording.

@@ -58,6 +58,15 @@ impl Robot {
     }
 }
 
+/// The energy of a formation, split.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Energy {
+    /// Σ ½ m |q̇|² over the robots' control points.
+    pub kinetic: f64,
+    /// Every link's potential, each pair once.
+    pub potential: f64,
+}
+
 /// The formation in its world.
 #[derive(Clone, Debug)]
 pub struct Simulation {
@@ -165,6 +174,11 @@ impl Simulation {
     #[must_use]
     pub fn grid(&self) -> &ObstacleGrid {
         &self.grid
+    }
+
+    /// The obstacle tiles derived from the grid.
+    pub(crate) fn tiles(&self) -> &ObstacleTiles {
+        &self.tiles
     }
 
     /// Marks or clears obstacle pixel (col, row) of the running world
@@ -397,9 +411,18 @@ impl Simulation {
     }
 
     /// Total energy E = Σ ½ m |q̇|² + Σ pair V + Σ leader-link V (pairs once),
-    /// with the links' own parameters (not the tracking ones). O(N²) in the pairs.
+    /// with the links' own parameters (not the tracking ones): the Lyapunov
+    /// function of sec. 2.3. O(N²) in the pairs up to
+    /// [`crate::cells::ALL_PAIRS_UP_TO`] robots, O(N) beyond.
     #[must_use]
     pub fn energy(&self) -> f64 {
+        let e = self.energy_parts();
+        e.kinetic + e.potential
+    }
+
+    /// [`Self::energy`]'s kinetic and potential parts.
+    #[must_use]
+    pub fn energy_parts(&self) -> Energy {
         let m = self.params.config.robot.mass;
         let s = &self.scratch;
         let t = &self.params.topology;
@@ -426,7 +449,10 @@ impl Simulation {
         } else {
             pairs = self.pair_energy_by_cells();
         }
-        kinetic + links + pairs
+        Energy {
+            kinetic,
+            potential: links + pairs,
+        }
     }
 
     /// The pair energy of a large formation in O(N): the pairs the cell list

@@ -365,10 +365,18 @@ pub fn base_forces(p: &Params, s: &mut State, scratch: &mut Scratch) {
     // Eq. 3.4 writes −F_rep, but F_rep of eq. 3.3 already points away from the
     // obstacle (ê = θ ± π): obstacles must repel, so F_rep is added here.
     for i in 0..s.robots.len() {
-        let mut f = DVec2::new(scratch.rep_x[i], scratch.rep_y[i])
-            - rc.kappa * DVec2::new(scratch.qvx[i], scratch.qvy[i]);
+        // Each term is kept for the inspector; the sum is formed in the same
+        // order as ever (repulsion, dissipation, noise, link), so the bits of
+        // the total do not depend on the keeping.
+        let damp = -(rc.kappa * DVec2::new(scratch.qvx[i], scratch.qvy[i]));
+        let mut f = DVec2::new(scratch.rep_x[i], scratch.rep_y[i]) + damp;
+        let noise = if hi > lo {
+            DVec2::new(s.rng.uniform(lo, hi), s.rng.uniform(lo, hi))
+        } else {
+            DVec2::ZERO
+        };
         if hi > lo {
-            f += DVec2::new(s.rng.uniform(lo, hi), s.rng.uniform(lo, hi));
+            f += noise;
         }
         let base = p.topology.potential(p.topology.leader_class[i]);
         let potential = if s.robots.cap[i].is_leader() {
@@ -378,8 +386,12 @@ pub fn base_forces(p: &Params, s: &mut State, scratch: &mut Scratch) {
         };
         let q = DVec2::new(scratch.qx[i], scratch.qy[i]);
         let (dist, dir) = direction(q, attraction_point(p, s, scratch, i));
-        f -= potential.force(dist) * dir;
+        let attr = -(potential.force(dist) * dir);
+        f += attr;
         (scratch.fx[i], scratch.fy[i]) = (f.x, f.y);
+        (scratch.attr_x[i], scratch.attr_y[i]) = (attr.x, attr.y);
+        (scratch.damp_x[i], scratch.damp_y[i]) = (damp.x, damp.y);
+        (scratch.noise_x[i], scratch.noise_y[i]) = (noise.x, noise.y);
     }
 }
 

@@ -7,7 +7,7 @@
 use alloc::vec::Vec;
 
 use crate::body::Body;
-use crate::formation::LEADER;
+use crate::formation::{LinkClass, LEADER};
 use crate::sim::Simulation;
 
 /// What a body is, in [`View::body_kind`].
@@ -84,7 +84,11 @@ pub struct View {
 /// Which links a view lists.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum LinkSelection {
-    /// Every link while the formation has at most [`ALL_LINKS_UP_TO`] robots, else none.
+    /// Every link while the formation has at most [`ALL_LINKS_UP_TO`] robots;
+    /// beyond, the pair links between near neighbours (closer than
+    /// [`NEAR_LINK_FACTOR`] × d0) up to [`NEAR_LINKS_UP_TO`] robots, and the
+    /// one-way links up to [`ONE_WAY_LINKS_UP_TO`]: all N² lines would paint the
+    /// formation solid and say nothing.
     #[default]
     Auto,
     /// Every one-way link and every pair link (O(N²) pairs).
@@ -97,7 +101,13 @@ pub enum LinkSelection {
 
 /// The formation size up to which [`LinkSelection::Auto`] lists every pair
 /// link: beyond it the lines cover the world and the listing costs O(N²).
-pub const ALL_LINKS_UP_TO: usize = 300;
+pub const ALL_LINKS_UP_TO: usize = 100;
+/// Up to this many robots [`LinkSelection::Auto`] lists the one-way links.
+pub const ONE_WAY_LINKS_UP_TO: usize = 300;
+/// Up to this many robots [`LinkSelection::Auto`] lists near-neighbour pair links.
+pub const NEAR_LINKS_UP_TO: usize = 5000;
+/// A pair link counts as near below this many times its d0.
+pub const NEAR_LINK_FACTOR: f64 = 1.25;
 
 /// What a view holds besides the bodies.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -213,11 +223,12 @@ impl View {
     )]
     fn fill_links(&mut self, sim: &Simulation, selection: LinkSelection) {
         let n = sim.robot_count();
-        let (one_way, pairs) = match selection {
-            LinkSelection::Auto => (n <= ALL_LINKS_UP_TO, n <= ALL_LINKS_UP_TO),
-            LinkSelection::All => (true, true),
-            LinkSelection::OneWay => (true, false),
-            LinkSelection::None => (false, false),
+        let (one_way, pairs, near_only) = match selection {
+            LinkSelection::Auto if n <= ALL_LINKS_UP_TO => (true, true, false),
+            LinkSelection::Auto => (n <= ONE_WAY_LINKS_UP_TO, n <= NEAR_LINKS_UP_TO, true),
+            LinkSelection::All => (true, true, false),
+            LinkSelection::OneWay => (true, false, false),
+            LinkSelection::None => (false, false, false),
         };
         let t = sim.topology();
         if one_way {
@@ -234,6 +245,10 @@ impl View {
                     LinkState::OutOfRange
                 } as u32);
             }
+        }
+        if pairs && near_only {
+            self.fill_near_links(sim);
+            return;
         }
         if pairs {
             for i in 0..n {
@@ -252,6 +267,43 @@ impl View {
                     self.link_state.push(state as u32);
                 }
             }
+        }
+    }
+
+    /// The pair links shorter than [`NEAR_LINK_FACTOR`] × their d0, found with a cell list.
+    #[expect(
+        clippy::cast_possible_truncation,
+        reason = "body indices fit u32 (MAX_ROBOTS)"
+    )]
+    fn fill_near_links(&mut self, sim: &Simulation) {
+        let t = sim.topology();
+        let n = sim.robot_count();
+        let points: Vec<glam::DVec2> = (0..n).map(|i| sim.body_position(i + 1)).collect();
+        let near = [LinkClass::VehicleVehicle, LinkClass::GroupVehicle]
+            .map(|c| NEAR_LINK_FACTOR * t.potential(c).d0)
+            .into_iter()
+            .fold(0.0, f64::max);
+        let mut cells = crate::cells::CellList::default();
+        let mut found = Vec::new();
+        crate::cells::closest_pairs(&mut cells, &points, near, &mut |a, b, d| {
+            found.push((a, b, d));
+        });
+        found.sort_unstable_by_key(|&(a, b, _)| (a, b));
+        for (i, j, d) in found {
+            let Some(class) = t.pair(i, j) else { continue };
+            if d >= NEAR_LINK_FACTOR * t.potential(class).d0 {
+                continue;
+            }
+            self.link_ends.extend([(i + 1) as u32, (j + 1) as u32]);
+            self.link_class.push(class as u32);
+            let state = if d > t.potential(class).d1 {
+                LinkState::OutOfRange
+            } else if sim.drops_link(i, j) || sim.drops_link(j, i) {
+                LinkState::Broken
+            } else {
+                LinkState::Active
+            };
+            self.link_state.push(state as u32);
         }
     }
 

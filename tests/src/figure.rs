@@ -1,55 +1,164 @@
-//! Figures in the thesis' own style: obstacles black, robots and their tracks,
-//! vehicle–vehicle links blue, vehicle–leader links red, broken links dashed,
-//! the link to the current attraction point (CAP) yellow, sensor rays optional.
+//! Figures as PNG in the page's own style: the core's renderer
+//! (`formica_core::render`) decides what is drawn and in which colours;
+//! this file is its `tiny-skia` backend, an anti-aliased rasteriser over a
+//! pixmap. Figures carry no text (the painter's labels are skipped), so the
+//! scale bar stays off; the caption says the scale.
 
-use formica_core::config::parse_hex_color;
-use formica_core::formation::LinkClass;
+use formica_core::grid::ObstacleGrid;
+use formica_core::render::scene::{self, Scene};
+use formica_core::render::{layer, Align, Camera, Painter, PxRect, Rgba, Stroke};
 use formica_core::sim::Simulation;
-use formica_core::view::{BodyKind, LinkState, View};
-use formica_core::DVec2;
+use formica_core::view::View;
+use tiny_skia::{
+    FillRule, FilterQuality, IntSize, LineCap, LineJoin, Paint, PathBuilder, Pixmap, PixmapPaint,
+    StrokeDash, Transform,
+};
 
-use crate::raster::{Canvas, Colour};
 use crate::runner::Trajectory;
 
-const WHITE: Colour = [255, 255, 255, 255];
-const BLACK: Colour = [0, 0, 0, 255];
-const RED: Colour = [220, 20, 20, 255];
-const GREEN: Colour = [20, 170, 40, 255];
-const BLUE: Colour = [30, 60, 220, 255];
-const YELLOW: Colour = [235, 190, 0, 255];
-const TRACK: Colour = [60, 60, 60, 150];
-const LEADER_TRACK: Colour = [220, 20, 20, 170];
-const RAY: Colour = [150, 150, 150, 160];
-const RAY_HIT: Colour = [255, 120, 0, 220];
-const GOAL: Colour = [20, 170, 40, 200];
-const LEVEL2: Colour = [160, 0, 120, 255];
-
-/// What to draw besides the world and the robots.
+/// What to draw besides the world, the robots, their tracks and links.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct FigureOptions {
     /// Sensor rays of every body.
     pub rays: bool,
 }
 
-/// Maps world metres to figure pixels.
-struct Frame {
-    scale: f64,
-    height: f64,
-}
-
-impl Frame {
-    fn px(&self, p: DVec2) -> (f64, f64) {
-        (p.x * self.scale, self.height - p.y * self.scale)
-    }
-
-    fn pxf(&self, x: f32, y: f32) -> (f64, f64) {
-        self.px(DVec2::new(f64::from(x), f64::from(y)))
-    }
-}
-
 /// Figure pixels per bitmap pixel: the long side near 1200 pixels.
 fn zoom(width: u32, height: u32) -> f64 {
     (1200.0 / f64::from(width.max(height).max(1))).clamp(1.0, 16.0)
+}
+
+/// A premultiplied pixmap of straight RGBA pixels.
+fn pixmap_of(rgba: &[u8], width: u32, height: u32) -> Option<Pixmap> {
+    let mut data = Vec::with_capacity(rgba.len());
+    for p in rgba.chunks_exact(4) {
+        let c = tiny_skia::ColorU8::from_rgba(p[0], p[1], p[2], p[3]).premultiply();
+        data.extend_from_slice(&[c.red(), c.green(), c.blue(), c.alpha()]);
+    }
+    Pixmap::from_vec(data, IntSize::from_wh(width, height)?)
+}
+
+/// The obstacle pixels as an image: black, transparent elsewhere.
+fn obstacle_pixmap(grid: &ObstacleGrid) -> Option<Pixmap> {
+    let rgba: Vec<u8> = grid
+        .cells()
+        .iter()
+        .flat_map(|&o| if o { [0, 0, 0, 255] } else { [0, 0, 0, 0] })
+        .collect();
+    pixmap_of(&rgba, grid.width(), grid.height())
+}
+
+fn colour(c: Rgba) -> tiny_skia::Color {
+    let [r, g, b, a] = c.0;
+    tiny_skia::Color::from_rgba8(r, g, b, a)
+}
+
+fn paint(c: Rgba) -> Paint<'static> {
+    let mut p = Paint::default();
+    p.set_color(colour(c));
+    p.anti_alias = true;
+    p
+}
+
+/// The `tiny-skia` [`Painter`].
+struct SkiaPainter {
+    pixmap: Pixmap,
+    obstacles: Option<Pixmap>,
+    path: PathBuilder,
+}
+
+impl SkiaPainter {
+    fn draw_scaled(&mut self, image: &Pixmap, dest: PxRect, quality: FilterQuality) {
+        #[expect(clippy::cast_possible_truncation, reason = "pixel geometry in f32")]
+        let t = Transform::from_row(
+            (dest.w / f64::from(image.width())) as f32,
+            0.0,
+            0.0,
+            (dest.h / f64::from(image.height())) as f32,
+            dest.x as f32,
+            dest.y as f32,
+        );
+        let p = PixmapPaint {
+            quality,
+            ..PixmapPaint::default()
+        };
+        self.pixmap.draw_pixmap(0, 0, image.as_ref(), &p, t, None);
+    }
+}
+
+#[expect(clippy::cast_possible_truncation, reason = "tiny-skia draws in f32")]
+impl Painter for SkiaPainter {
+    fn clear(&mut self, c: Rgba) {
+        self.pixmap.fill(colour(c));
+    }
+
+    fn obstacles(&mut self, dest: PxRect) {
+        if let Some(o) = self.obstacles.take() {
+            self.draw_scaled(&o, dest, FilterQuality::Nearest);
+            self.obstacles = Some(o);
+        }
+    }
+
+    fn image(&mut self, rgba: &[u8], width: usize, height: usize, dest: PxRect, _gen: u64) {
+        let (Ok(w), Ok(h)) = (u32::try_from(width), u32::try_from(height)) else {
+            return;
+        };
+        if let Some(image) = pixmap_of(rgba, w, h) {
+            self.draw_scaled(&image, dest, FilterQuality::Bilinear);
+        }
+    }
+
+    fn begin_path(&mut self) {
+        self.path = PathBuilder::new();
+    }
+
+    fn move_to(&mut self, x: f64, y: f64) {
+        self.path.move_to(x as f32, y as f32);
+    }
+
+    fn line_to(&mut self, x: f64, y: f64) {
+        self.path.line_to(x as f32, y as f32);
+    }
+
+    fn close(&mut self) {
+        self.path.close();
+    }
+
+    fn circle(&mut self, x: f64, y: f64, r: f64) {
+        self.path.push_circle(x as f32, y as f32, r as f32);
+    }
+
+    fn rect(&mut self, x: f64, y: f64, w: f64, h: f64) {
+        if let Some(r) = tiny_skia::Rect::from_xywh(x as f32, y as f32, w as f32, h as f32) {
+            self.path.push_rect(r);
+        }
+    }
+
+    fn stroke(&mut self, s: &Stroke) {
+        let Some(path) = self.path.clone().finish() else {
+            return;
+        };
+        let stroke = tiny_skia::Stroke {
+            width: s.width as f32,
+            line_cap: LineCap::Round,
+            line_join: LineJoin::Round,
+            dash: s
+                .dash
+                .and_then(|[on, off]| StrokeDash::new(vec![on as f32, off as f32], 0.0)),
+            ..tiny_skia::Stroke::default()
+        };
+        self.pixmap
+            .stroke_path(&path, &paint(s.colour), &stroke, Transform::identity(), None);
+    }
+
+    fn fill(&mut self, c: Rgba) {
+        if let Some(path) = self.path.clone().finish() {
+            self.pixmap
+                .fill_path(&path, &paint(c), FillRule::Winding, Transform::identity(), None);
+        }
+    }
+
+    fn text(&mut self, _x: f64, _y: f64, _text: &str, _size: f64, _c: Rgba, _align: Align) {}
 }
 
 /// Draws `sim`'s current state over the tracks of `trajectory`.
@@ -64,145 +173,71 @@ pub fn render(
     #[expect(
         clippy::cast_possible_truncation,
         clippy::cast_sign_loss,
-        reason = "the value fits the narrower type here; the value is not negative here"
+        reason = "a figure's side is a small positive number of pixels"
     )]
     let (w, h) = (
         (f64::from(grid.width()) * z).round() as u32,
         (f64::from(grid.height()) * z).round() as u32,
     );
-    let mut canvas = Canvas::new(w, h, WHITE);
-    let frame = Frame {
-        scale: z / grid.meters_per_pixel(),
-        height: f64::from(h),
+    let Some(pixmap) = Pixmap::new(w.max(1), h.max(1)) else {
+        return image::RgbaImage::new(w, h);
     };
-    #[expect(
-        clippy::cast_possible_truncation,
-        clippy::cast_precision_loss,
-        reason = "the value fits the narrower type here; counts and indices stay far below 2^52"
-    )]
-    let edge = |i: usize| (i as f64 * z).round() as i64;
-    let gw = grid.width() as usize;
-    for (i, &obstacle) in grid.cells().iter().enumerate() {
-        if obstacle {
-            let (col, row) = (i % gw, i / gw);
-            canvas.fill_rect(edge(col), edge(row), edge(col + 1), edge(row + 1), BLACK);
-        }
-    }
-    if let Some(goal) = &sim.config().goal {
-        let c = frame.px(DVec2::new(goal.center[0], goal.center[1]));
-        canvas.circle(c, goal.radius * frame.scale, 2.0, GOAL);
-    }
+    let mut painter = SkiaPainter {
+        pixmap,
+        obstacles: obstacle_pixmap(grid),
+        path: PathBuilder::new(),
+    };
     let mut view = View::default();
     view.fill(sim);
-    let body_px = f64::from(view.radius) * frame.scale;
-    let line_w = (body_px / 4.0).clamp(1.0, 3.0);
-    for body in 0..trajectory.bodies {
-        let colour = if body == 0 { LEADER_TRACK } else { TRACK };
-        let mut last: Option<(f64, f64)> = None;
-        for (x, y) in trajectory.path(body) {
-            let p = frame.px(DVec2::new(x, y));
-            if let Some(q) = last {
-                // Skip sub-pixel steps: the line is the same, and drawing is faster.
-                if (p.0 - q.0).hypot(p.1 - q.1) < 1.5 {
-                    continue;
+    // Every frame of the run, skipping sub-pixel steps (the line is the same).
+    let min_step = 1.5 / (z / grid.meters_per_pixel());
+    #[expect(clippy::cast_possible_truncation, reason = "paths are drawn in f32")]
+    let paths: Vec<Vec<[f32; 2]>> = (0..trajectory.bodies)
+        .map(|b| {
+            let mut path: Vec<[f32; 2]> = Vec::new();
+            let mut last: Option<(f64, f64)> = None;
+            for (x, y) in trajectory.path(b) {
+                if last.is_none_or(|(lx, ly)| (x - lx).hypot(y - ly) >= min_step) {
+                    path.push([x as f32, y as f32]);
+                    last = Some((x, y));
                 }
-                canvas.line(q, p, 1.0, colour);
             }
-            last = Some(p);
-        }
-    }
-    if options.rays {
-        for (ray, hit) in view.ray_hit.iter().enumerate() {
-            let s = &view.ray_segment[ray * 4..ray * 4 + 4];
-            let colour = if *hit == 1 { RAY_HIT } else { RAY };
-            canvas.line(frame.pxf(s[0], s[1]), frame.pxf(s[2], s[3]), 1.0, colour);
-        }
-    }
-    draw_links(&mut canvas, &frame, &view, line_w);
-    let groups: Vec<[u8; 3]> = sim.config().hierarchy.as_ref().map_or_else(Vec::new, |h| {
+            path
+        })
+        .collect();
+    let groups: Vec<Rgba> = sim.config().hierarchy.as_ref().map_or_else(Vec::new, |h| {
         h.groups
             .iter()
-            .filter_map(|g| parse_hex_color(g).ok())
+            .filter_map(|g| formica_core::config::parse_hex_color(g).ok())
+            .map(|[r, g, b]| Rgba::rgb(r, g, b))
             .collect()
     });
-    draw_bodies(&mut canvas, &frame, &view, body_px, &groups);
-    canvas.image
-}
-
-fn draw_links(canvas: &mut Canvas, frame: &Frame, view: &View, width: f64) {
-    // Hundreds of links would paint the formation solid: fade them as they multiply.
-    #[allow(
-        clippy::cast_precision_loss,
-        clippy::cast_possible_truncation,
-        clippy::cast_sign_loss
-    )]
-    let alpha =
-        (200.0 * (60.0 / view.link_state.len().max(1) as f64).sqrt()).clamp(50.0, 200.0) as u8;
-    for (k, ends) in view.link_ends.chunks_exact(2).enumerate() {
-        let state = view.link_state[k];
-        if state == LinkState::OutOfRange as u32 {
-            continue;
-        }
-        let (a, b) = (ends[0] as usize, ends[1] as usize);
-        let class = view.link_class[k];
-        let pa = frame.pxf(view.control[2 * a], view.control[2 * a + 1]);
-        let (pb, colour) =
-            if class == LinkClass::VehicleLeader as u32 && b == 0 && view.tracking[a] == 1 {
-                (frame.pxf(view.cap[2 * a], view.cap[2 * a + 1]), YELLOW)
-            } else {
-                let colour = match class {
-                    c if c == LinkClass::VehicleVehicle as u32 => BLUE,
-                    c if c == LinkClass::VehicleLeader as u32 => RED,
-                    _ => LEVEL2,
-                };
-                (
-                    frame.pxf(view.control[2 * b], view.control[2 * b + 1]),
-                    colour,
-                )
-            };
-        let colour = [colour[0], colour[1], colour[2], alpha];
-        if state == LinkState::Broken as u32 {
-            canvas.dashed_line(pa, pb, width, colour, 6.0 * width, 4.0 * width);
-        } else {
-            canvas.line(pa, pb, width, colour);
-        }
+    let goal = sim.config().goal.as_ref().map(|g| {
+        (
+            formica_core::DVec2::new(g.center[0], g.center[1]),
+            g.radius,
+        )
+    });
+    let mut layers = layer::LINKS | layer::TRAILS;
+    if options.rays {
+        layers |= layer::RAYS;
     }
-}
-
-fn draw_bodies(canvas: &mut Canvas, frame: &Frame, view: &View, r: f64, groups: &[[u8; 3]]) {
-    // Leader last, on top.
-    for b in (1..view.bodies()).chain(core::iter::once(0)) {
-        let c = frame.pxf(view.center[2 * b], view.center[2 * b + 1]);
-        let kind = view.body_kind[b];
-        if kind == BodyKind::Differential as u32 {
-            let heading = f64::from(view.heading[b]);
-            // Wheel axis across the body, perpendicular to the heading.
-            let axis = (-heading.sin(), -heading.cos());
-            canvas.disc(c, r + 1.0, BLACK);
-            canvas.disc(c, r, BLUE);
-            let half = r * 1.15;
-            canvas.line(
-                (c.0 - axis.0 * half, c.1 - axis.1 * half),
-                (c.0 + axis.0 * half, c.1 + axis.1 * half),
-                (r / 3.0).max(1.5),
-                BLACK,
-            );
-            let hp = frame.pxf(view.control[2 * b], view.control[2 * b + 1]);
-            canvas.disc(hp, (r / 3.0).max(1.5), YELLOW);
-        } else {
-            // Robots of a hierarchy group wear its colour, as in the bitmap.
-            let fill = match (b, view.group[b] as usize) {
-                (0, _) => RED,
-                (_, 0) => GREEN,
-                (_, g) => groups.get(g - 1).map_or(GREEN, |c| [c[0], c[1], c[2], 255]),
-            };
-            canvas.disc(c, r + 1.0, BLACK);
-            if kind == BodyKind::VirtualLeader as u32 {
-                canvas.disc(c, r, WHITE);
-                canvas.circle(c, r * 0.6, 2.0, RED);
-            } else {
-                canvas.disc(c, r, fill);
-            }
-        }
+    let scene = Scene {
+        view: &view,
+        camera: Camera::fit(grid.size(), f64::from(w), f64::from(h)),
+        layers,
+        trails: Some(&paths),
+        goal,
+        groups: &groups,
+        inspection: None,
+        field: None,
+        drag_target: None,
+    };
+    scene::draw(&mut painter, &scene);
+    let mut out = Vec::with_capacity(painter.pixmap.data().len());
+    for p in painter.pixmap.pixels() {
+        let c = p.demultiply();
+        out.extend_from_slice(&[c.red(), c.green(), c.blue(), c.alpha()]);
     }
+    image::RgbaImage::from_raw(w, h, out).unwrap_or_else(|| image::RgbaImage::new(w, h))
 }

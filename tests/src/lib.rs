@@ -8,6 +8,5 @@ pub mod cli;
 pub mod csv;
 pub mod figure;
 pub mod metrics;
-pub mod raster;
 pub mod runner;
 pub mod serve;

@@ -5,20 +5,26 @@
 
 mod bench;
 mod draw;
+mod look;
+mod plots;
 mod presets;
+mod tools;
 
-use formica_core::bitmap::{ClassMap, Palette, PixelClass};
+use formica_core::bitmap::{ClassMap, Palette};
 use formica_core::config::{parse_hex_color, Config};
 use formica_core::scenario;
 use formica_core::session::Session;
+use formica_core::history::History;
+use formica_core::render::trails::Trails;
 use formica_core::view::{View, ViewOptions};
 use formica_core::DVec2;
 use serde::Serialize;
 use wasm_bindgen::prelude::*;
-use web_sys::{CanvasRenderingContext2d, HtmlCanvasElement};
+use web_sys::HtmlCanvasElement;
 
 pub use bench::SwarmBench;
-pub use draw::overlay;
+pub use presets::PresetInfo;
+pub use tools::{Overlay, Tool};
 
 /// Installs the panic hook, so a bug shows as a readable console message.
 #[wasm_bindgen(start)]
@@ -57,17 +63,11 @@ fn in_words(message: &str) -> String {
     message.to_string()
 }
 
-/// The preset scenarios: `[[name, title, figure, bitmap file], …]`.
-///
-/// # Errors
-/// Never in practice (plain strings).
+/// The preset scenarios, in the thesis' order.
 #[wasm_bindgen]
-pub fn presets() -> Result<JsValue, JsError> {
-    let list: Vec<[&str; 4]> = presets::PRESETS
-        .iter()
-        .map(|p| [p.name, p.title, p.figure, p.bitmap_name])
-        .collect();
-    serde_wasm_bindgen::to_value(&list).map_err(js_err)
+#[must_use]
+pub fn presets() -> Vec<PresetInfo> {
+    presets::PRESETS.iter().map(PresetInfo::of).collect()
 }
 
 /// The thesis defaults of every parameter, as a plain object.
@@ -90,6 +90,18 @@ pub fn param_choices() -> Result<JsValue, JsError> {
     // A plain object (not a JS Map), so the page can index it by key.
     map.serialize(&serde_wasm_bindgen::Serializer::json_compatible())
         .map_err(js_err)
+}
+
+/// The first letter upper case: core messages are clauses, the page shows sentences.
+fn capitalised(s: &str) -> String {
+    let mut c = s.chars();
+    c.next().map_or_else(String::new, |f| f.to_uppercase().chain(c).collect())
+}
+
+/// Steps between history samples: every 0.1 s of a thesis run, less often
+/// for a swarm, whose energy and separation cost O(N) each.
+fn history_interval(robots: usize) -> u64 {
+    10 * (robots as u64 / 1000).max(1)
 }
 
 fn to_js(c: &Config) -> Result<JsValue, JsError> {
@@ -117,26 +129,29 @@ fn class_map(bitmap: &[u8], config: &Config) -> Result<ClassMap, JsError> {
 pub struct Formica {
     session: Session,
     view: View,
-    trails: draw::Trails,
+    trails: Trails,
     obstacles: Option<HtmlCanvasElement>,
     obstacles_stale: bool,
-    /// For the readouts' closest-pair search.
-    cells: formica_core::cells::CellList,
     /// What the view holds: rays only while the rays overlay is on.
     view_options: ViewOptions,
+    /// How the world is looked at: camera, selection, fields, plots.
+    look: look::Look,
+    /// The run's samples for the plots.
+    history: History,
 }
 
 #[wasm_bindgen]
 impl Formica {
     fn from_session(session: Session) -> Self {
         let mut f = Self {
+            history: History::new(history_interval(session.sim().robot_count())),
             session,
             view: View::default(),
-            trails: draw::Trails::default(),
+            trails: Trails::default(),
             obstacles: None,
             obstacles_stale: true,
-            cells: formica_core::cells::CellList::default(),
             view_options: ViewOptions::default(),
+            look: look::Look::default(),
         };
         f.refresh();
         f
@@ -145,6 +160,8 @@ impl Formica {
     fn refresh(&mut self) {
         self.view.fill_with(self.session.sim(), self.view_options);
         self.trails.record(self.session.sim());
+        self.history.observe(self.session.sim());
+        self.look.world_changed();
     }
 
     /// A preset scenario by name (see [`presets`]).
@@ -224,6 +241,7 @@ impl Formica {
         for _ in 0..n {
             self.session.step();
             self.trails.record(self.session.sim());
+            self.history.observe(self.session.sim());
         }
         self.view.fill_with(self.session.sim(), self.view_options);
     }
@@ -270,47 +288,24 @@ impl Formica {
         Ok(())
     }
 
-    /// Paints with a tool at world point (x, y) metres, `radius` metres:
-    /// `obstacle` or `erase` change the running world; `leader`, `robot`,
-    /// `differential` and `remove` edit the bodies and restart the run.
+    /// Paints with `tool` at world point (`x`, `y`) metres, a disc of
+    /// `radius` metres: obstacles and the eraser change the running world;
+    /// the body tools edit the bodies and restart the run.
     ///
     /// # Errors
-    /// An unknown tool, or an edit that would leave no valid world (nothing changes then).
-    pub fn paint(&mut self, tool: &str, x: f64, y: f64, radius: f64) -> Result<(), JsError> {
-        let s = self.session.config().meters_per_pixel;
-        let map = self.session.map();
-        let (col, row) = (x / s, f64::from(map.height()) - y / s);
-        let r = radius / s;
-        match tool {
-            "obstacle" => self.session.paint(col, row, r, true),
-            "erase" => self.session.paint(col, row, r, false),
-            "leader" | "robot" | "differential" | "remove" => {
-                let class = match tool {
-                    "leader" => PixelClass::Leader,
-                    "robot" => PixelClass::Robot,
-                    "differential" => PixelClass::Differential,
-                    _ => PixelClass::Free,
-                };
-                // One body is one pixel blob: a small dot places it, a wider one removes.
-                let r = if class == PixelClass::Free {
-                    r.max(1.0)
-                } else {
-                    0.5
-                };
-                self.session
-                    .edit_bodies(col, row, r, class)
-                    .map_err(|e| {
-                        // The bitmap's words ("paint one red pixel") are for files;
-                        // on the page the leader is moved, never removed.
-                        if e.starts_with("no leader") {
-                            JsError::new("The world needs its leader: move it with the Leader tool instead of removing it.")
-                        } else {
-                            js_err(e)
-                        }
-                    })?;
-                self.trails.clear();
-            }
-            _ => return Err(JsError::new(&format!("unknown tool `{tool}`"))),
+    /// The drive tool (it does not paint), or an edit that would leave no
+    /// valid world, in words (nothing changes then).
+    pub fn paint(&mut self, tool: Tool, x: f64, y: f64, radius: f64) -> Result<(), JsError> {
+        let brush = tool
+            .brush()
+            .ok_or_else(|| JsError::new("the Drive tool drives the leader; it does not paint"))?;
+        let restarts = !matches!(tool, Tool::Obstacle | Tool::Erase);
+        self.session
+            .paint_at(brush, DVec2::new(x, y), radius)
+            .map_err(|e| JsError::new(&capitalised(&e)))?;
+        if restarts {
+            self.trails.clear();
+            self.look.deselect_missing(self.session.sim());
         }
         self.obstacles_stale = true;
         self.refresh();
@@ -402,14 +397,11 @@ impl Formica {
         self.session.sim().energy()
     }
 
-    /// Smallest distance between two bodies now, metres (`Infinity` with one body).
+    /// Smallest centre-to-centre distance between two bodies now, metres
+    /// (the leader counts unless virtual; `Infinity` with one body).
     #[wasm_bindgen(js_name = minSeparation)]
     pub fn min_separation(&mut self) -> f64 {
-        let sim = self.session.sim();
-        let points: Vec<DVec2> = core::iter::once(sim.leader().position)
-            .chain(sim.robots().map(|r| r.body.center()))
-            .collect();
-        formica_core::cells::closest_pairs(&mut self.cells, &points, 0.0, &mut |_, _, _| {})
+        formica_core::measure::min_separation(self.session.sim(), &mut self.look.cells, &mut |_, _| {})
     }
 
     /// Robots following the track log now.
@@ -504,94 +496,5 @@ impl Formica {
         ]
         .map(String::from)
         .to_vec()
-    }
-
-    fn obstacle_canvas(&mut self) -> Result<HtmlCanvasElement, JsError> {
-        if let (Some(c), false) = (&self.obstacles, self.obstacles_stale) {
-            return Ok(c.clone());
-        }
-        let document = web_sys::window()
-            .and_then(|w| w.document())
-            .ok_or_else(|| JsError::new("no document"))?;
-        let canvas: HtmlCanvasElement = document
-            .create_element("canvas")
-            .map_err(|_| JsError::new("cannot create a canvas"))?
-            .dyn_into()
-            .map_err(|_| JsError::new("not a canvas"))?;
-        let map = self.session.map();
-        canvas.set_width(map.width());
-        canvas.set_height(map.height());
-        let ctx: CanvasRenderingContext2d = canvas
-            .get_context("2d")
-            .ok()
-            .flatten()
-            .and_then(|c| c.dyn_into().ok())
-            .ok_or_else(|| JsError::new("no 2d context"))?;
-        let mut rgba = vec![0u8; map.width() as usize * map.height() as usize * 4];
-        for (i, code) in map.codes().iter().enumerate() {
-            if *code == PixelClass::Obstacle.code() {
-                rgba[4 * i + 3] = 255;
-            }
-        }
-        let data = web_sys::ImageData::new_with_u8_clamped_array_and_sh(
-            wasm_bindgen::Clamped(&rgba),
-            map.width(),
-            map.height(),
-        )
-        .map_err(|_| JsError::new("cannot make image data"))?;
-        ctx.put_image_data(&data, 0.0, 0.0)
-            .map_err(|_| JsError::new("cannot draw the world"))?;
-        self.obstacles = Some(canvas.clone());
-        self.obstacles_stale = false;
-        Ok(canvas)
-    }
-
-    /// Draws the scene on `ctx`, scaled to its canvas; `overlays` is a sum of
-    /// [`overlay`] bits (1 links, 2 rays, 4 repulsion, 8 tracks, 16 track log).
-    ///
-    /// # Errors
-    /// When the page offers no canvas to draw the world with.
-    pub fn draw(&mut self, ctx: &CanvasRenderingContext2d, overlays: u32) -> Result<(), JsError> {
-        let rays = overlays & overlay::RAYS != 0;
-        if rays != self.view_options.rays {
-            // A swarm's rays are many: the view lists them only while they are drawn.
-            self.view_options.rays = rays;
-            self.view.fill_with(self.session.sim(), self.view_options);
-        }
-        let obstacles = self.obstacle_canvas()?;
-        let canvas = ctx
-            .canvas()
-            .ok_or_else(|| JsError::new("the context has no canvas"))?;
-        let size = (f64::from(canvas.width()), f64::from(canvas.height()));
-        let frame = draw::Frame {
-            scale: size.0 / self.world_width(),
-            height: size.1,
-        };
-        let goal = self
-            .session
-            .config()
-            .goal
-            .as_ref()
-            .map(|g| [g.center[0], g.center[1], g.radius]);
-        let groups: Vec<String> = self
-            .session
-            .config()
-            .hierarchy
-            .as_ref()
-            .map_or_else(Vec::new, |h| h.groups.clone());
-        draw::draw(
-            &draw::Scene {
-                ctx,
-                frame,
-                obstacles: &obstacles,
-                size,
-                goal,
-                groups: &groups,
-            },
-            &self.view,
-            &self.trails,
-            overlays,
-        );
-        Ok(())
     }
 }

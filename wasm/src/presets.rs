@@ -2,6 +2,53 @@
 //! offer them with no server behind it: file, title, the figure each
 //! reproduces, the TOML and its bitmap.
 
+use wasm_bindgen::prelude::*;
+
+/// What the page is told of a preset: its name, title and figure.
+#[wasm_bindgen]
+#[derive(Clone, Debug)]
+pub struct PresetInfo {
+    name: &'static str,
+    title: &'static str,
+    figure: &'static str,
+}
+
+#[wasm_bindgen]
+impl PresetInfo {
+    /// File stem in `worlds/` (`?preset=` takes it).
+    #[wasm_bindgen(getter)]
+    #[must_use]
+    pub fn name(&self) -> String {
+        self.name.into()
+    }
+
+    /// Menu title.
+    #[wasm_bindgen(getter)]
+    #[must_use]
+    pub fn title(&self) -> String {
+        self.title.into()
+    }
+
+    /// The thesis figure it reproduces.
+    #[wasm_bindgen(getter)]
+    #[must_use]
+    pub fn figure(&self) -> String {
+        self.figure.into()
+    }
+}
+
+impl PresetInfo {
+    /// The page's view of `p`.
+    #[must_use]
+    pub fn of(p: &Preset) -> Self {
+        Self {
+            name: p.name,
+            title: p.title,
+            figure: p.figure,
+        }
+    }
+}
+
 /// One preset scenario.
 pub struct Preset {
     /// File stem in `worlds/`.

@@ -7,7 +7,7 @@
     reason = "tests: a failed expectation is a failed test"
 )]
 
-use formica_wasm::Formica;
+use formica_wasm::{Formica, Tool};
 use wasm_bindgen_test::{wasm_bindgen_test, wasm_bindgen_test_configure};
 
 wasm_bindgen_test_configure!(run_in_browser);
@@ -31,10 +31,10 @@ fn the_browser_reproduces_the_native_golden_hashes() {
 
 #[wasm_bindgen_test]
 fn every_preset_loads_and_steps() {
-    let list: Vec<[String; 3]> =
-        serde_wasm_bindgen::from_value(formica_wasm::presets().expect("list")).expect("shape");
+    let list = formica_wasm::presets();
     assert!(list.len() >= 12);
-    for [name, _, figure] in list {
+    for p in list {
+        let (name, figure) = (p.name(), p.figure());
         assert!(
             figure.starts_with("Fig. 5.") || name == "swarm",
             "{name}: {figure}"
@@ -85,7 +85,7 @@ fn share_links_replay_identically_and_corrupt_links_fail() {
     let mut live = Formica::from_preset("test8").expect("preset");
     live.drive(1.0, 0.5);
     live.step(100);
-    live.paint("obstacle", 30.0, 40.0, 1.0).expect("paint");
+    live.paint(Tool::Obstacle, 30.0, 40.0, 1.0).expect("paint");
     live.drive(-0.5, 0.0);
     live.step(150);
     let link = live.share_link();
@@ -105,12 +105,37 @@ fn share_links_replay_identically_and_corrupt_links_fail() {
 #[wasm_bindgen_test]
 fn painting_bodies_edits_the_world_and_bad_edits_are_refused() {
     let mut f = Formica::from_preset("test8").expect("preset");
-    assert!(f.paint("robot", 10.0, 10.0, 0.5).is_ok());
+    assert!(f.paint(Tool::Robot, 10.0, 10.0, 0.5).is_ok());
     assert_eq!(f.layout()[1], 2 * 6, "a fifth robot");
-    assert!(f.paint("laser", 1.0, 1.0, 1.0).is_err());
+    assert!(f.paint(Tool::Drive, 1.0, 1.0, 1.0).is_err(), "the drive tool does not paint");
+    assert!(f.paint(Tool::Obstacle, f64::NAN, 1.0, 1.0).is_err());
     let png = f.world_png().expect("png");
     let mut g = Formica::from_preset("test1").expect("preset");
     g.load_bitmap(&png)
         .expect("the downloaded world loads back");
     assert!(g.load_bitmap(b"not an image").is_err());
+}
+
+#[wasm_bindgen_test]
+fn the_inspector_history_and_camera_answer_from_the_core() {
+    let mut f = Formica::from_preset("test11").expect("preset");
+    f.step(200);
+    assert_eq!(f.selected(), -1);
+    assert!(f.inspection().expect("null").is_null());
+    f.select(2);
+    assert_eq!(f.selected(), 2);
+    let i = f.inspection().expect("an object");
+    let terms = js_sys::Reflect::get(&i, &"terms".into()).expect("terms");
+    assert_eq!(js_sys::Array::from(&terms).length(), 7);
+    f.select(99);
+    assert_eq!(f.selected(), -1, "no such robot");
+    // 200 steps, a sample every 10 plus the first.
+    assert_eq!(f.history_length(), 21);
+    let csv = f.history_csv();
+    assert!(csv.starts_with("time_s,kinetic,potential,energy"));
+    assert_eq!(csv.lines().count(), 22);
+    // Before the first draw the camera shows the whole world at one pixel per metre.
+    let p = f.to_canvas(10.0, 5.0);
+    let back = f.to_world(p[0], p[1]);
+    assert!((back[0] - 10.0).abs() < 1e-9 && (back[1] - 5.0).abs() < 1e-9);
 }

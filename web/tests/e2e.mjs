@@ -526,7 +526,7 @@ Object.assign(tests, {
     const [w, h] = await page.evaluate(() => [window.formica.sim.worldWidth(), window.formica.sim.worldHeight()]);
     await page.mouse.click(box.x + (lx / w) * box.width, box.y + (1 - ly / h) * box.height);
     const text = await page.textContent('#error');
-    assert.match(text, /Leader tool/, text);
+    assert.match(text, /leader tool/i, text);
     assert.doesNotMatch(text, /red pixel/, text);
     assert.equal((await bodies(page)).length, 6, 'nothing removed');
   },

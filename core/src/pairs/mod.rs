@@ -397,45 +397,56 @@ fn pass<P: kernel::Partners>(
 pub fn accumulate_baseline(lanes: &mut PairLanes, params: &PairParams) {
     let n = lanes.len;
     for i in 0..n {
-        let p = &params.rows[usize::from(lanes.set[i] == LEADERS_SET_LANE)];
         let (mut sx, mut sy) = (0.0f32, 0.0f32);
         for j in 0..n {
-            if j == i || lanes.set[j] != lanes.set[i] {
-                continue;
+            if let Some([fx, fy]) = pair_force(lanes, params, i, j) {
+                sx += fx;
+                sy += fy;
             }
-            let (mut dx, mut dy) = (lanes.x[i] - lanes.x[j], lanes.y[i] - lanes.y[j]);
-            let mut q = libm::sqrtf(dx * dx + dy * dy);
-            #[expect(clippy::cast_possible_truncation, reason = "the baseline works in f32")]
-            let min = crate::potential::MIN_DISTANCE as f32;
-            if q < min {
-                (dx, dy, q) = (if i < j { min } else { -min }, 0.0, min);
-            } else if lanes.judges[i] != 0.0
-                && -(lanes.rx[i] * dx + lanes.ry[i] * dy) / q <= params.xi_max
-            {
-                continue;
-            }
-            if q > p.d1 {
-                continue;
-            }
-            let f = match params.shape {
-                Shape::Spring => p.xi * (q - p.d0),
-                Shape::Constant if q > p.d0 => p.xi,
-                Shape::Constant if q < p.d0 => -p.xi,
-                Shape::Constant => 0.0,
-                Shape::Log => p.xi * (q * q - p.d0 * p.d0 * p.d0 / q),
-            };
-            let beta = if params.bump && q > p.bump_a {
-                let s = libm::sinf(core::f32::consts::FRAC_PI_2 * (p.d1 - q) * p.inv_bump_width);
-                s * s
-            } else {
-                1.0
-            };
-            sx -= f * beta * dx / q;
-            sy -= f * beta * dy / q;
         }
         lanes.fx[i] = sx;
         lanes.fy[i] = sy;
     }
+}
+
+/// The force on robot `i` from its link to robot `j`, computed plainly in
+/// `f32` from the lanes of the last pass (the baseline's own arithmetic,
+/// which agrees with the kernel up to rounding); `None` when the two are not
+/// linked, `i` drops the link for lack of clearance, or they are beyond d1.
+#[must_use]
+pub fn pair_force(lanes: &PairLanes, params: &PairParams, i: usize, j: usize) -> Option<[f32; 2]> {
+    if j == i || i >= lanes.len || j >= lanes.len || lanes.set[j] != lanes.set[i] {
+        return None;
+    }
+    let p = &params.rows[usize::from(lanes.set[i] == LEADERS_SET_LANE)];
+    let (mut dx, mut dy) = (lanes.x[i] - lanes.x[j], lanes.y[i] - lanes.y[j]);
+    let mut q = libm::sqrtf(dx * dx + dy * dy);
+    #[expect(clippy::cast_possible_truncation, reason = "the baseline works in f32")]
+    let min = crate::potential::MIN_DISTANCE as f32;
+    if q < min {
+        (dx, dy, q) = (if i < j { min } else { -min }, 0.0, min);
+    } else if lanes.judges[i] != 0.0
+        && -(lanes.rx[i] * dx + lanes.ry[i] * dy) / q <= params.xi_max
+    {
+        return None;
+    }
+    if q > p.d1 {
+        return None;
+    }
+    let f = match params.shape {
+        Shape::Spring => p.xi * (q - p.d0),
+        Shape::Constant if q > p.d0 => p.xi,
+        Shape::Constant if q < p.d0 => -p.xi,
+        Shape::Constant => 0.0,
+        Shape::Log => p.xi * (q * q - p.d0 * p.d0 * p.d0 / q),
+    };
+    let beta = if params.bump && q > p.bump_a {
+        let s = libm::sinf(core::f32::consts::FRAC_PI_2 * (p.d1 - q) * p.inv_bump_width);
+        s * s
+    } else {
+        1.0
+    };
+    Some([-f * beta * dx / q, -f * beta * dy / q])
 }
 
 #[cfg(test)]

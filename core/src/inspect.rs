@@ -1,0 +1,271 @@
+//! The inspector's account of one robot: every force term of its last step
+//! (its one-way link, each vehicle link, obstacle repulsion, dissipation,
+//! noise, the total and the clamped control force), its sensor readings, its
+//! attraction point, and the clearance cone of eq. 3.5 with the directions
+//! the cone was asked about — what a teacher points at to say *why* a robot
+//! moves as it does.
+
+use alloc::vec::Vec;
+use glam::DVec2;
+
+use crate::formation::{BodyIndex, LinkClass};
+use crate::math;
+use crate::pairs;
+use crate::sensors::Reading;
+use crate::sim::Simulation;
+use crate::tracklog::has_clearance;
+
+/// One vehicle link's pull on the inspected robot.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinkForce {
+    /// The other end (a body index: robot `j` is `j + 1`).
+    pub other: BodyIndex,
+    /// The force on the inspected robot, newtons.
+    pub force: DVec2,
+}
+
+/// The clearance test of eq. 3.5 as the robot applied it: the cone around
+/// its repulsion direction F̂_rep of half-angle arccos ξ_max. A point is
+/// "clear" when the direction to it lies inside the cone — whatever lies on
+/// the way, which is how the thesis' Fig. 5.17 goes wrong.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Clearance {
+    /// Unit direction of the repulsion F̂_rep (the cone's axis).
+    pub axis: DVec2,
+    /// The threshold ξ_max1 the leader and the link searches use.
+    pub xi_max: f64,
+    /// Half-angle of the cone, radians (arccos ξ_max).
+    pub half_angle: f64,
+    /// Unit direction from the robot to the leader.
+    pub to_leader: DVec2,
+    /// Whether the leader counts as clear.
+    pub leader_clear: bool,
+}
+
+/// Everything the inspector shows of one robot.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Inspection {
+    /// The robot's index.
+    pub robot: usize,
+    /// Its body centre now.
+    pub center: DVec2,
+    /// Its control point now (the HP of a differential robot).
+    pub control: DVec2,
+    /// Its control point's speed, m/s.
+    pub speed: f64,
+    /// Distance from its control point to the leader, metres.
+    pub leader_distance: f64,
+    /// Where its one-way link pulls it (the leader, a track-log point, or its group leader).
+    pub attraction_point: DVec2,
+    /// Whether it follows the track log rather than the leader itself.
+    pub tracking: bool,
+    /// Class of its one-way link.
+    pub link_class: LinkClass,
+    /// Force of the one-way link.
+    pub attraction: DVec2,
+    /// Each vehicle link that pulled it, strongest first.
+    pub links: Vec<LinkForce>,
+    /// Vehicle links it dropped for lack of clearance (sec. 3.3.2).
+    pub dropped_links: usize,
+    /// Sum of the vehicle links.
+    pub links_total: DVec2,
+    /// Obstacle repulsion F_rep (eq. 3.3).
+    pub repulsion: DVec2,
+    /// Dissipation −κ q̇.
+    pub dissipation: DVec2,
+    /// Random force.
+    pub noise: DVec2,
+    /// The total before the clamp.
+    pub total: DVec2,
+    /// The control force u after the clamp to f_max.
+    pub clamped: DVec2,
+    /// f_max.
+    pub f_max: f64,
+    /// Its sensor readings.
+    pub readings: Vec<Reading>,
+    /// The clearance cone, when it felt repulsion (without, eq. 3.5 calls every direction clear).
+    pub clearance: Option<Clearance>,
+}
+
+/// The most vehicle links an inspection lists one by one (the sum counts them all).
+pub const MAX_LISTED_LINKS: usize = 64;
+
+impl Simulation {
+    /// The inspector's account of robot `i`'s last step, or `None` when there
+    /// is no such robot. Before the first step every force is zero.
+    #[must_use]
+    pub fn inspect(&self, i: usize) -> Option<Inspection> {
+        if i >= self.robot_count() {
+            return None;
+        }
+        let s = self.scratch();
+        let p = self.params();
+        let robot = self.robot(i);
+        let v2 = |x: &[f64], y: &[f64]| DVec2::new(x[i], y[i]);
+        let mut links = Vec::new();
+        let mut links_total = DVec2::ZERO;
+        let mut dropped_links = 0;
+        let stepped = self.step_count() > 0;
+        if stepped {
+            let lanes = &s.lanes;
+            for j in 0..self.robot_count() {
+                if j == i || self.topology().pair(i, j).is_none() {
+                    continue;
+                }
+                match pairs::pair_force(lanes, &p.pair, i, j) {
+                    Some([fx, fy]) => {
+                        let force = DVec2::new(f64::from(fx), f64::from(fy));
+                        links_total += force;
+                        links.push(LinkForce {
+                            other: j + 1,
+                            force,
+                        });
+                    }
+                    None if lanes.judges[i] != 0.0 && within_range(lanes, &p.pair, i, j) => {
+                        dropped_links += 1;
+                    }
+                    None => {}
+                }
+            }
+        }
+        links.sort_by(|a, b| b.force.length().total_cmp(&a.force.length()));
+        links.truncate(MAX_LISTED_LINKS);
+        let control = robot.body.control_point();
+        let leader = self.leader().position;
+        let repulsion = robot.repulsion;
+        let rep_len = math::length(repulsion);
+        let xi_max = p.config.tracking.xi_max1;
+        let clearance = (rep_len > 0.0 && rep_len.is_finite()).then(|| {
+            let (_, to_leader) = crate::step::direction(leader, control);
+            Clearance {
+                axis: repulsion / rep_len,
+                xi_max,
+                half_angle: libm::acos(xi_max.clamp(-1.0, 1.0)),
+                to_leader,
+                leader_clear: has_clearance(control, repulsion, leader, xi_max),
+            }
+        });
+        Some(Inspection {
+            robot: i,
+            center: robot.body.center(),
+            control,
+            speed: math::length(robot.body.control_velocity()),
+            leader_distance: math::length(leader - control),
+            attraction_point: self.attraction_point(i),
+            tracking: robot.is_tracking(),
+            link_class: self.topology().leader_class[i],
+            attraction: v2(&s.attr_x, &s.attr_y),
+            links,
+            dropped_links,
+            links_total,
+            repulsion,
+            dissipation: v2(&s.damp_x, &s.damp_y),
+            noise: v2(&s.noise_x, &s.noise_y),
+            total: v2(&s.fx, &s.fy),
+            clamped: v2(&s.ux, &s.uy),
+            f_max: p.config.robot.f_max,
+            readings: self.readings(i).collect(),
+            clearance,
+        })
+    }
+
+    /// The robot whose body is nearest world point `p`, if one is within
+    /// `reach` metres of its edge.
+    #[must_use]
+    pub fn robot_at(&self, p: DVec2, reach: f64) -> Option<usize> {
+        let r = self.config().robot.radius;
+        let st = &self.state().robots;
+        let mut best: Option<(usize, f64)> = None;
+        for i in 0..st.len() {
+            let d = math::length(DVec2::new(st.x[i], st.y[i]) - p);
+            if d <= r + reach && best.is_none_or(|(_, b)| d < b) {
+                best = Some((i, d));
+            }
+        }
+        best.map(|(i, _)| i)
+    }
+}
+
+/// Whether robots `i` and `j` were within their link's range d1 in the last pass.
+fn within_range(lanes: &pairs::PairLanes, params: &pairs::PairParams, i: usize, j: usize) -> bool {
+    let row = &params.rows[usize::from(lanes.set[i] == f32::from(crate::formation::GROUP_LEADERS_SET))];
+    let (dx, dy) = (lanes.x[i] - lanes.x[j], lanes.y[i] - lanes.y[j]);
+    dx * dx + dy * dy <= row.d1 * row.d1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bitmap::{Placement, World};
+    use crate::config::{Config, RobotKind};
+    use crate::grid::ObstacleGrid;
+
+    /// Five robots near a wall, noise on, link breaking on.
+    fn sim() -> Simulation {
+        let mut grid = ObstacleGrid::new(200, 100, 0.1);
+        for row in 0..100 {
+            for col in 120..130 {
+                grid.set(col, row, true);
+            }
+        }
+        let at = |x: f64, y: f64| Placement {
+            position: DVec2::new(x, y),
+            kind: RobotKind::Holonomic,
+            group: None,
+            pixel: (0, 0),
+        };
+        let world = World {
+            grid,
+            leader: DVec2::new(8.0, 5.0),
+            robots: alloc::vec![
+                at(11.2, 5.0),
+                at(6.0, 3.0),
+                at(6.0, 7.0),
+                at(4.0, 5.0),
+                at(10.0, 8.0)
+            ],
+        };
+        let mut c = Config::default();
+        c.noise.force = [-0.5, 0.5];
+        c.tracking.break_links = true;
+        Simulation::new(&c, world).expect("valid")
+    }
+
+    #[test]
+    fn the_terms_add_up_to_the_force_the_step_used() {
+        let mut s = sim();
+        s.run(30);
+        for i in 0..s.robot_count() {
+            let ins = s.inspect(i).expect("a robot");
+            let sum = ins.attraction + ins.links_total + ins.repulsion + ins.dissipation + ins.noise;
+            let err = (sum - ins.total).length();
+            // The kernel and the inspector's plain arithmetic differ by f32 rounding.
+            assert!(err <= 1e-4 * ins.total.length().max(1.0), "robot {i}: {sum} vs {}", ins.total);
+            assert!(ins.clamped.length() <= ins.f_max * (1.0 + 1e-12));
+            assert!(ins.noise.length() > 0.0, "noise is on");
+            assert_eq!(ins.readings.len(), s.config().obstacles.sensor_angles_deg.len());
+        }
+        // The robot by the wall feels it, and its cone points away from it (−x).
+        let wall = s.inspect(0).expect("robot 0");
+        assert!(wall.repulsion.length() > 0.0);
+        let cone = wall.clearance.expect("repulsion felt");
+        assert!(cone.axis.x < -0.5, "axis {}", cone.axis);
+        assert!((libm::cos(cone.half_angle) - cone.xi_max).abs() < 1e-12);
+        // A robot in the open feels no repulsion and has no cone.
+        let open = s.inspect(3).expect("robot 3");
+        assert_eq!(open.repulsion, DVec2::ZERO);
+        assert!(open.clearance.is_none());
+        assert!(s.inspect(5).is_none());
+    }
+
+    #[test]
+    fn before_the_first_step_every_force_is_zero_and_clicks_find_robots() {
+        let s = sim();
+        let ins = s.inspect(1).expect("robot 1");
+        assert!(ins.links.is_empty());
+        assert_eq!(ins.total, DVec2::ZERO);
+        assert!((ins.leader_distance - DVec2::new(2.0, 2.0).length()).abs() < 1e-9);
+        assert_eq!(s.robot_at(DVec2::new(6.1, 3.1), 0.1), Some(1));
+        assert_eq!(s.robot_at(DVec2::new(1.0, 1.0), 0.1), None);
+    }
+}

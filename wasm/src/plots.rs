@@ -1,0 +1,202 @@
+//! Live plots of the run beside the world, drawn by `plotters` on a canvas:
+//! energy (total, kinetic, potential — the Lyapunov function of sec. 2.3),
+//! minimum separation, each robot's distance to the leader, and robots
+//! tracking the log, over simulated time. The same history exports as CSV.
+
+use formica_core::history::{History, Sample};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters_canvas::CanvasBackend;
+use wasm_bindgen::prelude::*;
+use web_sys::HtmlCanvasElement;
+
+use crate::Formica;
+
+/// A canvas narrower than this stacks the four plots in one column.
+const TWO_COLUMNS_FROM_PX: u32 = 560;
+/// Font of titles and tick labels.
+const FONT: &str = "sans-serif";
+
+type Area = DrawingArea<CanvasBackend, Shift>;
+
+/// One line of a plot.
+struct Series {
+    label: String,
+    colour: RGBColor,
+    points: Vec<(f64, f64)>,
+    width: u32,
+}
+
+impl Series {
+    fn of(label: &str, colour: RGBColor, width: u32, points: Vec<(f64, f64)>) -> Self {
+        Self {
+            label: label.into(),
+            colour,
+            points: points.into_iter().filter(|p| p.1.is_finite()).collect(),
+            width,
+        }
+    }
+}
+
+fn over_time(h: &History, value: impl Fn(&Sample) -> f64) -> Vec<(f64, f64)> {
+    h.samples().iter().map(|s| (s.time, value(s))).collect()
+}
+
+/// The y range of `series`, padded a little, never empty.
+fn y_range(series: &[Series], floor_at_zero: bool) -> core::ops::Range<f64> {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for s in series {
+        for &(_, y) in &s.points {
+            lo = lo.min(y);
+            hi = hi.max(y);
+        }
+    }
+    if !(lo.is_finite() && hi.is_finite()) {
+        return 0.0..1.0;
+    }
+    if floor_at_zero && lo >= 0.0 {
+        lo = 0.0;
+    }
+    let pad = ((hi - lo) * 0.08).max(1e-9 + hi.abs() * 1e-6);
+    (lo - if floor_at_zero && lo == 0.0 { 0.0 } else { pad })..(hi + pad)
+}
+
+fn plot(
+    area: &Area,
+    title: &str,
+    x: core::ops::Range<f64>,
+    series: &[Series],
+    floor_at_zero: bool,
+    legend: bool,
+) -> Result<(), String> {
+    let err = |e: &dyn core::fmt::Display| format!("cannot draw the {title} plot: {e}");
+    let mut chart = ChartBuilder::on(area)
+        .margin(6)
+        .caption(title, (FONT, 13))
+        .x_label_area_size(20)
+        .y_label_area_size(46)
+        .build_cartesian_2d(x, y_range(series, floor_at_zero))
+        .map_err(|e| err(&e))?;
+    chart
+        .configure_mesh()
+        .x_labels(5)
+        .y_labels(4)
+        .x_desc("")
+        .label_style((FONT, 10))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(|e| err(&e))?;
+    for s in series {
+        let style = ShapeStyle::from(&s.colour).stroke_width(s.width);
+        let drawn = chart
+            .draw_series(LineSeries::new(s.points.iter().copied(), style))
+            .map_err(|e| err(&e))?;
+        if legend {
+            let c = s.colour;
+            drawn
+                .label(s.label.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], c.stroke_width(2)));
+        }
+    }
+    if legend {
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .label_font((FONT, 10))
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(200, 200, 200))
+            .draw()
+            .map_err(|e| err(&e))?;
+    }
+    Ok(())
+}
+
+fn draw_all(root: &Area, h: &History) -> Result<(), String> {
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let samples = h.samples();
+    let t0 = samples.first().map_or(0.0, |s| s.time);
+    let t1 = samples.last().map_or(1.0, |s| s.time).max(t0 + 1e-6);
+    let (w, _) = root.dim_in_pixel();
+    let panels = if w >= TWO_COLUMNS_FROM_PX {
+        root.split_evenly((2, 2))
+    } else {
+        root.split_evenly((4, 1))
+    };
+    let energy = [
+        Series::of("total", RGBColor(0, 0, 0), 2, over_time(h, Sample::energy)),
+        Series::of("kinetic", RGBColor(220, 20, 20), 1, over_time(h, |s| s.kinetic)),
+        Series::of("potential", RGBColor(30, 60, 220), 1, over_time(h, |s| s.potential)),
+    ];
+    plot(&panels[0], "energy (Lyapunov function)", t0..t1, &energy, false, true)?;
+    let sep = [Series::of(
+        "min separation",
+        RGBColor(200, 0, 200),
+        2,
+        over_time(h, |s| s.min_separation),
+    )];
+    plot(&panels[1], "minimum separation, m", t0..t1, &sep, true, false)?;
+    let n = h.robots();
+    let per_robot = h.robot_distances(0).next().is_some();
+    let distances: Vec<Series> = if per_robot {
+        (0..n)
+            .map(|i| {
+                #[expect(clippy::cast_precision_loss, reason = "at most 64 robots")]
+                let hue = i as f64 / n.max(1) as f64;
+                let rgb = HSLColor(hue, 0.7, 0.42).to_backend_color().rgb;
+                Series::of(
+                    &format!("robot {}", i + 1),
+                    RGBColor(rgb.0, rgb.1, rgb.2),
+                    1,
+                    h.samples()
+                        .iter()
+                        .zip(h.robot_distances(i))
+                        .map(|(s, d)| (s.time, f64::from(d)))
+                        .collect(),
+                )
+            })
+            .collect()
+    } else {
+        vec![
+            Series::of("largest", RGBColor(220, 20, 20), 1, over_time(h, |s| s.leader_distance[2])),
+            Series::of("mean", RGBColor(0, 0, 0), 2, over_time(h, |s| s.leader_distance[1])),
+            Series::of("smallest", RGBColor(30, 60, 220), 1, over_time(h, |s| s.leader_distance[0])),
+        ]
+    };
+    plot(&panels[2], "distance to the leader, m", t0..t1, &distances, true, !per_robot)?;
+    let tracking = [Series::of(
+        "tracking",
+        RGBColor(200, 150, 0),
+        2,
+        over_time(h, |s| f64::from(s.tracking)),
+    )];
+    plot(&panels[3], "robots tracking the log", t0..t1, &tracking, true, false)?;
+    root.present().map_err(|e| e.to_string())
+}
+
+#[wasm_bindgen]
+impl Formica {
+    /// Draws the live plots on `canvas`, at its pixel size.
+    ///
+    /// # Errors
+    /// When the canvas has no 2D context or plotters fails, in words.
+    #[wasm_bindgen(js_name = drawPlots)]
+    pub fn draw_plots(&self, canvas: HtmlCanvasElement) -> Result<(), JsError> {
+        let backend = CanvasBackend::with_canvas_object(canvas)
+            .ok_or_else(|| JsError::new("the plot canvas has no 2D context"))?;
+        draw_all(&backend.into_drawing_area(), &self.history).map_err(|e| JsError::new(&e))
+    }
+
+    /// The plotted history as CSV (see `formica_core::history::History::csv`).
+    #[wasm_bindgen(js_name = historyCsv)]
+    #[must_use]
+    pub fn history_csv(&self) -> String {
+        self.history.csv()
+    }
+
+    /// Samples in the history.
+    #[wasm_bindgen(js_name = historyLength)]
+    #[must_use]
+    pub fn history_length(&self) -> usize {
+        self.history.samples().len()
+    }
+}

@@ -1,0 +1,55 @@
+// The plots panel: the core's history drawn by plotters on a canvas beside
+// the world, exported as CSV or PNG, and a WebM recording of the world canvas
+// for slides (canvas.captureStream + MediaRecorder).
+
+/** Saves `blob` as a download called `name`. */
+export function download(blob, name) {
+  const a = document.createElement('a');
+  a.href = URL.createObjectURL(blob);
+  a.download = name;
+  a.click();
+  setTimeout(() => URL.revokeObjectURL(a.href), 1000);
+}
+
+/** Sizes the plot canvas to its box, in device pixels. */
+export function fitPlots(canvas) {
+  const width = Math.max(240, Math.round(canvas.parentElement.clientWidth));
+  const height = width < 560 ? 4 * 170 : 2 * 190;
+  const ratio = window.devicePixelRatio || 1;
+  canvas.style.width = `${width}px`;
+  canvas.style.height = `${height}px`;
+  // plotters draws in canvas pixels with no transform: one per CSS pixel keeps its text legible.
+  if (canvas.width !== width || canvas.height !== height) { canvas.width = width; canvas.height = height; }
+  return ratio;
+}
+
+/** A recorder of `canvas` as WebM; `start()` and `stop()` (which resolves to the Blob). */
+export class Recorder {
+  constructor(canvas) { this.canvas = canvas; this.recorder = null; this.chunks = []; }
+
+  get recording() { return this.recorder !== null; }
+
+  /** Whether this browser can record a canvas as WebM at all. */
+  static supported() {
+    return typeof MediaRecorder !== 'undefined' && typeof HTMLCanvasElement.prototype.captureStream === 'function';
+  }
+
+  start() {
+    const stream = this.canvas.captureStream(30);
+    const type = ['video/webm;codecs=vp9', 'video/webm;codecs=vp8', 'video/webm'].find((t) => MediaRecorder.isTypeSupported(t));
+    if (!type) throw new Error('this browser cannot record WebM');
+    this.chunks = [];
+    this.recorder = new MediaRecorder(stream, { mimeType: type, videoBitsPerSecond: 4_000_000 });
+    this.recorder.ondataavailable = (e) => { if (e.data.size) this.chunks.push(e.data); };
+    this.recorder.start(250);
+  }
+
+  stop() {
+    const r = this.recorder;
+    this.recorder = null;
+    return new Promise((ok) => {
+      r.onstop = () => ok(new Blob(this.chunks, { type: 'video/webm' }));
+      r.stop();
+    });
+  }
+}
