@@ -95,7 +95,9 @@ const driver = new Driver(toWorld);
 function fitCanvas() {
   const ratio = sim.worldHeight() / sim.worldWidth();
   const room = embed ? window.innerHeight - 60 : window.innerHeight - 110;
-  const cssWidth = Math.max(240, Math.min($('stage').clientWidth, room / ratio));
+  // On a phone the stage box dissolves into the column (display: contents): then the column's width counts.
+  const avail = $('stage').clientWidth || document.querySelector('main').clientWidth - 16;
+  const cssWidth = Math.max(240, Math.min(avail, room / ratio));
   canvas.style.width = `${cssWidth}px`;
   const width = Math.min(2000, Math.round(cssWidth * (window.devicePixelRatio || 1)));
   canvas.width = width;
@@ -255,6 +257,7 @@ let painting = false;
 let panning = null;          // the last canvas point of a pan drag
 const pointers = new Map();  // active pointers: id → canvas point
 let pinch = null;            // { distance, mid } of the last two-finger frame
+let dragStartedPlay = false; // whether the current drag set the run playing
 const toolName = () => document.querySelector('input[name=tool]:checked').value;
 const brush = () => Number($('brush').value);
 function paintAt(e) {
@@ -293,6 +296,7 @@ canvas.addEventListener('pointerdown', (e) => {
   if (pointers.size === 2) {
     // A second finger: pinch and pan, nothing else.
     driver.release(); painting = false; panning = null;
+    if (dragStartedPlay) { playing = false; dragStartedPlay = false; }
     pinch = twoFingers();
     return;
   }
@@ -300,7 +304,7 @@ canvas.addEventListener('pointerdown', (e) => {
   const name = toolName();
   if (name === 'pan' || e.button === 1 || e.shiftKey) { panning = canvasPx(e); e.preventDefault(); return; }
   if (name === 'inspect') { select(e); render(); return; }
-  if (name === 'drive') { driver.dragTo(e); if (!playing) { playing = true; } return; }
+  if (name === 'drive') { driver.dragTo(e); dragStartedPlay = !playing; playing = true; return; }
   painting = true;
   paintAt(e);
   render();
@@ -449,7 +453,7 @@ function embedControls() {
   const asked = (query.get('controls') ?? 'run').split(',').map((c) => c.trim()).filter(Boolean);
   const unknown = asked.filter((c) => c !== 'none' && !SECTIONS.includes(c));
   for (const name of SECTIONS) {
-    for (const el of document.querySelectorAll(`[data-section=${name}]`)) el.hidden = !asked.includes(name);
+    for (const el of document.querySelectorAll(`[data-section=${name}]`)) el.classList.toggle('off', !asked.includes(name));
   }
   return unknown;
 }

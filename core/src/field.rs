@@ -35,6 +35,8 @@ pub struct Field {
     pub potential: Vec<f64>,
     /// Force per sample (x, y), before any clamp (zero inside an obstacle).
     pub force: Vec<DVec2>,
+    /// The robots' force clamp f_max, newtons.
+    pub f_max: f64,
 }
 
 impl Field {
@@ -148,7 +150,8 @@ impl Simulation {
     pub fn field(&self, min: DVec2, max: DVec2, cell: f64) -> Field {
         let size = (max - min).max(DVec2::splat(1e-6));
         let cell = if cell.is_finite() && cell > 0.0 {
-            cell.max(size.x / MAX_SIDE as f64).max(size.y / MAX_SIDE as f64)
+            cell.max(size.x / MAX_SIDE as f64)
+                .max(size.y / MAX_SIDE as f64)
         } else {
             size.x.max(size.y) / MAX_SIDE as f64
         };
@@ -161,6 +164,7 @@ impl Simulation {
             cell,
             potential: Vec::with_capacity(cols * rows),
             force: Vec::with_capacity(cols * rows),
+            f_max: self.config().robot.f_max,
         };
         let leader = self.leader().position;
         let link = self.topology().potential(LinkClass::VehicleLeader);
@@ -239,15 +243,22 @@ mod tests {
             .expect("a finite sample");
         let at = f.point(best % f.cols, best / f.cols);
         let d0 = s.topology().potential(LinkClass::VehicleLeader).d0;
-        assert!((at - DVec2::new(5.0, 5.0)).length() <= d0 + f.cell, "minimum at {at}");
+        assert!(
+            (at - DVec2::new(5.0, 5.0)).length() <= d0 + f.cell,
+            "minimum at {at}"
+        );
         // Inside the wall there is no value; just before it the repulsion adds to it.
         let col_wall = (15.0 / f.cell) as usize; // the first sample inside the wall
         assert!(f.potential[5 * f.cols + col_wall].is_nan());
         let near = f.potential[10 * f.cols + col_wall - 1];
-        let without_wall = s.topology().potential(LinkClass::VehicleLeader).energy(
-            (f.point(col_wall - 1, 10) - DVec2::new(5.0, 5.0)).length(),
+        let without_wall = s
+            .topology()
+            .potential(LinkClass::VehicleLeader)
+            .energy((f.point(col_wall - 1, 10) - DVec2::new(5.0, 5.0)).length());
+        assert!(
+            near > without_wall,
+            "the wall adds repulsion: {near} vs {without_wall}"
         );
-        assert!(near > without_wall, "the wall adds repulsion: {near} vs {without_wall}");
         // By the wall the force pushes away from it (−x).
         assert!(f.force[10 * f.cols + col_wall - 1].x < 0.0);
     }

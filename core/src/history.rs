@@ -8,7 +8,6 @@ use alloc::string::String;
 use alloc::vec::Vec;
 use core::fmt::Write;
 
-
 use crate::cells::CellList;
 use crate::measure;
 use crate::sim::Simulation;
@@ -284,10 +283,7 @@ mod tests {
         }
         assert!(h.samples().len() <= CAPACITY);
         assert_eq!(h.interval(), 2);
-        assert!(h
-            .samples()
-            .windows(2)
-            .all(|w| w[1].time > w[0].time));
+        assert!(h.samples().windows(2).all(|w| w[1].time > w[0].time));
         assert_eq!(h.robot_distances(0).count(), h.samples().len());
         let mut fresh = sim();
         fresh.step();

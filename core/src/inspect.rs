@@ -188,7 +188,8 @@ impl Simulation {
 
 /// Whether robots `i` and `j` were within their link's range d1 in the last pass.
 fn within_range(lanes: &pairs::PairLanes, params: &pairs::PairParams, i: usize, j: usize) -> bool {
-    let row = &params.rows[usize::from(lanes.set[i] == f32::from(crate::formation::GROUP_LEADERS_SET))];
+    let row =
+        &params.rows[usize::from(lanes.set[i] == f32::from(crate::formation::GROUP_LEADERS_SET))];
     let (dx, dy) = (lanes.x[i] - lanes.x[j], lanes.y[i] - lanes.y[j]);
     dx * dx + dy * dy <= row.d1 * row.d1
 }
@@ -237,13 +238,21 @@ mod tests {
         s.run(30);
         for i in 0..s.robot_count() {
             let ins = s.inspect(i).expect("a robot");
-            let sum = ins.attraction + ins.links_total + ins.repulsion + ins.dissipation + ins.noise;
+            let sum =
+                ins.attraction + ins.links_total + ins.repulsion + ins.dissipation + ins.noise;
             let err = (sum - ins.total).length();
             // The kernel and the inspector's plain arithmetic differ by f32 rounding.
-            assert!(err <= 1e-4 * ins.total.length().max(1.0), "robot {i}: {sum} vs {}", ins.total);
+            assert!(
+                err <= 1e-4 * ins.total.length().max(1.0),
+                "robot {i}: {sum} vs {}",
+                ins.total
+            );
             assert!(ins.clamped.length() <= ins.f_max * (1.0 + 1e-12));
             assert!(ins.noise.length() > 0.0, "noise is on");
-            assert_eq!(ins.readings.len(), s.config().obstacles.sensor_angles_deg.len());
+            assert_eq!(
+                ins.readings.len(),
+                s.config().obstacles.sensor_angles_deg.len()
+            );
         }
         // The robot by the wall feels it, and its cone points away from it (−x).
         let wall = s.inspect(0).expect("robot 0");

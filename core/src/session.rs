@@ -302,7 +302,11 @@ impl Session {
             Brush::Differential => PixelClass::Differential,
             Brush::Remove => PixelClass::Free,
         };
-        let r = if class == PixelClass::Free { r.max(1.0) } else { 0.5 };
+        let r = if class == PixelClass::Free {
+            r.max(1.0)
+        } else {
+            0.5
+        };
         self.edit_bodies(col, row, r, class).map_err(|e| {
             // The bitmap's own words ("paint one red pixel") are for files;
             // here the leader is moved, never removed.

@@ -147,14 +147,24 @@ impl Painter for SkiaPainter {
                 .and_then(|[on, off]| StrokeDash::new(vec![on as f32, off as f32], 0.0)),
             ..tiny_skia::Stroke::default()
         };
-        self.pixmap
-            .stroke_path(&path, &paint(s.colour), &stroke, Transform::identity(), None);
+        self.pixmap.stroke_path(
+            &path,
+            &paint(s.colour),
+            &stroke,
+            Transform::identity(),
+            None,
+        );
     }
 
     fn fill(&mut self, c: Rgba) {
         if let Some(path) = self.path.clone().finish() {
-            self.pixmap
-                .fill_path(&path, &paint(c), FillRule::Winding, Transform::identity(), None);
+            self.pixmap.fill_path(
+                &path,
+                &paint(c),
+                FillRule::Winding,
+                Transform::identity(),
+                None,
+            );
         }
     }
 
@@ -212,12 +222,11 @@ pub fn render(
             .map(|[r, g, b]| Rgba::rgb(r, g, b))
             .collect()
     });
-    let goal = sim.config().goal.as_ref().map(|g| {
-        (
-            formica_core::DVec2::new(g.center[0], g.center[1]),
-            g.radius,
-        )
-    });
+    let goal = sim
+        .config()
+        .goal
+        .as_ref()
+        .map(|g| (formica_core::DVec2::new(g.center[0], g.center[1]), g.radius));
     let mut layers = layer::LINKS | layer::TRAILS;
     if options.rays {
         layers |= layer::RAYS;

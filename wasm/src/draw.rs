@@ -71,9 +71,13 @@ impl Painter for CanvasPainter<'_> {
     fn obstacles(&mut self, d: PxRect) {
         self.ctx.set_image_smoothing_enabled(false);
         // Drawing a canvas onto a canvas only fails for a zero-sized source.
-        let _ = self
-            .ctx
-            .draw_image_with_html_canvas_element_and_dw_and_dh(self.obstacles, d.x, d.y, d.w, d.h);
+        let _ = self.ctx.draw_image_with_html_canvas_element_and_dw_and_dh(
+            self.obstacles,
+            d.x,
+            d.y,
+            d.w,
+            d.h,
+        );
     }
 
     fn image(&mut self, rgba: &[u8], width: usize, height: usize, d: PxRect, generation: u64) {

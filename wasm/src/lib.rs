@@ -12,10 +12,10 @@ mod tools;
 
 use formica_core::bitmap::{ClassMap, Palette};
 use formica_core::config::{parse_hex_color, Config};
-use formica_core::scenario;
-use formica_core::session::Session;
 use formica_core::history::History;
 use formica_core::render::trails::Trails;
+use formica_core::scenario;
+use formica_core::session::Session;
 use formica_core::view::{View, ViewOptions};
 use formica_core::DVec2;
 use serde::Serialize;
@@ -95,7 +95,8 @@ pub fn param_choices() -> Result<JsValue, JsError> {
 /// The first letter upper case: core messages are clauses, the page shows sentences.
 fn capitalised(s: &str) -> String {
     let mut c = s.chars();
-    c.next().map_or_else(String::new, |f| f.to_uppercase().chain(c).collect())
+    c.next()
+        .map_or_else(String::new, |f| f.to_uppercase().chain(c).collect())
 }
 
 /// Steps between history samples: every 0.1 s of a thesis run, less often
@@ -401,7 +402,11 @@ impl Formica {
     /// (the leader counts unless virtual; `Infinity` with one body).
     #[wasm_bindgen(js_name = minSeparation)]
     pub fn min_separation(&mut self) -> f64 {
-        formica_core::measure::min_separation(self.session.sim(), &mut self.look.cells, &mut |_, _| {})
+        formica_core::measure::min_separation(
+            self.session.sim(),
+            &mut self.look.cells,
+            &mut |_, _| {},
+        )
     }
 
     /// Robots following the track log now.

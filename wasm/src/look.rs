@@ -224,7 +224,11 @@ impl Formica {
     /// # Errors
     /// Never in practice.
     pub fn inspection(&self) -> Result<JsValue, JsError> {
-        let Some(i) = self.look.selected.and_then(|i| self.session.sim().inspect(i)) else {
+        let Some(i) = self
+            .look
+            .selected
+            .and_then(|i| self.session.sim().inspect(i))
+        else {
             return Ok(JsValue::NULL);
         };
         use formica_core::render::style::force;
@@ -262,7 +266,11 @@ impl Formica {
                 term("dissipation −κq̇", force::DISSIPATION, i.dissipation),
                 term("random force", force::NOISE, i.noise),
                 term("total", force::TOTAL, i.total),
-                term("control force (clamped to f_max)", force::CLAMPED, i.clamped),
+                term(
+                    "control force (clamped to f_max)",
+                    force::CLAMPED,
+                    i.clamped,
+                ),
             ],
             links: i.links.len(),
             dropped_links: i.dropped_links,
@@ -353,7 +361,11 @@ impl Formica {
             goal,
             groups: &groups,
             inspection: inspection.as_ref(),
-            field: if wants_field { look.field.as_ref() } else { None },
+            field: if wants_field {
+                look.field.as_ref()
+            } else {
+                None
+            },
             drag_target: look.drag_target,
         };
         let mut painter = CanvasPainter {

@@ -93,9 +93,9 @@ fn plot(
             .map_err(|e| err(&e))?;
         if legend {
             let c = s.colour;
-            drawn
-                .label(s.label.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], c.stroke_width(2)));
+            drawn.label(s.label.clone()).legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 14, y)], c.stroke_width(2))
+            });
         }
     }
     if legend {
@@ -124,17 +124,41 @@ fn draw_all(root: &Area, h: &History) -> Result<(), String> {
     };
     let energy = [
         Series::of("total", RGBColor(0, 0, 0), 2, over_time(h, Sample::energy)),
-        Series::of("kinetic", RGBColor(220, 20, 20), 1, over_time(h, |s| s.kinetic)),
-        Series::of("potential", RGBColor(30, 60, 220), 1, over_time(h, |s| s.potential)),
+        Series::of(
+            "kinetic",
+            RGBColor(220, 20, 20),
+            1,
+            over_time(h, |s| s.kinetic),
+        ),
+        Series::of(
+            "potential",
+            RGBColor(30, 60, 220),
+            1,
+            over_time(h, |s| s.potential),
+        ),
     ];
-    plot(&panels[0], "energy (Lyapunov function)", t0..t1, &energy, false, true)?;
+    plot(
+        &panels[0],
+        "energy (Lyapunov function)",
+        t0..t1,
+        &energy,
+        false,
+        true,
+    )?;
     let sep = [Series::of(
         "min separation",
         RGBColor(200, 0, 200),
         2,
         over_time(h, |s| s.min_separation),
     )];
-    plot(&panels[1], "minimum separation, m", t0..t1, &sep, true, false)?;
+    plot(
+        &panels[1],
+        "minimum separation, m",
+        t0..t1,
+        &sep,
+        true,
+        false,
+    )?;
     let n = h.robots();
     let per_robot = h.robot_distances(0).next().is_some();
     let distances: Vec<Series> = if per_robot {
@@ -157,19 +181,48 @@ fn draw_all(root: &Area, h: &History) -> Result<(), String> {
             .collect()
     } else {
         vec![
-            Series::of("largest", RGBColor(220, 20, 20), 1, over_time(h, |s| s.leader_distance[2])),
-            Series::of("mean", RGBColor(0, 0, 0), 2, over_time(h, |s| s.leader_distance[1])),
-            Series::of("smallest", RGBColor(30, 60, 220), 1, over_time(h, |s| s.leader_distance[0])),
+            Series::of(
+                "largest",
+                RGBColor(220, 20, 20),
+                1,
+                over_time(h, |s| s.leader_distance[2]),
+            ),
+            Series::of(
+                "mean",
+                RGBColor(0, 0, 0),
+                2,
+                over_time(h, |s| s.leader_distance[1]),
+            ),
+            Series::of(
+                "smallest",
+                RGBColor(30, 60, 220),
+                1,
+                over_time(h, |s| s.leader_distance[0]),
+            ),
         ]
     };
-    plot(&panels[2], "distance to the leader, m", t0..t1, &distances, true, !per_robot)?;
+    plot(
+        &panels[2],
+        "distance to the leader, m",
+        t0..t1,
+        &distances,
+        true,
+        !per_robot,
+    )?;
     let tracking = [Series::of(
         "tracking",
         RGBColor(200, 150, 0),
         2,
         over_time(h, |s| f64::from(s.tracking)),
     )];
-    plot(&panels[3], "robots tracking the log", t0..t1, &tracking, true, false)?;
+    plot(
+        &panels[3],
+        "robots tracking the log",
+        t0..t1,
+        &tracking,
+        true,
+        false,
+    )?;
     root.present().map_err(|e| e.to_string())
 }
 

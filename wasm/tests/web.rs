@@ -107,7 +107,10 @@ fn painting_bodies_edits_the_world_and_bad_edits_are_refused() {
     let mut f = Formica::from_preset("test8").expect("preset");
     assert!(f.paint(Tool::Robot, 10.0, 10.0, 0.5).is_ok());
     assert_eq!(f.layout()[1], 2 * 6, "a fifth robot");
-    assert!(f.paint(Tool::Drive, 1.0, 1.0, 1.0).is_err(), "the drive tool does not paint");
+    assert!(
+        f.paint(Tool::Drive, 1.0, 1.0, 1.0).is_err(),
+        "the drive tool does not paint"
+    );
     assert!(f.paint(Tool::Obstacle, f64::NAN, 1.0, 1.0).is_err());
     let png = f.world_png().expect("png");
     let mut g = Formica::from_preset("test1").expect("preset");

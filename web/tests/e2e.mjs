@@ -13,6 +13,7 @@ import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import assert from 'node:assert/strict';
+import { teachingTests } from './teaching.mjs';
 
 const root = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
 const formica = process.argv[2] ?? join(root, 'target/release/formica');
@@ -71,11 +72,12 @@ const bodies = (page) => page.evaluate(() => {
   return out;
 });
 
-/** Page coordinates of world point (x, y) metres. */
+/** Page coordinates of world point (x, y) metres, through the page's camera. */
 const toPage = (page, [x, y]) => page.evaluate(([x, y]) => {
-  const r = document.getElementById('world').getBoundingClientRect();
-  const s = window.formica.sim;
-  return [r.left + x / s.worldWidth() * r.width, r.top + (1 - y / s.worldHeight()) * r.height];
+  const c = document.getElementById('world');
+  const r = c.getBoundingClientRect();
+  const [px, py] = window.formica.sim.toCanvas(x, y);
+  return [r.left + px * r.width / c.width, r.top + py * r.height / c.height];
 }, [x, y]);
 
 const mean = (xs) => xs.reduce((a, b) => a + b, 0) / xs.length;
@@ -275,7 +277,7 @@ const tests = {
     a.leaderStart = leaderStart;
     await page.click('#copy-link');
     const link = await page.inputValue('#link');
-    assert.match(link, /#s=[A-Za-z0-9_-]+&h=[0-9a-f]{16}$/);
+    assert.match(link, /#s=[A-Za-z0-9_-]+&h=[0-9a-f]{16}(&|$)/);
     const watch = await open(link.replace(base, ''));
     await watch.click('#play');
     await watch.waitForSelector('#replay-note:not([hidden])');
@@ -601,8 +603,8 @@ Object.assign(tests, {
     await page.click('#copy-link');
     const link = await page.inputValue('#link');
     const steps = await page.evaluate(() => window.formica.sim.steps());
-    assert.match(link, /&h=[0-9a-f]{16}$/, link);
-    for (const [url, says] of [[link, /matches the link/], [link.replace(/&h=[0-9a-f]{16}$/, '&h=0123456789abcdef'), /differs from the link/]]) {
+    assert.match(link, /&h=[0-9a-f]{16}(&|$)/, link);
+    for (const [url, says] of [[link, /matches the link/], [link.replace(/&h=[0-9a-f]{16}/, '&h=0123456789abcdef'), /differs from the link/]]) {
       const fresh = await open(url.slice(url.indexOf('/', 8)));
       await fresh.click('#play');
       await fresh.waitForFunction(() => !window.formica.playing, null, { timeout: 30000 });
@@ -625,6 +627,8 @@ Object.assign(tests, {
     assert.ok(await page.isDisabled('#preset-params'), 'no preset behind an upload');
   },
 });
+
+Object.assign(tests, teachingTests({ browser, contexts, open, base, shots, countColour, bodies, toPage }));
 
 let failed = 0;
 // E2E_ONLY=word runs just the tests whose names contain it.

@@ -425,8 +425,7 @@ pub fn pair_force(lanes: &PairLanes, params: &PairParams, i: usize, j: usize) ->
     let min = crate::potential::MIN_DISTANCE as f32;
     if q < min {
         (dx, dy, q) = (if i < j { min } else { -min }, 0.0, min);
-    } else if lanes.judges[i] != 0.0
-        && -(lanes.rx[i] * dx + lanes.ry[i] * dy) / q <= params.xi_max
+    } else if lanes.judges[i] != 0.0 && -(lanes.rx[i] * dx + lanes.ry[i] * dy) / q <= params.xi_max
     {
         return None;
     }

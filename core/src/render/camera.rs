@@ -78,10 +78,7 @@ impl Camera {
         let fit = fit_scale(self.world, self.width, self.height);
         let anchor = self.to_world(px);
         self.scale = (self.scale * factor).clamp(fit, fit * MAX_ZOOM);
-        self.top_left = DVec2::new(
-            anchor.x - px.x / self.scale,
-            anchor.y + px.y / self.scale,
-        );
+        self.top_left = DVec2::new(anchor.x - px.x / self.scale, anchor.y + px.y / self.scale);
         self.keep_in_view();
     }
 
@@ -150,7 +147,10 @@ mod tests {
     fn a_fitted_camera_maps_the_world_corners_to_the_surface_corners() {
         let c = Camera::fit(DVec2::new(60.0, 40.0), 600.0, 400.0);
         assert!(close(c.to_px(DVec2::new(0.0, 40.0)), DVec2::ZERO));
-        assert!(close(c.to_px(DVec2::new(60.0, 0.0)), DVec2::new(600.0, 400.0)));
+        assert!(close(
+            c.to_px(DVec2::new(60.0, 0.0)),
+            DVec2::new(600.0, 400.0)
+        ));
         let p = DVec2::new(12.5, 31.0);
         assert!(close(c.to_world(c.to_px(p)), p));
         assert!((c.zoom() - 1.0).abs() < 1e-12);

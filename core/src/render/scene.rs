@@ -229,13 +229,7 @@ fn draw_force_field(p: &mut dyn Painter, cam: &Camera, field: &Field) {
     )]
     let stride = (crate::math::ceil(28.0 / cell_px) as usize).max(1);
     let spacing = cell_px * stride as f64;
-    let largest = field
-        .force
-        .iter()
-        .map(|f| f.length())
-        .filter(|l| l.is_finite())
-        .fold(0.0f64, f64::max);
-    if largest <= 0.0 {
+    if field.f_max.is_nan() || field.f_max <= 0.0 {
         return;
     }
     p.begin_path();
@@ -246,9 +240,10 @@ fn draw_force_field(p: &mut dyn Painter, cam: &Camera, field: &Field) {
             if !(len > 0.0 && len.is_finite()) {
                 continue;
             }
-            // Length by the square root of the strength: weak pulls stay visible
-            // beside the wall's steep push.
-            let shown = 0.8 * spacing * crate::math::sqrt(len / largest);
+            // The force a robot would get (clamped to f_max), its length by the
+            // square root of the strength: weak pulls stay visible beside the
+            // wall's steep push.
+            let shown = 0.8 * spacing * crate::math::sqrt(len.min(field.f_max) / field.f_max);
             arrow(p, cam.to_px(field.point(c, r)), px_vector(f / len) * shown);
         }
     }
@@ -264,11 +259,7 @@ fn draw_rays(p: &mut dyn Painter, cam: &Camera, view: &View) {
                 segment(p, cam.to_px_f32(s[0], s[1]), cam.to_px_f32(s[2], s[3]));
             }
         }
-        let colour = if hit == 1 {
-            style::RAY_HIT
-        } else {
-            style::RAY
-        };
+        let colour = if hit == 1 { style::RAY_HIT } else { style::RAY };
         p.stroke(&Stroke::solid(colour, 1.0));
     }
 }
@@ -373,10 +364,7 @@ fn draw_bodies(p: &mut dyn Painter, cam: &Camera, view: &View, r: f64, groups: &
         (BodyKind::Holonomic, 0, style::ROBOT),
         (BodyKind::Differential, 0, style::DIFFERENTIAL),
     ];
-    #[expect(
-        clippy::cast_possible_truncation,
-        reason = "at most 254 groups"
-    )]
+    #[expect(clippy::cast_possible_truncation, reason = "at most 254 groups")]
     fills.extend(
         groups
             .iter()
@@ -453,17 +441,22 @@ fn draw_bodies(p: &mut dyn Painter, cam: &Camera, view: &View, r: f64, groups: &
     }
 }
 
-/// The clearance cone's radius on screen, pixels.
+/// The clearance cone's radius on screen, pixels (less on a small surface).
 const CONE_PX: f64 = 110.0;
 
 fn draw_inspection(p: &mut dyn Painter, cam: &Camera, i: &Inspection, radius_px: f64) {
+    let cone_px = CONE_PX.min(0.2 * cam.width.min(cam.height));
     let q = cam.to_px(i.control);
     let c = cam.to_px(i.center);
     // Its rays and what each read.
     for hit in [false, true] {
         p.begin_path();
         for r in i.readings.iter().filter(|r| r.hit == hit) {
-            segment(p, cam.to_px(r.origin), cam.to_px(r.origin + r.dir * r.distance));
+            segment(
+                p,
+                cam.to_px(r.origin),
+                cam.to_px(r.origin + r.dir * r.distance),
+            );
         }
         p.stroke(&if hit {
             Stroke::solid(style::RAY_HIT, 2.0)
@@ -481,7 +474,10 @@ fn draw_inspection(p: &mut dyn Painter, cam: &Camera, i: &Inspection, radius_px:
         let steps = 32;
         for k in 0..=steps {
             let a = base - half + 2.0 * half * f64::from(k) / f64::from(steps);
-            p.line_to(q.x + CONE_PX * crate::math::cos(a), q.y + CONE_PX * crate::math::sin(a));
+            p.line_to(
+                q.x + cone_px * crate::math::cos(a),
+                q.y + cone_px * crate::math::sin(a),
+            );
         }
         p.close();
         p.fill(Rgba([20, 170, 40, 40]));
@@ -492,7 +488,7 @@ fn draw_inspection(p: &mut dyn Painter, cam: &Camera, i: &Inspection, radius_px:
             Rgba::rgb(200, 30, 30)
         };
         p.begin_path();
-        segment(p, q, q + px_vector(cl.to_leader) * CONE_PX * 1.2);
+        segment(p, q, q + px_vector(cl.to_leader) * cone_px * 1.2);
         p.stroke(&Stroke::dashed(verdict, 2.0));
     }
     // The attraction point it follows.
@@ -573,7 +569,14 @@ fn draw_scale_bar(p: &mut dyn Painter, cam: &Camera) {
     } else {
         alloc::format!("{} cm", metres * 100.0)
     };
-    p.text(x + len / 2.0, y - 8.0, &label, 12.0, style::SCALE, Align::Centre);
+    p.text(
+        x + len / 2.0,
+        y - 8.0,
+        &label,
+        12.0,
+        style::SCALE,
+        Align::Centre,
+    );
 }
 
 #[cfg(test)]
