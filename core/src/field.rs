@@ -248,7 +248,7 @@ mod tests {
             "minimum at {at}"
         );
         // Inside the wall there is no value; just before it the repulsion adds to it.
-        let col_wall = (15.0 / f.cell) as usize; // the first sample inside the wall
+        let col_wall = 30; // 15 m / 0.5 m: the first sample inside the wall
         assert!(f.potential[5 * f.cols + col_wall].is_nan());
         let near = f.potential[10 * f.cols + col_wall - 1];
         let without_wall = s

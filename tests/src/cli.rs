@@ -84,6 +84,12 @@ pub struct RunArgs {
     /// Draw the sensor rays in the figure.
     #[arg(long)]
     pub rays: bool,
+    /// Write the run as an animated GIF here (real time, at most 300 frames of at most 640 px).
+    #[arg(long)]
+    pub gif: Option<PathBuf>,
+    /// Steps between GIF frames (default, and at least: the run's steps / 300).
+    #[arg(long, value_name = "K")]
+    pub gif_every: Option<u64>,
 }
 
 /// Runs the command line; returns the process exit code.
@@ -151,7 +157,7 @@ pub fn run(args: &RunArgs) -> Result<String, String> {
         overrides(&mut shared.config);
         let steps = args.steps.unwrap_or(shared.steps);
         let mut session = Session::from_shared(shared).map_err(|e| format!("--url: {e}"))?;
-        let outcome = runner::run(&mut session, steps, record);
+        let outcome = run_and_animate(args, &mut session, steps, record)?;
         return report(args, &outcome, session.sim());
     }
     let Some(path) = &args.scenario else {
@@ -161,8 +167,29 @@ pub fn run(args: &RunArgs) -> Result<String, String> {
     overrides(&mut scenario.config);
     let mut sim = scenario.simulation().map_err(|e| e.to_string())?;
     let steps = args.steps.unwrap_or(u64::from(scenario.config.steps));
-    let outcome = runner::run(&mut sim, steps, record);
+    let outcome = run_and_animate(args, &mut sim, steps, record)?;
     report(args, &outcome, &sim)
+}
+
+/// Runs the steps, writing the GIF as they go when `--gif` asks for one.
+fn run_and_animate<S: runner::Stepper>(
+    args: &RunArgs,
+    stepper: &mut S,
+    steps: u64,
+    record: bool,
+) -> Result<runner::RunOutcome, String> {
+    let Some(path) = &args.gif else {
+        return Ok(runner::run(stepper, steps, record));
+    };
+    let file = std::fs::File::create(path)
+        .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
+    let every = crate::gif::frame_interval(steps, args.gif_every);
+    let mut gif =
+        crate::gif::GifWriter::new(std::io::BufWriter::new(file), stepper.simulation(), every)?;
+    let outcome = runner::run_observed(stepper, steps, record, &mut |sim| gif.observe(sim))
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    drop(gif);
+    Ok(outcome)
 }
 
 /// Writes the files asked for and returns the summary.

@@ -1,8 +1,8 @@
 //! Figures as PNG in the page's own style: the core's renderer
 //! (`formica_core::render`) decides what is drawn and in which colours;
 //! this file is its `tiny-skia` backend, an anti-aliased rasteriser over a
-//! pixmap. Figures carry no text (the painter's labels are skipped), so the
-//! scale bar stays off; the caption says the scale.
+//! pixmap. Labels (the scale bar's) are drawn in a small built-in pixel font
+//! of the few characters they use.
 
 use formica_core::grid::ObstacleGrid;
 use formica_core::render::scene::{self, Scene};
@@ -168,10 +168,56 @@ impl Painter for SkiaPainter {
         }
     }
 
-    fn text(&mut self, _x: f64, _y: f64, _text: &str, _size: f64, _c: Rgba, _align: Align) {}
+    fn text(&mut self, x: f64, y: f64, text: &str, size: f64, c: Rgba, align: Align) {
+        // Glyphs of 5 × 7 cells, a cell `size / 9` pixels (at least one).
+        let cell = (size / 9.0).max(1.0).round();
+        #[expect(clippy::cast_precision_loss, reason = "a short label")]
+        let width = text.chars().count() as f64 * 6.0 * cell;
+        let left = match align {
+            Align::Left => x,
+            Align::Centre => x - width / 2.0,
+        };
+        let top = y - 7.0 * cell;
+        self.path = PathBuilder::new();
+        for (k, ch) in text.chars().enumerate() {
+            #[expect(clippy::cast_precision_loss, reason = "a short label")]
+            let gx = left + k as f64 * 6.0 * cell;
+            for (row, bits) in glyph(ch).iter().enumerate() {
+                for col in 0..5 {
+                    if bits & (0b10000 >> col) != 0 {
+                        #[expect(clippy::cast_precision_loss, reason = "glyph cells")]
+                        self.rect(gx + col as f64 * cell, top + row as f64 * cell, cell, cell);
+                    }
+                }
+            }
+        }
+        self.fill(c);
+    }
 }
 
-/// Draws `sim`'s current state over the tracks of `trajectory`.
+/// Rows of a 5 × 7 glyph, the top row first, the leftmost cell the high bit;
+/// blank for a character the labels never use.
+fn glyph(c: char) -> [u8; 7] {
+    match c {
+        '0' => [0x0e, 0x11, 0x13, 0x15, 0x19, 0x11, 0x0e],
+        '1' => [0x04, 0x0c, 0x04, 0x04, 0x04, 0x04, 0x0e],
+        '2' => [0x0e, 0x11, 0x01, 0x02, 0x04, 0x08, 0x1f],
+        '3' => [0x1f, 0x02, 0x04, 0x02, 0x01, 0x11, 0x0e],
+        '4' => [0x02, 0x06, 0x0a, 0x12, 0x1f, 0x02, 0x02],
+        '5' => [0x1f, 0x10, 0x1e, 0x01, 0x01, 0x11, 0x0e],
+        '6' => [0x06, 0x08, 0x10, 0x1e, 0x11, 0x11, 0x0e],
+        '7' => [0x1f, 0x01, 0x02, 0x04, 0x08, 0x08, 0x08],
+        '8' => [0x0e, 0x11, 0x11, 0x0e, 0x11, 0x11, 0x0e],
+        '9' => [0x0e, 0x11, 0x11, 0x0f, 0x01, 0x02, 0x0c],
+        '.' => [0, 0, 0, 0, 0, 0x0c, 0x0c],
+        'm' => [0, 0, 0x1a, 0x15, 0x15, 0x15, 0x15],
+        'c' => [0, 0, 0x0e, 0x10, 0x10, 0x11, 0x0e],
+        _ => [0; 7],
+    }
+}
+
+/// Draws `sim`'s current state over the tracks of `trajectory`, the long
+/// side near 1200 pixels.
 #[must_use]
 pub fn render(
     sim: &Simulation,
@@ -180,25 +226,6 @@ pub fn render(
 ) -> image::RgbaImage {
     let grid = sim.grid();
     let z = zoom(grid.width(), grid.height());
-    #[expect(
-        clippy::cast_possible_truncation,
-        clippy::cast_sign_loss,
-        reason = "a figure's side is a small positive number of pixels"
-    )]
-    let (w, h) = (
-        (f64::from(grid.width()) * z).round() as u32,
-        (f64::from(grid.height()) * z).round() as u32,
-    );
-    let Some(pixmap) = Pixmap::new(w.max(1), h.max(1)) else {
-        return image::RgbaImage::new(w, h);
-    };
-    let mut painter = SkiaPainter {
-        pixmap,
-        obstacles: obstacle_pixmap(grid),
-        path: PathBuilder::new(),
-    };
-    let mut view = View::default();
-    view.fill(sim);
     // Every frame of the run, skipping sub-pixel steps (the line is the same).
     let min_step = 1.5 / (z / grid.meters_per_pixel());
     #[expect(clippy::cast_possible_truncation, reason = "paths are drawn in f32")]
@@ -215,6 +242,37 @@ pub fn render(
             path
         })
         .collect();
+    let mut layers = layer::LINKS | layer::TRAILS | layer::SCALE_BAR;
+    if options.rays {
+        layers |= layer::RAYS;
+    }
+    frame(sim, &paths, z, layers)
+}
+
+/// Draws `sim` now over `trails` (leader first) at `z` image pixels per
+/// bitmap pixel, with the scene `layers` of `formica_core::render::layer`.
+#[must_use]
+pub fn frame(sim: &Simulation, trails: &[Vec<[f32; 2]>], z: f64, layers: u32) -> image::RgbaImage {
+    let grid = sim.grid();
+    #[expect(
+        clippy::cast_possible_truncation,
+        clippy::cast_sign_loss,
+        reason = "a figure's side is a small positive number of pixels"
+    )]
+    let (w, h) = (
+        (f64::from(grid.width()) * z).round().max(1.0) as u32,
+        (f64::from(grid.height()) * z).round().max(1.0) as u32,
+    );
+    let Some(pixmap) = Pixmap::new(w, h) else {
+        return image::RgbaImage::new(w, h);
+    };
+    let mut painter = SkiaPainter {
+        pixmap,
+        obstacles: obstacle_pixmap(grid),
+        path: PathBuilder::new(),
+    };
+    let mut view = View::default();
+    view.fill(sim);
     let groups: Vec<Rgba> = sim.config().hierarchy.as_ref().map_or_else(Vec::new, |h| {
         h.groups
             .iter()
@@ -227,15 +285,11 @@ pub fn render(
         .goal
         .as_ref()
         .map(|g| (formica_core::DVec2::new(g.center[0], g.center[1]), g.radius));
-    let mut layers = layer::LINKS | layer::TRAILS;
-    if options.rays {
-        layers |= layer::RAYS;
-    }
     let scene = Scene {
         view: &view,
         camera: Camera::fit(grid.size(), f64::from(w), f64::from(h)),
         layers,
-        trails: Some(&paths),
+        trails: Some(trails),
         goal,
         groups: &groups,
         inspection: None,

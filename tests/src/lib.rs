@@ -7,6 +7,7 @@ pub mod clearance;
 pub mod cli;
 pub mod csv;
 pub mod figure;
+pub mod gif;
 pub mod metrics;
 pub mod runner;
 pub mod serve;

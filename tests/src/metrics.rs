@@ -3,9 +3,9 @@
 
 use std::collections::BTreeSet;
 
-use formica_core::cells::{closest_pairs, CellList};
+use formica_core::cells::CellList;
+use formica_core::measure;
 use formica_core::sim::Simulation;
-use formica_core::DVec2;
 use serde::Serialize;
 
 use crate::clearance::ClearanceMeter;
@@ -67,20 +67,10 @@ impl MetricsRecorder {
     /// Takes one step's state into account.
     pub fn observe(&mut self, sim: &Simulation) {
         let radius = sim.config().robot.radius;
-        let with_leader = !sim.config().leader.is_virtual;
-        let mut centres: Vec<_> = Vec::with_capacity(sim.robots().len() + 1);
-        if with_leader {
-            centres.push((0, sim.leader().position));
-        }
-        centres.extend(
-            sim.robots()
-                .enumerate()
-                .map(|(i, r)| (i + 1, r.body.center())),
-        );
-        let points: Vec<DVec2> = centres.iter().map(|c| c.1).collect();
         let pairs = &mut self.colliding_pairs;
-        let min = closest_pairs(&mut self.cells, &points, 2.0 * radius, &mut |a, b, _| {
-            pairs.insert((centres[a].0, centres[b].0));
+        // The one definition of separation, shared with the page's readout and plots.
+        let min = measure::min_separation(sim, &mut self.cells, &mut |a, b| {
+            pairs.insert((a, b));
         });
         self.min_separation = self.min_separation.min(min);
         let grid = sim.grid();

@@ -74,6 +74,23 @@ impl Stepper for Session {
 
 /// Runs `stepper` for `steps` steps; `record` keeps the trajectory.
 pub fn run<S: Stepper>(stepper: &mut S, steps: u64, record: bool) -> RunOutcome {
+    match run_observed::<S, core::convert::Infallible>(stepper, steps, record, &mut |_| Ok(())) {
+        Ok(outcome) => outcome,
+        Err(never) => match never {},
+    }
+}
+
+/// [`run`], calling `observe` with the initial state and after every step
+/// (a GIF writer, say); its first error stops the run.
+///
+/// # Errors
+/// The first error of `observe`.
+pub fn run_observed<S: Stepper, E>(
+    stepper: &mut S,
+    steps: u64,
+    record: bool,
+    observe: &mut dyn FnMut(&Simulation) -> Result<(), E>,
+) -> Result<RunOutcome, E> {
     let mut hash = Fnv1a64::new();
     let mut recorder = MetricsRecorder::new(stepper.simulation());
     let sim = stepper.simulation();
@@ -84,6 +101,7 @@ pub fn run<S: Stepper>(stepper: &mut S, steps: u64, record: bool) -> RunOutcome 
     if record {
         trajectory.record(sim);
     }
+    observe(sim)?;
     for _ in 0..steps {
         stepper.advance();
         let sim = stepper.simulation();
@@ -92,11 +110,12 @@ pub fn run<S: Stepper>(stepper: &mut S, steps: u64, record: bool) -> RunOutcome 
         if record {
             trajectory.record(sim);
         }
+        observe(sim)?;
     }
-    RunOutcome {
+    Ok(RunOutcome {
         metrics: recorder.finish(stepper.simulation(), hash.finish()),
         trajectory,
-    }
+    })
 }
 
 /// Just the trajectory hash of `steps` steps.

@@ -413,3 +413,77 @@ fn a_link_over_the_robot_limit_is_refused_with_its_count() {
     let out = formica(&["run", "--url", &link]);
     assert_bad_input(&out, &format!("{robots} robots"), "at most 250000");
 }
+
+#[test]
+fn run_writes_an_animated_gif_in_real_time_and_bounded() {
+    use image::AnimationDecoder;
+    let gif = scratch("t11.gif");
+    let out = formica(&[
+        "run",
+        world_path("test11.toml").to_str().expect("utf-8"),
+        "--steps",
+        "600",
+        "--gif",
+        gif.to_str().expect("utf-8"),
+        "--gif-every",
+        "20",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let file = std::io::BufReader::new(std::fs::File::open(&gif).expect("a GIF"));
+    let frames = image::codecs::gif::GifDecoder::new(file)
+        .expect("decodes")
+        .into_frames()
+        .collect_frames()
+        .expect("frames");
+    // The initial state and every 20th of 600 steps.
+    assert_eq!(frames.len(), 1 + 600 / 20);
+    let (ms, denom) = frames[1].delay().numer_denom_ms();
+    assert_eq!(ms / denom, 200, "20 steps of 10 ms, in real time");
+    let first = frames[0].buffer();
+    let last = frames.last().expect("a frame").buffer();
+    assert!(first.width() <= 640 && first.height() <= 640);
+    let red = |img: &image::RgbaImage| {
+        img.pixels()
+            .filter(|p| p.0[0] > 150 && p.0[1] < 100 && p.0[2] < 100)
+            .count()
+    };
+    assert!(red(first) > 5, "the red leader is drawn");
+    assert_ne!(first.as_raw(), last.as_raw(), "the formation moves");
+    // More frames than the bound are refused by raising the interval.
+    let out = formica(&[
+        "run",
+        world_path("test1.toml").to_str().expect("utf-8"),
+        "--steps",
+        "3000",
+        "--gif",
+        gif.to_str().expect("utf-8"),
+        "--gif-every",
+        "1",
+    ]);
+    assert!(out.status.success());
+    let file = std::io::BufReader::new(std::fs::File::open(&gif).expect("a GIF"));
+    let n = image::codecs::gif::GifDecoder::new(file)
+        .expect("decodes")
+        .into_frames()
+        .count();
+    assert!(n <= 301, "{n} frames");
+    last.save(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../out/gif-last-frame.png"))
+        .expect("a PNG to look at");
+}
+
+#[test]
+fn a_gif_that_cannot_be_written_is_one_error_line() {
+    let out = formica(&[
+        "run",
+        world_path("test1.toml").to_str().expect("utf-8"),
+        "--steps",
+        "10",
+        "--gif",
+        "/no/such/dir/run.gif",
+    ]);
+    assert_bad_input(&out, "/no/such/dir/run.gif", "cannot write");
+}

@@ -6,6 +6,7 @@
 use formica_core::bitmap::PixelClass;
 use formica_core::cells::CellList;
 use formica_core::render::scene::{self, FieldLayer, Scene};
+use formica_core::render::style::force;
 use formica_core::render::{layer, Camera, Rgba};
 use formica_core::sim::Simulation;
 use formica_core::DVec2;
@@ -116,6 +117,10 @@ struct TermJs {
 
 /// The inspector's panel data.
 #[derive(Serialize)]
+#[expect(
+    clippy::struct_excessive_bools,
+    reason = "a plain object for the page: each flag is a separate fact it shows"
+)]
 #[serde(rename_all = "camelCase")]
 struct InspectionJs {
     robot: usize,
@@ -231,7 +236,6 @@ impl Formica {
         else {
             return Ok(JsValue::NULL);
         };
-        use formica_core::render::style::force;
         let term = |name, colour, v: DVec2| TermJs {
             name,
             colour: hex(colour),

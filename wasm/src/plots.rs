@@ -61,44 +61,44 @@ fn y_range(series: &[Series], floor_at_zero: bool) -> core::ops::Range<f64> {
     (lo - if floor_at_zero && lo == 0.0 { 0.0 } else { pad })..(hi + pad)
 }
 
-fn plot(
-    area: &Area,
-    title: &str,
-    x: core::ops::Range<f64>,
-    series: &[Series],
-    floor_at_zero: bool,
+/// One plot: its title, lines, whether its y axis starts at zero, whether it has a legend.
+struct Panel {
+    title: &'static str,
+    series: Vec<Series>,
+    from_zero: bool,
     legend: bool,
-) -> Result<(), String> {
-    let err = |e: &dyn core::fmt::Display| format!("cannot draw the {title} plot: {e}");
+}
+
+fn plot(area: &Area, panel: &Panel, x: core::ops::Range<f64>) -> Result<(), String> {
+    let err = |e: &dyn core::fmt::Display| format!("cannot draw the {} plot: {e}", panel.title);
     let mut chart = ChartBuilder::on(area)
         .margin(6)
-        .caption(title, (FONT, 13))
+        .caption(panel.title, (FONT, 13))
         .x_label_area_size(20)
         .y_label_area_size(46)
-        .build_cartesian_2d(x, y_range(series, floor_at_zero))
+        .build_cartesian_2d(x, y_range(&panel.series, panel.from_zero))
         .map_err(|e| err(&e))?;
     chart
         .configure_mesh()
         .x_labels(5)
         .y_labels(4)
-        .x_desc("")
         .label_style((FONT, 10))
         .light_line_style(RGBColor(235, 235, 235))
         .draw()
         .map_err(|e| err(&e))?;
-    for s in series {
+    for s in &panel.series {
         let style = ShapeStyle::from(&s.colour).stroke_width(s.width);
         let drawn = chart
             .draw_series(LineSeries::new(s.points.iter().copied(), style))
             .map_err(|e| err(&e))?;
-        if legend {
+        if panel.legend {
             let c = s.colour;
             drawn.label(s.label.clone()).legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 14, y)], c.stroke_width(2))
             });
         }
     }
-    if legend {
+    if panel.legend {
         chart
             .configure_series_labels()
             .position(SeriesLabelPosition::UpperRight)
@@ -111,71 +111,52 @@ fn plot(
     Ok(())
 }
 
-fn draw_all(root: &Area, h: &History) -> Result<(), String> {
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let samples = h.samples();
-    let t0 = samples.first().map_or(0.0, |s| s.time);
-    let t1 = samples.last().map_or(1.0, |s| s.time).max(t0 + 1e-6);
-    let (w, _) = root.dim_in_pixel();
-    let panels = if w >= TWO_COLUMNS_FROM_PX {
-        root.split_evenly((2, 2))
-    } else {
-        root.split_evenly((4, 1))
-    };
-    let energy = [
-        Series::of("total", RGBColor(0, 0, 0), 2, over_time(h, Sample::energy)),
-        Series::of(
-            "kinetic",
-            RGBColor(220, 20, 20),
-            1,
-            over_time(h, |s| s.kinetic),
-        ),
-        Series::of(
-            "potential",
-            RGBColor(30, 60, 220),
-            1,
-            over_time(h, |s| s.potential),
-        ),
-    ];
-    plot(
-        &panels[0],
-        "energy (Lyapunov function)",
-        t0..t1,
-        &energy,
-        false,
-        true,
-    )?;
-    let sep = [Series::of(
-        "min separation",
-        RGBColor(200, 0, 200),
-        2,
-        over_time(h, |s| s.min_separation),
-    )];
-    plot(
-        &panels[1],
-        "minimum separation, m",
-        t0..t1,
-        &sep,
-        true,
-        false,
-    )?;
+/// The total energy and its kinetic and potential parts.
+fn energy_panel(h: &History) -> Panel {
+    Panel {
+        title: "energy (Lyapunov function)",
+        series: vec![
+            Series::of("total", RGBColor(0, 0, 0), 2, over_time(h, Sample::energy)),
+            Series::of(
+                "kinetic",
+                RGBColor(220, 20, 20),
+                1,
+                over_time(h, |s| s.kinetic),
+            ),
+            Series::of(
+                "potential",
+                RGBColor(30, 60, 220),
+                1,
+                over_time(h, |s| s.potential),
+            ),
+        ],
+        from_zero: false,
+        legend: true,
+    }
+}
+
+/// Each robot's distance to the leader, or the smallest, mean and largest
+/// beyond the history's per-robot limit.
+fn distance_panel(h: &History) -> Panel {
     let n = h.robots();
     let per_robot = h.robot_distances(0).next().is_some();
-    let distances: Vec<Series> = if per_robot {
+    let series = if per_robot {
         (0..n)
             .map(|i| {
                 #[expect(clippy::cast_precision_loss, reason = "at most 64 robots")]
                 let hue = i as f64 / n.max(1) as f64;
                 let rgb = HSLColor(hue, 0.7, 0.42).to_backend_color().rgb;
+                let points = h
+                    .samples()
+                    .iter()
+                    .zip(h.robot_distances(i))
+                    .map(|(s, d)| (s.time, f64::from(d)))
+                    .collect();
                 Series::of(
                     &format!("robot {}", i + 1),
                     RGBColor(rgb.0, rgb.1, rgb.2),
                     1,
-                    h.samples()
-                        .iter()
-                        .zip(h.robot_distances(i))
-                        .map(|(s, d)| (s.time, f64::from(d)))
-                        .collect(),
+                    points,
                 )
             })
             .collect()
@@ -201,28 +182,52 @@ fn draw_all(root: &Area, h: &History) -> Result<(), String> {
             ),
         ]
     };
-    plot(
-        &panels[2],
-        "distance to the leader, m",
-        t0..t1,
-        &distances,
-        true,
-        !per_robot,
-    )?;
-    let tracking = [Series::of(
-        "tracking",
-        RGBColor(200, 150, 0),
-        2,
-        over_time(h, |s| f64::from(s.tracking)),
-    )];
-    plot(
-        &panels[3],
-        "robots tracking the log",
-        t0..t1,
-        &tracking,
-        true,
-        false,
-    )?;
+    Panel {
+        title: "distance to the leader, m",
+        series,
+        from_zero: true,
+        legend: !per_robot,
+    }
+}
+
+/// A panel of one series from zero, without a legend.
+fn single(title: &'static str, colour: RGBColor, points: Vec<(f64, f64)>) -> Panel {
+    Panel {
+        title,
+        series: vec![Series::of(title, colour, 2, points)],
+        from_zero: true,
+        legend: false,
+    }
+}
+
+fn draw_all(root: &Area, h: &History) -> Result<(), String> {
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let samples = h.samples();
+    let t0 = samples.first().map_or(0.0, |s| s.time);
+    let t1 = samples.last().map_or(1.0, |s| s.time).max(t0 + 1e-6);
+    let (w, _) = root.dim_in_pixel();
+    let areas = if w >= TWO_COLUMNS_FROM_PX {
+        root.split_evenly((2, 2))
+    } else {
+        root.split_evenly((4, 1))
+    };
+    let panels = [
+        energy_panel(h),
+        single(
+            "minimum separation, m",
+            RGBColor(200, 0, 200),
+            over_time(h, |s| s.min_separation),
+        ),
+        distance_panel(h),
+        single(
+            "robots tracking the log",
+            RGBColor(200, 150, 0),
+            over_time(h, |s| f64::from(s.tracking)),
+        ),
+    ];
+    for (area, panel) in areas.iter().zip(&panels) {
+        plot(area, panel, t0..t1)?;
+    }
     root.present().map_err(|e| e.to_string())
 }
 

@@ -228,6 +228,7 @@ fn draw_force_field(p: &mut dyn Painter, cam: &Camera, field: &Field) {
         reason = "a small positive stride"
     )]
     let stride = (crate::math::ceil(28.0 / cell_px) as usize).max(1);
+    #[expect(clippy::cast_precision_loss, reason = "a small stride")]
     let spacing = cell_px * stride as f64;
     if field.f_max.is_nan() || field.f_max <= 0.0 {
         return;
