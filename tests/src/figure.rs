@@ -182,11 +182,11 @@ impl Painter for SkiaPainter {
         for (k, ch) in text.chars().enumerate() {
             #[expect(clippy::cast_precision_loss, reason = "a short label")]
             let gx = left + k as f64 * 6.0 * cell;
-            for (row, bits) in glyph(ch).iter().enumerate() {
-                for col in 0..5 {
+            for (row, bits) in (0u8..).zip(glyph(ch)) {
+                for col in 0u8..5 {
                     if bits & (0b10000 >> col) != 0 {
-                        #[expect(clippy::cast_precision_loss, reason = "glyph cells")]
-                        self.rect(gx + col as f64 * cell, top + row as f64 * cell, cell, cell);
+                        let (cx, cy) = (f64::from(col), f64::from(row));
+                        self.rect(gx + cx * cell, top + cy * cell, cell, cell);
                     }
                 }
             }
