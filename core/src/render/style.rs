@@ -104,7 +104,7 @@ pub const SELECTION: Rgba = Rgba::rgb(255, 140, 0);
 /// The scale bar and its label.
 pub const SCALE: Rgba = Rgba::rgb(30, 30, 30);
 
-/// Colours of the inspector's force terms, by [`crate::inspect::Term`] order.
+/// Colours of the inspector's force terms (see [`crate::inspect::Inspection`]).
 pub mod force {
     use super::Rgba;
     /// Attraction to the leader or to the attraction point.
