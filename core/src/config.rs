@@ -253,6 +253,11 @@ pub enum TrackingMode {
     V1,
     /// Algorithm 4: roll from the last CAP up towards the leader, then back.
     V2,
+    /// Version III: Version II whose clearance also needs a free line of
+    /// sight on the grid, with hysteresis and a repulsion threshold.
+    V3,
+    /// A geodesic (obstacle-avoiding) field to the leader: no local minimum.
+    Navigation,
 }
 
 /// Following the leader's logged track (sec. 3.3).
@@ -273,6 +278,15 @@ pub struct TrackingConfig {
     pub break_links: bool,
     /// While tracking, the leader link's ξ is multiplied by this (and its d0 set to 0).
     pub track_xi_scale: f64,
+    /// Version III: how much wider than the body (metres) the line of sight
+    /// back to the leader must be before a tracking robot returns to it.
+    pub v3_margin: f64,
+    /// Version III: a repulsion weaker than this (N) does not shape the clearance cone.
+    pub v3_min_repulsion: f64,
+    /// Navigation: the leader moves this far (metres) before the field is recomputed.
+    pub nav_replan_m: f64,
+    /// Navigation: grid cells the field's wavefront settles per step.
+    pub nav_cells_per_step: u32,
 }
 
 impl Default for TrackingConfig {
@@ -285,6 +299,10 @@ impl Default for TrackingConfig {
             xi_max2: -0.4,
             break_links: false,
             track_xi_scale: 4.0,
+            v3_margin: 0.3,
+            v3_min_repulsion: 0.5,
+            nav_replan_m: 0.5,
+            nav_cells_per_step: 20_000,
         }
     }
 }
@@ -348,7 +366,7 @@ pub fn choices() -> [(&'static str, &'static [&'static str]); 3] {
     [
         ("robot.kind", &["holonomic", "differential"]),
         ("potential.kind", &["spring", "constant", "log"]),
-        ("tracking.mode", &["off", "v1", "v2"]),
+        ("tracking.mode", &["off", "v1", "v2", "v3", "navigation"]),
     ]
 }
 
@@ -519,6 +537,15 @@ impl Config {
             }
         }
         positive("tracking.track_xi_scale", t.track_xi_scale)?;
+        non_negative("tracking.v3_margin", t.v3_margin)?;
+        non_negative("tracking.v3_min_repulsion", t.v3_min_repulsion)?;
+        positive("tracking.nav_replan_m", t.nav_replan_m)?;
+        if t.nav_cells_per_step == 0 {
+            return Err(ConfigError {
+                key: "tracking.nav_cells_per_step".into(),
+                message: "must be at least 1".into(),
+            });
+        }
         let [lo, hi] = self.noise.force;
         finite("noise.force", lo)?;
         finite("noise.force", hi)?;

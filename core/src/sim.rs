@@ -10,6 +10,8 @@ use crate::body::Body;
 use crate::config::{Config, RobotKind};
 use crate::formation::{BodyIndex, Topology, LEADER};
 use crate::grid::ObstacleGrid;
+use crate::inflate::FreeSpace;
+use crate::navigation::Navigator;
 use crate::hash::Fnv1a64;
 use crate::leader::{Drive, Leader};
 use crate::limits::MAX_ROBOTS;
@@ -74,6 +76,9 @@ pub struct Simulation {
     grid: ObstacleGrid,
     /// Derived from the grid, kept current by [`Self::paint`].
     tiles: ObstacleTiles,
+    /// The grid grown by the body radius, for Version III and navigation;
+    /// derived, kept current by [`Self::paint`].
+    free: Option<FreeSpace>,
     state: State,
     scratch: Scratch,
 }
@@ -105,17 +110,49 @@ impl Simulation {
             rng: Rng::new(config.seed),
             step: 0,
             faults: 0,
+            navigator: None,
         };
+        let free = FreeSpace::for_config(&world.grid, config);
         let mut sim = Self {
             tiles: ObstacleTiles::new(&world.grid, params.sensor_reach()),
+            free,
             params,
             grid: world.grid,
             state,
             scratch: Scratch::default(),
         };
         sim.state.track.record(sim.state.leader.position);
+        sim.renavigate();
         sim.refresh();
         Ok(sim)
+    }
+
+    /// A navigation field for the mode in force (none outside navigation),
+    /// computed whole from the leader now; the tuning keys apply at once.
+    fn renavigate(&mut self) {
+        let t = &self.params.config.tracking;
+        let wanted = t.mode == crate::config::TrackingMode::Navigation;
+        match (&mut self.state.navigator, &self.free, wanted) {
+            (Some(nav), Some(_), true) => {
+                nav.budget = t.nav_cells_per_step as usize;
+                nav.replan_m = t.nav_replan_m;
+            }
+            (None, Some(free), true) => {
+                self.state.navigator = Some(Navigator::new(
+                    &free.body,
+                    self.state.leader.position,
+                    t.nav_cells_per_step as usize,
+                    t.nav_replan_m,
+                ));
+            }
+            _ => self.state.navigator = None,
+        }
+    }
+
+    /// The free space of Version III and navigation, if the mode uses it.
+    #[must_use]
+    pub fn free_space(&self) -> Option<&FreeSpace> {
+        self.free.as_ref()
     }
 
     /// Sizes the scratch for the parameters in force and runs the stages that
@@ -190,6 +227,12 @@ impl Simulation {
         if self.grid.is_obstacle(col.into(), row.into()) != obstacle {
             self.grid.set(col, row, obstacle);
             self.tiles.changed(col, row, obstacle);
+            if let Some(f) = &mut self.free {
+                f.changed(col, row, obstacle);
+            }
+            if let Some(n) = &mut self.state.navigator {
+                n.world_changed();
+            }
         }
     }
 
@@ -223,7 +266,12 @@ impl Simulation {
         if params.sensor_reach() != self.params.sensor_reach() {
             self.tiles = ObstacleTiles::new(&self.grid, params.sensor_reach());
         }
+        if !FreeSpace::fits(self.free.as_ref(), &self.grid, config) {
+            self.free = FreeSpace::for_config(&self.grid, config);
+            self.state.navigator = None;
+        }
         self.params = params;
+        self.renavigate();
         self.refresh();
         Ok(())
     }
@@ -312,6 +360,7 @@ impl Simulation {
         let qj = DVec2::new(s.qx[j], s.qy[j]);
         let rep = DVec2::new(s.rep_x[i], s.rep_y[i]);
         !crate::tracklog::has_clearance(qi, rep, qj, self.params.config.tracking.xi_max1)
+            || step::drops_unseen(&self.params, self.free.as_ref(), &s.lanes, i, qi, qj)
     }
 
     /// The leader's track log.
@@ -386,15 +435,17 @@ impl Simulation {
         done(Stage::Leader);
         step::log_track(s);
         done(Stage::TrackLog);
+        step::plan_navigation(self.free.as_ref(), s);
+        done(Stage::Navigation);
         step::sense(p, &self.grid, &self.tiles, s, scratch);
         done(Stage::Sense);
-        step::choose_caps(p, s, scratch);
+        step::choose_caps(p, s, scratch, self.free.as_ref());
         done(Stage::AttractionPoints);
         step::judge_links(p, scratch);
         done(Stage::Links);
-        step::base_forces(p, s, scratch);
+        step::base_forces(p, s, scratch, self.free.as_ref());
         done(Stage::BaseForces);
-        step::pair_forces(p, scratch);
+        step::pair_forces(p, scratch, self.free.as_ref());
         done(Stage::PairForces);
         step::integrate(p, s, scratch);
         done(Stage::Integrate);

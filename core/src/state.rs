@@ -118,4 +118,7 @@ pub struct State {
     pub step: u64,
     /// Robots whose state became non-finite and was put back at rest where it last was.
     pub faults: u64,
+    /// The navigation field and its wavefront (only in `tracking.mode = "navigation"`):
+    /// state, because its time-sliced computation runs on from step to step.
+    pub navigator: Option<crate::navigation::Navigator>,
 }

@@ -1,6 +1,7 @@
 //! The step as named stages, run in order by [`crate::sim::Simulation::step`]:
-//! leader, track log, sense, choose attraction points, judge links, base
-//! forces, pair forces, integrate, and the new state's control points. Each is a function over flat arrays
+//! leader, track log, navigation field, sense, choose attraction points,
+//! judge links, base forces, pair forces, integrate, and the new state's
+//! control points. Each is a function over flat arrays
 //! that reads the parameters, the state and what earlier stages left in the
 //! scratch buffers, and writes only its own outputs.
 //!
@@ -16,6 +17,7 @@ use crate::body::psi;
 use crate::config::{RobotKind, TrackingMode};
 use crate::formation::LEADER;
 use crate::grid::ObstacleGrid;
+use crate::inflate::FreeSpace;
 use crate::leader::Drive;
 use crate::math;
 use crate::pairs;
@@ -32,6 +34,8 @@ pub enum Stage {
     Leader,
     /// [`log_track`].
     TrackLog,
+    /// [`plan_navigation`].
+    Navigation,
     /// [`sense`].
     Sense,
     /// [`choose_caps`].
@@ -50,9 +54,10 @@ pub enum Stage {
 
 impl Stage {
     /// Every stage, in order.
-    pub const ALL: [Self; 9] = [
+    pub const ALL: [Self; 10] = [
         Self::Leader,
         Self::TrackLog,
+        Self::Navigation,
         Self::Sense,
         Self::AttractionPoints,
         Self::Links,
@@ -68,6 +73,7 @@ impl Stage {
         match self {
             Self::Leader => "leader",
             Self::TrackLog => "track_log",
+            Self::Navigation => "navigation",
             Self::Sense => "sense",
             Self::AttractionPoints => "attraction_points",
             Self::Links => "links",
@@ -111,7 +117,15 @@ pub fn log_track(s: &mut State) {
     s.track.record(s.leader.position);
 }
 
-/// Stage 9: every robot's control point and its velocity (Ψ of eq. 2.25 for a differential robot).
+/// Stage 3 (navigation only): the navigation field's wavefront advances by
+/// its budget, starting anew when the leader has moved far enough.
+pub fn plan_navigation(free: Option<&FreeSpace>, s: &mut State) {
+    if let (Some(free), Some(nav)) = (free, &mut s.navigator) {
+        nav.plan(&free.body, s.leader.position);
+    }
+}
+
+/// Stage 10: every robot's control point and its velocity (Ψ of eq. 2.25 for a differential robot).
 pub fn control_points(p: &Params, s: &State, out: &mut Scratch) {
     let r = &s.robots;
     for i in 0..r.len() {
@@ -134,7 +148,7 @@ pub fn control_points(p: &Params, s: &State, out: &mut Scratch) {
     }
 }
 
-/// Stage 3: every robot and the leader read their range sensors; the readings give F_rep (eq. 3.3).
+/// Stage 4: every robot and the leader read their range sensors; the readings give F_rep (eq. 3.3).
 ///
 /// A robot with no obstacle within its reach (by `tiles`) reads a miss on
 /// every ray without casting it — the same readings the cast would give.
@@ -271,8 +285,8 @@ fn sense_robot(
     rep
 }
 
-/// Stage 4: each robot linked to the operator's leader picks its attraction point on the track log.
-pub fn choose_caps(p: &Params, s: &mut State, scratch: &Scratch) {
+/// Stage 5: each robot linked to the operator's leader picks its attraction point on the track log.
+pub fn choose_caps(p: &Params, s: &mut State, scratch: &Scratch, free: Option<&FreeSpace>) {
     let t = &p.config.tracking;
     let leader = s.leader.position;
     for i in 0..s.robots.len() {
@@ -288,11 +302,33 @@ pub fn choose_caps(p: &Params, s: &mut State, scratch: &Scratch) {
                 s.track
                     .search_v2(q, rep, leader, s.robots.cap[i], t.xi_max1, t.xi_max2)
             }
+            TrackingMode::V3 => match free {
+                Some(f) => {
+                    let sees = |a: DVec2, b: DVec2, wide: bool| f.sees(a, b, wide);
+                    let sight = crate::tracklog::Sight {
+                        sees: &sees,
+                        min_repulsion: t.v3_min_repulsion,
+                    };
+                    s.track.search_v3(
+                        q,
+                        rep,
+                        leader,
+                        s.robots.cap[i],
+                        (t.xi_max1, t.xi_max2),
+                        &sight,
+                    )
+                }
+                None => s
+                    .track
+                    .search_v2(q, rep, leader, s.robots.cap[i], t.xi_max1, t.xi_max2),
+            },
+            // The navigation field replaces the track log.
+            TrackingMode::Navigation => crate::tracklog::Cap::Leader,
         };
     }
 }
 
-/// Stage 5: the pair kernel's lanes — control points in `f32`, and for link
+/// Stage 6: the pair kernel's lanes — control points in `f32`, and for link
 /// breaking (sec. 3.3.2) each robot's repulsion direction: the kernel drops
 /// the link from i to j wherever j is not clear from i.
 pub fn judge_links(p: &Params, scratch: &mut Scratch) {
@@ -357,9 +393,12 @@ pub fn attraction_point(p: &Params, s: &State, scratch: &Scratch, i: usize) -> D
     }
 }
 
-/// Stage 6: the force of every robot besides its pair links — repulsion
-/// (eq. 3.4), dissipation, noise and its one-way link, in `f64`.
-pub fn base_forces(p: &Params, s: &mut State, scratch: &mut Scratch) {
+/// Stage 7: the force of every robot besides its pair links — repulsion
+/// (eq. 3.4), dissipation, noise and its one-way link, in `f64`. In
+/// navigation mode the link to the leader pulls down the navigation field,
+/// with the link's force at the geodesic distance (eq. 6.1, with the link's
+/// own potential as φ's profile).
+pub fn base_forces(p: &Params, s: &mut State, scratch: &mut Scratch, free: Option<&FreeSpace>) {
     let rc = &p.config.robot;
     let [lo, hi] = p.config.noise.force;
     // Eq. 3.4 writes −F_rep, but F_rep of eq. 3.3 already points away from the
@@ -385,8 +424,18 @@ pub fn base_forces(p: &Params, s: &mut State, scratch: &mut Scratch) {
             tracking_potential(p, base)
         };
         let q = DVec2::new(scratch.qx[i], scratch.qy[i]);
-        let (dist, dir) = direction(q, attraction_point(p, s, scratch, i));
-        let attr = -(potential.force(dist) * dir);
+        let pull = match (free, &s.navigator) {
+            (Some(free), Some(nav)) if p.topology.target[i] == LEADER => {
+                nav.pull(&free.body, q, s.leader.position)
+            }
+            _ => None,
+        };
+        let attr = if let Some(pull) = pull {
+            potential.force(pull.distance) * pull.towards
+        } else {
+            let (dist, dir) = direction(q, attraction_point(p, s, scratch, i));
+            -(potential.force(dist) * dir)
+        };
         f += attr;
         (scratch.fx[i], scratch.fy[i]) = (f.x, f.y);
         (scratch.attr_x[i], scratch.attr_y[i]) = (attr.x, attr.y);
@@ -395,16 +444,61 @@ pub fn base_forces(p: &Params, s: &mut State, scratch: &mut Scratch) {
     }
 }
 
-/// Stage 7: every pair link's force, by the pair kernel, added to the base forces.
-pub fn pair_forces(p: &Params, scratch: &mut Scratch) {
+/// Stage 8: every pair link's force, by the pair kernel, added to the base
+/// forces. Under Version III with link breaking, a robot that judges its
+/// links also drops those it does not see on the grid: their force, as the
+/// kernel would give it, is taken back out.
+pub fn pair_forces(p: &Params, scratch: &mut Scratch, free: Option<&FreeSpace>) {
     pairs::accumulate(&mut scratch.lanes, &p.pair, p.backend);
     for i in 0..scratch.fx.len() {
         scratch.fx[i] += f64::from(scratch.lanes.fx[i]);
         scratch.fy[i] += f64::from(scratch.lanes.fy[i]);
     }
+    let t = &p.config.tracking;
+    if !(t.mode == TrackingMode::V3 && t.break_links && free.is_some()) {
+        return;
+    }
+    // O(N) sight checks per judging robot: Version III is for formations, not swarms.
+    let n = scratch.fx.len();
+    for i in 0..n {
+        if scratch.lanes.judges[i] == 0.0 {
+            continue;
+        }
+        let q = |k: usize| DVec2::new(scratch.qx[k], scratch.qy[k]);
+        for j in 0..n {
+            if j == i || !drops_unseen(p, free, &scratch.lanes, i, q(i), q(j)) {
+                continue;
+            }
+            if let Some([fx, fy]) = pairs::pair_force(&scratch.lanes, &p.pair, i, j) {
+                scratch.fx[i] -= f64::from(fx);
+                scratch.fy[i] -= f64::from(fy);
+            }
+        }
+    }
 }
 
-/// Stage 8: clamp every force to f_max and advance every robot one step.
+/// Whether robot `i` at `qi` drops its link to the robot at `qj` for want of
+/// line of sight: Version III with link breaking, `i` judging its links
+/// (feeling repulsion), and the corridor between them blocked.
+#[must_use]
+pub fn drops_unseen(
+    p: &Params,
+    free: Option<&FreeSpace>,
+    lanes: &pairs::PairLanes,
+    i: usize,
+    qi: DVec2,
+    qj: DVec2,
+) -> bool {
+    let t = &p.config.tracking;
+    match free {
+        Some(f) if t.mode == TrackingMode::V3 && t.break_links => {
+            lanes.judges.get(i).is_some_and(|&j| j != 0.0) && !f.sees(qi, qj, false)
+        }
+        _ => false,
+    }
+}
+
+/// Stage 9: clamp every force to f_max and advance every robot one step.
 /// A robot whose state turns non-finite is put back at rest where it was and counted as a fault.
 pub fn integrate(p: &Params, s: &mut State, scratch: &mut Scratch) {
     let rc = &p.config.robot;

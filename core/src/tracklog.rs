@@ -178,6 +178,58 @@ impl TrackLog {
     }
 }
 
+/// What Version III asks of a point besides the cone of eq. 3.5.
+pub struct Sight<'a> {
+    /// Whether the body at `q` sees point `p` (a free corridor of its width on
+    /// the grid); `wide` asks for the wider corridor of the hysteresis margin.
+    pub sees: &'a dyn Fn(DVec2, DVec2, bool) -> bool,
+    /// A repulsion weaker than this does not shape the cone.
+    pub min_repulsion: f64,
+}
+
+impl TrackLog {
+    /// Version III: Version II's search — roll from the last CAP towards the
+    /// leader while the next point is clear (ξ_max1), then back while the
+    /// current one is not (ξ_max2) — with a clearance that needs more than
+    /// the cone. A point is clear when the body sees it along a free corridor
+    /// of the grid *and*, unless the repulsion is weaker than
+    /// `sight.min_repulsion`, it lies in the cone of eq. 3.5. Zero repulsion
+    /// alone is no clearance; a weak one near a turn of the track no longer
+    /// blocks the newer points (the deadlock of a robot resting on its CAP);
+    /// and a robot on the track returns to the leader only through the wider
+    /// corridor of the margin (hysteresis: at the edge of visibility it does
+    /// not flip between the two).
+    #[must_use]
+    pub fn search_v3(
+        &self,
+        q: DVec2,
+        f_rep: DVec2,
+        leader: DVec2,
+        last: Cap,
+        xi: (f64, f64),
+        sight: &Sight<'_>,
+    ) -> Cap {
+        let weak = math::length(f_rep) < sight.min_repulsion;
+        let tracking = !last.is_leader();
+        let clear = |k: usize, xi_max: f64| {
+            let p = self.point(k, leader);
+            let wide = k == 0 && tracking;
+            (sight.sees)(q, p, wide) && (weak || has_clearance(q, f_rep, p, xi_max))
+        };
+        let mut k = self.index_of(last);
+        while k > 0 && clear(k - 1, xi.0) {
+            k -= 1;
+        }
+        while k <= self.samples.len() {
+            if clear(k, xi.1) {
+                return self.cap_at(k);
+            }
+            k += 1;
+        }
+        self.cap_at(self.index_of(last))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -271,6 +323,62 @@ mod tests {
         // With no repulsion it rolls all the way up to the leader.
         assert_eq!(
             log.search_v2(q, DVec2::ZERO, leader, cap, -0.8, -0.4),
+            Cap::Leader
+        );
+    }
+
+    #[test]
+    fn version_three_needs_sight_and_returns_to_the_leader_only_with_margin() {
+        let log = l_shaped_log();
+        let leader = DVec2::new(10.0, 10.0);
+        let q = DVec2::new(5.0, 5.0);
+        // A wall between q and everything with x > 6 except the lower leg's start.
+        let blocked = |p: DVec2| p.x > 6.0 && p.y > 0.5;
+        let sees_fn = move |_: DVec2, p: DVec2, _wide: bool| !blocked(p);
+        let sight = Sight {
+            sees: &sees_fn,
+            min_repulsion: 0.5,
+        };
+        // No repulsion: Version II rolls all the way to the leader; Version III
+        // stops where the wall blocks the sight.
+        assert_eq!(
+            log.search_v2(q, DVec2::ZERO, leader, Cap::Leader, -0.8, -0.4),
+            Cap::Leader
+        );
+        let cap = log.search_v3(q, DVec2::ZERO, leader, Cap::Leader, (-0.8, -0.4), &sight);
+        let p = log.position(cap, leader);
+        assert!(!blocked(p), "the CAP {p} is in sight");
+        assert_ne!(cap, Cap::Leader);
+        // Hysteresis: a tracking robot that sees the leader only through the
+        // narrow corridor stays on the track; through the wide one it returns.
+        let narrow = |_: DVec2, _: DVec2, wide: bool| !wide;
+        let narrow = Sight {
+            sees: &narrow,
+            min_repulsion: 0.5,
+        };
+        let on_track = log.cap_at(3);
+        let stay = log.search_v3(q, DVec2::ZERO, leader, on_track, (-0.8, -0.4), &narrow);
+        assert_ne!(stay, Cap::Leader);
+        let all = |_: DVec2, _: DVec2, _: bool| true;
+        let all = Sight {
+            sees: &all,
+            min_repulsion: 0.5,
+        };
+        assert_eq!(
+            log.search_v3(q, DVec2::ZERO, leader, on_track, (-0.8, -0.4), &all),
+            Cap::Leader
+        );
+        // A weak repulsion (0.42 N, below the 0.5 N threshold) pointing away
+        // from the leader does not block it, even with a strict ξ_max2; a
+        // strong one in the same direction does.
+        let weak = DVec2::new(-0.3, -0.3);
+        assert_eq!(
+            log.search_v3(q, weak, leader, Cap::Leader, (-0.8, 0.9), &all),
+            Cap::Leader,
+            "below the threshold the cone is ignored"
+        );
+        assert_ne!(
+            log.search_v3(q, weak * 10.0, leader, Cap::Leader, (-0.8, 0.9), &all),
             Cap::Leader
         );
     }

@@ -52,6 +52,10 @@ pub enum Tracking {
     V1,
     /// Version II (Algorithm 4).
     V2,
+    /// Version III: Version II with line of sight, hysteresis and a repulsion threshold.
+    V3,
+    /// The navigation field: a geodesic distance to the leader.
+    Navigation,
 }
 
 /// `formica run` options.
@@ -148,6 +152,8 @@ pub fn run(args: &RunArgs) -> Result<String, String> {
                 Tracking::Off => TrackingMode::Off,
                 Tracking::V1 => TrackingMode::V1,
                 Tracking::V2 => TrackingMode::V2,
+                Tracking::V3 => TrackingMode::V3,
+                Tracking::Navigation => TrackingMode::Navigation,
             };
         }
     };

@@ -1,0 +1,230 @@
+//! The obstacle grid inflated by a radius: a cell is blocked when an
+//! obstacle pixel lies within the radius of its centre — where a body of that
+//! radius centred there would touch an obstacle. Kept exact under painting by
+//! counting, per cell, the obstacle pixels within reach. Version III's line of
+//! sight and the navigation field both read it.
+
+use alloc::vec::Vec;
+use glam::DVec2;
+
+use crate::grid::ObstacleGrid;
+
+/// An obstacle grid grown by a radius.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InflatedGrid {
+    /// Blocked cells, in the geometry of the base grid (outside counts as blocked).
+    pub grid: ObstacleGrid,
+    /// Per cell: obstacle pixels within reach of its centre.
+    counts: Vec<u32>,
+    /// The cells within reach of a pixel, as (column, row) offsets.
+    offsets: Vec<(i32, i32)>,
+    radius: f64,
+}
+
+impl InflatedGrid {
+    /// `base` grown by `radius` metres.
+    #[must_use]
+    pub fn new(base: &ObstacleGrid, radius: f64) -> Self {
+        let (w, h) = (base.width(), base.height());
+        let mut g = Self {
+            grid: ObstacleGrid::new(w, h, base.meters_per_pixel()),
+            counts: alloc::vec![0; w as usize * h as usize],
+            offsets: disc_offsets(radius / base.meters_per_pixel()),
+            radius,
+        };
+        for (i, &o) in base.cells().iter().enumerate() {
+            if o {
+                #[expect(
+                    clippy::cast_possible_truncation,
+                    reason = "cell indices fit u32 (bitmap sides are bounded)"
+                )]
+                let (col, row) = ((i % w as usize) as u32, (i / w as usize) as u32);
+                g.changed(col, row, true);
+            }
+        }
+        g
+    }
+
+    /// The radius grown by, metres.
+    #[must_use]
+    pub fn radius(&self) -> f64 {
+        self.radius
+    }
+
+    /// Base pixel (`col`, `row`) became an obstacle (`true`) or free: the
+    /// cells within reach follow. Call only on a real change.
+    pub fn changed(&mut self, col: u32, row: u32, obstacle: bool) {
+        let (w, h) = (
+            i64::from(self.grid.width()),
+            i64::from(self.grid.height()),
+        );
+        for &(dc, dr) in &self.offsets {
+            let (c, r) = (i64::from(col) + i64::from(dc), i64::from(row) + i64::from(dr));
+            if c < 0 || r < 0 || c >= w || r >= h {
+                continue;
+            }
+            #[expect(
+                clippy::cast_sign_loss,
+                clippy::cast_possible_truncation,
+                reason = "checked to lie inside the grid"
+            )]
+            let (c, r) = (c as u32, r as u32);
+            let i = r as usize * w as usize + c as usize;
+            if obstacle {
+                self.counts[i] += 1;
+            } else {
+                self.counts[i] = self.counts[i].saturating_sub(1);
+            }
+            self.grid.set(c, r, self.counts[i] > 0);
+        }
+    }
+
+    /// Whether the straight segment from `a` to `b` crosses no blocked cell
+    /// (the cell of `a` itself excepted: a body resting against a wall still
+    /// sees along it).
+    #[must_use]
+    pub fn sees(&self, a: DVec2, b: DVec2) -> bool {
+        let d = b - a;
+        let len = crate::math::length(d);
+        if !(len.is_finite()) {
+            return false;
+        }
+        if len < 1e-12 {
+            return true;
+        }
+        let dir = d / len;
+        // Step off a's own cell: start the cast at the edge of the cell it is in.
+        let hit = self.grid.raycast(a, dir, len);
+        if hit.hit && hit.distance == 0.0 {
+            let s = self.grid.meters_per_pixel();
+            let skip = (1.5 * s).min(len);
+            let rest = self.grid.raycast(a + dir * skip, dir, len - skip);
+            return !rest.hit;
+        }
+        !hit.hit
+    }
+}
+
+/// What Version III and the navigation field know of free space: the grid
+/// grown by the body radius, and for Version III by the radius plus its
+/// hysteresis margin.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FreeSpace {
+    /// Grown by the body radius.
+    pub body: InflatedGrid,
+    /// Grown by the radius plus `tracking.v3_margin` (Version III only).
+    pub margin: Option<InflatedGrid>,
+}
+
+impl FreeSpace {
+    /// The free space `config`'s tracking mode needs, if any.
+    #[must_use]
+    pub fn for_config(grid: &ObstacleGrid, config: &crate::config::Config) -> Option<Self> {
+        use crate::config::TrackingMode;
+        let r = config.robot.radius;
+        match config.tracking.mode {
+            TrackingMode::V3 => Some(Self {
+                body: InflatedGrid::new(grid, r),
+                margin: Some(InflatedGrid::new(grid, r + config.tracking.v3_margin)),
+            }),
+            TrackingMode::Navigation => Some(Self {
+                body: InflatedGrid::new(grid, r),
+                margin: None,
+            }),
+            TrackingMode::Off | TrackingMode::V1 | TrackingMode::V2 => None,
+        }
+    }
+
+    /// Whether this free space is what `config` asks for (same radii and mode).
+    #[must_use]
+    pub fn fits(this: Option<&Self>, grid: &ObstacleGrid, config: &crate::config::Config) -> bool {
+        let wanted = Self::for_config(&ObstacleGrid::new(1, 1, grid.meters_per_pixel()), config);
+        match (this, wanted) {
+            (None, None) => true,
+            (Some(a), Some(b)) => {
+                a.body.radius == b.body.radius
+                    && a.margin.as_ref().map(InflatedGrid::radius)
+                        == b.margin.as_ref().map(InflatedGrid::radius)
+            }
+            _ => false,
+        }
+    }
+
+    /// Base pixel (`col`, `row`) changed.
+    pub fn changed(&mut self, col: u32, row: u32, obstacle: bool) {
+        self.body.changed(col, row, obstacle);
+        if let Some(m) = &mut self.margin {
+            m.changed(col, row, obstacle);
+        }
+    }
+
+    /// Whether a body at `a` sees `b` along a corridor of its width (or,
+    /// `wide`, of its width plus the margin).
+    #[must_use]
+    pub fn sees(&self, a: DVec2, b: DVec2, wide: bool) -> bool {
+        match (&self.margin, wide) {
+            (Some(m), true) => m.sees(a, b),
+            _ => self.body.sees(a, b),
+        }
+    }
+}
+
+/// Offsets of the cells whose centre lies within `r` pixels of some point of
+/// the origin pixel (the square [−½, ½]²).
+fn disc_offsets(r: f64) -> Vec<(i32, i32)> {
+    #[expect(
+        clippy::cast_possible_truncation,
+        reason = "a radius of a few hundred pixels at most"
+    )]
+    let reach = crate::math::ceil(r + 0.5) as i32;
+    let mut out = Vec::new();
+    for dr in -reach..=reach {
+        for dc in -reach..=reach {
+            let gap = |d: i32| (f64::from(d.abs()) - 0.5).max(0.0);
+            let (gx, gy) = (gap(dc), gap(dr));
+            if gx * gx + gy * gy <= r * r {
+                out.push((dc, dr));
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_pixel_grows_into_a_disc_and_shrinks_back_when_erased() {
+        let mut base = ObstacleGrid::new(40, 40, 0.1);
+        base.set(20, 20, true);
+        let mut g = InflatedGrid::new(&base, 0.25);
+        let blocked = |g: &InflatedGrid| g.grid.cells().iter().filter(|&&b| b).count();
+        // Cells whose centre is within 2.5 px of the pixel's square: a rounded 5×5 block plus arms.
+        let n = blocked(&g);
+        assert!((25..=49).contains(&n), "{n} cells");
+        assert!(g.grid.is_obstacle(22, 20) && !g.grid.is_obstacle(24, 20));
+        // The same count as building from scratch, after painting and erasing.
+        base.set(21, 20, true);
+        g.changed(21, 20, true);
+        assert_eq!(g, InflatedGrid::new(&base, 0.25));
+        base.set(21, 20, false);
+        g.changed(21, 20, false);
+        assert_eq!(g, InflatedGrid::new(&base, 0.25));
+    }
+
+    #[test]
+    fn line_of_sight_is_blocked_by_a_wall_grown_by_the_radius() {
+        let mut base = ObstacleGrid::new(100, 100, 0.1);
+        for row in 0..70 {
+            base.set(50, row, true);
+        }
+        let g = InflatedGrid::new(&base, 0.3);
+        // Across the wall: blocked; past its end (y < 3 m, rows ≥ 70) with room: clear.
+        assert!(!g.sees(DVec2::new(2.0, 6.0), DVec2::new(8.0, 6.0)));
+        assert!(g.sees(DVec2::new(2.0, 1.5), DVec2::new(8.0, 1.5)));
+        // Grazing the wall's end closer than the radius: blocked.
+        assert!(!g.sees(DVec2::new(2.0, 3.15), DVec2::new(8.0, 3.15)));
+        assert!(g.sees(DVec2::new(1.0, 1.0), DVec2::new(1.0, 1.0)));
+    }
+}
