@@ -38,6 +38,8 @@ pub struct Config {
     pub noise: NoiseConfig,
     /// Target area, for metrics.
     pub goal: Option<GoalConfig>,
+    /// A trap region, for metrics: entries into it are counted.
+    pub trap: Option<TrapConfig>,
     /// Two-level hierarchy of groups (Test 6).
     pub hierarchy: Option<HierarchyConfig>,
 }
@@ -58,6 +60,7 @@ impl Default for Config {
             tracking: TrackingConfig::default(),
             noise: NoiseConfig::default(),
             goal: None,
+            trap: None,
             hierarchy: None,
         }
     }
@@ -331,6 +334,16 @@ pub struct GoalConfig {
     pub radius: f64,
 }
 
+/// A rectangle where robots get trapped, for the `trap_entries` metric.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrapConfig {
+    /// Lower-left corner in metres.
+    pub min: [f64; 2],
+    /// Upper-right corner in metres.
+    pub max: [f64; 2],
+}
+
 /// Groups painted in extra colours, and the level-2 links between their leaders.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -559,6 +572,17 @@ impl Config {
             finite("goal.center", g.center[0])?;
             finite("goal.center", g.center[1])?;
             positive("goal.radius", g.radius)?;
+        }
+        if let Some(t) = &self.trap {
+            for v in t.min.iter().chain(&t.max) {
+                finite("trap", *v)?;
+            }
+            if t.min[0] >= t.max[0] || t.min[1] >= t.max[1] {
+                return Err(ConfigError {
+                    key: "trap".into(),
+                    message: format!("min {:?} must lie below and left of max {:?}", t.min, t.max),
+                });
+            }
         }
         if let Some(h) = &self.hierarchy {
             if h.groups.len() > 32 {

@@ -1,7 +1,7 @@
 //! The fields a robot would feel, sampled on a grid of points over a window
-//! of the world: the potential (its link to the leader plus obstacle
-//! repulsion) for a colour map with contour lines, and the force for a
-//! vector field. The robot is a probe — holonomic, heading 0, following the
+//! of the world: the potential (its link to the leader — at the geodesic
+//! distance of the navigation field in that mode — plus obstacle repulsion)
+//! for a colour map with contour lines, and the force for a vector field. The robot is a probe — holonomic, heading 0, following the
 //! leader itself, with the formation's sensor ring — so the picture shows the
 //! landscape one follower moves in, local minima included.
 //!
@@ -178,9 +178,20 @@ impl Simulation {
                     field.force.push(DVec2::ZERO);
                     continue;
                 }
-                let (dist, dir) = crate::step::direction(p, leader);
-                let mut u = link.energy(dist);
-                let mut f = -(link.force(dist) * dir);
+                // In navigation mode the link acts along the geodesic field.
+                let pull = match (self.free_space(), &self.state().navigator) {
+                    (Some(free), Some(nav)) => nav.pull(&free.body, p, leader),
+                    _ => None,
+                };
+                let (mut u, mut f) = if let Some(pull) = pull {
+                    (
+                        link.energy(pull.distance),
+                        link.force(pull.distance) * pull.towards,
+                    )
+                } else {
+                    let (dist, dir) = crate::step::direction(p, leader);
+                    (link.energy(dist), -(link.force(dist) * dir))
+                };
                 if !self.tiles().clear_around(p) {
                     for &bearing in &ring.bearings {
                         let ray = math::unit(bearing);

@@ -54,12 +54,12 @@ impl InflatedGrid {
     /// Base pixel (`col`, `row`) became an obstacle (`true`) or free: the
     /// cells within reach follow. Call only on a real change.
     pub fn changed(&mut self, col: u32, row: u32, obstacle: bool) {
-        let (w, h) = (
-            i64::from(self.grid.width()),
-            i64::from(self.grid.height()),
-        );
+        let (w, h) = (i64::from(self.grid.width()), i64::from(self.grid.height()));
         for &(dc, dr) in &self.offsets {
-            let (c, r) = (i64::from(col) + i64::from(dc), i64::from(row) + i64::from(dr));
+            let (c, r) = (
+                i64::from(col) + i64::from(dc),
+                i64::from(row) + i64::from(dr),
+            );
             if c < 0 || r < 0 || c >= w || r >= h {
                 continue;
             }
@@ -69,7 +69,7 @@ impl InflatedGrid {
                 reason = "checked to lie inside the grid"
             )]
             let (c, r) = (c as u32, r as u32);
-            let i = r as usize * w as usize + c as usize;
+            let i = r as usize * self.grid.width() as usize + c as usize;
             if obstacle {
                 self.counts[i] += 1;
             } else {

@@ -151,10 +151,7 @@ impl Navigator {
             heap: BinaryHeap::new(),
         };
         let (col, row) = g.pixel_at(leader);
-        #[expect(
-            clippy::cast_possible_truncation,
-            reason = "a search of a few cells"
-        )]
+        #[expect(clippy::cast_possible_truncation, reason = "a search of a few cells")]
         let reach = (math::ceil(2.0 * free.radius() / self.mpp) as i64).max(1);
         let seed = |c: i64, r: i64, wave: &mut Wave| {
             if let Some(i) = self.index(c, r) {
@@ -162,7 +159,10 @@ impl Navigator {
                     let d = math::length(self.centre(i) - leader);
                     if d < wave.dist[i] {
                         wave.dist[i] = d;
-                        #[expect(clippy::cast_possible_truncation, reason = "cell indices fit u32")]
+                        #[expect(
+                            clippy::cast_possible_truncation,
+                            reason = "cell indices fit u32"
+                        )]
                         wave.heap.push(Reverse((d.to_bits(), i as u32)));
                     }
                 }
@@ -203,7 +203,10 @@ impl Navigator {
             done += 1;
             self.settled += 1;
             #[expect(clippy::cast_possible_wrap, reason = "cell indices are small")]
-            let (c, r) = ((i % self.cols as usize) as i64, (i / self.cols as usize) as i64);
+            let (c, r) = (
+                (i % self.cols as usize) as i64,
+                (i / self.cols as usize) as i64,
+            );
             for (dc, dr) in NEIGHBOURS {
                 let (nc, nr) = (c + i64::from(dc), r + i64::from(dr));
                 if nc < 0 || nr < 0 || nc >= cols || nr >= rows || g.is_obstacle(nc, nr) {
@@ -211,7 +214,9 @@ impl Navigator {
                 }
                 let diag = dc != 0 && dr != 0;
                 // No corner cutting: a diagonal move needs both sides free.
-                if diag && (g.is_obstacle(c + i64::from(dc), r) || g.is_obstacle(c, r + i64::from(dr))) {
+                if diag
+                    && (g.is_obstacle(c + i64::from(dc), r) || g.is_obstacle(c, r + i64::from(dr)))
+                {
                     continue;
                 }
                 #[expect(
@@ -272,7 +277,8 @@ impl Navigator {
         let (v00, v10, v01, v11) = (v(0, 0), v(1, 0), v(0, 1), v(1, 1));
         let (tx, ty) = (gx - fx, gy - fy);
         if [v00, v10, v01, v11].iter().all(|x| x.is_finite()) {
-            let value = (v00 * (1.0 - tx) + v10 * tx) * (1.0 - ty) + (v01 * (1.0 - tx) + v11 * tx) * ty;
+            let value =
+                (v00 * (1.0 - tx) + v10 * tx) * (1.0 - ty) + (v01 * (1.0 - tx) + v11 * tx) * ty;
             let grad = DVec2::new(
                 ((v10 - v00) * (1.0 - ty) + (v11 - v01) * ty) / s,
                 ((v01 - v00) * (1.0 - tx) + (v11 - v10) * tx) / s,
@@ -300,7 +306,11 @@ impl Navigator {
         let (value, i) = best?;
         let d = self.centre(i) - q;
         let len = math::length(d);
-        let towards = if len > 1e-9 { d / len } else { to_leader / straight.max(1e-9) };
+        let towards = if len > 1e-9 {
+            d / len
+        } else {
+            to_leader / straight.max(1e-9)
+        };
         Some(Pull {
             distance: value + len + extra,
             towards,
@@ -334,9 +344,15 @@ mod tests {
         assert!(p.distance > 1.2 * 10.0, "{}", p.distance);
         // The geodesic is at least the path over the wall's end: (5,2)→(10,8.25)→(15,2).
         let over = 2.0 * DVec2::new(5.0, 6.25).length();
-        assert!(p.distance >= over * 0.98 && p.distance <= over * 1.1, "{} vs {over}", p.distance);
+        assert!(
+            p.distance >= over * 0.98 && p.distance <= over * 1.1,
+            "{} vs {over}",
+            p.distance
+        );
         // In sight of the leader, straight.
-        let near = nav.pull(&free, DVec2::new(14.0, 3.0), leader).expect("seen");
+        let near = nav
+            .pull(&free, DVec2::new(14.0, 3.0), leader)
+            .expect("seen");
         assert!((near.distance - DVec2::new(1.0, -1.0).length()).abs() < 1e-12);
     }
 
@@ -345,10 +361,16 @@ mod tests {
         let free = room();
         let leader = DVec2::new(15.0, 2.0);
         let nav = Navigator::new(&free, leader, usize::MAX, 0.5);
-        for start in [DVec2::new(2.0, 1.0), DVec2::new(9.0, 7.0), DVec2::new(2.0, 9.5)] {
+        for start in [
+            DVec2::new(2.0, 1.0),
+            DVec2::new(9.0, 7.0),
+            DVec2::new(2.0, 9.5),
+        ] {
             let mut q = start;
             for _ in 0..2000 {
-                let Some(p) = nav.pull(&free, q, leader) else { break };
+                let Some(p) = nav.pull(&free, q, leader) else {
+                    break;
+                };
                 if p.distance < 0.1 {
                     break;
                 }
@@ -369,13 +391,16 @@ mod tests {
         let moved = DVec2::new(16.0, 5.0);
         nav.plan(&free, moved);
         assert!(nav.computing());
-        let mut steps = 1;
+        let mut steps = 1u64;
         while nav.computing() {
             nav.plan(&free, moved);
             steps += 1;
         }
         assert_eq!(nav.source(), moved);
         // About the free cells over the budget, one slice per step.
-        assert!(steps as u64 >= full / 5000 && steps as u64 <= full / 5000 + 2, "{steps} steps for {full} cells");
+        assert!(
+            steps >= full / 5000 && steps <= full / 5000 + 2,
+            "{steps} steps for {full} cells"
+        );
     }
 }

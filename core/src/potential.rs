@@ -239,6 +239,19 @@ mod tests {
     }
 
     #[test]
+    fn constant_shape_has_no_dead_band_around_d0() {
+        // V_I2 pulls with ξ the moment q passes d0, and pushes with ξ below it.
+        let p = all_shapes(None)
+            .into_iter()
+            .find(|p| p.kind == PotentialKind::Constant)
+            .expect("V_I2");
+        for eps in [1e-9, 1e-6, 1e-3] {
+            assert_eq!(p.force(p.d0 + eps), p.xi, "at d0 + {eps}");
+            assert_eq!(p.force(p.d0 - eps), -p.xi, "at d0 - {eps}");
+        }
+    }
+
+    #[test]
     fn equilibrium_at_d0_attracts_beyond_repels_inside() {
         for p in all_shapes(None) {
             assert!(p.force(p.d0).abs() < 1e-12, "{:?}", p.kind);

@@ -296,7 +296,8 @@ pub fn choose_caps(p: &Params, s: &mut State, scratch: &Scratch, free: Option<&F
         let q = DVec2::new(scratch.qx[i], scratch.qy[i]);
         let rep = DVec2::new(scratch.rep_x[i], scratch.rep_y[i]);
         s.robots.cap[i] = match t.mode {
-            TrackingMode::Off => crate::tracklog::Cap::Leader,
+            // Off follows the leader itself; navigation's field replaces the track log.
+            TrackingMode::Off | TrackingMode::Navigation => crate::tracklog::Cap::Leader,
             TrackingMode::V1 => s.track.search_v1(q, rep, leader, t.xi_max1),
             TrackingMode::V2 => {
                 s.track
@@ -308,6 +309,7 @@ pub fn choose_caps(p: &Params, s: &mut State, scratch: &Scratch, free: Option<&F
                     let sight = crate::tracklog::Sight {
                         sees: &sees,
                         min_repulsion: t.v3_min_repulsion,
+                        arrive: 2.0 * p.config.robot.radius,
                     };
                     s.track.search_v3(
                         q,
@@ -322,8 +324,6 @@ pub fn choose_caps(p: &Params, s: &mut State, scratch: &Scratch, free: Option<&F
                     .track
                     .search_v2(q, rep, leader, s.robots.cap[i], t.xi_max1, t.xi_max2),
             },
-            // The navigation field replaces the track log.
-            TrackingMode::Navigation => crate::tracklog::Cap::Leader,
         };
     }
 }
@@ -445,9 +445,10 @@ pub fn base_forces(p: &Params, s: &mut State, scratch: &mut Scratch, free: Optio
 }
 
 /// Stage 8: every pair link's force, by the pair kernel, added to the base
-/// forces. Under Version III with link breaking, a robot that judges its
-/// links also drops those it does not see on the grid: their force, as the
-/// kernel would give it, is taken back out.
+/// forces. Under Version III with link breaking a robot also drops every link
+/// to a robot it does not see on the grid — with or without repulsion, since
+/// no repulsion is no clearance there: the link's force, as the kernel would
+/// give it, is taken back out.
 pub fn pair_forces(p: &Params, scratch: &mut Scratch, free: Option<&FreeSpace>) {
     pairs::accumulate(&mut scratch.lanes, &p.pair, p.backend);
     for i in 0..scratch.fx.len() {
@@ -458,12 +459,9 @@ pub fn pair_forces(p: &Params, scratch: &mut Scratch, free: Option<&FreeSpace>) 
     if !(t.mode == TrackingMode::V3 && t.break_links && free.is_some()) {
         return;
     }
-    // O(N) sight checks per judging robot: Version III is for formations, not swarms.
+    // O(N²) sight checks: Version III is for formations, not swarms.
     let n = scratch.fx.len();
     for i in 0..n {
-        if scratch.lanes.judges[i] == 0.0 {
-            continue;
-        }
         let q = |k: usize| DVec2::new(scratch.qx[k], scratch.qy[k]);
         for j in 0..n {
             if j == i || !drops_unseen(p, free, &scratch.lanes, i, q(i), q(j)) {
@@ -478,8 +476,8 @@ pub fn pair_forces(p: &Params, scratch: &mut Scratch, free: Option<&FreeSpace>) 
 }
 
 /// Whether robot `i` at `qi` drops its link to the robot at `qj` for want of
-/// line of sight: Version III with link breaking, `i` judging its links
-/// (feeling repulsion), and the corridor between them blocked.
+/// line of sight: Version III with link breaking and the corridor between
+/// them blocked.
 #[must_use]
 pub fn drops_unseen(
     p: &Params,
@@ -492,7 +490,7 @@ pub fn drops_unseen(
     let t = &p.config.tracking;
     match free {
         Some(f) if t.mode == TrackingMode::V3 && t.break_links => {
-            lanes.judges.get(i).is_some_and(|&j| j != 0.0) && !f.sees(qi, qj, false)
+            i < lanes.len() && !f.sees(qi, qj, false)
         }
         _ => false,
     }

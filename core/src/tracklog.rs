@@ -185,6 +185,9 @@ pub struct Sight<'a> {
     pub sees: &'a dyn Fn(DVec2, DVec2, bool) -> bool,
     /// A repulsion weaker than this does not shape the cone.
     pub min_repulsion: f64,
+    /// A robot closer than this to its CAP rests on it: the cone no longer
+    /// holds it there.
+    pub arrive: f64,
 }
 
 impl TrackLog {
@@ -193,12 +196,13 @@ impl TrackLog {
     /// current one is not (ξ_max2) — with a clearance that needs more than
     /// the cone. A point is clear when the body sees it along a free corridor
     /// of the grid *and*, unless the repulsion is weaker than
-    /// `sight.min_repulsion`, it lies in the cone of eq. 3.5. Zero repulsion
-    /// alone is no clearance; a weak one near a turn of the track no longer
-    /// blocks the newer points (the deadlock of a robot resting on its CAP);
-    /// and a robot on the track returns to the leader only through the wider
-    /// corridor of the margin (hysteresis: at the edge of visibility it does
-    /// not flip between the two).
+    /// `sight.min_repulsion` or the robot rests on its CAP (closer than
+    /// `sight.arrive`), it lies in the cone of eq. 3.5. Zero repulsion alone
+    /// is no clearance; a robot resting on its CAP at a turn of the track,
+    /// pushed back by the walls of the turn, is no longer held there by the
+    /// cone (the deadlock); and a robot on the track returns to the leader
+    /// only through the wider corridor of the margin (hysteresis: at the edge
+    /// of visibility it does not flip between the two).
     #[must_use]
     pub fn search_v3(
         &self,
@@ -209,7 +213,8 @@ impl TrackLog {
         xi: (f64, f64),
         sight: &Sight<'_>,
     ) -> Cap {
-        let weak = math::length(f_rep) < sight.min_repulsion;
+        let resting = math::length(self.position(last, leader) - q) < sight.arrive;
+        let weak = math::length(f_rep) < sight.min_repulsion || resting;
         let tracking = !last.is_leader();
         let clear = |k: usize, xi_max: f64| {
             let p = self.point(k, leader);
@@ -338,6 +343,7 @@ mod tests {
         let sight = Sight {
             sees: &sees_fn,
             min_repulsion: 0.5,
+            arrive: 0.5,
         };
         // No repulsion: Version II rolls all the way to the leader; Version III
         // stops where the wall blocks the sight.
@@ -355,6 +361,7 @@ mod tests {
         let narrow = Sight {
             sees: &narrow,
             min_repulsion: 0.5,
+            arrive: 0.5,
         };
         let on_track = log.cap_at(3);
         let stay = log.search_v3(q, DVec2::ZERO, leader, on_track, (-0.8, -0.4), &narrow);
@@ -363,6 +370,7 @@ mod tests {
         let all = Sight {
             sees: &all,
             min_repulsion: 0.5,
+            arrive: 0.5,
         };
         assert_eq!(
             log.search_v3(q, DVec2::ZERO, leader, on_track, (-0.8, -0.4), &all),

@@ -224,8 +224,11 @@ fn report(
     let goal = m.reached_goal.map_or_else(String::new, |n| {
         format!("; {n}/{} robots in the goal", m.robots)
     });
+    let trap = m
+        .trap_entries
+        .map_or_else(String::new, |n| format!("; {n} entries into the trap"));
     Ok(format!(
-        "{}: {} robots, {} steps ({:.1} s){goal}\n  collisions: {} robot pairs, {} robots with obstacles; min separation {}, min obstacle clearance {}\n  final energy {:.6}; tracking at end {}; trajectory hash {}\n",
+        "{}: {} robots, {} steps ({:.1} s){goal}\n  collisions: {} robot pairs, {} robots with obstacles; min separation {}, min obstacle clearance {}\n  tracking: {} blind returns to the leader ({} without repulsion){trap}\n  final energy {:.6}; tracking at end {}; trajectory hash {}\n",
         m.scenario,
         m.robots,
         m.steps,
@@ -234,6 +237,8 @@ fn report(
         m.obstacle_collisions,
         opt(m.min_separation_m),
         opt(m.min_obstacle_clearance_m),
+        m.blind_returns_to_leader,
+        m.blind_returns_without_repulsion,
         m.final_energy,
         m.tracking_at_end,
         m.trajectory_hash,

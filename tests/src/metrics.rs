@@ -37,6 +37,17 @@ pub struct Metrics {
     pub trajectory_hash: String,
     /// Followers following the track log at the end.
     pub tracking_at_end: usize,
+    /// Switches of a follower's attraction point back to the leader while
+    /// the straight segment to the leader crosses an obstacle: the false
+    /// clearance of Fig. 5.17 and of Version II's cycle (sec. 5.2.2).
+    pub blind_returns_to_leader: u64,
+    /// Those of [`Self::blind_returns_to_leader`] made with no repulsion felt
+    /// (F_rep = 0 counts as clearance in eq. 3.5): the cycle's trigger.
+    pub blind_returns_without_repulsion: u64,
+    /// Entries of followers into the scenario's `trap` region after the start
+    /// (a robot that leaves it and is pulled back in counts each time);
+    /// `None` without a trap.
+    pub trap_entries: Option<u64>,
 }
 
 /// Accumulates metrics over a run.
@@ -47,6 +58,11 @@ pub struct MetricsRecorder {
     min_separation: f64,
     clearance: ClearanceMeter,
     cells: CellList,
+    /// Per follower: following the leader itself at the last step, and inside the trap.
+    last: Vec<(bool, bool)>,
+    blind_returns: u64,
+    blind_without_repulsion: u64,
+    trap_entries: u64,
 }
 
 impl MetricsRecorder {
@@ -59,6 +75,10 @@ impl MetricsRecorder {
             min_separation: f64::INFINITY,
             clearance: ClearanceMeter::new(sim.grid()),
             cells: CellList::default(),
+            last: Vec::new(),
+            blind_returns: 0,
+            blind_without_repulsion: 0,
+            trap_entries: 0,
         };
         r.observe(sim);
         r
@@ -81,6 +101,44 @@ impl MetricsRecorder {
             }
             self.clearance.observe(grid, c, radius);
         }
+        self.observe_tracking(sim);
+    }
+
+    /// Counts the tracking events: blind returns to the leader and trap entries.
+    fn observe_tracking(&mut self, sim: &Simulation) {
+        let leader = sim.leader().position;
+        let trap = sim.config().trap.clone();
+        let inside = |p: formica_core::DVec2| {
+            trap.as_ref().is_some_and(|t| {
+                p.x >= t.min[0] && p.x <= t.max[0] && p.y >= t.min[1] && p.y <= t.max[1]
+            })
+        };
+        let mut now = Vec::with_capacity(sim.robot_count());
+        for (i, r) in sim.robots().enumerate() {
+            let q = r.body.control_point();
+            let state = (r.cap.is_leader(), inside(q));
+            if let Some(&(was_leader, was_inside)) = self.last.get(i) {
+                if state.0
+                    && !was_leader
+                    && sim.topology().target[i] == formica_core::formation::LEADER
+                {
+                    let d = leader - q;
+                    let len = d.length();
+                    let blocked = len > 0.0 && sim.grid().raycast(q, d / len, len).hit;
+                    if blocked {
+                        self.blind_returns += 1;
+                        if r.repulsion == formica_core::DVec2::ZERO {
+                            self.blind_without_repulsion += 1;
+                        }
+                    }
+                }
+                if state.1 && !was_inside {
+                    self.trap_entries += 1;
+                }
+            }
+            now.push(state);
+        }
+        self.last = now;
     }
 
     /// The metrics at the end of the run.
@@ -109,6 +167,9 @@ impl MetricsRecorder {
                 .robots()
                 .filter(formica_core::sim::Robot::is_tracking)
                 .count(),
+            blind_returns_to_leader: self.blind_returns,
+            blind_returns_without_repulsion: self.blind_without_repulsion,
+            trap_entries: sim.config().trap.as_ref().map(|_| self.trap_entries),
         }
     }
 }

@@ -183,6 +183,42 @@ pub const PRESETS: &[Preset] = &[
         "Fig. 5.20"
     ),
     preset!(
+        "test10-near",
+        "l-wall-near.png",
+        "Test 10 · the false clearance as Fig. 5.17 tells it (try Version III)",
+        "Fig. 5.17"
+    ),
+    preset!(
+        "bottle-1",
+        "bottle-1.png",
+        "Version II's cycle in a bottle (try Version III or navigation)",
+        "Sec. 5.2.2"
+    ),
+    preset!(
+        "bottle",
+        "bottle.png",
+        "Three robots and a narrow neck",
+        "Sec. 5.2.2"
+    ),
+    preset!(
+        "dead-end",
+        "dead-end.png",
+        "A dead-end corridor",
+        "beyond the thesis"
+    ),
+    preset!(
+        "u-back",
+        "u-back.png",
+        "The U trap approached from behind",
+        "beyond the thesis"
+    ),
+    preset!(
+        "l-wall-outer",
+        "l-wall-outer.png",
+        "The L wall approached from outside",
+        "beyond the thesis"
+    ),
+    preset!(
         "swarm",
         "swarm.png",
         "Swarm · 10 000 robots follow the leader through obstacles",

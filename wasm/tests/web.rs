@@ -36,7 +36,9 @@ fn every_preset_loads_and_steps() {
     for p in list {
         let (name, figure) = (p.name(), p.figure());
         assert!(
-            figure.starts_with("Fig. 5.") || name == "swarm",
+            figure.starts_with("Fig. 5.")
+                || figure.starts_with("Sec. 5.")
+                || figure == "beyond the thesis",
             "{name}: {figure}"
         );
         let mut f = Formica::from_preset(&name).expect("preset");

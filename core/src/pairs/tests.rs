@@ -235,3 +235,26 @@ fn the_grid_pass_matches_all_pairs() {
         }
     }
 }
+
+#[test]
+fn the_constant_shape_pulls_with_xi_right_past_d0_on_every_backend() {
+    // Two robots just beyond and just inside d0: V_I2 has no dead band there.
+    let mut c = case(2, PotentialKind::Constant, false, false, false, 5);
+    let d0 = c.params.rows[0].d0;
+    let xi = c.params.rows[0].xi;
+    for (gap, sign) in [(d0 + 1e-3, 1.0f32), (d0 - 1e-3, -1.0)] {
+        c.lanes.x[0] = 10.0;
+        c.lanes.y[0] = 10.0;
+        c.lanes.x[1] = 10.0 + gap;
+        c.lanes.y[1] = 10.0;
+        for backend in [Backend::Portable, Backend::Auto, Backend::Baseline] {
+            let (fx, _) = run(&c, backend);
+            // Robot 0 is pulled towards robot 1 (+x) beyond d0, pushed away inside.
+            assert!(
+                (fx[0] - sign * xi).abs() <= 1e-6 * xi,
+                "{backend:?} at {gap}: {}",
+                fx[0]
+            );
+        }
+    }
+}

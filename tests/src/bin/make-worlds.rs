@@ -330,7 +330,85 @@ fn make(dir: &Path) -> Result<(), String> {
     w.leader(118.0, 65.0);
     w.cloud(60.0, 65.0, 10_000, 1.0, GREEN);
     w.save(dir, "swarm.png")?;
-    Ok(())
+    trap_worlds(dir)
+}
+
+/// The trap worlds of the tracking study: Fig. 5.17 as the thesis tells it,
+/// Version II's cycle in a bottle, a dead-end corridor, and the U and L walls
+/// approached from their other sides.
+fn trap_worlds(dir: &Path) -> Result<(), String> {
+    // Test 10 as Fig. 5.17 tells it: the L wall of l-wall.png, taller, with
+    // the robot and the leader on the same side; the leader goes up that
+    // side, over the wall and away down the far side, past the foot.
+    let mut w = World::new(60.0, 40.0);
+    border(&mut w);
+    w.rect(30.0, 8.0, 31.0, 35.0);
+    w.rect(16.0, 8.0, 31.0, 9.0);
+    w.leader(24.0, 20.0);
+    w.robot(17.0, 11.0);
+    w.save(dir, "l-wall-near.png")?;
+    // Version II's cycle: a bottle — a 12 × 16 m chamber whose only way out
+    // is a neck 3 m wide and 4 m long on its left; robots inside.
+    let mut w = World::new(80.0, 50.0);
+    border(&mut w);
+    bottle(&mut w);
+    w.leader(34.0, 25.0);
+    for (x, y) in [(40.0, 25.0), (39.0, 21.0), (39.0, 29.0)] {
+        w.robot(x, y);
+    }
+    w.save(dir, "bottle.png")?;
+    // The same bottle with one robot: Version II's cycle without a crowd at the neck.
+    let mut w = World::new(80.0, 50.0);
+    border(&mut w);
+    bottle(&mut w);
+    w.leader(34.0, 25.0);
+    w.robot(40.0, 25.0);
+    w.save(dir, "bottle-1.png")?;
+    // A corridor 6 m wide and 25 m long, closed at its east end; robots at
+    // the dead end, the leader leaves by the open west end.
+    let mut w = World::new(80.0, 50.0);
+    border(&mut w);
+    w.rect(20.0, 19.0, 46.0, 20.0);
+    w.rect(20.0, 26.0, 46.0, 27.0);
+    w.rect(45.0, 19.0, 46.0, 27.0);
+    w.leader(30.0, 23.0);
+    for (x, y) in [(41.0, 23.0), (38.0, 21.5), (38.0, 24.5)] {
+        w.robot(x, y);
+    }
+    w.save(dir, "dead-end.png")?;
+    // The U trap approached from its back: robots behind the closed side, the
+    // leader leaves round it to the mouth's side.
+    let mut w = World::new(80.0, 50.0);
+    border(&mut w);
+    u_trap(&mut w);
+    w.leader(50.0, 25.0);
+    for (x, y) in [(46.0, 25.0), (48.0, 21.0), (48.0, 29.0)] {
+        w.robot(x, y);
+    }
+    w.save(dir, "u-back.png")?;
+    // The L wall approached from its outer side: robots east of the
+    // vertical wall, the leader leaves round the foot into the inner corner.
+    let mut w = World::new(60.0, 40.0);
+    border(&mut w);
+    w.rect(30.0, 8.0, 31.0, 32.0);
+    w.rect(16.0, 8.0, 31.0, 9.0);
+    w.leader(38.0, 24.0);
+    for (x, y) in [(34.0, 20.0), (36.0, 17.0)] {
+        w.robot(x, y);
+    }
+    w.save(dir, "l-wall-outer.png")
+}
+
+/// A chamber [30, 43] × [17, 33] m with 1 m walls and a neck on its left:
+/// the opening at y 23.5–26.5, its sides running out to x = 26.
+fn bottle(w: &mut World) {
+    w.rect(30.0, 17.0, 43.0, 18.0);
+    w.rect(30.0, 32.0, 43.0, 33.0);
+    w.rect(42.0, 17.0, 43.0, 33.0);
+    w.rect(30.0, 17.0, 31.0, 23.5);
+    w.rect(30.0, 26.5, 31.0, 33.0);
+    w.rect(26.0, 22.5, 31.0, 23.5);
+    w.rect(26.0, 26.5, 31.0, 27.5);
 }
 
 /// A world with no obstacle: the leader and `n` robots of `colour` round it.
