@@ -36,10 +36,15 @@ const TOOLS = {
 };
 const RESTARTS = new Set(['leader', 'robot', 'differential', 'remove']);
 // Sections an embed may show (`controls=run,plots`); an embed shows the run controls alone by default.
-const SECTIONS = ['run', 'tools', 'overlays', 'share', 'params', 'plots', 'inspector', 'view'];
+const SECTIONS = ['run', 'tools', 'overlays', 'share', 'params', 'plots', 'inspector', 'view', 'compare'];
 
 let wasm;            // the module's exports (for memory)
 let sim = null;      // the Formica handle
+let other = null;    // the compare view's second run (same world and drive, another tracking mode)
+const canvasB = $('world-b');
+const ctxB = canvasB.getContext('2d');
+/** Calls `f` on the main run and, while comparing, on the second. */
+const both = (f) => { f(sim); if (other) f(other); };
 let playing = false;
 let speed = 1;
 let carry = 0;       // simulated seconds owed to the clock
@@ -97,15 +102,20 @@ function fitCanvas() {
   const room = embed ? window.innerHeight - 60 : window.innerHeight - 110;
   // On a phone the stage box dissolves into the column (display: contents): then the column's width counts.
   const avail = $('stage').clientWidth || document.querySelector('main').clientWidth - 16;
-  const cssWidth = Math.max(240, Math.min(avail, room / ratio));
-  canvas.style.width = `${cssWidth}px`;
+  // Comparing: two worlds side by side on a wide screen, one above the other on a narrow one.
+  const side = other && avail >= 700;
+  const cssWidth = Math.max(240, Math.min(side ? (avail - 12) / 2 : avail, room / ratio));
   const width = Math.min(2000, Math.round(cssWidth * (window.devicePixelRatio || 1)));
-  canvas.width = width;
-  canvas.height = Math.round(width * ratio);
+  for (const c of [canvas, canvasB]) {
+    c.style.width = `${cssWidth}px`;
+    c.width = width;
+    c.height = Math.round(width * ratio);
+  }
 }
 
 function adopt(handle, label) {
   if (sim && sim !== handle) sim.free();
+  stopCompare();
   sim = handle;
   views = null;
   carry = 0;
@@ -129,6 +139,12 @@ function rebuildParams() {
   panelShows = JSON.stringify(current);
   refreshPanel = buildParams($('params'), current, choices, () => sim.params(), (params) => {
     sim.setParams(params);
+    if (other) {
+      // The second run takes every edit but keeps its own tracking mode.
+      const mine = JSON.parse(JSON.stringify(params));
+      mine.tracking.mode = other.trackingMode();
+      other.setParams(mine);
+    }
     linkCheck = null; // the run is no longer the link's
     syncPanel();
   });
@@ -171,6 +187,11 @@ function readouts() {
   $('replay-note').hidden = !sim.replaying();
   $('play').textContent = playing ? '❚❚ Pause' : '▶ Play';
   $('zoom-level').textContent = `×${sim.zoom().toFixed(sim.zoom() < 10 ? 1 : 0)}`;
+  if (other) {
+    const says = (h) => `${h.trackingMode()} · ${h.inGoal()} in the goal · ${h.trackingCount()} tracking`;
+    $('label-a').textContent = `A: ${says(sim)}`;
+    $('label-b').textContent = `B: ${says(other)} · ${other.time().toFixed(1)} s`;
+  }
   try { showInspection($('inspector'), sim.inspection()); } catch (e) { showError(e); }
   drawPlots();
 }
@@ -185,7 +206,7 @@ function drawPlots() {
 
 function render(now) {
   const t0 = performance.now();
-  try { sim.draw(ctx, overlays); } catch (e) { showError(e); }
+  try { sim.draw(ctx, overlays); if (other) other.draw(ctxB, overlays); } catch (e) { showError(e); }
   perf.drawMs = smooth(perf.drawMs, performance.now() - t0);
   // Readouts and the overlay four times a second: they are for reading, and
   // a swarm's minimum separation is not free either.
@@ -222,12 +243,12 @@ function frame(now) {
     const cmd = driver.command([v.center[0], v.center[1]], leaderSpeed);
     // Any input during a replay takes the drive over: the recording is cut here.
     if (cmd && sim.replaying()) {
-      sim.takeOver();
+      both((h) => h.takeOver());
       linkCheck = null;
       announce('You took over the drive; the rest of the recording is dropped.');
     }
     if (!sim.replaying()) {
-      if (cmd) { sim.drive(cmd[0], cmd[1]); driver.active = true; } else if (driver.active) { sim.drive(0, 0); driver.active = false; }
+      if (cmd) { both((h) => h.drive(cmd[0], cmd[1])); driver.active = true; } else if (driver.active) { both((h) => h.drive(0, 0)); driver.active = false; }
     }
     carry += elapsed * speed;
     const dt = sim.dt();
@@ -239,7 +260,7 @@ function frame(now) {
     if (n > affordable) { n = affordable; carry = 0; } else { carry -= n * dt; }
     if (n > 0) {
       const t0 = performance.now();
-      sim.step(n);
+      both((h) => h.step(n));
       perf.stepMs = smooth(perf.stepMs, (performance.now() - t0) / n);
       if (end > 0 && sim.steps() >= end) replayFinished(end);
     }
@@ -264,7 +285,7 @@ function paintAt(e) {
   const [x, y] = toWorld(e);
   const name = toolName();
   try {
-    sim.paint(TOOLS[name], x, y, brush());
+    both((h) => h.paint(TOOLS[name], x, y, brush()));
     views = null;
     if (RESTARTS.has(name)) {
       playing = false;
@@ -314,15 +335,15 @@ canvas.addEventListener('pointermove', (e) => {
   pointers.set(e.pointerId, canvasPx(e));
   if (pinch && pointers.size === 2) {
     const now = twoFingers();
-    if (pinch.distance > 0) sim.zoomAt(now.mid[0], now.mid[1], now.distance / pinch.distance);
-    sim.panBy(now.mid[0] - pinch.mid[0], now.mid[1] - pinch.mid[1]);
+    if (pinch.distance > 0) both((h) => h.zoomAt(now.mid[0], now.mid[1], now.distance / pinch.distance));
+    both((h) => h.panBy(now.mid[0] - pinch.mid[0], now.mid[1] - pinch.mid[1]));
     pinch = now;
     render();
     return;
   }
   if (panning) {
     const p = canvasPx(e);
-    sim.panBy(p[0] - panning[0], p[1] - panning[1]);
+    both((h) => h.panBy(p[0] - panning[0], p[1] - panning[1]));
     panning = p;
     render();
     return;
@@ -341,14 +362,14 @@ canvas.addEventListener('pointercancel', up);
 canvas.addEventListener('wheel', (e) => {
   e.preventDefault();
   const [px, py] = canvasPx(e);
-  sim.zoomAt(px, py, Math.exp(-e.deltaY * 0.0015));
+  both((h) => h.zoomAt(px, py, Math.exp(-e.deltaY * 0.0015)));
   render();
 }, { passive: false });
 canvas.addEventListener('contextmenu', (e) => { if (toolName() === 'pan') e.preventDefault(); });
-const zoomCentre = (factor) => { sim.zoomAt(canvas.width / 2, canvas.height / 2, factor); render(); };
+const zoomCentre = (factor) => { both((h) => h.zoomAt(canvas.width / 2, canvas.height / 2, factor)); render(); };
 $('zoom-in').onclick = () => zoomCentre(1.5);
 $('zoom-out').onclick = () => zoomCentre(1 / 1.5);
-$('zoom-fit').onclick = () => { sim.resetView(); render(); };
+$('zoom-fit').onclick = () => { both((h) => h.resetView()); render(); };
 
 // Files: upload by picker or drag-and-drop; download the world as PNG.
 async function loadFile(file) {
@@ -381,8 +402,8 @@ window.addEventListener('keydown', (e) => {
   const typing = e.target instanceof HTMLElement && e.target.closest('input, select, textarea, button');
   if (e.code === 'Space' && !typing) { e.preventDefault(); setPlaying(!playing); }
 });
-$('step').onclick = () => { playing = false; sim.step(1); render(); };
-$('reset').onclick = () => { sim.rewind(); views = null; render(); };
+$('step').onclick = () => { playing = false; both((h) => h.step(1)); render(); };
+$('reset').onclick = () => { both((h) => h.rewind()); views = null; render(); };
 $('speed').onchange = (e) => { speed = Number(e.target.value); };
 $('brush').oninput = () => { $('brush-size').textContent = `${brush().toFixed(1)} m`; };
 /** Shows `bits` in the overlay checkboxes and draws with them. */
@@ -436,7 +457,8 @@ $('copy-link').onclick = async () => {
   // The hash lets whoever opens the link check that the replay came out the same.
   // It carries what is shown: the overlays and the inspected robot.
   const inspected = sim.selected() >= 0 ? `&i=${sim.selected() + 1}` : '';
-  const url = `${location.origin}${location.pathname}${embed ? '?embed=1' : ''}#s=${sim.shareLink()}&h=${sim.hash()}&o=${overlayNames(overlays)}${inspected}`;
+  const compared = other ? `&cmp=${other.trackingMode()}` : '';
+  const url = `${location.origin}${location.pathname}${embed ? '?embed=1' : ''}#s=${sim.shareLink()}&h=${sim.hash()}&o=${overlayNames(overlays)}${inspected}${compared}`;
   $('link').value = url;
   history.replaceState(null, '', url);
   try {
@@ -446,6 +468,39 @@ $('copy-link').onclick = async () => {
     $('link').select();
     announce('Link ready in the box below: copy it from there.');
   }
+};
+
+// Compare: the run so far restarted twice from its start — as it was, and
+// under another tracking mode — stepped and driven together.
+function startCompare(mode) {
+  const link = sim.shareLink();
+  const b = Formica.compareFrom(link, mode);
+  const a = Formica.fromLink(link);
+  const label = $('figure').textContent;
+  adopt(a, label);
+  other = b;
+  linkCheck = null;
+  $('compare-box').hidden = false;
+  $('label-a').hidden = false;
+  $('compare').textContent = 'Stop comparing';
+  fitCanvas();
+  readouts();
+  render();
+  announce(`Comparing from the start: A under ${sim.trackingMode()}, B under ${mode}. Play replays the drive so far in both; then both follow you.`);
+}
+function stopCompare() {
+  if (!other) return;
+  other.free();
+  other = null;
+  $('compare-box').hidden = true;
+  $('label-a').hidden = true;
+  $('compare').textContent = 'Compare side by side';
+  fitCanvas();
+}
+$('compare').onclick = () => {
+  try {
+    if (other) { stopCompare(); render(); announce('Comparison closed.'); } else startCompare($('compare-mode').value);
+  } catch (e) { showError(e); }
 };
 
 /** Shows only the sections an embed asks for (`controls=`). */
@@ -469,6 +524,8 @@ function inspectRobot(n, problems) {
 async function boot() {
   wasm = await init();
   choices = paramChoices();
+  for (const m of choices['tracking.mode'] ?? []) $('compare-mode').add(new Option(m, m));
+  $('compare-mode').value = 'navigation';
   for (const p of presets()) $('preset').add(new Option(`${p.title} (${p.figure})`, p.name));
   $('preset').add(new Option('Custom world (an upload or a link)', 'custom'));
   const fragment = new URLSearchParams(location.hash.slice(1));
@@ -485,6 +542,10 @@ async function boot() {
   }
   // What to show: the link's own choice, then the page address's, else the defaults.
   const problems = [];
+  const cmp = fragment.get('cmp') ?? query.get('compare');
+  if (cmp !== null) {
+    try { startCompare(cmp); $('compare-mode').value = cmp; } catch (e) { problems.push(`compare: ${e.message ?? e}`); }
+  }
   const shownOverlays = fragment.get('o') ?? query.get('overlays');
   setOverlays(shownOverlays === null ? DEFAULT_OVERLAYS : parseOverlays(shownOverlays, problems));
   const inspect = fragment.get('i') ?? query.get('inspect');
@@ -503,7 +564,7 @@ async function boot() {
   // For tests and the curious: the handle and its typed-array views.
   window.formica = {
     get sim() { return sim; }, views: stateViews, get playing() { return playing; }, set playing(p) { playing = p; },
-    get overlays() { return overlays; },
+    get overlays() { return overlays; }, get other() { return other; },
   };
 }
 

@@ -61,6 +61,23 @@ pub struct Shared {
     pub events: Vec<(u64, Event)>,
 }
 
+impl Shared {
+    /// The same start and inputs under another tracking mode: the start's
+    /// parameters and every recorded parameter change take `mode`, so a
+    /// replay runs the same world and drive with only the tracking changed
+    /// (the page's compare view).
+    #[must_use]
+    pub fn with_tracking(mut self, mode: crate::config::TrackingMode) -> Self {
+        self.config.tracking.mode = mode;
+        for (_, e) in &mut self.events {
+            if let Event::Config(c) = e {
+                c.tracking.mode = mode;
+            }
+        }
+        self
+    }
+}
+
 /// Why a link cannot be read.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum ShareError {

@@ -202,6 +202,48 @@ impl Formica {
         ))
     }
 
+    /// A share link's scenario replayed under tracking mode `mode` (one of
+    /// `paramChoices()["tracking.mode"]`): the compare view's second run.
+    ///
+    /// # Errors
+    /// A corrupt link or an unknown mode, named.
+    #[wasm_bindgen(js_name = compareFrom)]
+    pub fn compare_from(link: &str, mode: &str) -> Result<Formica, JsError> {
+        let mode: formica_core::config::TrackingMode =
+            serde_json::from_value(serde_json::Value::String(mode.into()))
+                .map_err(|_| JsError::new(&format!("no tracking mode called `{mode}`")))?;
+        let shared = formica_core::share::decode(link).map_err(js_err)?;
+        Ok(Self::from_session(
+            Session::from_shared(shared.with_tracking(mode)).map_err(js_err)?,
+        ))
+    }
+
+    /// The tracking mode in force, by its scenario name (`v2`, `navigation`, …).
+    #[wasm_bindgen(js_name = trackingMode)]
+    #[must_use]
+    pub fn tracking_mode(&self) -> String {
+        serde_json::to_value(self.session.config().tracking.mode)
+            .ok()
+            .and_then(|v| v.as_str().map(String::from))
+            .unwrap_or_default()
+    }
+
+    /// Robots inside the goal circle now (0 without a goal).
+    #[wasm_bindgen(js_name = inGoal)]
+    #[must_use]
+    pub fn in_goal(&self) -> u32 {
+        let sim = self.session.sim();
+        let Some(g) = &sim.config().goal else {
+            return 0;
+        };
+        let c = DVec2::new(g.center[0], g.center[1]);
+        let n = sim
+            .robots()
+            .filter(|r| (r.body.center() - c).length() <= g.radius)
+            .count();
+        u32::try_from(n).unwrap_or(u32::MAX)
+    }
+
     /// A world bitmap (PNG/BMP bytes) with the thesis defaults, as a bare
     /// bitmap opens in `formica run`: nothing carries over from another scenario.
     ///

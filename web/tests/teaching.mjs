@@ -326,5 +326,53 @@ export function teachingTests({ browser, contexts, open, base, shots, countColou
       await page.locator('#plots-box').screenshot({ path: join(shots, 'phone-plots.png') });
       assert.deepEqual(page.errors, []);
     },
+
+    async 'the tracking modes include Version III and navigation, and navigation gets out of the bottle'() {
+      const page = await open('/?preset=bottle-1');
+      const offered = await page.locator('[data-key="tracking.mode"] option').allTextContents();
+      for (const m of ['v1', 'v2', 'v3', 'navigation']) assert.ok(offered.includes(m), `${m} offered: ${offered}`);
+      const reached = await page.evaluate(() => {
+        const s = window.formica.sim;
+        const p = s.params();
+        p.tracking.mode = 'navigation';
+        s.setParams(p);
+        s.step(15000);
+        return s.inGoal();
+      });
+      assert.equal(reached, 1, 'the robot reaches the goal under navigation in the browser');
+      assert.deepEqual(page.errors, []);
+    },
+
+    async 'the compare view runs the same drive under two modes side by side, from one link'() {
+      const page = await open('/?preset=bottle-1');
+      await page.selectOption('#compare-mode', 'navigation');
+      await page.click('#compare');
+      assert.ok(!(await page.isHidden('#world-b')), 'the second world shows');
+      const boxes = await page.evaluate(() => ['world', 'world-b'].map((id) => document.getElementById(id).getBoundingClientRect()).map((r) => [r.left, r.top, r.width]));
+      assert.ok(boxes[1][0] > boxes[0][0] + boxes[0][2] - 1, `side by side: ${JSON.stringify(boxes)}`);
+      const modes = await page.evaluate(() => [window.formica.sim.trackingMode(), window.formica.other.trackingMode()]);
+      assert.deepEqual(modes, ['v2', 'navigation']);
+      // Both advance together; Version II stays in the bottle, navigation leaves it.
+      const out = await page.evaluate(() => {
+        const a = window.formica.sim; const b = window.formica.other;
+        a.step(15000); b.step(15000);
+        return [a.inGoal(), b.inGoal(), a.steps(), b.steps()];
+      });
+      assert.deepEqual(out, [0, 1, 15000, 15000]);
+      await page.waitForTimeout(400);
+      assert.match(await page.textContent('#label-b'), /navigation · 1 in the goal/);
+      await page.screenshot({ path: join(shots, 'compare.png') });
+      // The link carries the comparison: a fresh page opens both runs.
+      await page.click('#copy-link');
+      const link = await page.inputValue('#link');
+      assert.match(link, /&cmp=navigation/);
+      const fresh = await open(link.slice(link.indexOf('/', 8)));
+      const shown = await fresh.evaluate(() => [window.formica.sim.trackingMode(), window.formica.other?.trackingMode()]);
+      assert.deepEqual(shown, ['v2', 'navigation']);
+      await fresh.click('#compare');
+      assert.equal(await fresh.evaluate(() => window.formica.other), null, 'closed');
+      assert.ok(await fresh.isHidden('#world-b'));
+      assert.deepEqual([...page.errors, ...fresh.errors], []);
+    },
   };
 }
