@@ -371,7 +371,10 @@ fn bench_reports_its_swarm_in_json() {
                 "{key}: {report}"
             );
         }
-        assert_eq!(report["stage_s"].as_array().map(Vec::len), Some(9));
+        assert_eq!(
+            report["stage_s"].as_array().map(Vec::len),
+            Some(formica_core::step::Stage::ALL.len())
+        );
     }
     let out = formica(&[
         "bench",
