@@ -398,7 +398,7 @@ const core = (page) => page.evaluate(() => window.formica.sim.params());
 Object.assign(tests, {
   async 'keys with a few names are menus of those names'() {
     const page = await open('/?preset=test1');
-    for (const [key, names] of [['potential.kind', ['spring', 'constant', 'log']], ['robot.kind', ['holonomic', 'differential']], ['tracking.mode', ['off', 'v1', 'v2']]]) {
+    for (const [key, names] of [['potential.kind', ['spring', 'constant', 'log']], ['robot.kind', ['holonomic', 'differential']], ['tracking.mode', ['off', 'v1', 'v2', 'v3', 'navigation']]]) {
       const options = await page.evaluate((key) => {
         const el = document.querySelector(`[data-key="${key}"]`);
         return el.tagName === 'SELECT' ? [...el.options].map((o) => o.value) : el.tagName;
