@@ -199,3 +199,30 @@ fn link_breaking_drops_links_and_changes_the_run() {
     assert_eq!(off_broken, 0);
     assert_ne!(on_hash, off_hash, "breaking links changes the trajectory");
 }
+
+/// Test 11 succeeds at the leader speed chosen for it (3 m/s); at 6 m/s the
+/// leader outruns the robots round the U and Version II leaves them behind,
+/// while Version III and the navigation field bring every one of them.
+#[test]
+fn a_fast_leader_leaves_version_two_behind_but_not_three_or_navigation() {
+    let fast = |mode: TrackingMode| {
+        let mut sc = scenario("test11.toml");
+        sc.config.leader.speed = 6.0;
+        sc.config.tracking.mode = mode;
+        let mut s = sc.simulation().expect("builds");
+        let steps = u64::from(s.config().steps);
+        run(&mut s, steps, false).metrics
+    };
+    assert!(all_in_goal(&outcome("test11.toml", TrackingMode::V2)));
+    let v2 = fast(TrackingMode::V2);
+    assert!(v2.reached_goal < Some(v2.robots), "{v2:?}");
+    for mode in [TrackingMode::V3, TrackingMode::Navigation] {
+        let m = fast(mode);
+        assert!(all_in_goal(&m), "{mode:?}: {m:?}");
+        assert_eq!(
+            (m.robot_collisions, m.obstacle_collisions),
+            (0, 0),
+            "{mode:?}"
+        );
+    }
+}
