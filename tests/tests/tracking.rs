@@ -226,3 +226,62 @@ fn a_fast_leader_leaves_version_two_behind_but_not_three_or_navigation() {
         );
     }
 }
+
+/// The step runs Version III's search with the step's own inputs — sight on
+/// the grown grid, the repulsion threshold, and "resting" within two body
+/// radii of the CAP — at every step of the trap worlds where it matters, and
+/// a resting radius of 2 m + R or 2 m / R would have chosen otherwise at some
+/// step: a step with either could not pass.
+#[test]
+fn the_step_runs_version_three_with_its_resting_radius() {
+    let (mut plus_differs, mut over_differs, mut checked) = (0, 0, 0);
+    for name in [
+        "bottle-1.toml",
+        "bottle.toml",
+        "test10-near.toml",
+        "dead-end.toml",
+    ] {
+        let mut sc = scenario(name);
+        sc.config.tracking.mode = TrackingMode::V3;
+        let mut s = sc.simulation().expect("builds");
+        let t = s.config().tracking.clone();
+        let r = s.config().robot.radius;
+        for _ in 0..s.config().steps {
+            let before: Vec<_> = s
+                .robots()
+                .map(|b| (b.body.control_point(), b.cap))
+                .collect();
+            s.step();
+            let leader = s.leader().position;
+            let free = s.free_space().expect("Version III keeps its free space");
+            let sees = |a, b, wide| free.sees(a, b, wide);
+            let search = |q, rep, last, arrive| {
+                let sight = formica_core::tracklog::Sight {
+                    sees: &sees,
+                    min_repulsion: t.v3_min_repulsion,
+                    arrive,
+                };
+                s.track()
+                    .search_v3(q, rep, leader, last, (t.xi_max1, t.xi_max2), &sight)
+            };
+            for (i, &(q, last)) in before.iter().enumerate() {
+                let rep = s.robot(i).repulsion;
+                let v3 = search(q, rep, last, 2.0 * r);
+                assert_eq!(
+                    s.robot(i).cap,
+                    v3,
+                    "{name}: robot {i} at step {}",
+                    s.step_count()
+                );
+                checked += 1;
+                plus_differs += usize::from(search(q, rep, last, 2.0 + r) != v3);
+                over_differs += usize::from(search(q, rep, last, 2.0 / r) != v3);
+            }
+        }
+    }
+    assert!(checked >= 30_000);
+    assert!(
+        plus_differs > 0 && over_differs > 0,
+        "{plus_differs} {over_differs}"
+    );
+}
