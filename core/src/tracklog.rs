@@ -365,7 +365,9 @@ mod tests {
         };
         let on_track = log.cap_at(3);
         let stay = log.search_v3(q, DVec2::ZERO, leader, on_track, (-0.8, -0.4), &narrow);
-        assert_ne!(stay, Cap::Leader);
+        // It rolls up the track through the narrow corridor to the newest
+        // sample; only the step to the leader needs the wide one.
+        assert_eq!(stay, log.cap_at(1));
         let all = |_: DVec2, _: DVec2, _: bool| true;
         let all = Sight {
             sees: &all,
@@ -389,5 +391,28 @@ mod tests {
             log.search_v3(q, weak * 10.0, leader, Cap::Leader, (-0.8, 0.9), &all),
             Cap::Leader
         );
+    }
+
+    #[test]
+    fn version_three_rolls_up_only_through_newer_points_in_sight() {
+        // The log's newest samples run down from (10, 10): cap_at(1) is (10, 10),
+        // cap_at(2) (10, 9), cap_at(3) (10, 8), cap_at(4) (10, 7).
+        let log = l_shaped_log();
+        let leader = DVec2::new(10.0, 10.0);
+        let q = DVec2::new(5.0, 5.0);
+        let search = |blocked: DVec2| {
+            let sees = move |_: DVec2, p: DVec2, _: bool| (p - blocked).length() > 1e-9;
+            let sight = Sight {
+                sees: &sees,
+                min_repulsion: 0.5,
+                arrive: 0.5,
+            };
+            log.search_v3(q, DVec2::ZERO, leader, log.cap_at(3), (-0.8, -0.4), &sight)
+        };
+        assert_eq!(log.position(log.cap_at(2), leader), DVec2::new(10.0, 9.0));
+        // The next newer point hidden: the robot keeps its CAP.
+        assert_eq!(search(DVec2::new(10.0, 9.0)), log.cap_at(3));
+        // Its own CAP hidden but the newer ones in sight: up to the leader.
+        assert_eq!(search(DVec2::new(10.0, 8.0)), Cap::Leader);
     }
 }
