@@ -474,7 +474,9 @@ fn run_writes_an_animated_gif_in_real_time_and_bounded() {
         .into_frames()
         .count();
     assert!(n <= 301, "{n} frames");
-    last.save(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../out/gif-last-frame.png"))
+    let out_dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../out");
+    std::fs::create_dir_all(&out_dir).expect("out/");
+    last.save(out_dir.join("gif-last-frame.png"))
         .expect("a PNG to look at");
 }
 
