@@ -127,6 +127,17 @@ impl Default for ViewOptions {
     }
 }
 
+/// The state of the pair link between robots `i` and `j`, `q` metres apart.
+fn pair_state(sim: &Simulation, i: usize, j: usize, class: LinkClass, q: f64) -> LinkState {
+    if q > sim.topology().potential(class).d1 {
+        LinkState::OutOfRange
+    } else if sim.drops_link(i, j) || sim.drops_link(j, i) {
+        LinkState::Broken
+    } else {
+        LinkState::Active
+    }
+}
+
 #[expect(
     clippy::cast_possible_truncation,
     reason = "the view is f32 for renderers"
@@ -257,14 +268,7 @@ impl View {
                     self.link_ends.extend([(i + 1) as u32, (j + 1) as u32]);
                     self.link_class.push(class as u32);
                     let q = (sim.body_position(i + 1) - sim.body_position(j + 1)).length();
-                    let state = if q > t.potential(class).d1 {
-                        LinkState::OutOfRange
-                    } else if sim.drops_link(i, j) || sim.drops_link(j, i) {
-                        LinkState::Broken
-                    } else {
-                        LinkState::Active
-                    };
-                    self.link_state.push(state as u32);
+                    self.link_state.push(pair_state(sim, i, j, class, q) as u32);
                 }
             }
         }
@@ -296,14 +300,7 @@ impl View {
             }
             self.link_ends.extend([(i + 1) as u32, (j + 1) as u32]);
             self.link_class.push(class as u32);
-            let state = if d > t.potential(class).d1 {
-                LinkState::OutOfRange
-            } else if sim.drops_link(i, j) || sim.drops_link(j, i) {
-                LinkState::Broken
-            } else {
-                LinkState::Active
-            };
-            self.link_state.push(state as u32);
+            self.link_state.push(pair_state(sim, i, j, class, d) as u32);
         }
     }
 

@@ -273,18 +273,8 @@ pub fn frame(sim: &Simulation, trails: &[Vec<[f32; 2]>], z: f64, layers: u32) ->
     };
     let mut view = View::default();
     view.fill(sim);
-    let groups: Vec<Rgba> = sim.config().hierarchy.as_ref().map_or_else(Vec::new, |h| {
-        h.groups
-            .iter()
-            .filter_map(|g| formica_core::config::parse_hex_color(g).ok())
-            .map(|[r, g, b]| Rgba::rgb(r, g, b))
-            .collect()
-    });
-    let goal = sim
-        .config()
-        .goal
-        .as_ref()
-        .map(|g| (formica_core::DVec2::new(g.center[0], g.center[1]), g.radius));
+    let groups = scene::group_colours(sim.config());
+    let goal = scene::goal_of(sim.config());
     let scene = Scene {
         view: &view,
         camera: Camera::fit(grid.size(), f64::from(w), f64::from(h)),

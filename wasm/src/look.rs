@@ -339,18 +339,8 @@ impl Formica {
         let size = (f64::from(canvas.width()), f64::from(canvas.height()));
         let sim = self.session.sim();
         let camera = self.look.camera_for(sim.grid().size(), size.0, size.1);
-        let goal = sim
-            .config()
-            .goal
-            .as_ref()
-            .map(|g| (DVec2::new(g.center[0], g.center[1]), g.radius));
-        let groups: Vec<Rgba> = sim.config().hierarchy.as_ref().map_or_else(Vec::new, |h| {
-            h.groups
-                .iter()
-                .filter_map(|g| formica_core::config::parse_hex_color(g).ok())
-                .map(|[r, g, b]| Rgba::rgb(r, g, b))
-                .collect()
-        });
+        let goal = scene::goal_of(sim.config());
+        let groups = scene::group_colours(sim.config());
         let inspection = self.look.selected.and_then(|i| sim.inspect(i));
         let wants_field = overlays & (layer::POTENTIAL | layer::FORCES) != 0;
         if wants_field {

@@ -67,6 +67,27 @@ pub struct Scene<'a> {
     pub drag_target: Option<DVec2>,
 }
 
+/// The goal circle of `config` (centre, radius in metres), for [`Scene::goal`].
+#[must_use]
+pub fn goal_of(config: &crate::config::Config) -> Option<(DVec2, f64)> {
+    config
+        .goal
+        .as_ref()
+        .map(|g| (DVec2::new(g.center[0], g.center[1]), g.radius))
+}
+
+/// The colours of `config`'s hierarchy groups, for [`Scene::groups`].
+#[must_use]
+pub fn group_colours(config: &crate::config::Config) -> Vec<Rgba> {
+    config.hierarchy.as_ref().map_or_else(Vec::new, |h| {
+        h.groups
+            .iter()
+            .filter_map(|g| crate::config::parse_hex_color(g).ok())
+            .map(|[r, g, b]| Rgba::rgb(r, g, b))
+            .collect()
+    })
+}
+
 /// A body is never drawn smaller than this radius, pixels.
 pub const MIN_BODY_PX: f64 = 2.0;
 /// Below this radius in pixels a body is a filled square: an outline would
