@@ -64,6 +64,45 @@ function showError(e) {
   const text = e instanceof Error ? e.message : String(e);
   $('error-text').textContent = text;
   $('error').hidden = false;
+  if (e instanceof WebAssembly.RuntimeError || broken(sim)) recover(e);
+}
+
+/** Whether a handle is dead: after a trap every call on it throws. */
+function broken(h) {
+  if (!h) return false;
+  try { h.steps(); return false; } catch { return true; }
+}
+
+// The last good state of the run — its link and step — taken every second
+// while it runs: a trap in the module (a Rust panic, which is a bug) leaves
+// the handle unusable, and the page rebuilds the run from here instead of dying.
+let lastGood = null; // { link, steps, label }
+let lastGoodAt = -Infinity;
+function keepGood(now) {
+  if (now - lastGoodAt < 1000) return;
+  lastGoodAt = now;
+  try { lastGood = { link: sim.shareLink(), steps: sim.steps(), label: $('figure').textContent }; } catch { /* keep the older one */ }
+}
+let recovering = false;
+function recover(e) {
+  if (recovering || !lastGood) return;
+  recovering = true;
+  playing = false;
+  const good = lastGood;
+  try {
+    other = null; // its handle may be as broken as the main one
+    sim = null;
+    const fresh = Formica.fromLink(good.link);
+    fresh.step(good.steps);
+    adopt(fresh, good.label);
+    $('error-text').textContent = `Formica hit an internal error (${e.message}); the run was rebuilt from step ${good.steps}, a moment before it. Please report it.`;
+    $('error').hidden = false;
+    announce('The simulation was rebuilt after an internal error.');
+  } catch (again) {
+    $('error-text').textContent = `Formica hit an internal error (${e.message}) and could not rebuild the run (${again.message ?? again}): reload the page.`;
+  } finally {
+    recovering = false;
+  }
 }
 
 /** Says what just happened in the live region screen readers announce. */
@@ -114,7 +153,7 @@ function fitCanvas() {
 }
 
 function adopt(handle, label) {
-  if (sim && sim !== handle) sim.free();
+  if (sim && sim !== handle) { try { sim.free(); } catch { /* a broken handle is dropped anyway */ } }
   stopCompare();
   sim = handle;
   views = null;
@@ -124,6 +163,8 @@ function adopt(handle, label) {
   $('figure').textContent = label ?? '';
   $('error').hidden = true;
   render();
+  lastGoodAt = -Infinity;
+  keepGood(performance.now());
 }
 
 // A link's own trajectory hash (`&h=` in its fragment) and the step its
@@ -260,9 +301,16 @@ function frame(now) {
     if (n > affordable) { n = affordable; carry = 0; } else { carry -= n * dt; }
     if (n > 0) {
       const t0 = performance.now();
-      both((h) => h.step(n));
+      try {
+        both((h) => h.step(n));
+      } catch (e) {
+        playing = false;
+        showError(e);
+        return;
+      }
       perf.stepMs = smooth(perf.stepMs, (performance.now() - t0) / n);
       if (end > 0 && sim.steps() >= end) replayFinished(end);
+      keepGood(now);
     }
     render(now);
   } else if (now - perf.shown > 250) {
@@ -402,8 +450,16 @@ window.addEventListener('keydown', (e) => {
   const typing = e.target instanceof HTMLElement && e.target.closest('input, select, textarea, button');
   if (e.code === 'Space' && !typing) { e.preventDefault(); setPlaying(!playing); }
 });
-$('step').onclick = () => { playing = false; both((h) => h.step(1)); render(); };
-$('reset').onclick = () => { both((h) => h.rewind()); views = null; render(); };
+$('step').onclick = () => {
+  playing = false;
+  try { both((h) => h.step(1)); } catch (e) { showError(e); }
+  render();
+};
+$('reset').onclick = () => {
+  try { both((h) => h.rewind()); } catch (e) { showError(e); }
+  views = null;
+  render();
+};
 $('speed').onchange = (e) => { speed = Number(e.target.value); };
 $('brush').oninput = () => { $('brush-size').textContent = `${brush().toFixed(1)} m`; };
 /** Shows `bits` in the overlay checkboxes and draws with them. */
@@ -565,6 +621,7 @@ async function boot() {
   window.formica = {
     get sim() { return sim; }, views: stateViews, get playing() { return playing; }, set playing(p) { playing = p; },
     get overlays() { return overlays; }, get other() { return other; },
+    get lastGood() { return lastGood; },
   };
 }
 

@@ -11,8 +11,8 @@ use crate::config::RobotKind;
 use crate::grid::ObstacleGrid;
 use crate::math;
 
-/// Largest bitmap side accepted, in pixels.
-pub const MAX_SIDE: u32 = 4096;
+/// Largest bitmap side accepted, in pixels (see [`crate::limits`]).
+pub use crate::limits::MAX_SIDE;
 
 /// Squared RGB distance within which a pixel takes a class colour.
 const MATCH_DISTANCE_SQ: i32 = 110 * 110;
@@ -79,6 +79,9 @@ pub enum WorldError {
         /// First pixel of the first two blobs.
         pixels: [(u32, u32); 2],
     },
+    /// More robots painted than a world may hold (counting stops at one
+    /// over the limit, so the value is a lower bound).
+    Limit(crate::limits::Exceeded),
     /// A robot's disc overlaps an obstacle.
     RobotInObstacle {
         /// First pixel of the robot's blob.
@@ -94,9 +97,16 @@ impl core::fmt::Display for WorldError {
             Self::BadSize { width, height } => {
                 write!(
                     f,
-                    "bitmap is {width}×{height} pixels; each side must be 1..={MAX_SIDE}"
+                    "bitmap is {width}×{height} pixels; each side must be 1..={MAX_SIDE} (MAX_SIDE)"
                 )
             }
+            Self::Limit(e) => write!(
+                f,
+                "the bitmap paints more {} than the limit of {} ({})",
+                e.limit.what(),
+                e.limit.max(),
+                e.limit.name()
+            ),
             Self::BadBuffer => write!(f, "pixel buffer does not match the bitmap size"),
             Self::NoLeader => write!(f, "no leader: paint one red pixel (255, 0, 0)"),
             Self::SeveralLeaders { pixels: [a, b] } => write!(
@@ -407,7 +417,7 @@ impl ClassMap {
                 );
             }
         }
-        let blobs = blobs(width, height, classes);
+        let blobs = blobs(width, height, classes)?;
         let mut leaders = blobs.iter().filter(|b| b.class == PixelClass::Leader);
         let leader = leaders.next().ok_or(WorldError::NoLeader)?;
         if let Some(second) = leaders.next() {
@@ -488,11 +498,14 @@ struct Blob {
 }
 
 /// 8-connected blobs of the non-free, non-obstacle classes, in scan order.
-fn blobs(width: u32, height: u32, classes: &[PixelClass]) -> Vec<Blob> {
+/// The blobs of `classes`, refusing more robots than a world may hold as
+/// soon as one too many is found (a bitmap of 4096² pixels can hold millions).
+fn blobs(width: u32, height: u32, classes: &[PixelClass]) -> Result<Vec<Blob>, WorldError> {
     let (w, h) = (width as usize, height as usize);
     let mut seen = vec![false; classes.len()];
     let mut out = Vec::new();
     let mut stack = Vec::new();
+    let mut robots = 0usize;
     for start in 0..classes.len() {
         let class = classes[start];
         if seen[start] || matches!(class, PixelClass::Free | PixelClass::Obstacle) {
@@ -550,8 +563,14 @@ fn blobs(width: u32, height: u32, classes: &[PixelClass]) -> Vec<Blob> {
             mean_col: sum_c / count,
             mean_row: sum_r / count,
         });
+        if class != PixelClass::Leader {
+            robots += 1;
+            crate::limits::Limit::Robots
+                .check_count(robots)
+                .map_err(WorldError::Limit)?;
+        }
     }
-    out
+    Ok(out)
 }
 
 #[cfg(test)]

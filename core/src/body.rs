@@ -146,6 +146,40 @@ impl Body {
         }
     }
 
+    /// The body kept inside the world `[0, size.x] × [0, size.y]`: the edge
+    /// is a wall. A centre beyond it is put back on it, and the velocity
+    /// component that carried it out is dropped (a differential robot stops
+    /// rolling; it keeps its heading). `None` when the body was inside.
+    #[must_use]
+    pub fn kept_inside(self, size: DVec2) -> Option<Self> {
+        let c = self.center();
+        let inside = c.clamp(DVec2::ZERO, size);
+        if inside == c {
+            return None;
+        }
+        Some(match self {
+            Self::Holonomic { velocity, .. } => {
+                let out = |moved: bool, v: f64| if moved { 0.0 } else { v };
+                Self::Holonomic {
+                    position: inside,
+                    velocity: DVec2::new(
+                        out(inside.x != c.x, velocity.x),
+                        out(inside.y != c.y, velocity.y),
+                    ),
+                }
+            }
+            Self::Differential { state, l } => Self::Differential {
+                state: DiffState {
+                    center: inside,
+                    v: 0.0,
+                    omega: 0.0,
+                    ..state
+                },
+                l,
+            },
+        })
+    }
+
     /// Advances one step of `dt` under control-point acceleration `c`, by
     /// semi-implicit Euler: velocities first, then positions with the new
     /// velocities. Speed of the control point is clamped to `v_max`.

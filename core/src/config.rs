@@ -8,6 +8,8 @@ use alloc::vec;
 use alloc::vec::Vec;
 use serde::{Deserialize, Serialize};
 
+use crate::limits::Limit;
+
 /// A whole scenario: world, integration, and every model parameter.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -410,6 +412,14 @@ fn check(key: &str, value: f64, ok: bool, domain: &str) -> Result<(), ConfigErro
     }
 }
 
+/// `Ok` when `count` is within `limit`, else an error on `key` naming the limit.
+fn within(key: &str, limit: Limit, count: usize) -> Result<(), ConfigError> {
+    limit.check_count(count).map_err(|e| ConfigError {
+        key: key.into(),
+        message: format!("{e}"),
+    })
+}
+
 fn positive(key: &str, value: f64) -> Result<(), ConfigError> {
     check(
         key,
@@ -452,18 +462,35 @@ fn link(key: &str, p: &LinkParams, kind: PotentialKind) -> Result<(), ConfigErro
 /// Parses `#rrggbb` into its three channels.
 ///
 /// # Errors
-/// When the text is not a `#` followed by six hex digits.
-pub fn parse_hex_color(text: &str) -> Result<[u8; 3], String> {
+/// When the text is not a `#` followed by six hex digits (an error on
+/// `hierarchy.groups`, where colours are named).
+pub fn parse_hex_color(text: &str) -> Result<[u8; 3], ConfigError> {
+    let bad = || ConfigError {
+        key: "hierarchy.groups".into(),
+        message: format!("`{text}` is not a colour of the form #rrggbb"),
+    };
     let digits = text.strip_prefix('#').unwrap_or(text);
     if digits.len() != 6 || !digits.chars().all(|c| c.is_ascii_hexdigit()) {
-        return Err(format!("`{text}` is not a colour of the form #rrggbb"));
+        return Err(bad());
     }
-    let channel =
-        |i: usize| u8::from_str_radix(&digits[i..i + 2], 16).map_err(|e| format!("`{text}`: {e}"));
+    let channel = |i: usize| u8::from_str_radix(&digits[i..i + 2], 16).map_err(|_| bad());
     Ok([channel(0)?, channel(2)?, channel(4)?])
 }
 
 impl Config {
+    /// The colours of the hierarchy groups, in order (none without a
+    /// hierarchy; a colour that does not parse is left out — [`Config::validate`]
+    /// refuses it).
+    #[must_use]
+    pub fn group_colours(&self) -> Vec<[u8; 3]> {
+        self.hierarchy.as_ref().map_or_else(Vec::new, |h| {
+            h.groups
+                .iter()
+                .filter_map(|g| parse_hex_color(g).ok())
+                .collect()
+        })
+    }
+
     /// Checks every parameter against its domain.
     ///
     /// # Errors
@@ -473,6 +500,8 @@ impl Config {
         reason = "one check per key, in the schema's order"
     )]
     pub fn validate(&self) -> Result<(), ConfigError> {
+        within("name", Limit::NameChars, self.name.chars().count())?;
+        within("steps", Limit::Steps, self.steps as usize)?;
         positive("meters_per_pixel", self.meters_per_pixel)?;
         positive("dt", self.dt)?;
         if self.dt > 1.0 {
@@ -511,12 +540,11 @@ impl Config {
         non_negative("obstacles.eta", o.eta)?;
         positive("obstacles.d_l", o.d_l)?;
         positive("obstacles.sensor_range", o.sensor_range)?;
-        if o.sensor_angles_deg.len() > 64 {
-            return Err(ConfigError {
-                key: "obstacles.sensor_angles_deg".into(),
-                message: format!("at most 64 sensors, got {}", o.sensor_angles_deg.len()),
-            });
-        }
+        within(
+            "obstacles.sensor_angles_deg",
+            Limit::Sensors,
+            o.sensor_angles_deg.len(),
+        )?;
         for a in &o.sensor_angles_deg {
             finite("obstacles.sensor_angles_deg", *a)?;
         }
@@ -526,17 +554,19 @@ impl Config {
         positive("leader.speed", l.speed)?;
         positive("leader.response", l.response)?;
         non_negative("leader.start_s", l.start_s)?;
+        within("leader.path", Limit::Waypoints, l.path.len())?;
         for w in &l.path {
             finite("leader.path", w[0])?;
             finite("leader.path", w[1])?;
         }
         let t = &self.tracking;
-        if t.log_len == 0 || t.log_len > 100_000 {
+        if t.log_len == 0 {
             return Err(ConfigError {
                 key: "tracking.log_len".into(),
-                message: format!("must be in 1..=100000, got {}", t.log_len),
+                message: "must be at least 1".into(),
             });
         }
+        within("tracking.log_len", Limit::LogLen, t.log_len as usize)?;
         positive("tracking.log_spacing", t.log_spacing)?;
         for (key, xi) in [
             ("tracking.xi_max1", t.xi_max1),
@@ -585,12 +615,7 @@ impl Config {
             }
         }
         if let Some(h) = &self.hierarchy {
-            if h.groups.len() > 32 {
-                return Err(ConfigError {
-                    key: "hierarchy.groups".into(),
-                    message: format!("at most 32 groups, got {}", h.groups.len()),
-                });
-            }
+            within("hierarchy.groups", Limit::Groups, h.groups.len())?;
             if h.groups.is_empty() {
                 return Err(ConfigError {
                     key: "hierarchy.groups".into(),
@@ -598,10 +623,7 @@ impl Config {
                 });
             }
             for g in &h.groups {
-                parse_hex_color(g).map_err(|message| ConfigError {
-                    key: "hierarchy.groups".into(),
-                    message,
-                })?;
+                parse_hex_color(g)?;
             }
             link("hierarchy.leader", &h.leader, p.kind)?;
             link("hierarchy.vehicle", &h.vehicle, p.kind)?;

@@ -34,13 +34,8 @@ pub enum BuildError {
     Config(ConfigError),
     /// The robots do not fit the hierarchy.
     Formation(FormationError),
-    /// More robots than [`crate::limits::MAX_ROBOTS`].
-    TooManyRobots {
-        /// Robots in the world.
-        count: usize,
-        /// The limit.
-        limit: usize,
-    },
+    /// A value over one of [`crate::limits`]' bounds (robots, waypoints, …).
+    Limit(crate::limits::Exceeded),
 }
 
 impl core::fmt::Display for BuildError {
@@ -48,10 +43,7 @@ impl core::fmt::Display for BuildError {
         match self {
             Self::Config(e) => e.fmt(f),
             Self::Formation(e) => e.fmt(f),
-            Self::TooManyRobots { count, limit } => write!(
-                f,
-                "the world has {count} robots; at most {limit} are supported"
-            ),
+            Self::Limit(e) => write!(f, "the world has {e}"),
         }
     }
 }

@@ -8,12 +8,45 @@ use std::string::{String, ToString};
 use std::vec::Vec;
 use std::{format, fs};
 
-use crate::bitmap::{self, Palette, World};
-use crate::config::{parse_hex_color, Config};
+use crate::bitmap::{self, Palette, World, WorldError};
+use crate::config::{Config, ConfigError};
+use crate::limits::{Exceeded, Limit};
 use crate::sim::{BuildError, Simulation};
 
-/// Largest scenario or bitmap file read, in bytes.
-pub const MAX_FILE_BYTES: u64 = 64 * 1024 * 1024;
+/// Why bitmap bytes do not make a world.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum BitmapError {
+    /// Neither PNG nor BMP bytes.
+    NotAnImage,
+    /// An image of another format (its name).
+    Format(String),
+    /// A PNG or BMP that does not decode (the decoder's words).
+    Broken(String),
+    /// Larger than a bitmap may be.
+    Limit(Exceeded),
+    /// Decoded, but not a world (no leader, a robot in a wall, …).
+    World(WorldError),
+    /// The scenario's group colours do not parse.
+    Config(ConfigError),
+    /// A PNG could not be written (the encoder's words).
+    Encode(String),
+}
+
+impl fmt::Display for BitmapError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::NotAnImage => f.write_str("not a PNG or BMP image"),
+            Self::Format(name) => write!(f, "is a {name} image; only PNG and BMP are read"),
+            Self::Broken(e) => write!(f, "broken image: {e}"),
+            Self::Limit(e) => write!(f, "image too large: {e}"),
+            Self::World(e) => e.fmt(f),
+            Self::Config(e) => e.fmt(f),
+            Self::Encode(e) => write!(f, "cannot encode the PNG: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for BitmapError {}
 
 /// A scenario that could not be loaded: file, line, key and what is wrong.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -68,51 +101,74 @@ pub struct Scenario {
     pub bitmap_path: PathBuf,
 }
 
-fn read_limited(path: &Path) -> Result<Vec<u8>, ScenarioError> {
+fn read_limited(path: &Path, limit: Limit) -> Result<Vec<u8>, ScenarioError> {
     let meta =
         fs::metadata(path).map_err(|e| ScenarioError::file(path, format!("cannot read: {e}")))?;
     if !meta.is_file() {
         return Err(ScenarioError::file(path, "is not a file"));
     }
-    if meta.len() > MAX_FILE_BYTES {
-        return Err(ScenarioError::file(
-            path,
-            format!("is {} bytes; the limit is {MAX_FILE_BYTES}", meta.len()),
-        ));
-    }
+    limit
+        .check(meta.len())
+        .map_err(|e| ScenarioError::file(path, format!("is too large: {e}")))?;
     fs::read(path).map_err(|e| ScenarioError::file(path, format!("cannot read: {e}")))
 }
 
-/// Decodes PNG or BMP bytes into (width, height, RGBA8), within size limits.
+/// Decodes PNG or BMP bytes into (width, height, RGBA8), within the bitmap
+/// limits: the header's size is checked before any pixel is decoded.
 ///
 /// # Errors
-/// Not a PNG/BMP, corrupt, or larger than [`bitmap::MAX_SIDE`].
-pub fn decode_bitmap(bytes: &[u8]) -> Result<(u32, u32, Vec<u8>), String> {
-    let format = image::guess_format(bytes).map_err(|_| "not a PNG or BMP image".to_string())?;
+/// Not a PNG/BMP, corrupt, or larger than [`crate::limits::MAX_SIDE`] or
+/// [`crate::limits::MAX_DECODED_BYTES`].
+pub fn decode_bitmap(bytes: &[u8]) -> Result<(u32, u32, Vec<u8>), BitmapError> {
+    Limit::BitmapFileBytes
+        .check_count(bytes.len())
+        .map_err(BitmapError::Limit)?;
+    let format = image::guess_format(bytes).map_err(|_| BitmapError::NotAnImage)?;
     if !matches!(format, image::ImageFormat::Png | image::ImageFormat::Bmp) {
-        return Err(format!("is a {format:?} image; only PNG and BMP are read"));
+        return Err(BitmapError::Format(format!("{format:?}")));
     }
-    let mut reader = image::ImageReader::with_format(std::io::Cursor::new(bytes), format);
+    // The header alone first (no pixel is decoded), so an oversized side is
+    // named with its value.
+    let (w, h) = image::ImageReader::with_format(std::io::Cursor::new(bytes), format)
+        .into_dimensions()
+        .map_err(|e| decode_error(&e))?;
+    for side in [w, h] {
+        Limit::BitmapSide
+            .check(u64::from(side))
+            .map_err(BitmapError::Limit)?;
+    }
     let mut limits = image::Limits::default();
     limits.max_image_width = Some(bitmap::MAX_SIDE);
     limits.max_image_height = Some(bitmap::MAX_SIDE);
-    limits.max_alloc = Some(256 * 1024 * 1024);
+    limits.max_alloc = Some(crate::limits::MAX_DECODED_BYTES);
+    let mut reader = image::ImageReader::with_format(std::io::Cursor::new(bytes), format);
     reader.limits(limits);
-    let img = reader.decode().map_err(|e| format!("broken image: {e}"))?;
+    let img = reader.decode().map_err(|e| decode_error(&e))?;
     let rgba = img.to_rgba8();
     Ok((rgba.width(), rgba.height(), rgba.into_raw()))
+}
+
+/// The decoder's error in our words: its limits become [`BitmapError::Limit`].
+fn decode_error(e: &image::ImageError) -> BitmapError {
+    match e {
+        image::ImageError::Limits(_) => BitmapError::Limit(Exceeded {
+            limit: Limit::DecodedBytes,
+            value: crate::limits::MAX_DECODED_BYTES + 1,
+        }),
+        e => BitmapError::Broken(e.to_string()),
+    }
 }
 
 /// Encodes RGBA8 as PNG bytes.
 ///
 /// # Errors
 /// When the buffer does not match the size.
-pub fn encode_png(width: u32, height: u32, rgba: Vec<u8>) -> Result<Vec<u8>, String> {
+pub fn encode_png(width: u32, height: u32, rgba: Vec<u8>) -> Result<Vec<u8>, BitmapError> {
     let img = image::RgbaImage::from_raw(width, height, rgba)
-        .ok_or("pixel buffer does not match the size")?;
+        .ok_or(BitmapError::World(WorldError::BadBuffer))?;
     let mut out = std::io::Cursor::new(Vec::new());
     img.write_to(&mut out, image::ImageFormat::Png)
-        .map_err(|e| e.to_string())?;
+        .map_err(|e| BitmapError::Encode(e.to_string()))?;
     Ok(out.into_inner())
 }
 
@@ -195,24 +251,28 @@ pub fn parse_config(text: &str, file: &Path) -> Result<Config, ScenarioError> {
 /// # Errors
 /// Unreadable or broken image, no leader, a robot in an obstacle.
 pub fn load_world(path: &Path, config: &Config) -> Result<World, ScenarioError> {
-    let bytes = read_limited(path)?;
-    let (w, h, rgba) = decode_bitmap(&bytes).map_err(|m| ScenarioError::file(path, m))?;
-    world_from_image(w, h, &rgba, config).map_err(|m| ScenarioError::file(path, m))
+    let bytes = read_limited(path, Limit::BitmapFileBytes)?;
+    let (w, h, rgba) =
+        decode_bitmap(&bytes).map_err(|e| ScenarioError::file(path, e.to_string()))?;
+    world_from_image(w, h, &rgba, config).map_err(|e| ScenarioError::file(path, e.to_string()))
 }
 
 /// Turns decoded RGBA into a world under `config` (its palette, robot kind, radius, scale).
 ///
 /// # Errors
-/// A bad group colour or a world error, as a message.
-pub fn world_from_image(w: u32, h: u32, rgba: &[u8], config: &Config) -> Result<World, String> {
-    let groups = match &config.hierarchy {
-        Some(hc) => hc
-            .groups
-            .iter()
-            .map(|g| parse_hex_color(g))
-            .collect::<Result<Vec<_>, _>>()?,
-        None => Vec::new(),
-    };
+/// A bad group colour or a world error.
+pub fn world_from_image(
+    w: u32,
+    h: u32,
+    rgba: &[u8],
+    config: &Config,
+) -> Result<World, BitmapError> {
+    if let Some(hc) = &config.hierarchy {
+        for g in &hc.groups {
+            crate::config::parse_hex_color(g).map_err(BitmapError::Config)?;
+        }
+    }
+    let groups = config.group_colours();
     bitmap::world_from_rgba(
         w,
         h,
@@ -222,7 +282,7 @@ pub fn world_from_image(w: u32, h: u32, rgba: &[u8], config: &Config) -> Result<
         config.robot.kind,
         config.robot.radius,
     )
-    .map_err(|e| e.to_string())
+    .map_err(BitmapError::World)
 }
 
 impl Scenario {
@@ -237,7 +297,7 @@ impl Scenario {
             .map(str::to_ascii_lowercase);
         match ext.as_deref() {
             Some("toml") => {
-                let bytes = read_limited(path)?;
+                let bytes = read_limited(path, Limit::ScenarioFileBytes)?;
                 let text = String::from_utf8(bytes)
                     .map_err(|_| ScenarioError::file(path, "is not UTF-8 text"))?;
                 let config = parse_config(&text, path)?;

@@ -2,15 +2,105 @@
 //! input since — drives, parameter changes, painted obstacles — so the run can
 //! be shared as a link and replayed bit for bit, in the browser or natively.
 
-use alloc::string::String;
 use alloc::vec::Vec;
 use glam::DVec2;
 
-use crate::bitmap::{ClassMap, PixelClass};
-use crate::config::{parse_hex_color, Config};
+use crate::bitmap::{ClassMap, PixelClass, WorldError};
+use crate::config::{Config, ConfigError};
+use crate::error::BuildError;
 use crate::hash::Fnv1a64;
+use crate::limits::{Exceeded, Limit};
 use crate::share::{Event, Shared};
 use crate::sim::Simulation;
+
+/// Why a session cannot start, take an input or replay one.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum SessionError {
+    /// A parameter out of its domain.
+    Config(ConfigError),
+    /// The painted world is not one (no leader, a robot in a wall, …).
+    World(WorldError),
+    /// Parameters and world do not fit together (a hierarchy group no robot is painted in, …).
+    Build(BuildError),
+    /// A value over one of [`crate::limits`]' bounds.
+    Limit(Exceeded),
+    /// A brush at a point or of a radius that is not a finite number.
+    NonFiniteBrush,
+    /// An edit that removes the leader.
+    RemovesLeader,
+    /// A recorded input that cannot be replayed.
+    Replay {
+        /// Its place in the recording (0-based).
+        event: usize,
+        /// The step it is stamped with.
+        step: u64,
+        /// Why.
+        reason: ReplayError,
+    },
+}
+
+/// Why a recorded input cannot be replayed.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum ReplayError {
+    /// Its parameters are out of their domain.
+    Config(ConfigError),
+    /// It changes `key`, which decides what the bitmap means: the page
+    /// restarts the run for such a change and never records it.
+    ShapesWorld {
+        /// The parameter changed.
+        key: &'static str,
+    },
+    /// Its parameters do not fit the world.
+    Build(BuildError),
+}
+
+impl core::fmt::Display for ReplayError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Config(e) => e.fmt(f),
+            Self::ShapesWorld { key } => {
+                write!(f, "it changes `{key}`, which only a restart can change")
+            }
+            Self::Build(e) => e.fmt(f),
+        }
+    }
+}
+
+impl core::fmt::Display for SessionError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Config(e) => e.fmt(f),
+            Self::World(e) => e.fmt(f),
+            Self::Build(e) => e.fmt(f),
+            Self::Limit(e) => e.fmt(f),
+            Self::NonFiniteBrush => f.write_str("a brush needs a finite point and radius"),
+            Self::RemovesLeader => f.write_str(
+                "the world needs its leader: move it with the leader tool instead of removing it",
+            ),
+            Self::Replay {
+                event,
+                step,
+                reason,
+            } => write!(
+                f,
+                "recorded input {event} (before step {step}) cannot be replayed: {reason}"
+            ),
+        }
+    }
+}
+
+impl core::error::Error for ReplayError {}
+impl core::error::Error for SessionError {}
+
+impl From<BuildError> for SessionError {
+    fn from(e: BuildError) -> Self {
+        match e {
+            BuildError::Config(c) => Self::Config(c),
+            BuildError::Limit(l) => Self::Limit(l),
+            e @ BuildError::Formation(_) => Self::Build(e),
+        }
+    }
+}
 
 /// What a brush paints, in [`Session::paint_at`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -45,33 +135,40 @@ pub struct Session {
     replay_end: u64,
 }
 
-fn group_colours(config: &Config) -> Vec<[u8; 3]> {
-    config.hierarchy.as_ref().map_or_else(Vec::new, |h| {
-        h.groups
-            .iter()
-            .filter_map(|g| parse_hex_color(g).ok())
-            .collect()
-    })
-}
-
-fn build(config: &Config, map: &ClassMap) -> Result<Simulation, String> {
-    config.validate().map_err(|e| alloc::format!("{e}"))?;
+fn build(config: &Config, map: &ClassMap) -> Result<Simulation, SessionError> {
+    config.validate().map_err(SessionError::Config)?;
     let world = map
         .world(
             config.meters_per_pixel,
             config.robot.kind,
             config.robot.radius,
         )
-        .map_err(|e| alloc::format!("{e}"))?;
-    Simulation::new(config, world).map_err(|e| alloc::format!("{e}"))
+        .map_err(SessionError::World)?;
+    Ok(Simulation::new(config, world)?)
+}
+
+/// The first parameter of `b` that changes what the bitmap means relative to
+/// `a` (the scale, the robots' kind and radius, the hierarchy's groups).
+fn world_shaping_change(a: &Config, b: &Config) -> Option<&'static str> {
+    if a.meters_per_pixel != b.meters_per_pixel {
+        Some("meters_per_pixel")
+    } else if a.robot.kind != b.robot.kind {
+        Some("robot.kind")
+    } else if a.robot.radius != b.robot.radius {
+        Some("robot.radius")
+    } else if a.hierarchy.as_ref().map(|h| &h.groups) != b.hierarchy.as_ref().map(|h| &h.groups) {
+        Some("hierarchy.groups")
+    } else {
+        None
+    }
 }
 
 impl Session {
     /// A session of `map` under `config`, at step 0 with nothing recorded.
     ///
     /// # Errors
-    /// Invalid parameters or a world that is not one (no leader, …), as a message.
-    pub fn new(config: Config, map: ClassMap) -> Result<Self, String> {
+    /// Invalid parameters or a world that is not one (no leader, …).
+    pub fn new(config: Config, map: ClassMap) -> Result<Self, SessionError> {
         let sim = build(&config, &map)?;
         Ok(Self {
             start_config: config.clone(),
@@ -89,10 +186,38 @@ impl Session {
 
     /// A session from a share link's contents, ready to replay its inputs.
     ///
+    /// Every recorded input is checked here, before the first step, so a
+    /// replay that starts is a replay that runs to its end.
+    ///
     /// # Errors
-    /// A world or parameters that do not build.
-    pub fn from_shared(shared: Shared) -> Result<Self, String> {
+    /// A world or parameters that do not build, more steps or inputs than the
+    /// limits allow, or a recorded parameter change that is invalid or would
+    /// change what the bitmap means.
+    pub fn from_shared(shared: Shared) -> Result<Self, SessionError> {
+        Limit::Steps
+            .check(shared.steps)
+            .map_err(SessionError::Limit)?;
+        Limit::Events
+            .check_count(shared.events.len())
+            .map_err(SessionError::Limit)?;
         let mut s = Self::new(shared.config, shared.map)?;
+        let mut config = &s.config;
+        for (event, (step, e)) in shared.events.iter().enumerate() {
+            let Event::Config(c) = e else { continue };
+            let reason = if let Err(e) = c.validate() {
+                Some(ReplayError::Config(e))
+            } else {
+                world_shaping_change(config, c).map(|key| ReplayError::ShapesWorld { key })
+            };
+            if let Some(reason) = reason {
+                return Err(SessionError::Replay {
+                    event,
+                    step: *step,
+                    reason,
+                });
+            }
+            config = c;
+        }
         s.pending = shared.events;
         s.replay_end = shared.steps;
         Ok(s)
@@ -119,7 +244,7 @@ impl Session {
     /// The current world as canonical RGBA (group colours included).
     #[must_use]
     pub fn map_rgba(&self) -> Vec<u8> {
-        self.map.to_rgba(&group_colours(&self.config))
+        self.map.to_rgba(&self.config.group_colours())
     }
 
     /// FNV-1a 64 over every position at every step so far.
@@ -147,16 +272,26 @@ impl Session {
         self.pending.len()
     }
 
-    fn apply(&mut self, event: &Event) -> Result<(), String> {
+    /// Applies one input. Only a parameter change can fail (and then
+    /// nothing changes); drives and paint always apply.
+    fn apply(&mut self, event: &Event) -> Result<(), BuildError> {
+        if let Event::Config(c) = event {
+            self.sim.reconfigure(c)?;
+            self.config = (**c).clone();
+        } else {
+            self.apply_input(event);
+        }
+        Ok(())
+    }
+
+    /// Applies a drive or a paint (a parameter change is left to [`Self::apply`]).
+    fn apply_input(&mut self, event: &Event) {
         match event {
             Event::Drive { vx, vy } => {
                 self.sim
                     .set_leader_velocity(DVec2::new(f64::from(*vx), f64::from(*vy)));
             }
-            Event::Config(c) => {
-                self.sim.reconfigure(c).map_err(|e| alloc::format!("{e}"))?;
-                self.config = (**c).clone();
-            }
+            Event::Config(_) => {}
             Event::Paint {
                 col,
                 row,
@@ -182,13 +317,19 @@ impl Session {
                 }
             }
         }
-        Ok(())
     }
 
-    fn record(&mut self, event: Event) -> Result<(), String> {
+    /// Applies and records an input.
+    fn record(&mut self, event: Event) -> Result<(), BuildError> {
         self.apply(&event)?;
         self.recorded.push((self.sim.step_count(), event));
         Ok(())
+    }
+
+    /// Applies and records a drive or a paint, which cannot fail.
+    fn record_input(&mut self, event: Event) {
+        self.apply_input(&event);
+        self.recorded.push((self.sim.step_count(), event));
     }
 
     /// Drives the leader with a velocity command (m/s), rounded to 1/128 m/s
@@ -206,8 +347,7 @@ impl Session {
         }
         let same = matches!(self.recorded.iter().rev().find(|(_, e)| matches!(e, Event::Drive { .. })), Some((_, Event::Drive { vx: a, vy: b })) if *a == vx && *b == vy);
         if !same {
-            // Applying a drive cannot fail.
-            let _ = self.record(Event::Drive { vx, vy });
+            self.record_input(Event::Drive { vx, vy });
         }
     }
 
@@ -217,21 +357,13 @@ impl Session {
     ///
     /// # Errors
     /// Invalid parameters, or a world they do not fit; nothing changes then.
-    pub fn set_config(&mut self, config: Config) -> Result<(), String> {
-        config.validate().map_err(|e| alloc::format!("{e}"))?;
-        let shapes_world = |c: &Config| {
-            (
-                c.meters_per_pixel,
-                c.robot.kind,
-                c.robot.radius,
-                c.hierarchy.as_ref().map(|h| h.groups.clone()),
-            )
-        };
-        if shapes_world(&config) != shapes_world(&self.config) {
+    pub fn set_config(&mut self, config: Config) -> Result<(), SessionError> {
+        config.validate().map_err(SessionError::Config)?;
+        if world_shaping_change(&self.config, &config).is_some() {
             let map = self.map.clone();
             return self.restart(config, map);
         }
-        self.record(Event::Config(alloc::boxed::Box::new(config)))
+        Ok(self.record(Event::Config(alloc::boxed::Box::new(config)))?)
     }
 
     /// Paints obstacle or free space (a disc, in pixels) into the running world.
@@ -246,7 +378,7 @@ impl Session {
             radius: radius as f32,
             class: u8::from(obstacle),
         };
-        let _ = self.record(event);
+        self.record_input(event);
     }
 
     /// Places or removes bodies (leader, robots): the world changes, so the run
@@ -260,7 +392,7 @@ impl Session {
         row: f64,
         radius: f64,
         class: PixelClass,
-    ) -> Result<(), String> {
+    ) -> Result<(), SessionError> {
         let mut map = self.map.clone();
         if class == PixelClass::Leader {
             // There is one leader: placing it moves it.
@@ -285,12 +417,12 @@ impl Session {
     /// # Errors
     /// An edit that leaves no valid world — removing the leader, two bodies
     /// in one blob, a robot in a wall — in words; nothing changes then.
-    pub fn paint_at(&mut self, brush: Brush, at: DVec2, radius: f64) -> Result<(), String> {
+    pub fn paint_at(&mut self, brush: Brush, at: DVec2, radius: f64) -> Result<(), SessionError> {
         let s = self.config.meters_per_pixel;
         let (col, row) = (at.x / s, f64::from(self.map.height()) - at.y / s);
         let r = radius / s;
         if !(col.is_finite() && row.is_finite() && r.is_finite()) {
-            return Err(String::from("a brush needs a finite point and radius"));
+            return Err(SessionError::NonFiniteBrush);
         }
         let class = match brush {
             Brush::Obstacle | Brush::Erase => {
@@ -310,8 +442,8 @@ impl Session {
         self.edit_bodies(col, row, r, class).map_err(|e| {
             // The bitmap's own words ("paint one red pixel") are for files;
             // here the leader is moved, never removed.
-            if e.starts_with("no leader") {
-                String::from("the world needs its leader: move it with the leader tool instead of removing it")
+            if e == SessionError::World(WorldError::NoLeader) {
+                SessionError::RemovesLeader
             } else {
                 e
             }
@@ -322,24 +454,28 @@ impl Session {
     ///
     /// # Errors
     /// When they do not build; nothing changes then.
-    pub fn restart(&mut self, config: Config, map: ClassMap) -> Result<(), String> {
+    pub fn restart(&mut self, config: Config, map: ClassMap) -> Result<(), SessionError> {
         *self = Self::new(config, map)?;
         Ok(())
     }
 
     /// Back to the start of the recording: same world and parameters, and the
     /// recorded inputs armed for replay.
-    pub fn rewind(&mut self) {
+    ///
+    /// # Errors
+    /// Never in practice: the start built once. Should it not build again,
+    /// the session is left as it was.
+    pub fn rewind(&mut self) -> Result<(), SessionError> {
         let end = self.shared().steps;
+        let mut fresh = Self::new(self.start_config.clone(), self.start_map.clone())?;
         let mut events = core::mem::take(&mut self.recorded);
         if self.replaying() {
             events.extend(self.pending.drain(self.next_pending..));
         }
-        if let Ok(mut fresh) = Self::new(self.start_config.clone(), self.start_map.clone()) {
-            fresh.pending = events;
-            fresh.replay_end = end;
-            *self = fresh;
-        }
+        fresh.pending = events;
+        fresh.replay_end = end;
+        *self = fresh;
+        Ok(())
     }
 
     /// Drops the replayed inputs not yet applied: from here the run takes
@@ -350,24 +486,39 @@ impl Session {
     }
 
     /// Advances one step, first applying any replayed inputs due now.
-    pub fn step(&mut self) {
+    ///
+    /// # Errors
+    /// A replayed parameter change that does not apply (checked when the
+    /// session was made from a link, so not met in practice); the input is
+    /// dropped and the step not taken.
+    pub fn step(&mut self) -> Result<(), SessionError> {
         while let Some((at, _)) = self.pending.get(self.next_pending) {
             if *at > self.sim.step_count() {
                 break;
             }
-            let event = self.pending[self.next_pending].1.clone();
+            let (step, event) = self.pending[self.next_pending].clone();
+            let index = self.next_pending;
             self.next_pending += 1;
-            let _ = self.record(event);
+            self.record(event).map_err(|e| SessionError::Replay {
+                event: index,
+                step,
+                reason: ReplayError::Build(e),
+            })?;
         }
         self.sim.step();
         self.sim.hash_positions(&mut self.hash);
+        Ok(())
     }
 
     /// Advances `n` steps.
-    pub fn run_steps(&mut self, n: u64) {
+    ///
+    /// # Errors
+    /// The first error of [`Session::step`].
+    pub fn run_steps(&mut self, n: u64) -> Result<(), SessionError> {
         for _ in 0..n {
-            self.step();
+            self.step()?;
         }
+        Ok(())
     }
 
     /// The whole session as share-link contents: start world, start parameters,
@@ -413,7 +564,7 @@ mod tests {
             if step == 300 {
                 s.paint(80.0, 40.0, 3.0, true);
             }
-            s.step();
+            s.step().expect("steps");
         }
     }
 
@@ -422,19 +573,19 @@ mod tests {
     fn taking_over_cuts_the_replay_and_records_the_new_drive() {
         let mut live = Session::new(Config::default(), map()).expect("valid");
         drive_around(&mut live);
-        live.rewind();
+        live.rewind().expect("steps");
         assert_eq!(
             live.replay_end(),
             Some(600),
             "the replay knows where the recording ends"
         );
-        live.run_steps(100);
+        live.run_steps(100).expect("steps");
         assert!(live.replaying());
         live.take_over();
         assert!(!live.replaying(), "the rest of the recording is dropped");
         assert_eq!(live.replay_end(), None, "no end to stop at any more");
         live.drive(DVec2::new(0.0, -2.0));
-        live.run_steps(50);
+        live.run_steps(50).expect("steps");
         let shared = live.shared();
         assert_eq!(shared.steps, 150, "the link ends where the run is");
         assert!(
@@ -442,7 +593,7 @@ mod tests {
         );
         // The cut recording replays to the same run.
         let mut again = Session::from_shared(shared).expect("builds");
-        again.run_steps(150);
+        again.run_steps(150).expect("steps");
         assert_eq!(again.hash(), live.hash());
     }
 
@@ -455,7 +606,7 @@ mod tests {
         assert_eq!(shared.steps, 600);
         let mut replay = Session::from_shared(shared).expect("builds");
         for _ in 0..600 {
-            replay.step();
+            replay.step().expect("steps");
         }
         assert!(!replay.replaying());
         assert_eq!(replay.hash(), live.hash());
@@ -465,9 +616,9 @@ mod tests {
             "the painted obstacle is replayed too"
         );
         // Rewinding the live session replays it once more, identically.
-        live.rewind();
+        live.rewind().expect("steps");
         for _ in 0..600 {
-            live.step();
+            live.step().expect("steps");
         }
         assert_eq!(live.hash(), replay.hash());
     }
@@ -475,7 +626,7 @@ mod tests {
     #[test]
     fn a_replayed_paint_never_adds_bodies() {
         let mut live = Session::new(Config::default(), map()).expect("valid");
-        live.step();
+        live.step().expect("steps");
         let mut shared = live.shared();
         // A hand-made link that "paints" a robot (code 3) paints free space.
         shared.events.push((
@@ -488,7 +639,7 @@ mod tests {
             },
         ));
         let mut replay = Session::from_shared(shared).expect("builds");
-        replay.step();
+        replay.step().expect("steps");
         assert_eq!(replay.map().get(150, 20), PixelClass::Free);
         assert_eq!(replay.sim().robots().len(), 3);
     }
@@ -496,7 +647,7 @@ mod tests {
     #[test]
     fn world_shaping_parameters_restart_with_the_new_bodies() {
         let mut s = Session::new(Config::default(), map()).expect("valid");
-        s.run_steps(50);
+        s.run_steps(50).expect("steps");
         let mut c = s.config().clone();
         c.robot.kind = crate::config::RobotKind::Differential;
         s.set_config(c).expect("valid");
@@ -514,7 +665,7 @@ mod tests {
         }
         let mut c = s.config().clone();
         c.robot.kappa = 3.0;
-        s.run_steps(10);
+        s.run_steps(10).expect("steps");
         s.set_config(c).expect("valid");
         assert_eq!(s.sim().step_count(), 10, "other parameters apply live");
     }
@@ -525,8 +676,8 @@ mod tests {
         let mut b = a.clone();
         a.drive(DVec2::new(1.0, 0.0));
         for _ in 0..100 {
-            a.step();
-            b.step();
+            a.step().expect("steps");
+            b.step().expect("steps");
         }
         assert_ne!(a.hash(), b.hash());
         let before = b.map().clone();

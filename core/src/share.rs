@@ -15,13 +15,12 @@ use base64::Engine as _;
 
 use crate::bitmap::{ClassMap, WorldError};
 use crate::config::{Config, ConfigError};
+use crate::limits::{Exceeded, Limit};
 
 /// The format version written first in every link.
 pub const VERSION: u8 = 1;
 /// The body's magic.
 const MAGIC: &[u8; 3] = b"FMC";
-/// Largest inflated body accepted, bytes.
-const MAX_BODY: usize = 64 * 1024 * 1024;
 
 /// One recorded input, applied before the step it is stamped with.
 #[derive(Clone, Debug, PartialEq)]
@@ -89,8 +88,12 @@ pub enum ShareError {
     Compression,
     /// The body ends early or has bytes of the wrong kind.
     Corrupt(&'static str),
-    /// The parameters inside are not valid.
-    Config(String),
+    /// The parameters inside are not JSON of the schema (serde's words).
+    Parameters(String),
+    /// The parameters inside are out of their domain.
+    Config(ConfigError),
+    /// Longer, larger or asking for more than the limits allow.
+    Limit(Exceeded),
     /// The world inside is not valid.
     World(WorldError),
 }
@@ -105,7 +108,9 @@ impl core::fmt::Display for ShareError {
             ),
             Self::Compression => f.write_str("the link's data is corrupt (it does not inflate)"),
             Self::Corrupt(what) => write!(f, "the link's data is corrupt: {what}"),
+            Self::Parameters(e) => write!(f, "the link's parameters are invalid: {e}"),
             Self::Config(e) => write!(f, "the link's parameters are invalid: {e}"),
+            Self::Limit(e) => write!(f, "the link is too large: {e}"),
             Self::World(e) => write!(f, "the link's world is invalid: {e}"),
         }
     }
@@ -115,7 +120,13 @@ impl core::error::Error for ShareError {}
 
 impl From<ConfigError> for ShareError {
     fn from(e: ConfigError) -> Self {
-        Self::Config(alloc::format!("{e}"))
+        Self::Config(e)
+    }
+}
+
+impl From<Exceeded> for ShareError {
+    fn from(e: Exceeded) -> Self {
+        Self::Limit(e)
     }
 }
 
@@ -230,8 +241,8 @@ impl Reader<'_> {
     fn config(&mut self, what: &'static str) -> Result<Config, ShareError> {
         let n = self.len(what)?;
         let json = self.take(n, what)?;
-        let c: Config =
-            serde_json::from_slice(json).map_err(|e| ShareError::Config(alloc::format!("{e}")))?;
+        let c: Config = serde_json::from_slice(json)
+            .map_err(|e| ShareError::Parameters(alloc::format!("{e}")))?;
         c.validate()?;
         Ok(c)
     }
@@ -240,8 +251,10 @@ impl Reader<'_> {
 /// Decodes link text: the part after `#s=`, or a whole URL containing it.
 ///
 /// # Errors
-/// See [`ShareError`]; nothing in the text can make this panic.
+/// See [`ShareError`]; nothing in the text can make this panic, and nothing
+/// is decoded from a text longer than [`crate::limits::MAX_LINK_BYTES`].
 pub fn decode(text: &str) -> Result<Shared, ShareError> {
+    Limit::LinkBytes.check_count(text.len())?;
     let text = text.trim();
     let payload = text.rsplit_once("s=").map_or(text, |(_, p)| p);
     let payload = payload.split(['&', '#']).next().unwrap_or(payload);
@@ -252,8 +265,17 @@ pub fn decode(text: &str) -> Result<Shared, ShareError> {
     if version != VERSION {
         return Err(ShareError::Version(version));
     }
-    let body = miniz_oxide::inflate::decompress_to_vec_with_limit(deflated, MAX_BODY)
-        .map_err(|_| ShareError::Compression)?;
+    let body = miniz_oxide::inflate::decompress_to_vec_with_limit(
+        deflated,
+        crate::limits::MAX_LINK_BODY_BYTES,
+    )
+    .map_err(|e| match e.status {
+        miniz_oxide::inflate::TINFLStatus::HasMoreOutput => ShareError::Limit(Exceeded {
+            limit: Limit::LinkBodyBytes,
+            value: crate::limits::MAX_LINK_BODY_BYTES as u64 + 1,
+        }),
+        _ => ShareError::Compression,
+    })?;
     let mut r = Reader {
         bytes: &body,
         at: 0,
@@ -276,7 +298,9 @@ pub fn decode(text: &str) -> Result<Shared, ShareError> {
     let codes = r.take(n, "world pixels")?;
     let map = ClassMap::from_codes(width, height, codes).map_err(ShareError::World)?;
     let steps = r.varint("steps")?;
+    Limit::Steps.check(steps)?;
     let count = r.len("event count")?;
+    Limit::Events.check_count(count)?;
     let mut events = Vec::with_capacity(count.min(1 << 16));
     let mut step = 0u64;
     for _ in 0..count {

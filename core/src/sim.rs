@@ -13,7 +13,6 @@ use crate::grid::ObstacleGrid;
 use crate::hash::Fnv1a64;
 use crate::inflate::FreeSpace;
 use crate::leader::{Drive, Leader};
-use crate::limits::MAX_ROBOTS;
 use crate::math;
 use crate::navigation::Navigator;
 use crate::pairs::Backend;
@@ -87,15 +86,12 @@ impl Simulation {
     /// A simulation of `world` under `config`.
     ///
     /// # Errors
-    /// An invalid parameter, more robots than [`MAX_ROBOTS`], or hierarchy
+    /// An invalid parameter, more robots than [`crate::limits::MAX_ROBOTS`], or hierarchy
     /// groups the world does not paint.
     pub fn new(config: &Config, world: World) -> Result<Self, BuildError> {
-        if world.robots.len() > MAX_ROBOTS {
-            return Err(BuildError::TooManyRobots {
-                count: world.robots.len(),
-                limit: MAX_ROBOTS,
-            });
-        }
+        crate::limits::Limit::Robots
+            .check_count(world.robots.len())
+            .map_err(BuildError::Limit)?;
         let params = Params::new(config, &world.robots, world.grid.size())?;
         let heading = math::radians(config.robot.heading_deg);
         let mut robots = Robots::default();
@@ -653,15 +649,20 @@ mod limit_tests {
     fn worlds_up_to_the_robot_limit_build_and_one_more_is_refused() {
         let mut c = Config::default();
         c.obstacles.sensor_angles_deg.clear();
+        // A short range: the grid finds neighbours (all to all would be
+        // refused by the pair bound, tested below).
+        for link in [&mut c.potential.leader, &mut c.potential.vehicle] {
+            (link.d0, link.d1) = (0.5, 1.0);
+        }
         let at_limit = Simulation::new(&c, crowd(MAX_ROBOTS)).expect("at the limit");
         assert_eq!(at_limit.robot_count(), MAX_ROBOTS);
         let over = Simulation::new(&c, crowd(MAX_ROBOTS + 1)).map(|_| ());
         assert_eq!(
             over,
-            Err(BuildError::TooManyRobots {
-                count: MAX_ROBOTS + 1,
-                limit: MAX_ROBOTS
-            })
+            Err(BuildError::Limit(crate::limits::Exceeded {
+                limit: crate::limits::Limit::Robots,
+                value: MAX_ROBOTS as u64 + 1,
+            }))
         );
         let message = over
             .err()
@@ -671,6 +672,57 @@ mod limit_tests {
             message.contains("250001") && message.contains("250000"),
             "{message}"
         );
+    }
+}
+
+#[cfg(test)]
+mod pair_bound_tests {
+    use super::*;
+    use crate::bitmap::Placement;
+    use crate::limits::{Exceeded, Limit, MAX_PAIRS_PER_STEP};
+
+    /// `n` robots on a line 0.1 m apart in a 1 km arena.
+    fn line(n: usize) -> World {
+        #[expect(clippy::cast_precision_loss, reason = "small counts")]
+        let robots = (0..n)
+            .map(|i| Placement {
+                position: DVec2::new(1.0 + 0.1 * (i % 9000) as f64, 1.0 + 0.1 * (i / 9000) as f64),
+                kind: crate::config::RobotKind::Holonomic,
+                group: None,
+                pixel: (0, 0),
+            })
+            .collect();
+        World {
+            grid: ObstacleGrid::new(10_000, 10_000, 0.1),
+            leader: DVec2::splat(500.0),
+            robots,
+        }
+    }
+
+    /// All to all, the bound is N(N−1)/2 pairs: 44 721 robots make
+    /// 999 961 560 pairs and build; 44 722 make 1 000 006 281 and are refused,
+    /// with the count; a short range d1 makes the same crowd buildable.
+    #[test]
+    fn robot_pairs_in_reach_are_bounded_just_inside_and_outside() {
+        let mut c = Config::default();
+        c.obstacles.sensor_angles_deg.clear();
+        for link in [&mut c.potential.leader, &mut c.potential.vehicle] {
+            link.d1 = 5000.0;
+        }
+        const { assert!(44_721 * 44_720 / 2 <= MAX_PAIRS_PER_STEP) };
+        assert!(Simulation::new(&c, line(44_721)).is_ok());
+        let over = Simulation::new(&c, line(44_722)).map(|_| ());
+        assert_eq!(
+            over,
+            Err(BuildError::Limit(Exceeded {
+                limit: Limit::PairsPerStep,
+                value: 44_722 * 44_721 / 2,
+            }))
+        );
+        for link in [&mut c.potential.leader, &mut c.potential.vehicle] {
+            (link.d0, link.d1) = (0.5, 1.0);
+        }
+        assert!(Simulation::new(&c, line(44_722)).is_ok());
     }
 }
 

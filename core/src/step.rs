@@ -99,6 +99,7 @@ pub fn drive_leader(p: &Params, s: &mut State, leader_repulsion: DVec2) {
     } else {
         s.leader.command(lc.speed)
     };
+    let before = s.leader.position;
     s.leader.advance(
         v_cmd,
         leader_repulsion,
@@ -106,9 +107,22 @@ pub fn drive_leader(p: &Params, s: &mut State, leader_repulsion: DVec2) {
         p.config.robot.f_max,
         p.config.dt,
     );
-    if !s.leader.position.is_finite() {
-        s.leader.position = DVec2::ZERO;
+    if !(s.leader.position.is_finite() && s.leader.velocity.is_finite()) {
+        // A fault, counted like a robot's: the leader stays where it was, at rest.
+        s.leader.position = before;
         s.leader.velocity = DVec2::ZERO;
+        s.faults += 1;
+    }
+    // The world's edge is a wall for the leader too.
+    let inside = s.leader.position.clamp(DVec2::ZERO, p.world_size);
+    if inside != s.leader.position {
+        if inside.x != s.leader.position.x {
+            s.leader.velocity.x = 0.0;
+        }
+        if inside.y != s.leader.position.y {
+            s.leader.velocity.y = 0.0;
+        }
+        s.leader.position = inside;
     }
 }
 
@@ -497,7 +511,8 @@ pub fn drops_unseen(
 }
 
 /// Stage 9: clamp every force to f_max and advance every robot one step.
-/// A robot whose state turns non-finite is put back at rest where it was and counted as a fault.
+/// A robot whose state turns non-finite is put back at rest where it was and
+/// counted as a fault; one that would leave the world stops at its edge.
 pub fn integrate(p: &Params, s: &mut State, scratch: &mut Scratch) {
     let rc = &p.config.robot;
     let dt = p.config.dt;
@@ -510,6 +525,9 @@ pub fn integrate(p: &Params, s: &mut State, scratch: &mut Scratch) {
         if !(body.control_point().is_finite() && body.control_velocity().is_finite()) {
             body = before.at_rest();
             s.faults += 1;
+        }
+        if let Some(inside) = body.kept_inside(p.world_size) {
+            body = inside;
         }
         s.robots.set_body(i, &body);
     }

@@ -18,16 +18,14 @@ const SPACING: f64 = 1.0;
 const MARGIN: f64 = 12.0;
 
 /// Refuses a robot count over [`crate::limits::MAX_ROBOTS`] before anything is
-/// built for it, with the words of [`crate::error::BuildError::TooManyRobots`].
+/// built for it, with the words of [`crate::error::BuildError::Limit`].
 ///
 /// # Errors
 /// More robots than the limit.
 pub fn check_count(n: usize) -> Result<(), crate::error::BuildError> {
-    let limit = crate::limits::MAX_ROBOTS;
-    if n > limit {
-        return Err(crate::error::BuildError::TooManyRobots { count: n, limit });
-    }
-    Ok(())
+    crate::limits::Limit::Robots
+        .check_count(n)
+        .map_err(crate::error::BuildError::Limit)
 }
 
 /// The bench world: `n` robots on a jittered square lattice, the leader at its

@@ -6,6 +6,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use formica_core::config::TrackingMode;
+use formica_core::limits::Limit;
 use formica_core::scenario::Scenario;
 use formica_core::session::Session;
 
@@ -64,7 +65,9 @@ pub struct RunArgs {
     /// Scenario file: .toml, .png or .bmp.
     #[arg(required_unless_present = "url")]
     pub scenario: Option<PathBuf>,
-    /// Replay a share link of the web page instead (the whole URL, or what follows `#s=`).
+    /// Replay a share link of the web page instead (the whole URL, or what
+    /// follows `#s=`; `@FILE` reads it from a file, for links longer than a
+    /// command line takes).
     #[arg(long, conflicts_with = "scenario")]
     pub url: Option<String>,
     /// Steps to run (default: the scenario's `steps`).
@@ -157,9 +160,15 @@ pub fn run(args: &RunArgs) -> Result<String, String> {
             };
         }
     };
+    if let Some(steps) = args.steps {
+        Limit::Steps
+            .check(steps)
+            .map_err(|e| format!("--steps: {e}"))?;
+    }
     let record = args.png.is_some() || args.csv.is_some();
     if let Some(url) = &args.url {
-        let mut shared = formica_core::share::decode(url).map_err(|e| format!("--url: {e}"))?;
+        let text = link_text(url)?;
+        let mut shared = formica_core::share::decode(&text).map_err(|e| format!("--url: {e}"))?;
         overrides(&mut shared.config);
         let steps = args.steps.unwrap_or(shared.steps);
         let mut session = Session::from_shared(shared).map_err(|e| format!("--url: {e}"))?;
@@ -177,15 +186,36 @@ pub fn run(args: &RunArgs) -> Result<String, String> {
     report(args, &outcome, &sim)
 }
 
+/// The link text of `--url`: itself, or the contents of the file it names
+/// after `@` — read no further than one byte over the link limit, so a huge
+/// file is refused without being read whole.
+fn link_text(url: &str) -> Result<String, String> {
+    let Some(path) = url.strip_prefix('@') else {
+        return Ok(url.to_owned());
+    };
+    let file = std::fs::File::open(path).map_err(|e| format!("--url {url}: cannot read: {e}"))?;
+    let mut bytes = Vec::new();
+    let most = formica_core::limits::MAX_LINK_BYTES as u64 + 1;
+    std::io::Read::read_to_end(&mut std::io::Read::take(file, most), &mut bytes)
+        .map_err(|e| format!("--url {url}: cannot read: {e}"))?;
+    Limit::LinkBytes
+        .check_count(bytes.len())
+        .map_err(|e| format!("--url {url}: {e}"))?;
+    String::from_utf8(bytes).map_err(|_| format!("--url {url}: is not text"))
+}
+
 /// Runs the steps, writing the GIF as they go when `--gif` asks for one.
 fn run_and_animate<S: runner::Stepper>(
     args: &RunArgs,
     stepper: &mut S,
     steps: u64,
     record: bool,
-) -> Result<runner::RunOutcome, String> {
+) -> Result<runner::RunOutcome, String>
+where
+    S::Error: std::fmt::Display,
+{
     let Some(path) = &args.gif else {
-        return Ok(runner::run(stepper, steps, record));
+        return runner::try_run(stepper, steps, record).map_err(|e| e.to_string());
     };
     let file = std::fs::File::create(path)
         .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
@@ -193,7 +223,10 @@ fn run_and_animate<S: runner::Stepper>(
     let mut gif =
         crate::gif::GifWriter::new(std::io::BufWriter::new(file), stepper.simulation(), every)?;
     let outcome = runner::run_observed(stepper, steps, record, &mut |sim| gif.observe(sim))
-        .map_err(|e| format!("{}: {e}", path.display()))?;
+        .map_err(|e| match e {
+            runner::RunError::Step(e) => e.to_string(),
+            runner::RunError::Observe(e) => format!("{}: {e}", path.display()),
+        })?;
     drop(gif);
     Ok(outcome)
 }
@@ -217,7 +250,8 @@ fn report(
     }
     if let Some(path) = &args.png {
         let img = figure::render(sim, &outcome.trajectory, FigureOptions { rays: args.rays });
-        let png = formica_core::scenario::encode_png(img.width(), img.height(), img.into_raw())?;
+        let png = formica_core::scenario::encode_png(img.width(), img.height(), img.into_raw())
+            .map_err(|e| format!("{}: {e}", path.display()))?;
         write_file(path, &png)?;
     }
     let opt = |x: Option<f64>| x.map_or_else(|| "n/a".into(), |v| format!("{v:.3} m"));
@@ -227,8 +261,13 @@ fn report(
     let trap = m
         .trap_entries
         .map_or_else(String::new, |n| format!("; {n} entries into the trap"));
+    let faults = if m.faults == 0 {
+        String::new()
+    } else {
+        format!("; {} faults (non-finite states put back at rest)", m.faults)
+    };
     Ok(format!(
-        "{}: {} robots, {} steps ({:.1} s){goal}\n  collisions: {} robot pairs, {} robots with obstacles; min separation {}, min obstacle clearance {}\n  tracking: {} blind returns to the leader ({} without repulsion){trap}\n  final energy {:.6}; tracking at end {}; trajectory hash {}\n",
+        "{}: {} robots, {} steps ({:.1} s){goal}{faults}\n  collisions: {} robot pairs, {} robots with obstacles; min separation {}, min obstacle clearance {}\n  tracking: {} blind returns to the leader ({} without repulsion){trap}\n  final energy {:.6}; tracking at end {}; trajectory hash {}\n",
         m.scenario,
         m.robots,
         m.steps,

@@ -35,6 +35,9 @@ pub struct Metrics {
     pub final_energy: f64,
     /// FNV-1a 64 over the bits of every position at every step, hex.
     pub trajectory_hash: String,
+    /// Times a body's state turned non-finite and it was put back at rest
+    /// where it was (ARCHITECTURE.md, "Faults"); 0 in every sound run.
+    pub faults: u64,
     /// Followers following the track log at the end.
     pub tracking_at_end: usize,
     /// Switches of a follower's attraction point back to the leader while
@@ -163,6 +166,7 @@ impl MetricsRecorder {
             min_obstacle_clearance_m: finite(self.clearance.min),
             final_energy: sim.energy(),
             trajectory_hash: format!("{hash:016x}"),
+            faults: sim.faults(),
             tracking_at_end: sim
                 .robots()
                 .filter(formica_core::sim::Robot::is_tracking)

@@ -48,15 +48,22 @@ pub struct RunOutcome {
 /// Something that advances a simulation one step at a time: a bare
 /// simulation, or a session replaying recorded inputs.
 pub trait Stepper {
+    /// Why a step cannot be taken.
+    type Error;
     /// One step.
-    fn advance(&mut self);
+    ///
+    /// # Errors
+    /// The stepper's own: a session's replayed input that does not apply.
+    fn advance(&mut self) -> Result<(), Self::Error>;
     /// The simulation being advanced.
     fn simulation(&self) -> &Simulation;
 }
 
 impl Stepper for Simulation {
-    fn advance(&mut self) {
+    type Error = core::convert::Infallible;
+    fn advance(&mut self) -> Result<(), Self::Error> {
         self.step();
+        Ok(())
     }
     fn simulation(&self) -> &Simulation {
         self
@@ -64,33 +71,64 @@ impl Stepper for Simulation {
 }
 
 impl Stepper for Session {
-    fn advance(&mut self) {
-        self.step();
+    type Error = formica_core::session::SessionError;
+    fn advance(&mut self) -> Result<(), Self::Error> {
+        self.step()
     }
     fn simulation(&self) -> &Simulation {
         self.sim()
     }
 }
 
-/// Runs `stepper` for `steps` steps; `record` keeps the trajectory.
-pub fn run<S: Stepper>(stepper: &mut S, steps: u64, record: bool) -> RunOutcome {
-    match run_observed::<S, core::convert::Infallible>(stepper, steps, record, &mut |_| Ok(())) {
+/// Why [`run_observed`] stopped early.
+#[derive(Debug)]
+pub enum RunError<S, O> {
+    /// A step failed.
+    Step(S),
+    /// The observer failed.
+    Observe(O),
+}
+
+/// Runs `stepper`, which cannot fail, for `steps` steps; `record` keeps the trajectory.
+pub fn run<S: Stepper<Error = core::convert::Infallible>>(
+    stepper: &mut S,
+    steps: u64,
+    record: bool,
+) -> RunOutcome {
+    match try_run(stepper, steps, record) {
         Ok(outcome) => outcome,
         Err(never) => match never {},
     }
 }
 
-/// [`run`], calling `observe` with the initial state and after every step
+/// Runs `stepper` for `steps` steps; `record` keeps the trajectory.
+///
+/// # Errors
+/// The first step that fails.
+pub fn try_run<S: Stepper>(
+    stepper: &mut S,
+    steps: u64,
+    record: bool,
+) -> Result<RunOutcome, S::Error> {
+    run_observed::<S, core::convert::Infallible>(stepper, steps, record, &mut |_| Ok(())).map_err(
+        |e| match e {
+            RunError::Step(e) => e,
+            RunError::Observe(never) => match never {},
+        },
+    )
+}
+
+/// [`try_run`], calling `observe` with the initial state and after every step
 /// (a GIF writer, say); its first error stops the run.
 ///
 /// # Errors
-/// The first error of `observe`.
+/// The first failing step, or the first error of `observe`.
 pub fn run_observed<S: Stepper, E>(
     stepper: &mut S,
     steps: u64,
     record: bool,
     observe: &mut dyn FnMut(&Simulation) -> Result<(), E>,
-) -> Result<RunOutcome, E> {
+) -> Result<RunOutcome, RunError<S::Error, E>> {
     let mut hash = Fnv1a64::new();
     let mut recorder = MetricsRecorder::new(stepper.simulation());
     let sim = stepper.simulation();
@@ -101,16 +139,16 @@ pub fn run_observed<S: Stepper, E>(
     if record {
         trajectory.record(sim);
     }
-    observe(sim)?;
+    observe(sim).map_err(RunError::Observe)?;
     for _ in 0..steps {
-        stepper.advance();
+        stepper.advance().map_err(RunError::Step)?;
         let sim = stepper.simulation();
         sim.hash_positions(&mut hash);
         recorder.observe(sim);
         if record {
             trajectory.record(sim);
         }
-        observe(sim)?;
+        observe(sim).map_err(RunError::Observe)?;
     }
     Ok(RunOutcome {
         metrics: recorder.finish(stepper.simulation(), hash.finish()),

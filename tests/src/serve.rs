@@ -67,7 +67,7 @@ fn respond(mut stream: TcpStream, root: &Path) -> std::io::Result<()> {
     let body = std::fs::read(&file)?;
     write!(
         stream,
-        "HTTP/1.1 200 OK\r\nContent-Type: {}\r\nContent-Length: {}\r\nCache-Control: no-cache\r\nConnection: close\r\n\r\n",
+        "HTTP/1.1 200 OK\r\nContent-Type: {}\r\nContent-Length: {}\r\nCache-Control: no-cache\r\nContent-Security-Policy: {CSP}\r\nX-Content-Type-Options: nosniff\r\nConnection: close\r\n\r\n",
         mime(&file),
         body.len()
     )?;
@@ -76,6 +76,11 @@ fn respond(mut stream: TcpStream, root: &Path) -> std::io::Result<()> {
     }
     Ok(())
 }
+
+/// The page's Content-Security-Policy, sent with every file (web/index.html
+/// carries the same as a `<meta>`): a share link is untrusted input, so only
+/// the site's own scripts, styles and wasm module may run.
+pub const CSP: &str = "default-src 'self'; script-src 'self' 'wasm-unsafe-eval'; style-src 'self'; img-src 'self' data: blob:; media-src 'self' blob:; object-src 'none'; base-uri 'none'; form-action 'none'";
 
 /// Serves `root` on `address` until the process ends.
 ///

@@ -232,7 +232,7 @@ fn a_share_link_replays_natively_to_the_same_hash() {
         if step % 100 == 0 {
             session.drive(formica_core::DVec2::new(1.0, f64::from(step) / 400.0));
         }
-        session.step();
+        session.step().expect("steps");
     }
     let link = format!(
         "http://127.0.0.1:8000/#s={}",
@@ -385,14 +385,14 @@ fn bench_reports_its_swarm_in_json() {
         "--sensors",
         "off",
     ]);
-    assert_bad_input(&out, "250001 robots", "at most 250000");
+    assert_bad_input(&out, "250001 robots", "limit of 250000 (MAX_ROBOTS)");
     // Refused before a placement is made for each, so this is no allocation abort.
     let out = formica(&["bench", "--robots", "1000000000000", "--steps", "1"]);
-    assert_bad_input(&out, "1000000000000 robots", "at most 250000");
+    assert_bad_input(&out, "1000000000000 robots", "limit of 250000 (MAX_ROBOTS)");
 }
 
-/// A link whose world holds more robots than the core accepts is refused
-/// with the count, not an out-of-memory abort.
+/// A link whose world holds more robots than the core accepts is refused,
+/// naming the limit, not an out-of-memory abort (counting stops at the limit).
 #[test]
 fn a_link_over_the_robot_limit_is_refused_with_its_count() {
     use formica_core::bitmap::{ClassMap, PixelClass};
@@ -414,7 +414,7 @@ fn a_link_over_the_robot_limit_is_refused_with_its_count() {
     };
     let link = format!("#s={}", formica_core::share::encode(&shared));
     let out = formica(&["run", "--url", &link]);
-    assert_bad_input(&out, &format!("{robots} robots"), "at most 250000");
+    assert_bad_input(&out, "more robots than the limit", "of 250000 (MAX_ROBOTS)");
 }
 
 #[test]

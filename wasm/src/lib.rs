@@ -11,7 +11,7 @@ mod presets;
 mod tools;
 
 use formica_core::bitmap::{ClassMap, Palette};
-use formica_core::config::{parse_hex_color, Config};
+use formica_core::config::Config;
 use formica_core::history::History;
 use formica_core::render::trails::Trails;
 use formica_core::scenario;
@@ -111,13 +111,7 @@ fn to_js(c: &Config) -> Result<JsValue, JsError> {
 }
 
 fn palette(config: &Config) -> Palette {
-    let groups = config.hierarchy.as_ref().map_or_else(Vec::new, |h| {
-        h.groups
-            .iter()
-            .filter_map(|g| parse_hex_color(g).ok())
-            .collect()
-    });
-    Palette::new(groups)
+    Palette::new(config.group_colours())
 }
 
 fn class_map(bitmap: &[u8], config: &Config) -> Result<ClassMap, JsError> {
@@ -280,13 +274,22 @@ impl Formica {
     }
 
     /// Advances `n` steps.
-    pub fn step(&mut self, n: u32) {
+    ///
+    /// # Errors
+    /// A replayed input that does not apply (a link's inputs are checked when
+    /// it is opened, so not met in practice); the steps before it stand.
+    pub fn step(&mut self, n: u32) -> Result<(), JsError> {
+        let mut result = Ok(());
         for _ in 0..n {
-            self.session.step();
+            if let Err(e) = self.session.step() {
+                result = Err(js_err(e));
+                break;
+            }
             self.trails.record(self.session.sim());
             self.history.observe(self.session.sim());
         }
         self.view.fill_with(self.session.sim(), self.view_options);
+        result
     }
 
     /// Drives the leader with a velocity command in m/s (drag, keys, gamepad).
@@ -345,7 +348,7 @@ impl Formica {
         let restarts = !matches!(tool, Tool::Obstacle | Tool::Erase);
         self.session
             .paint_at(brush, DVec2::new(x, y), radius)
-            .map_err(|e| JsError::new(&capitalised(&e)))?;
+            .map_err(|e| JsError::new(&capitalised(&e.to_string())))?;
         if restarts {
             self.trails.clear();
             self.look.deselect_missing(self.session.sim());
@@ -372,12 +375,27 @@ impl Formica {
         formica_core::share::encode(&self.session.shared())
     }
 
+    /// Panics on purpose. A panic is a bug, so no other export can be made to
+    /// panic at will; this one is how the browser tests check that the page
+    /// survives one (it rebuilds the run from its last good state).
+    ///
+    /// # Panics
+    /// Always: that is what it is for.
+    #[wasm_bindgen(js_name = panicForTest)]
+    pub fn panic_for_test(&mut self) {
+        panic!("a panic on purpose, to test the page's recovery");
+    }
+
     /// Back to the start of the recording, ready to replay it.
-    pub fn rewind(&mut self) {
-        self.session.rewind();
+    ///
+    /// # Errors
+    /// Never in practice (the start built once); the run stays as it was then.
+    pub fn rewind(&mut self) -> Result<(), JsError> {
+        self.session.rewind().map_err(js_err)?;
         self.trails.clear();
         self.obstacles_stale = true;
         self.refresh();
+        Ok(())
     }
 
     /// The step the replayed recording ends at, or 0 when there is none to

@@ -20,11 +20,11 @@ const GOLDEN_TEST11: &str = "6dbaadee098f1397";
 #[wasm_bindgen_test]
 fn the_browser_reproduces_the_native_golden_hashes() {
     let mut f = Formica::from_preset("test1").expect("preset");
-    f.step(2000);
+    assert!(f.step(2000).is_ok(), "steps");
     assert_eq!(f.hash(), GOLDEN_TEST1);
     let mut f = Formica::from_preset("test11").expect("preset");
     for _ in 0..30 {
-        f.step(100);
+        assert!(f.step(100).is_ok(), "steps");
     }
     assert_eq!(f.hash(), GOLDEN_TEST11);
 }
@@ -42,7 +42,7 @@ fn every_preset_loads_and_steps() {
             "{name}: {figure}"
         );
         let mut f = Formica::from_preset(&name).expect("preset");
-        f.step(10);
+        assert!(f.step(10).is_ok(), "steps");
         assert!((f.time() - 10.0 * f.dt()).abs() < 1e-9);
         assert!(f.energy().is_finite());
     }
@@ -52,7 +52,7 @@ fn every_preset_loads_and_steps() {
 #[wasm_bindgen_test]
 fn views_over_memory_hold_the_bodies() {
     let mut f = Formica::from_preset("test8").expect("preset");
-    f.step(5);
+    assert!(f.step(5).is_ok(), "steps");
     let layout = f.layout();
     let names = Formica::layout_names();
     assert_eq!(layout.len(), 2 * names.len());
@@ -86,14 +86,14 @@ fn params_round_trip_and_bad_params_are_refused() {
 fn share_links_replay_identically_and_corrupt_links_fail() {
     let mut live = Formica::from_preset("test8").expect("preset");
     live.drive(1.0, 0.5);
-    live.step(100);
+    assert!(live.step(100).is_ok(), "steps");
     live.paint(Tool::Obstacle, 30.0, 40.0, 1.0).expect("paint");
     live.drive(-0.5, 0.0);
-    live.step(150);
+    assert!(live.step(150).is_ok(), "steps");
     let link = live.share_link();
     let mut replay = Formica::from_link(&format!("http://127.0.0.1:8000/#s={link}")).expect("link");
     assert!(replay.replaying());
-    replay.step(250);
+    assert!(replay.step(250).is_ok(), "steps");
     assert_eq!(replay.hash(), live.hash());
     assert_eq!(
         replay.world_png().expect("png"),
@@ -124,7 +124,7 @@ fn painting_bodies_edits_the_world_and_bad_edits_are_refused() {
 #[wasm_bindgen_test]
 fn the_inspector_history_and_camera_answer_from_the_core() {
     let mut f = Formica::from_preset("test11").expect("preset");
-    f.step(200);
+    assert!(f.step(200).is_ok(), "steps");
     assert_eq!(f.selected(), -1);
     assert!(f.inspection().expect("null").is_null());
     f.select(2);

@@ -14,6 +14,7 @@ import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import assert from 'node:assert/strict';
 import { teachingTests } from './teaching.mjs';
+import { hostileTests } from './hostile.mjs';
 
 const root = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
 const formica = process.argv[2] ?? join(root, 'target/release/formica');
@@ -629,6 +630,7 @@ Object.assign(tests, {
 });
 
 Object.assign(tests, teachingTests({ browser, contexts, open, base, shots, countColour, bodies, toPage }));
+Object.assign(tests, hostileTests({ open, root, shots }));
 
 let failed = 0;
 // E2E_ONLY=word runs just the tests whose names contain it.

@@ -79,13 +79,11 @@ pub fn goal_of(config: &crate::config::Config) -> Option<(DVec2, f64)> {
 /// The colours of `config`'s hierarchy groups, for [`Scene::groups`].
 #[must_use]
 pub fn group_colours(config: &crate::config::Config) -> Vec<Rgba> {
-    config.hierarchy.as_ref().map_or_else(Vec::new, |h| {
-        h.groups
-            .iter()
-            .filter_map(|g| crate::config::parse_hex_color(g).ok())
-            .map(|[r, g, b]| Rgba::rgb(r, g, b))
-            .collect()
-    })
+    config
+        .group_colours()
+        .into_iter()
+        .map(|[r, g, b]| Rgba::rgb(r, g, b))
+        .collect()
 }
 
 /// A body is never drawn smaller than this radius, pixels.

@@ -1,0 +1,114 @@
+// End-to-end tests of the page against untrusted input: the Content-Security-
+// Policy, a scenario name that is markup, corrupt, oversized and over-limit
+// links, a bitmap over the limit, and a panic in the module — each shows an
+// error (or literal text) and the page keeps running. Run by e2e.mjs.
+
+import { readFileSync } from 'node:fs';
+import { join } from 'node:path';
+import assert from 'node:assert/strict';
+
+export function hostileTests({ open, root, shots }) {
+  /** Records CSP violations and dialogs from the first script on. */
+  const watch = () => {
+    window.cspViolations = [];
+    document.addEventListener('securitypolicyviolation', (e) => window.cspViolations.push(`${e.violatedDirective} ${e.blockedURI}`));
+  };
+  /** The page still runs: playing advances the steps. */
+  async function stillRuns(page) {
+    const before = await page.evaluate(() => window.formica.sim.steps());
+    await page.evaluate(() => { window.formica.playing = true; });
+    await page.waitForFunction((b) => window.formica.sim.steps() > b + 10, before);
+    await page.evaluate(() => { window.formica.playing = false; });
+  }
+  const hostile = (name) => readFileSync(join(root, 'tests/hostile/bad', name), 'utf8').trim();
+
+  return {
+    async 'the page ships a content security policy and breaks none of it'() {
+      const page = await open('/?preset=test11', watch);
+      const response = await page.goto(page.url());
+      const header = response.headers()['content-security-policy'] ?? '';
+      for (const rule of ["default-src 'self'", "script-src 'self' 'wasm-unsafe-eval'", "object-src 'none'", "base-uri 'none'"]) {
+        assert.ok(header.includes(rule), `header has ${rule}: ${header}`);
+      }
+      const meta = await page.getAttribute('meta[http-equiv=Content-Security-Policy]', 'content');
+      assert.equal(meta, header, 'the <meta> and the header say the same');
+      await page.waitForFunction(() => window.formica && window.formica.sim);
+      await stillRuns(page);
+      await page.click('#plots-box summary').catch(() => {});
+      assert.deepEqual(await page.evaluate(() => window.cspViolations), []);
+      assert.deepEqual(page.errors, []);
+    },
+
+    async 'a scenario named with markup shows the markup as text'() {
+      const name = '<img src=x onerror=alert(1)>';
+      const maker = await open('/?preset=test8');
+      const link = await maker.evaluate((name) => {
+        const p = window.formica.sim.params();
+        p.name = name;
+        window.formica.sim.setParams(p);
+        return window.formica.sim.shareLink();
+      }, name);
+      const page = await open(`/#s=${link}`, watch);
+      let dialogs = 0;
+      page.on('dialog', (d) => { dialogs++; d.dismiss(); });
+      await page.waitForTimeout(300);
+      assert.equal(await page.evaluate(() => window.formica.sim.params().name), name);
+      assert.equal(await page.inputValue('[name=name]'), name, 'the panel shows the name literally');
+      assert.equal(await page.locator('img').count(), 0, 'no element was made of it');
+      assert.equal(dialogs, 0);
+      assert.deepEqual(await page.evaluate(() => window.cspViolations), []);
+      await stillRuns(page);
+    },
+
+    async 'corrupt, oversized and over-limit links show an error and the page runs'() {
+      const cases = [
+        ['#s=AAAAthis-is-not-a-link', /cannot be opened/],
+        [`#s=${'A'.repeat(2 * 1024 * 1024 + 16)}`, /MAX_LINK_BYTES/],
+        [`#s=${hostile('robots-over-limit.link')}`, /MAX_ROBOTS/],
+        [`#s=${hostile('steps-2e62.link')}`, /MAX_STEPS/],
+        [`#s=${hostile('deflate-bomb.link')}`, /MAX_LINK_BODY_BYTES/],
+        [`#s=${hostile('event-changes-radius.link')}`, /robot\.radius/],
+      ];
+      for (const [fragment, says] of cases) {
+        const page = await open(`/${fragment}`, watch);
+        await page.waitForSelector('#error:not([hidden])');
+        const text = await page.textContent('#error-text');
+        assert.match(text, says, `${fragment.slice(0, 40)}…: ${text}`);
+        assert.doesNotMatch(text, /unreachable|RuntimeError/, text);
+        await stillRuns(page);
+        assert.deepEqual(page.errors, [], fragment.slice(0, 40));
+      }
+    },
+
+    async 'a bitmap over the limit is refused and the world stays'() {
+      const page = await open('/?preset=test8', watch);
+      const robots = await page.evaluate(() => window.formica.views().center.length);
+      await page.setInputFiles('#upload', join(root, 'tests/hostile/bad/side-over-limit.png'));
+      await page.waitForSelector('#error:not([hidden])');
+      assert.match(await page.textContent('#error-text'), /MAX_SIDE/);
+      assert.equal(await page.evaluate(() => window.formica.views().center.length), robots);
+      await stillRuns(page);
+    },
+
+    async 'a panic in the module is shown and the run is rebuilt from its last good state'() {
+      const page = await open('/?preset=test11', watch);
+      await stillRuns(page);
+      await page.waitForTimeout(1100);
+      await stillRuns(page); // the page keeps a good state a second apart
+      const good = await page.evaluate(() => window.formica.lastGood.steps);
+      assert.ok(good > 0, `a good state was kept at step ${good}`);
+      const thrown = await page.evaluate(() => {
+        try { window.formica.sim.panicForTest(); return 'nothing'; } catch (e) { return e.constructor.name; }
+      });
+      assert.equal(thrown, 'RuntimeError', 'a panic traps');
+      // The next frame meets the dead handle; the page rebuilds the run.
+      await page.evaluate(() => { window.formica.playing = true; });
+      await page.waitForSelector('#error:not([hidden])');
+      await page.waitForFunction(() => /rebuilt from step/.test(document.getElementById('error-text').textContent));
+      const steps = await page.evaluate(() => window.formica.sim.steps());
+      assert.ok(steps >= good, `rebuilt at step ${steps} ≥ ${good}`);
+      await stillRuns(page);
+      await page.screenshot({ path: join(shots, 'recovered.png') });
+    },
+  };
+}
