@@ -239,6 +239,41 @@ impl TrackLog {
 mod tests {
     use super::*;
 
+    /// Eq. 3.5 as the thesis states it: strictly above ξ_max, and a robot
+    /// that feels no repulsion (or stands on the point) is clear.
+    #[test]
+    fn clearance_is_strict_and_no_repulsion_is_clear() {
+        let (q, p) = (DVec2::ZERO, DVec2::new(0.0, 2.0));
+        // F̂_rep · (p − q)/|p − q| = 0 exactly: clear above ξ_max = −0.1, not at ξ_max = 0.
+        assert!(has_clearance(q, DVec2::new(3.0, 0.0), p, -0.1));
+        assert!(!has_clearance(q, DVec2::new(3.0, 0.0), p, 0.0));
+        assert!(has_clearance(q, DVec2::ZERO, p, 0.9));
+        assert!(has_clearance(q, DVec2::new(0.0, -1.0), q, 0.9));
+        assert!(!has_clearance(q, DVec2::new(0.0, -1.0), p, 0.9));
+    }
+
+    /// The log's size and its reconfiguration: the newest samples that fit stay.
+    #[test]
+    fn the_log_counts_its_samples_and_reconfigures_to_the_newest() {
+        let mut log = TrackLog::new(5, 1.0);
+        assert!(log.is_empty());
+        assert_eq!(log.len(), 0);
+        for x in 0..4 {
+            log.record(DVec2::new(f64::from(x), 0.0));
+        }
+        assert!(!log.is_empty());
+        assert_eq!(log.len(), 4);
+        log.reconfigure(2, 3.0);
+        assert_eq!(log.len(), 2);
+        let kept: alloc::vec::Vec<f64> = log.samples().map(|(_, p)| p.x).collect();
+        assert_eq!(kept, [3.0, 2.0]);
+        // The new spacing: 2 m from the last sample is not far enough now.
+        log.record(DVec2::new(5.0, 0.0));
+        assert_eq!(log.len(), 2);
+        log.record(DVec2::new(6.0, 0.0));
+        assert_eq!(log.samples().next().map(|(_, p)| p.x), Some(6.0));
+    }
+
     /// Leader walked along y = 0 from x = 0 to x = 10, then up to (10, 10).
     fn l_shaped_log() -> TrackLog {
         let mut log = TrackLog::new(100, 1.0);
