@@ -275,6 +275,11 @@ function replayFinished(end) {
 function frame(now) {
   requestAnimationFrame(frame);
   if (!sim) return;
+  try { advance(now); } catch (e) { playing = false; showError(e); }
+}
+
+/** One frame's work: drive, step as the clock allows, draw. */
+function advance(now) {
   const elapsed = lastTime === null ? 0 : Math.min(0.1, (now - lastTime) / 1000);
   if (elapsed > 0) perf.fps = smooth(perf.fps, 1 / elapsed);
   lastTime = now;

@@ -79,8 +79,11 @@ fn respond(mut stream: TcpStream, root: &Path) -> std::io::Result<()> {
 
 /// The page's Content-Security-Policy, sent with every file (web/index.html
 /// carries the same as a `<meta>`): a share link is untrusted input, so only
-/// the site's own scripts, styles and wasm module may run.
-pub const CSP: &str = "default-src 'self'; script-src 'self' 'wasm-unsafe-eval'; style-src 'self'; img-src 'self' data: blob:; media-src 'self' blob:; object-src 'none'; base-uri 'none'; form-action 'none'";
+/// the site's own scripts, styles and wasm module may run. Inline style
+/// *attributes* are allowed (never `<style>` elements nor scripts): plotters
+/// measures its axis labels with a styled `<span>`, and the page inserts no
+/// markup from input, so an attribute cannot come from a link.
+pub const CSP: &str = "default-src 'self'; script-src 'self' 'wasm-unsafe-eval'; style-src 'self'; style-src-attr 'unsafe-inline'; img-src 'self' data: blob:; media-src 'self' blob:; object-src 'none'; base-uri 'none'; form-action 'none'";
 
 /// Serves `root` on `address` until the process ends.
 ///

@@ -11,7 +11,7 @@ export function hostileTests({ open, root, shots }) {
   /** Records CSP violations and dialogs from the first script on. */
   const watch = () => {
     window.cspViolations = [];
-    document.addEventListener('securitypolicyviolation', (e) => window.cspViolations.push(`${e.violatedDirective} ${e.blockedURI}`));
+    document.addEventListener('securitypolicyviolation', (e) => window.cspViolations.push(`${e.violatedDirective} ${e.blockedURI} ${e.sourceFile}:${e.lineNumber} ${e.sample}`));
   };
   /** The page still runs: playing advances the steps. */
   async function stillRuns(page) {
@@ -51,19 +51,20 @@ export function hostileTests({ open, root, shots }) {
       const page = await open(`/#s=${link}`, watch);
       let dialogs = 0;
       page.on('dialog', (d) => { dialogs++; d.dismiss(); });
+      await stillRuns(page); // the renaming is a recorded input: replaying applies it
       await page.waitForTimeout(300);
       assert.equal(await page.evaluate(() => window.formica.sim.params().name), name);
       assert.equal(await page.inputValue('[name=name]'), name, 'the panel shows the name literally');
       assert.equal(await page.locator('img').count(), 0, 'no element was made of it');
       assert.equal(dialogs, 0);
       assert.deepEqual(await page.evaluate(() => window.cspViolations), []);
-      await stillRuns(page);
     },
 
-    async 'corrupt, oversized and over-limit links show an error and the page runs'() {
+    // (A link over MAX_LINK_BYTES is longer than Chromium lets a page address
+    // be, so it cannot be opened at all; the harness tests refuse it by length.)
+    async 'corrupt and over-limit links show an error and the page runs'() {
       const cases = [
         ['#s=AAAAthis-is-not-a-link', /cannot be opened/],
-        [`#s=${'A'.repeat(2 * 1024 * 1024 + 16)}`, /MAX_LINK_BYTES/],
         [`#s=${hostile('robots-over-limit.link')}`, /MAX_ROBOTS/],
         [`#s=${hostile('steps-2e62.link')}`, /MAX_STEPS/],
         [`#s=${hostile('deflate-bomb.link')}`, /MAX_LINK_BODY_BYTES/],
