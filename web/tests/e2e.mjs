@@ -356,7 +356,7 @@ Object.assign(tests, {
     assert.ok(await countColour(page, [20, 170, 40]) > 20000, 'the swarm is drawn');
   },
 
-  async 'a world over the robot limit is refused with its count and the page runs on'() {
+  async 'a world over the robot limit is refused naming the limit and the page runs on'() {
     const page = await open('/?preset=test1');
     // 1100 × 1000 pixels, a robot every second pixel both ways: 275 000 robots.
     const [b64, count] = await page.evaluate(() => {
@@ -374,8 +374,8 @@ Object.assign(tests, {
     await page.setInputFiles('#upload', { name: 'crowd.png', mimeType: 'image/png', buffer: Buffer.from(b64, 'base64') });
     await page.waitForSelector('#error:not([hidden])');
     const text = await page.textContent('#error');
-    assert.ok(text.includes(`${count} robots`), `the error names the count ${count}: ${text}`);
-    assert.match(text, /at most 250 ?000|at most 250000/, text);
+    // Counting stops at one over the limit, so the error names the limit.
+    assert.match(text, /more robots than the limit of 250000 \(MAX_ROBOTS\)/, text);
     assert.equal((await bodies(page)).length, 6, 'the old world stays');
     await page.click('#play');
     await page.waitForTimeout(300);
