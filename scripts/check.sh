@@ -3,7 +3,8 @@
 # lints, docs, the no_std build of the core, every Rust test, the wasm tests in
 # headless Chromium, and the page's end-to-end tests.
 # Needs rustup, cargo and Node.js with npm; installs the targets, wasm-pack,
-# Chromium and ChromeDriver and the test's npm package when missing.
+# Chromium and ChromeDriver, the nightly toolchain and cargo-fuzz (to build the
+# fuzz targets) and the test's npm package when missing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . scripts/setup.sh
@@ -36,6 +37,11 @@ scripts/check-kernel-asm.sh "$target_dir/release/formica"
 "$target_dir/release/formica" bench --robots 20000 --steps 2 --warmup 1 --d1 5
 "$target_dir/release/formica" bench --robots 2000 --steps 2 --warmup 1 --d1 10000 --sensors off
 "$target_dir/release/formica" bench --robots 1000 --steps 1 --warmup 0 --d1 10000 --sensors off --baseline
+
+echo "== fuzz targets build (their long runs are manual: TESTING.md, \"Fuzzing\")"
+rustup toolchain install nightly --profile minimal
+command -v cargo-fuzz >/dev/null 2>&1 || cargo install --locked cargo-fuzz
+(cd fuzz && cargo +nightly fuzz build -O)
 
 echo "== the page, end to end"
 build_web
