@@ -79,11 +79,11 @@ fn respond(mut stream: TcpStream, root: &Path) -> std::io::Result<()> {
 
 /// The page's Content-Security-Policy, sent with every file (web/index.html
 /// carries the same as a `<meta>`): a share link is untrusted input, so only
-/// the site's own scripts, styles and wasm module may run. Inline style
-/// *attributes* are allowed (never `<style>` elements nor scripts): plotters
-/// measures its axis labels with a styled `<span>`, and the page inserts no
-/// markup from input, so an attribute cannot come from a link.
-pub const CSP: &str = "default-src 'self'; script-src 'self' 'wasm-unsafe-eval'; style-src 'self'; style-src-attr 'unsafe-inline'; img-src 'self' data: blob:; media-src 'self' blob:; object-src 'none'; base-uri 'none'; form-action 'none'";
+/// the site's own scripts, styles and wasm module may run. Two exact style
+/// attributes are allowed by their hashes (`'unsafe-hashes'`), no other:
+/// plotters measures the plots' labels (sans-serif at 10 and 13 px, in
+/// wasm/src/plots.rs) with a `<span>` styled by such an attribute.
+pub const CSP: &str = "default-src 'self'; script-src 'self' 'wasm-unsafe-eval'; style-src 'self' 'unsafe-hashes' 'sha256-XOAiOaF2cCpgDrZD3eOk3gSFwhL2DyVSBgGYmo2k0KU=' 'sha256-SGv2RoMEiDiquni0d2hRt3svFYmL+pk2L3jsGSOUnfU='; img-src 'self' data: blob:; media-src 'self' blob:; object-src 'none'; base-uri 'none'; form-action 'none'";
 
 /// Serves `root` on `address` until the process ends.
 ///

@@ -15,6 +15,10 @@ use crate::Formica;
 /// A canvas narrower than this stacks the four plots in one column.
 const TWO_COLUMNS_FROM_PX: u32 = 560;
 /// Font of titles and tick labels.
+/// The plots' font. plotters measures text with a `<span>` whose style
+/// attribute names the family and the size; the page's CSP admits exactly
+/// those attributes by hash (sans-serif at 10 and 13 px: tests/src/serve.rs),
+/// so a new font or size needs its hash there and in web/index.html.
 const FONT: &str = "sans-serif";
 
 type Area = DrawingArea<CanvasBackend, Shift>;
