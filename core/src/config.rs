@@ -647,6 +647,60 @@ mod tests {
         assert_eq!(c.obstacles.sensor_angles_deg.len(), 8);
     }
 
+    /// Every count a scenario sets is bounded: the limit itself is valid,
+    /// one more is refused on its key with the limit's name.
+    #[test]
+    fn counts_are_valid_up_to_their_limit_and_refused_one_over() {
+        use crate::limits::{
+            MAX_GROUPS, MAX_LOG_LEN, MAX_NAME_CHARS, MAX_SENSORS, MAX_STEPS, MAX_WAYPOINTS,
+        };
+        type Set = fn(&mut Config, usize);
+        let cases: [(&str, &str, usize, Set); 6] = [
+            (
+                "obstacles.sensor_angles_deg",
+                "MAX_SENSORS",
+                MAX_SENSORS,
+                |c, n| {
+                    c.obstacles.sensor_angles_deg = vec![0.0; n];
+                },
+            ),
+            ("leader.path", "MAX_WAYPOINTS", MAX_WAYPOINTS, |c, n| {
+                c.leader.path = vec![[1.0, 1.0]; n];
+            }),
+            ("tracking.log_len", "MAX_LOG_LEN", MAX_LOG_LEN, |c, n| {
+                c.tracking.log_len = u32::try_from(n).unwrap_or(u32::MAX);
+            }),
+            ("name", "MAX_NAME_CHARS", MAX_NAME_CHARS, |c, n| {
+                c.name = "é".repeat(n);
+            }),
+            (
+                "steps",
+                "MAX_STEPS",
+                usize::try_from(MAX_STEPS).unwrap_or(0),
+                |c, n| {
+                    c.steps = u32::try_from(n).unwrap_or(u32::MAX);
+                },
+            ),
+            ("hierarchy.groups", "MAX_GROUPS", MAX_GROUPS, |c, n| {
+                c.hierarchy = Some(HierarchyConfig {
+                    groups: (0..n)
+                        .map(|i| format!("#{:06x}", 0x07_0503 * (i + 1)))
+                        .collect(),
+                    ..HierarchyConfig::default()
+                });
+            }),
+        ];
+        for (key, name, limit, set) in cases {
+            let mut c = Config::default();
+            set(&mut c, limit);
+            assert_eq!(c.validate(), Ok(()), "{key} at its limit {limit}");
+            set(&mut c, limit + 1);
+            let e = c.validate().expect_err("one over the limit");
+            assert_eq!(e.key, key);
+            assert!(e.message.contains(name), "{key}: {e}");
+        }
+    }
+
     #[test]
     fn out_of_domain_values_name_their_key() {
         let mut c = Config::default();

@@ -339,6 +339,35 @@ mod tests {
     use super::*;
     use crate::bitmap::PixelClass;
 
+    /// The link's own bounds, just inside and just outside: its length
+    /// (checked before anything is decoded), its steps and its inputs.
+    #[test]
+    fn link_bounds_hold_just_inside_and_refuse_just_outside() {
+        use crate::limits::{Limit, MAX_EVENTS, MAX_LINK_BYTES, MAX_STEPS};
+        let limit_of = |r: Result<Shared, ShareError>| match r {
+            Err(ShareError::Limit(e)) => Some(e.limit),
+            _ => None,
+        };
+        let long = "A".repeat(MAX_LINK_BYTES);
+        assert_eq!(
+            limit_of(decode(&long)),
+            None,
+            "at the length limit it is decoded (and is no link)"
+        );
+        assert_eq!(limit_of(decode(&(long + "A"))), Some(Limit::LinkBytes));
+        let mut s = sample();
+        s.steps = MAX_STEPS;
+        assert_eq!(decode(&encode(&s)).map(|d| d.steps), Ok(MAX_STEPS));
+        s.steps = MAX_STEPS + 1;
+        assert_eq!(limit_of(decode(&encode(&s))), Some(Limit::Steps));
+        let mut s = sample();
+        s.steps = 10;
+        s.events = alloc::vec![(0, Event::Drive { vx: 1.0, vy: 0.0 }); MAX_EVENTS];
+        assert_eq!(decode(&encode(&s)).map(|d| d.events.len()), Ok(MAX_EVENTS));
+        s.events.push((0, Event::Drive { vx: 1.0, vy: 0.0 }));
+        assert_eq!(limit_of(decode(&encode(&s))), Some(Limit::Events));
+    }
+
     fn sample() -> Shared {
         let mut map = ClassMap::new(40, 30).expect("size");
         map.set(3, 3, PixelClass::Leader);

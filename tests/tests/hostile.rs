@@ -93,3 +93,30 @@ fn an_oversized_link_is_refused_by_its_length() {
     assert!(stderr.contains("MAX_LINK_BYTES"), "{stderr}");
     assert!(formica_core::share::decode(&text).is_err());
 }
+
+/// A scenario file of exactly the size limit is read; one byte more is
+/// refused by its size, naming the limit, before it is parsed.
+#[test]
+fn a_scenario_file_is_read_up_to_its_size_limit() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("hostile");
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    let tiny = Path::new(env!("CARGO_MANIFEST_DIR")).join("hostile/odd/tiny.png");
+    std::fs::copy(&tiny, dir.join("tiny.png")).expect("copies the world");
+    let head = "world = \"tiny.png\"\nsteps = 5\n#";
+    let limit = usize::try_from(formica_core::limits::MAX_SCENARIO_FILE_BYTES).expect("fits");
+    for (size, refused) in [(limit, false), (limit + 1, true)] {
+        let file = dir.join(format!("size-{size}.toml"));
+        let pad = "x".repeat(size - head.len() - 1);
+        let size = u64::try_from(size).expect("fits");
+        std::fs::write(&file, format!("{head}{pad}\n")).expect("writes");
+        assert_eq!(std::fs::metadata(&file).expect("written").len(), size);
+        let (out, _) = run(&file);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        if refused {
+            assert_eq!(out.status.code(), Some(2), "{stderr}");
+            assert!(stderr.contains("MAX_SCENARIO_FILE_BYTES"), "{stderr}");
+        } else {
+            assert_eq!(out.status.code(), Some(0), "{stderr}");
+        }
+    }
+}

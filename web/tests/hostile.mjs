@@ -60,9 +60,17 @@ export function hostileTests({ open, root, shots }) {
       assert.deepEqual(await page.evaluate(() => window.cspViolations), []);
     },
 
-    // (A link over MAX_LINK_BYTES is longer than Chromium lets a page address
-    // be, so it cannot be opened at all; the harness tests refuse it by length.)
     async 'corrupt and over-limit links show an error and the page runs'() {
+      // A link over MAX_LINK_BYTES is longer than Chromium lets a page address
+      // be, so it never reaches the page; handed to the module, it is refused
+      // by its length and the handle in use keeps running.
+      const first = await open('/?preset=test11', watch);
+      const said = await first.evaluate(async () => {
+        const m = await import('/pkg/formica_wasm.js');
+        try { m.Formica.fromLink('A'.repeat(2 * 1024 * 1024 + 1)); return 'opened'; } catch (e) { return e.message; }
+      });
+      assert.match(said, /MAX_LINK_BYTES/, said);
+      await stillRuns(first);
       const cases = [
         ['#s=AAAAthis-is-not-a-link', /cannot be opened/],
         [`#s=${hostile('robots-over-limit.link')}`, /MAX_ROBOTS/],
