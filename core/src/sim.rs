@@ -603,10 +603,11 @@ mod tests {
             x > 8.0 && x < 12.0 - real.config().robot.radius,
             "the leader is held off the wall: x = {x}"
         );
-        assert!(
-            ghost.leader().position.x > 20.0,
-            "a virtual leader passes through: {}",
-            ghost.leader().position.x
+        // Through the wall at 12 m, and stopped by the world's edge at 20 m.
+        assert_eq!(
+            ghost.leader().position.x,
+            20.0,
+            "a virtual leader passes through the wall to the edge"
         );
         assert!(real.robot(0).body.center().x > 3.5, "the follower followed");
     }
