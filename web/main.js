@@ -74,14 +74,18 @@ function broken(h) {
 }
 
 // The last good state of the run — its link and step — taken every second
-// while it runs: a trap in the module (a Rust panic, which is a bug) leaves
+// (less often on a large world) while it runs: a trap in the module (a Rust panic, which is a bug) leaves
 // the handle unusable, and the page rebuilds the run from here instead of dying.
 let lastGood = null; // { link, steps, label }
 let lastGoodAt = -Infinity;
+let goodEvery = 1000; // ms between saves: at least a second, and 50 × what a save costs
 function keepGood(now) {
-  if (now - lastGoodAt < 1000) return;
+  if (now - lastGoodAt < goodEvery) return;
   lastGoodAt = now;
+  const t0 = performance.now();
   try { lastGood = { link: sim.shareLink(), steps: sim.steps(), label: $('figure').textContent }; } catch { /* keep the older one */ }
+  // A link deflates the whole map: on a large world that is not free, so it is taken less often.
+  goodEvery = Math.max(1000, 50 * (performance.now() - t0));
 }
 let recovering = false;
 function recover(e) {

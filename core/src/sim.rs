@@ -674,31 +674,6 @@ mod limit_tests {
             "{message}"
         );
     }
-}
-
-#[cfg(test)]
-mod pair_bound_tests {
-    use super::*;
-    use crate::bitmap::Placement;
-    use crate::limits::{Exceeded, Limit, MAX_PAIRS_PER_STEP};
-
-    /// `n` robots on a line 0.1 m apart in a 1 km arena.
-    fn line(n: usize) -> World {
-        #[expect(clippy::cast_precision_loss, reason = "small counts")]
-        let robots = (0..n)
-            .map(|i| Placement {
-                position: DVec2::new(1.0 + 0.1 * (i % 9000) as f64, 1.0 + 0.1 * (i / 9000) as f64),
-                kind: crate::config::RobotKind::Holonomic,
-                group: None,
-                pixel: (0, 0),
-            })
-            .collect();
-        World {
-            grid: ObstacleGrid::new(10_000, 10_000, 0.1),
-            leader: DVec2::splat(500.0),
-            robots,
-        }
-    }
 
     /// All to all, the bound is N(N−1)/2 pairs: 44 721 robots make
     /// 999 961 560 pairs and build; 44 722 make 1 000 006 281 and are refused,
@@ -710,20 +685,20 @@ mod pair_bound_tests {
         for link in [&mut c.potential.leader, &mut c.potential.vehicle] {
             link.d1 = 5000.0;
         }
-        const { assert!(44_721 * 44_720 / 2 <= MAX_PAIRS_PER_STEP) };
-        assert!(Simulation::new(&c, line(44_721)).is_ok());
-        let over = Simulation::new(&c, line(44_722)).map(|_| ());
+        const { assert!(44_721 * 44_720 / 2 <= crate::limits::MAX_PAIRS_PER_STEP) };
+        assert!(Simulation::new(&c, crowd(44_721)).is_ok());
+        let over = Simulation::new(&c, crowd(44_722)).map(|_| ());
         assert_eq!(
             over,
-            Err(BuildError::Limit(Exceeded {
-                limit: Limit::PairsPerStep,
+            Err(BuildError::Limit(crate::limits::Exceeded {
+                limit: crate::limits::Limit::PairsPerStep,
                 value: 44_722 * 44_721 / 2,
             }))
         );
         for link in [&mut c.potential.leader, &mut c.potential.vehicle] {
             (link.d0, link.d1) = (0.5, 1.0);
         }
-        assert!(Simulation::new(&c, line(44_722)).is_ok());
+        assert!(Simulation::new(&c, crowd(44_722)).is_ok());
     }
 }
 
