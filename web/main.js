@@ -78,14 +78,14 @@ function broken(h) {
 // the handle unusable, and the page rebuilds the run from here instead of dying.
 let lastGood = null; // { link, steps, label }
 let lastGoodAt = -Infinity;
-let goodEvery = 1000; // ms between saves: at least a second, and 50 × what a save costs
+let goodEvery = 1000; // ms between saves: at least a second, 50 × what a save costs, at most ten seconds
 function keepGood(now) {
   if (now - lastGoodAt < goodEvery) return;
   lastGoodAt = now;
   const t0 = performance.now();
   try { lastGood = { link: sim.shareLink(), steps: sim.steps(), label: $('figure').textContent }; } catch { /* keep the older one */ }
   // A link deflates the whole map: on a large world that is not free, so it is taken less often.
-  goodEvery = Math.max(1000, 50 * (performance.now() - t0));
+  goodEvery = Math.min(10000, Math.max(1000, 50 * (performance.now() - t0)));
 }
 let recovering = false;
 function recover(e) {

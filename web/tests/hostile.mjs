@@ -102,8 +102,10 @@ export function hostileTests({ open, root, shots }) {
     async 'a panic in the module is shown and the run is rebuilt from its last good state'() {
       const page = await open('/?preset=test11', watch);
       await stillRuns(page);
-      await page.waitForTimeout(1100);
-      await stillRuns(page); // the page keeps a good state a second apart
+      // The page keeps a good state a second apart (longer when a save is costly, at most ten).
+      await page.evaluate(() => { window.formica.playing = true; });
+      await page.waitForFunction(() => window.formica.lastGood?.steps > 0, null, { timeout: 15000 });
+      await page.evaluate(() => { window.formica.playing = false; });
       const good = await page.evaluate(() => window.formica.lastGood.steps);
       assert.ok(good > 0, `a good state was kept at step ${good}`);
       const thrown = await page.evaluate(() => {
