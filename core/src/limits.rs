@@ -62,6 +62,11 @@ pub const MAX_GROUPS: usize = 32;
 /// Longest scenario name, characters.
 pub const MAX_NAME_CHARS: usize = 200;
 
+/// Most runs one parameter sweep may hold (the product of its axes and
+/// seeds): a million runs of a thesis scenario is days of a large machine,
+/// and the bound keeps a typo (`1:2:1e9`) from allocating the grid.
+pub const MAX_SWEEP_RUNS: u64 = 1_000_000;
+
 /// One of the bounds above.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Limit {
@@ -95,11 +100,13 @@ pub enum Limit {
     Groups,
     /// [`MAX_NAME_CHARS`].
     NameChars,
+    /// [`MAX_SWEEP_RUNS`].
+    SweepRuns,
 }
 
 impl Limit {
     /// Every bound, for documentation and tests.
-    pub const ALL: [Self; 15] = [
+    pub const ALL: [Self; 16] = [
         Self::BitmapSide,
         Self::BitmapFileBytes,
         Self::DecodedBytes,
@@ -115,6 +122,7 @@ impl Limit {
         Self::LogLen,
         Self::Groups,
         Self::NameChars,
+        Self::SweepRuns,
     ];
 
     /// The largest value allowed.
@@ -136,6 +144,7 @@ impl Limit {
             Self::LogLen => MAX_LOG_LEN as u64,
             Self::Groups => MAX_GROUPS as u64,
             Self::NameChars => MAX_NAME_CHARS as u64,
+            Self::SweepRuns => MAX_SWEEP_RUNS,
         }
     }
 
@@ -158,6 +167,7 @@ impl Limit {
             Self::LogLen => "MAX_LOG_LEN",
             Self::Groups => "MAX_GROUPS",
             Self::NameChars => "MAX_NAME_CHARS",
+            Self::SweepRuns => "MAX_SWEEP_RUNS",
         }
     }
 
@@ -180,6 +190,7 @@ impl Limit {
             Self::LogLen => "track log samples",
             Self::Groups => "hierarchy groups",
             Self::NameChars => "characters in a scenario name",
+            Self::SweepRuns => "runs in a sweep",
         }
     }
 

@@ -251,10 +251,19 @@ pub fn parse_config(text: &str, file: &Path) -> Result<Config, ScenarioError> {
 /// # Errors
 /// Unreadable or broken image, no leader, a robot in an obstacle.
 pub fn load_world(path: &Path, config: &Config) -> Result<World, ScenarioError> {
-    let bytes = read_limited(path, Limit::BitmapFileBytes)?;
-    let (w, h, rgba) =
-        decode_bitmap(&bytes).map_err(|e| ScenarioError::file(path, e.to_string()))?;
+    let (w, h, rgba) = read_bitmap(path)?;
     world_from_image(w, h, &rgba, config).map_err(|e| ScenarioError::file(path, e.to_string()))
+}
+
+/// Reads and decodes the bitmap at `path` into (width, height, RGBA8), within
+/// the file and bitmap limits: what [`load_world`] reads, for callers that
+/// build many worlds of one bitmap (a parameter sweep).
+///
+/// # Errors
+/// Unreadable, too large, or not a PNG/BMP.
+pub fn read_bitmap(path: &Path) -> Result<(u32, u32, Vec<u8>), ScenarioError> {
+    let bytes = read_limited(path, Limit::BitmapFileBytes)?;
+    decode_bitmap(&bytes).map_err(|e| ScenarioError::file(path, e.to_string()))
 }
 
 /// Turns decoded RGBA into a world under `config` (its palette, robot kind, radius, scale).

@@ -31,6 +31,9 @@ pub enum Command {
     Serve(ServeArgs),
     /// Time the step on a reproducible swarm (a benchmark, not a test).
     Bench(crate::bench::BenchArgs),
+    /// Run a scenario over a grid of parameters and seeds, one CSV row a run
+    /// (`formica sweep merge` joins shards, `formica sweep plot` draws a heat map).
+    Sweep(crate::sweep::SweepCommand),
 }
 
 /// `formica serve` options.
@@ -76,6 +79,10 @@ pub struct RunArgs {
     /// Seed of the random forces (default: the scenario's `seed`).
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Set a scenario key (dotted, as in `formica sweep --param`), e.g.
+    /// `--set potential.leader.xi=2.5`; may be given again.
+    #[arg(long = "set", value_name = "KEY=VALUE", conflicts_with = "url")]
+    pub set: Vec<String>,
     /// Track-log algorithm (default: the scenario's `tracking.mode`).
     #[arg(long, value_enum)]
     pub tracking: Option<Tracking>,
@@ -114,6 +121,19 @@ pub fn main() -> ExitCode {
         Command::Run(args) => run(&args).map(|summary| print!("{summary}")),
         Command::Serve(args) => crate::serve::serve(&args.dir, &args.address),
         Command::Bench(args) => bench(&args).map(|summary| print!("{summary}")),
+        Command::Sweep(args) => {
+            // The table may be on standard output: the outcome goes to stderr.
+            return match crate::sweep::command(&args) {
+                Ok(outcome) => {
+                    eprintln!("{}", outcome.message);
+                    ExitCode::from(outcome.status)
+                }
+                Err(message) => {
+                    eprintln!("error: {}", message.replace('\n', " "));
+                    ExitCode::from(2)
+                }
+            };
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -179,11 +199,37 @@ pub fn run(args: &RunArgs) -> Result<String, String> {
         return Err("name a SCENARIO file or give --url".into());
     };
     let mut scenario = Scenario::load(path).map_err(|e| e.to_string())?;
+    if !args.set.is_empty() {
+        scenario = with_settings(scenario, &args.set)?;
+    }
     overrides(&mut scenario.config);
     let mut sim = scenario.simulation().map_err(|e| e.to_string())?;
     let steps = args.steps.unwrap_or(u64::from(scenario.config.steps));
     let outcome = run_and_animate(args, &mut sim, steps, record)?;
     report(args, &outcome, &sim)
+}
+
+/// `scenario` with every `--set KEY=VALUE` applied, its world rebuilt from
+/// the bitmap under the new parameters (as `formica sweep` builds each point).
+fn with_settings(scenario: Scenario, set: &[String]) -> Result<Scenario, String> {
+    let base = crate::settings::parameters(&scenario.config)?;
+    let mut keys = Vec::with_capacity(set.len());
+    for text in set {
+        let quote = |e: String| format!("--set {text}: {e}");
+        let (name, value) = crate::settings::split_assignment(text).map_err(quote)?;
+        let key = crate::settings::Key::resolve(&base, name).map_err(quote)?;
+        let value = key.parse(value).map_err(quote)?;
+        keys.push((key, value));
+    }
+    let pairs: Vec<_> = keys.iter().map(|(k, v)| (k, v)).collect();
+    let config = crate::settings::configure(&base, &pairs)?;
+    let world = formica_core::scenario::load_world(&scenario.bitmap_path, &config)
+        .map_err(|e| e.to_string())?;
+    Ok(Scenario {
+        config,
+        world,
+        ..scenario
+    })
 }
 
 /// The link text of `--url`: itself, or the contents of the file it names

@@ -1,6 +1,6 @@
 //! formica-headless: runs Formica scenarios without a screen — the metrics of a
 //! run, its trajectory as CSV, and figures in the thesis' own style — for
-//! tests, figures and batch runs. The `formica` binary is its command line.
+//! tests, figures, batch runs and parameter sweeps. The `formica` binary is its command line.
 
 pub mod bench;
 pub mod clearance;
@@ -11,3 +11,5 @@ pub mod gif;
 pub mod metrics;
 pub mod runner;
 pub mod serve;
+pub mod settings;
+pub mod sweep;

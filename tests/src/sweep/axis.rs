@@ -1,0 +1,212 @@
+//! One axis of a sweep, `--param KEY=SPEC`: a key of the scenario and the
+//! values it takes — a range `A:B:COUNT`, a log range `A:B:COUNT:log`, or a
+//! list `a,b,c`.
+
+use formica_core::limits::Limit;
+use serde_json::Value;
+
+use crate::settings::Key;
+
+/// A key and the values a sweep gives it, in order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Axis {
+    /// The key.
+    pub key: Key,
+    /// Its values.
+    pub values: Vec<Value>,
+}
+
+impl Axis {
+    /// Parses `KEY=SPEC` against the scenario's parameters `base`.
+    ///
+    /// # Errors
+    /// An unknown key, a malformed spec, a value of the wrong type, or two
+    /// equal values, with the `--param` quoted.
+    pub fn parse(base: &Value, text: &str) -> Result<Self, String> {
+        let quote = |e: String| format!("--param {text}: {e}");
+        let (name, spec) = crate::settings::split_assignment(text).map_err(quote)?;
+        let key = Key::resolve(base, name).map_err(quote)?;
+        let values = if spec.contains(':') {
+            range(&key, spec)
+        } else {
+            spec.split(',').map(|v| key.parse(v)).collect()
+        }
+        .map_err(quote)?;
+        for (i, v) in values.iter().enumerate() {
+            if values[..i].contains(v) {
+                return Err(quote(format!(
+                    "gives {} twice{}",
+                    cell(v),
+                    if spec.contains(':') {
+                        " (a whole-number key rounds a range's points): use fewer points"
+                    } else {
+                        ""
+                    }
+                )));
+            }
+        }
+        Ok(Self { key, values })
+    }
+
+    /// The value at `i` as its table cell.
+    #[must_use]
+    pub fn cell(&self, i: usize) -> String {
+        cell(&self.values[i])
+    }
+}
+
+/// A value as written in a table cell: numbers in their shortest exact form,
+/// words bare.
+#[must_use]
+pub fn cell(v: &Value) -> String {
+    match v {
+        Value::String(s) => s.clone(),
+        v => v.to_string(),
+    }
+}
+
+/// The points of `A:B:COUNT` or `A:B:COUNT:log`, both ends included.
+fn range(key: &Key, spec: &str) -> Result<Vec<Value>, String> {
+    let parts: Vec<&str> = spec.split(':').map(str::trim).collect();
+    let log = match parts.as_slice() {
+        [_, _, _] => false,
+        [_, _, _, "log"] => true,
+        _ => return Err("a range is A:B:COUNT or A:B:COUNT:log".into()),
+    };
+    let end = |t: &str| {
+        t.parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| format!("`{t}` is not a finite number"))
+    };
+    let (a, b) = (end(parts[0])?, end(parts[1])?);
+    let count: u64 = parts[2]
+        .parse()
+        .map_err(|_| format!("COUNT `{}` is not a whole number", parts[2]))?;
+    Limit::SweepRuns.check(count).map_err(|e| e.to_string())?;
+    if count < 2 && a != b {
+        return Err("a range from A to B needs COUNT of at least 2".into());
+    }
+    if log && !(a > 0.0 && b > 0.0) {
+        return Err("a log range needs A and B above 0".into());
+    }
+    let n = count.max(1);
+    let last = n - 1;
+    (0..n)
+        .map(|i| {
+            #[expect(
+                clippy::cast_precision_loss,
+                reason = "i and last are at most MAX_SWEEP_RUNS, exact in f64"
+            )]
+            let t = if last == 0 {
+                0.0
+            } else {
+                i as f64 / last as f64
+            };
+            // The ends exactly as written; inner points from the nearer end.
+            let x = if i == 0 {
+                a
+            } else if i == last {
+                b
+            } else if log {
+                tidy((a.ln() + (b.ln() - a.ln()) * t).exp())
+            } else {
+                tidy(a + (b - a) * t)
+            };
+            key.from_f64(x)
+        })
+        .collect()
+}
+
+/// `x` to 12 significant digits, so that a range's inner points read as
+/// typed (`0.1:1000:5:log` gives 10, not 10.000000000000002); the run uses
+/// the value exactly as its cell reads.
+fn tidy(x: f64) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    #[expect(
+        clippy::cast_possible_truncation,
+        reason = "log10 of a finite f64 is within ±324"
+    )]
+    let digits = 11 - x.abs().log10().floor() as i32;
+    if digits.abs() > 300 {
+        return x;
+    }
+    let scale = 10f64.powi(digits.abs());
+    if digits >= 0 {
+        (x * scale).round() / scale
+    } else {
+        (x / scale).round() * scale
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use formica_core::config::Config;
+
+    fn axis(text: &str) -> Result<Axis, String> {
+        let base = crate::settings::parameters(&Config::default())?;
+        Axis::parse(&base, text)
+    }
+
+    fn cells(text: &str) -> Vec<String> {
+        axis(text).map_or_else(
+            |e| vec![e],
+            |a| (0..a.values.len()).map(|i| a.cell(i)).collect(),
+        )
+    }
+
+    #[test]
+    fn ranges_include_both_ends() {
+        assert_eq!(
+            cells("potential.leader.xi=1:2:5"),
+            ["1.0", "1.25", "1.5", "1.75", "2.0"]
+        );
+        assert_eq!(cells("leader.speed=0:1:11")[3], "0.3");
+        assert_eq!(cells("leader.speed=0:0.7:8")[3], "0.3");
+        assert_eq!(cells("dt=0.01:0.01:1"), ["0.01"]);
+    }
+
+    #[test]
+    fn log_ranges_are_even_in_the_logarithm() {
+        let c = cells("potential.leader.xi=0.1:1000:5:log");
+        assert_eq!(c.first().map(String::as_str), Some("0.1"));
+        assert_eq!(c.last().map(String::as_str), Some("1000.0"));
+        assert_eq!(c, ["0.1", "1.0", "10.0", "100.0", "1000.0"]);
+        assert!(cells("robot.kappa=0:1:3:log")[0].contains("above 0"));
+    }
+
+    #[test]
+    fn lists_take_the_key_type() {
+        assert_eq!(
+            cells("tracking.mode=v1,v2,navigation"),
+            ["v1", "v2", "navigation"]
+        );
+        assert_eq!(cells("tracking.break_links=true,false"), ["true", "false"]);
+        assert_eq!(cells("steps=100,200"), ["100", "200"]);
+        assert_eq!(
+            cells("tracking.log_len=10:1000:3:log"),
+            ["10", "100", "1000"]
+        );
+    }
+
+    #[test]
+    fn bad_specs_say_what_is_wrong_quoting_the_param() {
+        let e = |t: &str| axis(t).err().unwrap_or_default();
+        assert!(e("potential.leader.xi").contains("expected KEY=VALUE"));
+        assert!(
+            e("potential.leader.xii=1,2").contains("--param potential.leader.xii=1,2: unknown key")
+        );
+        assert!(e("potential.leader.xi=1:2").contains("A:B:COUNT"));
+        assert!(e("potential.leader.xi=1:2:x").contains("COUNT `x`"));
+        assert!(e("potential.leader.xi=1:2:1").contains("at least 2"));
+        assert!(e("potential.leader.xi=1:2:2000000").contains("MAX_SWEEP_RUNS"));
+        assert!(e("potential.leader.xi=1:inf:3").contains("not a finite number"));
+        assert!(e("potential.leader.xi=1,x").contains("takes a finite number, not `x`"));
+        assert!(e("tracking.mode=1:2:3").contains("list its values"));
+        assert!(e("potential.leader.xi=1,1").contains("gives 1.0 twice"));
+        assert!(e("steps=1:3:5").contains("twice"));
+    }
+}

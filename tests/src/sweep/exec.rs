@@ -1,0 +1,147 @@
+//! Running a study's runs on every core: J workers on a rayon pool take runs
+//! in order from a shared counter, and this thread writes their rows in run
+//! order as they come in, whatever J is. Ctrl-C (or SIGTERM) stops the
+//! workers between two steps; the rows finished by then are written.
+
+use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{mpsc, OnceLock};
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use super::study::Study;
+use super::table::TableWriter;
+
+/// Raised by the first Ctrl-C or SIGTERM; a second one ends the process at once.
+static STOP: AtomicBool = AtomicBool::new(false);
+
+/// The flag the runs watch, with the signal handler installed (once per process).
+///
+/// # Errors
+/// The handler cannot be installed.
+pub fn stop_flag() -> Result<&'static AtomicBool, String> {
+    static INSTALLED: OnceLock<Result<(), String>> = OnceLock::new();
+    INSTALLED
+        .get_or_init(|| {
+            ctrlc::set_handler(|| {
+                if STOP.swap(true, Ordering::SeqCst) {
+                    std::process::exit(130);
+                }
+            })
+            .map_err(|e| format!("cannot watch for Ctrl-C: {e}"))
+        })
+        .clone()?;
+    Ok(&STOP)
+}
+
+/// How a set of runs ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Finished {
+    /// Runs computed now.
+    pub ran: usize,
+    /// Rows written (the ones computed now and the ones kept).
+    pub written: usize,
+    /// Whether a stop cut the runs short.
+    pub interrupted: bool,
+}
+
+/// Runs `todo` (run numbers, ascending) of `study` on `jobs` threads and
+/// writes every row of `order` — each either in `kept` or computed now — to
+/// `out` in that order. A row is written as soon as every row before it is;
+/// after a stop, the rows that exist are written in order with gaps.
+///
+/// # Errors
+/// The thread pool cannot start, or the table cannot be written.
+pub fn execute(
+    study: &Study,
+    todo: &[u64],
+    order: &[u64],
+    mut kept: BTreeMap<u64, Vec<String>>,
+    jobs: usize,
+    out: &mut TableWriter,
+    stop: &AtomicBool,
+) -> Result<Finished, String> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .thread_name(|i| format!("sweep-{i}"))
+        .build()
+        .map_err(|e| format!("cannot start {jobs} threads: {e}"))?;
+    let progress = progress_bar(todo.len() as u64);
+    let next = AtomicUsize::new(0);
+    let mut written = 0;
+    let mut ran = 0;
+    let mut cursor = 0; // position in `order` of the next row to write
+    let mut write_ready = |kept: &mut BTreeMap<u64, Vec<String>>, all: bool| {
+        while let Some(&run) = order.get(cursor) {
+            match kept.remove(&run) {
+                Some(row) => {
+                    out.row(&row)?;
+                    written += 1;
+                }
+                None if all => {}
+                None => break,
+            }
+            cursor += 1;
+        }
+        Ok::<(), String>(())
+    };
+    let (tx, rx) = mpsc::channel::<(u64, Vec<String>)>();
+    let mut failure = None;
+    pool.in_place_scope(|scope| {
+        for _ in 0..jobs {
+            let tx = tx.clone();
+            let next = &next;
+            scope.spawn(move |_| loop {
+                let k = next.fetch_add(1, Ordering::Relaxed);
+                let Some(&run) = todo.get(k) else { break };
+                if stop.load(Ordering::Relaxed) {
+                    break;
+                }
+                match study.run(run, stop) {
+                    Some(row) => {
+                        if tx.send((run, row)).is_err() {
+                            break;
+                        }
+                    }
+                    None => break,
+                }
+            });
+        }
+        drop(tx);
+        for (run, row) in rx {
+            ran += 1;
+            progress.inc(1);
+            kept.insert(run, row);
+            if failure.is_none() {
+                if let Err(e) = write_ready(&mut kept, false) {
+                    // The workers stop at their next step; nothing more is written.
+                    stop.store(true, Ordering::SeqCst);
+                    failure = Some(e);
+                }
+            }
+        }
+    });
+    progress.finish_and_clear();
+    if let Some(e) = failure {
+        return Err(e);
+    }
+    let interrupted = stop.load(Ordering::SeqCst);
+    write_ready(&mut kept, true)?;
+    Ok(Finished {
+        ran,
+        written,
+        interrupted,
+    })
+}
+
+/// A progress bar with an ETA on stderr; indicatif draws nothing when stderr
+/// is not a terminal, so a piped or scheduled sweep is quiet.
+fn progress_bar(len: u64) -> ProgressBar {
+    let bar = ProgressBar::with_draw_target(Some(len), ProgressDrawTarget::stderr());
+    if let Ok(style) = ProgressStyle::with_template(
+        "{elapsed_precise} [{wide_bar}] {pos}/{len} runs, {per_sec}, ETA {eta}",
+    ) {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar
+}

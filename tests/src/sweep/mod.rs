@@ -1,0 +1,321 @@
+//! `formica sweep`: a scenario run over a grid of parameters and seeds on
+//! every core, one CSV row per run; `--shard` for spreading a study over a
+//! scheduler, `merge` to join its pieces, `plot` to see it as a heat map.
+
+pub mod axis;
+pub mod exec;
+pub mod plot;
+pub mod slurm;
+pub mod study;
+pub mod table;
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use clap::{Args, Subcommand};
+
+use study::Study;
+use table::{Table, TableWriter};
+
+/// `formica sweep` options and its two helpers.
+#[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct SweepCommand {
+    /// `merge` or `plot`; without one, run a sweep.
+    #[command(subcommand)]
+    pub helper: Option<SweepHelper>,
+    /// The sweep to run.
+    #[command(flatten)]
+    pub run: SweepArgs,
+}
+
+/// What else `formica sweep` does.
+#[derive(Debug, Subcommand)]
+pub enum SweepHelper {
+    /// Join the tables of a study's shards into one, saying which runs are missing.
+    Merge(MergeArgs),
+    /// Draw a heat map of a metric over two parameters.
+    Plot(plot::PlotArgs),
+}
+
+/// `formica sweep SCENARIO` options.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// Scenario file: .toml, .png or .bmp.
+    pub scenario: Option<PathBuf>,
+    /// A parameter and its values: KEY=A:B:COUNT (a range, both ends
+    /// included), KEY=A:B:COUNT:log, or KEY=a,b,c. KEY is a scenario key in
+    /// dotted form (potential.leader.xi, tracking.mode, leader.speed,
+    /// goal.center.0). The grid is the product of every --param; the first
+    /// varies slowest.
+    #[arg(long = "param", value_name = "KEY=SPEC")]
+    pub params: Vec<String>,
+    /// Seeds per point: the scenario's seed and the N−1 after it (the
+    /// fastest-varying axis). Or sweep `seed` with --param.
+    #[arg(long, value_name = "N")]
+    pub seeds: Option<u64>,
+    /// Steps each run takes (default: each point's `steps`).
+    #[arg(long)]
+    pub steps: Option<u64>,
+    /// Runs at once (default: every core).
+    #[arg(long, value_name = "J")]
+    pub jobs: Option<usize>,
+    /// The table (CSV) to write (default: standard output).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Only the K-th of N slices of the grid (runs K, K+N, K+2N, …; K from 0).
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// Keep the rows already in --out and run only the others.
+    #[arg(long, requires = "out")]
+    pub resume: bool,
+    /// Write a Slurm job array for this study into DIR (one shard a task,
+    /// then a merge) instead of running it.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["shard", "resume", "out"])]
+    pub slurm: Option<PathBuf>,
+    /// Tasks of the --slurm job array (default: 16, or fewer for a small study).
+    #[arg(long, value_name = "N", requires = "slurm")]
+    pub tasks: Option<u64>,
+}
+
+/// `formica sweep merge` options.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The shards' tables.
+    #[arg(required = true)]
+    pub tables: Vec<PathBuf>,
+    /// The joined table.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// What a command ended with: its message, and whether it is complete
+/// (a merge with runs missing, or an interrupted sweep, is not).
+#[derive(Debug, PartialEq, Eq)]
+pub struct Outcome {
+    /// For the terminal.
+    pub message: String,
+    /// The exit status: 0 done, 1 rows missing after a merge, 130 interrupted.
+    pub status: u8,
+}
+
+/// Runs `formica sweep …`.
+///
+/// # Errors
+/// A one-line message naming what is wrong.
+pub fn command(cmd: &SweepCommand) -> Result<Outcome, String> {
+    match &cmd.helper {
+        Some(SweepHelper::Merge(args)) => merge(args),
+        Some(SweepHelper::Plot(args)) => {
+            plot::plot(args).map(|message| Outcome { message, status: 0 })
+        }
+        None => sweep(&cmd.run),
+    }
+}
+
+/// `K/N` → (K, N), with 0 ≤ K < N.
+fn parse_shard(text: &str) -> Result<(u64, u64), String> {
+    let bad = || format!("--shard {text}: expected K/N with K from 0 to N−1, e.g. 0/4");
+    let (k, n) = text.split_once('/').ok_or_else(bad)?;
+    let k: u64 = k.trim().parse().map_err(|_| bad())?;
+    let n: u64 = n.trim().parse().map_err(|_| bad())?;
+    if n == 0 || k >= n {
+        return Err(bad());
+    }
+    Ok((k, n))
+}
+
+/// Runs a sweep, or writes its Slurm job array.
+///
+/// # Errors
+/// A one-line message naming what is wrong.
+pub fn sweep(args: &SweepArgs) -> Result<Outcome, String> {
+    let Some(scenario) = &args.scenario else {
+        return Err("name a SCENARIO to sweep (or `formica sweep merge|plot …`)".into());
+    };
+    let study = Study::new(scenario, &args.params, args.seeds, args.steps)?;
+    if let Some(dir) = &args.slurm {
+        return slurm::write(&study, args, dir).map(|message| Outcome { message, status: 0 });
+    }
+    let (k, n) = args.shard.as_deref().map_or(Ok((0, 1)), parse_shard)?;
+    let order: Vec<u64> = (k..study.runs())
+        .step_by(usize::try_from(n).unwrap_or(usize::MAX))
+        .collect();
+    let jobs = match args.jobs {
+        Some(0) => return Err("--jobs 0: at least one run at a time".into()),
+        Some(j) => j,
+        None => std::thread::available_parallelism().map_or(1, std::num::NonZero::get),
+    };
+    let kept = if args.resume {
+        resumed_rows(&study, args.out.as_deref(), &order)?
+    } else {
+        BTreeMap::new()
+    };
+    let todo: Vec<u64> = order
+        .iter()
+        .copied()
+        .filter(|r| !kept.contains_key(r))
+        .collect();
+    let stop = exec::stop_flag()?;
+    let started = std::time::Instant::now();
+    let header = study.header();
+    let (finished, written_to) = match &args.out {
+        None => {
+            let mut out = TableWriter::new(Box::new(std::io::stdout()), &header)?;
+            (
+                exec::execute(&study, &todo, &order, kept, jobs, &mut out, stop)?,
+                "standard output".to_owned(),
+            )
+        }
+        Some(path) => {
+            // A resumed table is rewritten whole beside the old one, then
+            // moved over it, so a failure on the way loses nothing.
+            let partial = path.with_extension("csv.partial");
+            let target = if args.resume { &partial } else { path };
+            let file = std::fs::File::create(target)
+                .map_err(|e| format!("{}: cannot write: {e}", target.display()))?;
+            let mut out = TableWriter::new(Box::new(std::io::BufWriter::new(file)), &header)?;
+            let finished = exec::execute(&study, &todo, &order, kept, jobs, &mut out, stop)?;
+            drop(out);
+            if args.resume {
+                std::fs::rename(&partial, path)
+                    .map_err(|e| format!("{}: cannot replace: {e}", path.display()))?;
+            }
+            (finished, path.display().to_string())
+        }
+    };
+    let secs = started.elapsed().as_secs_f64();
+    #[expect(
+        clippy::cast_precision_loss,
+        reason = "a count of runs, far below 2^52"
+    )]
+    let rate = finished.ran as f64 / secs.max(1e-9);
+    let shard = args
+        .shard
+        .as_ref()
+        .map_or_else(String::new, |s| format!(" (shard {s})"));
+    if finished.interrupted {
+        return Ok(Outcome {
+            message: format!(
+                "interrupted: {} of {} rows{shard} are in {written_to}; the same command with --resume runs the rest",
+                finished.written,
+                order.len()
+            ),
+            status: 130,
+        });
+    }
+    Ok(Outcome {
+        message: format!(
+            "{} runs{shard} in {secs:.1} s ({rate:.2} runs/s, {jobs} at a time), {} rows in {written_to}; study {}",
+            finished.ran,
+            finished.written,
+            study.id()
+        ),
+        status: 0,
+    })
+}
+
+/// The rows of `out` that `--resume` keeps: those of this study and shard.
+fn resumed_rows(
+    study: &Study,
+    out: Option<&Path>,
+    order: &[u64],
+) -> Result<BTreeMap<u64, Vec<String>>, String> {
+    let Some(path) = out else {
+        return Err("--resume needs --out".into());
+    };
+    if !path.exists() {
+        return Ok(BTreeMap::new());
+    }
+    let table = Table::read(path)?;
+    if table.header != study.header() {
+        return Err(format!(
+            "{}: its columns are not this study's: choose another --out, or run without --resume",
+            path.display()
+        ));
+    }
+    if let Some(other) = table.study.as_deref().filter(|s| *s != study.id()) {
+        return Err(format!(
+            "{}: holds rows of study {other}, not of this one ({}): choose another --out",
+            path.display(),
+            study.id()
+        ));
+    }
+    let mine: std::collections::BTreeSet<u64> = order.iter().copied().collect();
+    // A row of another shard is not this shard's to keep.
+    Ok(table
+        .rows
+        .into_iter()
+        .filter(|(run, _)| mine.contains(run))
+        .collect())
+}
+
+/// Joins shard tables.
+///
+/// # Errors
+/// A table that cannot be read, or tables of different studies.
+pub fn merge(args: &MergeArgs) -> Result<Outcome, String> {
+    let mut joined: Option<Table> = None;
+    for path in &args.tables {
+        let table = Table::read(path)?;
+        match &mut joined {
+            None => joined = Some(table),
+            Some(j) => {
+                if j.header != table.header {
+                    return Err(format!(
+                        "{}: its columns differ from {}'s: not the same study",
+                        path.display(),
+                        args.tables[0].display()
+                    ));
+                }
+                for row in table.rows.into_values() {
+                    j.insert(row)
+                        .map_err(|e| format!("{}: {e}", path.display()))?;
+                }
+            }
+        }
+    }
+    let Some(joined) = joined else {
+        return Err("name the tables to merge".into());
+    };
+    let file = std::fs::File::create(&args.out)
+        .map_err(|e| format!("{}: cannot write: {e}", args.out.display()))?;
+    let mut out = TableWriter::new(Box::new(std::io::BufWriter::new(file)), &joined.header)?;
+    for row in joined.rows.values() {
+        out.row(row)?;
+    }
+    let runs = joined.runs.unwrap_or(0);
+    let (missing, which) = table::missing_runs(runs, &joined.rows);
+    let study = joined.study.as_deref().unwrap_or("(no rows)");
+    if missing > 0 {
+        return Ok(Outcome {
+            message: format!(
+                "{} of {runs} runs of study {study} in {}; missing {missing}: {which}",
+                joined.rows.len(),
+                args.out.display()
+            ),
+            status: 1,
+        });
+    }
+    Ok(Outcome {
+        message: format!("all {runs} runs of study {study} in {}", args.out.display()),
+        status: 0,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shards_count_from_zero_below_n() {
+        assert_eq!(parse_shard("0/4"), Ok((0, 4)));
+        assert_eq!(parse_shard("3/4"), Ok((3, 4)));
+        for bad in ["4/4", "1/0", "x/2", "2", "-1/3"] {
+            assert!(
+                parse_shard(bad).is_err_and(|e| e.contains("K from 0 to N−1")),
+                "{bad}"
+            );
+        }
+    }
+}

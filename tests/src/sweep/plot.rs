@@ -1,0 +1,482 @@
+//! `formica sweep plot`: a heat map of one metric over two of a study's
+//! parameters (the mean over the other axes and the seeds), drawn with
+//! plotters — cells in viridis, the value written in each, a colour scale,
+//! and a point of one's own (the thesis' parameters) marked.
+
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+use plotters::coord::ranged1d::SegmentValue;
+use plotters::prelude::*;
+use plotters::style::colors::colormaps::ViridisRGB;
+
+use super::table::Table;
+use crate::settings;
+
+/// `formica sweep plot` options.
+#[derive(Debug, clap::Args)]
+pub struct PlotArgs {
+    /// A sweep's table (CSV).
+    pub table: PathBuf,
+    /// The parameter along the horizontal axis (a column of the table).
+    #[arg(long)]
+    pub x: String,
+    /// The parameter along the vertical axis.
+    #[arg(long)]
+    pub y: String,
+    /// The metric the colours show (e.g. reached_goal, robot_collisions).
+    #[arg(long)]
+    pub metric: String,
+    /// The PNG to write.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// A point to mark: `X,Y` values, or a scenario file whose own values of
+    /// the two keys are marked (the thesis' parameters, say).
+    #[arg(long, value_name = "X,Y|SCENARIO")]
+    pub mark: Option<String>,
+    /// The mark's label (default: the scenario's name, or "mark").
+    #[arg(long)]
+    pub mark_label: Option<String>,
+    /// The title (default: the metric over the two keys).
+    #[arg(long)]
+    pub title: Option<String>,
+}
+
+const WIDTH: u32 = 960;
+const HEIGHT: u32 = 680;
+/// Cells up to which each one shows its value in figures.
+const ANNOTATE_CELLS: usize = 400;
+
+/// The heat map's data: axes' labels in the study's order and each cell's
+/// mean (`None` where no run of the cell has the metric).
+#[derive(Clone, Debug, PartialEq)]
+pub struct HeatMap {
+    /// Values along x, in the order of the runs.
+    pub xs: Vec<String>,
+    /// Values along y.
+    pub ys: Vec<String>,
+    /// `cells[j][i]`: the mean at (xs[i], ys[j]).
+    pub cells: Vec<Vec<Option<f64>>>,
+    /// Runs averaged into the fullest cell.
+    pub per_cell: usize,
+}
+
+impl HeatMap {
+    /// Collects `metric` over `x` and `y` from `table`.
+    ///
+    /// # Errors
+    /// A column the table does not have, or a metric that is not a number.
+    pub fn from_table(table: &Table, x: &str, y: &str, metric: &str) -> Result<Self, String> {
+        let column = |name: &str| {
+            table.header.iter().position(|h| h == name).ok_or_else(|| {
+                format!(
+                    "the table has no column `{name}`; it has {}",
+                    table.header.join(", ")
+                )
+            })
+        };
+        let (cx, cy, cm) = (column(x)?, column(y)?, column(metric)?);
+        if cx == cy {
+            return Err("--x and --y name the same column".into());
+        }
+        let mut xs: Vec<String> = Vec::new();
+        let mut ys: Vec<String> = Vec::new();
+        let index = |list: &mut Vec<String>, v: &str| {
+            list.iter().position(|e| e == v).unwrap_or_else(|| {
+                list.push(v.to_owned());
+                list.len() - 1
+            })
+        };
+        let mut sums: Vec<(usize, usize, f64)> = Vec::new();
+        for row in table.rows.values() {
+            let (i, j) = (index(&mut xs, &row[cx]), index(&mut ys, &row[cy]));
+            if row[cm].is_empty() {
+                continue; // a point that did not run, or a metric it has not
+            }
+            let v: f64 = row[cm].parse().map_err(|_| {
+                format!("`{metric}` is not a number (run {}: `{}`)", row[0], row[cm])
+            })?;
+            sums.push((i, j, v));
+        }
+        if sums.is_empty() {
+            return Err(format!("no run of the table has a value of `{metric}`"));
+        }
+        let mut total = vec![vec![(0.0, 0usize); xs.len()]; ys.len()];
+        for (i, j, v) in sums {
+            total[j][i].0 += v;
+            total[j][i].1 += 1;
+        }
+        let per_cell = total.iter().flatten().map(|c| c.1).max().unwrap_or(0);
+        #[expect(
+            clippy::cast_precision_loss,
+            reason = "a count of runs, far below 2^52"
+        )]
+        let cells = total
+            .into_iter()
+            .map(|row| {
+                row.into_iter()
+                    .map(|(s, n)| (n > 0).then(|| s / n as f64))
+                    .collect()
+            })
+            .collect();
+        Ok(Self {
+            xs,
+            ys,
+            cells,
+            per_cell,
+        })
+    }
+
+    /// The smallest and largest cell.
+    fn range(&self) -> (f64, f64) {
+        let all = self.cells.iter().flatten().flatten().copied();
+        let (lo, hi) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+        if lo < hi {
+            (lo, hi)
+        } else {
+            (lo - 0.5, hi + 0.5)
+        }
+    }
+}
+
+/// Where along an axis of `labels` the value `v` lies, in cells (0.5 is the
+/// first cell's centre): exact for a label, linear between two numeric
+/// neighbours, `None` outside.
+fn position(labels: &[String], v: &str) -> Option<f64> {
+    if let Some(i) = labels.iter().position(|l| l == v) {
+        #[expect(clippy::cast_precision_loss, reason = "a cell index, far below 2^52")]
+        return Some(i as f64 + 0.5);
+    }
+    let v: f64 = v.parse().ok()?;
+    let nums: Vec<f64> = labels
+        .iter()
+        .map(|l| l.parse().ok())
+        .collect::<Option<_>>()?;
+    // A log range's values have one ratio: it is interpolated in the logarithm.
+    let geometric = nums.len() > 2
+        && nums.iter().all(|&n| n > 0.0)
+        && nums
+            .windows(3)
+            .all(|w| (w[1] / w[0] - w[2] / w[1]).abs() < 1e-6 * (w[1] / w[0]));
+    nums.windows(2).enumerate().find_map(|(i, w)| {
+        let (a, b) = (w[0], w[1]);
+        let between = (a <= v && v <= b) || (b <= v && v <= a);
+        let t = if geometric {
+            (v.ln() - a.ln()) / (b.ln() - a.ln())
+        } else {
+            (v - a) / (b - a)
+        };
+        #[expect(clippy::cast_precision_loss, reason = "a cell index, far below 2^52")]
+        let at = i as f64 + 0.5 + t;
+        between.then_some(at)
+    })
+}
+
+/// A number as a short label: 1000.0 reads 1000, 0.1 stays.
+fn short(text: &str) -> String {
+    text.strip_suffix(".0").unwrap_or(text).to_owned()
+}
+
+fn value_label(v: f64) -> String {
+    if (v == v.round() && v.abs() < 1e6) || v.abs() >= 100.0 {
+        format!("{v:.0}")
+    } else if v.abs() >= 1.0 {
+        format!("{v:.2}")
+    } else {
+        format!("{v:.3}")
+    }
+}
+
+/// Registers the font plotters draws text with (egui's Ubuntu Light, bundled).
+fn font() -> Result<(), String> {
+    static DONE: OnceLock<bool> = OnceLock::new();
+    let ok = DONE.get_or_init(|| {
+        plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            epaint_default_fonts::UBUNTU_LIGHT,
+        )
+        .is_ok()
+    });
+    if *ok {
+        Ok(())
+    } else {
+        Err("the bundled font did not load".into())
+    }
+}
+
+/// Where to mark, from `--mark`: two values, or a scenario's own two.
+fn mark_point(args: &PlotArgs) -> Result<Option<(String, String, String)>, String> {
+    let Some(mark) = &args.mark else {
+        return Ok(None);
+    };
+    if let Some((x, y)) = mark.split_once(',') {
+        if x.trim().parse::<f64>().is_ok() || !std::path::Path::new(mark).exists() {
+            let label = args.mark_label.clone().unwrap_or_else(|| "mark".into());
+            return Ok(Some((x.trim().to_owned(), y.trim().to_owned(), label)));
+        }
+    }
+    let scenario = formica_core::scenario::Scenario::load(std::path::Path::new(mark))
+        .map_err(|e| format!("--mark: {e}"))?;
+    let base = settings::parameters(&scenario.config)?;
+    let value = |key: &str| {
+        let k = settings::Key::resolve(&base, key).map_err(|e| format!("--mark: {e}"))?;
+        let mut at = &base;
+        for part in k.name().split('.') {
+            at = match at {
+                serde_json::Value::Array(a) => part.parse::<usize>().ok().and_then(|i| a.get(i)),
+                v => v.get(part),
+            }
+            .unwrap_or(&serde_json::Value::Null);
+        }
+        Ok::<String, String>(super::axis::cell(at))
+    };
+    let label = args
+        .mark_label
+        .clone()
+        .unwrap_or_else(|| scenario.config.name.clone());
+    Ok(Some((value(&args.x)?, value(&args.y)?, label)))
+}
+
+/// Draws the heat map.
+///
+/// # Errors
+/// A table or column that is not there, a mark that cannot be placed, or a
+/// PNG that cannot be written.
+pub fn plot(args: &PlotArgs) -> Result<String, String> {
+    let table = Table::read(&args.table)?;
+    let map = HeatMap::from_table(&table, &args.x, &args.y, &args.metric)?;
+    let mark = mark_point(args)?;
+    let marked = match &mark {
+        Some((x, y, label)) => {
+            let px = position(&map.xs, x);
+            let py = position(&map.ys, y);
+            match (px, py) {
+                (Some(px), Some(py)) => Some((px, py, label.clone())),
+                _ => {
+                    return Err(format!(
+                        "--mark: ({x}, {y}) lies outside the study's {} × {}",
+                        args.x, args.y
+                    ))
+                }
+            }
+        }
+        None => None,
+    };
+    font()?;
+    let rgb =
+        draw(&map, args, marked.as_ref()).map_err(|e| format!("drawing the heat map: {e}"))?;
+    let rgba: Vec<u8> = rgb
+        .chunks_exact(3)
+        .flat_map(|p| [p[0], p[1], p[2], 255])
+        .collect();
+    let png = formica_core::scenario::encode_png(WIDTH, HEIGHT, rgba)
+        .map_err(|e| format!("{}: {e}", args.out.display()))?;
+    std::fs::write(&args.out, png)
+        .map_err(|e| format!("{}: cannot write: {e}", args.out.display()))?;
+    Ok(format!(
+        "{} over {} × {} ({} × {} cells, up to {} runs each) → {}",
+        args.metric,
+        args.x,
+        args.y,
+        map.xs.len(),
+        map.ys.len(),
+        map.per_cell,
+        args.out.display()
+    ))
+}
+
+type DrawResult<T> = Result<T, Box<dyn std::error::Error>>;
+
+fn draw(map: &HeatMap, args: &PlotArgs, mark: Option<&(f64, f64, String)>) -> DrawResult<Vec<u8>> {
+    let mut buf = vec![255u8; (WIDTH * HEIGHT * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (WIDTH, HEIGHT)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let (left, right) = root.split_horizontally(WIDTH - 150);
+        let (lo, hi) = map.range();
+        let (nx, ny) = (map.xs.len(), map.ys.len());
+        let title = args.title.clone().unwrap_or_else(|| {
+            let mean = if map.per_cell > 1 {
+                format!(" (mean of {} runs)", map.per_cell)
+            } else {
+                String::new()
+            };
+            format!("{}{mean}", args.metric)
+        });
+        let mut chart = ChartBuilder::on(&left)
+            .caption(title, ("sans-serif", 24))
+            .margin(16)
+            .x_label_area_size(56)
+            .y_label_area_size(110)
+            .build_cartesian_2d((0..nx - 1).into_segmented(), (0..ny - 1).into_segmented())?;
+        let label = |labels: &[String], v: &SegmentValue<usize>| match v {
+            SegmentValue::CenterOf(i) => labels.get(*i).map_or_else(String::new, |l| short(l)),
+            _ => String::new(),
+        };
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc(args.x.as_str())
+            .y_desc(args.y.as_str())
+            .x_labels(nx)
+            .y_labels(ny)
+            .x_label_formatter(&|v| label(&map.xs, v))
+            .y_label_formatter(&|v| label(&map.ys, v))
+            .label_style(("sans-serif", 15))
+            .axis_desc_style(("sans-serif", 18))
+            .draw()?;
+        let annotate = nx * ny <= ANNOTATE_CELLS;
+        let text_size = if nx.max(ny) > 12 { 11 } else { 15 };
+        for (j, row) in map.cells.iter().enumerate() {
+            for (i, cell) in row.iter().enumerate() {
+                let corners = [
+                    (SegmentValue::Exact(i), SegmentValue::Exact(j)),
+                    (SegmentValue::Exact(i + 1), SegmentValue::Exact(j + 1)),
+                ];
+                let Some(v) = *cell else {
+                    chart.draw_series([Rectangle::new(
+                        corners.clone(),
+                        RGBColor(200, 200, 200).filled(),
+                    )])?;
+                    continue;
+                };
+                let colour = ViridisRGB.get_color_normalized(v, lo, hi);
+                chart.draw_series([Rectangle::new(corners.clone(), colour.filled())])?;
+                if annotate {
+                    let (x0, y0) = chart.backend_coord(&corners[0]);
+                    let (x1, y1) = chart.backend_coord(&corners[1]);
+                    let light = 0.299 * f64::from(colour.0)
+                        + 0.587 * f64::from(colour.1)
+                        + 0.114 * f64::from(colour.2)
+                        > 140.0;
+                    let ink = if light { BLACK } else { WHITE };
+                    let style = TextStyle::from(("sans-serif", text_size).into_font())
+                        .color(&ink)
+                        .pos(plotters::style::text_anchor::Pos::new(
+                            plotters::style::text_anchor::HPos::Center,
+                            plotters::style::text_anchor::VPos::Center,
+                        ));
+                    root.draw_text(&value_label(v), &style, ((x0 + x1) / 2, (y0 + y1) / 2))?;
+                }
+            }
+        }
+        if let Some((px, py, text)) = mark {
+            // Cell corners in pixels, interpolated to the mark's place.
+            let (x0, y0) = chart.backend_coord(&(SegmentValue::Exact(0), SegmentValue::Exact(0)));
+            let (x1, y1) = chart.backend_coord(&(SegmentValue::Exact(nx), SegmentValue::Exact(ny)));
+            #[expect(clippy::cast_precision_loss, reason = "cell counts, far below 2^52")]
+            let at = |a: i32, b: i32, t: f64, n: usize| {
+                f64::from(a) + (f64::from(b) - f64::from(a)) * t / n as f64
+            };
+            #[expect(
+                clippy::cast_possible_truncation,
+                reason = "a pixel inside the picture"
+            )]
+            let p = (
+                at(x0, x1, *px, nx).round() as i32,
+                at(y0, y1, *py, ny).round() as i32,
+            );
+            draw_mark(&root, p, text)?;
+        }
+        draw_scale(&right, lo, hi)?;
+        root.present()?;
+    }
+    Ok(buf)
+}
+
+type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
+
+/// A ring and a dot at pixel `p`, labelled.
+fn draw_mark(root: &Area, p: (i32, i32), text: &str) -> DrawResult<()> {
+    root.draw(&Circle::new(p, 11, ShapeStyle::from(&RED).stroke_width(3)))?;
+    root.draw(&Circle::new(p, 3, RED.filled()))?;
+    let style = TextStyle::from(("sans-serif", 16).into_font()).color(&RED);
+    root.draw_text(text, &style, (p.0 + 14, p.1 - 22))?;
+    Ok(())
+}
+
+/// The colour scale from `lo` to `hi`, labelled on its right.
+fn draw_scale(area: &Area, lo: f64, hi: f64) -> DrawResult<()> {
+    let mut scale = ChartBuilder::on(area)
+        .margin_top(60)
+        .margin_bottom(72)
+        .margin_right(70)
+        .y_label_area_size(0)
+        .right_y_label_area_size(60)
+        .build_cartesian_2d(0.0..1.0, lo..hi)?;
+    scale
+        .configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_labels(6)
+        .y_label_formatter(&|v| value_label(*v))
+        .label_style(("sans-serif", 14))
+        .draw()?;
+    let steps = 120;
+    scale.draw_series((0..steps).map(|k| {
+        let a = lo + (hi - lo) * f64::from(k) / f64::from(steps);
+        let b = lo + (hi - lo) * f64::from(k + 1) / f64::from(steps);
+        Rectangle::new(
+            [(0.0, a), (1.0, b)],
+            ViridisRGB.get_color_normalized(a, lo, hi).filled(),
+        )
+    }))?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn labels(v: &[&str]) -> Vec<String> {
+        v.iter().map(|&s| s.to_owned()).collect()
+    }
+
+    #[test]
+    fn marks_sit_on_their_cell_or_between_two() {
+        let lin = labels(&["1.0", "2.0", "3.0"]);
+        assert_eq!(position(&lin, "2.0"), Some(1.5));
+        assert_eq!(position(&lin, "2.5"), Some(2.0));
+        assert_eq!(position(&lin, "4"), None);
+        let log = labels(&["1.0", "10.0", "100.0"]);
+        assert!(position(&log, "31.622776601683793").is_some_and(|p| (p - 2.0).abs() < 1e-9));
+        let words = labels(&["v1", "v2"]);
+        assert_eq!(position(&words, "v2"), Some(1.5));
+        assert_eq!(position(&words, "v3"), None);
+    }
+
+    #[test]
+    fn cells_are_means_over_the_other_axes() {
+        let mut t = Table {
+            header: ["run", "runs", "study", "a", "b", "seed", "m"]
+                .map(String::from)
+                .to_vec(),
+            ..Table::default()
+        };
+        let rows = [
+            ["0", "6", "s", "1", "x", "1", "2"],
+            ["1", "6", "s", "1", "x", "2", "4"],
+            ["2", "6", "s", "1", "y", "1", ""],
+            ["3", "6", "s", "1", "y", "2", ""],
+            ["4", "6", "s", "2", "x", "1", "1"],
+            ["5", "6", "s", "2", "x", "2", "1"],
+        ];
+        for r in rows {
+            assert_eq!(t.insert(r.map(String::from).to_vec()), Ok(()));
+        }
+        let map = HeatMap::from_table(&t, "a", "b", "m");
+        let map = map.unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(map.xs, ["1", "2"]);
+        assert_eq!(map.ys, ["x", "y"]);
+        assert_eq!(
+            map.cells,
+            vec![vec![Some(3.0), Some(1.0)], vec![None, None]]
+        );
+        assert_eq!(map.per_cell, 2);
+        assert!(HeatMap::from_table(&t, "a", "c", "m").is_err_and(|e| e.contains("no column `c`")));
+        assert!(HeatMap::from_table(&t, "a", "b", "b").is_err_and(|e| e.contains("not a number")));
+    }
+}

@@ -1,0 +1,265 @@
+//! A sweep's table: one CSV row per run, `run`, `runs` and `study` first, the
+//! axes' values, the metrics of `formica run --json` in its order, and an
+//! `error` for a point that is not a valid scenario. Numbers are written in
+//! their shortest exact form, so a row holds the run's bits.
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::io::Write;
+use std::path::Path;
+
+use formica_core::sim::Simulation;
+use serde::de::{Deserialize, Deserializer, MapAccess, Visitor};
+use serde_json::Value;
+
+use crate::metrics::{Metrics, MetricsRecorder};
+
+/// A JSON object's members in the order they were written.
+struct Ordered(Vec<(String, Value)>);
+
+impl<'de> Deserialize<'de> for Ordered {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct Members;
+        impl<'de> Visitor<'de> for Members {
+            type Value = Ordered;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("an object")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Ordered, A::Error> {
+                let mut members = Vec::new();
+                while let Some(member) = map.next_entry::<String, Value>()? {
+                    members.push(member);
+                }
+                Ok(Ordered(members))
+            }
+        }
+        d.deserialize_map(Members)
+    }
+}
+
+/// The metrics' members in the order `formica run --json` writes them.
+fn members(m: &Metrics) -> Result<Vec<(String, Value)>, String> {
+    let text = serde_json::to_string(m).map_err(|e| format!("the metrics: {e}"))?;
+    serde_json::from_str::<Ordered>(&text)
+        .map(|o| o.0)
+        .map_err(|e| format!("the metrics: {e}"))
+}
+
+/// The metrics' names, as their columns are headed.
+#[must_use]
+pub fn metric_names(sim: &Simulation) -> Vec<String> {
+    let m = MetricsRecorder::new(sim).finish(sim, 0);
+    members(&m)
+        .map(|ms| ms.into_iter().map(|(k, _)| k).collect())
+        .unwrap_or_default()
+}
+
+/// The metrics as cells: numbers exact, words bare, an absent value empty.
+///
+/// # Errors
+/// Never for metrics a run produced (they are plain data).
+pub fn metric_cells(m: &Metrics) -> Result<Vec<String>, String> {
+    Ok(members(m)?
+        .into_iter()
+        .map(|(_, v)| match v {
+            Value::Null => String::new(),
+            v => super::axis::cell(&v),
+        })
+        .collect())
+}
+
+/// A table read back: its header and its rows by run.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Table {
+    /// Column names.
+    pub header: Vec<String>,
+    /// Rows by their `run`.
+    pub rows: BTreeMap<u64, Vec<String>>,
+    /// The study every row belongs to (`None` for a table with no rows).
+    pub study: Option<String>,
+    /// Runs in the whole study, as its rows say.
+    pub runs: Option<u64>,
+}
+
+impl Table {
+    /// Reads the table at `path`.
+    ///
+    /// # Errors
+    /// An unreadable file, a header that is not a sweep's, a row whose
+    /// `run`, `runs` or `study` does not fit, or one run twice with two
+    /// different rows.
+    pub fn read(path: &Path) -> Result<Self, String> {
+        let at = |e: String| format!("{}: {e}", path.display());
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(true)
+            .from_path(path)
+            .map_err(|e| at(format!("cannot read: {e}")))?;
+        let header: Vec<String> = reader
+            .headers()
+            .map_err(|e| at(e.to_string()))?
+            .iter()
+            .map(String::from)
+            .collect();
+        if header.get(..3) != Some(&["run".to_owned(), "runs".into(), "study".into()][..]) {
+            return Err(at(
+                "is not a formica sweep table (its columns do not start run,runs,study)".into(),
+            ));
+        }
+        let mut table = Self {
+            header,
+            ..Self::default()
+        };
+        for record in reader.records() {
+            let record = record.map_err(|e| at(e.to_string()))?;
+            let row: Vec<String> = record.iter().map(String::from).collect();
+            let line = record.position().map_or(0, csv::Position::line);
+            table
+                .insert(row)
+                .map_err(|e| at(format!("line {line}: {e}")))?;
+        }
+        Ok(table)
+    }
+
+    /// Adds a row, checking that it belongs to the table's study.
+    ///
+    /// # Errors
+    /// See [`Table::read`].
+    pub fn insert(&mut self, row: Vec<String>) -> Result<(), String> {
+        if row.len() != self.header.len() {
+            return Err(format!(
+                "{} cells where the header has {}",
+                row.len(),
+                self.header.len()
+            ));
+        }
+        let run: u64 = row[0]
+            .parse()
+            .map_err(|_| format!("run `{}` is not a number", row[0]))?;
+        let runs: u64 = row[1]
+            .parse()
+            .map_err(|_| format!("runs `{}` is not a number", row[1]))?;
+        if run >= runs {
+            return Err(format!("run {run} of a study of {runs} runs"));
+        }
+        match (&self.study, self.runs) {
+            (Some(study), Some(n)) if *study != row[2] || n != runs => {
+                return Err(format!(
+                    "a row of study {} ({runs} runs) among rows of study {study} ({n} runs)",
+                    row[2]
+                ))
+            }
+            _ => {
+                self.study = Some(row[2].clone());
+                self.runs = Some(runs);
+            }
+        }
+        if let Some(old) = self.rows.get(&run) {
+            if *old != row {
+                return Err(format!("run {run} appears twice with different values"));
+            }
+        }
+        self.rows.insert(run, row);
+        Ok(())
+    }
+}
+
+/// Writes a table row by row, each one flushed as it is written so that a
+/// stopped sweep keeps what it finished.
+pub struct TableWriter {
+    csv: csv::Writer<Box<dyn Write + Send>>,
+}
+
+impl TableWriter {
+    /// A table with `header` on `out`.
+    ///
+    /// # Errors
+    /// The header cannot be written.
+    pub fn new(out: Box<dyn Write + Send>, header: &[String]) -> Result<Self, String> {
+        let mut w = Self {
+            csv: csv::WriterBuilder::new().from_writer(out),
+        };
+        w.row(header)?;
+        Ok(w)
+    }
+
+    /// Writes one row and flushes it.
+    ///
+    /// # Errors
+    /// The output cannot be written.
+    pub fn row(&mut self, cells: &[String]) -> Result<(), String> {
+        self.csv
+            .write_record(cells)
+            .and_then(|()| self.csv.flush().map_err(csv::Error::from))
+            .map_err(|e| format!("cannot write the table: {e}"))
+    }
+}
+
+/// Runs `0..runs` not in `have`, as ranges `a-b` for the message of a merge.
+#[must_use]
+pub fn missing_runs(runs: u64, have: &BTreeMap<u64, Vec<String>>) -> (u64, String) {
+    let mut spans: Vec<(u64, u64)> = Vec::new();
+    let mut count = 0;
+    for r in (0..runs).filter(|r| !have.contains_key(r)) {
+        count += 1;
+        match spans.last_mut() {
+            Some((_, end)) if *end + 1 == r => *end = r,
+            _ => spans.push((r, r)),
+        }
+    }
+    let text = spans
+        .iter()
+        .map(|&(a, b)| {
+            if a == b {
+                a.to_string()
+            } else {
+                format!("{a}-{b}")
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(", ");
+    (count, text)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn table() -> Table {
+        Table {
+            header: ["run", "runs", "study", "x"].map(String::from).to_vec(),
+            ..Table::default()
+        }
+    }
+    fn row(cells: &[&str]) -> Vec<String> {
+        cells.iter().map(|&c| c.to_owned()).collect()
+    }
+
+    #[test]
+    fn rows_must_belong_to_one_study() {
+        let mut t = table();
+        assert_eq!(t.insert(row(&["0", "4", "aa", "1"])), Ok(()));
+        assert_eq!(
+            t.insert(row(&["0", "4", "aa", "1"])),
+            Ok(()),
+            "the same row twice is one row"
+        );
+        let e = |t: &mut Table, r: &[&str]| t.insert(row(r)).err().unwrap_or_default();
+        assert!(e(&mut t, &["0", "4", "aa", "2"]).contains("twice with different"));
+        assert!(e(&mut t, &["1", "4", "bb", "1"]).contains("study bb"));
+        assert!(e(&mut t, &["1", "5", "aa", "1"]).contains("5 runs"));
+        assert!(e(&mut t, &["4", "4", "aa", "1"]).contains("run 4 of a study of 4"));
+        assert!(e(&mut t, &["x", "4", "aa", "1"]).contains("not a number"));
+        assert!(e(&mut t, &["1", "4", "aa"]).contains("3 cells"));
+        assert_eq!(t.rows.len(), 1);
+    }
+
+    #[test]
+    fn missing_runs_are_spans() {
+        let mut have = BTreeMap::new();
+        for r in [0, 3, 4, 8] {
+            have.insert(r, Vec::new());
+        }
+        assert_eq!(missing_runs(10, &have), (6, "1-2, 5-7, 9".to_owned()));
+        assert_eq!(missing_runs(1, &have), (0, String::new()));
+    }
+}
