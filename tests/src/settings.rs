@@ -238,16 +238,30 @@ pub fn parameters(config: &Config) -> Result<Value, String> {
 /// # Errors
 /// The first key whose value does not fit, named.
 pub fn configure(base: &Value, settings: &[(&Key, &Value)]) -> Result<Config, String> {
+    let config = read_settings(base, settings)?;
+    config.validate().map_err(|e| e.to_string())?;
+    Ok(config)
+}
+
+/// `Ok` when `value` is of the type `key` takes (a word the key knows, a
+/// number where a number goes), whatever the other parameters; the domain
+/// may still depend on them (d1 above d0), so it is not checked here.
+///
+/// # Errors
+/// A value the key cannot hold.
+pub fn check_type(base: &Value, key: &Key, value: &Value) -> Result<(), String> {
+    read_settings(base, &[(key, value)]).map(|_| ())
+}
+
+fn read_settings(base: &Value, settings: &[(&Key, &Value)]) -> Result<Config, String> {
     let mut params = base.clone();
     for (key, value) in settings {
         key.set(&mut params, (*value).clone());
     }
-    let config: Config = serde_path_to_error::deserialize(params).map_err(|e| {
+    serde_path_to_error::deserialize(params).map_err(|e| {
         let path = e.path().to_string();
         format!("key `{path}`: {}", e.into_inner())
-    })?;
-    config.validate().map_err(|e| e.to_string())?;
-    Ok(config)
+    })
 }
 
 /// Parses `KEY=VALUE` into its key and the text after `=`.

@@ -32,6 +32,9 @@ impl Axis {
             spec.split(',').map(|v| key.parse(v)).collect()
         }
         .map_err(quote)?;
+        for v in &values {
+            crate::settings::check_type(base, &key, v).map_err(quote)?;
+        }
         for (i, v) in values.iter().enumerate() {
             if values[..i].contains(v) {
                 return Err(quote(format!(
@@ -206,6 +209,7 @@ mod tests {
         assert!(e("potential.leader.xi=1:inf:3").contains("not a finite number"));
         assert!(e("potential.leader.xi=1,x").contains("takes a finite number, not `x`"));
         assert!(e("tracking.mode=1:2:3").contains("list its values"));
+        assert!(e("tracking.mode=v1,v7").contains("unknown variant `v7`"));
         assert!(e("potential.leader.xi=1,1").contains("gives 1.0 twice"));
         assert!(e("steps=1:3:5").contains("twice"));
     }

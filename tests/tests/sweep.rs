@@ -1,0 +1,540 @@
+//! `formica sweep` as a user runs it: real tables on disk, compared with
+//! `formica run` of the same settings, across `--jobs`, shards, merges,
+//! `--resume`, Ctrl-C, the Slurm scripts run by hand, and the heat map.
+#![expect(
+    clippy::expect_used,
+    reason = "tests: a failed expectation is a failed test"
+)]
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use common::world_path;
+
+fn formica(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_formica"))
+        .args(args)
+        .output()
+        .expect("formica runs")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("sweep");
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    let path = dir.join(name);
+    let _ = std::fs::remove_file(&path);
+    path
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+fn ok(out: &Output) -> String {
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(out));
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).expect("the table")
+}
+
+/// Rows of a table (header first), split into cells.
+fn rows(text: &str) -> Vec<Vec<String>> {
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_reader(text.as_bytes());
+    reader
+        .records()
+        .map(|r| r.expect("a row").iter().map(String::from).collect())
+        .collect()
+}
+
+/// A small study of Test 5 (22 robots with random forces): 2 × 2 points ×
+/// 2 seeds, 300 steps a run.
+fn test5(extra: &[&str]) -> Vec<String> {
+    let mut args: Vec<String> = [
+        "sweep",
+        world_path("test5.toml").to_str().expect("utf-8 path"),
+        "--param",
+        "potential.leader.xi=2:5:2",
+        "--param",
+        "noise.force.1=1,3",
+        "--seeds",
+        "2",
+        "--steps",
+        "300",
+    ]
+    .map(String::from)
+    .to_vec();
+    args.extend(extra.iter().map(|&s| s.to_owned()));
+    args
+}
+
+fn sweep(args: &[String]) -> Output {
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    formica(&args)
+}
+
+#[test]
+fn every_row_is_the_single_run_with_the_same_settings() {
+    let table = ok(&sweep(&test5(&["--jobs", "2"])));
+    let rows = rows(&table);
+    let header = &rows[0];
+    assert_eq!(rows.len(), 9, "8 runs: {table}");
+    assert_eq!(
+        &header[..6],
+        [
+            "run",
+            "runs",
+            "study",
+            "potential.leader.xi",
+            "noise.force.1",
+            "seed"
+        ]
+    );
+    assert_eq!(header.last().map(String::as_str), Some("error"));
+    let col = |name: &str| header.iter().position(|h| h == name).expect(name);
+    // The seeds vary fastest, the first --param slowest.
+    let seeds: Vec<&str> = rows[1..].iter().map(|r| r[col("seed")].as_str()).collect();
+    assert_eq!(seeds, ["5", "6", "5", "6", "5", "6", "5", "6"]);
+    let xis: Vec<&str> = rows[1..].iter().map(|r| r[3].as_str()).collect();
+    assert_eq!(
+        xis,
+        ["2.0", "2.0", "2.0", "2.0", "5.0", "5.0", "5.0", "5.0"]
+    );
+    let hashes: std::collections::BTreeSet<&str> = rows[1..]
+        .iter()
+        .map(|r| r[col("trajectory_hash")].as_str())
+        .collect();
+    assert_eq!(hashes.len(), 8, "every run differs (the seeds too)");
+    for row in [&rows[1], &rows[4], &rows[8]] {
+        let json = scratch(&format!("run-{}.json", row[0]));
+        let out = formica(&[
+            "run",
+            world_path("test5.toml").to_str().expect("utf-8 path"),
+            "--set",
+            &format!("potential.leader.xi={}", row[3]),
+            "--set",
+            &format!("noise.force.1={}", row[4]),
+            "--seed",
+            &row[5],
+            "--steps",
+            "300",
+            "--json",
+            json.to_str().expect("utf-8 path"),
+        ]);
+        ok(&out);
+        let metrics: serde_json::Value = serde_json::from_str(&read(&json)).expect("metrics JSON");
+        let object = metrics.as_object().expect("an object");
+        assert_eq!(
+            header[6..header.len() - 1].len(),
+            object.len(),
+            "every metric is a column"
+        );
+        for (name, value) in object {
+            let cell = &row[col(name)];
+            match value {
+                serde_json::Value::Null => assert_eq!(cell, "", "{name}"),
+                serde_json::Value::String(s) => assert_eq!(cell, s, "{name}"),
+                v => {
+                    let want = v.as_f64().expect("a number");
+                    let got: f64 = cell.parse().expect("a number cell");
+                    assert_eq!(got.to_bits(), want.to_bits(), "{name} of run {}", row[0]);
+                }
+            }
+        }
+        assert_eq!(row[col("error")], "");
+    }
+}
+
+#[test]
+fn the_table_is_the_same_bits_whatever_jobs() {
+    let one = ok(&sweep(&test5(&["--jobs", "1"])));
+    let three = ok(&sweep(&test5(&["--jobs", "3"])));
+    assert_eq!(one, three);
+    let runs: Vec<String> = rows(&one)[1..].iter().map(|r| r[0].clone()).collect();
+    assert_eq!(runs, ["0", "1", "2", "3", "4", "5", "6", "7"]);
+}
+
+#[test]
+fn shards_merge_into_the_whole_and_a_missing_one_is_named() {
+    let whole = ok(&sweep(&test5(&[])));
+    let mut shards = Vec::new();
+    for k in 0..3 {
+        let path = scratch(&format!("shard-{k}.csv"));
+        let out = sweep(&test5(&[
+            "--shard",
+            &format!("{k}/3"),
+            "--out",
+            path.to_str().expect("utf-8"),
+        ]));
+        ok(&out);
+        let runs: Vec<u64> = rows(&read(&path))[1..]
+            .iter()
+            .map(|r| r[0].parse().expect("run"))
+            .collect();
+        assert!(
+            runs.iter().all(|r| r % 3 == k),
+            "shard {k} holds runs {runs:?}"
+        );
+        shards.push(path);
+    }
+    let merged = scratch("merged.csv");
+    let mut args = vec!["sweep", "merge", "--out", merged.to_str().expect("utf-8")];
+    args.extend(shards.iter().rev().map(|p| p.to_str().expect("utf-8")));
+    let out = formica(&args);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(stderr(&out).contains("all 8 runs"), "{}", stderr(&out));
+    assert_eq!(
+        read(&merged),
+        whole,
+        "the merge is the local run, row for row"
+    );
+
+    let partial = scratch("partial.csv");
+    let out = formica(&[
+        "sweep",
+        "merge",
+        "--out",
+        partial.to_str().expect("utf-8"),
+        shards[0].to_str().expect("utf-8"),
+        shards[2].to_str().expect("utf-8"),
+    ]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("missing 3: 1, 4, 7"),
+        "{}",
+        stderr(&out)
+    );
+    assert_eq!(
+        rows(&read(&partial)).len(),
+        6,
+        "the rows there are are kept"
+    );
+
+    // A shard of another study is refused.
+    let other = scratch("other.csv");
+    ok(&formica(&[
+        "sweep",
+        world_path("test5.toml").to_str().expect("utf-8"),
+        "--param",
+        "potential.leader.xi=2:5:2",
+        "--steps",
+        "10",
+        "--out",
+        other.to_str().expect("utf-8"),
+    ]));
+    let out = formica(&[
+        "sweep",
+        "merge",
+        "--out",
+        scratch("mixed.csv").to_str().expect("utf-8"),
+        shards[0].to_str().expect("utf-8"),
+        other.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("not the same study"),
+        "{}",
+        stderr(&out)
+    );
+}
+
+#[test]
+fn resume_runs_only_the_rows_missing() {
+    let whole = ok(&sweep(&test5(&[])));
+    let path = scratch("resume.csv");
+    // Keep the header and runs 0, 1 and 5, as a stopped sweep would have left them.
+    let kept: Vec<&str> = whole
+        .lines()
+        .enumerate()
+        .filter(|(i, _)| [0, 1, 2, 6].contains(i))
+        .map(|(_, l)| l)
+        .collect();
+    std::fs::write(&path, kept.join("\n") + "\n").expect("write");
+    let out = sweep(&test5(&[
+        "--out",
+        path.to_str().expect("utf-8"),
+        "--resume",
+    ]));
+    ok(&out);
+    assert!(stderr(&out).starts_with("5 runs"), "{}", stderr(&out));
+    assert_eq!(read(&path), whole);
+    let out = sweep(&test5(&[
+        "--out",
+        path.to_str().expect("utf-8"),
+        "--resume",
+    ]));
+    assert!(
+        stderr(&out).starts_with("0 runs"),
+        "nothing left: {}",
+        stderr(&out)
+    );
+
+    // A table of another study is not resumed into.
+    let out = formica(&[
+        "sweep",
+        world_path("test5.toml").to_str().expect("utf-8"),
+        "--param",
+        "potential.leader.xi=2:5:2",
+        "--param",
+        "noise.force.1=1,3",
+        "--seeds",
+        "2",
+        "--steps",
+        "301",
+        "--out",
+        path.to_str().expect("utf-8"),
+        "--resume",
+    ]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("holds rows of study"),
+        "{}",
+        stderr(&out)
+    );
+    assert_eq!(read(&path), whole, "and it is left as it was");
+}
+
+#[test]
+fn ctrl_c_stops_cleanly_keeping_the_finished_rows() {
+    let args = |extra: &[&str]| {
+        let mut a: Vec<String> = [
+            "sweep",
+            world_path("test5.toml").to_str().expect("utf-8"),
+            "--param",
+            "potential.leader.xi=1:5:4",
+            "--steps",
+            "100000",
+        ]
+        .map(String::from)
+        .to_vec();
+        a.extend(extra.iter().map(|&s| s.to_owned()));
+        a
+    };
+    let path = scratch("interrupted.csv");
+    let out_arg = ["--out", path.to_str().expect("utf-8")];
+    let mut child = Command::new(env!("CARGO_BIN_EXE_formica"))
+        .args(args(&[out_arg[0], out_arg[1], "--jobs", "1"]))
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("formica starts");
+    // Wait for the first finished row, then press Ctrl-C.
+    let started = std::time::Instant::now();
+    while std::fs::read_to_string(&path).map_or(0, |t| t.lines().count()) < 2 {
+        assert!(
+            started.elapsed().as_secs() < 120,
+            "no row within two minutes"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(killed.success());
+    let out = child.wait_with_output().expect("formica ends");
+    assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
+    assert!(stderr(&out).contains("interrupted"), "{}", stderr(&out));
+    let partial = read(&path);
+    let kept = rows(&partial).len() - 1;
+    assert!((1..4).contains(&kept), "{kept} rows kept");
+    let resumed = ok(&sweep(&args(&[out_arg[0], out_arg[1], "--resume"])));
+    assert_eq!(resumed, "");
+    let whole = ok(&sweep(&args(&["--jobs", "2"])));
+    assert_eq!(
+        read(&path),
+        whole,
+        "the kept rows and the resumed ones are the whole study"
+    );
+    assert!(
+        whole.starts_with(&partial),
+        "the kept rows were the first, whole"
+    );
+}
+
+#[test]
+fn a_point_that_is_not_a_scenario_is_a_row_with_its_error() {
+    let out = formica(&[
+        "sweep",
+        world_path("test1.toml").to_str().expect("utf-8"),
+        "--param",
+        "potential.vehicle.d1=4,6",
+        "--steps",
+        "50",
+    ]);
+    let table = ok(&out);
+    let rows = rows(&table);
+    let error = rows[1].last().expect("error cell");
+    assert!(
+        error.contains("potential.vehicle.d1") && error.contains("above d0"),
+        "{error}"
+    );
+    assert_eq!(rows[1][7], "", "no metrics for it");
+    assert_eq!(rows[2].last().map(String::as_str), Some(""), "d1 = 6 runs");
+}
+
+#[test]
+fn bad_sweeps_are_refused_naming_what_is_wrong() {
+    let t = world_path("test5.toml");
+    let t = t.to_str().expect("utf-8");
+    for (args, says) in [
+        (
+            vec!["--param", "potential.leader.xii=1,2"],
+            "unknown key `potential.leader.xii`",
+        ),
+        (vec!["--param", "potential.leader.xi=1:2"], "A:B:COUNT"),
+        (vec!["--param", "tracking.mode=v1,v7"], "tracking.mode"),
+        (
+            vec!["--param", "seed=1,2", "--seeds", "3"],
+            "give one of them",
+        ),
+        (
+            vec!["--param", "dt=0.01,0.02", "--param", "dt=0.03"],
+            "swept twice",
+        ),
+        (vec!["--shard", "3/3"], "K from 0 to N−1"),
+        (vec!["--jobs", "0"], "--jobs 0"),
+        (vec!["--seeds", "2000000"], "MAX_SWEEP_RUNS"),
+        (
+            vec![
+                "--param",
+                "dt=0.001:0.01:1000",
+                "--param",
+                "robot.kappa=0:4:1001",
+            ],
+            "MAX_SWEEP_RUNS",
+        ),
+        (vec!["--steps", "2000000"], "MAX_STEPS"),
+    ] {
+        let mut all = vec!["sweep", t];
+        all.extend(args.iter());
+        let out = formica(&all);
+        let e = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {e}");
+        assert!(
+            e.starts_with("error: ") && e.contains(says),
+            "{args:?}: {e}"
+        );
+        assert_eq!(e.lines().count(), 1, "{e}");
+        assert!(out.stdout.is_empty(), "{args:?}: no table");
+    }
+    // A bad key through `formica run --set` reads the same.
+    let out = formica(&["run", t, "--set", "potential.leader.xii=1"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        stderr(&out).contains("--set potential.leader.xii=1: unknown key"),
+        "{}",
+        stderr(&out)
+    );
+}
+
+#[test]
+fn the_slurm_scripts_run_by_hand_give_the_local_table() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("sweep/slurm");
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = sweep(&test5(&[
+        "--slurm",
+        dir.to_str().expect("utf-8"),
+        "--tasks",
+        "3",
+    ]));
+    ok(&out);
+    let array = read(&dir.join("sweep.sbatch"));
+    assert!(array.contains("#SBATCH --array=0-2"), "{array}");
+    assert!(
+        array.contains("SLURM_ARRAY_TASK_ID") && array.contains("/3\""),
+        "{array}"
+    );
+    // What Slurm would do: each task with its index, then the merge.
+    for k in 0..3 {
+        let status = Command::new("bash")
+            .arg(dir.join("sweep.sbatch"))
+            .env("SLURM_ARRAY_TASK_ID", k.to_string())
+            .env("SLURM_CPUS_PER_TASK", "1")
+            .status()
+            .expect("bash runs the task");
+        assert!(status.success(), "task {k}");
+    }
+    let status = Command::new("bash")
+        .arg(dir.join("merge.sbatch"))
+        .status()
+        .expect("bash runs the merge");
+    assert!(status.success());
+    assert_eq!(read(&dir.join("sweep.csv")), ok(&sweep(&test5(&[]))));
+    // Outside an array, the task says what it needs.
+    let out = Command::new("bash")
+        .arg(dir.join("sweep.sbatch"))
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .output()
+        .expect("bash runs");
+    assert!(!out.status.success());
+    assert!(stderr(&out).contains("Slurm job array"), "{}", stderr(&out));
+}
+
+#[test]
+fn plot_draws_the_heat_map_with_its_scale_and_mark() {
+    let table = scratch("plot.csv");
+    ok(&sweep(&test5(&["--out", table.to_str().expect("utf-8")])));
+    let png = scratch("plot.png");
+    let out = formica(&[
+        "sweep",
+        "plot",
+        table.to_str().expect("utf-8"),
+        "--x",
+        "potential.leader.xi",
+        "--y",
+        "noise.force.1",
+        "--metric",
+        "final_energy",
+        "--mark",
+        "3.5,3",
+        "--mark-label",
+        "here",
+        "--out",
+        png.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("2 × 2 cells, up to 2 runs each"),
+        "{}",
+        stderr(&out)
+    );
+    let img = image::open(&png).expect("a PNG").to_rgb8();
+    let count = |rgb: [u8; 3]| {
+        img.pixels()
+            .filter(|p| p.0.iter().zip(rgb).all(|(a, b)| a.abs_diff(b) < 12))
+            .count()
+    };
+    // Viridis' two ends fill the lowest and the highest cell; the mark is red.
+    assert!(count([68, 1, 84]) > 10_000, "the lowest cell");
+    assert!(count([253, 231, 37]) > 10_000, "the highest cell");
+    assert!(count([255, 0, 0]) > 50, "the mark");
+    for (args, says) in [
+        (vec!["--metric", "nope"], "no column `nope`"),
+        (vec!["--metric", "scenario"], "not a number"),
+        (
+            vec!["--metric", "final_energy", "--mark", "9,9"],
+            "outside the study",
+        ),
+    ] {
+        let mut all = vec![
+            "sweep",
+            "plot",
+            table.to_str().expect("utf-8"),
+            "--x",
+            "potential.leader.xi",
+            "--y",
+            "noise.force.1",
+            "--out",
+            png.to_str().expect("utf-8"),
+        ];
+        all.extend(args.iter());
+        let out = formica(&all);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(stderr(&out).contains(says), "{args:?}: {}", stderr(&out));
+    }
+}
