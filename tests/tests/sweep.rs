@@ -317,7 +317,7 @@ fn ctrl_c_stops_cleanly_keeping_the_finished_rows() {
     };
     let path = scratch("interrupted.csv");
     let out_arg = ["--out", path.to_str().expect("utf-8")];
-    let mut child = Command::new(env!("CARGO_BIN_EXE_formica"))
+    let child = Command::new(env!("CARGO_BIN_EXE_formica"))
         .args(args(&[out_arg[0], out_arg[1], "--jobs", "1"]))
         .stderr(std::process::Stdio::piped())
         .spawn()
