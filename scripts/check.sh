@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # The project's one test command, the same on a laptop and in CI: formatting,
 # lints, docs, the no_std build of the core, every Rust test, the wasm tests in
-# headless Chromium, and the page's end-to-end tests.
+# headless Chromium, a sweep on a real one-node Slurm, and the page's
+# end-to-end tests.
 # Needs rustup, cargo and Node.js with npm; installs the targets, wasm-pack,
-# Chromium and ChromeDriver, the nightly toolchain and cargo-fuzz (to build the
-# fuzz targets) and the test's npm package when missing.
+# Chromium and ChromeDriver, Slurm and munge (as root), the nightly toolchain
+# and cargo-fuzz (to build the fuzz targets) and the test's npm package when
+# missing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . scripts/setup.sh
@@ -37,6 +39,9 @@ scripts/check-kernel-asm.sh "$target_dir/release/formica"
 "$target_dir/release/formica" bench --robots 20000 --steps 2 --warmup 1 --d1 5
 "$target_dir/release/formica" bench --robots 2000 --steps 2 --warmup 1 --d1 10000 --sensors off
 "$target_dir/release/formica" bench --robots 1000 --steps 1 --warmup 0 --d1 10000 --sensors off --baseline
+
+echo "== formica sweep on a real one-node Slurm (scripts/slurm-local.sh; needs root)"
+FORMICA="$target_dir/release/formica" scripts/slurm-test.sh
 
 echo "== fuzz targets build (their long runs are manual: TESTING.md, \"Fuzzing\")"
 rustup toolchain install nightly --profile minimal
