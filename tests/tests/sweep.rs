@@ -357,6 +357,49 @@ fn ctrl_c_stops_cleanly_keeping_the_finished_rows() {
 }
 
 #[test]
+fn sigterm_stops_like_ctrl_c() {
+    let path = scratch("terminated.csv");
+    let child = Command::new(env!("CARGO_BIN_EXE_formica"))
+        .args([
+            "sweep",
+            world_path("test5.toml").to_str().expect("utf-8"),
+            "--param",
+            "potential.leader.xi=1:5:2",
+            "--steps",
+            "1000000",
+            "--jobs",
+            "1",
+            "--out",
+            path.to_str().expect("utf-8"),
+        ])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("formica starts");
+    // The header is written once the handler is in place.
+    let started = std::time::Instant::now();
+    while std::fs::read_to_string(&path).map_or(0, |t| t.lines().count()) < 1 {
+        assert!(
+            started.elapsed().as_secs() < 60,
+            "no header within a minute"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let killed = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(killed.success());
+    let out = child.wait_with_output().expect("formica ends");
+    assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("interrupted: 0 of 2 rows"),
+        "{}",
+        stderr(&out)
+    );
+    assert_eq!(rows(&read(&path)).len(), 1, "the header, whole");
+}
+
+#[test]
 fn a_point_that_is_not_a_scenario_is_a_row_with_its_error() {
     let out = formica(&[
         "sweep",

@@ -389,12 +389,17 @@ fn draw(map: &HeatMap, args: &PlotArgs, mark: Option<&(f64, f64, String)>) -> Dr
 
 type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
 
-/// A ring and a dot at pixel `p`, labelled.
+/// A red ring with a white halo at pixel `p` (round the cell's value, which
+/// stays readable), labelled.
 fn draw_mark(root: &Area, p: (i32, i32), text: &str) -> DrawResult<()> {
-    root.draw(&Circle::new(p, 11, ShapeStyle::from(&RED).stroke_width(3)))?;
-    root.draw(&Circle::new(p, 3, RED.filled()))?;
-    let style = TextStyle::from(("sans-serif", 16).into_font()).color(&RED);
-    root.draw_text(text, &style, (p.0 + 14, p.1 - 22))?;
+    root.draw(&Circle::new(
+        p,
+        17,
+        ShapeStyle::from(&WHITE).stroke_width(6),
+    ))?;
+    root.draw(&Circle::new(p, 17, ShapeStyle::from(&RED).stroke_width(3)))?;
+    let style = TextStyle::from(("sans-serif", 17).into_font()).color(&RED);
+    root.draw_text(text, &style, (p.0 + 20, p.1 - 30))?;
     Ok(())
 }
 
