@@ -10,19 +10,10 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use common::world_path;
-
-fn formica(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_formica"))
-        .args(args)
-        .output()
-        .expect("formica runs")
-}
+use common::{formica, world_path};
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli");
-    std::fs::create_dir_all(&dir).expect("scratch dir");
-    dir.join(name)
+    common::scratch_in("cli", name)
 }
 
 fn assert_bad_input(out: &Output, names: &str, says: &str) {

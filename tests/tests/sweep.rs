@@ -11,21 +11,37 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use common::world_path;
+use common::{formica, world_path};
 
-fn formica(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_formica"))
-        .args(args)
-        .output()
-        .expect("formica runs")
-}
-
+/// A fresh path in the sweep tests' scratch folder (an older file removed).
 fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("sweep");
-    std::fs::create_dir_all(&dir).expect("scratch dir");
-    let path = dir.join(name);
+    let path = common::scratch_in("sweep", name);
     let _ = std::fs::remove_file(&path);
     path
+}
+
+/// Starts `formica args` writing its table to `table`, waits until the table
+/// has `lines` lines, sends `signal` and returns what the process said.
+fn signalled(args: &[String], table: &Path, lines: usize, signal: &str) -> Output {
+    let child = Command::new(env!("CARGO_BIN_EXE_formica"))
+        .args(args)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("formica starts");
+    let started = std::time::Instant::now();
+    while std::fs::read_to_string(table).map_or(0, |t| t.lines().count()) < lines {
+        assert!(
+            started.elapsed().as_secs() < 120,
+            "{lines} lines within two minutes"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    let killed = Command::new("kill")
+        .args([signal, &child.id().to_string()])
+        .status()
+        .expect("kill runs");
+    assert!(killed.success());
+    child.wait_with_output().expect("formica ends")
 }
 
 fn stderr(out: &Output) -> String {
@@ -35,6 +51,12 @@ fn stderr(out: &Output) -> String {
 fn ok(out: &Output) -> String {
     assert_eq!(out.status.code(), Some(0), "{}", stderr(out));
     String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// Exit status 2 and `says` in what it printed.
+fn assert_refused(out: &Output, says: &str) {
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(out));
+    assert!(stderr(out).contains(says), "{}", stderr(out));
 }
 
 fn read(path: &Path) -> String {
@@ -55,6 +77,11 @@ fn rows(text: &str) -> Vec<Vec<String>> {
 /// A small study of Test 5 (22 robots with random forces): 2 × 2 points ×
 /// 2 seeds, 300 steps a run.
 fn test5(extra: &[&str]) -> Vec<String> {
+    test5_steps("300", extra)
+}
+
+/// [`test5`] with `steps` steps a run (another study).
+fn test5_steps(steps: &str, extra: &[&str]) -> Vec<String> {
     let mut args: Vec<String> = [
         "sweep",
         world_path("test5.toml").to_str().expect("utf-8 path"),
@@ -65,7 +92,7 @@ fn test5(extra: &[&str]) -> Vec<String> {
         "--seeds",
         "2",
         "--steps",
-        "300",
+        steps,
     ]
     .map(String::from)
     .to_vec();
@@ -235,12 +262,7 @@ fn shards_merge_into_the_whole_and_a_missing_one_is_named() {
         shards[0].to_str().expect("utf-8"),
         other.to_str().expect("utf-8"),
     ]);
-    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
-    assert!(
-        stderr(&out).contains("not the same study"),
-        "{}",
-        stderr(&out)
-    );
+    assert_refused(&out, "not the same study");
 }
 
 #[test]
@@ -275,27 +297,11 @@ fn resume_runs_only_the_rows_missing() {
     );
 
     // A table of another study is not resumed into.
-    let out = formica(&[
-        "sweep",
-        world_path("test5.toml").to_str().expect("utf-8"),
-        "--param",
-        "potential.leader.xi=2:5:2",
-        "--param",
-        "noise.force.1=1,3",
-        "--seeds",
-        "2",
-        "--steps",
+    let out = sweep(&test5_steps(
         "301",
-        "--out",
-        path.to_str().expect("utf-8"),
-        "--resume",
-    ]);
-    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
-    assert!(
-        stderr(&out).contains("holds rows of study"),
-        "{}",
-        stderr(&out)
-    );
+        &["--out", path.to_str().expect("utf-8"), "--resume"],
+    ));
+    assert_refused(&out, "holds rows of study");
     assert_eq!(read(&path), whole, "and it is left as it was");
 }
 
@@ -317,26 +323,13 @@ fn ctrl_c_stops_cleanly_keeping_the_finished_rows() {
     };
     let path = scratch("interrupted.csv");
     let out_arg = ["--out", path.to_str().expect("utf-8")];
-    let child = Command::new(env!("CARGO_BIN_EXE_formica"))
-        .args(args(&[out_arg[0], out_arg[1], "--jobs", "1"]))
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .expect("formica starts");
-    // Wait for the first finished row, then press Ctrl-C.
-    let started = std::time::Instant::now();
-    while std::fs::read_to_string(&path).map_or(0, |t| t.lines().count()) < 2 {
-        assert!(
-            started.elapsed().as_secs() < 120,
-            "no row within two minutes"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(20));
-    }
-    let killed = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .expect("kill runs");
-    assert!(killed.success());
-    let out = child.wait_with_output().expect("formica ends");
+    // Ctrl-C once the first row is in.
+    let out = signalled(
+        &args(&[out_arg[0], out_arg[1], "--jobs", "1"]),
+        &path,
+        2,
+        "-INT",
+    );
     assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
     assert!(stderr(&out).contains("interrupted"), "{}", stderr(&out));
     let partial = read(&path);
@@ -359,37 +352,22 @@ fn ctrl_c_stops_cleanly_keeping_the_finished_rows() {
 #[test]
 fn sigterm_stops_like_ctrl_c() {
     let path = scratch("terminated.csv");
-    let child = Command::new(env!("CARGO_BIN_EXE_formica"))
-        .args([
-            "sweep",
-            world_path("test5.toml").to_str().expect("utf-8"),
-            "--param",
-            "potential.leader.xi=1:5:2",
-            "--steps",
-            "1000000",
-            "--jobs",
-            "1",
-            "--out",
-            path.to_str().expect("utf-8"),
-        ])
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .expect("formica starts");
+    let args: Vec<String> = [
+        "sweep",
+        world_path("test5.toml").to_str().expect("utf-8"),
+        "--param",
+        "potential.leader.xi=1:5:2",
+        "--steps",
+        "1000000",
+        "--jobs",
+        "1",
+        "--out",
+        path.to_str().expect("utf-8"),
+    ]
+    .map(String::from)
+    .to_vec();
     // The header is written once the handler is in place.
-    let started = std::time::Instant::now();
-    while std::fs::read_to_string(&path).map_or(0, |t| t.lines().count()) < 1 {
-        assert!(
-            started.elapsed().as_secs() < 60,
-            "no header within a minute"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(10));
-    }
-    let killed = Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .expect("kill runs");
-    assert!(killed.success());
-    let out = child.wait_with_output().expect("formica ends");
+    let out = signalled(&args, &path, 1, "-TERM");
     assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
     assert!(
         stderr(&out).contains("interrupted: 0 of 2 rows"),
@@ -467,12 +445,7 @@ fn bad_sweeps_are_refused_naming_what_is_wrong() {
     }
     // A bad key through `formica run --set` reads the same.
     let out = formica(&["run", t, "--set", "potential.leader.xii=1"]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(
-        stderr(&out).contains("--set potential.leader.xii=1: unknown key"),
-        "{}",
-        stderr(&out)
-    );
+    assert_refused(&out, "--set potential.leader.xii=1: unknown key");
 }
 
 #[test]

@@ -1,7 +1,9 @@
-//! Helpers shared by the integration tests: loading the thesis scenarios of `worlds/`.
+//! Helpers shared by the integration tests: loading the thesis scenarios of
+//! `worlds/`, running the `formica` binary, scratch files.
 #![allow(dead_code)]
 
 use std::path::PathBuf;
+use std::process::{Command, Output};
 
 use formica_core::scenario::Scenario;
 use formica_core::sim::Simulation;
@@ -11,6 +13,21 @@ pub fn world_path(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("../worlds")
         .join(name)
+}
+
+/// Runs the `formica` binary with `args`, to its end.
+pub fn formica(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_formica"))
+        .args(args)
+        .output()
+        .unwrap_or_else(|e| panic!("formica runs: {e}"))
+}
+
+/// The path of `name` in the scratch folder `dir` of the integration tests.
+pub fn scratch_in(dir: &str, name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(dir);
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("scratch dir: {e}"));
+    dir.join(name)
 }
 
 /// A scenario of `worlds/`.
