@@ -1,5 +1,5 @@
 //! `formica sweep plot`: a heat map of one metric over two of a study's
-//! parameters (the mean over the other axes and the seeds), drawn with
+//! parameters (the mean, least or most over the other axes and the seeds), drawn with
 //! plotters — cells in viridis, the value written in each, a colour scale,
 //! and a point of one's own (the thesis' parameters) marked.
 
@@ -37,9 +37,12 @@ pub struct PlotArgs {
     /// The mark's label (default: the scenario's name, or "mark").
     #[arg(long)]
     pub mark_label: Option<String>,
-    /// The title (default: the metric over the two keys).
+    /// The title (default: the metric and the statistic).
     #[arg(long)]
     pub title: Option<String>,
+    /// How a cell's runs (other axes, seeds) make its value.
+    #[arg(long, value_enum, default_value = "mean")]
+    pub stat: Stat,
 }
 
 const WIDTH: u32 = 960;
@@ -47,26 +50,68 @@ const HEIGHT: u32 = 680;
 /// Cells up to which each one shows its value in figures.
 const ANNOTATE_CELLS: usize = 400;
 
+/// How a cell's runs (the other axes' values, the seeds) become its value.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Stat {
+    /// Their mean.
+    Mean,
+    /// The worst or least of them (the seed a study must survive).
+    Min,
+    /// The most of them.
+    Max,
+}
+
+impl Stat {
+    /// The statistic of `values`, `None` for none.
+    fn of(self, values: &[f64]) -> Option<f64> {
+        let first = *values.first()?;
+        Some(match self {
+            #[expect(
+                clippy::cast_precision_loss,
+                reason = "a count of runs, far below 2^52"
+            )]
+            Self::Mean => values.iter().sum::<f64>() / values.len() as f64,
+            Self::Min => values.iter().copied().fold(first, f64::min),
+            Self::Max => values.iter().copied().fold(first, f64::max),
+        })
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            Self::Mean => "mean",
+            Self::Min => "least",
+            Self::Max => "most",
+        }
+    }
+}
+
 /// The heat map's data: axes' labels in the study's order and each cell's
-/// mean (`None` where no run of the cell has the metric).
+/// statistic (`None` where no run of the cell has the metric).
 #[derive(Clone, Debug, PartialEq)]
 pub struct HeatMap {
     /// Values along x, in the order of the runs.
     pub xs: Vec<String>,
     /// Values along y.
     pub ys: Vec<String>,
-    /// `cells[j][i]`: the mean at (xs[i], ys[j]).
+    /// `cells[j][i]`: the statistic at (xs[i], ys[j]).
     pub cells: Vec<Vec<Option<f64>>>,
-    /// Runs averaged into the fullest cell.
+    /// Runs in the fullest cell.
     pub per_cell: usize,
 }
 
 impl HeatMap {
-    /// Collects `metric` over `x` and `y` from `table`.
+    /// Collects `metric` over `x` and `y` from `table`, each cell the `stat`
+    /// of its runs.
     ///
     /// # Errors
     /// A column the table does not have, or a metric that is not a number.
-    pub fn from_table(table: &Table, x: &str, y: &str, metric: &str) -> Result<Self, String> {
+    pub fn from_table(
+        table: &Table,
+        x: &str,
+        y: &str,
+        metric: &str,
+        stat: Stat,
+    ) -> Result<Self, String> {
         let column = |name: &str| {
             table.header.iter().position(|h| h == name).ok_or_else(|| {
                 format!(
@@ -101,23 +146,14 @@ impl HeatMap {
         if sums.is_empty() {
             return Err(format!("no run of the table has a value of `{metric}`"));
         }
-        let mut total = vec![vec![(0.0, 0usize); xs.len()]; ys.len()];
+        let mut runs = vec![vec![Vec::new(); xs.len()]; ys.len()];
         for (i, j, v) in sums {
-            total[j][i].0 += v;
-            total[j][i].1 += 1;
+            runs[j][i].push(v);
         }
-        let per_cell = total.iter().flatten().map(|c| c.1).max().unwrap_or(0);
-        #[expect(
-            clippy::cast_precision_loss,
-            reason = "a count of runs, far below 2^52"
-        )]
-        let cells = total
-            .into_iter()
-            .map(|row| {
-                row.into_iter()
-                    .map(|(s, n)| (n > 0).then(|| s / n as f64))
-                    .collect()
-            })
+        let per_cell = runs.iter().flatten().map(Vec::len).max().unwrap_or(0);
+        let cells = runs
+            .iter()
+            .map(|row| row.iter().map(|vs| stat.of(vs)).collect())
             .collect();
         Ok(Self {
             xs,
@@ -247,7 +283,7 @@ fn mark_point(args: &PlotArgs) -> Result<Option<(String, String, String)>, Strin
 /// PNG that cannot be written.
 pub fn plot(args: &PlotArgs) -> Result<String, String> {
     let table = Table::read(&args.table)?;
-    let map = HeatMap::from_table(&table, &args.x, &args.y, &args.metric)?;
+    let map = HeatMap::from_table(&table, &args.x, &args.y, &args.metric, args.stat)?;
     let mark = mark_point(args)?;
     let marked = match &mark {
         Some((x, y, label)) => {
@@ -300,7 +336,7 @@ fn draw(map: &HeatMap, args: &PlotArgs, mark: Option<&(f64, f64, String)>) -> Dr
         let (nx, ny) = (map.xs.len(), map.ys.len());
         let title = args.title.clone().unwrap_or_else(|| {
             let mean = if map.per_cell > 1 {
-                format!(" (mean of {} runs)", map.per_cell)
+                format!(" ({} of {} runs)", args.stat.name(), map.per_cell)
             } else {
                 String::new()
             };
@@ -472,7 +508,7 @@ mod tests {
         for r in rows {
             assert_eq!(t.insert(r.map(String::from).to_vec()), Ok(()));
         }
-        let map = HeatMap::from_table(&t, "a", "b", "m");
+        let map = HeatMap::from_table(&t, "a", "b", "m", Stat::Mean);
         let map = map.unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(map.xs, ["1", "2"]);
         assert_eq!(map.ys, ["x", "y"]);
@@ -481,7 +517,16 @@ mod tests {
             vec![vec![Some(3.0), Some(1.0)], vec![None, None]]
         );
         assert_eq!(map.per_cell, 2);
-        assert!(HeatMap::from_table(&t, "a", "c", "m").is_err_and(|e| e.contains("no column `c`")));
-        assert!(HeatMap::from_table(&t, "a", "b", "b").is_err_and(|e| e.contains("not a number")));
+        let least = HeatMap::from_table(&t, "a", "b", "m", Stat::Min).map(|m| m.cells);
+        assert_eq!(
+            least,
+            Ok(vec![vec![Some(2.0), Some(1.0)], vec![None, None]])
+        );
+        let most = HeatMap::from_table(&t, "a", "b", "m", Stat::Max).map(|m| m.cells);
+        assert_eq!(most, Ok(vec![vec![Some(4.0), Some(1.0)], vec![None, None]]));
+        assert!(HeatMap::from_table(&t, "a", "c", "m", Stat::Mean)
+            .is_err_and(|e| e.contains("no column `c`")));
+        assert!(HeatMap::from_table(&t, "a", "b", "b", Stat::Mean)
+            .is_err_and(|e| e.contains("not a number")));
     }
 }
