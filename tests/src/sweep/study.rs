@@ -3,7 +3,7 @@
 //! every `--jobs` and `--shard`; the first axis varies slowest, the seeds
 //! fastest.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use formica_core::hash::Fnv1a64;
@@ -233,10 +233,10 @@ fn study_id(
     steps: Option<u64>,
 ) -> Result<String, String> {
     let read =
-        |p: &PathBuf| std::fs::read(p).map_err(|e| format!("{}: cannot read: {e}", p.display()));
+        |p: &Path| std::fs::read(p).map_err(|e| format!("{}: cannot read: {e}", p.display()));
     let mut h = Fnv1a64::new();
     h.write(b"formica sweep 1\0");
-    h.write(&read(&path.to_path_buf())?);
+    h.write(&read(path)?);
     h.write(b"\0");
     h.write(&read(&scenario.bitmap_path)?);
     for a in axes {
