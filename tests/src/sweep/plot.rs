@@ -93,7 +93,7 @@ pub struct HeatMap {
     pub xs: Vec<String>,
     /// Values along y.
     pub ys: Vec<String>,
-    /// `cells[j][i]`: the statistic at (xs[i], ys[j]).
+    /// `cells[j][i]`: the statistic at (`xs[i]`, `ys[j]`).
     pub cells: Vec<Vec<Option<f64>>>,
     /// Runs in the fullest cell.
     pub per_cell: usize,
