@@ -566,12 +566,16 @@ mod tests {
     use crate::bitmap::Placement;
 
     fn walled(is_virtual: bool) -> Simulation {
+        let mut c = Config::default();
+        c.leader.is_virtual = is_virtual;
+        walled_with(c)
+    }
+
+    fn walled_with(mut c: Config) -> Simulation {
         let mut grid = ObstacleGrid::new(200, 100, 0.1);
         for row in 0..100 {
             grid.set(120, row, true); // a wall at x = 12 m
         }
-        let mut c = Config::default();
-        c.leader.is_virtual = is_virtual;
         c.leader.speed = 2.0;
         let robots = alloc::vec![Placement {
             position: DVec2::new(3.0, 5.0),
@@ -610,6 +614,24 @@ mod tests {
             "a virtual leader passes through the wall to the edge"
         );
         assert!(real.robot(0).body.center().x > 3.5, "the follower followed");
+    }
+
+    #[test]
+    fn a_path_leader_waits_start_s_seconds_of_simulated_time() {
+        let mut c = Config::default();
+        c.dt = 0.01;
+        c.leader.path = alloc::vec![[6.0, 5.0], [9.0, 5.0]];
+        c.leader.start_s = 1.5; // step 150 at dt = 10 ms
+        let mut s = walled_with(c);
+        let start = s.leader().position;
+        s.run(149);
+        assert_eq!(s.leader().position, start, "still waiting at 1.49 s");
+        s.run(11);
+        let moved = s.leader().position.x - start.x;
+        assert!(
+            moved > 0.0 && moved < 0.3,
+            "on its way after 1.5 s: {moved} m"
+        );
     }
 
     #[test]

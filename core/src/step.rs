@@ -532,3 +532,23 @@ pub fn integrate(p: &Params, s: &mut State, scratch: &mut Scratch) {
         s.robots.set_body(i, &body);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Stage;
+    use alloc::string::String;
+
+    #[test]
+    fn each_stage_reports_under_its_own_name_in_snake_case() {
+        for stage in Stage::ALL {
+            let mut snake = String::new();
+            for (i, c) in alloc::format!("{stage:?}").chars().enumerate() {
+                if c.is_ascii_uppercase() && i > 0 {
+                    snake.push('_');
+                }
+                snake.push(c.to_ascii_lowercase());
+            }
+            assert_eq!(stage.name(), snake, "{stage:?}");
+        }
+    }
+}
