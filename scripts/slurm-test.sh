@@ -11,6 +11,7 @@ if [[ ! -x $formica ]]; then
   cargo build --release -p formica-headless --bin formica --manifest-path "$root/Cargo.toml"
 fi
 work=$(mktemp -d /tmp/formica-slurm.XXXXXX)
+export SLURM_CONF=/var/lib/formica-slurm/slurm.conf
 cleanup() { "$root/scripts/slurm-local.sh" stop; rm -rf "$work"; }
 trap cleanup EXIT
 "$root/scripts/slurm-local.sh" start || { echo "slurm-test: FAILED: Slurm did not start here" >&2; exit 1; }

@@ -128,6 +128,13 @@ impl Key {
         })
     }
 
+    /// Whether `other` names the same parameter (`goal.center.0` and
+    /// `goal.center.00` do).
+    #[must_use]
+    pub fn same_place(&self, other: &Self) -> bool {
+        self.path == other.path
+    }
+
     /// The dotted name, as given.
     #[must_use]
     pub fn name(&self) -> &str {
@@ -151,6 +158,7 @@ impl Key {
             KeyType::Integer => text
                 .parse::<i64>()
                 .map(Value::from)
+                .or_else(|_| text.parse::<u64>().map(Value::from))
                 .map_err(|_| bad("a whole number")),
             KeyType::Number => number(text).ok_or_else(|| bad("a finite number")),
             KeyType::Bool => text

@@ -100,6 +100,23 @@ fn test5_steps(steps: &str, extra: &[&str]) -> Vec<String> {
     args
 }
 
+/// Four runs of Test 5 long enough (10⁵ steps, about a second each) to be
+/// stopped in the middle.
+fn slow_study(extra: &[&str]) -> Vec<String> {
+    let mut a: Vec<String> = [
+        "sweep",
+        world_path("test5.toml").to_str().expect("utf-8"),
+        "--param",
+        "potential.leader.xi=1:5:4",
+        "--steps",
+        "100000",
+    ]
+    .map(String::from)
+    .to_vec();
+    a.extend(extra.iter().map(|&s| s.to_owned()));
+    a
+}
+
 fn sweep(args: &[String]) -> Output {
     let args: Vec<&str> = args.iter().map(String::as_str).collect();
     formica(&args)
@@ -307,20 +324,7 @@ fn resume_runs_only_the_rows_missing() {
 
 #[test]
 fn ctrl_c_stops_cleanly_keeping_the_finished_rows() {
-    let args = |extra: &[&str]| {
-        let mut a: Vec<String> = [
-            "sweep",
-            world_path("test5.toml").to_str().expect("utf-8"),
-            "--param",
-            "potential.leader.xi=1:5:4",
-            "--steps",
-            "100000",
-        ]
-        .map(String::from)
-        .to_vec();
-        a.extend(extra.iter().map(|&s| s.to_owned()));
-        a
-    };
+    let args = slow_study;
     let path = scratch("interrupted.csv");
     let out_arg = ["--out", path.to_str().expect("utf-8")];
     // Ctrl-C once the first row is in.
@@ -430,6 +434,19 @@ fn bad_sweeps_are_refused_naming_what_is_wrong() {
             "MAX_SWEEP_RUNS",
         ),
         (vec!["--steps", "2000000"], "MAX_STEPS"),
+        (
+            vec!["--steps", "10", "--param", "steps=5,6"],
+            "give one of them",
+        ),
+        (
+            vec![
+                "--param",
+                "noise.force.1=1,2",
+                "--param",
+                "noise.force.01=3",
+            ],
+            "swept twice",
+        ),
     ] {
         let mut all = vec!["sweep", t];
         all.extend(args.iter());
@@ -553,4 +570,130 @@ fn plot_draws_the_heat_map_with_its_scale_and_mark() {
         assert_eq!(out.status.code(), Some(2), "{args:?}");
         assert!(stderr(&out).contains(says), "{args:?}: {}", stderr(&out));
     }
+}
+
+#[test]
+fn rows_come_in_run_order_when_later_runs_finish_first() {
+    // Run 0 is long, the three after it short: on two threads they finish first.
+    let t = world_path("test5.toml");
+    let args = [
+        "sweep",
+        t.to_str().expect("utf-8"),
+        "--param",
+        "steps=3000,2,3,4",
+        "--jobs",
+        "2",
+    ];
+    let table = ok(&formica(&args));
+    let runs: Vec<String> = rows(&table)[1..].iter().map(|r| r[0].clone()).collect();
+    assert_eq!(runs, ["0", "1", "2", "3"]);
+}
+
+#[test]
+fn the_study_fingerprint_follows_the_scenario_the_bitmap_and_the_values() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("sweep/fingerprint");
+    std::fs::create_dir_all(&dir).expect("dir");
+    let toml = std::fs::read_to_string(world_path("test5.toml")).expect("test5");
+    std::fs::copy(world_path("free-22.png"), dir.join("free-22.png")).expect("bitmap");
+    let id = |scenario: &str, spec: &str| {
+        let path = dir.join("s.toml");
+        std::fs::write(&path, scenario).expect("write");
+        let out = formica(&[
+            "sweep",
+            path.to_str().expect("utf-8"),
+            "--param",
+            spec,
+            "--steps",
+            "1",
+        ]);
+        rows(&ok(&out))[1][2].clone()
+    };
+    let base = id(&toml, "potential.leader.xi=2,5");
+    assert_eq!(id(&toml, "potential.leader.xi=2,5"), base, "the same study");
+    assert_ne!(id(&toml, "potential.leader.xi=2,6"), base, "another value");
+    assert_ne!(id(&toml, "potential.leader.d0=2,5"), base, "another key");
+    let kappa = toml.replace("[potential]", "[robot]\nkappa = 3.0\n[potential]");
+    assert_ne!(
+        id(&kappa, "potential.leader.xi=2,5"),
+        base,
+        "another scenario file"
+    );
+    // One pixel of the bitmap painted black, far from every body.
+    let mut img = image::open(dir.join("free-22.png"))
+        .expect("png")
+        .to_rgba8();
+    img.put_pixel(0, 0, image::Rgba([0, 0, 0, 255]));
+    img.save(dir.join("free-22.png")).expect("save");
+    assert_ne!(id(&toml, "potential.leader.xi=2,5"), base, "another bitmap");
+}
+
+#[test]
+fn a_killed_resume_keeps_every_row_it_had() {
+    let path = scratch("killed.csv");
+    let study = slow_study;
+    let out_arg = path.to_str().expect("utf-8");
+    // A first session stopped after one row, a second one killed outright
+    // (no handler runs) after one more: both rows are there.
+    let out = signalled(&study(&["--out", out_arg, "--jobs", "1"]), &path, 2, "-INT");
+    assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
+    let first = read(&path);
+    let before = first.lines().count();
+    let resumed = study(&["--out", out_arg, "--jobs", "1", "--resume"]);
+    let out = signalled(&resumed, &path, before + 1, "-KILL");
+    assert_eq!(out.status.code(), None, "killed by the signal");
+    let after = read(&path);
+    assert!(
+        after.starts_with(&first),
+        "the first session's rows are kept"
+    );
+    assert_eq!(
+        after.lines().count(),
+        before + 1,
+        "and the one the killed session added"
+    );
+    // A torn last line, as a kill in the middle of a write leaves it.
+    let mut text = read(&path);
+    text.push_str("3,4,");
+    std::fs::write(&path, text).expect("write");
+    ok(&sweep(&study(&[
+        "--out", out_arg, "--jobs", "2", "--resume",
+    ])));
+    assert_eq!(read(&path), ok(&sweep(&study(&["--jobs", "2"]))));
+}
+
+#[test]
+fn resuming_one_shard_keeps_the_other_shards_rows() {
+    let path = scratch("two-shards.csv");
+    let out_arg = path.to_str().expect("utf-8");
+    let whole = ok(&sweep(&test5(&[])));
+    ok(&sweep(&test5(&["--shard", "1/2", "--out", out_arg])));
+    ok(&sweep(&test5(&[
+        "--shard", "0/2", "--out", out_arg, "--resume",
+    ])));
+    assert_eq!(read(&path), whole, "both shards' rows, in run order");
+}
+
+#[test]
+fn merging_tables_without_rows_is_not_a_success() {
+    let empty = scratch("empty.csv");
+    let out = signalled(
+        &test5_steps(
+            "1000000",
+            &["--out", empty.to_str().expect("utf-8"), "--jobs", "1"],
+        ),
+        &empty,
+        1,
+        "-INT",
+    );
+    assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
+    let merged = scratch("merged-empty.csv");
+    let out = formica(&[
+        "sweep",
+        "merge",
+        "--out",
+        merged.to_str().expect("utf-8"),
+        empty.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
+    assert!(stderr(&out).contains("no rows"), "{}", stderr(&out));
 }

@@ -35,8 +35,9 @@ impl Axis {
         for v in &values {
             crate::settings::check_type(base, &key, v).map_err(quote)?;
         }
-        for (i, v) in values.iter().enumerate() {
-            if values[..i].contains(v) {
+        let mut seen = std::collections::BTreeSet::new();
+        for v in &values {
+            if !seen.insert(cell(v)) {
                 return Err(quote(format!(
                     "gives {} twice{}",
                     cell(v),

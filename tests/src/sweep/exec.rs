@@ -37,30 +37,28 @@ pub fn stop_flag() -> Result<&'static AtomicBool, String> {
 /// How a set of runs ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Finished {
-    /// Runs computed now.
-    pub ran: usize,
-    /// Rows written (the ones computed now and the ones kept).
+    /// Rows computed and written.
     pub written: usize,
-    /// Whether a stop cut the runs short.
+    /// Whether a stop cut the runs short (some of them were not written).
     pub interrupted: bool,
 }
 
 /// Runs `todo` (run numbers, ascending) of `study` on `jobs` threads and
-/// writes every row of `order` — each either in `kept` or computed now — to
-/// `out` in that order. A row is written as soon as every row before it is;
-/// after a stop, the rows that exist are written in order with gaps.
+/// writes their rows to `out` in that order: a row as soon as every row
+/// before it is. After a stop, the rows that finished are written, in order,
+/// with gaps where runs did not finish.
 ///
 /// # Errors
 /// The thread pool cannot start, or the table cannot be written.
 pub fn execute(
     study: &Study,
     todo: &[u64],
-    order: &[u64],
-    mut kept: BTreeMap<u64, Vec<String>>,
     jobs: usize,
     out: &mut TableWriter,
     stop: &AtomicBool,
 ) -> Result<Finished, String> {
+    // More threads than runs would only wait.
+    let jobs = jobs.clamp(1, todo.len().max(1));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
         .thread_name(|i| format!("sweep-{i}"))
@@ -68,12 +66,12 @@ pub fn execute(
         .map_err(|e| format!("cannot start {jobs} threads: {e}"))?;
     let progress = progress_bar(todo.len() as u64);
     let next = AtomicUsize::new(0);
+    let mut done: BTreeMap<u64, Vec<String>> = BTreeMap::new();
     let mut written = 0;
-    let mut ran = 0;
-    let mut cursor = 0; // position in `order` of the next row to write
-    let mut write_ready = |kept: &mut BTreeMap<u64, Vec<String>>, all: bool| {
-        while let Some(&run) = order.get(cursor) {
-            match kept.remove(&run) {
+    let mut cursor = 0; // position in `todo` of the next row to write
+    let mut write_ready = |done: &mut BTreeMap<u64, Vec<String>>, all: bool| {
+        while let Some(&run) = todo.get(cursor) {
+            match done.remove(&run) {
                 Some(row) => {
                     out.row(&row)?;
                     written += 1;
@@ -109,11 +107,10 @@ pub fn execute(
         }
         drop(tx);
         for (run, row) in rx {
-            ran += 1;
             progress.inc(1);
-            kept.insert(run, row);
+            done.insert(run, row);
             if failure.is_none() {
-                if let Err(e) = write_ready(&mut kept, false) {
+                if let Err(e) = write_ready(&mut done, false) {
                     // The workers stop at their next step; nothing more is written.
                     stop.store(true, Ordering::SeqCst);
                     failure = Some(e);
@@ -125,12 +122,11 @@ pub fn execute(
     if let Some(e) = failure {
         return Err(e);
     }
-    let interrupted = stop.load(Ordering::SeqCst);
-    write_ready(&mut kept, true)?;
+    write_ready(&mut done, true)?;
     Ok(Finished {
-        ran,
         written,
-        interrupted,
+        // A stop that came after the last run finished cut nothing short.
+        interrupted: written < todo.len(),
     })
 }
 

@@ -5,12 +5,12 @@
 pub mod axis;
 pub mod exec;
 pub mod plot;
+pub mod resume;
 pub mod slurm;
 pub mod study;
 pub mod table;
 
-use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use clap::{Args, Subcommand};
 
@@ -146,59 +146,61 @@ pub fn sweep(args: &SweepArgs) -> Result<Outcome, String> {
         Some(j) => j,
         None => std::thread::available_parallelism().map_or(1, std::num::NonZero::get),
     };
-    let kept = if args.resume {
-        resumed_rows(&study, args.out.as_deref(), &order)?
-    } else {
-        BTreeMap::new()
+    let existing = match (&args.out, args.resume) {
+        (Some(path), true) => resume::existing(&study, path)?,
+        _ => None,
     };
+    // Rows of other shards in a resumed table stay in it, untouched.
+    let have = existing.as_ref().map_or(0, |t| {
+        order.iter().filter(|r| t.rows.contains_key(r)).count()
+    });
     let todo: Vec<u64> = order
         .iter()
         .copied()
-        .filter(|r| !kept.contains_key(r))
+        .filter(|r| existing.as_ref().is_none_or(|t| !t.rows.contains_key(r)))
         .collect();
     let stop = exec::stop_flag()?;
     let started = std::time::Instant::now();
-    let header = study.header();
-    let (finished, written_to) = match &args.out {
-        None => {
-            let mut out = TableWriter::new(Box::new(std::io::stdout()), &header)?;
-            (
-                exec::execute(&study, &todo, &order, kept, jobs, &mut out, stop)?,
-                "standard output".to_owned(),
-            )
-        }
-        Some(path) => {
-            // A resumed table is rewritten whole beside the old one, then
-            // moved over it, so a failure on the way loses nothing.
-            let partial = path.with_extension("csv.partial");
-            let target = if args.resume { &partial } else { path };
-            let file = std::fs::File::create(target)
-                .map_err(|e| format!("{}: cannot write: {e}", target.display()))?;
-            let mut out = TableWriter::new(Box::new(std::io::BufWriter::new(file)), &header)?;
-            let finished = exec::execute(&study, &todo, &order, kept, jobs, &mut out, stop)?;
-            drop(out);
-            if args.resume {
-                std::fs::rename(&partial, path)
-                    .map_err(|e| format!("{}: cannot replace: {e}", path.display()))?;
-            }
-            (finished, path.display().to_string())
+    let mut out = match (&args.out, &existing) {
+        (None, _) => TableWriter::new(Box::new(std::io::stdout()), &study.header())?,
+        (Some(path), Some(_)) => resume::appending(path)?,
+        (Some(path), None) => {
+            let file = std::fs::File::create(path)
+                .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
+            TableWriter::new(Box::new(std::io::BufWriter::new(file)), &study.header())?
         }
     };
+    let finished = exec::execute(&study, &todo, jobs, &mut out, stop)?;
+    drop(out);
+    let written_to = args
+        .out
+        .as_ref()
+        .map_or_else(|| "standard output".to_owned(), |p| p.display().to_string());
+    if let (Some(path), Some(_)) = (&args.out, &existing) {
+        if finished.written > 0 {
+            resume::sort(path)?;
+        }
+    }
     let secs = started.elapsed().as_secs_f64();
     #[expect(
         clippy::cast_precision_loss,
         reason = "a count of runs, far below 2^52"
     )]
-    let rate = finished.ran as f64 / secs.max(1e-9);
+    let rate = finished.written as f64 / secs.max(1e-9);
     let shard = args
         .shard
         .as_ref()
         .map_or_else(String::new, |s| format!(" (shard {s})"));
+    let rows = have + finished.written;
     if finished.interrupted {
+        let next = if args.out.is_some() {
+            "the same command with --resume runs the rest"
+        } else {
+            "with --out FILE, --resume could run the rest"
+        };
         return Ok(Outcome {
             message: format!(
-                "interrupted: {} of {} rows{shard} are in {written_to}; the same command with --resume runs the rest",
-                finished.written,
+                "interrupted: {rows} of {} rows{shard} are in {written_to}; {next}",
                 order.len()
             ),
             status: 130,
@@ -206,48 +208,13 @@ pub fn sweep(args: &SweepArgs) -> Result<Outcome, String> {
     }
     Ok(Outcome {
         message: format!(
-            "{} runs{shard} in {secs:.1} s ({rate:.2} runs/s, {jobs} at a time), {} rows in {written_to}; study {}",
-            finished.ran,
+            "{} runs{shard} in {secs:.1} s ({rate:.2} runs/s, {} at a time), {rows} rows in {written_to}; study {}",
             finished.written,
+            jobs.clamp(1, todo.len().max(1)),
             study.id()
         ),
         status: 0,
     })
-}
-
-/// The rows of `out` that `--resume` keeps: those of this study and shard.
-fn resumed_rows(
-    study: &Study,
-    out: Option<&Path>,
-    order: &[u64],
-) -> Result<BTreeMap<u64, Vec<String>>, String> {
-    let Some(path) = out else {
-        return Err("--resume needs --out".into());
-    };
-    if !path.exists() {
-        return Ok(BTreeMap::new());
-    }
-    let table = Table::read(path)?;
-    if table.header != study.header() {
-        return Err(format!(
-            "{}: its columns are not this study's: choose another --out, or run without --resume",
-            path.display()
-        ));
-    }
-    if let Some(other) = table.study.as_deref().filter(|s| *s != study.id()) {
-        return Err(format!(
-            "{}: holds rows of study {other}, not of this one ({}): choose another --out",
-            path.display(),
-            study.id()
-        ));
-    }
-    let mine: std::collections::BTreeSet<u64> = order.iter().copied().collect();
-    // A row of another shard is not this shard's to keep.
-    Ok(table
-        .rows
-        .into_iter()
-        .filter(|(run, _)| mine.contains(run))
-        .collect())
 }
 
 /// Joins shard tables.
@@ -284,9 +251,17 @@ pub fn merge(args: &MergeArgs) -> Result<Outcome, String> {
     for row in joined.rows.values() {
         out.row(row)?;
     }
-    let runs = joined.runs.unwrap_or(0);
+    let Some(runs) = joined.runs else {
+        return Ok(Outcome {
+            message: format!(
+                "no rows in the tables: {} holds only the header",
+                args.out.display()
+            ),
+            status: 1,
+        });
+    };
     let (missing, which) = table::missing_runs(runs, &joined.rows);
-    let study = joined.study.as_deref().unwrap_or("(no rows)");
+    let study = joined.study.as_deref().unwrap_or_default();
     if missing > 0 {
         return Ok(Outcome {
             message: format!(

@@ -47,6 +47,8 @@ pub struct PlotArgs {
 
 const WIDTH: u32 = 960;
 const HEIGHT: u32 = 680;
+/// Most cells along one axis (more would be thinner than a pixel).
+const MAX_CELLS_PER_AXIS: usize = 500;
 /// Cells up to which each one shows its value in figures.
 const ANNOTATE_CELLS: usize = 400;
 
@@ -99,6 +101,30 @@ pub struct HeatMap {
     pub per_cell: usize,
 }
 
+/// The distinct values along one axis, in the order met.
+#[derive(Default)]
+struct Axis {
+    labels: Vec<String>,
+    at: std::collections::HashMap<String, usize>,
+}
+
+impl Axis {
+    /// The index of `v`, a new one the first time.
+    fn index(&mut self, v: &str, key: &str) -> Result<usize, String> {
+        if let Some(&i) = self.at.get(v) {
+            return Ok(i);
+        }
+        if self.labels.len() == MAX_CELLS_PER_AXIS {
+            return Err(format!(
+                "`{key}` takes more than {MAX_CELLS_PER_AXIS} values: too many cells to draw (is it a parameter of the study?)"
+            ));
+        }
+        self.at.insert(v.to_owned(), self.labels.len());
+        self.labels.push(v.to_owned());
+        Ok(self.labels.len() - 1)
+    }
+}
+
 impl HeatMap {
     /// Collects `metric` over `x` and `y` from `table`, each cell the `stat`
     /// of its runs.
@@ -124,17 +150,10 @@ impl HeatMap {
         if cx == cy {
             return Err("--x and --y name the same column".into());
         }
-        let mut xs: Vec<String> = Vec::new();
-        let mut ys: Vec<String> = Vec::new();
-        let index = |list: &mut Vec<String>, v: &str| {
-            list.iter().position(|e| e == v).unwrap_or_else(|| {
-                list.push(v.to_owned());
-                list.len() - 1
-            })
-        };
+        let (mut xs, mut ys) = (Axis::default(), Axis::default());
         let mut sums: Vec<(usize, usize, f64)> = Vec::new();
         for row in table.rows.values() {
-            let (i, j) = (index(&mut xs, &row[cx]), index(&mut ys, &row[cy]));
+            let (i, j) = (xs.index(&row[cx], x)?, ys.index(&row[cy], y)?);
             if row[cm].is_empty() {
                 continue; // a point that did not run, or a metric it has not
             }
@@ -146,6 +165,7 @@ impl HeatMap {
         if sums.is_empty() {
             return Err(format!("no run of the table has a value of `{metric}`"));
         }
+        let (xs, ys) = (xs.labels, ys.labels);
         let mut runs = vec![vec![Vec::new(); xs.len()]; ys.len()];
         for (i, j, v) in sums {
             runs[j][i].push(v);
@@ -490,6 +510,28 @@ mod tests {
     }
 
     #[test]
+    fn an_axis_of_too_many_values_is_refused() {
+        let mut t = Table {
+            header: ["run", "runs", "study", "a", "m"]
+                .map(String::from)
+                .to_vec(),
+            ..Table::default()
+        };
+        for r in 0..=MAX_CELLS_PER_AXIS {
+            let row = [
+                r.to_string(),
+                "1000".into(),
+                "s".into(),
+                r.to_string(),
+                "1".into(),
+            ];
+            assert_eq!(t.insert(row.to_vec()), Ok(()));
+        }
+        let e = HeatMap::from_table(&t, "a", "run", "m", Stat::Mean).err();
+        assert!(e.is_some_and(|e| e.contains("more than 500 values")));
+    }
+
+    #[test]
     fn cells_are_means_over_the_other_axes() {
         let mut t = Table {
             header: ["run", "runs", "study", "a", "b", "seed", "m"]
@@ -526,6 +568,7 @@ mod tests {
         assert_eq!(most, Ok(vec![vec![Some(4.0), Some(1.0)], vec![None, None]]));
         assert!(HeatMap::from_table(&t, "a", "c", "m", Stat::Mean)
             .is_err_and(|e| e.contains("no column `c`")));
+        assert!(HeatMap::from_table(&t, "run", "b", "m", Stat::Mean).is_ok());
         assert!(HeatMap::from_table(&t, "a", "b", "b", Stat::Mean)
             .is_err_and(|e| e.contains("not a number")));
     }

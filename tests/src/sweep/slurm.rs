@@ -27,14 +27,27 @@ fn absolute(path: &Path) -> Result<String, String> {
 /// # Errors
 /// A file that cannot be written, or paths that cannot be made absolute.
 pub fn write(study: &Study, args: &SweepArgs, dir: &Path) -> Result<String, String> {
-    let tasks = args.tasks.unwrap_or(DEFAULT_TASKS).clamp(1, study.runs());
     if args.tasks == Some(0) {
         return Err("--tasks 0: a job array needs at least one task".into());
     }
-    let jobs = args.jobs.unwrap_or(1).max(1);
+    if args.jobs == Some(0) {
+        return Err("--jobs 0: a task needs at least one thread".into());
+    }
+    let tasks = args.tasks.unwrap_or(DEFAULT_TASKS).clamp(1, study.runs());
+    let jobs = args.jobs.unwrap_or(1);
     std::fs::create_dir_all(dir.join("logs"))
         .map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
     let at = absolute(dir)?;
+    // `#SBATCH` lines are not read by a shell: the folder must need no quoting there.
+    if let Some(c) = at
+        .chars()
+        .find(|c| !(c.is_ascii_alphanumeric() || "/._-+,=@~:".contains(*c)))
+    {
+        return Err(format!(
+            "--slurm {}: `{c}` in the folder's path cannot be written in an #SBATCH line; choose a plain path",
+            dir.display()
+        ));
+    }
     let formica = std::env::current_exe()
         .map_err(|e| format!("cannot find the formica binary: {e}"))
         .and_then(|p| absolute(&p))?;
@@ -91,8 +104,9 @@ cd {dir}
 array=$(sbatch --parsable sweep.sbatch)
 array=${{array%%;*}}
 echo \"array job $array: {tasks} tasks\"
-sbatch --parsable \"$@\" --dependency=afterok:\"$array\" merge.sbatch
-echo \"the table: {at}/sweep.csv\"
+# afterany: the merge runs even when a task failed, and names the runs missing.
+sbatch --parsable \"$@\" --dependency=afterany:\"$array\" merge.sbatch
+echo \"the table: \"{dir}/sweep.csv
 ",
         dir = quoted(&at),
     );

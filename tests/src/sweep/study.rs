@@ -54,13 +54,18 @@ impl Study {
         let mut axes = Vec::with_capacity(params.len() + 1);
         for p in params {
             let axis = Axis::parse(&base, p)?;
-            if axes.iter().any(|a: &Axis| a.key.name() == axis.key.name()) {
+            if axes.iter().any(|a: &Axis| a.key.same_place(&axis.key)) {
                 return Err(format!("--param {p}: `{}` is swept twice", axis.key.name()));
             }
             axes.push(axis);
         }
         let seed_key = Key::resolve(&base, "seed")?;
-        let seeded = axes.iter().any(|a| a.key.name() == "seed");
+        let seeded = axes.iter().any(|a| a.key.same_place(&seed_key));
+        if steps.is_some() && axes.iter().any(|a| a.key.name() == "steps") {
+            return Err(
+                "--steps and --param steps=… both choose the steps: give one of them".into(),
+            );
+        }
         match (seeded, seeds) {
             (true, Some(_)) => {
                 return Err(
@@ -236,6 +241,10 @@ fn study_id(
         |p: &Path| std::fs::read(p).map_err(|e| format!("{}: cannot read: {e}", p.display()));
     let mut h = Fnv1a64::new();
     h.write(b"formica sweep 1\0");
+    // Rows of another release are not mixed in (a rebuild of the same
+    // release is trusted to give the same bits, as the determinism tests pin).
+    h.write(env!("CARGO_PKG_VERSION").as_bytes());
+    h.write(b"\0");
     h.write(&read(path)?);
     h.write(b"\0");
     h.write(&read(&scenario.bitmap_path)?);

@@ -138,6 +138,9 @@ impl Table {
         let runs: u64 = row[1]
             .parse()
             .map_err(|_| format!("runs `{}` is not a number", row[1]))?;
+        formica_core::limits::Limit::SweepRuns
+            .check(runs)
+            .map_err(|e| format!("runs: {e}"))?;
         if run >= runs {
             return Err(format!("run {run} of a study of {runs} runs"));
         }
@@ -180,6 +183,14 @@ impl TableWriter {
         };
         w.row(header)?;
         Ok(w)
+    }
+
+    /// A writer adding rows to a table whose header is already written.
+    #[must_use]
+    pub fn continuing(out: Box<dyn Write + Send>) -> Self {
+        Self {
+            csv: csv::WriterBuilder::new().from_writer(out),
+        }
     }
 
     /// Writes one row and flushes it.

@@ -1,0 +1,92 @@
+//! `--resume`: the rows a table already holds, and the table put back in run
+//! order afterwards. A resumed sweep appends its new rows to the file as they
+//! finish, so whatever stops it — Ctrl-C, SIGKILL, a node lost — the file
+//! holds every row finished so far; only at the end is it rewritten sorted,
+//! beside itself and then moved over it.
+
+use std::fs::OpenOptions;
+use std::path::Path;
+
+use super::study::Study;
+use super::table::{Table, TableWriter};
+
+/// The table at `path` when there is one, checked to be this study's. A
+/// last line cut short (the process killed while writing it) is cut off the
+/// file first; a file with not even a whole header counts as none.
+///
+/// # Errors
+/// A table that cannot be read, or one of another study.
+pub fn existing(study: &Study, path: &Path) -> Result<Option<Table>, String> {
+    if !path.exists() {
+        return Ok(None);
+    }
+    if !cut_torn_end(path)? {
+        return Ok(None);
+    }
+    let table = Table::read(path)?;
+    if table.header != study.header() {
+        return Err(format!(
+            "{}: its columns are not this study's: choose another --out, or run without --resume",
+            path.display()
+        ));
+    }
+    if let Some(other) = table.study.as_deref().filter(|s| *s != study.id()) {
+        return Err(format!(
+            "{}: holds rows of study {other}, not of this one ({}): choose another --out",
+            path.display(),
+            study.id()
+        ));
+    }
+    Ok(Some(table))
+}
+
+/// Cuts a last line without its newline off the file at `path`; `false`
+/// when nothing whole is left.
+fn cut_torn_end(path: &Path) -> Result<bool, String> {
+    let at = |e: std::io::Error| format!("{}: {e}", path.display());
+    let bytes = std::fs::read(path).map_err(at)?;
+    if bytes.ends_with(b"\n") {
+        return Ok(true);
+    }
+    let keep = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+    OpenOptions::new()
+        .write(true)
+        .open(path)
+        .and_then(|f| f.set_len(keep as u64))
+        .map_err(at)?;
+    Ok(keep > 0)
+}
+
+/// A writer that adds rows to the end of the table at `path`.
+///
+/// # Errors
+/// The file cannot be opened.
+pub fn appending(path: &Path) -> Result<TableWriter, String> {
+    let file = OpenOptions::new()
+        .append(true)
+        .open(path)
+        .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
+    Ok(TableWriter::continuing(Box::new(std::io::BufWriter::new(
+        file,
+    ))))
+}
+
+/// Rewrites the table at `path` in run order, through a file beside it
+/// that is then moved over it (a failure on the way leaves it as it was).
+///
+/// # Errors
+/// The table cannot be read or written.
+pub fn sort(path: &Path) -> Result<(), String> {
+    let table = Table::read(path)?;
+    let mut beside = path.as_os_str().to_owned();
+    beside.push(".sorting");
+    let beside = std::path::PathBuf::from(beside);
+    let file = std::fs::File::create(&beside)
+        .map_err(|e| format!("{}: cannot write: {e}", beside.display()))?;
+    let mut out = TableWriter::new(Box::new(std::io::BufWriter::new(file)), &table.header)?;
+    for row in table.rows.values() {
+        out.row(row)?;
+    }
+    drop(out);
+    std::fs::rename(&beside, path).map_err(|e| format!("{}: cannot replace: {e}", path.display()))
+}
