@@ -635,6 +635,20 @@ mod tests {
     }
 
     #[test]
+    fn at_the_world_edge_the_leader_slides_along_it() {
+        let mut s = walled(true);
+        // Down and to the right at 2 m/s (√2 along each axis): the bottom
+        // edge (y = 0) stops the fall after 3.5 s, not the run along it.
+        s.set_leader_velocity(DVec2::new(2.0, -2.0));
+        s.run(800);
+        let p = s.leader().position;
+        assert_eq!(p.y, 0.0, "held at the edge");
+        assert!(p.x > 16.0, "still going along it: x = {}", p.x);
+        assert_eq!(s.leader().velocity.y, 0.0, "no speed into the edge");
+        assert!(s.leader().velocity.x > 1.3, "{}", s.leader().velocity.x);
+    }
+
+    #[test]
     fn non_finite_command_holds_the_leader() {
         let mut s = walled(false);
         s.set_leader_velocity(DVec2::new(f64::NAN, 1.0));

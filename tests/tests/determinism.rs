@@ -62,7 +62,8 @@ fn the_parallel_sensor_pass_gives_the_serial_bits() {
     use formica_core::sim::Simulation;
     use formica_core::swarm;
     let run = |parallel: bool| {
-        let (world, _) = swarm::world(5000, true, 9);
+        // An odd count: the threads' blocks are not all the same length.
+        let (world, _) = swarm::world(5001, true, 9);
         let mut sim = Simulation::new(&swarm::config(5.0, true), world).expect("valid");
         sim.set_parallel(parallel);
         let mut h = formica_core::hash::Fnv1a64::new();

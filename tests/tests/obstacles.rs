@@ -155,3 +155,40 @@ fn test9_non_holonomic_robots_oscillate_until_the_thesis_adjustments() {
         "v_max 2, κ 5 and Table 5.1 settle them: {adjusted}"
     );
 }
+
+/// What the step stores of each robot's rays (drawn by the page, read by the
+/// inspector) is that robot's own ring, read where the robot stood.
+#[test]
+fn every_robot_keeps_the_readings_of_its_own_rays() {
+    let mut s = sim("test8.toml");
+    let ring = s.params().robot_ring.clone();
+    let sensors = ring.bearings.len();
+    let radius = s.config().robot.radius;
+    let mut hits = 0;
+    let mut readings = Vec::new();
+    for step in 0..600 {
+        let before: Vec<_> = s
+            .robots()
+            .map(|r| (r.body.center(), r.body.heading()))
+            .collect();
+        s.step();
+        if step % 50 != 49 {
+            continue;
+        }
+        let scratch = s.scratch();
+        for (i, &(center, heading)) in before.iter().enumerate() {
+            ring.read(s.grid(), center, radius, heading, &mut readings);
+            let span = i * sensors..(i + 1) * sensors;
+            let distances: Vec<f64> = readings.iter().map(|r| r.distance).collect();
+            let seen: Vec<bool> = readings.iter().map(|r| r.hit).collect();
+            assert_eq!(
+                scratch.ray_distance[span.clone()],
+                distances[..],
+                "robot {i}, step {step}"
+            );
+            assert_eq!(scratch.ray_hit[span], seen[..], "robot {i}, step {step}");
+            hits += seen.iter().filter(|h| **h).count();
+        }
+    }
+    assert!(hits > 20, "rays see the obstacles: {hits} hits");
+}
