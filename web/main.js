@@ -1,7 +1,7 @@
 // Formica's page: wires the DOM to the wasm handle. All the model, the drawing
 // and the share format live in Rust; this file only routes input and output.
 
-import init, { Formica, Tool, Overlay, presets, defaultParams, paramChoices } from './pkg/formica_wasm.js';
+import init, { Formica, Tool, Overlay, presets, defaultParams, paramChoices, lastPanic } from './pkg/formica_wasm.js';
 import { Driver } from './input.js';
 import { buildParams } from './params.js';
 import { showInspection } from './inspector.js';
@@ -93,17 +93,20 @@ function recover(e) {
   recovering = true;
   playing = false;
   const good = lastGood;
+  // The panic's own words, when the module kept them; the trap says only "unreachable".
+  let why = e.message;
+  try { why = lastPanic() ?? why; } catch { /* the module is beyond asking */ }
   try {
     other = null; // its handle may be as broken as the main one
     sim = null;
     const fresh = Formica.fromLink(good.link);
     fresh.step(good.steps);
     adopt(fresh, good.label);
-    $('error-text').textContent = `Formica hit an internal error (${e.message}); the run was rebuilt from step ${good.steps}, a moment before it. Please report it.`;
+    $('error-text').textContent = `Formica hit an internal error (${why}); the run was rebuilt from step ${good.steps}, a moment before it. Please report it.`;
     $('error').hidden = false;
     announce('The simulation was rebuilt after an internal error.');
   } catch (again) {
-    $('error-text').textContent = `Formica hit an internal error (${e.message}) and could not rebuild the run (${again.message ?? again}): reload the page.`;
+    $('error-text').textContent = `Formica hit an internal error (${why}) and could not rebuild the run (${again.message ?? again}): reload the page.`;
   } finally {
     recovering = false;
   }

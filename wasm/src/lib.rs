@@ -26,10 +26,38 @@ pub use bench::SwarmBench;
 pub use presets::PresetInfo;
 pub use tools::{Overlay, Tool};
 
-/// Installs the panic hook, so a bug shows as a readable console message.
+/// The message of the last panic, kept for the page: after a panic the
+/// module traps, and what JavaScript sees then is only "unreachable" or a
+/// handle's "recursive use" error.
+static LAST_PANIC: std::sync::Mutex<Option<String>> = std::sync::Mutex::new(None);
+
+/// Installs the panic hook: a bug shows as a readable console message, and
+/// its message is kept for [`last_panic`].
 #[wasm_bindgen(start)]
 pub fn start() {
-    console_error_panic_hook::set_once();
+    std::panic::set_hook(Box::new(|info| {
+        if let Ok(mut last) = LAST_PANIC.lock() {
+            let message = info
+                .payload()
+                .downcast_ref::<&str>()
+                .map(|s| (*s).to_owned())
+                .or_else(|| info.payload().downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "a panic without a message".to_owned());
+            let at = info
+                .location()
+                .map_or_else(String::new, |l| format!(" at {}:{}", l.file(), l.line()));
+            *last = Some(format!("{message}{at}"));
+        }
+        console_error_panic_hook::hook(info);
+    }));
+}
+
+/// The message of the last panic since the last call, if there was one (the
+/// page shows it when it rebuilds a run after a trap).
+#[wasm_bindgen(js_name = lastPanic)]
+#[must_use]
+pub fn last_panic() -> Option<String> {
+    LAST_PANIC.lock().ok().and_then(|mut last| last.take())
 }
 
 fn js_err(e: impl core::fmt::Display) -> JsError {

@@ -116,6 +116,8 @@ export function hostileTests({ open, root, shots }) {
       await page.evaluate(() => { window.formica.playing = true; });
       await page.waitForSelector('#error:not([hidden])');
       await page.waitForFunction(() => /rebuilt from step/.test(document.getElementById('error-text').textContent));
+      // The panic's own message, not the trap's "unreachable" or a handle's "recursive use".
+      assert.match(await page.textContent('#error-text'), /a panic on purpose, to test the page's recovery/);
       const steps = await page.evaluate(() => window.formica.sim.steps());
       assert.ok(steps >= good, `rebuilt at step ${steps} ≥ ${good}`);
       await stillRuns(page);
