@@ -316,7 +316,8 @@ impl Default for TrackingConfig {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct NoiseConfig {
-    /// Each force component is uniform in `[min, max]` N.
+    /// Each force component is uniform in `[min, max]` N; `[0, 0]` is none,
+    /// and `[c, c]` a steady push of c N along each axis.
     pub force: [f64; 2],
 }
 

@@ -649,6 +649,21 @@ mod tests {
     }
 
     #[test]
+    fn a_noise_interval_of_one_value_is_a_steady_push() {
+        let mut c = Config::default();
+        c.noise.force = [1.5, 1.5];
+        let mut s = walled_with(c);
+        s.step();
+        assert_eq!((s.scratch().noise_x[0], s.scratch().noise_y[0]), (1.5, 1.5));
+        let mut quiet = walled(false);
+        quiet.step();
+        assert_eq!(
+            (quiet.scratch().noise_x[0], quiet.scratch().noise_y[0]),
+            (0.0, 0.0)
+        );
+    }
+
+    #[test]
     fn non_finite_command_holds_the_leader() {
         let mut s = walled(false);
         s.set_leader_velocity(DVec2::new(f64::NAN, 1.0));

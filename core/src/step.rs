@@ -423,12 +423,15 @@ pub fn base_forces(p: &Params, s: &mut State, scratch: &mut Scratch, free: Optio
         // the total do not depend on the keeping.
         let damp = -(rc.kappa * DVec2::new(scratch.qvx[i], scratch.qvy[i]));
         let mut f = DVec2::new(scratch.rep_x[i], scratch.rep_y[i]) + damp;
-        let noise = if hi > lo {
+        // [0, 0] is no noise (and draws nothing); any other interval, even
+        // one of a single value (a steady push, a wind), is drawn from.
+        let noisy = lo != 0.0 || hi != 0.0;
+        let noise = if noisy {
             DVec2::new(s.rng.uniform(lo, hi), s.rng.uniform(lo, hi))
         } else {
             DVec2::ZERO
         };
-        if hi > lo {
+        if noisy {
             f += noise;
         }
         let base = p.topology.potential(p.topology.leader_class[i]);
@@ -535,8 +538,36 @@ pub fn integrate(p: &Params, s: &mut State, scratch: &mut Scratch) {
 
 #[cfg(test)]
 mod tests {
-    use super::Stage;
+    use super::{direction, Stage};
+    use crate::potential::MIN_DISTANCE;
+    use crate::DVec2;
     use alloc::string::String;
+
+    #[test]
+    fn direction_falls_back_only_below_the_minimum_distance() {
+        let a = DVec2::new(3.0, 4.0);
+        assert_eq!(
+            direction(a, a),
+            (MIN_DISTANCE, DVec2::X),
+            "coincident bodies"
+        );
+        let near = a + DVec2::new(0.0, MIN_DISTANCE / 2.0);
+        assert_eq!(
+            direction(near, a),
+            (MIN_DISTANCE, DVec2::X),
+            "closer than the minimum"
+        );
+        let inf = DVec2::new(f64::INFINITY, 0.0);
+        assert_eq!(direction(inf, a), (MIN_DISTANCE, DVec2::X), "not finite");
+        // At exactly the minimum, a real direction.
+        let at = DVec2::new(0.0, MIN_DISTANCE);
+        assert_eq!(crate::math::length(at), MIN_DISTANCE, "the test's premise");
+        assert_eq!(direction(at, DVec2::ZERO), (MIN_DISTANCE, DVec2::Y));
+        assert_eq!(
+            direction(DVec2::new(0.0, 2.0), DVec2::ZERO),
+            (2.0, DVec2::Y)
+        );
+    }
 
     #[test]
     fn each_stage_reports_under_its_own_name_in_snake_case() {

@@ -257,6 +257,30 @@ fn test6_hierarchy_keeps_group_and_level_two_spacing() {
     );
 }
 
+/// A group member's one-way link pulls it to its own group head's control
+/// point (the head's holonomic point), never another robot's.
+#[test]
+fn test6_members_are_pulled_to_their_own_heads() {
+    let mut s = sim("test6.toml");
+    s.run(200);
+    let mut members = 0;
+    for i in 0..s.robot_count() {
+        let t = s.topology().target[i];
+        if t == formica_core::formation::LEADER {
+            continue;
+        }
+        members += 1;
+        let head = s.robot(t - 1).body.control_point();
+        assert_eq!(
+            s.attraction_point(i),
+            head,
+            "robot {i} pulled to its head, robot {}",
+            t - 1
+        );
+    }
+    assert!(members >= 4, "the hierarchy has members: {members}");
+}
+
 #[test]
 fn test7_differential_formation_settles_and_headings_follow_travel() {
     let mut s = sim("test7.toml");

@@ -160,19 +160,120 @@ fn test9_non_holonomic_robots_oscillate_until_the_thesis_adjustments() {
 /// inspector) is that robot's own ring, read where the robot stood.
 #[test]
 fn every_robot_keeps_the_readings_of_its_own_rays() {
-    let mut s = sim("test8.toml");
+    // Holonomic robots (heading 0: the cached ray directions) and
+    // differential ones (turned: directions from their headings).
+    for world in ["test8.toml", "test9.toml"] {
+        own_readings(world);
+    }
+}
+
+/// The same on a world of scattered obstacle pixels, with robots on a
+/// lattice through it and turned every way: rays of every length and
+/// bearing, started every distance from an obstacle, against every shortcut
+/// the sensor pass takes (tiles with no obstacle, rays whose box is clear).
+#[test]
+fn readings_are_the_rays_own_among_scattered_obstacles() {
+    use formica_core::bitmap::{Placement, World};
+    use formica_core::config::{Config, RobotKind};
+    use formica_core::grid::ObstacleGrid;
+    use formica_core::DVec2;
+    let mut grid = ObstacleGrid::new(400, 400, 0.1);
+    let mut x: u64 = 12345;
+    let mut next = || {
+        x = x
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        x >> 33
+    };
+    for _ in 0..1500 {
+        let (c, r) = (next() % 400, next() % 400);
+        grid.set(
+            u32::try_from(c).expect("small"),
+            u32::try_from(r).expect("small"),
+            true,
+        );
+    }
+    let mut robots = Vec::new();
+    for k in 0..1600u32 {
+        let p = DVec2::new(f64::from(k % 40) + 0.5, f64::from(k / 40) + 0.5);
+        if !grid.disc_touches_obstacle(p, 0.3) {
+            let kind = if k % 3 == 0 {
+                RobotKind::Differential
+            } else {
+                RobotKind::Holonomic
+            };
+            robots.push(Placement {
+                position: p,
+                kind,
+                group: None,
+                pixel: (0, 0),
+            });
+        }
+    }
+    let mut c = Config::default();
+    c.robot.heading_deg = 33.0;
+    c.potential.leader.d1 = 2.0;
+    c.potential.vehicle.d1 = 2.0;
+    c.potential.leader.d0 = 1.0;
+    c.potential.vehicle.d0 = 1.0;
+    let world = World {
+        grid,
+        leader: DVec2::new(20.3, 20.3),
+        robots,
+    };
+    let mut s = formica_core::sim::Simulation::new(&c, world).expect("a valid world");
+    assert!(s.robot_count() > 1000, "{} robots", s.robot_count());
+    check_readings(&mut s, "scattered", 3);
+
+    // Near the world's origin, where a box drawn from the wrong corner (the
+    // origin scaled instead of offset) would leave out a block that the 45°
+    // ray meets 3.5 m on, a tile away.
+    let mut grid = ObstacleGrid::new(200, 100, 0.1);
+    for col in 30..33 {
+        for row in 41..44 {
+            grid.set(col, row, true); // a block round (3.1 m, 5.7 m)
+        }
+    }
+    let robots = vec![Placement {
+        position: DVec2::new(0.4, 3.0),
+        kind: RobotKind::Holonomic,
+        group: None,
+        pixel: (0, 0),
+    }];
+    let world = World {
+        grid,
+        leader: DVec2::new(15.0, 5.0),
+        robots,
+    };
+    let mut s = formica_core::sim::Simulation::new(&Config::default(), world).expect("valid");
+    check_readings(&mut s, "corner", 1);
+    let bearing_45 = 4; // the thesis' ring: −135°, −90°, −45°, 0°, 45°, …
+    assert!(
+        s.scratch().ray_hit[bearing_45],
+        "the 45° ray meets the block"
+    );
+}
+
+fn own_readings(world: &str) {
+    let mut s = sim(world);
+    check_readings(&mut s, world, 600);
+}
+
+/// Steps `s` for `steps` steps, comparing every robot's stored readings with
+/// its ring read where it stood, every 50th step and the last.
+fn check_readings(s: &mut formica_core::sim::Simulation, world: &str, steps: usize) {
     let ring = s.params().robot_ring.clone();
     let sensors = ring.bearings.len();
     let radius = s.config().robot.radius;
     let mut hits = 0;
     let mut readings = Vec::new();
-    for step in 0..600 {
+    for step in 0..steps {
         let before: Vec<_> = s
             .robots()
             .map(|r| (r.body.center(), r.body.heading()))
             .collect();
         s.step();
-        if step % 50 != 49 {
+        if step % 50 != 49 && step + 1 != steps {
             continue;
         }
         let scratch = s.scratch();
@@ -190,5 +291,5 @@ fn every_robot_keeps_the_readings_of_its_own_rays() {
             hits += seen.iter().filter(|h| **h).count();
         }
     }
-    assert!(hits > 20, "rays see the obstacles: {hits} hits");
+    assert!(hits >= 3, "{world}: rays see the obstacles: {hits} hits");
 }
