@@ -5,7 +5,7 @@
 mod common;
 
 use common::{leader_distances, max_speed, scenario, sim};
-use formica_core::config::PotentialKind;
+use formica_core::config::{PotentialKind, TrackingMode};
 use formica_core::sim::Simulation;
 use formica_core::DVec2;
 
@@ -258,27 +258,44 @@ fn test6_hierarchy_keeps_group_and_level_two_spacing() {
 }
 
 /// A group member's one-way link pulls it to its own group head's control
-/// point (the head's holonomic point), never another robot's.
+/// point (the head's holonomic point), never another robot's — and along
+/// the line to it, in navigation mode too (the field is the leader link's).
 #[test]
 fn test6_members_are_pulled_to_their_own_heads() {
-    let mut s = sim("test6.toml");
-    s.run(200);
-    let mut members = 0;
-    for i in 0..s.robot_count() {
-        let t = s.topology().target[i];
-        if t == formica_core::formation::LEADER {
-            continue;
+    for mode in [TrackingMode::Off, TrackingMode::Navigation] {
+        let mut scenario = common::scenario("test6.toml");
+        scenario.config.tracking.mode = mode;
+        let mut s = scenario.simulation().unwrap_or_else(|e| panic!("{e}"));
+        s.run(199);
+        // The control points the next step's forces start from.
+        let q: Vec<DVec2> = (0..s.robot_count())
+            .map(|i| DVec2::new(s.scratch().qx[i], s.scratch().qy[i]))
+            .collect();
+        s.step();
+        let mut members = 0;
+        for i in 0..s.robot_count() {
+            let t = s.topology().target[i];
+            if t == formica_core::formation::LEADER {
+                continue;
+            }
+            members += 1;
+            let head = s.robot(t - 1).body.control_point();
+            assert_eq!(
+                s.attraction_point(i),
+                head,
+                "{mode:?}: robot {i} pulled to robot {}",
+                t - 1
+            );
+            let to_head = q[t - 1] - q[i];
+            let attr = DVec2::new(s.scratch().attr_x[i], s.scratch().attr_y[i]);
+            let across = attr.perp_dot(to_head).abs();
+            assert!(
+                across <= 1e-9 * attr.length() * to_head.length(),
+                "{mode:?}: robot {i}'s link force {attr} is not along the line to its head {to_head}"
+            );
         }
-        members += 1;
-        let head = s.robot(t - 1).body.control_point();
-        assert_eq!(
-            s.attraction_point(i),
-            head,
-            "robot {i} pulled to its head, robot {}",
-            t - 1
-        );
+        assert!(members >= 4, "the hierarchy has members: {members}");
     }
-    assert!(members >= 4, "the hierarchy has members: {members}");
 }
 
 #[test]
