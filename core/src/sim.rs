@@ -579,7 +579,7 @@ mod tests {
         c.leader.speed = 2.0;
         let robots = alloc::vec![Placement {
             position: DVec2::new(3.0, 5.0),
-            kind: RobotKind::Holonomic,
+            kind: c.robot.kind,
             group: None,
             pixel: (0, 0)
         }];
@@ -725,6 +725,41 @@ mod tests {
             (kept - force_on_a(false, false)).length() > 1e-3,
             "without link breaking the link pulls: {kept}"
         );
+    }
+
+    #[test]
+    fn a_robot_gone_non_finite_is_counted_and_put_back_at_rest() {
+        // A differential robot: a non-finite speed is not clamped away.
+        let mut c = Config::default();
+        c.robot.kind = RobotKind::Differential;
+        let mut s = walled_with(c);
+        s.run(10);
+        let before = s.robot(0).body.center();
+        s.state.robots.v[0] = f64::NAN;
+        s.step();
+        assert_eq!(s.faults(), 1);
+        assert_eq!(s.robot(0).body.center(), before, "kept where it was");
+        assert_eq!(s.robot(0).body.control_velocity(), DVec2::ZERO, "at rest");
+        s.step();
+        assert_eq!(s.faults(), 1, "a sound step counts nothing");
+    }
+
+    #[test]
+    fn a_heavier_robot_is_pushed_less() {
+        let first_speed = |mass: f64| {
+            let mut c = Config::default();
+            c.robot.mass = mass;
+            let mut s = walled_with(c);
+            s.step();
+            let u = DVec2::new(s.scratch().ux[0], s.scratch().uy[0]);
+            (u, s.robot(0).body.control_velocity())
+        };
+        let (u1, v1) = first_speed(1.0);
+        let (u2, v2) = first_speed(2.0);
+        assert_eq!(u1, u2, "the same force on both at the start");
+        assert!(u1.length() > 0.0);
+        // From rest, one step: v = u / m · dt.
+        assert!((v1 - 2.0 * v2).length() < 1e-12, "{v1} against twice {v2}");
     }
 
     #[test]
