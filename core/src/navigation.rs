@@ -356,6 +356,45 @@ mod tests {
         assert!((near.distance - DVec2::new(1.0, -1.0).length()).abs() < 1e-12);
     }
 
+    /// A leader inside a wall's margin (its own cell blocked) starts the
+    /// field from the free cells within two radii, at their straight
+    /// distances — on its own side of the wall only, so the field still
+    /// leads round the wall's end from the other side.
+    #[test]
+    fn a_leader_against_a_wall_starts_the_field_from_the_cells_beside_it() {
+        let mut g = ObstacleGrid::new(200, 100, 0.1);
+        for row in 20..100 {
+            for col in 100..103 {
+                g.set(col, row, true); // 0.3 m thick, x = 10…10.3 m, up to 8 m
+            }
+        }
+        let free = InflatedGrid::new(&g, 0.25);
+        let leader = DVec2::new(10.4, 2.0);
+        assert!(
+            free.grid.is_obstacle_at(leader),
+            "the premise: the leader's cell is blocked"
+        );
+        let nav = Navigator::new(&free, leader, usize::MAX, 0.5);
+        let q = DVec2::new(15.0, 2.0);
+        let p = nav
+            .pull(&free, q, leader)
+            .expect("the field starts beside the leader");
+        let straight = (q - leader).length();
+        assert!(
+            (p.distance - straight).abs() < 0.15,
+            "{} vs {straight}",
+            p.distance
+        );
+        // From the far side: round the wall's end (10.15, 8.25), not through it.
+        let far = DVec2::new(5.0, 2.0);
+        let around =
+            (DVec2::new(10.15, 8.25) - far).length() + (DVec2::new(10.15, 8.25) - leader).length();
+        let p = nav
+            .pull(&free, far, leader)
+            .expect("reachable round the end");
+        assert!(p.distance > 0.95 * around, "{} vs {around}", p.distance);
+    }
+
     #[test]
     fn descending_the_field_reaches_the_leader_from_anywhere() {
         let free = room();
