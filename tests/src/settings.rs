@@ -212,6 +212,16 @@ impl Key {
         }
     }
 
+    /// The value at this key in `params` (of the scenario it was resolved in;
+    /// `null` where another scenario lacks it).
+    #[must_use]
+    pub fn value_in<'a>(&self, params: &'a Value) -> &'a Value {
+        self.path.iter().fold(params, |at, step| match step {
+            Step::Field(f) => &at[f.as_str()],
+            Step::Index(i) => &at[*i],
+        })
+    }
+
     /// Puts `value` at this key in `params`.
     fn set(&self, params: &mut Value, value: Value) {
         let mut at = params;

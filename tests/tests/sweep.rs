@@ -513,22 +513,29 @@ fn plot_draws_the_heat_map_with_its_scale_and_mark() {
     let table = scratch("plot.csv");
     ok(&sweep(&test5(&["--out", table.to_str().expect("utf-8")])));
     let png = scratch("plot.png");
-    let out = formica(&[
-        "sweep",
-        "plot",
-        table.to_str().expect("utf-8"),
-        "--x",
-        "potential.leader.xi",
-        "--y",
-        "noise.force.1",
+    // `formica sweep plot` of the table over ξ × the noise, with `extra`.
+    let plot = |extra: &[&str]| {
+        let mut all = vec![
+            "sweep",
+            "plot",
+            table.to_str().expect("utf-8"),
+            "--x",
+            "potential.leader.xi",
+            "--y",
+            "noise.force.1",
+            "--out",
+            png.to_str().expect("utf-8"),
+        ];
+        all.extend(extra);
+        formica(&all)
+    };
+    let out = plot(&[
         "--metric",
         "final_energy",
         "--mark",
         "3.5,3",
         "--mark-label",
         "here",
-        "--out",
-        png.to_str().expect("utf-8"),
     ]);
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     assert!(
@@ -546,6 +553,15 @@ fn plot_draws_the_heat_map_with_its_scale_and_mark() {
     assert!(count([68, 1, 84]) > 10_000, "the lowest cell");
     assert!(count([253, 231, 37]) > 10_000, "the highest cell");
     assert!(count([255, 0, 0]) > 50, "the mark");
+    // A scenario's own point: Test 5's ξ = 5 and noise up to 3 N, a corner of the grid.
+    let t5 = world_path("test5.toml");
+    let out = plot(&[
+        "--metric",
+        "final_energy",
+        "--mark",
+        t5.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     for (args, says) in [
         (vec!["--metric", "nope"], "no column `nope`"),
         (vec!["--metric", "scenario"], "not a number"),
@@ -554,19 +570,7 @@ fn plot_draws_the_heat_map_with_its_scale_and_mark() {
             "outside the study",
         ),
     ] {
-        let mut all = vec![
-            "sweep",
-            "plot",
-            table.to_str().expect("utf-8"),
-            "--x",
-            "potential.leader.xi",
-            "--y",
-            "noise.force.1",
-            "--out",
-            png.to_str().expect("utf-8"),
-        ];
-        all.extend(args.iter());
-        let out = formica(&all);
+        let out = plot(&args);
         assert_eq!(out.status.code(), Some(2), "{args:?}");
         assert!(stderr(&out).contains(says), "{args:?}: {}", stderr(&out));
     }

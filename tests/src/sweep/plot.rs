@@ -279,15 +279,7 @@ fn mark_point(args: &PlotArgs) -> Result<Option<(String, String, String)>, Strin
     let base = settings::parameters(&scenario.config)?;
     let value = |key: &str| {
         let k = settings::Key::resolve(&base, key).map_err(|e| format!("--mark: {e}"))?;
-        let mut at = &base;
-        for part in k.name().split('.') {
-            at = match at {
-                serde_json::Value::Array(a) => part.parse::<usize>().ok().and_then(|i| a.get(i)),
-                v => v.get(part),
-            }
-            .unwrap_or(&serde_json::Value::Null);
-        }
-        Ok::<String, String>(super::axis::cell(at))
+        Ok::<String, String>(super::axis::cell(k.value_in(&base)))
     };
     let label = args
         .mark_label
