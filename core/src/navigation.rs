@@ -375,6 +375,26 @@ mod tests {
             "the premise: the leader's cell is blocked"
         );
         let nav = Navigator::new(&free, leader, usize::MAX, 0.5);
+        // Every free cell within two radii (five cells) is a seed at its straight distance.
+        let (col, row) = free.grid.pixel_at(leader);
+        let mut seeds = 0;
+        for r in row - 5..=row + 5 {
+            for c in col - 5..=col + 5 {
+                if !free.grid.is_obstacle(c, r) {
+                    let centre = free.grid.pixel_center(
+                        u32::try_from(c).expect("inside"),
+                        u32::try_from(r).expect("inside"),
+                    );
+                    let (got, want) = (nav.at(c, r), (centre - leader).length());
+                    assert!(
+                        (got - want).abs() < 1e-12,
+                        "cell ({c}, {r}): {got} vs {want}"
+                    );
+                    seeds += 1;
+                }
+            }
+        }
+        assert_eq!(seeds, 4 * 11, "the free columns right of the margin");
         let q = DVec2::new(15.0, 2.0);
         let p = nav
             .pull(&free, q, leader)
@@ -440,6 +460,278 @@ mod tests {
         assert!(
             steps >= full / 5000 && steps <= full / 5000 + 2,
             "{steps} steps for {full} cells"
+        );
+    }
+
+    /// The shortest 8-connected path lengths from `seed` (its own value
+    /// given), found the slow way — relaxing every cell until nothing
+    /// changes — with the field's rules: orthogonal steps of one cell,
+    /// diagonal steps of √2 cells, and no diagonal past a blocked side.
+    fn relaxed(g: &ObstacleGrid, seed: (i64, i64), seed_value: f64) -> Vec<f64> {
+        let (w, h) = (i64::from(g.width()), i64::from(g.height()));
+        let s = g.meters_per_pixel();
+        let at = |c: i64, r: i64| usize::try_from(r * w + c).expect("inside");
+        let mut d = alloc::vec![f64::INFINITY; at(w - 1, h - 1) + 1];
+        d[at(seed.0, seed.1)] = seed_value;
+        loop {
+            let mut changed = false;
+            for r in 0..h {
+                for c in 0..w {
+                    if g.is_obstacle(c, r) {
+                        continue;
+                    }
+                    for (dc, dr) in NEIGHBOURS {
+                        let (pc, pr) = (c + i64::from(dc), r + i64::from(dr));
+                        let blocked_side =
+                            dc != 0 && dr != 0 && (g.is_obstacle(pc, r) || g.is_obstacle(c, pr));
+                        if g.is_obstacle(pc, pr) || blocked_side {
+                            continue;
+                        }
+                        let step = if dc != 0 && dr != 0 {
+                            s * core::f64::consts::SQRT_2
+                        } else {
+                            s
+                        };
+                        let via = d[at(pc, pr)] + step;
+                        if via < d[at(c, r)] - 1e-12 {
+                            d[at(c, r)] = via;
+                            changed = true;
+                        }
+                    }
+                }
+            }
+            if !changed {
+                return d;
+            }
+        }
+    }
+
+    /// A 24 × 18 grid of half-metre cells, a quarter of them blocked by a
+    /// fixed pseudo-random pattern, with a closed pocket of diagonal walls
+    /// (reachable only by cutting corners) and free cells on every edge.
+    fn scattered() -> ObstacleGrid {
+        let mut g = ObstacleGrid::new(24, 18, 0.5);
+        let mut x = 12_345_u32;
+        for row in 1..17 {
+            for col in 1..23 {
+                x = x.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+                if (x >> 16) % 4 == 0 {
+                    g.set(col, row, true);
+                }
+            }
+        }
+        // The pocket: cells (19, 3) and (20, 4)'s surroundings, closed by
+        // cells that touch one another only at corners.
+        for (col, row) in [(19, 2), (20, 3), (21, 4), (20, 5), (19, 4), (18, 3)] {
+            g.set(col, row, true);
+        }
+        g.set(19, 3, false);
+        g.set(20, 4, false);
+        g
+    }
+
+    #[test]
+    fn the_field_is_the_shortest_path_without_cutting_corners() {
+        let mut g = scattered();
+        let (col, row) = (3_u32, 14_u32);
+        g.set(col, row, false);
+        let free = InflatedGrid::new(&g, 0.0);
+        assert_eq!(free.grid, g, "the premise: a zero radius grows nothing");
+        let leader = g.pixel_center(col, row) + DVec2::new(0.07, -0.11);
+        let nav = Navigator::new(&free, leader, usize::MAX, 0.5);
+        let want = relaxed(
+            &g,
+            (col.into(), row.into()),
+            DVec2::new(0.07, -0.11).length(),
+        );
+        let mut reachable = 0;
+        for (i, (&got, &want)) in nav.dist.iter().zip(&want).enumerate() {
+            if want.is_finite() {
+                reachable += 1;
+                assert!((got - want).abs() < 1e-9, "cell {i}: {got} vs {want}");
+            } else {
+                assert!(got.is_infinite(), "cell {i} is unreachable, not {got}");
+            }
+        }
+        // The premises: the pocket is closed to all but corner cutting, the
+        // edges are reached, and every reachable cell is settled once.
+        assert!(nav.dist[3 * 24 + 19].is_infinite() && nav.dist[4 * 24 + 20].is_infinite());
+        assert!(nav.dist[0].is_finite() && nav.dist[17 * 24 + 23].is_finite());
+        assert_eq!(nav.settled, reachable);
+        assert!(reachable > 200, "{reachable}");
+    }
+
+    #[test]
+    fn a_wavefront_settles_exactly_its_budget_each_step_and_starts_when_the_world_changes() {
+        let free = room();
+        let leader = DVec2::new(15.0, 2.0);
+        let mut nav = Navigator::new(&free, leader, 700, 0.5);
+        let full = nav.settled;
+        nav.plan(&free, leader);
+        assert!(!nav.computing(), "nothing moved, nothing changed");
+        nav.world_changed();
+        nav.plan(&free, leader);
+        assert!(nav.computing(), "a changed world starts a wavefront");
+        assert_eq!(nav.settled, full + 700);
+        let same = nav.clone();
+        assert_eq!(nav, same);
+        nav.plan(&free, leader);
+        assert_eq!(nav.settled, full + 1400);
+        assert_ne!(nav, same, "a wavefront that went on is another state");
+        while nav.computing() {
+            nav.plan(&free, leader);
+        }
+        assert_eq!(
+            nav.settled,
+            2 * full,
+            "the same field again, each cell once"
+        );
+    }
+
+    #[test]
+    fn wavefronts_are_equal_only_when_their_source_field_and_heap_are() {
+        let free = room();
+        let mut a = Navigator::new(&free, DVec2::new(15.0, 2.0), 50, 0.5);
+        a.plan(&free, DVec2::new(16.0, 2.0));
+        let b = a.clone();
+        assert_eq!(a.wave, b.wave);
+        let mut other_source = b.clone();
+        other_source.wave.as_mut().expect("running").source.x += 1.0;
+        assert_ne!(a.wave, other_source.wave);
+        let mut other_dist = b.clone();
+        other_dist.wave.as_mut().expect("running").dist[0] = 1.0;
+        assert_ne!(a.wave, other_dist.wave);
+        let mut other_heap = b.clone();
+        other_heap
+            .wave
+            .as_mut()
+            .expect("running")
+            .heap
+            .push(Reverse((0, 0)));
+        assert_ne!(a.wave, other_heap.wave);
+    }
+
+    #[test]
+    fn behind_a_wall_the_pull_interpolates_the_field_between_cell_centres() {
+        let free = room();
+        let leader = DVec2::new(15.0, 2.0);
+        let nav = Navigator::new(&free, leader, usize::MAX, 0.5);
+        // A leader 0.3 m on from the field's source: the same field, plus 0.3 m.
+        let moved = leader + DVec2::new(0.0, 0.3);
+        let distance = |q: DVec2| nav.pull(&free, q, moved).expect("reachable").distance;
+        for (col, row) in [(40_u32, 70_u32), (41, 70), (40, 71), (55, 60), (90, 30)] {
+            let q = free.grid.pixel_center(col, row);
+            assert!(!free.sees(q, moved), "the premise: {q} is behind the wall");
+            let want = nav.at(col.into(), row.into()) + 0.3;
+            assert!(
+                (distance(q) - want).abs() < 1e-9,
+                "{q}: {} vs {want}",
+                distance(q)
+            );
+        }
+        let s = free.grid.meters_per_pixel();
+        let h = 1e-6;
+        for k in 0..400_u32 {
+            let q = DVec2::new(4.0, 3.0) + f64::from(k) * DVec2::new(0.0051, 0.0037);
+            let p = nav.pull(&free, q, moved).expect("reachable");
+            // Continuous across cell boundaries (a distance barely steeper than 1).
+            let on = q + DVec2::new(0.0051, 0.0037);
+            assert!(
+                (distance(on) - p.distance).abs() <= 1.5 * DVec2::new(0.0051, 0.0037).length(),
+                "a jump between {q} and {on}"
+            );
+            // Within a cell, `towards` is the steepest descent of `distance`.
+            let frac = |v: f64| v / s - 0.5 - (v / s - 0.5).floor();
+            if [frac(q.x), frac(q.y)]
+                .iter()
+                .any(|&f| !(1e-3..=1.0 - 1e-3).contains(&f))
+            {
+                continue;
+            }
+            let grad = DVec2::new(
+                distance(q + DVec2::X * h) - distance(q - DVec2::X * h),
+                distance(q + DVec2::Y * h) - distance(q - DVec2::Y * h),
+            ) / (2.0 * h);
+            let descent = -grad / grad.length();
+            assert!(
+                p.towards.dot(descent) > 0.9999,
+                "{q}: {} vs {descent}",
+                p.towards
+            );
+            assert!((p.towards.length() - 1.0).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn beside_a_blocked_cell_the_pull_heads_for_the_lowest_cell_around() {
+        let free = room();
+        let leader = DVec2::new(15.0, 2.0);
+        let nav = Navigator::new(&free, leader, usize::MAX, 0.5);
+        let moved = leader + DVec2::new(0.0, 0.3);
+        let g = &free.grid;
+        // The first free column left of the wall's margin, 3 m up.
+        let first_free = (0..100)
+            .rev()
+            .find(|&c| !g.is_obstacle(c, 70))
+            .expect("free");
+        let col = u32::try_from(first_free).expect("a column");
+        for dx in [0.0, 0.02, 0.04] {
+            let q = g.pixel_center(col, 70) + DVec2::new(dx, 0.01);
+            assert!(!free.sees(q, moved));
+            let p = nav.pull(&free, q, moved).expect("reachable");
+            let (qc, qr) = g.pixel_at(q);
+            let (value, best) = (-1..=1)
+                .flat_map(|dr| (-1..=1).map(move |dc| (qc + dc, qr + dr)))
+                .filter(|&(c, r)| !g.is_obstacle(c, r))
+                .map(|(c, r)| {
+                    let centre = g.pixel_center(
+                        u32::try_from(c).expect("inside"),
+                        u32::try_from(r).expect("inside"),
+                    );
+                    (nav.at(c, r), centre)
+                })
+                .fold(
+                    (f64::INFINITY, DVec2::ZERO),
+                    |a, b| if b.0 < a.0 { b } else { a },
+                );
+            assert!(value.is_finite());
+            let want = value + (best - q).length() + 0.3;
+            assert!(
+                (p.distance - want).abs() < 1e-9,
+                "{q}: {} vs {want}",
+                p.distance
+            );
+            let dir = (best - q) / (best - q).length();
+            assert!(
+                (p.towards - dir).length() < 1e-12,
+                "{q}: {} vs {dir}",
+                p.towards
+            );
+            assert!(
+                p.towards.y > 0.0,
+                "up, towards the wall's end: {}",
+                p.towards
+            );
+        }
+    }
+
+    #[test]
+    fn in_sight_the_pull_is_straight_and_at_the_leader_there_is_none() {
+        let free = room();
+        let leader = DVec2::new(15.0, 2.0);
+        let nav = Navigator::new(&free, leader, usize::MAX, 0.5);
+        let q = DVec2::new(12.0, 6.0);
+        let p = nav.pull(&free, q, leader).expect("in sight");
+        assert_eq!(p.distance, 5.0);
+        assert!(
+            (p.towards - DVec2::new(0.6, -0.8)).length() < 1e-15,
+            "{}",
+            p.towards
+        );
+        assert_eq!(
+            nav.pull(&free, leader, leader),
+            None,
+            "no way to go from the leader itself"
         );
     }
 }
