@@ -576,6 +576,8 @@ fn blobs(width: u32, height: u32, classes: &[PixelClass]) -> Result<Vec<Blob>, W
 #[cfg(test)]
 mod tests {
     use super::*;
+    use alloc::format;
+    use alloc::string::ToString;
 
     fn image(width: u32, height: u32, paint: &[((u32, u32), [u8; 3])]) -> Vec<u8> {
         let mut px = vec![255u8; (width * height * 4) as usize];
@@ -672,5 +674,242 @@ mod tests {
             world_from_rgba(2, 2, &[0; 3], 1.0, &pal, RobotKind::Holonomic, 0.25),
             Err(WorldError::BadBuffer)
         );
+    }
+
+    #[test]
+    fn every_error_names_what_is_wrong_in_words() {
+        let cases = [
+            (
+                WorldError::BadSize { width: 0, height: 7 },
+                format!("bitmap is 0×7 pixels; each side must be 1..={MAX_SIDE} (MAX_SIDE)"),
+            ),
+            (
+                WorldError::BadBuffer,
+                "pixel buffer does not match the bitmap size".into(),
+            ),
+            (
+                WorldError::NoLeader,
+                "no leader: paint one red pixel (255, 0, 0)".into(),
+            ),
+            (
+                WorldError::SeveralLeaders { pixels: [(1, 2), (30, 4)] },
+                "more than one leader: red blobs at pixel (1, 2) and (30, 4); keep one".into(),
+            ),
+            (
+                WorldError::RobotInObstacle { pixel: (5, 6), at_cm: (1234, -50) },
+                "the robot at (12.34 m, -0.50 m) — pixel (5, 6) of the bitmap — is inside an obstacle"
+                    .into(),
+            ),
+        ];
+        for (error, words) in cases {
+            assert_eq!(error.to_string(), words);
+        }
+    }
+
+    #[test]
+    fn classification_thresholds_are_strict_where_documented() {
+        let p = Palette::new(vec![]);
+        // Opaque from alpha 128 on.
+        assert_eq!(p.classify([0, 0, 0, 127]), PixelClass::Free);
+        assert_eq!(p.classify([0, 0, 0, 128]), PixelClass::Obstacle);
+        // Black up to DARK in every channel.
+        assert_eq!(p.classify([DARK, DARK, DARK, 255]), PixelClass::Obstacle);
+        assert_eq!(p.classify([DARK + 1, DARK, DARK, 255]), PixelClass::Free);
+        // A colour exactly MATCH_DISTANCE_SQ from red is not red (110² = 66² + 88²).
+        assert_eq!(p.classify([255, 66, 88, 255]), PixelClass::Free);
+        assert_eq!(p.classify([255, 66, 87, 255]), PixelClass::Leader);
+        // Between two class colours at the same distance the first listed wins.
+        let tie = Palette::new(vec![[255, 0, 0]]);
+        assert_eq!(tie.classify([250, 5, 0, 255]), PixelClass::Leader);
+    }
+
+    #[test]
+    fn every_code_reads_back_as_itself() {
+        for code in 0..=u8::MAX {
+            let class = PixelClass::from_code(code).expect("every code is a class");
+            assert_eq!(class.code(), code);
+        }
+        assert_eq!(PixelClass::from_code(7), Some(PixelClass::Group(2)));
+    }
+
+    #[test]
+    fn sides_run_from_one_to_max_side() {
+        for (w, h) in [(1, 1), (MAX_SIDE, 1), (1, MAX_SIDE)] {
+            let map = ClassMap::new(w, h).expect("within bounds");
+            assert_eq!((map.width(), map.height()), (w, h));
+        }
+        for (w, h) in [(0, 1), (1, 0), (MAX_SIDE + 1, 1), (1, MAX_SIDE + 1)] {
+            assert_eq!(
+                ClassMap::new(w, h),
+                Err(WorldError::BadSize {
+                    width: w,
+                    height: h
+                })
+            );
+        }
+    }
+
+    #[test]
+    fn outside_the_map_reads_free_and_ignores_writes() {
+        let mut map = ClassMap::from_codes(3, 2, &[1; 6]).expect("3 × 2");
+        for (c, r) in [(3, 0), (0, 2), (5, 0), (0, 5), (3, 2), (u32::MAX, 1)] {
+            assert_eq!(map.get(c, r), PixelClass::Free, "({c}, {r})");
+            map.set(c, r, PixelClass::Leader);
+        }
+        assert_eq!(map.codes(), [1; 6]);
+        map.set(2, 1, PixelClass::Robot);
+        assert_eq!(map.get(2, 1), PixelClass::Robot);
+        assert_eq!(map.codes(), [1, 1, 1, 1, 1, 3]);
+    }
+
+    /// The pixels a disc paints, by the rule itself over the whole map:
+    /// centres within max(r, ½) pixel of (col, row), and the pixel under it.
+    fn disc_by_rule(map: &ClassMap, col: f64, row: f64, radius: f64) -> Vec<(u32, u32)> {
+        let r = radius.max(0.5);
+        let mut out = Vec::new();
+        for y in 0..map.height() {
+            for x in 0..map.width() {
+                let (dx, dy) = (f64::from(x) + 0.5 - col, f64::from(y) + 0.5 - row);
+                let home = f64::from(x) == col.floor() && f64::from(y) == row.floor();
+                if dx * dx + dy * dy <= r * r || home {
+                    out.push((x, y));
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn a_disc_paints_the_pixels_within_its_radius_and_the_one_under_it() {
+        for (col, row, radius) in [
+            (5.5, 4.5, 2.0),
+            (5.2, 4.9, 2.7),
+            (0.3, 0.2, 3.0),
+            (11.8, 8.9, 2.2),
+            (-1.5, 4.0, 2.6),
+            (6.7, 3.1, 0.1),
+            (3.0, 3.0, 0.5),
+            (9.6, 1.3, 1.49),
+        ] {
+            let mut map = ClassMap::new(12, 9).expect("12 × 9");
+            map.set(0, 0, PixelClass::Obstacle); // already painted: not reported
+            let want: Vec<_> = disc_by_rule(&map, col, row, radius)
+                .into_iter()
+                .filter(|&p| p != (0, 0))
+                .collect();
+            let changed = map.paint_disc(col, row, radius, PixelClass::Obstacle);
+            assert_eq!(changed, want, "disc at ({col}, {row}), radius {radius}");
+            for y in 0..9 {
+                for x in 0..12 {
+                    let painted = (x, y) == (0, 0) || want.contains(&(x, y));
+                    assert_eq!(map.get(x, y) == PixelClass::Obstacle, painted, "({x}, {y})");
+                }
+            }
+        }
+        let mut map = ClassMap::new(4, 4).expect("4 × 4");
+        for bad in [
+            (f64::NAN, 1.0, 1.0),
+            (1.0, f64::INFINITY, 1.0),
+            (1.0, 1.0, f64::NAN),
+        ] {
+            assert!(map
+                .paint_disc(bad.0, bad.1, bad.2, PixelClass::Robot)
+                .is_empty());
+        }
+        assert_eq!(map.codes(), [0; 16]);
+    }
+
+    #[test]
+    fn the_canonical_image_has_each_class_colour() {
+        let codes = [0, 1, 2, 3, 4, 5, 6];
+        let map = ClassMap::from_codes(7, 1, &codes).expect("7 × 1");
+        let rgba = map.to_rgba(&[[255, 128, 0]]);
+        let want: Vec<u8> = [
+            [255, 255, 255],
+            [0, 0, 0],
+            [255, 0, 0],
+            [0, 255, 0],
+            [0, 0, 255],
+            [255, 128, 0],
+            [0, 255, 0], // a group without a colour is drawn green
+        ]
+        .iter()
+        .flat_map(|&[r, g, b]| [r, g, b, 255])
+        .collect();
+        assert_eq!(rgba, want);
+    }
+
+    #[test]
+    fn a_group_colour_makes_a_robot_of_that_group() {
+        let px = image(6, 4, &[((0, 0), [255, 0, 0]), ((3, 2), [255, 128, 0])]);
+        let pal = Palette::new(vec![[0, 128, 255], [255, 128, 0]]);
+        let w =
+            world_from_rgba(6, 4, &px, 1.0, &pal, RobotKind::Differential, 0.25).expect("valid");
+        assert_eq!(w.robots.len(), 1);
+        assert_eq!(w.robots[0].group, Some(1));
+        assert_eq!(w.robots[0].kind, RobotKind::Differential);
+        assert_eq!(w.robots[0].pixel, (3, 2));
+    }
+
+    /// Blobs joined only through neighbours up, left or on a diagonal, and
+    /// through the first row and column: each one robot at its centroid.
+    #[test]
+    fn blobs_join_through_all_eight_neighbours() {
+        let green = [0, 255, 0];
+        let shapes: [&[(u32, u32)]; 4] = [
+            &[(3, 0), (2, 1), (1, 2), (0, 3)], // a rising diagonal from the top row to the first column
+            &[(0, 0), (1, 1), (2, 0)],         // a V on the top row
+            &[(4, 1), (4, 2), (5, 2), (6, 2), (6, 1)], // a U, its right arm reached upwards
+            &[(1, 5), (0, 6), (1, 7)],         // a < on the first column
+        ];
+        for shape in shapes {
+            let mut paint: Vec<_> = shape.iter().map(|&p| (p, green)).collect();
+            paint.push(((7, 7), [255, 0, 0]));
+            let px = image(8, 8, &paint);
+            let w = world_from_rgba(
+                8,
+                8,
+                &px,
+                1.0,
+                &Palette::new(vec![]),
+                RobotKind::Holonomic,
+                0.1,
+            )
+            .expect("valid");
+            assert_eq!(w.robots.len(), 1, "{shape:?} is one blob");
+            #[expect(clippy::cast_precision_loss, reason = "a few pixels")]
+            let n = shape.len() as f64;
+            let col = shape.iter().map(|p| f64::from(p.0)).sum::<f64>() / n;
+            let row = shape.iter().map(|p| f64::from(p.1)).sum::<f64>() / n;
+            assert_eq!(w.robots[0].position, DVec2::new(col + 0.5, 8.0 - row - 0.5));
+            let first = shape.iter().min_by_key(|p| (p.1, p.0)).expect("pixels");
+            assert_eq!(w.robots[0].pixel, *first, "the first pixel in scan order");
+        }
+    }
+
+    #[test]
+    fn one_robot_over_the_limit_is_refused_and_the_leader_is_not_counted() {
+        // Robots on every other pixel of every other row (each its own
+        // blob), the leader in the last pixel.
+        let max = crate::limits::MAX_ROBOTS;
+        let side = 1002_u32;
+        let robot_pixels = (0..side)
+            .step_by(2)
+            .flat_map(|r| (0..side).step_by(2).map(move |c| (r * side + c) as usize));
+        let map_with = |robots: usize| {
+            let mut codes = vec![0u8; (side * side) as usize];
+            for i in robot_pixels.clone().take(robots) {
+                codes[i] = 3;
+            }
+            let last = codes.len() - 1;
+            codes[last] = 2;
+            ClassMap::from_codes(side, side, &codes).expect("a map")
+        };
+        let at_limit = map_with(max).world(1.0, RobotKind::Holonomic, 0.1);
+        assert_eq!(at_limit.map(|w| w.robots.len()), Ok(max));
+        match map_with(max + 1).world(1.0, RobotKind::Holonomic, 0.1) {
+            Err(WorldError::Limit(e)) => assert_eq!(e.limit, crate::limits::Limit::Robots),
+            other => panic!("not refused: {:?}", other.map(|w| w.robots.len())),
+        }
     }
 }
