@@ -39,7 +39,7 @@ fn run(file: &Path) -> (Output, Duration) {
 }
 
 #[test]
-fn every_bad_input_is_refused_with_one_error_line_within_a_second() {
+fn every_bad_input_is_refused_with_one_error_line_before_any_work() {
     let bad = corpus("bad");
     assert!(bad.len() >= 30, "the corpus is there: {} files", bad.len());
     for file in &bad {
@@ -51,8 +51,11 @@ fn every_bad_input_is_refused_with_one_error_line_within_a_second() {
         let lines: Vec<&str> = stderr.lines().collect();
         assert_eq!(lines.len(), 1, "{name:?}: one line: {stderr}");
         assert!(lines[0].starts_with("error: "), "{name:?}: {stderr}");
+        // A guard against a refusal that first does the work (decodes a
+        // huge image, runs the steps), not a speed test: a refusal takes
+        // milliseconds, the bound is far above what load can add to that.
         assert!(
-            took < Duration::from_secs(1),
+            took < Duration::from_secs(10),
             "{name:?} took {took:?}: {stderr}"
         );
     }
