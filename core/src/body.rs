@@ -277,4 +277,156 @@ mod tests {
         assert!(h.control_velocity().length() <= 2.0 + 1e-12);
         assert!(d.control_velocity().length() <= 2.0 + 1e-9);
     }
+
+    fn differential(theta: f64, v: f64, omega: f64) -> Body {
+        Body::Differential {
+            state: DiffState {
+                center: DVec2::new(2.0, 3.0),
+                theta,
+                v,
+                omega,
+            },
+            l: 0.5,
+        }
+    }
+
+    #[test]
+    fn a_body_reports_its_centre_heading_and_control_point() {
+        let h = Body::Holonomic {
+            position: DVec2::new(1.0, 2.0),
+            velocity: DVec2::new(-3.0, 4.0),
+        };
+        assert_eq!(h.center(), DVec2::new(1.0, 2.0));
+        assert_eq!(h.control_point(), DVec2::new(1.0, 2.0));
+        assert_eq!(h.control_velocity(), DVec2::new(-3.0, 4.0));
+        assert_eq!(h.heading(), 0.0);
+        // Heading +90°, rolling at 2 m/s and turning at 1 rad/s, L = 0.5 m:
+        // the HP sits 0.5 m ahead and moves forward at 2 and sideways at −L ω.
+        let d = differential(core::f64::consts::FRAC_PI_2, 2.0, 1.0);
+        assert_eq!(d.center(), DVec2::new(2.0, 3.0));
+        assert_eq!(d.heading(), core::f64::consts::FRAC_PI_2);
+        assert!((d.control_point() - DVec2::new(2.0, 3.5)).length() < 1e-15);
+        assert!((d.control_velocity() - DVec2::new(-0.5, 2.0)).length() < 1e-15);
+    }
+
+    #[test]
+    fn at_rest_keeps_the_pose_and_drops_every_speed() {
+        let h = Body::Holonomic {
+            position: DVec2::new(1.0, 2.0),
+            velocity: DVec2::new(-3.0, 4.0),
+        };
+        assert_eq!(
+            h.at_rest(),
+            Body::Holonomic {
+                position: DVec2::new(1.0, 2.0),
+                velocity: DVec2::ZERO
+            }
+        );
+        assert_eq!(
+            differential(0.7, 2.0, -1.0).at_rest(),
+            differential(0.7, 0.0, 0.0)
+        );
+    }
+
+    #[test]
+    fn the_world_edge_stops_only_the_motion_across_it() {
+        let size = DVec2::new(10.0, 8.0);
+        let h = |x: f64, y: f64| Body::Holonomic {
+            position: DVec2::new(x, y),
+            velocity: DVec2::new(1.0, -2.0),
+        };
+        assert_eq!(h(5.0, 4.0).kept_inside(size), None);
+        assert_eq!(
+            h(10.0, 0.0).kept_inside(size),
+            None,
+            "on the edge is inside"
+        );
+        assert_eq!(
+            h(10.5, 4.0).kept_inside(size),
+            Some(Body::Holonomic {
+                position: DVec2::new(10.0, 4.0),
+                velocity: DVec2::new(0.0, -2.0)
+            })
+        );
+        assert_eq!(
+            h(3.0, -0.1).kept_inside(size),
+            Some(Body::Holonomic {
+                position: DVec2::new(3.0, 0.0),
+                velocity: DVec2::new(1.0, 0.0)
+            })
+        );
+        let mut out = differential(0.7, 2.0, -1.0);
+        if let Body::Differential { state, .. } = &mut out {
+            state.center = DVec2::new(-1.0, 9.0);
+        }
+        let Some(Body::Differential { state, l }) = out.kept_inside(size) else {
+            panic!("put back inside");
+        };
+        assert_eq!(
+            (state.center, state.theta, state.v, state.omega, l),
+            (DVec2::new(0.0, 8.0), 0.7, 0.0, 0.0, 0.5)
+        );
+    }
+
+    /// Semi-implicit Euler: the new velocity moves the position, on numbers
+    /// that are exact in binary.
+    #[test]
+    fn a_holonomic_step_moves_with_the_new_velocity() {
+        let mut h = Body::Holonomic {
+            position: DVec2::new(1.0, 2.0),
+            velocity: DVec2::new(0.5, -0.25),
+        };
+        h.advance(DVec2::new(2.0, 1.0), 0.5, 10.0, 3.0, 7.0);
+        assert_eq!(
+            h,
+            Body::Holonomic {
+                position: DVec2::new(1.0 + 1.5 * 0.5, 2.0 + 0.25 * 0.5),
+                velocity: DVec2::new(1.5, 0.25)
+            }
+        );
+        // Clamped to exactly v_max, in the same direction.
+        h.advance(DVec2::new(60.0, 80.0), 1.0, 5.0, 3.0, 7.0);
+        assert!((h.control_velocity().length() - 5.0).abs() < 1e-12);
+    }
+
+    /// One differential step from rest along +x, by hand from eq. 2.28 with
+    /// m = 2 kg, J = 0.25 kg m², L = 0.5 m, c = (1, 0.5) m/s², dt = 0.5 s:
+    /// F = m c_x = 2 N, τ = J c_y / L = 0.25 N m, so v = dt F / m = 0.5 m/s,
+    /// ω = dt τ / J = 0.5 rad/s, θ = dt ω = 0.25 rad and the centre rolls
+    /// dt v = 0.25 m along the new heading.
+    #[test]
+    fn a_differential_step_follows_eq_2_28_then_rolls_along_the_new_heading() {
+        let mut d = Body::Differential {
+            state: DiffState {
+                center: DVec2::new(1.0, 1.0),
+                theta: 0.0,
+                v: 0.0,
+                omega: 0.0,
+            },
+            l: 0.5,
+        };
+        d.advance(DVec2::new(1.0, 0.5), 0.5, 10.0, 2.0, 0.25);
+        let Body::Differential { state, .. } = d else {
+            panic!("still differential");
+        };
+        assert_eq!((state.v, state.omega, state.theta), (0.5, 0.5, 0.25));
+        let want = DVec2::new(1.0, 1.0) + 0.25 * DVec2::new(0.25_f64.cos(), 0.25_f64.sin());
+        assert!((state.center - want).length() < 1e-15, "{}", state.center);
+        // Too fast: v and ω scaled together until the HP moves at v_max.
+        let mut fast = d;
+        fast.advance(DVec2::new(40.0, 30.0), 0.5, 1.5, 2.0, 0.25);
+        let Body::Differential { state: after, l } = fast else {
+            panic!("still differential");
+        };
+        assert!((math::length(psi(&after, l).velocity) - 1.5).abs() < 1e-12);
+        let unclamped = {
+            let mut free = d;
+            free.advance(DVec2::new(40.0, 30.0), 0.5, f64::INFINITY, 2.0, 0.25);
+            let Body::Differential { state, .. } = free else {
+                panic!("still differential");
+            };
+            state
+        };
+        assert!((after.v / after.omega - unclamped.v / unclamped.omega).abs() < 1e-12);
+    }
 }

@@ -312,4 +312,101 @@ mod tests {
         );
         assert_eq!(list.len(), 3);
     }
+
+    /// Brute force: the smallest distance and every pair closer than `within`.
+    fn by_every_pair(
+        pts: &[glam::DVec2],
+        within: f64,
+    ) -> (f64, alloc::collections::BTreeMap<(usize, usize), f64>) {
+        let mut min = f64::INFINITY;
+        let mut close = alloc::collections::BTreeMap::new();
+        for a in 0..pts.len() {
+            for b in a + 1..pts.len() {
+                let d = (pts[a] - pts[b]).length();
+                min = min.min(d);
+                if d < within {
+                    close.insert((a, b), d);
+                }
+            }
+        }
+        (min, close)
+    }
+
+    #[test]
+    fn closest_pairs_agree_with_every_pair_below_and_above_the_all_pairs_size() {
+        let mut rng = Rng::new(11);
+        let mut scatter = |n: usize, spread: f64, flat: bool| -> Vec<glam::DVec2> {
+            (0..n)
+                .map(|_| {
+                    let x = rng.uniform(-spread, spread);
+                    let y = if flat { 2.0 } else { rng.uniform(0.0, spread) };
+                    glam::DVec2::new(x, y)
+                })
+                .collect()
+        };
+        let cases = [
+            (scatter(40, 10.0, false), 1.0),
+            (scatter(ALL_PAIRS_UP_TO, 10.0, false), 1.0),
+            (scatter(700, 30.0, false), 0.8),
+            (scatter(700, 3000.0, false), 0.5), // the closest pair far beyond `within`
+            (scatter(600, 50.0, false), f64::NAN),
+            (scatter(600, 40.0, true), 0.3), // on a line
+            (scatter(1, 1.0, false), 1.0),
+            (Vec::new(), 1.0),
+        ];
+        let mut list = CellList::default();
+        for (pts, within) in cases {
+            let (want_min, want_close) = by_every_pair(&pts, within);
+            let mut got = alloc::collections::BTreeMap::new();
+            let min = closest_pairs(&mut list, &pts, within, &mut |a, b, d| {
+                assert!(a < b, "pairs come as (smaller, larger)");
+                assert!(got.insert((a, b), d).is_none(), "({a}, {b}) twice");
+            });
+            assert_eq!(min, want_min, "{} points, within {within}", pts.len());
+            assert_eq!(got, want_close, "{} points, within {within}", pts.len());
+        }
+    }
+
+    #[test]
+    fn the_sort_keeps_each_cell_together_in_point_order() {
+        let (mut x, mut y) = points(400, 5, 12.0);
+        x[17] = f32::NAN; // unplaceable points go to the origin's cell
+        y[30] = f32::INFINITY;
+        let mut list = CellList::default();
+        list.rebuild(&x, &y, 1.25);
+        assert_eq!(
+            list.cell_size(),
+            1.25,
+            "the cell asked for, the points being dense"
+        );
+        assert_eq!((list.len(), list.is_empty()), (400, false));
+        let mut seen = alloc::vec![false; 400];
+        let order = list.order();
+        for s in 0..order.len() {
+            let i = order[s] as usize;
+            assert!(
+                !core::mem::replace(&mut seen[i], true),
+                "point {i} sorted twice"
+            );
+            let cell = list.sorted_cell[s] as usize;
+            let fx = if x[i].is_finite() { x[i] } else { 0.0 };
+            let fy = if y[i].is_finite() { y[i] } else { 0.0 };
+            assert_eq!(cell, list.cell_at(fx, fy), "point {i} in its own cell");
+            assert!(
+                list.start[cell] as usize <= s && s < list.start[cell + 1] as usize,
+                "point {i} inside its cell's span"
+            );
+            if s > 0 && list.sorted_cell[s - 1] as usize == cell {
+                assert!(order[s - 1] < order[s], "a cell's points in index order");
+            }
+        }
+        let mut empty = CellList::default();
+        empty.rebuild(&[], &[], f32::NAN);
+        assert!(empty.is_empty());
+        assert_eq!(
+            empty.cell_size(),
+            1.0,
+            "an unusable cell size falls back to 1 m"
+        );
+    }
 }
