@@ -148,3 +148,115 @@ pub fn build(config: &Config, robots: &[Placement]) -> Result<Topology, Formatio
     }
     Ok(t)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::{HierarchyConfig, LinkParams, PotentialKind, RobotKind};
+    use alloc::string::ToString;
+    use glam::DVec2;
+
+    fn robots(groups: &[Option<u8>]) -> Vec<Placement> {
+        groups
+            .iter()
+            .enumerate()
+            .map(|(i, &group)| Placement {
+                #[expect(clippy::cast_precision_loss, reason = "a few robots")]
+                position: DVec2::new(i as f64, 0.0),
+                kind: RobotKind::Holonomic,
+                group,
+                pixel: (0, 0),
+            })
+            .collect()
+    }
+
+    fn link(xi: f64, d0: f64, d1: f64) -> LinkParams {
+        LinkParams { xi, d0, d1 }
+    }
+
+    #[test]
+    fn a_flat_formation_links_every_robot_to_the_leader_and_to_each_other() {
+        let mut config = Config::default();
+        config.potential.kind = PotentialKind::Spring;
+        config.potential.leader = link(2.0, 1.0, 5.0);
+        config.potential.vehicle = link(3.0, 1.5, 6.0);
+        let t = build(&config, &robots(&[None, None, None])).expect("flat");
+        assert_eq!((t.len(), t.is_empty()), (3, false));
+        assert_eq!(t.target, [LEADER; 3]);
+        assert_eq!(t.leader_class, [LinkClass::VehicleLeader; 3]);
+        assert_eq!(t.pair(0, 2), Some(LinkClass::VehicleVehicle));
+        assert_eq!(t.pair(1, 1), None, "no robot is linked to itself");
+        let vl = Potential::new(PotentialKind::Spring, link(2.0, 1.0, 5.0), None, 1.0);
+        let vv = Potential::new(PotentialKind::Spring, link(3.0, 1.5, 6.0), None, 1.0);
+        assert_eq!(
+            t.potentials,
+            [vl, vv, vl, vv],
+            "without a hierarchy level 2 is level 1"
+        );
+        assert_eq!(t.potential(LinkClass::VehicleVehicle), vv);
+        assert!(build(&config, &[]).expect("no robots").is_empty());
+    }
+
+    #[test]
+    fn normalising_scales_xi_by_one_over_n_times_n_minus_one_counting_the_leader() {
+        let mut config = Config::default();
+        config.potential.normalize = true;
+        config.potential.leader = link(24.0, 1.0, 5.0);
+        let t = build(&config, &robots(&[None, None, None])).expect("flat");
+        // N = 4 bodies: ξ / 12.
+        assert_eq!(t.potential(LinkClass::VehicleLeader).xi, 2.0);
+        let alone = build(&config, &[]).expect("the leader alone");
+        assert_eq!(alone.potentials[0].xi, 24.0, "no pairs, nothing to scale");
+    }
+
+    #[test]
+    fn a_hierarchy_makes_each_groups_first_robot_its_head() {
+        let mut config = Config::default();
+        config.hierarchy = Some(HierarchyConfig {
+            groups: alloc::vec!["#ff8000".to_string(), "#0080ff".to_string()],
+            leader: link(0.5, 12.0, 100.0),
+            vehicle: link(0.7, 13.0, 90.0),
+        });
+        // Robots: 0 in no group, 1 and 3 in group 1, 2 and 4 in group 0.
+        let t = build(
+            &config,
+            &robots(&[None, Some(1), Some(0), Some(1), Some(0)]),
+        )
+        .expect("two groups");
+        assert_eq!(t.target, [LEADER, LEADER, LEADER, 2, 3]);
+        assert_eq!(
+            t.leader_class,
+            [
+                LinkClass::VehicleLeader,
+                LinkClass::GroupLeader,
+                LinkClass::GroupLeader,
+                LinkClass::VehicleLeader,
+                LinkClass::VehicleLeader
+            ]
+        );
+        assert_eq!(
+            t.pair_set,
+            [UNGROUPED_SET, GROUP_LEADERS_SET, GROUP_LEADERS_SET, 1, 0]
+        );
+        assert_eq!(
+            t.pair(1, 2),
+            Some(LinkClass::GroupVehicle),
+            "the heads, at level 2"
+        );
+        assert_eq!(t.pair(3, 4), None, "members of two groups");
+        assert_eq!(t.pair(0, 3), None, "an ungrouped robot and a member");
+        let level2 = Potential::new(PotentialKind::Log, link(0.7, 13.0, 90.0), None, 1.0);
+        assert_eq!(t.potential(LinkClass::GroupVehicle), level2);
+        assert_eq!(t.potential(LinkClass::GroupLeader).d0, 12.0);
+        let mut one_empty = config.clone();
+        if let Some(h) = &mut one_empty.hierarchy {
+            h.groups.push("#123456".to_string());
+        }
+        assert_eq!(
+            build(&one_empty, &robots(&[Some(0), Some(1)])),
+            Err(FormationError::EmptyGroup {
+                colour: "#123456".to_string()
+            })
+        );
+    }
+}
