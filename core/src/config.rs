@@ -636,6 +636,7 @@ impl Config {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use alloc::string::ToString;
 
     #[test]
     fn defaults_are_valid_and_follow_the_thesis_tables() {
@@ -743,5 +744,430 @@ mod tests {
         assert_eq!(parse_hex_color("#ff8000"), Ok([255, 128, 0]));
         assert!(parse_hex_color("#ff80").is_err());
         assert!(parse_hex_color("#gg8000").is_err());
+    }
+
+    /// Each domain's edges: the value at the edge and just past it, and the
+    /// key the refusal names (`None`: valid).
+    #[test]
+    fn every_domain_edge_is_where_the_documentation_puts_it() {
+        type Edit = fn(&mut Config);
+        let cases: &[(&str, Edit, Option<&str>)] = &[
+            ("dt at 1 s", |c| c.dt = 1.0, None),
+            ("dt over 1 s", |c| c.dt = 1.000_001, Some("dt")),
+            ("dt at 0", |c| c.dt = 0.0, Some("dt")),
+            (
+                "meters_per_pixel ∞",
+                |c| c.meters_per_pixel = f64::INFINITY,
+                Some("meters_per_pixel"),
+            ),
+            (
+                "radius at 0",
+                |c| c.robot.radius = 0.0,
+                Some("robot.radius"),
+            ),
+            ("mass at 0", |c| c.robot.mass = 0.0, Some("robot.mass")),
+            (
+                "inertia NaN",
+                |c| c.robot.inertia = f64::NAN,
+                Some("robot.inertia"),
+            ),
+            ("hp_alpha at 1", |c| c.robot.hp_alpha = 1.0, None),
+            (
+                "hp_alpha over 1",
+                |c| c.robot.hp_alpha = 1.01,
+                Some("robot.hp_alpha"),
+            ),
+            ("f_max at 0", |c| c.robot.f_max = 0.0, Some("robot.f_max")),
+            (
+                "v_max ∞",
+                |c| c.robot.v_max = f64::INFINITY,
+                Some("robot.v_max"),
+            ),
+            ("kappa at 0", |c| c.robot.kappa = 0.0, None),
+            (
+                "kappa below 0",
+                |c| c.robot.kappa = -1e-9,
+                Some("robot.kappa"),
+            ),
+            (
+                "kappa ∞",
+                |c| c.robot.kappa = f64::INFINITY,
+                Some("robot.kappa"),
+            ),
+            (
+                "heading ∞",
+                |c| c.robot.heading_deg = f64::INFINITY,
+                Some("robot.heading_deg"),
+            ),
+            ("xi at 0", |c| c.potential.leader.xi = 0.0, None),
+            (
+                "xi below 0",
+                |c| c.potential.leader.xi = -0.5,
+                Some("potential.leader.xi"),
+            ),
+            (
+                "log d0 at 0",
+                |c| c.potential.leader.d0 = 0.0,
+                Some("potential.leader.d0"),
+            ),
+            (
+                "spring d0 at 0",
+                |c| {
+                    c.potential.kind = PotentialKind::Spring;
+                    c.potential.leader.d0 = 0.0;
+                },
+                None,
+            ),
+            (
+                "spring d0 below 0",
+                |c| {
+                    c.potential.kind = PotentialKind::Spring;
+                    c.potential.leader.d0 = -1.0;
+                },
+                Some("potential.leader.d0"),
+            ),
+            (
+                "d1 at d0",
+                |c| c.potential.leader.d1 = c.potential.leader.d0,
+                Some("potential.leader.d1"),
+            ),
+            (
+                "d1 just above d0",
+                |c| c.potential.leader.d1 = c.potential.leader.d0 * 1.001,
+                None,
+            ),
+            (
+                "d1 ∞",
+                |c| c.potential.vehicle.d1 = f64::INFINITY,
+                Some("potential.vehicle.d1"),
+            ),
+            (
+                "bump at 0",
+                |c| c.potential.bump_a_fraction = Some(0.0),
+                Some("potential.bump_a_fraction"),
+            ),
+            (
+                "bump at 1",
+                |c| c.potential.bump_a_fraction = Some(1.0),
+                Some("potential.bump_a_fraction"),
+            ),
+            (
+                "bump NaN",
+                |c| c.potential.bump_a_fraction = Some(f64::NAN),
+                Some("potential.bump_a_fraction"),
+            ),
+            (
+                "bump inside",
+                |c| c.potential.bump_a_fraction = Some(0.999),
+                None,
+            ),
+            ("eta at 0", |c| c.obstacles.eta = 0.0, None),
+            (
+                "eta below 0",
+                |c| c.obstacles.eta = -1.0,
+                Some("obstacles.eta"),
+            ),
+            ("d_l at 0", |c| c.obstacles.d_l = 0.0, Some("obstacles.d_l")),
+            (
+                "range at 0",
+                |c| c.obstacles.sensor_range = 0.0,
+                Some("obstacles.sensor_range"),
+            ),
+            (
+                "no sensors",
+                |c| c.obstacles.sensor_angles_deg.clear(),
+                None,
+            ),
+            (
+                "a sensor at ∞",
+                |c| c.obstacles.sensor_angles_deg.push(f64::INFINITY),
+                Some("obstacles.sensor_angles_deg"),
+            ),
+            (
+                "leader eta below 0",
+                |c| c.leader.eta = -1.0,
+                Some("leader.eta"),
+            ),
+            (
+                "leader d_l at 0",
+                |c| c.leader.d_l = 0.0,
+                Some("leader.d_l"),
+            ),
+            (
+                "leader speed at 0",
+                |c| c.leader.speed = 0.0,
+                Some("leader.speed"),
+            ),
+            (
+                "leader response at 0",
+                |c| c.leader.response = 0.0,
+                Some("leader.response"),
+            ),
+            ("start at 0", |c| c.leader.start_s = 0.0, None),
+            (
+                "start below 0",
+                |c| c.leader.start_s = -1.0,
+                Some("leader.start_s"),
+            ),
+            (
+                "a waypoint's x ∞",
+                |c| c.leader.path = alloc::vec![[f64::INFINITY, 0.0]],
+                Some("leader.path"),
+            ),
+            (
+                "a waypoint's y NaN",
+                |c| c.leader.path = alloc::vec![[0.0, f64::NAN]],
+                Some("leader.path"),
+            ),
+            (
+                "log of 0",
+                |c| c.tracking.log_len = 0,
+                Some("tracking.log_len"),
+            ),
+            ("log of 1", |c| c.tracking.log_len = 1, None),
+            (
+                "spacing at 0",
+                |c| c.tracking.log_spacing = 0.0,
+                Some("tracking.log_spacing"),
+            ),
+            ("xi_max1 at -1", |c| c.tracking.xi_max1 = -1.0, None),
+            (
+                "xi_max1 below -1",
+                |c| c.tracking.xi_max1 = -1.01,
+                Some("tracking.xi_max1"),
+            ),
+            ("xi_max2 at 1", |c| c.tracking.xi_max2 = 1.0, None),
+            (
+                "xi_max2 over 1",
+                |c| c.tracking.xi_max2 = 1.01,
+                Some("tracking.xi_max2"),
+            ),
+            (
+                "xi_max2 NaN",
+                |c| c.tracking.xi_max2 = f64::NAN,
+                Some("tracking.xi_max2"),
+            ),
+            (
+                "track scale at 0",
+                |c| c.tracking.track_xi_scale = 0.0,
+                Some("tracking.track_xi_scale"),
+            ),
+            ("margin at 0", |c| c.tracking.v3_margin = 0.0, None),
+            (
+                "margin below 0",
+                |c| c.tracking.v3_margin = -0.1,
+                Some("tracking.v3_margin"),
+            ),
+            (
+                "min repulsion below 0",
+                |c| c.tracking.v3_min_repulsion = -0.1,
+                Some("tracking.v3_min_repulsion"),
+            ),
+            (
+                "replan at 0",
+                |c| c.tracking.nav_replan_m = 0.0,
+                Some("tracking.nav_replan_m"),
+            ),
+            (
+                "no cells a step",
+                |c| c.tracking.nav_cells_per_step = 0,
+                Some("tracking.nav_cells_per_step"),
+            ),
+            (
+                "one cell a step",
+                |c| c.tracking.nav_cells_per_step = 1,
+                None,
+            ),
+            ("noise of one value", |c| c.noise.force = [2.0, 2.0], None),
+            (
+                "noise min ∞",
+                |c| c.noise.force = [f64::NEG_INFINITY, 2.0],
+                Some("noise.force"),
+            ),
+            (
+                "noise max NaN",
+                |c| c.noise.force = [0.0, f64::NAN],
+                Some("noise.force"),
+            ),
+            (
+                "goal at ∞",
+                |c| {
+                    c.goal = Some(GoalConfig {
+                        center: [f64::INFINITY, 0.0],
+                        radius: 1.0,
+                    })
+                },
+                Some("goal.center"),
+            ),
+            (
+                "goal y NaN",
+                |c| {
+                    c.goal = Some(GoalConfig {
+                        center: [0.0, f64::NAN],
+                        radius: 1.0,
+                    })
+                },
+                Some("goal.center"),
+            ),
+            (
+                "goal of radius 0",
+                |c| {
+                    c.goal = Some(GoalConfig {
+                        center: [0.0, 0.0],
+                        radius: 0.0,
+                    })
+                },
+                Some("goal.radius"),
+            ),
+            (
+                "a goal",
+                |c| {
+                    c.goal = Some(GoalConfig {
+                        center: [0.0, 0.0],
+                        radius: 1.0,
+                    })
+                },
+                None,
+            ),
+            (
+                "a trap",
+                |c| {
+                    c.trap = Some(TrapConfig {
+                        min: [0.0, 0.0],
+                        max: [1.0, 1.0],
+                    })
+                },
+                None,
+            ),
+            (
+                "a trap of no width",
+                |c| {
+                    c.trap = Some(TrapConfig {
+                        min: [1.0, 0.0],
+                        max: [1.0, 1.0],
+                    })
+                },
+                Some("trap"),
+            ),
+            (
+                "a trap of no height",
+                |c| {
+                    c.trap = Some(TrapConfig {
+                        min: [0.0, 1.0],
+                        max: [1.0, 1.0],
+                    })
+                },
+                Some("trap"),
+            ),
+            (
+                "a trap at ∞",
+                |c| {
+                    c.trap = Some(TrapConfig {
+                        min: [0.0, 0.0],
+                        max: [1.0, f64::INFINITY],
+                    })
+                },
+                Some("trap"),
+            ),
+            (
+                "a hierarchy",
+                |c| {
+                    c.hierarchy = Some(HierarchyConfig {
+                        groups: alloc::vec!["#102030".into()],
+                        ..HierarchyConfig::default()
+                    })
+                },
+                None,
+            ),
+            (
+                "a hierarchy of no group",
+                |c| c.hierarchy = Some(HierarchyConfig::default()),
+                Some("hierarchy.groups"),
+            ),
+            (
+                "a group that is no colour",
+                |c| {
+                    c.hierarchy = Some(HierarchyConfig {
+                        groups: alloc::vec!["#10203".into()],
+                        ..HierarchyConfig::default()
+                    })
+                },
+                Some("hierarchy.groups"),
+            ),
+            (
+                "a level-2 d1 below d0",
+                |c| {
+                    let mut h = HierarchyConfig {
+                        groups: alloc::vec!["#102030".into()],
+                        ..HierarchyConfig::default()
+                    };
+                    h.vehicle.d1 = 1.0;
+                    c.hierarchy = Some(h);
+                },
+                Some("hierarchy.vehicle.d1"),
+            ),
+            (
+                "a level-2 leader ξ below 0",
+                |c| {
+                    let mut h = HierarchyConfig {
+                        groups: alloc::vec!["#102030".into()],
+                        ..HierarchyConfig::default()
+                    };
+                    h.leader.xi = -1.0;
+                    c.hierarchy = Some(h);
+                },
+                Some("hierarchy.leader.xi"),
+            ),
+        ];
+        for (what, edit, key) in cases {
+            let mut c = Config::default();
+            edit(&mut c);
+            assert_eq!(
+                c.validate().map_err(|e| e.key).err().as_deref(),
+                *key,
+                "{what}"
+            );
+        }
+    }
+
+    #[test]
+    fn an_error_reads_as_its_key_and_reason() {
+        let mut c = Config::default();
+        c.robot.mass = -2.0;
+        let e = c.validate().expect_err("a negative mass");
+        assert_eq!(
+            e.to_string(),
+            "key `robot.mass`: must be a finite number above 0, got -2"
+        );
+        c.robot.mass = 1.0;
+        c.robot.kappa = -1.0;
+        let e = c.validate().expect_err("a negative κ");
+        assert_eq!(e.message, "must be a finite number ≥ 0, got -1");
+        c.robot.kappa = 0.0;
+        c.robot.heading_deg = f64::NAN;
+        assert_eq!(
+            c.validate().expect_err("NaN").message,
+            "must be finite, got NaN"
+        );
+    }
+
+    #[test]
+    fn group_colours_are_the_hierarchys_in_order() {
+        let mut c = Config::default();
+        assert!(c.group_colours().is_empty());
+        c.hierarchy = Some(HierarchyConfig {
+            groups: alloc::vec!["#ff8000".into(), "oops".into(), "#0000ff".into()],
+            ..HierarchyConfig::default()
+        });
+        assert_eq!(c.group_colours(), [[255, 128, 0], [0, 0, 255]]);
+        assert_eq!(
+            parse_hex_color("ff8000"),
+            Ok([255, 128, 0]),
+            "the # is optional"
+        );
+        assert_eq!(
+            parse_hex_color("#ff80€").map_err(|e| e.message),
+            Err("`#ff80€` is not a colour of the form #rrggbb".into())
+        );
     }
 }
