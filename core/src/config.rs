@@ -749,6 +749,7 @@ mod tests {
     /// Each domain's edges: the value at the edge and just past it, and the
     /// key the refusal names (`None`: valid).
     #[test]
+    #[expect(clippy::too_many_lines, reason = "one row per domain edge")]
     fn every_domain_edge_is_where_the_documentation_puts_it() {
         type Edit = fn(&mut Config);
         let cases: &[(&str, Edit, Option<&str>)] = &[
@@ -995,7 +996,7 @@ mod tests {
                     c.goal = Some(GoalConfig {
                         center: [f64::INFINITY, 0.0],
                         radius: 1.0,
-                    })
+                    });
                 },
                 Some("goal.center"),
             ),
@@ -1005,7 +1006,7 @@ mod tests {
                     c.goal = Some(GoalConfig {
                         center: [0.0, f64::NAN],
                         radius: 1.0,
-                    })
+                    });
                 },
                 Some("goal.center"),
             ),
@@ -1015,7 +1016,7 @@ mod tests {
                     c.goal = Some(GoalConfig {
                         center: [0.0, 0.0],
                         radius: 0.0,
-                    })
+                    });
                 },
                 Some("goal.radius"),
             ),
@@ -1025,7 +1026,7 @@ mod tests {
                     c.goal = Some(GoalConfig {
                         center: [0.0, 0.0],
                         radius: 1.0,
-                    })
+                    });
                 },
                 None,
             ),
@@ -1035,7 +1036,7 @@ mod tests {
                     c.trap = Some(TrapConfig {
                         min: [0.0, 0.0],
                         max: [1.0, 1.0],
-                    })
+                    });
                 },
                 None,
             ),
@@ -1045,7 +1046,7 @@ mod tests {
                     c.trap = Some(TrapConfig {
                         min: [1.0, 0.0],
                         max: [1.0, 1.0],
-                    })
+                    });
                 },
                 Some("trap"),
             ),
@@ -1055,7 +1056,7 @@ mod tests {
                     c.trap = Some(TrapConfig {
                         min: [0.0, 1.0],
                         max: [1.0, 1.0],
-                    })
+                    });
                 },
                 Some("trap"),
             ),
@@ -1065,7 +1066,7 @@ mod tests {
                     c.trap = Some(TrapConfig {
                         min: [0.0, 0.0],
                         max: [1.0, f64::INFINITY],
-                    })
+                    });
                 },
                 Some("trap"),
             ),
@@ -1075,7 +1076,7 @@ mod tests {
                     c.hierarchy = Some(HierarchyConfig {
                         groups: alloc::vec!["#102030".into()],
                         ..HierarchyConfig::default()
-                    })
+                    });
                 },
                 None,
             ),
@@ -1090,7 +1091,7 @@ mod tests {
                     c.hierarchy = Some(HierarchyConfig {
                         groups: alloc::vec!["#10203".into()],
                         ..HierarchyConfig::default()
-                    })
+                    });
                 },
                 Some("hierarchy.groups"),
             ),
