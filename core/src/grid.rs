@@ -338,4 +338,93 @@ mod tests {
         assert!(d.is_some_and(|d| (d - 1.5).abs() < 1e-12));
         assert_eq!(g.nearest_obstacle(DVec2::new(3.0, 2.5), 1.0), None);
     }
+
+    /// 30 × 20 pixels of 0.25 m, about one in six an obstacle (a fixed pattern).
+    fn scattered() -> ObstacleGrid {
+        let mut g = ObstacleGrid::new(30, 20, 0.25);
+        let mut x = 99_u32;
+        for row in 0..20 {
+            for col in 0..30 {
+                x = x.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+                if (x >> 16) % 6 == 0 {
+                    g.set(col, row, true);
+                }
+            }
+        }
+        g
+    }
+
+    #[test]
+    fn a_ray_stops_where_a_fine_march_along_it_first_enters_an_obstacle() {
+        let g = scattered();
+        let mut rng = crate::rng::Rng::new(4);
+        let step = 1e-3;
+        let mut hits = 0;
+        for k in 0..400 {
+            let origin = DVec2::new(rng.uniform(0.0, 7.5), rng.uniform(0.0, 5.0));
+            if g.is_obstacle_at(origin) {
+                continue;
+            }
+            // Every fifth ray along an axis or a diagonal, the rest at random.
+            let angle = if k % 5 == 0 {
+                f64::from(k / 5 % 8) * core::f64::consts::FRAC_PI_4
+            } else {
+                rng.uniform(-4.0, 4.0)
+            };
+            let dir = DVec2::new(angle.cos(), angle.sin());
+            let range = rng.uniform(0.3, 6.0);
+            let hit = g.raycast(origin, dir, range);
+            let entered = (0..=6000)
+                .map(|i| f64::from(i) * step)
+                .take_while(|&t| t <= range)
+                .find(|&t| g.is_obstacle_at(origin + dir * t));
+            match entered {
+                Some(t) => {
+                    hits += 1;
+                    assert!(hit.hit, "{origin} along {angle}: obstacle at {t}, not seen");
+                    assert!(
+                        hit.distance <= t + 1e-9 && hit.distance > t - step - 1e-9,
+                        "{origin} along {angle}: {} vs {t}",
+                        hit.distance
+                    );
+                }
+                None => assert!(
+                    !hit.hit && hit.distance == range || hit.hit && hit.distance > range - step,
+                    "{origin} along {angle}: {hit:?} where the march found nothing"
+                ),
+            }
+        }
+        assert!(hits > 150, "most rays hit something: {hits}");
+    }
+
+    #[test]
+    fn the_nearest_obstacle_is_the_closest_pixel_by_brute_force() {
+        let g = scattered();
+        let s = g.meters_per_pixel();
+        let mut rng = crate::rng::Rng::new(8);
+        for _ in 0..300 {
+            let p = DVec2::new(rng.uniform(-0.5, 8.0), rng.uniform(-0.5, 5.5));
+            let search = rng.uniform(0.05, 1.5);
+            // Every obstacle pixel, and the ring of pixels just outside the bitmap.
+            let mut best = f64::INFINITY;
+            for row in -1..=20 {
+                for col in -1..=30 {
+                    if g.is_obstacle(col, row) {
+                        #[expect(clippy::cast_precision_loss, reason = "small indices")]
+                        let lo = DVec2::new(col as f64 * s, (19 - row) as f64 * s);
+                        let d = (p - p.clamp(lo, lo + DVec2::splat(s))).length();
+                        best = best.min(d);
+                    }
+                }
+            }
+            let want = (best <= search).then_some(best);
+            let got = g.nearest_obstacle(p, search);
+            match (got, want) {
+                (Some(a), Some(b)) => assert!((a - b).abs() < 1e-12, "{p}: {a} vs {b}"),
+                (a, b) => assert_eq!(a, b, "{p} within {search}"),
+            }
+            assert_eq!(g.disc_touches_obstacle(p, search), want.is_some());
+        }
+        assert_eq!(g.nearest_obstacle(DVec2::NAN, 1.0), Some(0.0));
+    }
 }
