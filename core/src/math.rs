@@ -106,3 +106,55 @@ fn sign(x: f64) -> f64 {
         0.0
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec2;
+
+    #[test]
+    fn the_facade_gives_the_functions_it_names() {
+        assert_eq!(sqrt(2.25), 1.5);
+        assert_eq!(sin(core::f64::consts::FRAC_PI_2), 1.0);
+        assert_eq!(cos(0.0), 1.0);
+        assert_eq!(atan2(1.0, -1.0), 3.0 * core::f64::consts::FRAC_PI_4);
+        assert_eq!(ln(1.0), 0.0);
+        assert!((ln(core::f64::consts::E) - 1.0).abs() < 1e-15);
+        assert_eq!((floor(-1.5), floor(1.5)), (-2.0, 1.0));
+        assert_eq!((ceil(-1.5), ceil(1.5)), (-1.0, 2.0));
+        assert_eq!((abs(-3.0), abs(3.0)), (3.0, 3.0));
+        assert_eq!(radians(180.0), core::f64::consts::PI);
+        assert_eq!(radians(-90.0), -core::f64::consts::FRAC_PI_2);
+        assert_eq!(length(DVec2::new(-3.0, 4.0)), 5.0);
+        let u = unit(core::f64::consts::FRAC_PI_3);
+        assert!((u - DVec2::new(0.5, 0.75_f64.sqrt())).length() < 1e-15);
+    }
+
+    #[test]
+    fn clamp_length_shortens_only_what_is_too_long() {
+        let v = DVec2::new(3.0, -4.0);
+        assert_eq!(clamp_length(v, 5.0), v, "exactly at the limit");
+        assert_eq!(clamp_length(v, 6.0), v);
+        assert_eq!(clamp_length(v, 2.5), DVec2::new(1.5, -2.0));
+        assert_eq!(clamp_length(v, 0.0), DVec2::ZERO);
+        assert_eq!(clamp_length(v, -1.0), DVec2::ZERO);
+        // Infinite: the direction by sign, at the limit's length.
+        assert_eq!(
+            clamp_length(DVec2::new(f64::INFINITY, 0.0), 2.0),
+            DVec2::new(2.0, 0.0)
+        );
+        assert_eq!(
+            clamp_length(DVec2::new(0.0, f64::NEG_INFINITY), 2.0),
+            DVec2::new(0.0, -2.0)
+        );
+        let both = clamp_length(DVec2::new(f64::NEG_INFINITY, f64::INFINITY), 2.0);
+        assert!(
+            (both - DVec2::new(-2.0, 2.0) / 2.0_f64.sqrt()).length() < 1e-15,
+            "{both}"
+        );
+        assert_eq!(
+            clamp_length(DVec2::new(f64::INFINITY, 1.0), 0.0),
+            DVec2::ZERO
+        );
+    }
+}
