@@ -146,4 +146,78 @@ mod tests {
         }
         assert!((l.velocity.x - 2.0).abs() < 1e-3 && l.velocity.y.abs() < 1e-12);
     }
+
+    fn path(points: &[[f64; 2]], next: usize, at: DVec2) -> Leader {
+        let mut l = Leader::new(at, Drive::scripted(points));
+        if let Drive::Path { next: n, .. } = &mut l.drive {
+            *n = next;
+        }
+        l
+    }
+
+    #[test]
+    fn a_path_heads_for_its_next_waypoint_at_cruise_speed_and_arrives_on_the_last() {
+        assert_eq!(Drive::scripted(&[]), Drive::Hold);
+        let mut hold = Leader::new(DVec2::ONE, Drive::Hold);
+        assert_eq!(hold.command(3.0), DVec2::ZERO);
+        assert!(!hold.path_done(), "only a path finishes");
+        // Far from an inner waypoint: full speed towards it.
+        let mut l = path(&[[4.0, 0.0], [4.0, 9.0]], 0, DVec2::ZERO);
+        assert_eq!(l.command(2.0), DVec2::new(2.0, 0.0));
+        // Within the tolerance of an inner waypoint: on to the next one, still at full speed
+        // (the slowing is for the last leg only, even 0.5 m from an inner waypoint).
+        let mut l = path(
+            &[[4.0, 0.0], [4.0, 0.5], [4.0, 9.0]],
+            0,
+            DVec2::new(3.8, 0.0),
+        );
+        let v = l.command(2.0);
+        assert_eq!(
+            l.drive,
+            Drive::Path {
+                waypoints: alloc::vec![
+                    DVec2::new(4.0, 0.0),
+                    DVec2::new(4.0, 0.5),
+                    DVec2::new(4.0, 9.0)
+                ],
+                next: 1
+            }
+        );
+        assert!((v.length() - 2.0).abs() < 1e-12, "{v}");
+        // On the last leg, 1.5 m away at 2 m/s: slowed to 1.5 m/s.
+        let mut last = path(&[[4.0, 0.0], [4.0, 9.0]], 1, DVec2::new(4.0, 7.5));
+        assert_eq!(last.command(2.0), DVec2::new(0.0, 1.5));
+        assert!(!last.path_done(), "1.5 m short");
+        // Exactly on the last waypoint: no command, and done.
+        let mut on = path(&[[4.0, 0.0], [4.0, 9.0]], 1, DVec2::new(4.0, 9.0));
+        assert_eq!(on.command(2.0), DVec2::ZERO);
+        assert!(on.path_done());
+        // Near the last waypoint but with an inner one still to visit: not done.
+        let early = path(
+            &[[4.0, 9.0], [0.0, 0.0], [4.0, 9.0]],
+            0,
+            DVec2::new(4.0, 9.1),
+        );
+        assert!(!early.path_done());
+        let gone = path(&[[1.0, 1.0]], 0, DVec2::new(1.0, 1.0 + WAYPOINT_TOLERANCE));
+        assert!(
+            !gone.path_done(),
+            "at exactly the tolerance is not there yet"
+        );
+    }
+
+    /// u = response (v_cmd − v) + F_rep, clamped to f_max; velocity first, then position.
+    #[test]
+    fn a_step_follows_the_command_through_the_response_plus_repulsion() {
+        let mut l = Leader::new(DVec2::new(1.0, 1.0), Drive::Hold);
+        l.velocity = DVec2::new(0.5, 0.0);
+        l.advance(DVec2::new(1.5, 0.0), DVec2::new(0.0, 2.0), 4.0, 100.0, 0.25);
+        // u = 4 (1, 0) + (0, 2) = (4, 2): v = (0.5 + 1, 0.5), x += v dt.
+        assert_eq!(l.velocity, DVec2::new(1.5, 0.5));
+        assert_eq!(l.position, DVec2::new(1.375, 1.125));
+        // Clamped: u = (30, 40) has length 50; at f_max = 5 it is (3, 4).
+        let mut c = Leader::new(DVec2::ZERO, Drive::Hold);
+        c.advance(DVec2::new(3.0, 4.0), DVec2::ZERO, 10.0, 5.0, 1.0);
+        assert_eq!(c.velocity, DVec2::new(3.0, 4.0));
+    }
 }
