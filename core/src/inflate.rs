@@ -227,4 +227,127 @@ mod tests {
         assert!(!g.sees(DVec2::new(2.0, 3.15), DVec2::new(8.0, 3.15)));
         assert!(g.sees(DVec2::new(1.0, 1.0), DVec2::new(1.0, 1.0)));
     }
+
+    /// A cell is blocked exactly when an obstacle pixel's square lies within
+    /// the radius of its centre — checked cell by cell against every pixel,
+    /// for radii on and off whole pixels, near the edges too, and kept so by
+    /// painting and erasing in any order.
+    #[test]
+    fn a_cell_is_blocked_exactly_when_an_obstacle_lies_within_the_radius() {
+        let mut base = ObstacleGrid::new(24, 16, 0.5);
+        for (c, r) in [(0, 0), (5, 5), (6, 5), (23, 9), (12, 15), (17, 2)] {
+            base.set(c, r, true);
+        }
+        let by_rule = |base: &ObstacleGrid, radius: f64| {
+            let mut g = ObstacleGrid::new(24, 16, 0.5);
+            for row in 0..16 {
+                for col in 0..24 {
+                    let centre = base.pixel_center(col, row);
+                    let near = (0..16).any(|r| {
+                        (0..24).any(|c| {
+                            let lo = base.pixel_center(c, r) - DVec2::splat(0.25);
+                            let gap = (centre - centre.clamp(lo, lo + DVec2::splat(0.5))).length();
+                            base.is_obstacle(c.into(), r.into()) && gap <= radius
+                        })
+                    });
+                    g.set(col, row, near);
+                }
+            }
+            g
+        };
+        for radius in [0.0, 0.2, 0.5, 0.74, 1.0, 1.3] {
+            let mut g = InflatedGrid::new(&base, radius);
+            assert_eq!(g.radius(), radius);
+            assert_eq!(g.grid, by_rule(&base, radius), "radius {radius}");
+            let mut painted = base.clone();
+            for (c, r, obstacle) in [
+                (1, 1, true),
+                (0, 0, false),
+                (22, 14, true),
+                (5, 5, false),
+                (1, 1, false),
+            ] {
+                painted.set(c, r, obstacle);
+                g.changed(c, r, obstacle);
+                assert_eq!(
+                    g.grid,
+                    by_rule(&painted, radius),
+                    "radius {radius} after ({c}, {r})"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_free_space_follows_the_tracking_mode() {
+        use crate::config::{Config, TrackingMode};
+        let base = ObstacleGrid::new(10, 10, 0.1);
+        let mut config = Config::default();
+        config.robot.radius = 0.3;
+        config.tracking.v3_margin = 0.2;
+        for mode in [TrackingMode::Off, TrackingMode::V1, TrackingMode::V2] {
+            config.tracking.mode = mode;
+            assert_eq!(FreeSpace::for_config(&base, &config), None);
+            assert!(FreeSpace::fits(None, &base, &config));
+        }
+        config.tracking.mode = TrackingMode::Navigation;
+        let nav = FreeSpace::for_config(&base, &config).expect("navigation");
+        assert_eq!(
+            (
+                nav.body.radius(),
+                nav.margin.as_ref().map(InflatedGrid::radius)
+            ),
+            (0.3, None)
+        );
+        assert!(FreeSpace::fits(Some(&nav), &base, &config));
+        config.tracking.mode = TrackingMode::V3;
+        let v3 = FreeSpace::for_config(&base, &config).expect("Version III");
+        assert_eq!(v3.margin.as_ref().map(InflatedGrid::radius), Some(0.5));
+        assert!(FreeSpace::fits(Some(&v3), &base, &config));
+        assert!(
+            !FreeSpace::fits(Some(&nav), &base, &config),
+            "no margin where V3 needs one"
+        );
+        assert!(!FreeSpace::fits(None, &base, &config));
+        config.robot.radius = 0.4;
+        assert!(
+            !FreeSpace::fits(Some(&v3), &base, &config),
+            "another radius"
+        );
+        config.robot.radius = 0.3;
+        config.tracking.v3_margin = 0.3;
+        assert!(
+            !FreeSpace::fits(Some(&v3), &base, &config),
+            "another margin"
+        );
+        config.tracking.mode = TrackingMode::V2;
+        assert!(!FreeSpace::fits(Some(&v3), &base, &config), "none wanted");
+    }
+
+    #[test]
+    fn the_wide_corridor_is_the_margins_and_painting_reaches_both() {
+        use crate::config::{Config, TrackingMode};
+        let mut base = ObstacleGrid::new(100, 100, 0.1);
+        let mut config = Config::default();
+        config.robot.radius = 0.2;
+        config.tracking.v3_margin = 0.3;
+        config.tracking.mode = TrackingMode::V3;
+        let mut free = FreeSpace::for_config(&base, &config).expect("Version III");
+        // A pixel 0.4 m beside the segment: clear for the body, inside the margin.
+        base.set(50, 45, true);
+        free.changed(50, 45, true);
+        let (a, b) = (DVec2::new(2.0, 4.95), DVec2::new(8.0, 4.95));
+        assert!(free.sees(a, b, false));
+        assert!(!free.sees(a, b, true));
+        free.changed(50, 45, false);
+        assert!(free.sees(a, b, true), "erased from the margin's grid too");
+        let nav = FreeSpace {
+            margin: None,
+            ..free.clone()
+        };
+        assert!(
+            nav.sees(a, b, true),
+            "without a margin, wide is the body's corridor"
+        );
+    }
 }
