@@ -256,4 +256,66 @@ mod tests {
             );
         }
     }
+
+    /// The table of bounds users read (worlds/README.md) holds every bound
+    /// under its name, at the value the code enforces.
+    #[test]
+    fn the_documented_table_is_what_the_code_enforces() {
+        let readme = include_str!("../../worlds/README.md");
+        let mut documented = alloc::collections::BTreeMap::new();
+        for line in readme.lines() {
+            let cells: alloc::vec::Vec<&str> = line.split('|').map(str::trim).collect();
+            let [_, name, value, ..] = cells[..] else {
+                continue;
+            };
+            let Some(name) = name.strip_prefix("`MAX_").and_then(|n| n.strip_suffix('`')) else {
+                continue;
+            };
+            let number: alloc::string::String = value
+                .chars()
+                .take_while(|c| c.is_ascii_digit() || *c == ' ' || *c == '⁹')
+                .collect();
+            let unit = value[number.len()..].trim();
+            let amount: u64 = if number.trim() == "10⁹" {
+                1_000_000_000
+            } else {
+                number.replace(' ', "").parse().expect("a number")
+            };
+            let scale = match unit {
+                "MiB" => 1024 * 1024,
+                _ => 1,
+            };
+            documented.insert(alloc::format!("MAX_{name}"), amount * scale);
+        }
+        assert_eq!(documented.len(), Limit::ALL.len(), "{documented:?}");
+        for limit in Limit::ALL {
+            assert_eq!(
+                documented.get(limit.name()),
+                Some(&limit.max()),
+                "{}",
+                limit.name()
+            );
+        }
+    }
+
+    #[test]
+    fn a_refusal_reads_as_the_value_what_it_counts_and_the_bound() {
+        let e = Limit::Robots.check_count(250_001).expect_err("one over");
+        assert_eq!(
+            alloc::format!("{e}"),
+            "250001 robots, over the limit of 250000 (MAX_ROBOTS)"
+        );
+        let e = Limit::Sensors.check(65).expect_err("one over");
+        assert_eq!(
+            alloc::format!("{e}"),
+            "65 range sensors, over the limit of 64 (MAX_SENSORS)"
+        );
+        let whats: alloc::collections::BTreeSet<_> = Limit::ALL.iter().map(|l| l.what()).collect();
+        let names: alloc::collections::BTreeSet<_> = Limit::ALL.iter().map(|l| l.name()).collect();
+        assert_eq!(
+            (whats.len(), names.len()),
+            (Limit::ALL.len(), Limit::ALL.len()),
+            "one of each"
+        );
+    }
 }
