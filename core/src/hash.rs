@@ -56,4 +56,13 @@ mod tests {
         h.write(b"foobar");
         assert_eq!(h.finish(), 0x8594_4171_f739_67e8);
     }
+
+    #[test]
+    fn a_float_is_hashed_as_its_little_endian_bits() {
+        // FNV-1a 64 of 1.5's bytes 00 00 00 00 00 00 f8 3f (by a separate script).
+        let mut h = Fnv1a64::default();
+        h.write_f64(1.5);
+        assert_eq!(h.finish(), 0xaa95_e932_29a2_7c80);
+        assert_eq!(Fnv1a64::default(), Fnv1a64::new());
+    }
 }
