@@ -1,22 +1,82 @@
 #!/usr/bin/env bash
-# A mutation run of the core with cargo-mutants (installed when missing), one
-# file at a time in two passes (TESTING.md): pass A against the core's own
-# tests, pass B re-running what A missed against the workspace's tests under
-# nextest (the three slowest left out). Hours for the whole core on two cores
-# — a manual command, not part of CI:
-#   scripts/mutants.sh core/src/tracklog.rs [more files…]
-# Results land in out/mutants/<file>/ (outcomes.json, caught.txt, missed.txt).
+# The core's mutation run with cargo-mutants (installed when missing), in two
+# passes that resume across sessions from what docs/mutants/ records
+# (TESTING.md says why two):
+#
+#   scripts/mutants.sh a [FILE…]  pass A: every mutant not yet caught, of the
+#                                 FILEs (default: the whole core), against
+#                                 formica-core's unit tests, two jobs
+#   scripts/mutants.sh b          pass B: what pass A missed, against the
+#                                 workspace's tests under nextest
+#   scripts/mutants.sh record     folds the runs' results into docs/mutants/
+#
+# Hours for the whole core on two cores: a manual command, not part of CI.
+# Stop it at any time; `record` keeps what finished, and the next `a` or `b`
+# starts from there. Mutants are named by file, line and column, so a
+# recorded catch is forgotten when the code above it moves.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 command -v cargo-mutants >/dev/null 2>&1 || cargo install --locked cargo-mutants
 command -v cargo-nextest >/dev/null 2>&1 || cargo install --locked cargo-nextest
-for file in "$@"; do
-  out="out/mutants/$(basename "$file" .rs)"
-  mkdir -p "$out"
-  cargo mutants --package formica-core --file "$file" --test-package formica-core \
-    --profile mutants --timeout 10 --baseline skip -o "$out" || true
-  cargo mutants --package formica-core --file "$file" --iterate \
-    --test-package formica-core --test-package formica-headless --test-tool nextest \
-    --profile mutants --timeout 60 --baseline skip -o "$out" \
-    -- -E 'not test(/every_world|animated_gif|cell_list_metrics/)' || true
-done
+
+docs=docs/mutants
+out=out/mutants
+mkdir -p "$docs" "$out"
+touch "$docs/caught.txt" "$docs/missed.txt" "$docs/survivors.txt" "$docs/timeout.txt"
+
+# Seeds an output folder so that `--iterate` skips the names in $2.
+seed() {
+  rm -rf "$1/mutants.out" "$1/mutants.out.old"
+  mkdir -p "$1/mutants.out"
+  sort -u "$2" > "$1/mutants.out/previously_caught.txt"
+}
+
+case "${1:-}" in
+  a)
+    shift
+    files=()
+    for f in "$@"; do files+=(--file "$f"); done
+    seed "$out/a" "$docs/caught.txt"
+    cargo mutants --package formica-core "${files[@]}" --iterate \
+      --test-package formica-core --profile mutants --timeout 10 --baseline skip \
+      --copy-target true --jobs 2 -o "$out/a" -- --lib || true
+    ;;
+  b)
+    # Skip everything but what pass A missed.
+    cargo mutants --package formica-core --list > "$out/all.txt"
+    grep -vxFf "$docs/missed.txt" "$out/all.txt" > "$out/skip-b.txt" || true
+    seed "$out/b" "$out/skip-b.txt"
+    cargo mutants --package formica-core --iterate \
+      --test-package formica-core --test-package formica-headless --test-tool nextest \
+      --profile mutants --timeout 60 --baseline skip -o "$out/b" \
+      -- -E 'not test(/every_world|animated_gif|cell_list_metrics/)' || true
+    ;;
+  record)
+    # caught: every catch so far; missed: tested, not caught, not caught since;
+    # timeout: runs that timed out (caught, but slow to say so).
+    tmp=$(mktemp -d)
+    cat "$docs/caught.txt" > "$tmp/caught"
+    for pass in a b; do
+      for f in caught unviable; do
+        cat "$out/$pass/mutants.out/$f.txt" 2>/dev/null >> "$tmp/caught" || true
+      done
+    done
+    sort -u "$tmp/caught" > "$docs/caught.txt"
+    cat "$docs/missed.txt" "$out"/a/mutants.out/missed.txt 2>/dev/null | sort -u \
+      | grep -vxFf "$docs/caught.txt" > "$tmp/missed" || true
+    cp "$tmp/missed" "$docs/missed.txt"
+    # survivors: missed by both passes — each to be killed or explained in TESTING.md.
+    cat "$docs/survivors.txt" "$out"/b/mutants.out/missed.txt 2>/dev/null | sort -u \
+      | grep -vxFf "$docs/caught.txt" > "$tmp/survivors" || true
+    cp "$tmp/survivors" "$docs/survivors.txt"
+    cat "$docs/timeout.txt" "$out"/{a,b}/mutants.out/timeout.txt 2>/dev/null | sort -u \
+      > "$tmp/timeout" || true
+    cp "$tmp/timeout" "$docs/timeout.txt"
+    rm -rf "$tmp"
+    wc -l "$docs"/*.txt
+    ;;
+  *)
+    sed -n '2,16p' "$0"
+    exit 2
+    ;;
+esac

@@ -379,6 +379,36 @@ mod tests {
             1.25,
             "the cell asked for, the points being dense"
         );
+        // The grid spans the points' bounding box (unplaceable points at the origin).
+        let placed = |v: &[f32]| {
+            v.iter()
+                .map(|&v| if v.is_finite() { v } else { 0.0 })
+                .collect::<Vec<_>>()
+        };
+        let (px, py) = (placed(&x), placed(&y));
+        let bounds = |v: &[f32]| {
+            v.iter()
+                .fold((f32::MAX, f32::MIN), |(lo, hi), &v| (lo.min(v), hi.max(v)))
+        };
+        let ((x0, x1), (y0, y1)) = (bounds(&px), bounds(&py));
+        assert_eq!(list.min, [x0, y0]);
+        #[expect(
+            clippy::cast_possible_truncation,
+            clippy::cast_sign_loss,
+            reason = "a few cells"
+        )]
+        let (cols, rows) = (
+            ((x1 - x0) / 1.25) as usize + 1,
+            ((y1 - y0) / 1.25) as usize + 1,
+        );
+        assert_eq!((list.cols, list.rows), (cols, rows));
+        // A grid, not one cell: far fewer candidate pairs than all of them.
+        let mut candidates = 0;
+        list.for_each_candidate_pair(&mut |_, _| candidates += 1);
+        assert!(
+            candidates < 400 * 399 / 2 / 4,
+            "{candidates} candidate pairs"
+        );
         assert_eq!((list.len(), list.is_empty()), (400, false));
         let mut seen = alloc::vec![false; 400];
         let order = list.order();
