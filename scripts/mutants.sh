@@ -57,7 +57,7 @@ case "${1:-}" in
     tmp=$(mktemp -d)
     cat "$docs/caught.txt" > "$tmp/caught"
     for pass in a b; do
-      for f in caught unviable; do
+      for f in caught unviable previously_caught; do
         cat "$out/$pass/mutants.out/$f.txt" 2>/dev/null >> "$tmp/caught" || true
       done
     done
