@@ -152,4 +152,52 @@ mod tests {
             .iter()
             .all(|r| r.distance == 0.0 || r.distance.is_finite()));
     }
+
+    #[test]
+    fn each_ray_starts_on_the_boundary_at_its_bearing_from_the_heading() {
+        let g = ObstacleGrid::new(100, 100, 0.1);
+        let s = ring();
+        let mut out = alloc::vec![Reading {
+            origin: DVec2::ZERO,
+            dir: DVec2::X,
+            distance: 9.0,
+            hit: true
+        }];
+        let heading = math::radians(90.0);
+        s.read(&g, DVec2::new(5.0, 5.0), 0.25, heading, &mut out);
+        assert_eq!(out.len(), s.bearings.len(), "the old readings are gone");
+        for (r, &bearing) in out.iter().zip(&s.bearings) {
+            let dir = DVec2::new((heading + bearing).cos(), (heading + bearing).sin());
+            assert!((r.dir - dir).length() < 1e-15, "{} vs {dir}", r.dir);
+            assert!((r.origin - (DVec2::new(5.0, 5.0) + 0.25 * dir)).length() < 1e-15);
+            assert_eq!(
+                (r.distance, r.hit),
+                (4.0, false),
+                "the world's edge is 4.75 m away or more"
+            );
+        }
+        // Ahead (bearing 0) now points up the world.
+        assert!((out[3].dir - DVec2::Y).length() < 1e-15);
+    }
+
+    #[test]
+    fn a_miss_never_pushes_and_a_touch_pushes_as_at_the_minimum_reading() {
+        let s = SensorRing {
+            range: 1.0,
+            ..ring()
+        };
+        // A sensor shorter than d_l: its miss reads 1 m, inside d_l, and still does not push.
+        assert_eq!(s.repulsion_of(1.0, false, DVec2::X), DVec2::ZERO);
+        assert_eq!(
+            s.repulsion_of(2.0, true, DVec2::X),
+            DVec2::ZERO,
+            "zero at d_l itself"
+        );
+        assert_eq!(s.repulsion_of(2.5, true, DVec2::X), DVec2::ZERO);
+        // η (1/d − 1/d_l) / d² at d = 0.5: 40 · 1.5 / 0.25 = 240, back along the ray.
+        assert_eq!(s.repulsion_of(0.5, true, DVec2::Y), DVec2::new(0.0, -240.0));
+        let touch = s.repulsion_of(0.0, true, DVec2::X);
+        let at_min = 40.0 * (1.0 / MIN_READING - 0.5) / (MIN_READING * MIN_READING);
+        assert_eq!(touch, DVec2::new(-at_min, 0.0));
+    }
 }
