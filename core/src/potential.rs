@@ -298,4 +298,91 @@ mod tests {
         assert!((tracking.energy(2.0) - 8.0 / 3.0).abs() < 1e-12);
         assert!((tracking.force(2.0) - 4.0).abs() < 1e-12);
     }
+
+    /// Each shape's force and energy at a distance where they are easy by
+    /// hand: ξ = 0.7, d0 = 3, q = 4 (and q = 2 inside d0).
+    #[test]
+    fn each_shape_gives_its_equations_values() {
+        let [spring, constant, log] = all_shapes(None);
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+        // V_I1 (eq. 2.16): f = ξ (q − d0), V = ξ (q − d0)² / 2.
+        assert!(close(spring.force(4.0), 0.7) && close(spring.force(2.0), -0.7));
+        assert!(close(spring.energy(4.0), 0.35) && close(spring.energy(2.0), 0.35));
+        // V_I2 (eq. 2.18): f = ±ξ, V = ξ |q − d0|.
+        assert!(close(constant.force(4.0), 0.7) && close(constant.force(2.0), -0.7));
+        assert!(close(constant.energy(4.5), 1.05) && close(constant.energy(2.0), 0.7));
+        assert_eq!(constant.force(3.0), 0.0, "no push or pull at d0 itself");
+        // V_I3 (eq. 2.19): f = ξ (q² − d0³/q), V = ξ (q³/3 − d0³ ln q − d0³/3 + d0³ ln d0).
+        assert!(close(log.force(4.0), 0.7 * (16.0 - 27.0 / 4.0)));
+        let v = |q: f64| 0.7 * (q * q * q / 3.0 - 27.0 * q.ln() - 9.0 + 27.0 * 3.0_f64.ln());
+        assert!(close(log.energy(4.0), v(4.0)) && close(log.energy(2.0), v(2.0)));
+        // Beyond d1 without the bump: no force and no energy (eq. 2.12).
+        for p in [spring, constant, log] {
+            assert_eq!((p.force(5.0 + 1e-9), p.energy(5.0 + 1e-9)), (0.0, 0.0));
+            assert!(p.energy(5.0) != 0.0, "{:?} still counts at d1", p.kind);
+        }
+    }
+
+    #[test]
+    fn a_link_takes_its_parameters_with_xi_scaled_and_the_bump_a_fraction_of_d1() {
+        let params = LinkParams {
+            xi: 2.0,
+            d0: 1.5,
+            d1: 8.0,
+        };
+        let p = Potential::new(PotentialKind::Spring, params, Some(0.75), 0.25);
+        assert_eq!(
+            p,
+            Potential {
+                kind: PotentialKind::Spring,
+                xi: 0.5,
+                d0: 1.5,
+                d1: 8.0,
+                bump_a: Some(6.0)
+            }
+        );
+        assert_eq!(
+            Potential::new(PotentialKind::Log, params, None, 1.0).bump_a,
+            None
+        );
+    }
+
+    /// With the bump, V rises by ∫ f β from a on and stays constant past d1.
+    #[test]
+    fn the_bumped_energy_is_the_integral_of_the_bumped_force() {
+        for p in all_shapes(Some(4.0)) {
+            let plain = Potential { bump_a: None, ..p };
+            assert_eq!(p.energy(3.5), plain.energy(3.5), "below a, the closed form");
+            assert_eq!(p.energy(4.0), plain.energy(4.0), "a included");
+            // A fine midpoint sum of f β from a = 4 to q = 4.6.
+            let n = 20_000_u32;
+            let h = 0.6 / f64::from(n);
+            let sum: f64 = (0..n)
+                .map(|i| p.force(4.0 + h * (f64::from(i) + 0.5)) * h)
+                .sum();
+            let rise = p.energy(4.6) - p.energy(4.0);
+            assert!((rise - sum).abs() < 1e-9, "{:?}: {rise} vs {sum}", p.kind);
+            assert_eq!(
+                p.energy(7.0),
+                p.energy(5.0),
+                "{:?} constant past d1",
+                p.kind
+            );
+        }
+    }
+
+    #[test]
+    fn the_sine_polynomial_is_the_sine_on_its_interval() {
+        for i in -20..=20 {
+            let s = f64::from(i) * core::f64::consts::FRAC_PI_2 / 20.0;
+            assert!((sin_poly(s) - s.sin()).abs() < 6e-8, "{s}");
+        }
+        assert_eq!(sin_poly(0.0), 0.0);
+        assert!((bump_of_t(1.0) - 1.0).abs() < 1e-7 && bump_of_t(0.0).abs() < 1e-7);
+        assert_eq!(bump(4.0, 4.0, 5.0), 1.0, "1 up to a, a included");
+        assert!(bump(5.0, 4.0, 5.0).abs() < 1e-7, "0 at b");
+        assert!(
+            (bump(4.25, 4.0, 5.0) - (0.375 * core::f64::consts::PI).sin().powi(2)).abs() < 1e-7
+        );
+    }
 }
