@@ -248,4 +248,82 @@ mod tests {
             "near the bitmap's edge"
         );
     }
+
+    /// The tiles of a small world, by brute force: whether tile (tc, tr)
+    /// lies wholly inside the bitmap and holds no obstacle pixel.
+    fn empty_tile(grid: &ObstacleGrid, tile: i64, tc: i64, tr: i64) -> bool {
+        let (w, h) = (i64::from(grid.width()), i64::from(grid.height()));
+        tc >= 0
+            && tr >= 0
+            && (tc + 1) * tile <= w
+            && (tr + 1) * tile <= h
+            && (tr * tile..(tr + 1) * tile)
+                .all(|r| (tc * tile..(tc + 1) * tile).all(|c| !grid.is_obstacle(c, r)))
+    }
+
+    /// `clear_around` and `box_clear` are exactly what their documentation
+    /// says (not only safe): checked against every tile by brute force, on a
+    /// world whose last column and row of tiles are cut by its edges, before
+    /// and after painting.
+    #[test]
+    fn clear_tiles_and_boxes_are_exactly_the_empty_ones() {
+        let mut grid = ObstacleGrid::new(90, 70, 0.1);
+        for (c, r) in [(10, 10), (45, 30), (46, 30), (70, 60), (5, 65), (88, 2)] {
+            grid.set(c, r, true);
+        }
+        let mut tiles = ObstacleTiles::new(&grid, 0.8);
+        assert_eq!(
+            (tiles.tile, tiles.cols, tiles.rows),
+            (4, 23, 18),
+            "0.8 m / (2 · 0.1 m) = 4 pixels"
+        );
+        let check = |tiles: &ObstacleTiles, grid: &ObstacleGrid| {
+            let tile = i64::from(tiles.tile);
+            let mut clear = 0;
+            for i in -3..95 {
+                for j in -3..75 {
+                    let p = DVec2::new(0.1 * f64::from(i) + 0.05, 0.1 * f64::from(j) + 0.05);
+                    let (col, row) = grid.pixel_at(p);
+                    let (tc, tr) = (col.div_euclid(tile), row.div_euclid(tile));
+                    let want = col >= 0
+                        && row >= 0
+                        && (tr - 2..=tr + 2)
+                            .all(|r| (tc - 2..=tc + 2).all(|c| empty_tile(grid, tile, c, r)));
+                    assert_eq!(tiles.clear_around(p), want, "around {p}");
+                    clear += usize::from(want);
+                    // A box from p to a point 0.7 m up and 0.3 m left.
+                    let q = p + DVec2::new(-0.3, 0.7);
+                    let (qc, qr) = grid.pixel_at(q);
+                    let (qc, qr) = (qc.div_euclid(tile), qr.div_euclid(tile));
+                    let want = col >= 0
+                        && row >= 0
+                        && grid.pixel_at(q).0 >= 0
+                        && grid.pixel_at(q).1 >= 0
+                        && (qr.min(tr)..=qr.max(tr)).all(|r| {
+                            (qc.min(tc)..=qc.max(tc)).all(|c| empty_tile(grid, tile, c, r))
+                        });
+                    assert_eq!(tiles.box_clear(p, q), want, "box {p}–{q}");
+                }
+            }
+            clear
+        };
+        let before = check(&tiles, &grid);
+        assert!(before > 500, "{before} clear points");
+        for (c, r, on) in [
+            (40, 40, true),
+            (45, 30, false),
+            (46, 30, false),
+            (89, 69, true),
+            (10, 10, false),
+        ] {
+            grid.set(c, r, on);
+            tiles.changed(c, r, on);
+            check(&tiles, &grid);
+        }
+        tiles.changed(90, 0, true);
+        tiles.changed(0, 70, true);
+        check(&tiles, &grid);
+        assert!(!tiles.clear_around(DVec2::NAN) && !tiles.box_clear(DVec2::ZERO, DVec2::INFINITY));
+        assert!(!ObstacleTiles::default().clear_around(DVec2::ONE));
+    }
 }
