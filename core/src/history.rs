@@ -290,4 +290,102 @@ mod tests {
         h.observe(&fresh);
         assert_eq!(h.samples().len(), 1);
     }
+
+    fn with_robots(n: usize) -> Simulation {
+        #[expect(clippy::cast_precision_loss, reason = "a few robots")]
+        let robots = (0..n)
+            .map(|i| Placement {
+                position: DVec2::new(1.0 + 0.5 * (i % 30) as f64, 1.0 + 0.5 * (i / 30) as f64),
+                kind: RobotKind::Holonomic,
+                group: None,
+                pixel: (0, 0),
+            })
+            .collect();
+        let world = World {
+            grid: ObstacleGrid::new(200, 200, 0.1),
+            leader: DVec2::new(18.0, 18.0),
+            robots,
+        };
+        Simulation::new(&Config::default(), world).expect("valid")
+    }
+
+    #[test]
+    fn a_sample_holds_each_robots_distance_and_the_csv_writes_its_values() {
+        let s = sim();
+        let mut h = History::new(5);
+        h.observe(&s);
+        h.observe(&s);
+        assert_eq!(h.samples().len(), 1, "one sample per moment");
+        assert_eq!(h.robots(), 3);
+        let d: Vec<f32> = (0..3).filter_map(|i| h.robot_distances(i).next()).collect();
+        assert_eq!(d, [4.0, 4.0, 5.0]);
+        assert_eq!(h.robot_distances(3).count(), 0, "no fourth robot");
+        let first = h.samples()[0];
+        assert_eq!(first.leader_distance, [4.0, 13.0 / 3.0, 5.0]);
+        assert_eq!((first.tracking, first.min_separation), (0, 4.0));
+        assert_eq!(first.energy(), first.kinetic + first.potential);
+        let row = h.csv().lines().nth(1).map(String::from);
+        let want = alloc::format!(
+            "0,0,{},{},4,0,4,{},5,4,4,5",
+            first.potential,
+            first.energy(),
+            13.0 / 3.0
+        );
+        assert_eq!(row, Some(want));
+        h.clear();
+        assert!(h.samples().is_empty() && h.csv().lines().count() == 1);
+    }
+
+    #[test]
+    fn a_leader_alone_leaves_the_undefined_cells_empty() {
+        let mut h = History::default();
+        assert_eq!(h.interval(), 10);
+        h.observe(&with_robots(0));
+        let s = h.samples()[0];
+        assert!(s.min_separation.is_nan() && s.leader_distance.iter().all(|d| d.is_nan()));
+        assert_eq!(h.csv().lines().nth(1), Some("0,0,0,0,,0,,,"));
+    }
+
+    #[test]
+    fn beyond_sixty_four_robots_only_the_summary_is_kept() {
+        let mut h = History::new(1);
+        h.observe(&with_robots(PER_ROBOT_UP_TO));
+        assert_eq!(h.robot_distances(PER_ROBOT_UP_TO - 1).count(), 1);
+        assert!(h.csv().lines().next().is_some_and(|l| l.ends_with(",d_64")));
+        let mut many = History::new(1);
+        many.observe(&with_robots(PER_ROBOT_UP_TO + 1));
+        assert_eq!(many.robots(), PER_ROBOT_UP_TO + 1);
+        assert_eq!(many.robot_distances(0).count(), 0);
+        let header = many.csv();
+        assert!(header
+            .lines()
+            .next()
+            .is_some_and(|l| l.ends_with("leader_distance_max_m")));
+    }
+
+    #[test]
+    fn thinning_keeps_every_other_sample_with_its_distances() {
+        let mut s = sim();
+        let mut h = History::new(1);
+        h.observe(&s);
+        let mut times = alloc::vec![s.time()];
+        let mut firsts = alloc::vec![h.robot_distances(0).last()];
+        while h.samples().len() < CAPACITY {
+            s.step();
+            h.observe(&s);
+            times.push(s.time());
+            firsts.push(h.robot_distances(0).last());
+        }
+        s.step();
+        h.observe(&s); // the first sample past capacity thins the rest, then is kept
+        let kept: Vec<f64> = h.samples().iter().map(|x| x.time).collect();
+        let mut want: Vec<f64> = times.iter().copied().step_by(2).collect();
+        want.push(s.time());
+        assert_eq!(kept, want);
+        let distances: Vec<Option<f32>> = h.robot_distances(0).map(Some).collect();
+        let mut want_d: Vec<Option<f32>> = firsts.iter().copied().step_by(2).collect();
+        want_d.push(distances.last().copied().flatten());
+        assert_eq!(distances, want_d);
+        assert_eq!(h.interval(), 2);
+    }
 }
