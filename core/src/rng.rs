@@ -69,4 +69,24 @@ mod tests {
         assert!(lo < -2.99 && hi > 2.99, "range covered: {lo} {hi}");
         assert!((sum / 10_000.0).abs() < 0.1, "mean near zero");
     }
+
+    /// SplitMix64's published first outputs from state 0, and the unit
+    /// interval from the top 53 bits (the values by a separate script).
+    #[test]
+    fn the_stream_is_splitmix64() {
+        let mut r = Rng::new(0);
+        let first: [u64; 3] = core::array::from_fn(|_| r.next_u64());
+        assert_eq!(
+            first,
+            [
+                0xe220_a839_7b1d_cdaf,
+                0x6e78_9e6a_a1b9_65f4,
+                0x06c4_5d18_8009_454f
+            ]
+        );
+        let mut r = Rng::new(7);
+        assert_eq!(r.next_f64(), 0.389_829_748_391_271_5);
+        let mut r = Rng::new(7);
+        assert_eq!(r.uniform(2.0, 4.0), 2.0 + 2.0 * 0.389_829_748_391_271_5);
+    }
 }
