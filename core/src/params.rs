@@ -145,3 +145,100 @@ impl Params {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bitmap::Placement;
+    use crate::config::RobotKind;
+    use glam::DVec2;
+
+    fn placed(points: &[DVec2]) -> alloc::vec::Vec<Placement> {
+        points
+            .iter()
+            .map(|&position| Placement {
+                position,
+                kind: RobotKind::Holonomic,
+                group: None,
+                pixel: (0, 0),
+            })
+            .collect()
+    }
+
+    /// The pairs the neighbour grid examines: those whose cells of side
+    /// `reach` touch (the same cell or one of its eight neighbours), by
+    /// brute force.
+    #[test]
+    fn pairs_examined_counts_the_pairs_of_touching_cells() {
+        let mut rng = crate::rng::Rng::new(2);
+        let points: alloc::vec::Vec<DVec2> = (0..300)
+            .map(|_| DVec2::new(rng.uniform(-20.0, 60.0), rng.uniform(0.0, 40.0)))
+            .collect();
+        let robots = placed(&points);
+        for reach in [1.5, 4.0, 25.0] {
+            let cell = |p: DVec2| ((p.x / reach).floor(), (p.y / reach).floor());
+            let mut want = 0u64;
+            for a in 0..points.len() {
+                for b in a + 1..points.len() {
+                    let (ca, cb) = (cell(points[a]), cell(points[b]));
+                    if (ca.0 - cb.0).abs() <= 1.0 && (ca.1 - cb.1).abs() <= 1.0 {
+                        want += 1;
+                    }
+                }
+            }
+            assert_eq!(
+                pairs_examined(&robots, Neighbours::Grid, reach),
+                want,
+                "reach {reach}"
+            );
+        }
+        let all = 300 * 299 / 2;
+        assert_eq!(pairs_examined(&robots, Neighbours::AllPairs, 1.5), all);
+        assert_eq!(
+            pairs_examined(&robots, Neighbours::Grid, f64::INFINITY),
+            all
+        );
+        assert_eq!(pairs_examined(&robots, Neighbours::Grid, 0.0), all);
+        assert_eq!(
+            pairs_examined(&robots, Neighbours::Grid, 1e6),
+            all,
+            "one cell"
+        );
+        assert_eq!(pairs_examined(&[], Neighbours::Grid, 1.0), 0);
+    }
+
+    #[test]
+    fn the_step_parameters_come_from_the_scenario() {
+        let mut config = Config::default();
+        config.robot.radius = 0.4;
+        config.robot.hp_alpha = 0.5;
+        config.obstacles.sensor_range = 3.0;
+        config.obstacles.sensor_angles_deg = alloc::vec![0.0, 90.0];
+        config.obstacles.eta = 7.0;
+        config.obstacles.d_l = 1.5;
+        config.leader.eta = 11.0;
+        config.leader.d_l = 2.5;
+        let p =
+            Params::new(&config, &placed(&[DVec2::ONE]), DVec2::new(30.0, 20.0)).expect("valid");
+        assert_eq!(p.sensor_reach(), 3.4);
+        assert_eq!(p.hp_l, 0.2);
+        assert_eq!(p.world_size, DVec2::new(30.0, 20.0));
+        assert_eq!(
+            (p.robot_ring.eta, p.robot_ring.d_l, p.robot_ring.range),
+            (7.0, 1.5, 3.0)
+        );
+        assert_eq!(
+            (p.leader_ring.eta, p.leader_ring.d_l, p.leader_ring.range),
+            (11.0, 2.5, 3.0)
+        );
+        assert_eq!(p.robot_ring.bearings, [0.0, core::f64::consts::FRAC_PI_2]);
+        assert_eq!(p.ray_dirs[0], DVec2::X);
+        assert!((p.ray_dirs[1] - DVec2::Y).length() < 1e-15);
+        assert!(!p.parallel);
+        config.robot.mass = 0.0;
+        assert!(matches!(
+            Params::new(&config, &[], DVec2::ONE),
+            Err(BuildError::Config(e)) if e.key == "robot.mass"
+        ));
+    }
+}
