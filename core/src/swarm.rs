@@ -153,4 +153,60 @@ mod tests {
         let (again, _) = world(1000, true, 3);
         assert_eq!(again.robots, w.robots, "the same seed, the same swarm");
     }
+
+    #[test]
+    fn the_lattice_is_jittered_round_its_sites_with_the_leader_alone_at_the_centre() {
+        let (w, extent) = world(400, false, 5);
+        assert_eq!(extent, 20.0 * SPACING + 2.0 * MARGIN, "a 20 × 20 lattice");
+        assert_eq!(w.leader, DVec2::splat(extent / 2.0));
+        assert!(
+            w.grid.cells().iter().all(|&o| !o),
+            "no obstacles without sensors"
+        );
+        let side = f64::from(w.grid.width()) * w.grid.meters_per_pixel();
+        assert!(
+            side >= extent && side < extent + 0.25,
+            "{side} for {extent}"
+        );
+        for p in &w.robots {
+            let site = (p.position - DVec2::splat(MARGIN + 0.5 * SPACING)) / SPACING;
+            let off = (site - site.round()) * SPACING;
+            assert!(
+                off.abs().max_element() <= 0.2,
+                "{} is {off} off its site",
+                p.position
+            );
+            assert!((p.position - w.leader).length() >= 1.0);
+        }
+        // The sites skipped at the centre are made up past the last row.
+        assert_eq!(w.robots.len(), 400);
+        let (blocked, _) = world(400, true, 5);
+        let painted = blocked.grid.cells().iter().filter(|&&o| o).count();
+        // Eight boxes of 3 m: 13 × 13 pixels of 0.25 m each.
+        assert_eq!(painted, 8 * 13 * 13);
+    }
+
+    #[test]
+    fn the_bench_parameters_and_the_circle_drive() {
+        let c = config(4.0, false);
+        assert_eq!((c.potential.leader.d1, c.potential.vehicle.d1), (4.0, 4.0));
+        assert_eq!((c.potential.leader.d0, c.potential.vehicle.d0), (2.0, 2.0));
+        assert!(c.obstacles.sensor_angles_deg.is_empty());
+        assert_eq!((c.leader.speed, c.name.as_str()), (2.0, "swarm"));
+        let wide = config(100.0, true);
+        assert_eq!(
+            wide.potential.vehicle.d0,
+            Config::default().potential.vehicle.d0
+        );
+        assert!(!wide.obstacles.sensor_angles_deg.is_empty());
+        assert_eq!(circle_command(3.0, 10.0, 0.0), DVec2::new(-0.0, 3.0));
+        // A quarter turn after π r / (2 v) seconds: heading −x.
+        let quarter = circle_command(3.0, 10.0, core::f64::consts::PI * 10.0 / 6.0);
+        assert!(
+            (quarter - DVec2::new(-3.0, 0.0)).length() < 1e-12,
+            "{quarter}"
+        );
+        assert!(check_count(crate::limits::MAX_ROBOTS).is_ok());
+        assert!(check_count(crate::limits::MAX_ROBOTS + 1).is_err());
+    }
 }
