@@ -55,3 +55,85 @@ impl Trails {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bitmap::{Placement, World};
+    use crate::config::{Config, RobotKind};
+    use crate::grid::ObstacleGrid;
+    use glam::DVec2;
+
+    fn sim(robots: usize) -> Simulation {
+        #[expect(clippy::cast_precision_loss, reason = "a few hundred robots")]
+        let robots = (0..robots)
+            .map(|i| Placement {
+                position: DVec2::new(1.0 + 0.6 * (i % 40) as f64, 1.0 + 0.6 * (i / 40) as f64),
+                kind: RobotKind::Holonomic,
+                group: None,
+                pixel: (0, 0),
+            })
+            .collect();
+        let world = World {
+            grid: ObstacleGrid::new(400, 400, 0.1),
+            leader: DVec2::new(30.0, 30.0),
+            robots,
+        };
+        Simulation::new(&Config::default(), world).expect("valid")
+    }
+
+    #[test]
+    fn a_trail_gets_a_point_each_time_its_body_has_moved_the_spacing() {
+        let mut s = sim(2);
+        let mut t = Trails::default();
+        t.record(&s);
+        t.record(&s);
+        assert_eq!(
+            t.paths().iter().map(Vec::len).collect::<Vec<_>>(),
+            [1, 1, 1],
+            "one point each, not two"
+        );
+        assert_eq!(t.paths()[0][0], [30.0, 30.0], "the leader's first");
+        s.set_leader_velocity(DVec2::new(2.0, 0.0));
+        for _ in 0..300 {
+            s.step();
+            t.record(&s);
+        }
+        let leader = &t.paths()[0];
+        assert!(leader.len() > 5, "{} points", leader.len());
+        for w in leader.windows(2) {
+            assert!(libm::hypotf(w[1][0] - w[0][0], w[1][1] - w[0][1]) >= TRAIL_SPACING);
+        }
+        t.clear();
+        assert!(t.paths().is_empty());
+    }
+
+    #[test]
+    #[expect(clippy::cast_precision_loss, reason = "a few thousand points")]
+    fn a_full_trail_drops_its_older_half_and_a_swarm_keeps_the_leaders_only() {
+        let s = sim(1);
+        let mut t = Trails::default();
+        t.record(&s);
+        t.paths[0] = (0..TRAIL_CAP).map(|i| [0.0, 0.1 * i as f32]).collect();
+        t.record(&s);
+        let leader = &t.paths()[0];
+        assert_eq!(leader.len(), TRAIL_CAP / 2 + 1);
+        assert_eq!(
+            leader[0],
+            [0.0, 0.1 * (TRAIL_CAP / 2) as f32],
+            "the newer half kept"
+        );
+        assert_eq!(leader.last(), Some(&[30.0, 30.0]));
+        let mut swarm = Trails::default();
+        swarm.record(&sim(TRAIL_BODIES));
+        assert_eq!(
+            swarm.paths().len(),
+            1,
+            "{} bodies: the leader's trail only",
+            TRAIL_BODIES + 1
+        );
+        let mut just = Trails::default();
+        just.record(&sim(TRAIL_BODIES - 1));
+        assert_eq!(just.paths().len(), TRAIL_BODIES);
+    }
+}
