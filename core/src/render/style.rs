@@ -213,4 +213,48 @@ mod tests {
         assert!((link_alpha(1) - 0.8).abs() < 1e-12);
         assert!((link_alpha(1_000_000) - 0.2).abs() < 1e-12);
     }
+
+    #[test]
+    fn opacity_and_strokes_are_as_documented() {
+        assert_eq!(INK.with_alpha(0.5), Rgba([0, 0, 0, 128]), "half, rounded");
+        assert_eq!(INK.with_alpha(2.0).0[3], 255);
+        assert_eq!(INK.with_alpha(-1.0).0[3], 0);
+        assert_eq!(Rgba([1, 2, 3, 51]).alpha(), 0.2);
+        assert_eq!(
+            Stroke::dashed(INK, 2.0).dash,
+            Some([8.0, 6.0]),
+            "dashes of four widths, gaps of three"
+        );
+        assert_eq!(
+            Stroke::solid(INK, 2.0),
+            Stroke {
+                colour: INK,
+                width: 2.0,
+                dash: None
+            }
+        );
+        assert!((link_alpha(240) - 0.4).abs() < 1e-12, "0.8 √(60 / 240)");
+        assert_eq!(link_alpha(0), link_alpha(1));
+    }
+
+    #[test]
+    fn each_link_class_has_its_colour() {
+        use crate::formation::LinkClass;
+        assert_eq!(link_colour(LinkClass::VehicleLeader, false), LINK_LEADER);
+        assert_eq!(link_colour(LinkClass::VehicleLeader, true), ATTRACTION);
+        assert_eq!(link_colour(LinkClass::VehicleVehicle, true), LINK_VEHICLE);
+        assert_eq!(link_colour(LinkClass::GroupLeader, false), LINK_LEVEL2);
+        assert_eq!(link_colour(LinkClass::GroupVehicle, true), LINK_LEVEL2);
+    }
+
+    #[test]
+    fn the_field_map_passes_through_its_stops_and_between_them_linearly() {
+        assert_eq!(field_colour(0.0), Rgba::rgb(68, 1, 84));
+        assert_eq!(field_colour(0.25), Rgba::rgb(59, 82, 139));
+        assert_eq!(field_colour(0.5), Rgba::rgb(33, 145, 140));
+        assert_eq!(field_colour(0.75), Rgba::rgb(94, 201, 98));
+        assert_eq!(field_colour(1.0), Rgba::rgb(253, 231, 37));
+        // Halfway between the second and third stops, rounded.
+        assert_eq!(field_colour(0.375), Rgba::rgb(46, 114, 140));
+    }
 }
