@@ -440,4 +440,81 @@ mod tests {
             let _ = decode(&base64::engine::general_purpose::URL_SAFE_NO_PAD.encode(&flipped));
         }
     }
+
+    /// The body's bytes are the layout the module documents — so links made
+    /// by an earlier build keep opening: a version byte, then deflated
+    /// "FMC", the parameters' JSON, the map's size and codes, the steps and
+    /// the events as (step delta, tag, payload), with LEB128 varints.
+    #[test]
+    fn the_body_is_the_documented_layout() {
+        let mut map = ClassMap::new(3, 2).expect("size");
+        map.set(0, 0, PixelClass::Leader);
+        map.set(2, 1, PixelClass::Robot);
+        let config = Config::default();
+        let shared = Shared {
+            config: config.clone(),
+            map,
+            steps: 300,
+            events: alloc::vec![
+                (5, Event::Drive { vx: 1.5, vy: -2.0 }),
+                (
+                    7,
+                    Event::Paint {
+                        col: 0.5,
+                        row: 1.0,
+                        radius: 2.0,
+                        class: 1
+                    }
+                ),
+            ],
+        };
+        let bytes = base64::engine::general_purpose::URL_SAFE_NO_PAD
+            .decode(encode(&shared))
+            .expect("base64url");
+        assert_eq!(bytes[0], VERSION);
+        let body = miniz_oxide::inflate::decompress_to_vec(&bytes[1..]).expect("deflated");
+        let json = serde_json::to_vec(&config).expect("json");
+        let mut want = b"FMC".to_vec();
+        // The JSON's length as a varint: seven bits a byte, low first, high bit "more".
+        let mut n = json.len();
+        while n >= 0x80 {
+            want.push(u8::try_from(n & 0x7f).expect("seven bits") | 0x80);
+            n >>= 7;
+        }
+        want.push(u8::try_from(n).expect("seven bits"));
+        want.extend_from_slice(&json);
+        want.extend_from_slice(&[3, 2, 2, 0, 0, 0, 0, 3]); // 3 × 2, codes row by row
+        want.extend_from_slice(&[0xac, 0x02]); // 300 steps
+        want.push(2); // two events
+        want.extend_from_slice(&[5, 0]); // at step 5, a drive
+        want.extend_from_slice(&1.5_f32.to_le_bytes());
+        want.extend_from_slice(&(-2.0_f32).to_le_bytes());
+        want.extend_from_slice(&[2, 2]); // 2 steps later, a paint
+        for x in [0.5_f32, 1.0, 2.0] {
+            want.extend_from_slice(&x.to_le_bytes());
+        }
+        want.push(1);
+        assert_eq!(body, want);
+    }
+
+    #[test]
+    fn a_long_varint_and_a_tracking_mode_for_every_change() {
+        let mut s = sample();
+        s.steps = crate::limits::MAX_STEPS; // three varint bytes
+        s.events
+            .push((u64::from(u32::MAX) + 7, Event::Drive { vx: 1.0, vy: 1.0 }));
+        let back = decode(&encode(&s));
+        assert_eq!(back.as_ref().map(|b| b.steps), Ok(crate::limits::MAX_STEPS));
+        assert_eq!(back.map(|b| b.events), Ok(s.events.clone()));
+        let nav = s.with_tracking(crate::config::TrackingMode::Navigation);
+        assert_eq!(
+            nav.config.tracking.mode,
+            crate::config::TrackingMode::Navigation
+        );
+        for (_, e) in &nav.events {
+            if let Event::Config(c) = e {
+                assert_eq!(c.tracking.mode, crate::config::TrackingMode::Navigation);
+            }
+        }
+    }
 }
