@@ -401,4 +401,68 @@ mod tests {
         assert_eq!(c.leader.speed, 2.0);
         assert_eq!(c.leader.eta, Config::default().leader.eta);
     }
+
+    #[test]
+    fn a_key_is_found_on_its_own_line_in_its_own_table() {
+        let text = "name = \"x\"\n\
+                    [robot]\n\
+                    radius = 0.3\n\
+                    [potential]\n\
+                    radius_like = 1\n\
+                    leader = { xi = 1.0, d0 = 2.0 }\n\
+                    vehicle = { xi = 3.0 }\n\
+                    [[weird]]\n\
+                    d0 = 1\n";
+        assert_eq!(locate_key(text, "name"), Some(1));
+        assert_eq!(locate_key(text, "robot.radius"), Some(3));
+        assert_eq!(locate_key(text, "potential.leader.d0"), Some(6));
+        assert_eq!(locate_key(text, "potential.vehicle.xi"), Some(7));
+        assert_eq!(
+            locate_key(text, "potential.vehicle.d0"),
+            None,
+            "not on vehicle's line"
+        );
+        assert_eq!(
+            locate_key(text, "potential.radius"),
+            None,
+            "a longer name is another key"
+        );
+        assert_eq!(
+            locate_key(text, "weird.d0"),
+            Some(9),
+            "an array-of-tables header"
+        );
+        assert_eq!(locate_key(text, "robot.mass"), None);
+        assert_eq!(locate_key(text, ""), None);
+        assert_eq!(line_of("a\nb\nc", 0), 1);
+        assert_eq!(line_of("a\nb\nc", 2), 2);
+        assert_eq!(line_of("a\nb\nc", 4), 3);
+    }
+
+    #[test]
+    fn an_out_of_range_value_names_its_line_and_key() {
+        let text = "steps = 10\n\n[robot]\nradius = -1.0\n";
+        let e = parse_config(text, Path::new("s.toml")).expect_err("a negative radius");
+        assert_eq!((e.line, e.key.as_deref()), (Some(4), Some("robot.radius")));
+        assert_eq!(e.file, Path::new("s.toml"));
+    }
+
+    #[test]
+    fn png_bytes_round_trip_and_others_are_refused_by_name() {
+        let rgba: Vec<u8> = (0..2 * 3 * 4)
+            .map(|i| u8::try_from(i * 10).expect("small"))
+            .collect();
+        let png = encode_png(2, 3, rgba.clone()).expect("encodes");
+        assert_eq!(decode_bitmap(&png), Ok((2, 3, rgba)));
+        assert!(matches!(
+            encode_png(2, 3, alloc::vec![0; 5]),
+            Err(BitmapError::World(WorldError::BadBuffer))
+        ));
+        assert!(matches!(
+            decode_bitmap(b"not an image at all"),
+            Err(BitmapError::NotAnImage)
+        ));
+        let gif = b"GIF89a\x01\x00\x01\x00\x00\x00\x00;";
+        assert!(matches!(decode_bitmap(gif), Err(BitmapError::Format(f)) if f == "Gif"));
+    }
 }
