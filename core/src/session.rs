@@ -690,4 +690,41 @@ mod tests {
         assert_eq!(b.sim().step_count(), 0);
         assert!(b.sim().leader().position.x < 2.0);
     }
+
+    #[test]
+    fn what_changes_the_meaning_of_the_bitmap_is_named() {
+        let a = Config::default();
+        let changed = |edit: fn(&mut Config)| {
+            let mut b = a.clone();
+            edit(&mut b);
+            world_shaping_change(&a, &b)
+        };
+        assert_eq!(world_shaping_change(&a, &a), None);
+        assert_eq!(
+            changed(|c| c.potential.leader.xi = 9.0),
+            None,
+            "a force, not the world"
+        );
+        assert_eq!(
+            changed(|c| c.meters_per_pixel *= 2.0),
+            Some("meters_per_pixel")
+        );
+        assert_eq!(
+            changed(|c| c.robot.kind = crate::config::RobotKind::Differential),
+            Some("robot.kind")
+        );
+        assert_eq!(changed(|c| c.robot.radius += 0.1), Some("robot.radius"));
+        assert_eq!(
+            changed(|c| c.hierarchy = Some(crate::config::HierarchyConfig::default())),
+            Some("hierarchy.groups")
+        );
+        assert_eq!(
+            changed(|c| {
+                c.robot.radius += 0.1;
+                c.meters_per_pixel *= 2.0;
+            }),
+            Some("meters_per_pixel"),
+            "the first in the documented order"
+        );
+    }
 }
