@@ -439,4 +439,39 @@ mod tests {
             "an unusable cell size falls back to 1 m"
         );
     }
+
+    /// The cell side: the one asked for, or 1 m for an unusable one, grown
+    /// to √(w h / (4 N + 64)) when the points spread so far that the grid
+    /// would outgrow them; the grid spans their bounding box wherever it lies.
+    #[test]
+    fn the_cell_grows_with_the_spread_and_the_grid_follows_the_points() {
+        let (x, y) = points(50, 9, 1000.0);
+        let (x, y): (Vec<f32>, Vec<f32>) = (
+            x.iter().map(|v| v + 5000.0).collect(),
+            y.iter().map(|v| v - 3000.0).collect(),
+        );
+        let bounds = |v: &[f32]| {
+            v.iter()
+                .fold((f32::MAX, f32::MIN), |(lo, hi), &v| (lo.min(v), hi.max(v)))
+        };
+        let ((x0, x1), (y0, y1)) = (bounds(&x), bounds(&y));
+        let mut list = CellList::default();
+        list.rebuild(&x, &y, 1.0);
+        let spread = libm::sqrtf((x1 - x0) * (y1 - y0) / (4.0 * 50.0 + 64.0));
+        assert_eq!(list.cell_size(), spread);
+        assert_eq!(list.min, [x0, y0]);
+        #[expect(
+            clippy::cast_possible_truncation,
+            clippy::cast_sign_loss,
+            reason = "a few cells"
+        )]
+        let cols = ((x1 - x0) / spread) as usize + 1;
+        assert_eq!(list.cols, cols);
+        // Dense points keep the cell asked for; an unusable one is 1 m.
+        let (x, y) = points(400, 3, 10.0);
+        for (asked, used) in [(0.5, 0.5), (0.0, 1.0), (-2.0, 1.0), (f32::INFINITY, 1.0)] {
+            list.rebuild(&x, &y, asked);
+            assert_eq!(list.cell_size(), used, "asked {asked}");
+        }
+    }
 }
