@@ -38,7 +38,7 @@ case "${1:-}" in
     for f in "$@"; do files+=(--file "$f"); done
     seed "$out/a" "$docs/caught.txt"
     cargo mutants --package formica-core "${files[@]}" --iterate \
-      --test-package formica-core --profile mutants --timeout 10 --baseline skip \
+      --test-package formica-core --profile mutants --timeout 20 --baseline skip \
       --copy-target true --jobs 2 -o "$out/a" -- --lib || true
     ;;
   b)
