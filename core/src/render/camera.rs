@@ -198,4 +198,30 @@ mod tests {
         let left = c.to_px(DVec2::new(0.0, 40.0));
         assert!((left.x - 250.0).abs() < 1e-9 && left.y.abs() < 1e-9);
     }
+
+    #[test]
+    fn centring_shows_the_point_mid_surface_and_a_degenerate_world_still_draws() {
+        let mut c = Camera::fit(DVec2::new(60.0, 40.0), 600.0, 400.0);
+        assert_eq!(c.visible(), (DVec2::ZERO, DVec2::new(60.0, 40.0)));
+        c.zoom_at(DVec2::ZERO, 3.0);
+        c.centre_on(DVec2::new(25.0, 15.0));
+        assert!(close(
+            c.to_px(DVec2::new(25.0, 15.0)),
+            DVec2::new(300.0, 200.0)
+        ));
+        assert_eq!(c.to_px_f32(2.5, 4.0), c.to_px(DVec2::new(2.5, 4.0)));
+        // Near an edge the view stops at it instead.
+        c.centre_on(DVec2::new(1.0, 39.0));
+        assert!(close(c.visible().0, DVec2::new(0.0, 40.0 - 40.0 / 3.0)));
+        let kept = c;
+        c.zoom_at(DVec2::new(10.0, 10.0), 0.0);
+        c.zoom_at(DVec2::new(10.0, 10.0), -2.0);
+        c.zoom_at(DVec2::new(f64::NAN, 10.0), 2.0);
+        assert_eq!(
+            c, kept,
+            "a zoom by nothing, backwards or about no point changes nothing"
+        );
+        let flat = Camera::fit(DVec2::new(0.0, 0.0), 600.0, 400.0);
+        assert_eq!(flat.scale, 1.0, "no world to fit: one pixel a metre");
+    }
 }
