@@ -467,6 +467,19 @@ mod tests {
         )]
         let cols = ((x1 - x0) / spread) as usize + 1;
         assert_eq!(list.cols, cols);
+        #[expect(
+            clippy::cast_possible_truncation,
+            clippy::cast_sign_loss,
+            reason = "a few cells"
+        )]
+        for (s, &i) in list.order().iter().enumerate() {
+            let i = i as usize;
+            let (c, r) = (
+                ((x[i] - x0) / spread) as usize,
+                ((y[i] - y0) / spread) as usize,
+            );
+            assert_eq!(list.sorted_cell[s] as usize, r * cols + c, "point {i}");
+        }
         // Dense points keep the cell asked for; an unusable one is 1 m.
         let (x, y) = points(400, 3, 10.0);
         for (asked, used) in [(0.5, 0.5), (0.0, 1.0), (-2.0, 1.0), (f32::INFINITY, 1.0)] {
