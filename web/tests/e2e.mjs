@@ -73,6 +73,24 @@ const bodies = (page) => page.evaluate(() => {
   return out;
 });
 
+const KEY_AXES = { ArrowRight: [0, 1], ArrowLeft: [0, -1], ArrowUp: [1, 1], ArrowDown: [1, -1] };
+
+/**
+ * Holds an arrow key until the leader has gone `metres` its way, then lets go.
+ * A drive measured in metres, not milliseconds: under load the page steps
+ * slower, and a fixed hold would drive it less far.
+ */
+async function driveLeader(page, key, metres) {
+  const [axis, sign] = KEY_AXES[key];
+  const from = await page.evaluate((a) => window.formica.views().center[a], axis);
+  await page.keyboard.down(key);
+  try {
+    await page.waitForFunction(([a, s, f, m]) => s * (window.formica.views().center[a] - f) > m, [axis, sign, from, metres], { timeout: 30000 });
+  } finally {
+    await page.keyboard.up(key);
+  }
+}
+
 /** Page coordinates of world point (x, y) metres, through the page's camera. */
 const toPage = (page, [x, y]) => page.evaluate(([x, y]) => {
   const c = document.getElementById('world');
@@ -122,9 +140,7 @@ const tests = {
     const page = await open('/?preset=test1');
     await page.click('#play');
     const x0 = (await bodies(page))[0][0];
-    await page.keyboard.down('ArrowRight');
-    await page.waitForTimeout(2000);
-    await page.keyboard.up('ArrowRight');
+    await driveLeader(page, 'ArrowRight', 1);
     const x1 = (await bodies(page))[0][0];
     assert.ok(x1 - x0 > 0.8, `keys: ${x0} → ${x1}`);
     // A gamepad whose stick points left.
@@ -269,9 +285,7 @@ const tests = {
     await page.dispatchEvent('input[data-key="potential.vehicle.xi"]', 'change');
     const leaderStart = (await bodies(page))[0];
     await page.click('#play');
-    await page.keyboard.down('ArrowUp');
-    await page.waitForTimeout(1200);
-    await page.keyboard.up('ArrowUp');
+    await driveLeader(page, 'ArrowUp', 1);
     await page.waitForTimeout(600);
     await page.click('#play');
     const a = await page.evaluate(() => ({ hash: window.formica.sim.hash(), steps: window.formica.sim.steps(), params: window.formica.sim.params(), png: Array.from(window.formica.sim.worldPng()) }));
@@ -282,7 +296,8 @@ const tests = {
     const watch = await open(link.replace(base, ''));
     await watch.click('#play');
     await watch.waitForSelector('#replay-note:not([hidden])');
-    await watch.waitForTimeout(1500);
+    // Waits for the replay to carry the leader up, however slowly the page steps.
+    await watch.waitForFunction((y) => window.formica.views().center[1] > y + 0.3, a.leaderStart[1], { timeout: 30000 }).catch(() => {});
     const moved = await bodies(watch);
     assert.ok(moved[0][1] > a.leaderStart[1] + 0.3, `Play replays the recorded drive: y ${a.leaderStart[1]} → ${moved[0][1]}`);
     const fresh = await open(link.replace(base, ''));
@@ -481,17 +496,13 @@ Object.assign(tests, {
   async 'after a reset the user can take over the replayed drive'() {
     const page = await open('/?preset=test1');
     await page.click('#play');
-    await page.keyboard.down('ArrowUp');
-    await page.waitForTimeout(600);
-    await page.keyboard.up('ArrowUp');
+    await driveLeader(page, 'ArrowUp', 0.5);
     await page.click('#reset');
     // Reset keeps the run playing: the recorded drive replays at once.
     assert.ok(await page.evaluate(() => window.formica.playing), 'still playing after reset');
     assert.ok(await page.evaluate(() => window.formica.sim.replaying()), 'the drive replays');
     const y0 = (await bodies(page))[0][1];
-    await page.keyboard.down('ArrowDown');
-    await page.waitForTimeout(1200);
-    await page.keyboard.up('ArrowDown');
+    await driveLeader(page, 'ArrowDown', 0.5);
     assert.equal(await page.evaluate(() => window.formica.sim.replaying()), false, 'the recording is cut');
     const y1 = (await bodies(page))[0][1];
     assert.ok(y1 < y0 - 0.3, `the leader follows the key: ${y0} → ${y1}`);
@@ -596,9 +607,7 @@ Object.assign(tests, {
   async 'a replay stops at the end of its recording and says whether the hash matches'() {
     const page = await open('/?preset=test1');
     await page.click('#play');
-    await page.keyboard.down('ArrowRight');
-    await page.waitForTimeout(700);
-    await page.keyboard.up('ArrowRight');
+    await driveLeader(page, 'ArrowRight', 0.5);
     await page.waitForTimeout(300);
     await page.click('#play');
     await page.click('#copy-link');
@@ -629,7 +638,7 @@ Object.assign(tests, {
   },
 });
 
-Object.assign(tests, teachingTests({ browser, contexts, open, base, shots, countColour, bodies, toPage }));
+Object.assign(tests, teachingTests({ browser, contexts, open, base, shots, countColour, bodies, toPage, driveLeader }));
 Object.assign(tests, hostileTests({ open, root, shots }));
 
 let failed = 0;

@@ -8,7 +8,7 @@ import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import assert from 'node:assert/strict';
 
-export function teachingTests({ browser, contexts, open, base, shots, countColour, bodies, toPage }) {
+export function teachingTests({ browser, contexts, open, base, shots, countColour, bodies, toPage, driveLeader }) {
   /** A page on a 390 × 844 touch phone. */
   async function phone(path) {
     const context = await browser.newContext({ viewport: { width: 390, height: 844 }, hasTouch: true, isMobile: true, deviceScaleFactor: 2, acceptDownloads: true });
@@ -117,9 +117,7 @@ export function teachingTests({ browser, contexts, open, base, shots, countColou
       });
       const x0 = await centroid();
       await page.click('#play');
-      await page.keyboard.down('ArrowRight');
-      await page.waitForTimeout(2000);
-      await page.keyboard.up('ArrowRight');
+      await driveLeader(page, 'ArrowRight', 5);
       await page.click('#play');
       await page.waitForTimeout(300);
       const x1 = await centroid();
