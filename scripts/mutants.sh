@@ -24,11 +24,14 @@ out=out/mutants
 mkdir -p "$docs" "$out"
 touch "$docs/caught.txt" "$docs/missed.txt" "$docs/survivors.txt" "$docs/timeout.txt"
 
-# Seeds an output folder so that `--iterate` skips the names in $2.
+# Seeds an output folder so that `--iterate` skips the names in $2, and
+# keeps the list as seed.txt: `record` must not count a skipped mutant as
+# caught (cargo-mutants carries the seed into its previously_caught.txt).
 seed() {
   rm -rf "$1/mutants.out" "$1/mutants.out.old"
   mkdir -p "$1/mutants.out"
-  sort -u "$2" > "$1/mutants.out/previously_caught.txt"
+  sort -u "$2" > "$1/seed.txt"
+  cp "$1/seed.txt" "$1/mutants.out/previously_caught.txt"
 }
 
 case "${1:-}" in
@@ -36,7 +39,10 @@ case "${1:-}" in
     shift
     files=()
     for f in "$@"; do files+=(--file "$f"); done
-    seed "$out/a" "$docs/caught.txt"
+    # What pass A has already judged is not run again: the caught, the
+    # timeouts, and the missed (pass B's input, run there with every test).
+    cat "$docs/caught.txt" "$docs/missed.txt" "$docs/timeout.txt" > "$out/skip-a.txt"
+    seed "$out/a" "$out/skip-a.txt"
     cargo mutants --package formica-core "${files[@]}" --iterate \
       --test-package formica-core --profile mutants --timeout 20 --baseline skip \
       --copy-target true --jobs 2 -o "$out/a" -- --lib || true
@@ -57,9 +63,13 @@ case "${1:-}" in
     tmp=$(mktemp -d)
     cat "$docs/caught.txt" > "$tmp/caught"
     for pass in a b; do
-      for f in caught unviable previously_caught; do
+      for f in caught unviable; do
         cat "$out/$pass/mutants.out/$f.txt" 2>/dev/null >> "$tmp/caught" || true
       done
+      # Catches of an earlier, interrupted run of the same pass, not the seed.
+      mkdir -p "$out/$pass" && touch "$out/$pass/seed.txt"
+      grep -vxFf "$out/$pass/seed.txt" "$out/$pass/mutants.out/previously_caught.txt" \
+        2>/dev/null >> "$tmp/caught" || true
     done
     sort -u "$tmp/caught" > "$docs/caught.txt"
     cat "$docs/missed.txt" "$out"/a/mutants.out/missed.txt 2>/dev/null | sort -u \
