@@ -3,14 +3,22 @@
 # passes that resume across sessions from what docs/mutants/ records
 # (TESTING.md says why two):
 #
-#   scripts/mutants.sh a [FILE…]  pass A: every mutant not yet caught, of the
+#   scripts/mutants.sh a [FILE…]  pass A: every mutant not yet judged, of the
 #                                 FILEs (default: the whole core), against
-#                                 formica-core's unit tests, two jobs
+#                                 formica-core's unit tests
 #   scripts/mutants.sh b          pass B: what pass A missed, against the
 #                                 workspace's tests under nextest
 #   scripts/mutants.sh record     folds the runs' results into docs/mutants/
 #
 # Hours for the whole core on two cores: a manual command, not part of CI.
+# Both passes mutate the source in place (one mutant at a time, restored
+# after each): no copy of the tree whose first build would rebuild every
+# dependency, and the build stays warm across runs. So run them from a
+# work tree of their own, never the one you edit:
+#
+#   git worktree add --detach ../formica-mutants main
+#   (cd ../formica-mutants && scripts/mutants.sh a)
+#
 # Stop it at any time; `record` keeps what finished, and the next `a` or `b`
 # starts from there. Mutants are named by file, line and column, so a
 # recorded catch is forgotten when the code above it moves.
@@ -34,6 +42,15 @@ seed() {
   cp "$1/seed.txt" "$1/mutants.out/previously_caught.txt"
 }
 
+# A run mutates the tree it runs in: refuse one with edits of its own (a
+# mutant left by a killed run shows as such an edit: `git checkout core`).
+clean_tree() {
+  if ! git diff --quiet HEAD -- core; then
+    echo "mutants.sh: core/ has uncommitted changes; run from a clean work tree (see the top of this script)" >&2
+    exit 1
+  fi
+}
+
 case "${1:-}" in
   a)
     shift
@@ -43,16 +60,19 @@ case "${1:-}" in
     # timeouts, and the missed (pass B's input, run there with every test).
     cat "$docs/caught.txt" "$docs/missed.txt" "$docs/timeout.txt" > "$out/skip-a.txt"
     seed "$out/a" "$out/skip-a.txt"
-    cargo mutants --package formica-core "${files[@]}" --iterate \
-      --test-package formica-core --profile mutants --timeout 20 --baseline skip \
-      --copy-target true --jobs 2 -o "$out/a" -- --lib || true
+    clean_tree
+    # `--lib` for the build too: the core's unit tests alone, not its bench.
+    cargo mutants --package formica-core "${files[@]}" --iterate --in-place \
+      --cargo-arg=--lib --test-package formica-core --profile mutants \
+      --timeout 20 --baseline skip -o "$out/a" || true
     ;;
   b)
     # Skip everything but what pass A missed.
     cargo mutants --package formica-core --list > "$out/all.txt"
     grep -vxFf "$docs/missed.txt" "$out/all.txt" > "$out/skip-b.txt" || true
     seed "$out/b" "$out/skip-b.txt"
-    cargo mutants --package formica-core --iterate \
+    clean_tree
+    cargo mutants --package formica-core --iterate --in-place \
       --test-package formica-core --test-package formica-headless --test-tool nextest \
       --profile mutants --timeout 60 --baseline skip -o "$out/b" \
       -- -E 'not test(/every_world|animated_gif|cell_list_metrics/)' || true
@@ -62,7 +82,7 @@ case "${1:-}" in
     # timeout: runs that timed out (caught, but slow to say so).
     tmp=$(mktemp -d)
     cat "$docs/caught.txt" > "$tmp/caught"
-    for pass in a b; do
+    for pass in $(cd "$out" && ls -d */ 2>/dev/null | tr -d /); do
       for f in caught unviable; do
         cat "$out/$pass/mutants.out/$f.txt" 2>/dev/null >> "$tmp/caught" || true
       done
@@ -72,21 +92,21 @@ case "${1:-}" in
         2>/dev/null >> "$tmp/caught" || true
     done
     sort -u "$tmp/caught" > "$docs/caught.txt"
-    cat "$docs/missed.txt" "$out"/a/mutants.out/missed.txt 2>/dev/null | sort -u \
+    cat "$docs/missed.txt" "$out"/a*/mutants.out/missed.txt 2>/dev/null | sort -u \
       | grep -vxFf "$docs/caught.txt" > "$tmp/missed" || true
     cp "$tmp/missed" "$docs/missed.txt"
     # survivors: missed by both passes — each to be killed or explained in TESTING.md.
     cat "$docs/survivors.txt" "$out"/b/mutants.out/missed.txt 2>/dev/null | sort -u \
       | grep -vxFf "$docs/caught.txt" > "$tmp/survivors" || true
     cp "$tmp/survivors" "$docs/survivors.txt"
-    cat "$docs/timeout.txt" "$out"/{a,b}/mutants.out/timeout.txt 2>/dev/null | sort -u \
+    cat "$docs/timeout.txt" "$out"/*/mutants.out/timeout.txt 2>/dev/null | sort -u \
       > "$tmp/timeout" || true
     cp "$tmp/timeout" "$docs/timeout.txt"
     rm -rf "$tmp"
     wc -l "$docs"/*.txt
     ;;
   *)
-    sed -n '2,16p' "$0"
+    sed -n '2,24p' "$0"
     exit 2
     ;;
 esac
