@@ -63,7 +63,7 @@ case "${1:-}" in
     clean_tree
     # `--lib` for the build too: the core's unit tests alone, not its bench.
     cargo mutants --package formica-core "${files[@]}" --iterate --in-place \
-      --cargo-arg=--lib --test-package formica-core --profile mutants \
+      --cargo-arg=--lib --test-package formica-core --profile mutants-a \
       --timeout 20 --baseline skip -o "$out/a" || true
     ;;
   b)

@@ -50,3 +50,43 @@ impl core::fmt::Display for BuildError {
 
 impl core::error::Error for FormationError {}
 impl core::error::Error for BuildError {}
+
+#[cfg(test)]
+mod tests {
+    use alloc::string::ToString;
+
+    use super::{BuildError, FormationError};
+    use crate::config::ConfigError;
+    use crate::limits::{Exceeded, Limit, MAX_ROBOTS};
+
+    #[test]
+    fn every_build_error_says_what_is_wrong_in_words() {
+        let group = FormationError::EmptyGroup {
+            colour: "#12ab34".into(),
+        };
+        assert_eq!(
+            group.to_string(),
+            "hierarchy group #12ab34 has no robot painted in its colour"
+        );
+        assert_eq!(
+            BuildError::Formation(group.clone()).to_string(),
+            group.to_string()
+        );
+        let config = ConfigError {
+            key: "robot.radius".into(),
+            message: "must be positive".into(),
+        };
+        assert_eq!(
+            BuildError::Config(config).to_string(),
+            "key `robot.radius`: must be positive"
+        );
+        let limit = Exceeded {
+            limit: Limit::Robots,
+            value: 7,
+        };
+        assert_eq!(
+            BuildError::Limit(limit).to_string(),
+            alloc::format!("the world has 7 robots, over the limit of {MAX_ROBOTS} (MAX_ROBOTS)")
+        );
+    }
+}

@@ -862,7 +862,8 @@ mod energy_tests {
     #[test]
     fn cell_list_energy_is_the_all_pairs_energy() {
         for bump in [None, Some(0.5)] {
-            let (world, _) = crate::swarm::world(900, false, 2);
+            // 400 robots: several cells a side, and quick unoptimised (mutation runs).
+            let (world, _) = crate::swarm::world(400, false, 2);
             let mut c = crate::swarm::config(4.0, false);
             c.potential.bump_a_fraction = bump;
             let sim = Simulation::new(&c, world).expect("valid");
