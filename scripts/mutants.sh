@@ -9,6 +9,8 @@
 #   scripts/mutants.sh b          pass B: what pass A missed, against the
 #                                 workspace's tests under nextest
 #   scripts/mutants.sh record     folds the runs' results into docs/mutants/
+#   scripts/mutants.sh report     per file: mutants, caught, timeouts, missed,
+#                                 survivors and not yet run
 #
 # Hours for the whole core on two cores: a manual command, not part of CI.
 # Both passes mutate the source in place (one mutant at a time, restored
@@ -26,6 +28,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 command -v cargo-mutants >/dev/null 2>&1 || cargo install --locked cargo-mutants
 command -v cargo-nextest >/dev/null 2>&1 || cargo install --locked cargo-nextest
+
+# pairs/wasm.rs is compiled only for wasm32 with SIMD128: on this host its
+# mutants build and pass unseen. Its backend is pinned by the wasm tests in
+# Chromium (every backend gives the same bits), not by these passes.
+host_only=(--exclude core/src/pairs/wasm.rs)
 
 docs=docs/mutants
 out=out/mutants
@@ -62,7 +69,7 @@ case "${1:-}" in
     seed "$out/a" "$out/skip-a.txt"
     clean_tree
     # `--lib` for the build too: the core's unit tests alone, not its bench.
-    cargo mutants --package formica-core "${files[@]}" --iterate --in-place \
+    cargo mutants --package formica-core "${host_only[@]}" "${files[@]}" --iterate --in-place \
       --cargo-arg=--lib --test-package formica-core --profile mutants-a \
       --timeout 20 --baseline skip -o "$out/a" || true
     ;;
@@ -72,7 +79,7 @@ case "${1:-}" in
     grep -vxFf "$docs/missed.txt" "$out/all.txt" > "$out/skip-b.txt" || true
     seed "$out/b" "$out/skip-b.txt"
     clean_tree
-    cargo mutants --package formica-core --iterate --in-place \
+    cargo mutants --package formica-core "${host_only[@]}" --iterate --in-place \
       --test-package formica-core --test-package formica-headless --test-tool nextest \
       --profile mutants --timeout 60 --baseline skip -o "$out/b" \
       -- -E 'not test(/every_world|animated_gif|cell_list_metrics/)' || true
@@ -104,6 +111,29 @@ case "${1:-}" in
     cp "$tmp/timeout" "$docs/timeout.txt"
     rm -rf "$tmp"
     wc -l "$docs"/*.txt
+    ;;
+  report)
+    cargo mutants --package formica-core --list > "$out/all.txt"
+    awk -v docs="$docs" '
+      function file(m) { sub(/:.*/, "", m); sub(/^core\/src\//, "", m); return m }
+      BEGIN {
+        n = split("caught timeout missed survivors", kinds, " ")
+        for (k = 1; k <= n; k++) {
+          f = docs "/" kinds[k] ".txt"
+          while ((getline m < f) > 0) judged[m] = kinds[k]
+        }
+      }
+      {
+        f = file($0); all[f]++; total++
+        kind = ($0 in judged) ? judged[$0] : "untested"
+        count[f, kind]++; sum[kind]++
+      }
+      END {
+        printf "%-22s %7s %7s %7s %7s %9s %8s\n", "file", "mutants", "caught", "timeout", "missed", "survivors", "not run"
+        for (f in all) printf "%-22s %7d %7d %7d %7d %9d %8d\n", f, all[f], count[f, "caught"], count[f, "timeout"], count[f, "missed"], count[f, "survivors"], count[f, "untested"] | "sort"
+        close("sort")
+        printf "%-22s %7d %7d %7d %7d %9d %8d\n", "all", total, sum["caught"], sum["timeout"], sum["missed"], sum["survivors"], sum["untested"]
+      }' "$out/all.txt"
     ;;
   *)
     sed -n '2,24p' "$0"
