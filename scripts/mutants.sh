@@ -69,8 +69,9 @@ case "${1:-}" in
     seed "$out/a" "$out/skip-a.txt"
     clean_tree
     # `--lib` for the build too: the core's unit tests alone, not its bench.
+    # nextest stops at a mutant's first failing test.
     cargo mutants --package formica-core "${host_only[@]}" "${files[@]}" --iterate --in-place \
-      --cargo-arg=--lib --test-package formica-core --profile mutants-a \
+      --cargo-arg=--lib --test-package formica-core --test-tool nextest --profile mutants-a \
       --timeout 20 --baseline skip -o "$out/a" || true
     ;;
   b)
