@@ -184,23 +184,27 @@ impl CellList {
 pub const ALL_PAIRS_UP_TO: usize = 512;
 
 /// The smallest distance between two of `points` (exact, in `f64`), calling
-/// `close(i, j, d)` once for every pair closer than `within`. Uses `list`
-/// beyond [`ALL_PAIRS_UP_TO`] points: every pair closer than the cell is
-/// visited, and the cell grows until the closest pair is among them.
-/// `Infinity` for fewer than two points.
+/// `close(i, j, d)` once for every pair closer than `within` — when `within`
+/// is finite and positive; otherwise no pair is close (an infinite `within`
+/// would ask for all N² pairs). Uses `list` beyond [`ALL_PAIRS_UP_TO`]
+/// points: every pair closer than the cell is visited, and the cell grows
+/// until the closest pair is among them — one pass when it is closer than
+/// the first cell. `Infinity` for fewer than two points, or when no two are
+/// a finite distance apart.
 pub fn closest_pairs(
     list: &mut CellList,
     points: &[glam::DVec2],
     within: f64,
     close: &mut dyn FnMut(usize, usize, f64),
 ) -> f64 {
+    let reports = within.is_finite() && within > 0.0;
     let mut min = f64::INFINITY;
     if points.len() <= ALL_PAIRS_UP_TO {
         for a in 0..points.len() {
             for b in a + 1..points.len() {
                 let d = crate::math::length(points[a] - points[b]);
                 min = min.min(d);
-                if d < within {
+                if reports && d < within {
                     close(a, b, d);
                 }
             }
@@ -217,18 +221,14 @@ pub fn closest_pairs(
         |(lo, hi), p| (lo.min(*p), hi.max(*p)),
     );
     let diagonal = crate::math::length(hi - lo);
-    let mut cell = if within.is_finite() && within > 0.0 {
-        within
-    } else {
-        1.0
-    };
+    let mut cell = if reports { within } else { 1.0 };
+    // Close pairs are reported on the first pass only (its cell is at least `within`).
+    let mut first = reports;
     loop {
         #[expect(clippy::cast_possible_truncation, reason = "cells sort in f32")]
         list.rebuild(&xs, &ys, cell as f32);
         let size = f64::from(list.cell_size());
         let mut found = f64::INFINITY;
-        // Close pairs are reported on the first pass only (the cell is at least `within`).
-        let first = cell == within;
         list.for_each_candidate_pair(&mut |a, b| {
             let d = crate::math::length(points[a] - points[b]);
             found = found.min(d);
@@ -236,11 +236,14 @@ pub fn closest_pairs(
                 close(a.min(b), a.max(b), d);
             }
         });
-        // Allow for the f32 rounding of positions at cell borders; a cell as
-        // wide as the points' spread has visited every pair.
+        // Allow for the f32 rounding of positions at cell borders. The other
+        // two ends only guard termination: a cell as wide as the points'
+        // spread has visited every pair, and points no two of which are a
+        // finite distance apart never find one.
         if found < size * (1.0 - 1e-4) || size >= diagonal || !diagonal.is_finite() {
             return found;
         }
+        first = false;
         cell = size * 4.0;
     }
 }
@@ -324,7 +327,7 @@ mod tests {
             for b in a + 1..pts.len() {
                 let d = (pts[a] - pts[b]).length();
                 min = min.min(d);
-                if d < within {
+                if within.is_finite() && d < within {
                     close.insert((a, b), d);
                 }
             }
@@ -350,6 +353,8 @@ mod tests {
             (scatter(700, 30.0, false), 0.8),
             (scatter(700, 3000.0, false), 0.5), // the closest pair far beyond `within`
             (scatter(600, 50.0, false), f64::NAN),
+            (scatter(600, 50.0, false), f64::INFINITY), // no pair is reported
+            (scatter(100, 50.0, false), f64::INFINITY),
             (scatter(600, 40.0, true), 0.3), // on a line
             (scatter(1, 1.0, false), 1.0),
             (Vec::new(), 1.0),
@@ -485,6 +490,64 @@ mod tests {
         for (asked, used) in [(0.5, 0.5), (0.0, 1.0), (-2.0, 1.0), (f32::INFINITY, 1.0)] {
             list.rebuild(&x, &y, asked);
             assert_eq!(list.cell_size(), used, "asked {asked}");
+        }
+    }
+
+    /// Points on a lattice of `spacing` from `origin`, `cols` to a row.
+    fn lattice(n: usize, cols: usize, spacing: f64, origin: glam::DVec2) -> Vec<glam::DVec2> {
+        #[expect(clippy::cast_precision_loss, reason = "small indices")]
+        (0..n)
+            .map(|k| origin + spacing * glam::DVec2::new((k % cols) as f64, (k / cols) as f64))
+            .collect()
+    }
+
+    #[test]
+    fn closest_pairs_on_lattices_exact_ties_and_sparse_points() {
+        let mut list = CellList::default();
+        // Exactly `within` apart is not closer (0.5 m steps are exact in f64).
+        let tied = lattice(600, 25, 0.5, glam::DVec2::new(3.0, 1.0));
+        let mut close = 0;
+        let min = closest_pairs(&mut list, &tied, 0.5, &mut |_, _, _| close += 1);
+        assert_eq!((min, close), (0.5, 0));
+        let mut close = 0;
+        let min = closest_pairs(&mut list, &tied, 0.5 + 1e-9, &mut |_, _, _| close += 1);
+        assert_eq!(min, 0.5);
+        assert_eq!(close, 24 * 24 + 25 * 23, "every lattice neighbour");
+        // 10 m apart from the origin: the first cells (about 4.7 m) hold no
+        // pair, and the cell grows until it finds one.
+        let sparse = lattice(600, 25, 10.0, glam::DVec2::ZERO);
+        let (want, _) = by_every_pair(&sparse, 1.0);
+        let min = closest_pairs(&mut list, &sparse, 1.0, &mut |a, b, d| {
+            panic!("({a}, {b}) at {d} is not within 1 m");
+        });
+        assert_eq!((min, want), (10.0, 10.0));
+    }
+
+    #[test]
+    fn closest_pairs_takes_one_pass_when_the_closest_pair_is_within_the_first_cell() {
+        let mut rng = Rng::new(4);
+        let pts: Vec<glam::DVec2> = (0..800)
+            .map(|_| glam::DVec2::new(rng.uniform(0.0, 40.0), rng.uniform(0.0, 40.0)))
+            .collect();
+        let mut list = CellList::default();
+        let min = closest_pairs(&mut list, &pts, 1.0, &mut |_, _, _| {});
+        assert!(min < 0.5, "the test needs a close pair: {min}");
+        assert_eq!(
+            list.cell_size(),
+            1.0,
+            "the list is left at the first cell: no second pass"
+        );
+    }
+
+    #[test]
+    fn closest_pairs_of_points_never_a_finite_distance_apart_is_infinite() {
+        let mut list = CellList::default();
+        for v in [f64::INFINITY, f64::NAN] {
+            let pts = alloc::vec![glam::DVec2::splat(v); ALL_PAIRS_UP_TO + 1];
+            let min = closest_pairs(&mut list, &pts, 1.0, &mut |a, b, d| {
+                panic!("({a}, {b}) at {d}");
+            });
+            assert_eq!(min, f64::INFINITY, "points at {v}");
         }
     }
 }
