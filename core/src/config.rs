@@ -723,6 +723,69 @@ mod tests {
     }
 
     #[test]
+    fn the_choices_are_every_variant_by_its_serde_name() {
+        /// The serde names of `variants`, listed so that a new variant breaks
+        /// the build here (each match is exhaustive).
+        fn names<T: Serialize>(variants: &[T]) -> Vec<String> {
+            variants
+                .iter()
+                .map(|v| match serde_json::to_value(v) {
+                    Ok(serde_json::Value::String(s)) => s,
+                    other => panic!("not a name: {other:?}"),
+                })
+                .collect()
+        }
+        let robot = |k: RobotKind| match k {
+            RobotKind::Holonomic | RobotKind::Differential => k,
+        };
+        let potential = |k: PotentialKind| match k {
+            PotentialKind::Spring | PotentialKind::Constant | PotentialKind::Log => k,
+        };
+        let mode = |m: TrackingMode| match m {
+            TrackingMode::Off
+            | TrackingMode::V1
+            | TrackingMode::V2
+            | TrackingMode::V3
+            | TrackingMode::Navigation => m,
+        };
+        let want = [
+            (
+                "robot.kind",
+                names(&[RobotKind::Holonomic, RobotKind::Differential].map(robot)),
+            ),
+            (
+                "potential.kind",
+                names(
+                    &[
+                        PotentialKind::Spring,
+                        PotentialKind::Constant,
+                        PotentialKind::Log,
+                    ]
+                    .map(potential),
+                ),
+            ),
+            (
+                "tracking.mode",
+                names(
+                    &[
+                        TrackingMode::Off,
+                        TrackingMode::V1,
+                        TrackingMode::V2,
+                        TrackingMode::V3,
+                        TrackingMode::Navigation,
+                    ]
+                    .map(mode),
+                ),
+            ),
+        ];
+        let got: Vec<(&str, Vec<String>)> = choices()
+            .into_iter()
+            .map(|(k, v)| (k, v.iter().map(|s| String::from(*s)).collect()))
+            .collect();
+        assert_eq!(got, want.to_vec());
+    }
+
+    #[test]
     fn every_offered_choice_is_a_valid_value() {
         for (key, names) in choices() {
             for name in names {
