@@ -17,22 +17,27 @@ need_wasm_tools
 need_chromium
 need_wasm_opt
 
-echo "== format, lints, docs"
+# Each section says when it starts, in seconds since the check began, so a
+# slow CI run shows where its time went.
+section() { echo "== $1 [${SECONDS}s]"; }
+trap 'echo "== end [${SECONDS}s]"' EXIT
+
+section "format, lints, docs"
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets --locked -- -D warnings
 cargo clippy -p formica-wasm --target wasm32-unknown-unknown --all-targets --locked -- -D warnings
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked
 
-echo "== the core without std"
+section "the core without std"
 cargo build -p formica-core --no-default-features --target thumbv7em-none-eabihf --locked
 
-echo "== Rust tests"
+section "Rust tests"
 cargo test --workspace --locked
 
-echo "== wasm tests in headless Chromium"
+section "wasm tests in headless Chromium"
 (cd wasm && wasm-pack test --headless --chrome)
 
-echo "== benchmark smoke runs (a few steps; timings are reported, never judged)"
+section "benchmark smoke runs (a few steps; timings are reported, never judged)"
 cargo build --release --locked -p formica-headless --bin formica
 target_dir="${CARGO_TARGET_DIR:-target}"
 scripts/check-kernel-asm.sh "$target_dir/release/formica"
@@ -40,15 +45,15 @@ scripts/check-kernel-asm.sh "$target_dir/release/formica"
 "$target_dir/release/formica" bench --robots 2000 --steps 2 --warmup 1 --d1 10000 --sensors off
 "$target_dir/release/formica" bench --robots 1000 --steps 1 --warmup 0 --d1 10000 --sensors off --baseline
 
-echo "== formica sweep on a real one-node Slurm (scripts/slurm-local.sh; needs root)"
+section "formica sweep on a real one-node Slurm (scripts/slurm-local.sh; needs root)"
 FORMICA="$target_dir/release/formica" scripts/slurm-test.sh
 
-echo "== fuzz targets build (their long runs are manual: TESTING.md, \"Fuzzing\")"
+section "fuzz targets build (their long runs are manual: TESTING.md, \"Fuzzing\")"
 rustup toolchain install nightly --profile minimal
 command -v cargo-fuzz >/dev/null 2>&1 || cargo install --locked cargo-fuzz
 (cd fuzz && cargo +nightly fuzz build -O)
 
-echo "== the page, end to end"
+section "the page, end to end"
 build_web
 cargo build --release --locked -p formica-headless --bin formica
 (cd web/tests && npm ci --no-audit --no-fund)

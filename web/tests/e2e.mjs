@@ -646,12 +646,15 @@ let failed = 0;
 const only = process.env.E2E_ONLY;
 for (const [name, test] of Object.entries(tests)) {
   if (only && !name.includes(only)) continue;
+  // How long each took, to find where a slow run's time went (never judged).
+  const started = Date.now();
+  const took = () => `(${((Date.now() - started) / 1000).toFixed(1)} s)`;
   try {
     await test();
-    console.log(`ok   ${name}`);
+    console.log(`ok   ${name} ${took()}`);
   } catch (e) {
     failed++;
-    console.log(`FAIL ${name}\n     ${e.stack ?? e}`);
+    console.log(`FAIL ${name} ${took()}\n     ${e.stack ?? e}`);
   } finally {
     for (const c of contexts.splice(0)) await c.close();
   }
