@@ -314,4 +314,51 @@ mod tests {
         assert_eq!(transparent, nan);
         assert!(nan > 0);
     }
+
+    #[test]
+    fn samples_sit_at_cell_centres_and_far_from_walls_hold_the_leader_link_alone() {
+        let probe = Field {
+            min: DVec2::new(1.0, 2.0),
+            cell: 0.5,
+            ..Field::default()
+        };
+        assert_eq!(probe.point(0, 0), DVec2::new(1.25, 2.25));
+        assert_eq!(probe.point(3, 1), DVec2::new(2.75, 2.75));
+        let s = sim();
+        let leader = DVec2::new(5.0, 5.0);
+        let link = s.topology().potential(LinkClass::VehicleLeader);
+        let f = s.field(DVec2::new(3.0, 3.0), DVec2::new(12.0, 7.0), 1.0);
+        assert_eq!((f.cols, f.rows, f.cell), (9, 4, 1.0));
+        // The wall (x ≥ 15 m) and the world's edges are 3.5 m or more from
+        // every sample, beyond d_l = 2 m from the robot's rim: each holds the
+        // leader link's energy and force at its own centre.
+        for r in 0..f.rows {
+            for c in 0..f.cols {
+                #[expect(clippy::cast_precision_loss, reason = "small indices")]
+                let p = DVec2::new(c as f64 + 3.5, r as f64 + 3.5);
+                let (d, dir) = crate::step::direction(p, leader);
+                let k = r * f.cols + c;
+                assert_eq!(f.potential[k], link.energy(d), "({c}, {r})");
+                assert_eq!(f.force[k], -(link.force(d) * dir), "({c}, {r})");
+            }
+        }
+    }
+
+    #[test]
+    fn the_colour_range_runs_from_the_lowest_value_to_the_ninetieth_percentile() {
+        let with = |potential: &[f64]| Field {
+            potential: potential.to_vec(),
+            ..Field::default()
+        };
+        // Five finite values: the 90th percentile is the fourth, index (5 − 1) · 9 / 10 = 3.
+        assert_eq!(
+            with(&[7.0, 3.0, f64::NAN, 5.0, 1.0, 9.0]).range(),
+            Some((1.0, 7.0))
+        );
+        assert_eq!(with(&[4.0, 1.0]).range(), Some((1.0, 2.0)), "index 0: flat");
+        // A flat field spans one unit above its value.
+        assert_eq!(with(&[2.0, 2.0, 2.0]).range(), Some((2.0, 3.0)));
+        assert_eq!(with(&[f64::NAN, f64::INFINITY]).range(), None);
+        assert_eq!(with(&[]).range(), None);
+    }
 }
