@@ -188,8 +188,8 @@ pub const ALL_PAIRS_UP_TO: usize = 512;
 /// is finite and positive; otherwise no pair is close (an infinite `within`
 /// would ask for all N² pairs). Uses `list` beyond [`ALL_PAIRS_UP_TO`]
 /// points: every pair closer than the cell is visited, and the cell grows
-/// until the closest pair is among them — one pass when it is closer than
-/// the first cell. `Infinity` for fewer than two points, or when no two are
+/// fourfold a pass until the closest pair is among them — one pass when it
+/// is closer than the first cell. `Infinity` for fewer than two points, or when no two are
 /// a finite distance apart.
 pub fn closest_pairs(
     list: &mut CellList,
@@ -502,17 +502,25 @@ mod tests {
     }
 
     #[test]
+    #[expect(clippy::cast_possible_truncation, reason = "cells sort in f32")]
     fn closest_pairs_on_lattices_exact_ties_and_sparse_points() {
         let mut list = CellList::default();
-        // Exactly `within` apart is not closer (0.5 m steps are exact in f64).
-        let tied = lattice(600, 25, 0.5, glam::DVec2::new(3.0, 1.0));
-        let mut close = 0;
-        let min = closest_pairs(&mut list, &tied, 0.5, &mut |_, _, _| close += 1);
-        assert_eq!((min, close), (0.5, 0));
-        let mut close = 0;
-        let min = closest_pairs(&mut list, &tied, 0.5 + 1e-9, &mut |_, _, _| close += 1);
-        assert_eq!(min, 0.5);
-        assert_eq!(close, 24 * 24 + 25 * 23, "every lattice neighbour");
+        // Exactly `within` apart is not closer (0.5 m steps are exact in f64),
+        // on both paths.
+        for (n, rows) in [(600, 24), (100, 4)] {
+            let tied = lattice(n, 25, 0.5, glam::DVec2::new(3.0, 1.0));
+            let mut close = 0;
+            let min = closest_pairs(&mut list, &tied, 0.5, &mut |_, _, _| close += 1);
+            assert_eq!((min, close), (0.5, 0), "{n} points");
+            let mut close = 0;
+            let min = closest_pairs(&mut list, &tied, 0.5 + 1e-9, &mut |_, _, _| close += 1);
+            assert_eq!(min, 0.5);
+            assert_eq!(
+                close,
+                24 * rows + 25 * (rows - 1),
+                "every lattice neighbour"
+            );
+        }
         // 10 m apart from the origin: the first cells (about 4.7 m) hold no
         // pair, and the cell grows until it finds one.
         let sparse = lattice(600, 25, 10.0, glam::DVec2::ZERO);
@@ -521,6 +529,56 @@ mod tests {
             panic!("({a}, {b}) at {d} is not within 1 m");
         });
         assert_eq!((min, want), (10.0, 10.0));
+        // It took one more pass, on a cell four times the first.
+        let first = {
+            let (xs, ys): (Vec<f32>, Vec<f32>) =
+                sparse.iter().map(|p| (p.x as f32, p.y as f32)).unzip();
+            let mut probe = CellList::default();
+            probe.rebuild(&xs, &ys, 1.0);
+            f64::from(probe.cell_size())
+        };
+        assert!(first < 5.0, "the first cell holds no pair: {first}");
+        assert_eq!(list.cell_size(), (4.0 * first) as f32);
+    }
+
+    /// A pair in neighbouring cells, and a closer one two cells apart that
+    /// only the grown cell visits: the closer is the answer.
+    #[test]
+    #[expect(clippy::cast_possible_truncation, reason = "cells sort in f32")]
+    fn closest_pairs_finds_a_closer_pair_the_first_cell_could_not_see() {
+        // A 30 × 20 lattice of 10 m with a void over x ∈ [100, 200], y ∈ [60, 130].
+        let mut pts: Vec<glam::DVec2> = lattice(600, 30, 10.0, glam::DVec2::ZERO)
+            .into_iter()
+            .filter(|p| !(100.0..=200.0).contains(&p.x) || !(60.0..=130.0).contains(&p.y))
+            .collect();
+        let n = pts.len();
+        // The first cell depends on the box and the count only: four
+        // placeholders in the void, moved within it below.
+        pts.extend([glam::DVec2::new(150.0, 95.0); 4]);
+        let f32s = |pts: &[glam::DVec2]| -> (Vec<f32>, Vec<f32>) {
+            pts.iter().map(|p| (p.x as f32, p.y as f32)).unzip()
+        };
+        let mut list = CellList::default();
+        let (xs, ys) = f32s(&pts);
+        list.rebuild(&xs, &ys, 1.0);
+        let (c, x0) = (f64::from(list.cell_size()), f64::from(list.min[0]));
+        let at = |col: f64, y: f64| glam::DVec2::new(x0 + col * c, y);
+        // Pair A, c + 0.5 m apart in neighbouring columns 24 and 25.
+        pts[n] = at(24.5, 80.0);
+        pts[n + 1] = at(25.5, 80.0) + glam::DVec2::new(0.5, 0.0);
+        // Pair B, 1.04 c apart in columns 32 and 34: closer, not neighbours.
+        pts[n + 2] = at(32.98, 110.0);
+        pts[n + 3] = at(34.02, 110.0);
+        for p in &pts[n..] {
+            assert!(p.x > 110.0 && p.x < 190.0, "{p} in the void (cell {c})");
+        }
+        let (want, _) = by_every_pair(&pts, 1.0);
+        assert!(
+            (want - 1.04 * c).abs() < 1e-9,
+            "pair B is the closest: {want}"
+        );
+        let min = closest_pairs(&mut list, &pts, 1.0, &mut |_, _, _| {});
+        assert_eq!(min, want);
     }
 
     #[test]
