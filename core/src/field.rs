@@ -361,4 +361,68 @@ mod tests {
         assert_eq!(with(&[f64::NAN, f64::INFINITY]).range(), None);
         assert_eq!(with(&[]).range(), None);
     }
+
+    #[test]
+    fn colours_flip_rows_to_image_order_and_map_the_range_to_zero_one() {
+        let f = Field {
+            cols: 2,
+            rows: 3,
+            potential: alloc::vec![1.0, 2.0, 3.0, f64::NAN, 5.0, 6.0],
+            ..Field::default()
+        };
+        // Range: 1 to the 90th percentile of [1, 2, 3, 5, 6], index 3: 5.
+        assert_eq!(f.range(), Some((1.0, 5.0)));
+        let rgba = f.colours();
+        for r in 0..3 {
+            for c in 0..2 {
+                let v = f.potential[r * 2 + c];
+                // Image rows run from the top: the field's row r is image row 2 − r.
+                let at = ((2 - r) * 2 + c) * 4;
+                let want = if v.is_nan() {
+                    [0; 4]
+                } else {
+                    crate::render::style::field_colour((v - 1.0) / 4.0).0
+                };
+                assert_eq!(rgba[at..at + 4], want, "sample ({c}, {r}) = {v}");
+            }
+        }
+    }
+
+    #[test]
+    fn contours_cross_each_edge_where_the_level_falls_by_linear_interpolation() {
+        // Corners counter-clockwise from the lower left: 1, 11, 9, 5 at the
+        // centres (0.5, 0.5), (1.5, 0.5), (1.5, 1.5), (0.5, 1.5).
+        let f = Field {
+            cols: 2,
+            rows: 2,
+            cell: 1.0,
+            potential: alloc::vec![1.0, 11.0, 5.0, 9.0],
+            ..Field::default()
+        };
+        // Range 1 to 9 (index 2 of the four sorted); one level halfway: 5.
+        assert_eq!(f.range(), Some((1.0, 9.0)));
+        // The bottom edge crosses 5 at 0.4 of the way from 1 to 11; the left
+        // edge at its top corner, which is exactly 5 (not below the level).
+        let lines = f.contours(1);
+        assert_eq!(lines.len(), 1, "{lines:?}");
+        let want = [0.9, 0.5, 0.5, 1.5];
+        for (got, want) in lines[0].iter().zip(want) {
+            assert!((got - want).abs() < 1e-12, "{:?} vs {want:?}", lines[0]);
+        }
+        // Three levels, 3, 5 and 7: the bottom edge crosses each, at 0.2, 0.4
+        // and 0.6; the left edge meets 3 halfway; 7 also crosses the top edge,
+        // from 9 down to 5, halfway.
+        let lines = f.contours(3);
+        let want = [
+            [0.7, 0.5, 0.5, 1.0],
+            [0.9, 0.5, 0.5, 1.5],
+            [1.1, 0.5, 1.0, 1.5],
+        ];
+        assert_eq!(lines.len(), 3, "{lines:?}");
+        for (got, want) in lines.iter().zip(want) {
+            for (g, w) in got.iter().zip(want) {
+                assert!((g - w).abs() < 1e-12, "{got:?} vs {want:?}");
+            }
+        }
+    }
 }
