@@ -424,5 +424,14 @@ mod tests {
                 assert!((g - w).abs() < 1e-12, "{got:?} vs {want:?}");
             }
         }
+        // A corner exactly at the level counts as above it: with 5, 11, 9, 1
+        // counter-clockwise and the level 5, only the top edge (9 to 1,
+        // halfway) and the left edge (1 up to the corner at 5) cross.
+        let f = Field {
+            potential: alloc::vec![5.0, 11.0, 1.0, 9.0],
+            ..f
+        };
+        assert_eq!(f.range(), Some((1.0, 9.0)));
+        assert_eq!(f.contours(1), [[1.0, 1.5, 0.5, 0.5]]);
     }
 }
