@@ -434,4 +434,59 @@ mod tests {
         assert_eq!(f.range(), Some((1.0, 9.0)));
         assert_eq!(f.contours(1), [[1.0, 1.5, 0.5, 0.5]]);
     }
+
+    #[test]
+    fn by_the_wall_each_ray_adds_its_repulsion_potential_and_force() {
+        let s = sim();
+        // One sample, at (13.75, 5.05): 1.25 m from the wall at x = 15 m.
+        let f = s.field(DVec2::new(13.5, 4.8), DVec2::new(14.0, 5.3), 0.5);
+        assert_eq!((f.cols, f.rows), (1, 1));
+        let p = DVec2::new(13.75, 5.05);
+        let ring = &s.params().robot_ring;
+        let radius = s.config().robot.radius;
+        let link = s.topology().potential(LinkClass::VehicleLeader);
+        let (d, dir) = crate::step::direction(p, DVec2::new(5.0, 5.0));
+        let (mut u, mut force) = (link.energy(d), -(link.force(d) * dir));
+        let mut rays_felt = 0;
+        // Each ray from the robot's rim meets the wall's plane x = 15 m
+        // (the world's edges are beyond the sensors' reach from here).
+        for &bearing in &ring.bearings {
+            let ray = DVec2::new(bearing.cos(), bearing.sin());
+            if ray.x <= 1e-9 {
+                continue;
+            }
+            let d = (15.0 - (p.x + radius * ray.x)) / ray.x;
+            if d <= ring.d_l {
+                let excess = 1.0 / d - 1.0 / ring.d_l;
+                u += 0.5 * ring.eta * excess * excess;
+                force -= ray * ring.eta * excess / (d * d);
+                rays_felt += 1;
+            }
+        }
+        assert!(rays_felt >= 2, "the test needs rays that feel the wall");
+        assert!(
+            (f.potential[0] - u).abs() < 1e-9 * u.abs(),
+            "{} vs {u}",
+            f.potential[0]
+        );
+        assert!(
+            (f.force[0] - force).length() < 1e-9 * force.length(),
+            "{} vs {force}",
+            f.force[0]
+        );
+    }
+
+    #[test]
+    fn an_unusable_cell_size_samples_the_window_two_hundred_times_along_its_longer_side() {
+        let s = sim();
+        for cell in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let f = s.field(DVec2::ZERO, DVec2::new(20.0, 10.0), cell);
+            assert_eq!((f.cols, f.rows, f.cell), (200, 100, 0.1), "cell {cell}");
+        }
+        // A usable one is kept, unless the window would need more than 200 samples a side.
+        let f = s.field(DVec2::ZERO, DVec2::new(20.0, 10.0), 2.0);
+        assert_eq!((f.cols, f.rows, f.cell), (10, 5, 2.0));
+        let f = s.field(DVec2::ZERO, DVec2::new(20.0, 10.0), 0.01);
+        assert_eq!((f.cols, f.rows, f.cell), (200, 100, 0.1));
+    }
 }
