@@ -221,6 +221,10 @@ mod tests {
 
     /// A 20 × 10 m world with a wall from x = 15 to 16 m and the leader at (5, 5).
     fn sim() -> Simulation {
+        sim_with(&Config::default())
+    }
+
+    fn sim_with(config: &Config) -> Simulation {
         let mut grid = ObstacleGrid::new(200, 100, 0.1);
         for row in 0..100 {
             for col in 150..160 {
@@ -237,7 +241,7 @@ mod tests {
                 pixel: (30, 70),
             }],
         };
-        Simulation::new(&Config::default(), world).expect("valid")
+        Simulation::new(config, world).expect("valid")
     }
 
     #[test]
@@ -488,5 +492,40 @@ mod tests {
         assert_eq!((f.cols, f.rows, f.cell), (10, 5, 2.0));
         let f = s.field(DVec2::ZERO, DVec2::new(20.0, 10.0), 0.01);
         assert_eq!((f.cols, f.rows, f.cell), (200, 100, 0.1));
+    }
+
+    #[test]
+    fn in_navigation_mode_the_leader_link_acts_at_the_geodesic_distance_along_the_descent() {
+        let mut config = Config::default();
+        config.tracking.mode = crate::config::TrackingMode::Navigation;
+        let s = sim_with(&config);
+        let (free, nav) = (
+            s.free_space().expect("navigation mode has free space"),
+            s.state().navigator.as_ref().expect("and a navigator"),
+        );
+        let leader = DVec2::new(5.0, 5.0);
+        let link = s.topology().potential(LinkClass::VehicleLeader);
+        let f = s.field(DVec2::new(3.0, 3.0), DVec2::new(12.0, 7.0), 1.0);
+        let mut pulled = 0;
+        for r in 0..f.rows {
+            for c in 0..f.cols {
+                let p = f.point(c, r);
+                let Some(pull) = nav.pull(&free.body, p, leader) else {
+                    continue;
+                };
+                let k = r * f.cols + c;
+                assert_eq!(f.potential[k], link.energy(pull.distance), "({c}, {r})");
+                assert_eq!(
+                    f.force[k],
+                    link.force(pull.distance) * pull.towards,
+                    "({c}, {r})"
+                );
+                pulled += 1;
+            }
+        }
+        assert!(
+            pulled > 30,
+            "most samples are pulled by the field: {pulled}"
+        );
     }
 }
