@@ -427,4 +427,21 @@ mod tests {
         }
         assert_eq!(g.nearest_obstacle(DVec2::NAN, 1.0), Some(0.0));
     }
+
+    #[test]
+    fn setting_a_pixel_off_the_bitmap_changes_nothing_and_does_not_wrap() {
+        let mut grid = ObstacleGrid::new(4, 3, 0.1);
+        // One past the last column would be row 1's first pixel, one past
+        // the last row past the end: both ignored.
+        grid.set(4, 0, true);
+        grid.set(0, 3, true);
+        grid.set(u32::MAX, u32::MAX, true);
+        for row in 0..3 {
+            for col in 0..4 {
+                assert!(!grid.is_obstacle(col, row), "({col}, {row})");
+            }
+        }
+        grid.set(3, 2, true);
+        assert!(grid.is_obstacle(3, 2), "the last pixel is on the bitmap");
+    }
 }
