@@ -444,4 +444,23 @@ mod tests {
         grid.set(3, 2, true);
         assert!(grid.is_obstacle(3, 2), "the last pixel is on the bitmap");
     }
+
+    #[test]
+    fn a_ray_with_a_non_finite_origin_or_direction_reads_a_hit_at_zero() {
+        let grid = ObstacleGrid::new(40, 40, 0.1);
+        let (fine, east) = (DVec2::new(2.0, 2.0), DVec2::new(1.0, 0.0));
+        let clear = grid.raycast(fine, east, 1.0);
+        assert!(!clear.hit, "an empty grid lets a good ray through");
+        for (origin, dir) in [
+            (DVec2::new(f64::NAN, 2.0), east),
+            (fine, DVec2::new(f64::INFINITY, 0.0)),
+            (DVec2::splat(f64::NAN), DVec2::splat(f64::NAN)),
+        ] {
+            let hit = grid.raycast(origin, dir, 1.0);
+            assert!(
+                hit.hit && hit.distance == 0.0,
+                "{origin} along {dir}: {hit:?}"
+            );
+        }
+    }
 }
