@@ -388,4 +388,25 @@ mod tests {
         assert_eq!(distances, want_d);
         assert_eq!(h.interval(), 2);
     }
+
+    #[test]
+    fn the_mean_leader_distance_is_the_average_and_a_second_look_at_the_same_time_keeps_the_history(
+    ) {
+        let mut s = sim();
+        let mut h = History::new(5);
+        h.observe(&s);
+        // The robots start 4, 4 and 5 m from the leader.
+        let [lo, mean, hi] = h.samples()[0].leader_distance;
+        assert!((lo - 4.0).abs() < 1e-9 && (hi - 5.0).abs() < 1e-9);
+        assert!((mean - 13.0 / 3.0).abs() < 1e-9, "mean {mean}");
+        for _ in 0..5 {
+            s.step();
+            h.observe(&s);
+        }
+        assert_eq!(h.samples().len(), 2);
+        // Observed again at the same time (a redraw while paused): no new
+        // sample, and not a rewind either.
+        h.observe(&s);
+        assert_eq!(h.samples().len(), 2);
+    }
 }
