@@ -493,6 +493,12 @@ mod tests {
         }
     }
 
+    /// Points in f32 coordinates, as the cell list sorts them.
+    #[expect(clippy::cast_possible_truncation, reason = "cells sort in f32")]
+    fn to_f32(pts: &[glam::DVec2]) -> (Vec<f32>, Vec<f32>) {
+        pts.iter().map(|p| (p.x as f32, p.y as f32)).unzip()
+    }
+
     /// Points on a lattice of `spacing` from `origin`, `cols` to a row.
     fn lattice(n: usize, cols: usize, spacing: f64, origin: glam::DVec2) -> Vec<glam::DVec2> {
         #[expect(clippy::cast_precision_loss, reason = "small indices")]
@@ -531,8 +537,7 @@ mod tests {
         assert_eq!((min, want), (10.0, 10.0));
         // It took one more pass, on a cell four times the first.
         let first = {
-            let (xs, ys): (Vec<f32>, Vec<f32>) =
-                sparse.iter().map(|p| (p.x as f32, p.y as f32)).unzip();
+            let (xs, ys) = to_f32(&sparse);
             let mut probe = CellList::default();
             probe.rebuild(&xs, &ys, 1.0);
             f64::from(probe.cell_size())
@@ -544,7 +549,6 @@ mod tests {
     /// A pair in neighbouring cells, and a closer one two cells apart that
     /// only the grown cell visits: the closer is the answer.
     #[test]
-    #[expect(clippy::cast_possible_truncation, reason = "cells sort in f32")]
     fn closest_pairs_finds_a_closer_pair_the_first_cell_could_not_see() {
         // A 30 × 20 lattice of 10 m with a void over x ∈ [100, 200], y ∈ [60, 130].
         let mut pts: Vec<glam::DVec2> = lattice(600, 30, 10.0, glam::DVec2::ZERO)
@@ -555,11 +559,8 @@ mod tests {
         // The first cell depends on the box and the count only: four
         // placeholders in the void, moved within it below.
         pts.extend([glam::DVec2::new(150.0, 95.0); 4]);
-        let f32s = |pts: &[glam::DVec2]| -> (Vec<f32>, Vec<f32>) {
-            pts.iter().map(|p| (p.x as f32, p.y as f32)).unzip()
-        };
         let mut list = CellList::default();
-        let (xs, ys) = f32s(&pts);
+        let (xs, ys) = to_f32(&pts);
         list.rebuild(&xs, &ys, 1.0);
         let (c, x0) = (f64::from(list.cell_size()), f64::from(list.min[0]));
         let at = |col: f64, y: f64| glam::DVec2::new(x0 + col * c, y);
