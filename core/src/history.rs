@@ -356,11 +356,72 @@ mod tests {
         many.observe(&with_robots(PER_ROBOT_UP_TO + 1));
         assert_eq!(many.robots(), PER_ROBOT_UP_TO + 1);
         assert_eq!(many.robot_distances(0).count(), 0);
+        // Not even stored: 2 048 samples of a 10 000-robot swarm would be 80 MB.
+        assert!(many.distances.is_empty());
         let header = many.csv();
         assert!(header
             .lines()
             .next()
             .is_some_and(|l| l.ends_with("leader_distance_max_m")));
+    }
+
+    #[test]
+    fn every_csv_row_carries_that_samples_distance_of_each_robot() {
+        let mut s = sim();
+        let mut h = History::new(1);
+        h.observe(&s);
+        for _ in 0..3 {
+            s.step();
+            h.observe(&s);
+        }
+        let csv = h.csv();
+        for (k, row) in csv.lines().skip(1).enumerate() {
+            let cells: Vec<&str> = row.split(',').collect();
+            let tail = &cells[cells.len() - 3..];
+            for (i, cell) in tail.iter().enumerate() {
+                let want = h.robot_distances(i).nth(k).map(f64::from);
+                assert_eq!(cell.parse::<f64>().ok(), want, "row {k}, robot {i}");
+            }
+        }
+        assert_eq!(csv.lines().count(), 5);
+    }
+
+    #[test]
+    fn the_tracking_count_is_the_robots_following_the_log() {
+        // Two robots under a wall across the world at y = 7 m, the leader
+        // above it driving along: no logged point is clear of the wall's
+        // push, so Version I keeps them on the oldest one.
+        let mut config = Config::default();
+        config.tracking.mode = crate::config::TrackingMode::V1;
+        config.leader.speed = 2.0;
+        let mut grid = ObstacleGrid::new(200, 200, 0.1);
+        for col in 0..200 {
+            grid.set(col, 199 - 70, true);
+        }
+        let at = |x: f64| Placement {
+            position: DVec2::new(x, 6.2),
+            kind: RobotKind::Holonomic,
+            group: None,
+            pixel: (0, 0),
+        };
+        let world = World {
+            grid,
+            leader: DVec2::new(10.0, 10.0),
+            robots: alloc::vec![at(8.0), at(12.0), at(10.0)],
+        };
+        let mut s = Simulation::new(&config, world).expect("valid");
+        s.set_leader_velocity(DVec2::new(2.0, 0.0));
+        let mut h = History::new(1);
+        let mut most = 0;
+        for _ in 0..400 {
+            s.step();
+            h.observe(&s);
+            let now = (0..3).filter(|&i| s.robot(i).is_tracking()).count();
+            let last = h.samples().last().map(|x| x.tracking);
+            assert_eq!(last, u32::try_from(now).ok(), "at {} s", s.time());
+            most = most.max(now);
+        }
+        assert!(most >= 2, "at most {most} robots tracked");
     }
 
     #[test]
