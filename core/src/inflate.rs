@@ -228,6 +228,46 @@ mod tests {
         assert!(g.sees(DVec2::new(1.0, 1.0), DVec2::new(1.0, 1.0)));
     }
 
+    /// A body resting against a wall (its own cell blocked) sees away from
+    /// it, but neither through a wall further on nor past the point it looks
+    /// at.
+    #[test]
+    fn from_inside_a_wall_the_sight_starts_at_the_wall_and_ends_at_the_point() {
+        let mut base = ObstacleGrid::new(100, 100, 0.1);
+        let block = |base: &mut ObstacleGrid, x: f64, y: f64| {
+            // Row 0 is the top: y = 10 m.
+            #[expect(
+                clippy::cast_possible_truncation,
+                clippy::cast_sign_loss,
+                reason = "points inside the grid"
+            )]
+            let (col, row) = ((x * 10.0) as u32, 99 - (y * 10.0) as u32);
+            base.set(col, row, true);
+        };
+        // A wall two pixels thick, x in [2.0, 2.2), every y.
+        for row in 0..100 {
+            base.set(20, row, true);
+            base.set(21, row, true);
+        }
+        block(&mut base, 3.05, 5.05); // a post further on, at y = 5 m
+        block(&mut base, 4.15, 7.05); // a post just past the point, at y = 7 m
+        let g = InflatedGrid::new(&base, 0.0);
+        assert_eq!(g.grid, base, "a radius of zero grows nothing");
+        let at = |y: f64| DVec2::new(2.12, y);
+        assert!(
+            g.grid.is_obstacle_at(at(3.05)),
+            "the body's own cell is in the wall"
+        );
+        // Away from the wall along a free row: seen.
+        assert!(g.sees(at(3.05), DVec2::new(4.5, 3.05)));
+        // The post at x = 3 m on the way: not seen, however close the point beyond.
+        assert!(!g.sees(at(5.05), DVec2::new(4.0, 5.05)));
+        assert!(!g.sees(at(5.05), DVec2::new(3.5, 5.05)));
+        // The post at x = 4.1 m lies past the point at 4.05 m: seen.
+        assert!(g.sees(at(7.05), DVec2::new(4.05, 7.05)));
+        assert!(!g.sees(at(7.05), DVec2::new(4.5, 7.05)));
+    }
+
     /// A cell is blocked exactly when an obstacle pixel's square lies within
     /// the radius of its centre — checked cell by cell against every pixel,
     /// for radii on and off whole pixels, near the edges too, and kept so by

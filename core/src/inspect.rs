@@ -170,7 +170,7 @@ impl Simulation {
     }
 
     /// The robot whose body is nearest world point `p`, if one is within
-    /// `reach` metres of its edge.
+    /// `reach` metres of its edge; of robots equally near, the first.
     #[must_use]
     pub fn robot_at(&self, p: DVec2, reach: f64) -> Option<usize> {
         let r = self.config().robot.radius;
@@ -201,31 +201,36 @@ mod tests {
     use crate::config::{Config, RobotKind};
     use crate::grid::ObstacleGrid;
 
-    /// Five robots near a wall, noise on, link breaking on.
-    fn sim() -> Simulation {
-        let mut grid = ObstacleGrid::new(200, 100, 0.1);
-        for row in 0..100 {
+    /// A holonomic robot at (x, y), in `group` if any.
+    fn at(x: f64, y: f64, group: Option<u8>) -> Placement {
+        Placement {
+            position: DVec2::new(x, y),
+            kind: RobotKind::Holonomic,
+            group,
+            pixel: (0, 0),
+        }
+    }
+
+    /// A world 20 m wide and `rows` pixels (of 0.1 m) tall with a wall at
+    /// x ∈ [12, 13) m from top to bottom, and the leader at (8, 5).
+    fn walled(rows: u32, robots: Vec<Placement>) -> World {
+        let mut grid = ObstacleGrid::new(200, rows, 0.1);
+        for row in 0..rows {
             for col in 120..130 {
                 grid.set(col, row, true);
             }
         }
-        let at = |x: f64, y: f64| Placement {
-            position: DVec2::new(x, y),
-            kind: RobotKind::Holonomic,
-            group: None,
-            pixel: (0, 0),
-        };
-        let world = World {
+        World {
             grid,
             leader: DVec2::new(8.0, 5.0),
-            robots: alloc::vec![
-                at(11.2, 5.0),
-                at(6.0, 3.0),
-                at(6.0, 7.0),
-                at(4.0, 5.0),
-                at(10.0, 8.0)
-            ],
-        };
+            robots,
+        }
+    }
+
+    /// Five robots near a wall, noise on, link breaking on.
+    fn sim() -> Simulation {
+        let robots = [(11.2, 5.0), (6.0, 3.0), (6.0, 7.0), (4.0, 5.0), (10.0, 8.0)];
+        let world = walled(100, robots.iter().map(|&(x, y)| at(x, y, None)).collect());
         let mut c = Config::default();
         c.noise.force = [-0.5, 0.5];
         c.tracking.break_links = true;
@@ -265,6 +270,156 @@ mod tests {
         assert_eq!(open.repulsion, DVec2::ZERO);
         assert!(open.clearance.is_none());
         assert!(s.inspect(5).is_none());
+    }
+
+    /// A wall at x ∈ [12, 13) m with robots 0 and 5 behind it (at 13.8 m and
+    /// 14.4 m, the leader at 8 m), robot 1 in front (3.35 m from robot 0:
+    /// beyond √(2 d1), within d1); vehicle links hold 2 m apart and reach 5 m.
+    fn behind_the_wall() -> Simulation {
+        let robots = [
+            (13.8, 5.0),
+            (10.6, 4.0),
+            (5.0, 3.0),
+            (5.0, 7.0),
+            (3.0, 5.0),
+            (14.4, 11.0),
+        ];
+        let world = walled(200, robots.iter().map(|&(x, y)| at(x, y, None)).collect());
+        let mut c = Config::default();
+        c.tracking.break_links = true;
+        c.potential.vehicle.d0 = 2.0;
+        c.potential.vehicle.d1 = 5.0;
+        Simulation::new(&c, world).expect("valid")
+    }
+
+    #[test]
+    fn the_cone_judges_the_leader_and_the_links_in_reach() {
+        let mut s = behind_the_wall();
+        s.run(5);
+        let behind = s.inspect(0).expect("robot 0");
+        let cone = behind.clearance.expect("the wall pushes it");
+        assert!(
+            cone.axis.x > 0.9,
+            "pushed away from the wall: {}",
+            cone.axis
+        );
+        assert!((cone.axis.length() - 1.0).abs() < 1e-12, "a unit axis");
+        assert!(
+            (cone.to_leader - DVec2::NEG_X).length() < 1e-3,
+            "{}",
+            cone.to_leader
+        );
+        assert!(!cone.leader_clear, "the leader lies against the push");
+        // Its one link in reach (robot 1, 3.35 m off, across the wall) is
+        // dropped; the other four are beyond d1 and not counted (robot 5
+        // is 0.6 m off in x but 6 m in y).
+        assert_eq!((behind.links.len(), behind.dropped_links), (0, 1));
+        let front = s.inspect(1).expect("robot 1");
+        let cone = front.clearance.expect("the wall pushes it too");
+        assert!(cone.axis.x < -0.9 && cone.leader_clear);
+        // Robot 2 feels no wall: it keeps both links in reach (robots 3 and 4,
+        // 4 m and 2.8 m off), listed strongest first, and drops none.
+        let open = s.inspect(2).expect("robot 2");
+        assert!(open.clearance.is_none());
+        let mut others: Vec<usize> = open.links.iter().map(|l| l.other).collect();
+        others.sort_unstable();
+        assert_eq!((others, open.dropped_links), (alloc::vec![4, 5], 0));
+        let strengths: Vec<f64> = open.links.iter().map(|l| l.force.length()).collect();
+        assert!(strengths[0] > strengths[1], "{strengths:?}");
+        let sum: DVec2 = open.links.iter().map(|l| l.force).sum();
+        assert_eq!(open.links_total, sum);
+        // The state it reports is the robot's own.
+        for i in 0..s.robot_count() {
+            let (ins, robot) = (s.inspect(i).expect("a robot"), s.robot(i));
+            assert_eq!((ins.robot, ins.center), (i, robot.body.center()));
+            assert_eq!(ins.control, robot.body.control_point());
+            assert_eq!(ins.speed, robot.body.control_velocity().length());
+            assert_eq!(ins.attraction_point, s.attraction_point(i));
+            assert_eq!(ins.tracking, robot.is_tracking());
+        }
+    }
+
+    /// Two groups under a hierarchy: group 0 led by robot 0 behind the wall,
+    /// group 1 by robot 2 in front of it, 7.8 m apart — beyond the groups'
+    /// own links (5 m) but within the group leaders' (100 m).
+    #[test]
+    fn group_leaders_judge_their_links_by_their_own_range_and_ignore_other_sets() {
+        let robots = [(13.8, 5.0, 0), (14.6, 8.0, 0), (6.0, 5.0, 1), (5.0, 8.0, 1)];
+        let world = walled(
+            100,
+            robots.iter().map(|&(x, y, g)| at(x, y, Some(g))).collect(),
+        );
+        let mut c = Config::default();
+        c.tracking.break_links = true;
+        c.potential.vehicle.d0 = 2.0;
+        c.potential.vehicle.d1 = 5.0;
+        c.hierarchy = Some(crate::config::HierarchyConfig {
+            groups: alloc::vec!["#0000ff".into(), "#ffff00".into()],
+            ..crate::config::HierarchyConfig::default()
+        });
+        let mut s = Simulation::new(&c, world).expect("valid");
+        s.run(5);
+        let head = s.inspect(0).expect("robot 0");
+        assert_eq!(head.link_class, LinkClass::GroupLeader);
+        assert!(head.clearance.is_some_and(|c| c.axis.x > 0.9));
+        // Its link to the other group's leader, across the wall, is dropped;
+        // its own group's robot 3.1 m off is in another pair set: no link.
+        assert_eq!((head.links.len(), head.dropped_links), (0, 1));
+        let other = s.inspect(2).expect("robot 2");
+        assert_eq!((other.links.len(), other.dropped_links), (1, 0));
+        assert_eq!(other.links[0].other, 1, "the other group's leader");
+    }
+
+    #[test]
+    fn past_sixty_four_links_the_strongest_are_listed_and_the_sum_has_them_all() {
+        #[expect(clippy::cast_precision_loss, reason = "a few robots")]
+        let robots = (0..MAX_LISTED_LINKS + 6)
+            .map(|i| {
+                at(
+                    2.0 + 0.7 * (i % 10) as f64,
+                    2.0 + 0.7 * (i / 10) as f64,
+                    None,
+                )
+            })
+            .collect();
+        let world = World {
+            grid: ObstacleGrid::new(200, 200, 0.1),
+            leader: DVec2::new(15.0, 15.0),
+            robots,
+        };
+        let mut s = Simulation::new(&Config::default(), world).expect("valid");
+        s.run(3);
+        let ins = s.inspect(0).expect("robot 0");
+        assert_eq!(ins.links.len(), MAX_LISTED_LINKS);
+        let listed: DVec2 = ins.links.iter().map(|l| l.force).sum();
+        let sum = ins.attraction + ins.links_total + ins.repulsion + ins.dissipation + ins.noise;
+        assert!((sum - ins.total).length() <= 1e-4 * ins.total.length().max(1.0));
+        assert!(
+            (ins.links_total - listed).length() > 1e-6,
+            "the sum counts the unlisted"
+        );
+        assert!(ins
+            .links
+            .windows(2)
+            .all(|w| w[0].force.length() >= w[1].force.length()));
+    }
+
+    #[test]
+    fn a_click_picks_the_nearest_robot_within_reach_of_its_edge() {
+        let s = behind_the_wall();
+        let r = s.config().robot.radius;
+        // Robots 2 and 3 sit at (5, 3) and (5, 7): from (5, 4.5) robot 2 is
+        // nearer, and both are within reach.
+        assert_eq!(s.robot_at(DVec2::new(5.0, 4.5), 3.0), Some(2));
+        assert_eq!(s.robot_at(DVec2::new(5.0, 5.5), 3.0), Some(3));
+        assert_eq!(
+            s.robot_at(DVec2::new(5.0, 5.0), 3.0),
+            Some(2),
+            "a tie: the first"
+        );
+        // Reach is measured from the body's edge.
+        assert_eq!(s.robot_at(DVec2::new(5.0, 3.0 - r - 0.5), 0.5), Some(2));
+        assert_eq!(s.robot_at(DVec2::new(5.0, 3.0 - r - 0.51), 0.5), None);
     }
 
     #[test]

@@ -199,11 +199,26 @@ mod tests {
             DVec2::new(4.0, 9.1),
         );
         assert!(!early.path_done());
-        let gone = path(&[[1.0, 1.0]], 0, DVec2::new(1.0, 1.0 + WAYPOINT_TOLERANCE));
+        // Exactly the tolerance away (0.3 m from a waypoint on y = 0, so the
+        // distance is the constant itself) is not there yet.
+        let gone = path(&[[1.0, 0.0]], 0, DVec2::new(1.0, WAYPOINT_TOLERANCE));
         assert!(
             !gone.path_done(),
             "at exactly the tolerance is not there yet"
         );
+        let mut inner = path(
+            &[[1.0, 0.0], [9.0, 0.0]],
+            0,
+            DVec2::new(1.0, WAYPOINT_TOLERANCE),
+        );
+        let v = inner.command(2.0);
+        assert!(
+            matches!(inner.drive, Drive::Path { next: 0, .. }) && v.x == 0.0,
+            "still heading for the inner waypoint: {v}"
+        );
+        // A drive whose next waypoint is past the last one holds.
+        let mut past = path(&[[1.0, 0.0]], 1, DVec2::ZERO);
+        assert_eq!(past.command(2.0), DVec2::ZERO);
     }
 
     /// u = response (v_cmd − v) + F_rep, clamped to f_max; velocity first, then position.
