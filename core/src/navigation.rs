@@ -395,6 +395,23 @@ mod tests {
             }
         }
         assert_eq!(seeds, 4 * 11, "the free columns right of the margin");
+        // And nothing else is seeded: a new wavefront's heap holds exactly those.
+        let mut fresh = nav.clone();
+        fresh.start(&free, leader);
+        let heap = fresh.wave.as_ref().map(|w| w.heap.len());
+        assert_eq!(heap, Some(4 * 11));
+        // Two radii of 0.12 m round up to three cells: the wall grown by
+        // 0.12 m blocks columns 99…103, so from a leader in column 103 three
+        // free columns of seven rows.
+        let thin = InflatedGrid::new(&g, 0.12);
+        let by_thin = DVec2::new(10.35, 2.0);
+        assert!(thin.grid.is_obstacle_at(by_thin) && !thin.grid.is_obstacle(104, 79));
+        fresh.start(&thin, by_thin);
+        let heap = fresh.wave.as_ref().map(|w| w.heap.len());
+        assert_eq!(heap, Some(3 * 7));
+        // Across the wall, 0.6 m from the leader, the field goes round the end.
+        let (c, r) = free.grid.pixel_at(DVec2::new(9.8, 2.0));
+        assert!(nav.at(c, r) > 12.0, "{} across the wall", nav.at(c, r));
         let q = DVec2::new(15.0, 2.0);
         let p = nav
             .pull(&free, q, leader)
@@ -413,6 +430,41 @@ mod tests {
             .pull(&free, far, leader)
             .expect("reachable round the end");
         assert!(p.distance > 0.95 * around, "{} vs {around}", p.distance);
+    }
+
+    /// In the outer half of the grid's last column and row the four cell
+    /// centres around a point are not all inside: the pull falls back to the
+    /// lowest cell around, never to a cell of another row.
+    #[test]
+    fn at_the_grid_edge_the_pull_uses_only_cells_inside() {
+        let free = room();
+        let leader = DVec2::new(15.0, 2.0);
+        let nav = Navigator::new(&free, leader, usize::MAX, 0.5);
+        assert!(nav.index(200, 0).is_none() && nav.index(0, 100).is_none());
+        assert!(nav.index(-1, 5).is_none() && nav.index(5, -1).is_none());
+        assert_eq!(nav.index(199, 99), Some(199 + 99 * 200));
+        // Behind the wall from the leader, at the left edge and at the corners.
+        for q in [
+            DVec2::new(0.03, 5.0),
+            DVec2::new(0.03, 0.03),
+            DVec2::new(0.03, 9.97),
+        ] {
+            assert!(!free.sees(q, leader));
+            let p = nav.pull(&free, q, leader).expect("reachable");
+            assert!(p.towards.x >= 0.0 && p.distance.is_finite(), "{q}: {p:?}");
+        }
+        // And beyond the wall at the right edge, where the leader is in sight
+        // only round the wall's end.
+        let low = Navigator::new(&free, DVec2::new(5.0, 1.0), usize::MAX, 0.5);
+        for q in [
+            DVec2::new(19.97, 0.03),
+            DVec2::new(19.97, 5.0),
+            DVec2::new(19.97, 9.97),
+        ] {
+            assert!(!free.sees(q, DVec2::new(5.0, 1.0)));
+            let p = low.pull(&free, q, DVec2::new(5.0, 1.0)).expect("reachable");
+            assert!(p.towards.x <= 0.0 && p.distance > 10.0, "{q}: {p:?}");
+        }
     }
 
     #[test]
