@@ -467,6 +467,32 @@ mod tests {
         }
     }
 
+    /// On a grid of quarter metres (every coordinate below exact): a leader
+    /// inside a wall's margin, and a body at the very centre of the seed
+    /// cell nearest it, its neighbour towards the wall blocked. The lowest
+    /// cell around is its own, no way to go along the field: it heads
+    /// straight for the leader.
+    #[test]
+    fn at_the_centre_of_the_lowest_cell_the_pull_heads_straight_for_the_leader() {
+        let mut g = ObstacleGrid::new(80, 40, 0.25);
+        for row in 4..40 {
+            g.set(40, row, true); // x = 10…10.5 m, up to 9 m
+            g.set(41, row, true);
+        }
+        let free = InflatedGrid::new(&g, 0.25);
+        assert!(free.grid.is_obstacle(39, 19) && !free.grid.is_obstacle(38, 19));
+        let leader = DVec2::new(9.8, 5.1);
+        assert!(free.grid.is_obstacle_at(leader), "inside the margin");
+        let nav = Navigator::new(&free, leader, usize::MAX, 0.5);
+        let q = free.grid.pixel_center(38, 19);
+        assert_eq!(q, DVec2::new(9.625, 5.125));
+        assert!(!free.sees(q, leader));
+        let p = nav.pull(&free, q, leader).expect("the seed's own cell");
+        let to = leader - q;
+        assert!((p.towards - to / to.length()).length() < 1e-12, "{p:?}");
+        assert!((p.distance - to.length()).abs() < 1e-12, "{p:?}");
+    }
+
     #[test]
     fn descending_the_field_reaches_the_leader_from_anywhere() {
         let free = room();

@@ -258,3 +258,10 @@ fn the_constant_shape_pulls_with_xi_right_past_d0_on_every_backend() {
         }
     }
 }
+
+#[test]
+fn the_neighbour_searches_have_their_report_names() {
+    // The bench reports and BENCHMARKS.md name the search by these.
+    assert_eq!(super::Neighbours::AllPairs.name(), "all_pairs");
+    assert_eq!(super::Neighbours::Grid.name(), "grid");
+}
