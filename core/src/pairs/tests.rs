@@ -265,3 +265,41 @@ fn the_neighbour_searches_have_their_report_names() {
     assert_eq!(super::Neighbours::AllPairs.name(), "all_pairs");
     assert_eq!(super::Neighbours::Grid.name(), "grid");
 }
+
+/// `Auto` stands for the fastest backend the machine has, and only the
+/// backends built for it are available.
+#[test]
+fn auto_is_the_fastest_backend_available_here() {
+    use super::Backend;
+    for b in [Backend::Auto, Backend::Portable, Backend::Baseline] {
+        assert!(b.available(), "{b:?} runs anywhere");
+    }
+    for b in [
+        Backend::Portable,
+        Backend::Sse2,
+        Backend::Avx,
+        Backend::Simd128,
+        Backend::Baseline,
+    ] {
+        assert_eq!(b.resolve(), b, "only Auto resolves");
+    }
+    #[cfg(all(target_arch = "x86_64", feature = "std"))]
+    {
+        let avx = std::is_x86_feature_detected!("avx");
+        assert!(Backend::Sse2.available() && !Backend::Simd128.available());
+        assert_eq!(Backend::Avx.available(), avx);
+        let fastest = if avx { Backend::Avx } else { Backend::Sse2 };
+        assert_eq!(Backend::Auto.resolve(), fastest);
+    }
+}
+
+#[test]
+fn lanes_count_their_robots_not_their_padding() {
+    let empty = PairLanes::default();
+    assert!(empty.is_empty());
+    assert_eq!(empty.len(), 0);
+    let c = case(3, PotentialKind::Spring, false, false, false, 7);
+    assert!(!c.lanes.is_empty());
+    assert_eq!(c.lanes.len(), 3);
+    assert_eq!(c.lanes.x.len(), 3 + super::LANES, "padded");
+}
