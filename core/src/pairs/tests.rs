@@ -303,3 +303,16 @@ fn lanes_count_their_robots_not_their_padding() {
     assert_eq!(c.lanes.len(), 3);
     assert_eq!(c.lanes.x.len(), 3 + super::LANES, "padded");
 }
+
+/// The baseline is its own code, all pairs whatever the neighbour search:
+/// it never sorts the lanes into cells, where the grid pass does.
+#[test]
+fn the_baseline_runs_apart_from_the_kernel() {
+    let mut c = case(300, PotentialKind::Spring, false, false, false, 11);
+    c.params.neighbours = super::Neighbours::Grid;
+    for (backend, sorts) in [(Backend::Baseline, false), (Backend::Portable, true)] {
+        let mut lanes = c.lanes.clone();
+        accumulate(&mut lanes, &c.params, backend);
+        assert_eq!(lanes.sorted.is_some(), sorts, "{backend:?}");
+    }
+}
