@@ -316,3 +316,34 @@ fn the_baseline_runs_apart_from_the_kernel() {
         assert_eq!(lanes.sorted.is_some(), sorts, "{backend:?}");
     }
 }
+
+/// The inspector's `pair_force` agrees with the pass at the edge of the
+/// range: exactly d1 apart the link still holds (the kernel's `q ≤ d1`), and
+/// a partner past the lanes is no partner.
+#[test]
+fn pair_force_holds_at_exactly_d1_and_refuses_robots_past_the_lanes() {
+    let mut c = case(2, PotentialKind::Spring, false, false, false, 3);
+    let d1 = c.params.rows[0].d1;
+    assert_eq!(d1, 12.0);
+    (c.lanes.x[0], c.lanes.y[0], c.lanes.x[1], c.lanes.y[1]) = (1.0, 2.0, 1.0 + d1, 2.0);
+    let (fx, fy) = run(&c, Backend::Portable);
+    assert!(fx[0] != 0.0, "the pass links them");
+    let f = super::pair_force(&c.lanes, &c.params, 0, 1).expect("linked at d1");
+    assert!(
+        (f[0] - fx[0]).abs() < 1e-5 && (f[1] - fy[0]).abs() < 1e-5,
+        "{f:?}"
+    );
+    c.lanes.x[1] = 1.0 + d1 * 1.001;
+    assert_eq!(
+        super::pair_force(&c.lanes, &c.params, 0, 1),
+        None,
+        "beyond d1"
+    );
+    for (i, j) in [(0, 2 + super::LANES), (2 + super::LANES, 0), (0, 2), (1, 1)] {
+        assert_eq!(
+            super::pair_force(&c.lanes, &c.params, i, j),
+            None,
+            "({i}, {j})"
+        );
+    }
+}
