@@ -347,3 +347,27 @@ fn pair_force_holds_at_exactly_d1_and_refuses_robots_past_the_lanes() {
         );
     }
 }
+
+/// V_I2 in `pair_force` as in the kernel: ±ξ either side of d0 and nothing
+/// exactly at d0 (no dead band, no push at equilibrium).
+#[test]
+fn pair_force_of_the_constant_shape_is_zero_exactly_at_d0() {
+    let mut c = case(2, PotentialKind::Constant, false, false, false, 4);
+    let (d0, xi) = (c.params.rows[0].d0, c.params.rows[0].xi);
+    assert_eq!((d0, xi), (3.0, 0.7));
+    // Robot 1 lies along +x from robot 0: beyond d0 it pulls robot 0 that way.
+    for (gap, want) in [(d0, 0.0), (d0 + 0.25, xi), (d0 - 0.25, -xi)] {
+        (c.lanes.x[0], c.lanes.y[0], c.lanes.x[1], c.lanes.y[1]) = (1.0, 2.0, 1.0 + gap, 2.0);
+        let f = super::pair_force(&c.lanes, &c.params, 0, 1).expect("linked");
+        assert!(
+            (f[0] - want).abs() < 1e-6 && f[1] == 0.0,
+            "{gap} m apart: {f:?}"
+        );
+        let (fx, _) = run(&c, Backend::Portable);
+        assert!(
+            (fx[0] - want).abs() < 1e-6,
+            "the kernel, {gap} m apart: {}",
+            fx[0]
+        );
+    }
+}
