@@ -11,6 +11,13 @@
 #   scripts/mutants.sh record     folds the runs' results into docs/mutants/
 #   scripts/mutants.sh report     per file: mutants, caught, timeouts, missed,
 #                                 survivors and not yet run
+#   scripts/mutants.sh recheck RE [FILTER]
+#                                 applies each mutant a pass-A run in
+#                                 out/mutants/a missed whose name matches the
+#                                 regex RE to this tree, runs the core's unit
+#                                 tests matching FILTER, says killed or
+#                                 survives, and puts the source back: new
+#                                 tests checked against the run's own diffs
 #
 # Hours for the whole core on two cores: a manual command, not part of CI.
 # Both passes mutate the source in place (one mutant at a time, restored
@@ -136,8 +143,38 @@ case "${1:-}" in
         printf "%-22s %7d %7d %7d %7d %9d %8d\n", "all", total, sum["caught"], sum["timeout"], sum["missed"], sum["survivors"], sum["untested"]
       }' "$out/all.txt"
     ;;
+  recheck)
+    # In the tree being edited (not the run's): the mutants' diffs patch the
+    # file in place, one at a time, restored from a copy after each.
+    re=${2:?recheck needs a regex of mutant names}
+    filter=${3:-}
+    outcomes=${MUTANTS_OUT:-$out/a/mutants.out}
+    python3 - "$re" "$outcomes" > "$out/recheck.txt" <<'PY'
+import json, re, sys
+pattern, outcomes = sys.argv[1], sys.argv[2]
+for o in json.load(open(outcomes + "/outcomes.json"))["outcomes"]:
+    if o["summary"] == "MissedMutant":
+        name = o["scenario"]["Mutant"]["name"]
+        if re.search(pattern, name):
+            print(outcomes + "/" + o["diff_path"] + "\t" + name)
+PY
+    backup=$(mktemp)
+    while IFS=$'\t' read -r diff name; do
+      file=$(grep -m1 '^--- ' "$diff" | cut -c5-)
+      cp "$file" "$backup"
+      if ! patch -s "$file" < "$diff" > /dev/null 2>&1; then
+        echo "no longer applies  $name"
+      elif cargo test -q -p formica-core --lib --profile mutants-a "$filter" > /dev/null 2>&1; then
+        echo "SURVIVES           $name"
+      else
+        echo "killed             $name"
+      fi
+      cp "$backup" "$file"
+    done < "$out/recheck.txt"
+    rm -f "$backup"
+    ;;
   *)
-    sed -n '2,24p' "$0"
+    sed -n '2,33p' "$0"
     exit 2
     ;;
 esac
