@@ -238,6 +238,21 @@ mod tests {
         }
     }
 
+    /// Without the bump a link holds up to and including d1 (the pair
+    /// kernel's `q ≤ d1`): exactly at d1 the force and the energy are the
+    /// shape's own, just past it both are zero.
+    #[test]
+    fn without_the_bump_a_link_holds_at_exactly_d1() {
+        for p in all_shapes(None) {
+            let past = p.d1 * (1.0 + 1e-12);
+            assert_eq!(p.force(p.d1), p.raw_force(p.d1), "{:?}", p.kind);
+            assert!(p.force(p.d1) > 0.0, "{:?} still pulls at d1", p.kind);
+            assert_eq!((p.force(past), p.energy(past)), (0.0, 0.0), "{:?}", p.kind);
+            assert_eq!(p.energy(p.d1), p.raw_energy(p.d1), "{:?}", p.kind);
+            assert!(p.energy(p.d1) > 0.0, "{:?}", p.kind);
+        }
+    }
+
     #[test]
     fn constant_shape_has_no_dead_band_around_d0() {
         // V_I2 pulls with ξ the moment q passes d0, and pushes with ξ below it.
