@@ -594,6 +594,82 @@ mod tests {
         .expect("valid")
     }
 
+    /// Painting keeps every derived grid what building the world afresh
+    /// would give, whatever the order; the same paint twice is one change;
+    /// outside the bitmap nothing happens; and the navigation field restarts.
+    #[test]
+    fn painting_keeps_the_tiles_and_the_free_space_current() {
+        let mut c = Config::default();
+        c.tracking.mode = crate::config::TrackingMode::Navigation;
+        c.tracking.nav_cells_per_step = 1000; // a wavefront over several steps
+        let mut s = walled_with(c.clone());
+        s.run(3);
+        assert!(s.state().navigator.as_ref().is_some_and(|n| !n.computing()));
+        let before = s.grid().clone();
+        for (col, row, obstacle) in [(50, 50, true), (50, 50, true), (51, 50, true)] {
+            s.paint(col, row, obstacle);
+        }
+        s.paint(50, 50, false);
+        for obstacle in [true, false] {
+            s.paint(500, 50, obstacle);
+            s.paint(50, 500, obstacle);
+            s.paint(199, 100, obstacle); // one row past the last
+        }
+        let mut want = before.clone();
+        want.set(51, 50, true);
+        assert_eq!(s.grid(), &want);
+        assert_eq!(
+            s.tiles(),
+            &ObstacleTiles::new(&want, s.params().sensor_reach())
+        );
+        assert_eq!(s.free_space(), FreeSpace::for_config(&want, &c).as_ref());
+        s.step();
+        assert!(
+            s.state()
+                .navigator
+                .as_ref()
+                .is_some_and(Navigator::computing),
+            "a new wavefront after the paint"
+        );
+    }
+
+    /// Re-tuning keeps the running navigation field and gives it the new
+    /// budget and replanning distance at once.
+    #[test]
+    fn retuning_navigation_keeps_its_field_and_takes_the_new_keys() {
+        let mut c = Config::default();
+        c.tracking.mode = crate::config::TrackingMode::Navigation;
+        let mut s = walled_with(c.clone());
+        s.run(3);
+        let settled = s.state().navigator.as_ref().map(|n| n.settled);
+        c.tracking.nav_cells_per_step = 1234;
+        c.tracking.nav_replan_m = 0.75;
+        s.reconfigure(&c).expect("valid");
+        let nav = s.state().navigator.as_ref().expect("still navigating");
+        assert_eq!((nav.budget, nav.replan_m), (1234, 0.75));
+        assert_eq!(Some(nav.settled), settled, "the same field, not a new one");
+        c.tracking.mode = crate::config::TrackingMode::V2;
+        s.reconfigure(&c).expect("valid");
+        assert!(s.state().navigator.is_none());
+    }
+
+    #[test]
+    fn the_pair_backend_and_the_parallel_sensors_are_the_callers_choice() {
+        let mut s = walled(false);
+        s.set_backend(Backend::Portable);
+        s.set_parallel(true);
+        assert_eq!(
+            (s.params().backend, s.params().parallel),
+            (Backend::Portable, true)
+        );
+        s.set_backend(Backend::Baseline);
+        s.set_parallel(false);
+        assert_eq!(
+            (s.params().backend, s.params().parallel),
+            (Backend::Baseline, false)
+        );
+    }
+
     #[test]
     fn velocity_command_drives_the_leader_and_obstacles_stop_it_unless_virtual() {
         let mut real = walled(false);
