@@ -653,6 +653,95 @@ mod tests {
         assert!(s.state().navigator.is_none());
     }
 
+    /// Each robot's readings are its own rays, turned with its heading:
+    /// robot 0 in the open reads nothing, robot 1 by the wall at x = 12 m
+    /// reads it where each ray meets the wall's plane.
+    #[test]
+    fn each_robots_readings_are_its_own_rays() {
+        let mut grid = ObstacleGrid::new(200, 100, 0.1);
+        for row in 0..100 {
+            grid.set(120, row, true);
+        }
+        // Differential robots, turned by their heading, so that the ring is
+        // not symmetric about the wall's normal.
+        let at = |x: f64| Placement {
+            position: DVec2::new(x, 5.0),
+            kind: RobotKind::Differential,
+            group: None,
+            pixel: (0, 0),
+        };
+        let world = World {
+            grid,
+            leader: DVec2::new(8.0, 5.0),
+            robots: alloc::vec![at(6.0), at(10.5)],
+        };
+        let mut c = Config::default();
+        c.robot.heading_deg = 30.0;
+        let s = Simulation::new(&c, world).expect("valid");
+        let range = s.config().obstacles.sensor_range;
+        assert!(s.readings(0).all(|r| !r.hit));
+        let mut hits = 0;
+        for r in s.readings(1) {
+            let to_wall = (12.0 - r.origin.x) / r.dir.x;
+            let seen = r.dir.x > 0.0 && to_wall <= range;
+            assert_eq!(r.hit, seen, "{r:?}");
+            if r.hit {
+                assert!((r.distance - to_wall).abs() < 1e-9, "{r:?}");
+                hits += 1;
+            }
+            let from_centre = r.origin - DVec2::new(10.5, 5.0);
+            assert!((from_centre.length() - s.config().robot.radius).abs() < 1e-12);
+            assert!((from_centre.normalize() - r.dir).length() < 1e-12);
+        }
+        assert!(hits >= 3, "{hits} rays see the wall");
+    }
+
+    /// A new configuration takes effect at once — a new leader path drives
+    /// the leader, a longer sensor range regrows the tiles, navigation
+    /// builds its free space — and a bad one changes nothing.
+    #[test]
+    fn reconfiguring_applies_what_changed_and_refuses_a_bad_config() {
+        let mut s = walled(false);
+        let mut c = s.config().clone();
+        c.leader.path = alloc::vec![[9.0, 5.0]];
+        c.obstacles.sensor_range = 6.0;
+        c.tracking.mode = crate::config::TrackingMode::Navigation;
+        s.reconfigure(&c).expect("valid");
+        assert_eq!(s.leader().drive, Drive::scripted(&[[9.0, 5.0]]));
+        assert_eq!(
+            s.tiles(),
+            &ObstacleTiles::new(s.grid(), s.params().sensor_reach())
+        );
+        assert_eq!(s.free_space(), FreeSpace::for_config(s.grid(), &c).as_ref());
+        assert!(s.free_space().is_some() && s.state().navigator.is_some());
+        // The same path again leaves a drive that has moved on alone.
+        s.run(200);
+        let drive = s.leader().drive.clone();
+        s.reconfigure(&c).expect("valid");
+        assert_eq!(s.leader().drive, drive);
+        let mut bad = c.clone();
+        bad.robot.radius = -1.0;
+        assert!(s.reconfigure(&bad).is_err());
+        assert_eq!(s.config(), &c, "nothing changed");
+    }
+
+    #[test]
+    fn time_drive_and_body_positions_are_the_states_own() {
+        let mut s = walled(false);
+        assert_eq!((s.time(), s.faults()), (0.0, 0));
+        s.set_drive(Drive::scripted(&[[9.0, 5.0], [9.0, 8.0]]));
+        assert_eq!(s.leader().drive, Drive::scripted(&[[9.0, 5.0], [9.0, 8.0]]));
+        s.run(250);
+        assert!(
+            (s.time() - 250.0 * s.config().dt).abs() < 1e-12,
+            "{}",
+            s.time()
+        );
+        assert!(s.leader().position.x > 7.0, "the path drives the leader");
+        assert_eq!(s.body_position(LEADER), s.leader().position);
+        assert_eq!(s.body_position(1), s.robot(0).body.control_point());
+    }
+
     #[test]
     fn the_pair_backend_and_the_parallel_sensors_are_the_callers_choice() {
         let mut s = walled(false);
@@ -690,6 +779,15 @@ mod tests {
             "a virtual leader passes through the wall to the edge"
         );
         assert!(real.robot(0).body.center().x > 3.5, "the follower followed");
+        assert!(
+            real.leader_repulsion().x < 0.0,
+            "the wall pushes the leader back"
+        );
+        assert_eq!(
+            ghost.leader_repulsion(),
+            DVec2::ZERO,
+            "a virtual leader feels none"
+        );
     }
 
     #[test]
