@@ -605,7 +605,7 @@ mod tests {
         let mut s = walled_with(c.clone());
         s.run(3);
         assert!(s.state().navigator.as_ref().is_some_and(|n| !n.computing()));
-        let before = s.grid().clone();
+        let mut want = s.grid().clone();
         for (col, row, obstacle) in [(50, 50, true), (50, 50, true), (51, 50, true)] {
             s.paint(col, row, obstacle);
         }
@@ -615,7 +615,6 @@ mod tests {
             s.paint(50, 500, obstacle);
             s.paint(199, 100, obstacle); // one row past the last
         }
-        let mut want = before.clone();
         want.set(51, 50, true);
         assert_eq!(s.grid(), &want);
         assert_eq!(
