@@ -158,6 +158,11 @@ for o in json.load(open(outcomes + "/outcomes.json"))["outcomes"]:
         if re.search(pattern, name):
             print(outcomes + "/" + o["diff_path"] + "\t" + name)
 PY
+    # Unmutated the tests must pass, or every mutant would read as killed.
+    if ! cargo test -q -p formica-core --lib --profile mutants-a "$filter" > /dev/null 2>&1; then
+      echo "mutants.sh: the tests matching '$filter' fail without a mutant; fix them first" >&2
+      exit 1
+    fi
     backup=$(mktemp)
     while IFS=$'\t' read -r diff name; do
       file=$(grep -m1 '^--- ' "$diff" | cut -c5-)

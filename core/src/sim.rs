@@ -1029,6 +1029,71 @@ mod limit_tests {
 mod energy_tests {
     use super::*;
 
+    /// Three robots, each linked to the leader and to each other: the energy
+    /// is ½ m |q̇|² per robot, plus the leader link's V per robot, plus the
+    /// pair link's V once per pair — each term at its own distance.
+    #[test]
+    fn energy_is_kinetic_plus_each_link_once() {
+        let mut c = Config::default();
+        // Not 1: ½ m and ½ / m must differ.
+        c.robot.mass = 2.0;
+        let at = |x: f64, y: f64| Placement {
+            position: DVec2::new(x, y),
+            kind: RobotKind::Holonomic,
+            group: None,
+            pixel: (0, 0),
+        };
+        let world = World {
+            grid: ObstacleGrid::new(200, 200, 0.1),
+            leader: DVec2::new(10.0, 10.0),
+            robots: alloc::vec![at(7.0, 10.0), at(10.0, 14.0), at(13.0, 6.0)],
+        };
+        let mut sim = Simulation::new(&c, world).expect("valid");
+        let t = sim.topology().clone();
+        assert_eq!(t.target, [LEADER; 3], "the test's premise");
+        let leader_link = t.potential(crate::formation::LinkClass::VehicleLeader);
+        let pair_link = t.potential(crate::formation::LinkClass::VehicleVehicle);
+        assert_eq!(
+            t.leader_class,
+            [crate::formation::LinkClass::VehicleLeader; 3]
+        );
+        let v = [(1.0, 2.0), (0.0, -3.0), (0.5, 0.0)];
+        for (i, &(vx, vy)) in v.iter().enumerate() {
+            (sim.scratch.qvx[i], sim.scratch.qvy[i]) = (vx, vy);
+        }
+        let m = c.robot.mass;
+        let kinetic = 0.5 * m * (5.0 + 9.0 + 0.25);
+        // Distances to the leader 3, 4 and 5; between robots 5, √52 and √73.
+        let links = leader_link.energy(3.0) + leader_link.energy(4.0) + leader_link.energy(5.0);
+        let pairs =
+            pair_link.energy(5.0) + pair_link.energy(52f64.sqrt()) + pair_link.energy(73f64.sqrt());
+        let e = sim.energy_parts();
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b.abs().max(1.0);
+        assert!(
+            close(e.kinetic, kinetic),
+            "kinetic {} against {kinetic}",
+            e.kinetic
+        );
+        assert!(
+            close(e.potential, links + pairs),
+            "potential {} against {}",
+            e.potential,
+            links + pairs
+        );
+        assert!(close(sim.energy(), kinetic + links + pairs));
+        // Every term counts: none is zero here.
+        for term in [
+            links,
+            pairs,
+            leader_link.energy(3.0),
+            pair_link.energy(73f64.sqrt()),
+        ] {
+            assert!(term.abs() > 1e-3, "a term of the test is zero: {term}");
+        }
+        // A robot on the leader's link is pulled to the leader itself.
+        assert_eq!(sim.attraction_point(1), DVec2::new(10.0, 10.0));
+    }
+
     /// Beyond [`crate::cells::ALL_PAIRS_UP_TO`] robots the pair energy comes
     /// from the cell list; it must be the all-pairs sum, with and without the
     /// bump (where every pair beyond d1 adds a constant).
