@@ -167,7 +167,7 @@ PY
     while IFS=$'\t' read -r diff name; do
       file=$(grep -m1 '^--- ' "$diff" | cut -c5-)
       cp "$file" "$backup"
-      if ! patch -s "$file" < "$diff" > /dev/null 2>&1; then
+      if ! patch -s --no-backup-if-mismatch "$file" < "$diff" > /dev/null 2>&1; then
         echo "no longer applies  $name"
       elif cargo test -q -p formica-core --lib --profile mutants-a "$filter" > /dev/null 2>&1; then
         echo "SURVIVES           $name"
