@@ -232,17 +232,12 @@ mod tests {
     use glam::DVec2;
 
     fn sim() -> Simulation {
-        let at = |x: f64, y: f64| Placement {
-            position: DVec2::new(x, y),
-            kind: RobotKind::Holonomic,
-            group: None,
-            pixel: (0, 0),
-        };
-        let world = World {
-            grid: ObstacleGrid::new(200, 200, 0.1),
-            leader: DVec2::new(10.0, 10.0),
-            robots: alloc::vec![at(6.0, 10.0), at(14.0, 10.0), at(10.0, 5.0)],
-        };
+        let robots = [
+            DVec2::new(6.0, 10.0),
+            DVec2::new(14.0, 10.0),
+            DVec2::new(10.0, 5.0),
+        ];
+        let world = World::open(200, 200, DVec2::new(10.0, 10.0), &robots);
         Simulation::new(&Config::default(), world).expect("valid")
     }
 

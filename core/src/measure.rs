@@ -41,22 +41,16 @@ pub fn min_separation(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::bitmap::{Placement, World};
-    use crate::config::{Config, RobotKind};
-    use crate::grid::ObstacleGrid;
+    use crate::bitmap::World;
+    use crate::config::Config;
 
     fn sim(virtual_leader: bool) -> Simulation {
-        let at = |x: f64, y: f64| Placement {
-            position: DVec2::new(x, y),
-            kind: RobotKind::Holonomic,
-            group: None,
-            pixel: (0, 0),
-        };
-        let world = World {
-            grid: ObstacleGrid::new(100, 100, 0.1),
-            leader: DVec2::new(5.0, 5.0),
-            robots: alloc::vec![at(5.3, 5.0), at(2.0, 2.0), at(2.0, 4.0)],
-        };
+        let robots = [
+            DVec2::new(5.3, 5.0),
+            DVec2::new(2.0, 2.0),
+            DVec2::new(2.0, 4.0),
+        ];
+        let world = World::open(100, 100, DVec2::new(5.0, 5.0), &robots);
         let mut c = Config::default();
         c.leader.is_virtual = virtual_leader;
         Simulation::new(&c, world).expect("valid")

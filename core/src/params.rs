@@ -150,19 +150,10 @@ impl Params {
 mod tests {
     use super::*;
     use crate::bitmap::Placement;
-    use crate::config::RobotKind;
     use glam::DVec2;
 
     fn placed(points: &[DVec2]) -> alloc::vec::Vec<Placement> {
-        points
-            .iter()
-            .map(|&position| Placement {
-                position,
-                kind: RobotKind::Holonomic,
-                group: None,
-                pixel: (0, 0),
-            })
-            .collect()
+        points.iter().map(|&p| Placement::holonomic(p)).collect()
     }
 
     /// The pairs the neighbour grid examines: those whose cells of side

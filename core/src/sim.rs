@@ -1037,17 +1037,12 @@ mod energy_tests {
         let mut c = Config::default();
         // Not 1: ½ m and ½ / m must differ.
         c.robot.mass = 2.0;
-        let at = |x: f64, y: f64| Placement {
-            position: DVec2::new(x, y),
-            kind: RobotKind::Holonomic,
-            group: None,
-            pixel: (0, 0),
-        };
-        let world = World {
-            grid: ObstacleGrid::new(200, 200, 0.1),
-            leader: DVec2::new(10.0, 10.0),
-            robots: alloc::vec![at(7.0, 10.0), at(10.0, 14.0), at(13.0, 6.0)],
-        };
+        let robots = [
+            DVec2::new(7.0, 10.0),
+            DVec2::new(10.0, 14.0),
+            DVec2::new(13.0, 6.0),
+        ];
+        let world = World::open(200, 200, DVec2::new(10.0, 10.0), &robots);
         let mut sim = Simulation::new(&c, world).expect("valid");
         let t = sim.topology().clone();
         assert_eq!(t.target, [LEADER; 3], "the test's premise");
