@@ -739,6 +739,19 @@ mod tests {
         assert!(s.leader().position.x > 7.0, "the path drives the leader");
         assert_eq!(s.body_position(LEADER), s.leader().position);
         assert_eq!(s.body_position(1), s.robot(0).body.control_point());
+        // The track log followed it, one sample per 0.25 m: the newest
+        // within a spacing of the leader, the oldest its start.
+        let spacing = s.config().tracking.log_spacing;
+        let newest = s.track().samples().next().map(|(_, p)| p);
+        let oldest = s.track().samples().last().map(|(_, p)| p);
+        assert!(newest.is_some_and(|p| (p - s.leader().position).length() < spacing));
+        assert_eq!(oldest, Some(DVec2::new(6.0, 5.0)));
+        let travelled = s.leader().position.x - 6.0;
+        let samples = u32::try_from(s.track().len()).expect("a short log");
+        assert!(
+            f64::from(samples) >= travelled / spacing - 1.0,
+            "{samples} samples"
+        );
     }
 
     #[test]
@@ -792,14 +805,17 @@ mod tests {
     #[test]
     fn a_path_leader_waits_start_s_seconds_of_simulated_time() {
         let mut c = Config::default();
-        c.dt = 0.01;
+        // 1/64 s: step 96 starts at exactly 1.5 s, with no rounding.
+        c.dt = 0.015_625;
         c.leader.path = alloc::vec![[6.0, 5.0], [9.0, 5.0]];
-        c.leader.start_s = 1.5; // step 150 at dt = 10 ms
+        c.leader.start_s = 1.5;
         let mut s = walled_with(c);
         let start = s.leader().position;
-        s.run(149);
-        assert_eq!(s.leader().position, start, "still waiting at 1.49 s");
-        s.run(11);
+        s.run(96);
+        assert_eq!(s.leader().position, start, "still waiting before 1.5 s");
+        s.run(1);
+        assert!(s.leader().position.x > start.x, "off at exactly 1.5 s");
+        s.run(10);
         let moved = s.leader().position.x - start.x;
         assert!(
             moved > 0.0 && moved < 0.3,
@@ -935,6 +951,28 @@ mod tests {
         assert!((v1 - 2.0 * v2).length() < 1e-12, "{v1} against twice {v2}");
     }
 
+    /// A leader whose step turns non-finite stays where it was, at rest, and
+    /// the fault is counted like a robot's. No input reaches the branch (a
+    /// non-finite push is clamped to a finite one), so the state is spoiled
+    /// by hand: a NaN velocity, then an infinite one.
+    #[test]
+    fn a_leader_gone_non_finite_is_counted_and_put_back_at_rest() {
+        let mut s = walled(false);
+        s.set_leader_velocity(DVec2::new(1.0, 0.0));
+        s.run(10);
+        let (before, faults) = (s.leader().position, s.faults());
+        for (k, spoiled) in [DVec2::new(f64::NAN, 0.0), DVec2::new(0.0, f64::INFINITY)]
+            .into_iter()
+            .enumerate()
+        {
+            s.state.leader.velocity = spoiled;
+            step::drive_leader(&s.params, &mut s.state, DVec2::ZERO);
+            assert_eq!(s.leader().position, before, "{spoiled}");
+            assert_eq!(s.leader().velocity, DVec2::ZERO, "{spoiled}");
+            assert_eq!(s.faults(), faults + k as u64 + 1, "{spoiled}");
+        }
+    }
+
     #[test]
     fn non_finite_command_holds_the_leader() {
         let mut s = walled(false);
@@ -969,6 +1007,55 @@ mod limit_tests {
     }
 
     /// The robot bound, just inside and just outside, with the count in the error.
+    /// From [`step::PARALLEL_MIN_ROBOTS`] robots a threaded build may split
+    /// the sensor pass; without threads (or with them switched off) the
+    /// serial pass still reads every robot's rays: the robots by a wall feel
+    /// it, with the bits a lone robot there reads.
+    #[test]
+    fn a_swarm_past_the_parallel_threshold_reads_its_sensors_serially() {
+        let mut c = Config::default();
+        for link in [&mut c.potential.leader, &mut c.potential.vehicle] {
+            (link.d0, link.d1) = (0.5, 1.0);
+        }
+        let n = step::PARALLEL_MIN_ROBOTS;
+        // 64 columns of robots, 0.5 m apart; a wall 0.5 m past the last one.
+        let robots: Vec<DVec2> = (0..n)
+            .map(|k| {
+                #[expect(clippy::cast_precision_loss, reason = "test lattice")]
+                DVec2::new((k % 64) as f64 * 0.5 + 1.0, (k / 64) as f64 * 0.5 + 1.0)
+            })
+            .collect();
+        let wall = |world: &mut World| {
+            for row in 0..200 {
+                world.grid.set(335, row, true);
+            }
+        };
+        let mut world = World::open(400, 200, DVec2::new(2.0, 18.0), &robots);
+        wall(&mut world);
+        let swarm = Simulation::new(&c, world).expect("valid");
+        let mut lone = World::open(400, 200, DVec2::new(2.0, 18.0), &robots[63..64]);
+        wall(&mut lone);
+        let lone = Simulation::new(&c, lone).expect("valid");
+        let by_wall = swarm.robot(63).repulsion;
+        assert!(by_wall.x < 0.0, "the wall pushes back: {by_wall}");
+        assert_eq!(by_wall, lone.robot(0).repulsion);
+        // Asked for threads or not, large or small, the pass reads afresh.
+        for (mut sim, i) in [(swarm, 63), (lone, 0)] {
+            for parallel in [true, false] {
+                sim.set_parallel(parallel);
+                (sim.scratch.rep_x[i], sim.scratch.rep_y[i]) = (0.0, 0.0);
+                step::sense(
+                    &sim.params,
+                    &sim.grid,
+                    &sim.tiles,
+                    &sim.state,
+                    &mut sim.scratch,
+                );
+                assert_eq!(sim.robot(i).repulsion, by_wall, "parallel {parallel}");
+            }
+        }
+    }
+
     #[test]
     fn worlds_up_to_the_robot_limit_build_and_one_more_is_refused() {
         let mut c = Config::default();
