@@ -538,10 +538,140 @@ pub fn integrate(p: &Params, s: &mut State, scratch: &mut Scratch) {
 
 #[cfg(test)]
 mod tests {
-    use super::{direction, Stage};
+    use super::{choose_caps, direction, judge_links, Stage};
+    use crate::bitmap::World;
+    use crate::config::{Config, TrackingMode};
     use crate::potential::MIN_DISTANCE;
+    use crate::sim::Simulation;
+    use crate::tracklog::Cap;
     use crate::DVec2;
     use alloc::string::String;
+
+    /// An open world of 20 m × 10 m, leader at (10, 5), robots at `robots`.
+    fn open(c: &Config, robots: &[DVec2]) -> Simulation {
+        let world = World::open(200, 100, DVec2::new(10.0, 5.0), robots);
+        Simulation::new(c, world).expect("valid")
+    }
+
+    /// One ray, straight ahead, 0.75 m from the body's edge to a wall: F_rep
+    /// is eq. 3.3 of that distance, measured from the edge, not the centre.
+    #[test]
+    fn a_ray_reads_from_the_bodys_edge() {
+        let mut c = Config::default();
+        c.obstacles.sensor_angles_deg = alloc::vec![0.0];
+        let mut world = World::open(200, 100, DVec2::new(3.0, 5.0), &[DVec2::new(11.0, 5.0)]);
+        for row in 0..100 {
+            world.grid.set(120, row, true); // the wall's face at x = 12 m
+        }
+        let sim = Simulation::new(&c, world).expect("valid");
+        let want =
+            sim.params()
+                .robot_ring
+                .repulsion_of(12.0 - 11.0 - c.robot.radius, true, DVec2::X);
+        let got = sim.robot(0).repulsion;
+        assert!(want.x < 0.0, "the test's premise: the wall is in d_l");
+        assert!(
+            (got - want).length() < 1e-9 * want.length(),
+            "{got} against {want}"
+        );
+    }
+
+    /// A ray is left uncast only when the box from its origin to its end
+    /// holds no obstacle: near the world's corner the box of the origin
+    /// scaled by the ray (down to y = 0, short of x = 4.5 m) would be
+    /// clear, but the ray itself reaches a post 3.75 m on.
+    #[test]
+    fn a_ray_is_skipped_only_when_its_own_box_is_clear() {
+        let mut c = Config::default();
+        c.obstacles.sensor_angles_deg = alloc::vec![0.0];
+        // 88 rows: four whole tiles of 22 pixels, none cut by the bottom edge.
+        let mut world = World::open(200, 88, DVec2::new(10.0, 6.0), &[DVec2::new(0.5, 5.0)]);
+        for row in 35..=39 {
+            world.grid.set(45, row, true); // a post at x = 4.5 m around y = 5 m
+        }
+        let sim = Simulation::new(&c, world).expect("valid");
+        let s = sim.scratch();
+        assert!(s.ray_hit[0], "the post is within the range");
+        let d = 4.5 - 0.5 - c.robot.radius;
+        assert!(
+            (s.ray_distance[0] - d).abs() < 1e-9,
+            "{} m",
+            s.ray_distance[0]
+        );
+    }
+
+    /// Each robot's repulsion direction, for link breaking: the unit vector
+    /// of F_rep; no judgement without repulsion, with a non-finite one, or
+    /// with link breaking off.
+    #[test]
+    fn links_are_judged_along_the_unit_repulsion() {
+        let mut c = Config::default();
+        c.tracking.break_links = true;
+        let robots = [
+            DVec2::new(8.0, 5.0),
+            DVec2::new(12.0, 5.0),
+            DVec2::new(10.0, 7.0),
+        ];
+        let sim = open(&c, &robots);
+        let mut scratch = sim.scratch().clone();
+        scratch.rep_x[..3].copy_from_slice(&[3.0, 0.0, f64::INFINITY]);
+        scratch.rep_y[..3].copy_from_slice(&[-4.0, 0.0, 0.0]);
+        judge_links(sim.params(), &mut scratch);
+        let l = &scratch.lanes;
+        assert_eq!((l.rx[0], l.ry[0], l.judges[0]), (0.6, -0.8, 1.0));
+        for i in 1..3 {
+            assert_eq!(
+                (l.rx[i], l.ry[i], l.judges[i]),
+                (0.0, 0.0, 0.0),
+                "robot {i}"
+            );
+        }
+        assert_eq!((l.x[1], l.y[1]), (12.0, 5.0), "the control points, in f32");
+        c.tracking.break_links = false;
+        let sim = open(&c, &robots);
+        let mut off = scratch.clone();
+        judge_links(sim.params(), &mut off);
+        assert_eq!(off.lanes.judges[0], 0.0, "link breaking off");
+    }
+
+    /// Version III's deadlock rule in the stage: a robot closer than two body
+    /// radii to its CAP rests on it and is no longer held by the cone, so it
+    /// rolls on up the track; one further off, pushed away from every newer
+    /// point, keeps its CAP.
+    #[test]
+    fn under_version_three_a_robot_resting_on_its_cap_rolls_on() {
+        let mut c = Config::default();
+        c.tracking.mode = TrackingMode::V3;
+        let mut sim = open(&c, &[DVec2::new(2.0, 5.0)]);
+        // The leader drives from (10, 5) to (15, 5): samples every 0.25 m.
+        sim.set_leader_velocity(DVec2::new(2.0, 0.0));
+        sim.run(250);
+        let (oldest, at) = sim.track().samples().last().expect("a log");
+        assert_eq!(at, DVec2::new(10.0, 5.0));
+        let free = sim.free_space().cloned();
+        assert!(free.is_some(), "Version III has its free space");
+        let cap_from = |x: f64| {
+            let mut state = sim.state().clone();
+            let mut scratch = sim.scratch().clone();
+            state.robots.cap[0] = Cap::Sample(oldest);
+            (scratch.qx[0], scratch.qy[0]) = (x, 5.0);
+            // Pushed hard towards −x, away from every newer point.
+            (scratch.rep_x[0], scratch.rep_y[0]) = (-5.0, 0.0);
+            choose_caps(sim.params(), &mut state, &scratch, free.as_ref());
+            state.robots.cap[0]
+        };
+        // 2 r = 0.5 m: 0.4 m off the CAP it rests there; 0.8 m off it does not.
+        assert_eq!(
+            cap_from(9.6),
+            Cap::Leader,
+            "resting: the cone no longer holds it"
+        );
+        assert_eq!(
+            cap_from(9.2),
+            Cap::Sample(oldest),
+            "0.8 m off: held by the cone"
+        );
+    }
 
     #[test]
     fn direction_falls_back_only_below_the_minimum_distance() {
