@@ -845,11 +845,26 @@ mod tests {
         s.step();
         assert_eq!((s.scratch().noise_x[0], s.scratch().noise_y[0]), (1.5, 1.5));
         let mut quiet = walled(false);
+        let rng = quiet.state().rng.clone();
         quiet.step();
         assert_eq!(
             (quiet.scratch().noise_x[0], quiet.scratch().noise_y[0]),
             (0.0, 0.0)
         );
+        assert_eq!(quiet.state().rng, rng, "[0, 0] draws nothing");
+        // An interval with one end at zero is noise all the same.
+        for [lo, hi] in [[0.0, 2.0], [-1.0, 0.0]] {
+            let mut c = Config::default();
+            c.noise.force = [lo, hi];
+            let mut s = walled_with(c);
+            s.step();
+            let n = (s.scratch().noise_x[0], s.scratch().noise_y[0]);
+            assert!(n != (0.0, 0.0), "[{lo}, {hi}]: {n:?}");
+            assert!(
+                [n.0, n.1].iter().all(|v| (lo..=hi).contains(v)),
+                "[{lo}, {hi}]: {n:?}"
+            );
+        }
     }
 
     /// Version III with link breaking: a robot that does not see another

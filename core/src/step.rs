@@ -538,7 +538,7 @@ pub fn integrate(p: &Params, s: &mut State, scratch: &mut Scratch) {
 
 #[cfg(test)]
 mod tests {
-    use super::{choose_caps, direction, judge_links, Stage};
+    use super::{choose_caps, direction, judge_links, tracking_potential, Stage};
     use crate::bitmap::World;
     use crate::config::{Config, TrackingMode};
     use crate::potential::MIN_DISTANCE;
@@ -598,6 +598,75 @@ mod tests {
             "{} m",
             s.ray_distance[0]
         );
+    }
+
+    /// While a robot follows the track log its leader link has d0 = 0 and
+    /// ξ scaled by `track_xi_scale`; the rest of the link is its own.
+    #[test]
+    fn the_tracking_link_pulls_to_the_point_itself_and_harder() {
+        let mut c = Config::default();
+        c.tracking.track_xi_scale = 3.0;
+        let sim = open(&c, &[DVec2::new(8.0, 5.0)]);
+        let base = crate::potential::Potential {
+            kind: crate::config::PotentialKind::Spring,
+            xi: 5.0,
+            d0: 2.0,
+            d1: 9.0,
+            bump_a: Some(7.0),
+        };
+        let want = crate::potential::Potential {
+            xi: 15.0,
+            d0: 0.0,
+            ..base
+        };
+        assert_eq!(tracking_potential(sim.params(), base), want);
+    }
+
+    /// A robot of a hierarchy group is pulled to its group leader's control
+    /// point; the group leader, to the operator's leader; and the link's
+    /// dissipation opposes each control point's velocity (−κ q̇).
+    #[test]
+    fn a_group_robot_follows_its_group_leader_and_damping_opposes_motion() {
+        let mut c = Config::default();
+        c.hierarchy = Some(crate::config::HierarchyConfig {
+            groups: alloc::vec![alloc::string::String::from("#0080ff")],
+            ..crate::config::HierarchyConfig::default()
+        });
+        let mut robots: alloc::vec::Vec<crate::bitmap::Placement> = [
+            DVec2::new(6.0, 5.0),
+            DVec2::new(4.0, 3.0),
+            DVec2::new(14.0, 7.0),
+        ]
+        .into_iter()
+        .map(crate::bitmap::Placement::holonomic)
+        .collect();
+        for r in &mut robots[..2] {
+            r.group = Some(0);
+        }
+        let world = World {
+            robots,
+            ..World::open(200, 100, DVec2::new(10.0, 5.0), &[])
+        };
+        let mut sim = Simulation::new(&c, world).expect("valid");
+        assert_eq!(sim.topology().target, [0, 1, 0], "the test's premise");
+        assert_eq!(
+            sim.attraction_point(1),
+            DVec2::new(6.0, 5.0),
+            "its group leader"
+        );
+        assert_eq!(sim.attraction_point(0), DVec2::new(10.0, 5.0), "the leader");
+        sim.set_leader_velocity(DVec2::new(1.0, 0.5));
+        sim.run(30);
+        let qv: alloc::vec::Vec<DVec2> = (0..3)
+            .map(|i| DVec2::new(sim.scratch().qvx[i], sim.scratch().qvy[i]))
+            .collect();
+        sim.step();
+        let kappa = c.robot.kappa;
+        for (i, v) in qv.iter().enumerate() {
+            let damp = DVec2::new(sim.scratch().damp_x[i], sim.scratch().damp_y[i]);
+            assert!(v.length() > 1e-3, "robot {i} moves");
+            assert_eq!(damp, -(kappa * *v), "robot {i}");
+        }
     }
 
     /// Each robot's repulsion direction, for link breaking: the unit vector
