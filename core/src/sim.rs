@@ -871,32 +871,24 @@ mod tests {
     /// across a wall feels nothing of their link — its force is the one it
     /// would feel were the other robot not there at all. The wall is beyond
     /// the sensors' reach, so no repulsion is felt and eq. 3.5 alone would
-    /// call the link clear: only the line of sight drops it.
+    /// call the link clear: only the line of sight drops it. A link in sight
+    /// stays whole.
     #[test]
     fn version_three_drops_the_force_of_a_link_it_cannot_see() {
-        let run = |with_b: bool, break_links: bool, mode: crate::config::TrackingMode| {
-            let mut grid = ObstacleGrid::new(200, 100, 0.1);
-            for row in 30..70 {
-                grid.set(100, row, true); // a wall at x = 10 m, y = 3…7 m
-            }
+        // B beyond the wall (the link's force has both components), or on
+        // A's side in plain sight.
+        let (hidden, seen) = (DVec2::new(15.0, 6.5), DVec2::new(5.0, 9.5));
+        let run = |b: Option<DVec2>, break_links: bool, mode: crate::config::TrackingMode| {
             let mut c = Config::default();
             c.tracking.mode = mode;
             c.tracking.break_links = break_links;
-            let body = |x: f64| Placement {
-                position: DVec2::new(x, 5.0),
-                kind: RobotKind::Holonomic,
-                group: None,
-                pixel: (0, 0),
-            };
-            let mut robots = alloc::vec![body(5.0)];
-            if with_b {
-                robots.push(body(15.0));
+            let robots: alloc::vec::Vec<DVec2> =
+                core::iter::once(DVec2::new(5.0, 5.0)).chain(b).collect();
+            // Leader above the wall: both see it.
+            let mut world = World::open(200, 100, DVec2::new(10.0, 9.0), &robots);
+            for row in 30..70 {
+                world.grid.set(100, row, true); // a wall at x = 10 m, y = 3…7 m
             }
-            let world = World {
-                grid,
-                leader: DVec2::new(10.0, 9.0), // above the wall: both see it
-                robots,
-            };
             let mut s = Simulation::new(&c, world).expect("valid");
             s.step();
             assert_eq!(
@@ -907,28 +899,37 @@ mod tests {
             s
         };
         let v3 = crate::config::TrackingMode::V3;
-        let force_on_a = |with_b: bool, break_links: bool| {
-            let s = run(with_b, break_links, v3);
+        let force_on_a = |b: Option<DVec2>, break_links: bool| {
+            let s = run(b, break_links, v3);
             DVec2::new(s.scratch().fx[0], s.scratch().fy[0])
         };
         // What the page shows as a broken link: only Version III looks at sight.
-        assert!(run(true, true, v3).drops_link(0, 1));
+        assert!(run(Some(hidden), true, v3).drops_link(0, 1));
+        assert!(!run(Some(seen), true, v3).drops_link(0, 1), "in sight");
         let navigation = crate::config::TrackingMode::Navigation;
         assert!(
-            !run(true, true, navigation).drops_link(0, 1),
+            !run(Some(hidden), true, navigation).drops_link(0, 1),
             "eq. 3.5: no repulsion is clear"
         );
-        let alone = force_on_a(false, true);
-        let dropped = force_on_a(true, true);
+        let alone = force_on_a(None, true);
+        let dropped = force_on_a(Some(hidden), true);
         assert!(
             (dropped - alone).length() <= 1e-6 * alone.length(),
             "the unseen link is dropped: {dropped} against {alone} alone"
         );
-        let kept = force_on_a(true, false);
+        let kept = force_on_a(Some(hidden), false);
+        let pull = kept - force_on_a(None, false);
         assert!(
-            (kept - force_on_a(false, false)).length() > 1e-3,
-            "without link breaking the link pulls: {kept}"
+            pull.x.abs() > 1e-3 && pull.y.abs() > 1e-3,
+            "without link breaking the link pulls: {pull}"
         );
+        // A link in sight is kept with link breaking on, to the bit.
+        let in_sight = force_on_a(Some(seen), true);
+        assert!(
+            (in_sight - alone).length() > 1e-3,
+            "the link in sight pulls"
+        );
+        assert_eq!(in_sight, force_on_a(Some(seen), false));
     }
 
     #[test]

@@ -669,6 +669,82 @@ mod tests {
         }
     }
 
+    /// Off the track log a robot's one-way link pulls it straight at its
+    /// target, with the link's force at their distance (eq. 2.13's −f q̂).
+    #[test]
+    fn the_one_way_link_pulls_straight_at_the_leader() {
+        let c = Config::default();
+        let mut sim = open(&c, &[DVec2::new(2.0, 3.0)]);
+        let q = DVec2::new(sim.scratch().qx[0], sim.scratch().qy[0]);
+        sim.step();
+        let link = sim.topology().potential(sim.topology().leader_class[0]);
+        // 10 m from the leader at (10, 5), past d0 = 6 m: attracted.
+        let d = (DVec2::new(10.0, 5.0) - q).length();
+        let want = link.force(d) * (DVec2::new(10.0, 5.0) - q) / d;
+        let attr = DVec2::new(sim.scratch().attr_x[0], sim.scratch().attr_y[0]);
+        assert!(want.x > 0.0 && want.y > 0.0, "the test's premise: {want}");
+        assert!((attr - want).length() < 1e-12, "{attr} against {want}");
+    }
+
+    /// Under navigation the link to the operator's leader pulls down the
+    /// field, with the link's force at the geodesic distance; a group's
+    /// robot still follows its group leader in a straight line.
+    #[test]
+    fn under_navigation_only_links_to_the_leader_pull_down_the_field() {
+        let mut c = Config::default();
+        c.tracking.mode = TrackingMode::Navigation;
+        c.hierarchy = Some(crate::config::HierarchyConfig {
+            groups: alloc::vec![alloc::string::String::from("#0080ff")],
+            ..crate::config::HierarchyConfig::default()
+        });
+        let mut robots: alloc::vec::Vec<crate::bitmap::Placement> =
+            [DVec2::new(4.0, 5.0), DVec2::new(2.0, 3.0)]
+                .into_iter()
+                .map(crate::bitmap::Placement::holonomic)
+                .collect();
+        for r in &mut robots {
+            r.group = Some(0);
+        }
+        let mut world = World {
+            robots,
+            ..World::open(200, 100, DVec2::new(10.0, 5.0), &[])
+        };
+        for row in 20..90 {
+            world.grid.set(70, row, true); // a wall at x = 7 m, y = 1…8 m
+        }
+        let mut sim = Simulation::new(&c, world).expect("valid");
+        assert_eq!(sim.topology().target, [0, 1], "the test's premise");
+        let q = |sim: &Simulation, i: usize| DVec2::new(sim.scratch().qx[i], sim.scratch().qy[i]);
+        let (q0, q1) = (q(&sim, 0), q(&sim, 1));
+        sim.step();
+        // The leader's stage runs first: the pull is to where it is now.
+        let attr = |i: usize| DVec2::new(sim.scratch().attr_x[i], sim.scratch().attr_y[i]);
+        let t = sim.topology();
+        let free = sim.free_space().expect("navigation has its free space");
+        let nav = sim.state().navigator.as_ref().expect("a field");
+        let pull = nav
+            .pull(&free.body, q0, sim.leader().position)
+            .expect("a way round");
+        let want = t.potential(t.leader_class[0]).force(pull.distance) * pull.towards;
+        assert!(pull.distance > 6.5, "round the wall: {}", pull.distance);
+        assert!(
+            (attr(0) - want).length() < 1e-12,
+            "{} against {want}",
+            attr(0)
+        );
+        let d = (q0 - q1).length();
+        let straight = t.potential(t.leader_class[1]).force(d) * (q0 - q1) / d;
+        assert!(
+            (attr(1) - straight).length() < 1e-12,
+            "{} against {straight}",
+            attr(1)
+        );
+        assert!(
+            straight.length() > 1e-6 && want.length() > 1e-6,
+            "both pull"
+        );
+    }
+
     /// Each robot's repulsion direction, for link breaking: the unit vector
     /// of F_rep; no judgement without repulsion, with a non-finite one, or
     /// with link breaking off.
