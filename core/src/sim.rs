@@ -947,6 +947,14 @@ mod tests {
         assert_eq!(s.robot(0).body.control_velocity(), DVec2::ZERO, "at rest");
         s.step();
         assert_eq!(s.faults(), 1, "a sound step counts nothing");
+        // A holonomic robot whose position alone went bad (its velocity is
+        // clamped finite): a fault all the same, and at rest.
+        let mut s = walled(false);
+        s.run(10);
+        s.state.robots.x[0] = f64::NAN;
+        step::integrate(&s.params, &mut s.state, &mut s.scratch);
+        assert_eq!(s.faults(), 1);
+        assert_eq!(s.robot(0).body.control_velocity(), DVec2::ZERO, "at rest");
     }
 
     #[test]
@@ -970,7 +978,7 @@ mod tests {
     /// A leader whose step turns non-finite stays where it was, at rest, and
     /// the fault is counted like a robot's. No input reaches the branch (a
     /// non-finite push is clamped to a finite one), so the state is spoiled
-    /// by hand: a NaN velocity, then an infinite one.
+    /// by hand: a NaN velocity, an infinite one, a NaN position.
     #[test]
     fn a_leader_gone_non_finite_is_counted_and_put_back_at_rest() {
         let mut s = walled(false);
@@ -987,6 +995,12 @@ mod tests {
             assert_eq!(s.leader().velocity, DVec2::ZERO, "{spoiled}");
             assert_eq!(s.faults(), faults + k as u64 + 1, "{spoiled}");
         }
+        // A bad position alone (the velocity's update stays finite: the push
+        // is clamped) is a fault too.
+        s.state.leader.position.x = f64::NAN;
+        step::drive_leader(&s.params, &mut s.state, DVec2::ZERO);
+        assert_eq!(s.faults(), faults + 3);
+        assert_eq!(s.leader().velocity, DVec2::ZERO);
     }
 
     #[test]
