@@ -315,6 +315,19 @@ mod tests {
         }
         let xs: alloc::vec::Vec<f64> = log.samples().map(|(_, p)| p.x).collect();
         assert_eq!(xs, [5.0, 4.0, 3.0]);
+        // The distance from the last sample, wherever the log is.
+        log.record(DVec2::new(5.5, 0.5));
+        assert_eq!(
+            log.samples().next(),
+            Some((5, DVec2::new(5.0, 0.0))),
+            "0.71 m on"
+        );
+        log.record(DVec2::new(5.0, 1.0));
+        assert_eq!(
+            log.samples().next(),
+            Some((6, DVec2::new(5.0, 1.0))),
+            "1 m on"
+        );
     }
 
     #[test]
