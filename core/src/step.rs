@@ -782,7 +782,8 @@ mod tests {
     /// Version III's deadlock rule in the stage: a robot closer than two body
     /// radii to its CAP rests on it and is no longer held by the cone, so it
     /// rolls on up the track; one further off, pushed away from every newer
-    /// point, keeps its CAP.
+    /// point, keeps its CAP — unless the push is weaker than
+    /// `v3_min_repulsion`.
     #[test]
     fn under_version_three_a_robot_resting_on_its_cap_rolls_on() {
         let mut c = Config::default();
@@ -795,27 +796,37 @@ mod tests {
         assert_eq!(at, DVec2::new(10.0, 5.0));
         let free = sim.free_space().cloned();
         assert!(free.is_some(), "Version III has its free space");
-        let cap_from = |x: f64| {
+        // Pushed towards −x, away from every newer point.
+        let cap_from = |x: f64, push: f64| {
             let mut state = sim.state().clone();
             let mut scratch = sim.scratch().clone();
             state.robots.cap[0] = Cap::Sample(oldest);
             (scratch.qx[0], scratch.qy[0]) = (x, 5.0);
-            // Pushed hard towards −x, away from every newer point.
-            (scratch.rep_x[0], scratch.rep_y[0]) = (-5.0, 0.0);
+            (scratch.rep_x[0], scratch.rep_y[0]) = (-push, 0.0);
             choose_caps(sim.params(), &mut state, &scratch, free.as_ref());
             state.robots.cap[0]
         };
-        // 2 r = 0.5 m: 0.4 m off the CAP it rests there; 0.8 m off it does not.
+        // 2 r = 0.5 m: 0.4 m off the CAP it rests there; 0.5 m or 0.8 m off
+        // it does not.
         assert_eq!(
-            cap_from(9.6),
+            cap_from(9.6, 5.0),
             Cap::Leader,
             "resting: the cone no longer holds it"
         );
         assert_eq!(
-            cap_from(9.2),
+            cap_from(9.5, 5.0),
+            Cap::Sample(oldest),
+            "0.5 m off: held by the cone"
+        );
+        assert_eq!(
+            cap_from(9.2, 5.0),
             Cap::Sample(oldest),
             "0.8 m off: held by the cone"
         );
+        // A push weaker than v3_min_repulsion = 0.5 N leaves the cone out; one
+        // of exactly 0.5 N does not.
+        assert_eq!(cap_from(9.2, 0.499), Cap::Leader, "a weak push");
+        assert_eq!(cap_from(9.2, 0.5), Cap::Sample(oldest), "0.5 N holds it");
     }
 
     #[test]
