@@ -122,3 +122,24 @@ pub struct State {
     /// state, because its time-sliced computation runs on from step to step.
     pub navigator: Option<crate::navigation::Navigator>,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A pushed robot is at rest, follows the leader itself, and keeps the
+    /// heading only if it has one (a differential robot).
+    #[test]
+    fn a_robot_is_pushed_at_rest_with_a_heading_only_if_differential() {
+        let mut r = Robots::default();
+        assert!(r.is_empty());
+        r.push(RobotKind::Differential, Some(2), DVec2::new(1.0, 2.0), 0.5);
+        r.push(RobotKind::Holonomic, None, DVec2::new(3.0, 4.0), 0.5);
+        assert!(!r.is_empty());
+        assert_eq!(r.len(), 2);
+        assert_eq!(r.theta, [0.5, 0.0]);
+        assert_eq!((r.x[1], r.y[1], r.group[0]), (3.0, 4.0, Some(2)));
+        assert_eq!((r.vx[1], r.vy[1], r.v[0], r.omega[0]), (0.0, 0.0, 0.0, 0.0));
+        assert_eq!(r.cap, [Cap::Leader; 2]);
+    }
+}

@@ -168,9 +168,15 @@ mod tests {
             side >= extent && side < extent + 0.25,
             "{side} for {extent}"
         );
+        let mut sites = alloc::collections::BTreeSet::new();
         for p in &w.robots {
             let site = (p.position - DVec2::splat(MARGIN + 0.5 * SPACING)) / SPACING;
             let off = (site - site.round()) * SPACING;
+            // Row by row, 20 sites a row, each robot on a site of its own.
+            #[expect(clippy::cast_possible_truncation, reason = "small sites")]
+            let (col, row) = (site.x.round() as i64, site.y.round() as i64);
+            assert!((0..20).contains(&col) && row >= 0, "site ({col}, {row})");
+            assert!(sites.insert((col, row)), "site ({col}, {row}) twice");
             assert!(
                 off.abs().max_element() <= 0.2,
                 "{} is {off} off its site",
@@ -178,12 +184,32 @@ mod tests {
             );
             assert!((p.position - w.leader).length() >= 1.0);
         }
+        // The first site is half a spacing inside the margin, in the corner.
+        let first = w.robots[0].position - DVec2::splat(MARGIN + 0.5 * SPACING);
+        assert!(
+            first.abs().max_element() <= 0.2,
+            "{first} off the first site"
+        );
         // The sites skipped at the centre are made up past the last row.
         assert_eq!(w.robots.len(), 400);
         let (blocked, _) = world(400, true, 5);
         let painted = blocked.grid.cells().iter().filter(|&&o| o).count();
-        // Eight boxes of 3 m: 13 × 13 pixels of 0.25 m each.
+        // Eight boxes of 3 m: 13 × 13 pixels of 0.25 m each, centred on a
+        // circle of 0.3 · 20 = 6 m round the leader, one every 45°.
         assert_eq!(painted, 8 * 13 * 13);
+        for k in 0..8 {
+            let a = f64::from(k) * core::f64::consts::FRAC_PI_4;
+            let on = blocked.leader + 6.0 * DVec2::new(math::cos(a), math::sin(a));
+            assert!(
+                blocked.grid.disc_touches_obstacle(on, 0.01),
+                "box {k} at {on}"
+            );
+        }
+        let between = blocked.leader + 6.0 * DVec2::new(math::cos(0.4), math::sin(0.4));
+        assert!(
+            !blocked.grid.disc_touches_obstacle(between, 0.01),
+            "none between"
+        );
     }
 
     #[test]
