@@ -152,6 +152,40 @@ mod tests {
             .all(|p| !w.grid.disc_touches_obstacle(p.position, r)));
         let (again, _) = world(1000, true, 3);
         assert_eq!(again.robots, w.robots, "the same seed, the same swarm");
+        // Robots take the sites in scan order, 32 to a row, and a site is
+        // skipped only within 0.6 m (plus the 0.2 m jitter) of a 3 m box on
+        // the 0.3 · 32 m circle, or within 1 m (plus jitter) of the leader.
+        let origin = DVec2::splat(MARGIN + 0.5 * SPACING);
+        let boxes: Vec<DVec2> = (0..8)
+            .map(|k| {
+                let a = f64::from(k) * core::f64::consts::FRAC_PI_4;
+                w.leader + 9.6 * DVec2::new(math::cos(a), math::sin(a))
+            })
+            .collect();
+        let mut next = 0u32;
+        for p in &w.robots {
+            #[expect(
+                clippy::cast_possible_truncation,
+                clippy::cast_sign_loss,
+                reason = "sites"
+            )]
+            let site = ((p.position - origin) / SPACING).round().as_uvec2();
+            let k = site.y * 32 + site.x;
+            assert!(k >= next, "site {site} out of order");
+            for skipped in next..k {
+                let at = origin + SPACING * glam::UVec2::new(skipped % 32, skipped / 32).as_dvec2();
+                let by_box = boxes
+                    .iter()
+                    .any(|&c| (at - c).abs().max_element() < 1.5 + 0.6 + 0.2);
+                let by_leader = (at - w.leader).length() < 1.0 + 0.3;
+                assert!(by_box || by_leader, "site {skipped} at {at} skipped");
+            }
+            next = k + 1;
+        }
+        // Tiny swarms, their lattice under the boxes: every robot is placed.
+        for n in 1..4 {
+            assert_eq!(world(n, true, 1).0.robots.len(), n, "{n} robots");
+        }
     }
 
     #[test]
@@ -169,6 +203,7 @@ mod tests {
             "{side} for {extent}"
         );
         let mut sites = alloc::collections::BTreeSet::new();
+        let mut spread = (DVec2::ZERO, DVec2::ZERO);
         for p in &w.robots {
             let site = (p.position - DVec2::splat(MARGIN + 0.5 * SPACING)) / SPACING;
             let off = (site - site.round()) * SPACING;
@@ -177,6 +212,7 @@ mod tests {
             let (col, row) = (site.x.round() as i64, site.y.round() as i64);
             assert!((0..20).contains(&col) && row >= 0, "site ({col}, {row})");
             assert!(sites.insert((col, row)), "site ({col}, {row}) twice");
+            spread = (spread.0.min(off), spread.1.max(off));
             assert!(
                 off.abs().max_element() <= 0.2,
                 "{} is {off} off its site",
@@ -184,6 +220,11 @@ mod tests {
             );
             assert!((p.position - w.leader).length() >= 1.0);
         }
+        // The jitter runs both ways along both axes.
+        assert!(
+            spread.0.max_element() < -0.15 && spread.1.min_element() > 0.15,
+            "{spread:?}"
+        );
         // The first site is half a spacing inside the margin, in the corner.
         let first = w.robots[0].position - DVec2::splat(MARGIN + 0.5 * SPACING);
         assert!(
