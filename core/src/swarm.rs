@@ -164,11 +164,6 @@ mod tests {
             .collect();
         let mut next = 0u32;
         for p in &w.robots {
-            #[expect(
-                clippy::cast_possible_truncation,
-                clippy::cast_sign_loss,
-                reason = "sites"
-            )]
             let site = ((p.position - origin) / SPACING).round().as_uvec2();
             let k = site.y * 32 + site.x;
             assert!(k >= next, "site {site} out of order");
