@@ -233,6 +233,35 @@ mod tests {
         assert!(clear > 100, "the test sees clear tiles: {clear}");
     }
 
+    /// In a bitmap of whole tiles (6 × 6 of 22 pixels, none cut by an edge)
+    /// and no obstacle, a point is clear only if its whole reach lies inside
+    /// the bitmap, whose outside counts as obstacle.
+    #[test]
+    fn without_cut_tiles_the_edge_is_still_a_wall() {
+        let grid = ObstacleGrid::new(132, 132, 0.1);
+        let reach = 4.25;
+        let tiles = ObstacleTiles::new(&grid, reach);
+        assert_eq!(
+            (tiles.tile, tiles.cols, tiles.rows),
+            (22, 6, 6),
+            "the test's premise"
+        );
+        let mut clear = 0;
+        for i in 0..66 {
+            for j in 0..66 {
+                let p = DVec2::new(0.1 + 0.2 * f64::from(i), 0.1 + 0.2 * f64::from(j));
+                if tiles.clear_around(p) {
+                    clear += 1;
+                    let inside =
+                        p.x >= reach && p.y >= reach && p.x + reach <= 13.2 && p.y + reach <= 13.2;
+                    assert!(inside, "{p} is clear but its rays leave the bitmap");
+                }
+            }
+        }
+        // Tiles 2 and 3 each way: 4.4 m square, 22 × 22 points.
+        assert_eq!(clear, 22 * 22);
+    }
+
     /// An obstacle one metre away across a tile border is within reach: not clear.
     #[test]
     fn an_obstacle_in_the_next_tile_is_seen() {
