@@ -94,7 +94,7 @@ impl ObstacleTiles {
         (row / self.tile * self.cols + col / self.tile) as usize
     }
 
-    /// Records that pixel (col, row) became an obstacle (`true`) or free.
+    /// Records that bitmap pixel (col, row) became an obstacle or free (past the tiles: ignored).
     pub fn changed(&mut self, col: u32, row: u32, obstacle: bool) {
         if col / self.tile >= self.cols || row / self.tile >= self.rows {
             return;
@@ -260,6 +260,65 @@ mod tests {
         }
         // Tiles 2 and 3 each way: 4.4 m square, 22 × 22 points.
         assert_eq!(clear, 22 * 22);
+    }
+
+    /// Painting or erasing a pixel anywhere — at each corner, on the edges,
+    /// in the first tiles — leaves the tiles what building them afresh gives;
+    /// a pixel past the tiles changes nothing (the caller keeps to the bitmap:
+    /// a pixel just past its edge, in a tile the edge cuts, is not for it).
+    #[test]
+    fn painting_anywhere_keeps_the_tiles_current_and_off_the_bitmap_nothing() {
+        let (w, h) = (150, 120);
+        let mut grid = ObstacleGrid::new(w, h, 0.1);
+        let reach = 4.25;
+        let mut tiles = ObstacleTiles::new(&grid, reach);
+        // The corners, the edges, the first tiles, and the last whole ones (a
+        // tile the edge cuts is never empty, so painting in it changes little).
+        let spots = [
+            (25, 100),
+            (120, 30),
+            (120, 70),
+            (0, 0),
+            (w - 1, h - 1),
+            (w - 1, 0),
+            (0, h - 1),
+            (25, 30),
+            (70, 1),
+            (1, 60),
+        ];
+        for on in [true, false] {
+            for &(c, r) in &spots {
+                grid.set(c, r, on);
+                tiles.changed(c, r, on);
+                assert_eq!(
+                    tiles,
+                    ObstacleTiles::new(&grid, reach),
+                    "({c}, {r}) set to {on}"
+                );
+            }
+        }
+        let before = tiles.clone();
+        // 7 × 6 tiles of 22 pixels: columns from 154, rows from 132 are past them.
+        for (c, r) in [(w + 30, 0), (0, h + 30), (w + 30, h + 30)] {
+            tiles.changed(c, r, true);
+            assert_eq!(tiles, before, "({c}, {r}) is past the tiles");
+        }
+    }
+
+    /// A box with an end that is not a number holds nothing for sure.
+    #[test]
+    fn a_box_with_an_end_not_a_number_is_not_clear() {
+        let grid = ObstacleGrid::new(300, 300, 0.1);
+        let tiles = ObstacleTiles::new(&grid, 4.25);
+        let centre = DVec2::splat(15.0);
+        assert!(
+            tiles.box_clear(centre, centre + DVec2::ONE),
+            "the test's premise"
+        );
+        for bad in [DVec2::new(f64::NAN, 15.0), DVec2::new(15.0, f64::INFINITY)] {
+            assert!(!tiles.box_clear(centre, bad), "{bad}");
+            assert!(!tiles.box_clear(bad, centre), "{bad}");
+        }
     }
 
     /// An obstacle one metre away across a tile border is within reach: not clear.
