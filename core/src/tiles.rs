@@ -305,12 +305,15 @@ mod tests {
         }
     }
 
-    /// A box with an end that is not a number holds nothing for sure.
+    /// A box with an end that is not a number, or one that reaches past any
+    /// edge of the bitmap (whose outside counts as obstacle), holds nothing
+    /// for sure — even in a bitmap of whole tiles with no obstacle.
     #[test]
-    fn a_box_with_an_end_not_a_number_is_not_clear() {
-        let grid = ObstacleGrid::new(300, 300, 0.1);
+    fn a_box_off_the_bitmap_or_with_an_end_not_a_number_is_not_clear() {
+        let grid = ObstacleGrid::new(264, 264, 0.1);
         let tiles = ObstacleTiles::new(&grid, 4.25);
-        let centre = DVec2::splat(15.0);
+        assert_eq!((tiles.tile, tiles.cols), (22, 12), "the test's premise");
+        let centre = DVec2::splat(13.2);
         assert!(
             tiles.box_clear(centre, centre + DVec2::ONE),
             "the test's premise"
@@ -318,6 +321,10 @@ mod tests {
         for bad in [DVec2::new(f64::NAN, 15.0), DVec2::new(15.0, f64::INFINITY)] {
             assert!(!tiles.box_clear(centre, bad), "{bad}");
             assert!(!tiles.box_clear(bad, centre), "{bad}");
+        }
+        for past in [(-0.5, 13.2), (13.2, -0.5), (26.9, 13.2), (13.2, 26.9)] {
+            let past = DVec2::from(past);
+            assert!(!tiles.box_clear(centre, past), "to {past}");
         }
     }
 
