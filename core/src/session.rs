@@ -691,6 +691,91 @@ mod tests {
         assert!(b.sim().leader().position.x < 2.0);
     }
 
+    /// Every way a session refuses an input, as the error and in words.
+    #[test]
+    fn every_refusal_says_what_is_wrong() {
+        use alloc::string::ToString;
+        let live = Session::new(Config::default(), map()).expect("valid");
+        let with_event = |event: Event| {
+            let mut shared = live.shared();
+            shared.events = alloc::vec![(0, Event::Drive { vx: 1.0, vy: 0.0 }), (5, event)];
+            shared.steps = 10;
+            Session::from_shared(shared)
+                .map(|_| ())
+                .map_err(|e| (e.to_string(), e))
+        };
+        let mut wider = Config::default();
+        wider.robot.radius += 0.1;
+        let (words, e) =
+            with_event(Event::Config(alloc::boxed::Box::new(wider))).expect_err("refused");
+        assert_eq!(
+            e,
+            SessionError::Replay {
+                event: 1,
+                step: 5,
+                reason: ReplayError::ShapesWorld {
+                    key: "robot.radius"
+                }
+            }
+        );
+        assert_eq!(
+            words,
+            "recorded input 1 (before step 5) cannot be replayed: \
+             it changes `robot.radius`, which only a restart can change"
+        );
+        let mut bad = Config::default();
+        bad.dt = 0.0;
+        let (words, e) =
+            with_event(Event::Config(alloc::boxed::Box::new(bad))).expect_err("refused");
+        assert!(
+            matches!(e, SessionError::Replay { reason: ReplayError::Config(ref c), .. } if c.key == "dt"),
+            "{e:?}"
+        );
+        assert!(
+            words.starts_with("recorded input 1 (before step 5) cannot be replayed: ")
+                && words.contains("dt"),
+            "{words}"
+        );
+        let mut long = live.shared();
+        long.steps = crate::limits::MAX_STEPS + 1;
+        let e = Session::from_shared(long)
+            .map(|_| ())
+            .expect_err("too long");
+        assert!(matches!(e, SessionError::Limit(_)), "{e:?}");
+        assert!(e.to_string().contains("1000001"), "{e}");
+        let mut s = live.clone();
+        let e = s
+            .paint_at(Brush::Obstacle, DVec2::new(f64::NAN, 1.0), 1.0)
+            .expect_err("NaN");
+        assert_eq!(e, SessionError::NonFiniteBrush);
+        assert_eq!(e.to_string(), "a brush needs a finite point and radius");
+        // The leader's pixel (50, 60) of 120 rows at 0.1 m: (5.05, 5.95) m.
+        let e = s
+            .paint_at(Brush::Remove, DVec2::new(5.05, 5.95), 0.3)
+            .expect_err("the leader");
+        assert_eq!(e, SessionError::RemovesLeader);
+        assert!(
+            e.to_string().starts_with("the world needs its leader"),
+            "{e}"
+        );
+        let e = s
+            .paint_at(Brush::Robot, DVec2::new(12.05, 5.95), 0.1)
+            .expect_err("in the wall");
+        assert!(matches!(e, SessionError::World(_)), "{e:?}");
+        assert!(!e.to_string().is_empty());
+        let mut grouped = Config::default();
+        grouped.hierarchy = Some(crate::config::HierarchyConfig {
+            groups: alloc::vec!["#ff8000".into()],
+            ..crate::config::HierarchyConfig::default()
+        });
+        let e = Session::new(grouped, map())
+            .map(|_| ())
+            .expect_err("no robot of the group");
+        assert!(matches!(e, SessionError::Build(_)), "{e:?}");
+        assert!(e.to_string().contains("ff8000"), "{e}");
+        assert_eq!(s.map(), live.map(), "nothing refused changed the world");
+    }
+
     #[test]
     fn what_changes_the_meaning_of_the_bitmap_is_named() {
         let a = Config::default();
