@@ -776,6 +776,89 @@ mod tests {
         assert_eq!(s.map(), live.map(), "nothing refused changed the world");
     }
 
+    /// Each brush works at the world point it is given (metres, y up, on
+    /// pixels of 0.1 m in a map 120 pixels high): obstacles and erasing
+    /// paint the running world and are recorded; bodies restart the run.
+    #[test]
+    fn brushes_paint_at_the_world_point_they_are_given() {
+        let mut s = Session::new(Config::default(), map()).expect("valid");
+        s.run_steps(5).expect("steps");
+        // (3.05, 2.05) m is pixel (30, 99): row 120 − 20.5.
+        let at = DVec2::new(3.05, 2.05);
+        s.paint_at(Brush::Obstacle, at, 0.3).expect("paints");
+        assert_eq!(s.map().get(30, 99), PixelClass::Obstacle);
+        assert_eq!(
+            s.map().get(33, 99),
+            PixelClass::Obstacle,
+            "0.3 m: three pixels"
+        );
+        assert_eq!(s.map().get(35, 99), PixelClass::Free);
+        assert!(s.sim().grid().is_obstacle(30, 99), "the running world too");
+        assert_eq!(s.sim().step_count(), 5, "obstacles do not restart");
+        assert!(matches!(
+            s.shared().events.last(),
+            Some((5, Event::Paint { class: 1, .. }))
+        ));
+        s.paint_at(Brush::Erase, at, 0.3).expect("erases");
+        assert_eq!(s.map().get(30, 99), PixelClass::Free);
+        assert!(!s.sim().grid().is_obstacle(30, 99));
+        // A robot, a differential one, the leader, and a removal: restarts.
+        s.paint_at(Brush::Robot, DVec2::new(15.05, 10.05), 0.3)
+            .expect("a robot");
+        assert_eq!((s.sim().step_count(), s.sim().robot_count()), (0, 4));
+        assert_eq!(
+            s.map().get(150, 19),
+            PixelClass::Robot,
+            "one pixel whatever the radius"
+        );
+        assert_eq!(s.map().get(151, 19), PixelClass::Free);
+        s.paint_at(Brush::Differential, DVec2::new(16.05, 10.05), 0.3)
+            .expect("a robot");
+        assert_eq!(s.map().get(160, 19), PixelClass::Differential);
+        s.paint_at(Brush::Leader, DVec2::new(2.05, 10.05), 0.3)
+            .expect("moved");
+        assert_eq!(
+            (s.map().get(20, 19), s.map().get(50, 60)),
+            (PixelClass::Leader, PixelClass::Free)
+        );
+        s.paint_at(Brush::Remove, DVec2::new(15.05, 10.05), 0.05)
+            .expect("removed");
+        assert_eq!(s.map().get(150, 19), PixelClass::Free, "at least one pixel");
+        assert_eq!(s.sim().robot_count(), 4);
+        // Not a number anywhere is refused.
+        for (p, r) in [
+            (DVec2::new(1.0, f64::NAN), 1.0),
+            (DVec2::new(1.0, 1.0), f64::NAN),
+        ] {
+            assert_eq!(
+                s.paint_at(Brush::Obstacle, p, r),
+                Err(SessionError::NonFiniteBrush)
+            );
+        }
+    }
+
+    /// A drive that is not a number is not recorded; a replay knows its
+    /// length and where it ends, until the run gets there.
+    #[test]
+    fn a_replay_knows_its_length_and_end() {
+        let mut live = Session::new(Config::default(), map()).expect("valid");
+        live.drive(DVec2::new(1.0, 0.0));
+        live.drive(DVec2::new(f64::NAN, 1.0));
+        live.drive(DVec2::new(1.0, f64::INFINITY));
+        live.run_steps(4).expect("steps");
+        live.drive(DVec2::new(0.0, 1.0));
+        live.run_steps(6).expect("steps");
+        let shared = live.shared();
+        assert_eq!(shared.events.len(), 2, "{:?}", shared.events);
+        let mut replay = Session::from_shared(shared).expect("builds");
+        assert_eq!(replay.replay_len(), 2);
+        replay.run_steps(9).expect("steps");
+        assert_eq!(replay.replay_end(), Some(10));
+        replay.step().expect("steps");
+        assert_eq!(replay.replay_end(), None, "at its end");
+        assert_eq!(replay.hash(), live.hash());
+    }
+
     #[test]
     fn what_changes_the_meaning_of_the_bitmap_is_named() {
         let a = Config::default();
