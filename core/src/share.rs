@@ -441,6 +441,94 @@ mod tests {
         }
     }
 
+    /// Every refusal in words: what is wrong with the link, and for a body
+    /// that inflates past [`crate::limits::MAX_LINK_BODY_BYTES`] (the
+    /// hostile corpus' 80 MiB of zeros, deflated), the limit by name.
+    #[test]
+    fn every_refusal_says_what_is_wrong_with_the_link() {
+        use alloc::string::ToString;
+        let bomb = include_str!("../../tests/hostile/bad/deflate-bomb.link");
+        let e = decode(bomb).expect_err("too large");
+        assert_eq!(
+            e,
+            ShareError::Limit(Exceeded {
+                limit: Limit::LinkBodyBytes,
+                value: crate::limits::MAX_LINK_BODY_BYTES as u64 + 1
+            })
+        );
+        assert!(e.to_string().starts_with("the link is too large: "), "{e}");
+        assert!(e.to_string().contains("MAX_LINK_BODY_BYTES"), "{e}");
+        let words = |e: ShareError| e.to_string();
+        assert_eq!(
+            words(ShareError::Encoding),
+            "the link is not valid base64url text"
+        );
+        assert_eq!(
+            words(ShareError::Version(9)),
+            "the link has format version 9; this Formica reads version 1"
+        );
+        assert_eq!(
+            words(ShareError::Compression),
+            "the link's data is corrupt (it does not inflate)"
+        );
+        assert_eq!(
+            words(ShareError::Corrupt("width")),
+            "the link's data is corrupt: width"
+        );
+        assert_eq!(
+            words(ShareError::Parameters("expected a map".into())),
+            "the link's parameters are invalid: expected a map"
+        );
+        let mut c = Config::default();
+        c.dt = 0.0;
+        let config = c.validate().expect_err("dt = 0");
+        let in_words = config.to_string();
+        assert_eq!(
+            words(ShareError::Config(config)),
+            alloc::format!("the link's parameters are invalid: {in_words}")
+        );
+        let world = crate::bitmap::WorldError::NoLeader;
+        let in_words = world.to_string();
+        assert_eq!(
+            words(ShareError::World(world)),
+            alloc::format!("the link's world is invalid: {in_words}")
+        );
+    }
+
+    /// A world side past [`crate::bitmap::MAX_SIDE`] is named as the world's
+    /// size before any pixel is read (a body that short has none to read).
+    #[test]
+    fn a_side_past_the_limit_is_a_bad_size_not_missing_pixels() {
+        let link = |width: u64, height: u64| {
+            let mut body = b"FMC".to_vec();
+            put_bytes(
+                &mut body,
+                &serde_json::to_vec(&Config::default()).expect("json"),
+            );
+            put_varint(&mut body, width);
+            put_varint(&mut body, height);
+            let mut bytes = alloc::vec![VERSION];
+            bytes.extend_from_slice(&miniz_oxide::deflate::compress_to_vec(&body, 6));
+            base64::engine::general_purpose::URL_SAFE_NO_PAD.encode(bytes)
+        };
+        let max = u64::from(crate::bitmap::MAX_SIDE);
+        for (w, h) in [(max + 1, 1), (1, max + 1), (0, 5), (5, 0)] {
+            let (width, height) = (
+                u32::try_from(w).expect("small"),
+                u32::try_from(h).expect("small"),
+            );
+            assert_eq!(
+                decode(&link(w, h)),
+                Err(ShareError::World(WorldError::BadSize { width, height })),
+                "{w} × {h}"
+            );
+        }
+        assert_eq!(
+            decode(&link(max, 1)),
+            Err(ShareError::Corrupt("world pixels"))
+        );
+    }
+
     /// The body's bytes are the layout the module documents — so links made
     /// by an earlier build keep opening: a version byte, then deflated
     /// "FMC", the parameters' JSON, the map's size and codes, the steps and
