@@ -523,10 +523,13 @@ mod tests {
                 "{w} × {h}"
             );
         }
-        assert_eq!(
-            decode(&link(max, 1)),
-            Err(ShareError::Corrupt("world pixels"))
-        );
+        for (w, h) in [(max, 1), (1, max)] {
+            assert_eq!(
+                decode(&link(w, h)),
+                Err(ShareError::Corrupt("world pixels")),
+                "{w} × {h}"
+            );
+        }
     }
 
     /// The body's bytes are the layout the module documents — so links made

@@ -360,6 +360,152 @@ mod tests {
         Simulation::new(&Config::default(), world).expect("valid")
     }
 
+    /// Each link's state by its length against d1 (3 m here), one-way and
+    /// pair alike, and each robot's group as index + 1 (0: none).
+    #[test]
+    fn links_are_active_within_d1_and_groups_count_from_one() {
+        let mut c = Config::default();
+        for link in [&mut c.potential.leader, &mut c.potential.vehicle] {
+            (link.d0, link.d1) = (1.0, 3.0);
+        }
+        c.hierarchy = Some(crate::config::HierarchyConfig {
+            groups: alloc::vec!["#0080ff".into()],
+            ..crate::config::HierarchyConfig::default()
+        });
+        let mut robots: Vec<Placement> = [(7.0, 5.0), (7.0, 8.0), (7.0, 6.5)]
+            .map(|(x, y)| Placement::holonomic(DVec2::new(x, y)))
+            .to_vec();
+        robots[2].group = Some(0);
+        let world = World {
+            robots,
+            ..World::open(100, 100, DVec2::new(5.0, 5.0), &[])
+        };
+        let s = Simulation::new(&c, world).expect("valid");
+        let mut v = View::default();
+        v.fill_with(
+            &s,
+            ViewOptions {
+                links: LinkSelection::All,
+                rays: false,
+            },
+        );
+        assert_eq!(v.group, [0, 0, 0, 1]);
+        let (active, out) = (LinkState::Active as u32, LinkState::OutOfRange as u32);
+        // One-way: 2 m and 3.6 m from the leader, the group's head 2.5 m off.
+        assert_eq!(&v.link_ends[..6], &[1, 0, 2, 0, 3, 0]);
+        assert_eq!(&v.link_state[..3], &[active, out, active]);
+        // The two ungrouped robots are a pair exactly d1 apart: it holds.
+        assert_eq!(&v.link_ends[6..], &[1, 2]);
+        assert_eq!(&v.link_state[3..], &[active]);
+        // Moved on to 4.9 m apart (each still within reach of the leader or
+        // of the other's place), the pair is out of range.
+        let mut far = World {
+            robots: Vec::new(),
+            ..World::open(100, 100, DVec2::new(5.0, 5.0), &[])
+        };
+        far.robots = [(7.0, 5.0), (5.0, 9.5)]
+            .map(|(x, y)| Placement::holonomic(DVec2::new(x, y)))
+            .to_vec();
+        let mut plain = c.clone();
+        plain.hierarchy = None;
+        let far = Simulation::new(&plain, far).expect("valid");
+        let mut w = View::default();
+        w.fill_with(
+            &far,
+            ViewOptions {
+                links: LinkSelection::All,
+                rays: false,
+            },
+        );
+        assert_eq!(
+            (&w.link_ends[4..], &w.link_state[2..]),
+            (&[1, 2][..], &[out][..])
+        );
+        v.fill_with(
+            &s,
+            ViewOptions {
+                links: LinkSelection::OneWay,
+                rays: false,
+            },
+        );
+        assert_eq!(v.link_state.len(), 3, "one-way links only");
+        v.fill_with(
+            &s,
+            ViewOptions {
+                links: LinkSelection::None,
+                rays: false,
+            },
+        );
+        assert!(v.link_state.is_empty());
+    }
+
+    /// A pair link is broken when either end drops it: here the robot 1 m
+    /// from a wall does not see its partner, which lies towards the wall,
+    /// while the partner (pushed the same way) sees it.
+    #[test]
+    fn a_link_dropped_by_one_end_is_broken() {
+        let mut c = Config::default();
+        c.tracking.break_links = true;
+        let robots = [DVec2::new(8.0, 5.0), DVec2::new(8.6, 5.0)];
+        let mut world = World::open(100, 100, DVec2::new(2.0, 5.0), &robots);
+        for row in 0..100 {
+            world.grid.set(90, row, true); // a wall at x = 9 m
+        }
+        let s = Simulation::new(&c, world).expect("valid");
+        assert!(
+            s.drops_link(0, 1) && !s.drops_link(1, 0),
+            "the test's premise"
+        );
+        let mut v = View::default();
+        v.fill_with(
+            &s,
+            ViewOptions {
+                links: LinkSelection::All,
+                rays: false,
+            },
+        );
+        assert_eq!(&v.link_ends[4..], &[1, 2]);
+        assert_eq!(v.link_state[2], LinkState::Broken as u32);
+    }
+
+    /// Automatically, up to [`ALL_LINKS_UP_TO`] robots every link is drawn;
+    /// one more and only the one-way links and the near pairs are.
+    #[test]
+    fn automatic_links_are_all_of_them_up_to_the_bound() {
+        let count = |n: usize| {
+            let robots: Vec<DVec2> = (0..n)
+                .map(|k| {
+                    let (col, row) = (
+                        u32::try_from(k % 20).expect("small"),
+                        u32::try_from(k / 20).expect("small"),
+                    );
+                    DVec2::new(f64::from(col) * 2.0 + 1.0, f64::from(row) * 2.0 + 1.0)
+                })
+                .collect();
+            let s = Simulation::new(
+                &Config::default(),
+                World::open(500, 500, DVec2::splat(45.0), &robots),
+            )
+            .expect("valid");
+            let mut v = View::default();
+            v.fill(&s);
+            v
+        };
+        assert_eq!(count(ALL_LINKS_UP_TO).link_state.len(), 100 + 100 * 99 / 2);
+        let over = count(ALL_LINKS_UP_TO + 1);
+        let links = over.link_state.len();
+        assert!(
+            links > 101 && links < 101 + 101 * 100 / 2,
+            "{links} links for 101 robots"
+        );
+        let one_way: Vec<u32> = (1..=101).flat_map(|i| [i, 0]).collect();
+        assert_eq!(
+            &over.link_ends[..202],
+            &one_way[..],
+            "the one-way links first"
+        );
+    }
+
     #[test]
     fn view_holds_every_body_link_and_ray_in_flat_arrays() {
         let mut s = sim();
