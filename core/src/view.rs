@@ -338,6 +338,11 @@ mod tests {
     use crate::grid::ObstacleGrid;
     use glam::DVec2;
 
+    /// The links of `selection`, no rays.
+    fn links_only(links: LinkSelection) -> ViewOptions {
+        ViewOptions { links, rays: false }
+    }
+
     fn sim() -> Simulation {
         let mut grid = ObstacleGrid::new(100, 100, 0.1);
         grid.set(50, 50, true);
@@ -382,13 +387,7 @@ mod tests {
         };
         let s = Simulation::new(&c, world).expect("valid");
         let mut v = View::default();
-        v.fill_with(
-            &s,
-            ViewOptions {
-                links: LinkSelection::All,
-                rays: false,
-            },
-        );
+        v.fill_with(&s, links_only(LinkSelection::All));
         assert_eq!(v.group, [0, 0, 0, 1]);
         let (active, out) = (LinkState::Active as u32, LinkState::OutOfRange as u32);
         // One-way: 2 m and 3.6 m from the leader, the group's head 2.5 m off.
@@ -410,32 +409,14 @@ mod tests {
         plain.hierarchy = None;
         let far = Simulation::new(&plain, far).expect("valid");
         let mut w = View::default();
-        w.fill_with(
-            &far,
-            ViewOptions {
-                links: LinkSelection::All,
-                rays: false,
-            },
-        );
+        w.fill_with(&far, links_only(LinkSelection::All));
         assert_eq!(
             (&w.link_ends[4..], &w.link_state[2..]),
             (&[1, 2][..], &[out][..])
         );
-        v.fill_with(
-            &s,
-            ViewOptions {
-                links: LinkSelection::OneWay,
-                rays: false,
-            },
-        );
+        v.fill_with(&s, links_only(LinkSelection::OneWay));
         assert_eq!(v.link_state.len(), 3, "one-way links only");
-        v.fill_with(
-            &s,
-            ViewOptions {
-                links: LinkSelection::None,
-                rays: false,
-            },
-        );
+        v.fill_with(&s, links_only(LinkSelection::None));
         assert!(v.link_state.is_empty());
     }
 
@@ -457,13 +438,7 @@ mod tests {
             "the test's premise"
         );
         let mut v = View::default();
-        v.fill_with(
-            &s,
-            ViewOptions {
-                links: LinkSelection::All,
-                rays: false,
-            },
-        );
+        v.fill_with(&s, links_only(LinkSelection::All));
         assert_eq!(&v.link_ends[4..], &[1, 2]);
         assert_eq!(v.link_state[2], LinkState::Broken as u32);
     }
