@@ -457,11 +457,12 @@ mod tests {
                     DVec2::new(f64::from(col) * 2.0 + 1.0, f64::from(row) * 2.0 + 1.0)
                 })
                 .collect();
-            let s = Simulation::new(
-                &Config::default(),
-                World::open(500, 500, DVec2::splat(45.0), &robots),
-            )
-            .expect("valid");
+            // d0 = 2 m: the near pairs are those closer than 2.5 m, which
+            // 1.25 + d0 would not tell apart on a 2 m lattice with d0 = 6 m.
+            let mut c = Config::default();
+            c.potential.vehicle.d0 = 2.0;
+            let s = Simulation::new(&c, World::open(500, 500, DVec2::splat(45.0), &robots))
+                .expect("valid");
             let mut v = View::default();
             v.fill(&s);
             v
@@ -479,6 +480,19 @@ mod tests {
             &one_way[..],
             "the one-way links first"
         );
+        // Then exactly the pairs closer than 1.25 d0 = 2.5 m, by brute force
+        // over the lattice's sites, 2 m apart (no robot has moved).
+        let site =
+            |k: u32| DVec2::new(f64::from(k % 20) * 2.0 + 1.0, f64::from(k / 20) * 2.0 + 1.0);
+        let near: Vec<u32> = (0..101u32)
+            .flat_map(|i| (i + 1..101).map(move |j| (i, j)))
+            .filter(|&(i, j)| (site(i) - site(j)).length() < 2.5)
+            .flat_map(|(i, j)| [i + 1, j + 1])
+            .collect();
+        assert_eq!(&over.link_ends[202..], &near[..]);
+        assert!(over.link_state[101..]
+            .iter()
+            .all(|&s| s == LinkState::Active as u32));
     }
 
     #[test]
