@@ -526,6 +526,28 @@ mod tests {
         assert_eq!(v.rays_per_body, 8);
         assert_eq!(v.ray_body, [0, 1, 2]);
         assert_eq!(v.ray_segment.len(), 3 * 8 * 4);
+        // Each segment runs from the ray's origin along its bearing for its
+        // reading: the holonomic robot's first ray (−135°) down and to the left.
+        for (k, seg) in v.ray_segment.chunks(4).enumerate() {
+            let len = (seg[2] - seg[0]).hypot(seg[3] - seg[1]);
+            assert!(
+                (len - v.ray_distance[k]).abs() < 1e-4,
+                "ray {k}: {len} against {}",
+                v.ray_distance[k]
+            );
+        }
+        let first = &v.ray_segment[32..36];
+        let len = v.ray_distance[8];
+        let half = 0.5f32.sqrt();
+        assert!(len > 0.5, "the test's premise: {len}");
+        assert!(
+            ((first[2] - first[0]) / len + half).abs() < 1e-4,
+            "{first:?}"
+        );
+        assert!(
+            ((first[3] - first[1]) / len + half).abs() < 1e-4,
+            "{first:?}"
+        );
         assert!(!v.track.is_empty());
         // Refilling reuses the arrays and gives the same sizes.
         s.step();
