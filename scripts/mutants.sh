@@ -167,7 +167,9 @@ PY
     while IFS=$'\t' read -r diff name; do
       file=$(grep -m1 '^--- ' "$diff" | cut -c5-)
       cp "$file" "$backup"
-      if ! patch -s --no-backup-if-mismatch "$file" < "$diff" > /dev/null 2>&1; then
+      # A dry run first: a diff that no longer applies leaves no reject file.
+      if ! patch -s --dry-run "$file" < "$diff" > /dev/null 2>&1 \
+        || ! patch -s --no-backup-if-mismatch "$file" < "$diff" > /dev/null 2>&1; then
         echo "no longer applies  $name"
       elif cargo test -q -p formica-core --lib --profile mutants-a "$filter" > /dev/null 2>&1; then
         echo "SURVIVES           $name"
