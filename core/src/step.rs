@@ -553,6 +553,20 @@ mod tests {
         Simulation::new(c, world).expect("valid")
     }
 
+    /// [`open`]'s world under a hierarchy of one group, whose members are
+    /// the first `members` robots (the first of them its head).
+    fn one_group(c: &mut Config, robots: &[DVec2], members: usize) -> World {
+        c.hierarchy = Some(crate::config::HierarchyConfig {
+            groups: alloc::vec![alloc::string::String::from("#0080ff")],
+            ..crate::config::HierarchyConfig::default()
+        });
+        let mut world = World::open(200, 100, DVec2::new(10.0, 5.0), robots);
+        for r in &mut world.robots[..members] {
+            r.group = Some(0);
+        }
+        world
+    }
+
     /// One ray, straight ahead, 0.75 m from the body's edge to a wall: F_rep
     /// is eq. 3.3 of that distance, measured from the edge, not the centre.
     #[test]
@@ -628,25 +642,15 @@ mod tests {
     #[test]
     fn a_group_robot_follows_its_group_leader_and_damping_opposes_motion() {
         let mut c = Config::default();
-        c.hierarchy = Some(crate::config::HierarchyConfig {
-            groups: alloc::vec![alloc::string::String::from("#0080ff")],
-            ..crate::config::HierarchyConfig::default()
-        });
-        let mut robots: alloc::vec::Vec<crate::bitmap::Placement> = [
-            DVec2::new(6.0, 5.0),
-            DVec2::new(4.0, 3.0),
-            DVec2::new(14.0, 7.0),
-        ]
-        .into_iter()
-        .map(crate::bitmap::Placement::holonomic)
-        .collect();
-        for r in &mut robots[..2] {
-            r.group = Some(0);
-        }
-        let world = World {
-            robots,
-            ..World::open(200, 100, DVec2::new(10.0, 5.0), &[])
-        };
+        let world = one_group(
+            &mut c,
+            &[
+                DVec2::new(6.0, 5.0),
+                DVec2::new(4.0, 3.0),
+                DVec2::new(14.0, 7.0),
+            ],
+            2,
+        );
         let mut sim = Simulation::new(&c, world).expect("valid");
         assert_eq!(sim.topology().target, [0, 1, 0], "the test's premise");
         assert_eq!(
@@ -693,22 +697,7 @@ mod tests {
     fn under_navigation_only_links_to_the_leader_pull_down_the_field() {
         let mut c = Config::default();
         c.tracking.mode = TrackingMode::Navigation;
-        c.hierarchy = Some(crate::config::HierarchyConfig {
-            groups: alloc::vec![alloc::string::String::from("#0080ff")],
-            ..crate::config::HierarchyConfig::default()
-        });
-        let mut robots: alloc::vec::Vec<crate::bitmap::Placement> =
-            [DVec2::new(4.0, 5.0), DVec2::new(2.0, 3.0)]
-                .into_iter()
-                .map(crate::bitmap::Placement::holonomic)
-                .collect();
-        for r in &mut robots {
-            r.group = Some(0);
-        }
-        let mut world = World {
-            robots,
-            ..World::open(200, 100, DVec2::new(10.0, 5.0), &[])
-        };
+        let mut world = one_group(&mut c, &[DVec2::new(4.0, 5.0), DVec2::new(2.0, 3.0)], 2);
         for row in 20..90 {
             world.grid.set(70, row, true); // a wall at x = 7 m, y = 1…8 m
         }

@@ -398,13 +398,12 @@ mod tests {
         assert_eq!(&v.link_state[3..], &[active]);
         // Moved on to 4.9 m apart (each still within reach of the leader or
         // of the other's place), the pair is out of range.
-        let mut far = World {
-            robots: Vec::new(),
-            ..World::open(100, 100, DVec2::new(5.0, 5.0), &[])
-        };
-        far.robots = [(7.0, 5.0), (5.0, 9.5)]
-            .map(|(x, y)| Placement::holonomic(DVec2::new(x, y)))
-            .to_vec();
+        let far = World::open(
+            100,
+            100,
+            DVec2::new(5.0, 5.0),
+            &[DVec2::new(7.0, 5.0), DVec2::new(5.0, 9.5)],
+        );
         let mut plain = c.clone();
         plain.hierarchy = None;
         let far = Simulation::new(&plain, far).expect("valid");
