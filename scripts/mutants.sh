@@ -6,6 +6,10 @@
 #   scripts/mutants.sh a [FILE…]  pass A: every mutant not yet judged, of the
 #                                 FILEs (default: the whole core), against
 #                                 formica-core's unit tests
+#   scripts/mutants.sh again      pass A once more over what it missed, with
+#                                 the tests written for them since and the
+#                                 `parallel` feature on (the threaded sensor
+#                                 pass): what it catches leaves pass B's list
 #   scripts/mutants.sh b          pass B: what pass A missed, against the
 #                                 workspace's tests under nextest
 #   scripts/mutants.sh record     folds the runs' results into docs/mutants/
@@ -80,6 +84,17 @@ case "${1:-}" in
     cargo mutants --package formica-core "${host_only[@]}" "${files[@]}" --iterate --in-place \
       --cargo-arg=--lib --test-package formica-core --test-tool nextest --profile mutants-a \
       --timeout 20 --baseline skip -o "$out/a" || true
+    ;;
+  again)
+    # Skip everything but what pass A missed; build as pass A does, plus
+    # the `parallel` feature, which pass A's build of the core leaves out.
+    cargo mutants --package formica-core --list > "$out/all.txt"
+    grep -vxFf "$docs/missed.txt" "$out/all.txt" > "$out/skip-again.txt" || true
+    seed "$out/a-again" "$out/skip-again.txt"
+    clean_tree
+    cargo mutants --package formica-core "${host_only[@]}" --iterate --in-place --features parallel \
+      --cargo-arg=--lib --test-package formica-core --test-tool nextest --profile mutants-a \
+      --timeout 20 --baseline skip -o "$out/a-again" || true
     ;;
   b)
     # Skip everything but what pass A missed.
@@ -181,7 +196,7 @@ PY
     rm -f "$backup"
     ;;
   *)
-    sed -n '2,33p' "$0"
+    sed -n '2,37p' "$0"
     exit 2
     ;;
 esac

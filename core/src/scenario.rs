@@ -465,4 +465,90 @@ mod tests {
         let gif = b"GIF89a\x01\x00\x01\x00\x00\x00\x00;";
         assert!(matches!(decode_bitmap(gif), Err(BitmapError::Format(f)) if f == "Gif"));
     }
+
+    #[test]
+    fn errors_read_as_their_file_line_key_and_message() {
+        let e = |line, key: Option<&str>| ScenarioError {
+            file: PathBuf::from("w.toml"),
+            line,
+            key: key.map(String::from),
+            message: "must be positive".into(),
+        };
+        assert_eq!(
+            e(Some(4), Some("robot.radius")).to_string(),
+            "w.toml:4: key `robot.radius`: must be positive"
+        );
+        assert_eq!(e(None, None).to_string(), "w.toml: must be positive");
+        assert_eq!(
+            BitmapError::NotAnImage.to_string(),
+            "not a PNG or BMP image"
+        );
+        assert_eq!(
+            BitmapError::Format("Gif".into()).to_string(),
+            "is a Gif image; only PNG and BMP are read"
+        );
+        assert_eq!(
+            BitmapError::Encode("no room".into()).to_string(),
+            "cannot encode the PNG: no room"
+        );
+    }
+
+    #[test]
+    fn the_decoder_s_limit_is_reported_as_past_the_decoded_size_limit() {
+        use image::error::{LimitError, LimitErrorKind};
+        let e =
+            image::ImageError::Limits(LimitError::from_kind(LimitErrorKind::InsufficientMemory));
+        let BitmapError::Limit(exceeded) = decode_error(&e) else {
+            panic!("not a limit: {:?}", decode_error(&e));
+        };
+        assert_eq!(exceeded.limit, Limit::DecodedBytes);
+        assert!(
+            exceeded.value > crate::limits::MAX_DECODED_BYTES,
+            "{exceeded:?}"
+        );
+        assert!(Limit::DecodedBytes.check(exceeded.value).is_err());
+    }
+
+    #[test]
+    fn a_root_error_names_no_key_and_a_table_s_key_is_not_found_at_the_root() {
+        let e = parse_config("= broken\n", Path::new("w.toml")).expect_err("not TOML");
+        assert_eq!((e.line, e.key.as_deref()), (Some(1), None), "{e}");
+        // The root's `radius` is not `robot.radius`.
+        let text = "radius = 1\n[robot]\nradius = 2\n";
+        assert_eq!(locate_key(text, "robot.radius"), Some(3));
+    }
+
+    #[test]
+    fn files_are_read_only_when_they_are_files() {
+        let dir =
+            std::env::temp_dir().join(alloc::format!("formica-scenario-{}", std::process::id()));
+        fs::create_dir_all(&dir).expect("a temporary folder");
+        let e = read_limited(&dir, Limit::ScenarioFileBytes).expect_err("a folder");
+        assert_eq!(e.message, "is not a file");
+        let file = dir.join("a.toml");
+        fs::write(&file, "steps = 3\n").expect("written");
+        assert_eq!(
+            read_limited(&file, Limit::ScenarioFileBytes).as_deref(),
+            Ok(&b"steps = 3\n"[..])
+        );
+        fs::remove_dir_all(&dir).expect("removed");
+    }
+
+    #[test]
+    fn a_scenario_loads_from_its_toml_or_from_a_bare_bitmap() {
+        let worlds = Path::new(env!("CARGO_MANIFEST_DIR")).join("../worlds");
+        let toml = Scenario::load(&worlds.join("test1.toml")).expect("test1 loads");
+        assert_eq!(toml.config.name, "test1");
+        assert_eq!(
+            toml.bitmap_path,
+            worlds.join("free-5.png"),
+            "beside the TOML"
+        );
+        assert_eq!(toml.world.robots.len(), 5);
+        let png = Scenario::load(&worlds.join("free-3.png")).expect("free-3 loads");
+        assert_eq!(png.config.name, "free-3");
+        assert_eq!(png.world.robots.len(), 3);
+        let e = Scenario::load(&worlds.join("README.md")).expect_err("not a scenario");
+        assert!(e.message.contains("is not a scenario"), "{e}");
+    }
 }

@@ -224,4 +224,24 @@ mod tests {
         let flat = Camera::fit(DVec2::new(0.0, 0.0), 600.0, 400.0);
         assert_eq!(flat.scale, 1.0, "no world to fit: one pixel a metre");
     }
+
+    #[test]
+    fn a_wide_world_fits_its_width_and_pans_stop_at_the_far_edges_too() {
+        // 100 × 10 m on 600 × 400 px: the width decides (6 px a metre), and
+        // the 60 px tall world sits mid-height.
+        let c = Camera::fit(DVec2::new(100.0, 10.0), 600.0, 400.0);
+        assert!((c.scale - 6.0).abs() < 1e-12);
+        assert!(close(
+            c.to_px(DVec2::new(0.0, 10.0)),
+            DVec2::new(0.0, 170.0)
+        ));
+        // Dragged left and up as far as it goes: the bottom-right corner shows.
+        let mut c = Camera::fit(DVec2::new(60.0, 40.0), 600.0, 400.0);
+        c.zoom_at(DVec2::new(300.0, 200.0), 2.0);
+        c.pan_px(DVec2::new(-1e6, -1e6));
+        let (lo, hi) = c.visible();
+        assert!(close(lo, DVec2::new(30.0, 0.0)) && close(hi, DVec2::new(60.0, 20.0)));
+        // A surface of no width: one pixel a metre, not none.
+        assert_eq!(Camera::fit(DVec2::new(60.0, 40.0), 0.0, 400.0).scale, 1.0);
+    }
 }

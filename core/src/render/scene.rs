@@ -620,6 +620,7 @@ mod tests {
             20.0,
             "a bar that fits exactly"
         );
+        assert_eq!(scale_bar_metres(10.0, 0.0), 1.0, "no room: a metre");
     }
 
     /// A number rounded to a millionth, so that hand-worked coordinates
@@ -953,8 +954,10 @@ mod tests {
         ]
         .concat();
         assert_eq!(drawn(&scene(&v, 0)), expected);
-        // At 12 px a metre a 0.25 m body is exactly SMALL_BODY_PX: a disc.
+        // 2.5 px: a square 5 px wide.
         v.radius = 0.25;
+        assert!(drawn(&scene(&v, 0)).contains(&Op::Rect(217.5, 217.5, 5.0, 5.0)));
+        // At 12 px a metre a 0.25 m body is exactly SMALL_BODY_PX: a disc.
         let mut s = scene(&v, 0);
         s.camera.scale = 12.0;
         let ops = drawn(&s);
@@ -967,11 +970,11 @@ mod tests {
         let mut v = view(&[
             (BodyKind::Leader, LEADER_AT),
             (BodyKind::Holonomic, [20.0, 20.0]),
-            (BodyKind::Holonomic, [20.0, 10.0]),
+            (BodyKind::Holonomic, [21.0, 10.0]),
             (BodyKind::Holonomic, [30.0, 30.0]),
         ]);
         v.tracking[3] = 1;
-        v.cap[6..8].copy_from_slice(&[25.0, 25.0]);
+        v.cap[6..8].copy_from_slice(&[25.0, 27.0]);
         let (active, broken, out) = (
             LinkState::Active as u32,
             LinkState::Broken as u32,
@@ -996,10 +999,12 @@ mod tests {
         let (r0, r1, r2, r3, cap) = (
             (120.0, 220.0),
             (220.0, 220.0),
-            (220.0, 320.0),
+            (230.0, 320.0),
             (320.0, 120.0),
-            (270.0, 170.0),
+            (270.0, 150.0),
         );
+        // Robot 2 off robot 1's column and the CAP off the diagonal: a y
+        // read from the next x's slot shows.
         assert_eq!(r0, px(10.0, 20.0));
         // Eight links: the 0.8 opacity cap, 204 of 255; 6.25 px bodies: a
         // quarter of that wide.
