@@ -97,9 +97,11 @@ case "${1:-}" in
       --timeout 20 --baseline skip -o "$out/a-again" || true
     ;;
   b)
-    # Skip everything but what pass A missed.
+    # Skip everything but what pass A missed and pass B has not judged yet
+    # (its survivors stay in missed.txt too).
     cargo mutants --package formica-core --list > "$out/all.txt"
-    grep -vxFf "$docs/missed.txt" "$out/all.txt" > "$out/skip-b.txt" || true
+    grep -vxFf "$docs/survivors.txt" "$docs/missed.txt" > "$out/b-input.txt" || true
+    grep -vxFf "$out/b-input.txt" "$out/all.txt" > "$out/skip-b.txt" || true
     seed "$out/b" "$out/skip-b.txt"
     clean_tree
     cargo mutants --package formica-core "${host_only[@]}" --iterate --in-place \
