@@ -124,16 +124,20 @@ case "${1:-}" in
         2>/dev/null >> "$tmp/caught" || true
     done
     sort -u "$tmp/caught" > "$docs/caught.txt"
-    cat "$docs/missed.txt" "$out"/a*/mutants.out/missed.txt 2>/dev/null | sort -u \
-      | grep -vxFf "$docs/caught.txt" > "$tmp/missed" || true
-    cp "$tmp/missed" "$docs/missed.txt"
-    # survivors: missed by both passes — each to be killed or explained in TESTING.md.
-    cat "$docs/survivors.txt" "$out"/b/mutants.out/missed.txt 2>/dev/null | sort -u \
-      | grep -vxFf "$docs/caught.txt" > "$tmp/survivors" || true
-    cp "$tmp/survivors" "$docs/survivors.txt"
     cat "$docs/timeout.txt" "$out"/*/mutants.out/timeout.txt 2>/dev/null | sort -u \
       > "$tmp/timeout" || true
     cp "$tmp/timeout" "$docs/timeout.txt"
+    # Only names the code still has: a name whose line moved is another mutant.
+    cargo mutants --package formica-core --list > "$tmp/all"
+    # missed: not caught since, nor timed out (caught, slowly).
+    cat "$docs/missed.txt" "$out"/a*/mutants.out/missed.txt 2>/dev/null | sort -u \
+      | grep -vxFf "$docs/caught.txt" | grep -vxFf "$docs/timeout.txt" \
+      | grep -xFf "$tmp/all" > "$tmp/missed" || true
+    cp "$tmp/missed" "$docs/missed.txt"
+    # survivors: missed by both passes — each to be killed or explained in TESTING.md.
+    cat "$docs/survivors.txt" "$out"/b/mutants.out/missed.txt 2>/dev/null | sort -u \
+      | grep -vxFf "$docs/caught.txt" | grep -xFf "$tmp/all" > "$tmp/survivors" || true
+    cp "$tmp/survivors" "$docs/survivors.txt"
     rm -rf "$tmp"
     wc -l "$docs"/*.txt
     ;;
