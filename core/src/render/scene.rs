@@ -832,13 +832,18 @@ mod tests {
 
     const LEADER_AT: [f32; 2] = [10.0, 20.0];
 
-    /// The leader at [`LEADER_AT`] (pixel (120, 220)) as the last thing drawn.
+    /// The leader at [`LEADER_AT`] (pixel (120, 220)) as the last thing
+    /// drawn: a red disc outlined in ink.
     fn leader_ops() -> [Op; 4] {
+        leader_drawn_as(style::LEADER, Stroke::solid(style::INK, 1.0))
+    }
+
+    fn leader_drawn_as(fill: Rgba, outline: Stroke) -> [Op; 4] {
         [
             Op::Begin,
             Op::Circle(120.0, 220.0, 7.1875),
-            Op::Fill(style::LEADER),
-            Op::Stroke(Stroke::solid(style::INK, 1.0)),
+            Op::Fill(fill),
+            Op::Stroke(outline),
         ]
     }
 
@@ -846,8 +851,8 @@ mod tests {
     fn an_empty_view_is_the_paper_and_the_obstacles() {
         let v = view(&[]);
         assert_eq!(drawn(&scene(&v, 0)), frame());
-        // Every layer on, nothing to show: the rays' and the repulsion's
-        // paths are stroked empty, the scale bar is drawn.
+        // Every layer but the scale bar on, nothing to show: only the rays'
+        // and the repulsion's paths are stroked, empty.
         let all = drawn(&scene(&v, layer::ALL & !layer::SCALE_BAR));
         let empty = |colour, width| [Op::Begin, Op::Stroke(Stroke::solid(colour, width))];
         let expected = [
@@ -912,12 +917,7 @@ mod tests {
         let ops = drawn(&Scene { view: &ring, ..s });
         assert_eq!(
             ops[ops.len() - 4..],
-            [
-                Op::Begin,
-                Op::Circle(120.0, 220.0, 7.1875),
-                Op::Fill(style::PAPER),
-                Op::Stroke(Stroke::solid(style::LEADER, 2.0)),
-            ]
+            leader_drawn_as(style::PAPER, Stroke::solid(style::LEADER, 2.0))
         );
     }
 
