@@ -12,6 +12,10 @@
 #                                 pass): what it catches leaves pass B's list
 #   scripts/mutants.sh b          pass B: what pass A missed, against the
 #                                 workspace's tests under nextest
+#   scripts/mutants.sh wasm       pairs/wasm.rs, which only a wasm32 build
+#                                 sees: each mutant applied in turn, built
+#                                 for wasm32 and run by the wasm tests in
+#                                 headless Chromium
 #   scripts/mutants.sh record     folds the runs' results into docs/mutants/
 #   scripts/mutants.sh report     per file: mutants, caught, timeouts, missed,
 #                                 survivors and not yet run
@@ -41,8 +45,8 @@ command -v cargo-mutants >/dev/null 2>&1 || cargo install --locked cargo-mutants
 command -v cargo-nextest >/dev/null 2>&1 || cargo install --locked cargo-nextest
 
 # pairs/wasm.rs is compiled only for wasm32 with SIMD128: on this host its
-# mutants build and pass unseen. Its backend is pinned by the wasm tests in
-# Chromium (every backend gives the same bits), not by these passes.
+# mutants build and pass unseen. The `wasm` pass runs them against the wasm
+# tests in Chromium instead (the SIMD128 kernel must give the portable bits).
 host_only=(--exclude core/src/pairs/wasm.rs)
 
 docs=docs/mutants
@@ -109,6 +113,54 @@ case "${1:-}" in
       --profile mutants --timeout 60 --baseline skip -o "$out/b" \
       -- -E 'not test(/every_world|animated_gif|cell_list_metrics/)' || true
     ;;
+  wasm)
+    # cargo-mutants can drive only cargo or nextest on the host, so this pass
+    # applies the diffs itself, as `recheck` does, writing what it finds in
+    # cargo-mutants' own layout for `record`. It runs in the tree it is
+    # started in: a work tree of its own, like the other passes.
+    clean_tree
+    . scripts/setup.sh
+    need_wasm_tools
+    need_chromium
+    run="$out/wasm/mutants.out"
+    rm -rf "$out/wasm" && mkdir -p "$run/diff"
+    touch "$out/wasm/seed.txt" "$run/caught.txt" "$run/missed.txt" "$run/unviable.txt" "$run/timeout.txt"
+    cargo mutants --package formica-core --file core/src/pairs/wasm.rs --list --diff --json \
+      > "$out/wasm/list.json"
+    python3 - "$out/wasm/list.json" "$run/diff" > "$out/wasm/queue.txt" <<'PY'
+import json, sys
+for k, m in enumerate(json.load(open(sys.argv[1]))):
+    path = f"{sys.argv[2]}/{k:03}.diff"
+    open(path, "w").write(m["diff"])
+    print(path + "\t" + m["name"])
+PY
+    wasm_build() { cargo build -q --tests --target wasm32-unknown-unknown -p formica-wasm > /dev/null 2>&1; }
+    wasm_test() { (cd wasm && timeout 600 wasm-pack test --headless --chrome > /dev/null 2>&1); }
+    if ! wasm_build || ! wasm_test; then
+      echo "mutants.sh: the wasm tests fail without a mutant; fix them first" >&2
+      exit 1
+    fi
+    backup=$(mktemp)
+    while IFS=$'\t' read -r diff name; do
+      file=$(grep -m1 '^--- ' "$diff" | cut -c5-)
+      cp "$file" "$backup"
+      patch -s --no-backup-if-mismatch "$file" < "$diff"
+      started=$(date +%s)
+      if ! wasm_build; then
+        outcome=unviable
+      elif wasm_test; then
+        outcome=missed
+      elif [ $? = 124 ]; then
+        outcome=timeout
+      else
+        outcome=caught
+      fi
+      cp "$backup" "$file"
+      echo "$name" >> "$run/$outcome.txt"
+      printf '%-9s %s in %ss\n' "${outcome^^}" "$name" "$(( $(date +%s) - started ))"
+    done < "$out/wasm/queue.txt"
+    rm -f "$backup"
+    ;;
   record)
     # caught: every catch so far; missed: tested, not caught, not caught since;
     # timeout: runs that timed out (caught, but slow to say so).
@@ -130,12 +182,15 @@ case "${1:-}" in
     # Only names the code still has: a name whose line moved is another mutant.
     cargo mutants --package formica-core --list > "$tmp/all"
     # missed: not caught since, nor timed out (caught, slowly).
-    cat "$docs/missed.txt" "$out"/a*/mutants.out/missed.txt 2>/dev/null | sort -u \
+    cat "$docs/missed.txt" "$out"/a*/mutants.out/missed.txt "$out"/wasm/mutants.out/missed.txt \
+      2>/dev/null | sort -u \
       | grep -vxFf "$docs/caught.txt" | grep -vxFf "$docs/timeout.txt" \
       | grep -xFf "$tmp/all" > "$tmp/missed" || true
     cp "$tmp/missed" "$docs/missed.txt"
     # survivors: missed by both passes — each to be killed or explained in TESTING.md.
-    cat "$docs/survivors.txt" "$out"/b/mutants.out/missed.txt 2>/dev/null | sort -u \
+    # (The wasm pass is the only one its mutants get: a miss there is final.)
+    cat "$docs/survivors.txt" "$out"/b/mutants.out/missed.txt "$out"/wasm/mutants.out/missed.txt \
+      2>/dev/null | sort -u \
       | grep -vxFf "$docs/caught.txt" | grep -xFf "$tmp/all" > "$tmp/survivors" || true
     cp "$tmp/survivors" "$docs/survivors.txt"
     rm -rf "$tmp"

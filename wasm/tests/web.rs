@@ -1,12 +1,16 @@
 //! The wasm exports in a real browser (`wasm-pack test --headless --chrome`):
-//! presets, stepping, parameters, painting, share links, and the golden
+//! presets, stepping, parameters, painting, share links, the golden
 //! trajectory hash of the native determinism test, which must come out the
-//! same in the browser.
+//! same in the browser, and the SIMD128 pair kernel against the portable one.
 #![expect(
     clippy::expect_used,
     reason = "tests: a failed expectation is a failed test"
 )]
 
+use formica_core::hash::Fnv1a64;
+use formica_core::pairs::Backend;
+use formica_core::sim::Simulation;
+use formica_core::swarm;
 use formica_wasm::{Formica, Tool};
 use wasm_bindgen_test::{wasm_bindgen_test, wasm_bindgen_test_configure};
 
@@ -143,4 +147,41 @@ fn the_inspector_history_and_camera_answer_from_the_core() {
     let p = f.to_canvas(10.0, 5.0);
     let back = f.to_world(p[0], p[1]);
     assert!((back[0] - 10.0).abs() < 1e-9 && (back[1] - 5.0).abs() < 1e-9);
+}
+
+/// Hashes `steps` steps of an `n`-robot swarm (obstacles, link breaking on)
+/// on `backend`, and counts its robots and the steps in which its first moved.
+fn swarm_run(n: usize, backend: Backend, steps: u32) -> (u64, usize, u32) {
+    let (world, extent) = swarm::world(n, true, 11);
+    let mut c = swarm::config(5.0, true);
+    c.tracking.break_links = true;
+    let mut sim = Simulation::new(&c, world).expect("a valid swarm");
+    sim.set_backend(backend);
+    let mut h = Fnv1a64::new();
+    let mut moved = 0;
+    for _ in 0..steps {
+        let before = sim.robot(0).body.control_point();
+        let v = swarm::circle_command(2.0, extent / 4.0, sim.time());
+        sim.set_leader_velocity(v);
+        sim.step();
+        sim.hash_positions(&mut h);
+        moved += u32::from(sim.robot(0).body.control_point() != before);
+    }
+    (h.finish(), sim.robot_count(), moved)
+}
+
+/// In the browser `Auto` is the SIMD128 pair kernel, and it gives the
+/// portable kernel's bits: on all pairs with a count that leaves a part-filled
+/// chunk of eight, and on the cell grid past the all-pairs bound. The host's
+/// mutation runs cannot build this kernel; this is the test that pins it.
+#[wasm_bindgen_test]
+fn the_simd128_pair_kernel_gives_the_portable_bits() {
+    assert!(Backend::Simd128.available());
+    assert_eq!(Backend::Auto.resolve(), Backend::Simd128);
+    for n in [37, 601] {
+        let portable = swarm_run(n, Backend::Portable, 40);
+        assert_ne!(portable.1 % 8, 0, "{n} robots: a part-filled chunk");
+        assert_eq!(portable.2, 40, "{n} robots: the swarm moves every step");
+        assert_eq!(swarm_run(n, Backend::Simd128, 40), portable, "{n} robots");
+    }
 }
