@@ -31,6 +31,7 @@ pub struct ObstacleTiles {
     /// Per tile: whether it and every tile within SPAN of it exist and are empty.
     clear: Vec<bool>,
     meters_per_pixel: f64,
+    width_px: u32,
     height_px: u32,
 }
 
@@ -55,6 +56,7 @@ impl ObstacleTiles {
             counts: alloc::vec![0; cols as usize * rows as usize],
             clear: alloc::vec![false; cols as usize * rows as usize],
             meters_per_pixel: s,
+            width_px: grid.width(),
             height_px: grid.height(),
         };
         for row in 0..grid.height() {
@@ -94,9 +96,11 @@ impl ObstacleTiles {
         (row / self.tile * self.cols + col / self.tile) as usize
     }
 
-    /// Records that bitmap pixel (col, row) became an obstacle or free (past the tiles: ignored).
+    /// Records that bitmap pixel (col, row) became an obstacle or free (off the bitmap: ignored).
     pub fn changed(&mut self, col: u32, row: u32, obstacle: bool) {
-        if col / self.tile >= self.cols || row / self.tile >= self.rows {
+        // By pixel, not by tile: a tile the edge cuts holds outside pixels,
+        // already counted as one obstacle, which no paint may take back.
+        if col >= self.width_px || row >= self.height_px {
             return;
         }
         let i = self.index(col, row);
@@ -264,8 +268,8 @@ mod tests {
 
     /// Painting or erasing a pixel anywhere — at each corner, on the edges,
     /// in the first tiles — leaves the tiles what building them afresh gives;
-    /// a pixel past the tiles changes nothing (the caller keeps to the bitmap:
-    /// a pixel just past its edge, in a tile the edge cuts, is not for it).
+    /// a pixel off the bitmap changes nothing, even one in a tile the edge
+    /// cuts, whose outside already counts as an obstacle.
     #[test]
     fn painting_anywhere_keeps_the_tiles_current_and_off_the_bitmap_nothing() {
         let (w, h) = (150, 120);
@@ -298,10 +302,20 @@ mod tests {
             }
         }
         let before = tiles.clone();
-        // 7 × 6 tiles of 22 pixels: columns from 154, rows from 132 are past them.
-        for (c, r) in [(w + 30, 0), (0, h + 30), (w + 30, h + 30)] {
-            tiles.changed(c, r, true);
-            assert_eq!(tiles, before, "({c}, {r}) is past the tiles");
+        // 7 × 6 tiles of 22 pixels: columns 150–153 and rows 120–131 are off
+        // the bitmap in the cut tiles, and from 154 and 132 past every tile.
+        for on in [false, true] {
+            for (c, r) in [
+                (w, 0),
+                (w + 3, h - 1),
+                (0, h),
+                (w, h + 11),
+                (w + 30, 0),
+                (0, h + 30),
+            ] {
+                tiles.changed(c, r, on);
+                assert_eq!(tiles, before, "({c}, {r}) is off the bitmap");
+            }
         }
     }
 
