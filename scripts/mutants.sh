@@ -64,6 +64,18 @@ seed() {
   cp "$1/seed.txt" "$1/mutants.out/previously_caught.txt"
 }
 
+# `wasm` and `recheck` apply mutants themselves, one at a time: `mutate DIFF`
+# patches the diff's file, keeping the original in $backup, and fails with the
+# file untouched when the diff no longer applies (a dry run first leaves no
+# reject file); `unmutate` puts the file back.
+mutate() {
+  mutated=$(grep -m1 '^--- ' "$1" | cut -c5-)
+  cp "$mutated" "$backup"
+  patch -s --dry-run "$mutated" < "$1" > /dev/null 2>&1 \
+    && patch -s --no-backup-if-mismatch "$mutated" < "$1" > /dev/null 2>&1
+}
+unmutate() { cp "$backup" "$mutated"; }
+
 # A run mutates the tree it runs in: refuse one with edits of its own (a
 # mutant left by a killed run shows as such an edit: `git checkout core`).
 clean_tree() {
@@ -142,9 +154,10 @@ PY
     fi
     backup=$(mktemp)
     while IFS=$'\t' read -r diff name; do
-      file=$(grep -m1 '^--- ' "$diff" | cut -c5-)
-      cp "$file" "$backup"
-      patch -s --no-backup-if-mismatch "$file" < "$diff"
+      if ! mutate "$diff"; then
+        echo "mutants.sh: the diff of '$name' does not apply" >&2
+        exit 1
+      fi
       started=$(date +%s)
       if ! wasm_build; then
         outcome=unviable
@@ -155,7 +168,7 @@ PY
       else
         outcome=caught
       fi
-      cp "$backup" "$file"
+      unmutate
       echo "$name" >> "$run/$outcome.txt"
       printf '%-9s %s in %ss\n' "${outcome^^}" "$name" "$(( $(date +%s) - started ))"
     done < "$out/wasm/queue.txt"
@@ -241,18 +254,14 @@ PY
     fi
     backup=$(mktemp)
     while IFS=$'\t' read -r diff name; do
-      file=$(grep -m1 '^--- ' "$diff" | cut -c5-)
-      cp "$file" "$backup"
-      # A dry run first: a diff that no longer applies leaves no reject file.
-      if ! patch -s --dry-run "$file" < "$diff" > /dev/null 2>&1 \
-        || ! patch -s --no-backup-if-mismatch "$file" < "$diff" > /dev/null 2>&1; then
+      if ! mutate "$diff"; then
         echo "no longer applies  $name"
       elif cargo test -q -p formica-core --lib --profile mutants-a "$filter" > /dev/null 2>&1; then
         echo "SURVIVES           $name"
       else
         echo "killed             $name"
       fi
-      cp "$backup" "$file"
+      unmutate
     done < "$out/recheck.txt"
     rm -f "$backup"
     ;;
