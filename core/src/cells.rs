@@ -164,6 +164,35 @@ impl CellList {
         count
     }
 
+    /// How many pairs a pass over [`Self::forward_spans`] visits: each
+    /// cell's pairs among its own points and with its four forward
+    /// neighbours. O(cells), with no point touched.
+    #[must_use]
+    pub fn pairs_visited(&self) -> u64 {
+        let count = |c: usize| u64::from(self.start[c + 1] - self.start[c]);
+        let mut pairs = 0u64;
+        for row in 0..self.rows {
+            for col in 0..self.cols {
+                let k = count(row * self.cols + col);
+                if k == 0 {
+                    continue;
+                }
+                pairs = pairs.saturating_add(k * (k - 1) / 2);
+                for (dc, dr) in FORWARD {
+                    let (Some(nc), Some(nr)) =
+                        (col.checked_add_signed(dc), row.checked_add_signed(dr))
+                    else {
+                        continue;
+                    };
+                    if nc < self.cols && nr < self.rows {
+                        pairs = pairs.saturating_add(k * count(nr * self.cols + nc));
+                    }
+                }
+            }
+        }
+        pairs
+    }
+
     /// Calls `pair(i, j)` once for every pair of points (by point index) in
     /// the same or neighbouring cells: every pair closer than the cell size, and some farther.
     pub fn for_each_candidate_pair(&self, pair: &mut dyn FnMut(usize, usize)) {
@@ -297,6 +326,32 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The count a pass will visit, read off the cells alone, is the number of
+    /// candidate pairs it then visits — for spreads from one crowded cell to
+    /// points far apart.
+    #[test]
+    fn pairs_visited_counts_the_candidate_pairs_without_visiting_them() {
+        for (n, spread, cell) in [
+            (300, 20.0, 1.5),
+            (500, 1000.0, 0.5),
+            (200, 1.0, 10.0),
+            (1, 1.0, 1.0),
+            (0, 1.0, 1.0),
+        ] {
+            let (x, y) = points(n, 11, spread);
+            let mut list = CellList::default();
+            list.rebuild(&x, &y, cell);
+            let mut visited = 0u64;
+            list.for_each_candidate_pair(&mut |_, _| visited += 1);
+            assert_eq!(list.pairs_visited(), visited, "{n} points over {spread} m");
+        }
+        // One crowded cell: every pair.
+        let (x, y) = points(200, 3, 1.0);
+        let mut list = CellList::default();
+        list.rebuild(&x, &y, 10.0);
+        assert_eq!(list.pairs_visited(), 200 * 199 / 2);
     }
 
     #[test]

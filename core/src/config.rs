@@ -10,6 +10,14 @@ use serde::{Deserialize, Serialize};
 
 use crate::limits::Limit;
 
+/// Smallest `meters_per_pixel`: a micrometre a pixel, a micro-robot's arena.
+pub const MIN_METERS_PER_PIXEL: f64 = 1e-6;
+
+/// Largest `meters_per_pixel`: a kilometre a pixel, a map for aerial swarms.
+/// The largest bitmap then spans 4 000 km, where the pair kernel's `f32`
+/// positions are already a quarter metre apart.
+pub const MAX_METERS_PER_PIXEL: f64 = 1e3;
+
 /// A whole scenario: world, integration, and every model parameter.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -492,6 +500,45 @@ impl Config {
         })
     }
 
+    /// The radius in pixels the obstacle grid is grown by — the body radius,
+    /// and under Version III the radius plus its margin — within
+    /// [`crate::limits::MAX_GROWN_RADIUS_PX`], whatever the mode: a body is
+    /// drawn, placed and sensed on the bitmap, and one wider than 64 pixels
+    /// asks for a coarser bitmap of the same arena.
+    fn grown_radius_within_bound(&self) -> Result<(), ConfigError> {
+        let (r, mpp) = (self.robot.radius, self.meters_per_pixel);
+        let (keys, radius) = if self.tracking.mode == TrackingMode::V3 {
+            (
+                "(robot.radius + tracking.v3_margin) / meters_per_pixel",
+                r + self.tracking.v3_margin,
+            )
+        } else {
+            ("robot.radius / meters_per_pixel", r)
+        };
+        let pixels = radius / mpp;
+        if pixels.is_finite() && pixels <= Limit::GrownRadiusPixels.max_f64() {
+            return Ok(());
+        }
+        Err(ConfigError {
+            key: if self.tracking.mode == TrackingMode::V3 && self.tracking.v3_margin > r {
+                "tracking.v3_margin".into()
+            } else {
+                "robot.radius".into()
+            },
+            message: format!(
+                "{keys} is {} pixels, over the limit of {} ({}): the obstacle \
+                 grid is grown by this radius; use a coarser meters_per_pixel or a smaller body",
+                if pixels < 1e6 {
+                    format!("{pixels:.1}")
+                } else {
+                    format!("{pixels:.3e}")
+                },
+                Limit::GrownRadiusPixels.max(),
+                Limit::GrownRadiusPixels.name()
+            ),
+        })
+    }
+
     /// Checks every parameter against its domain.
     ///
     /// # Errors
@@ -502,8 +549,28 @@ impl Config {
     )]
     pub fn validate(&self) -> Result<(), ConfigError> {
         within("name", Limit::NameChars, self.name.chars().count())?;
+        if let Some((at, c)) = self.name.chars().enumerate().find(|(_, c)| c.is_control()) {
+            return Err(ConfigError {
+                key: "name".into(),
+                message: format!(
+                    "must not hold control characters: U+{:04X} at character {}",
+                    u32::from(c),
+                    at + 1
+                ),
+            });
+        }
         within("steps", Limit::Steps, self.steps as usize)?;
         positive("meters_per_pixel", self.meters_per_pixel)?;
+        if !(MIN_METERS_PER_PIXEL..=MAX_METERS_PER_PIXEL).contains(&self.meters_per_pixel) {
+            return Err(ConfigError {
+                key: "meters_per_pixel".into(),
+                message: format!(
+                    "must be in [{MIN_METERS_PER_PIXEL:e}, {MAX_METERS_PER_PIXEL}] m \
+                     (a micrometre to a kilometre a pixel), got {:e}",
+                    self.meters_per_pixel
+                ),
+            });
+        }
         positive("dt", self.dt)?;
         if self.dt > 1.0 {
             return Err(ConfigError {
@@ -582,6 +649,18 @@ impl Config {
         }
         positive("tracking.track_xi_scale", t.track_xi_scale)?;
         non_negative("tracking.v3_margin", t.v3_margin)?;
+        if t.v3_margin > o.sensor_range {
+            return Err(ConfigError {
+                key: "tracking.v3_margin".into(),
+                message: format!(
+                    "must be at most obstacles.sensor_range ({} m), got {} m: the margin \
+                     widens the corridor a robot must find clear, and it cannot judge \
+                     clear space beyond what its sensors reach",
+                    o.sensor_range, t.v3_margin
+                ),
+            });
+        }
+        self.grown_radius_within_bound()?;
         non_negative("tracking.v3_min_repulsion", t.v3_min_repulsion)?;
         positive("tracking.nav_replan_m", t.nav_replan_m)?;
         if t.nav_cells_per_step == 0 {
@@ -1017,6 +1096,79 @@ mod tests {
                 Some("tracking.track_xi_scale"),
             ),
             ("margin at 0", |c| c.tracking.v3_margin = 0.0, None),
+            (
+                "margin at the sensor range",
+                |c| c.tracking.v3_margin = c.obstacles.sensor_range,
+                None,
+            ),
+            (
+                "margin past the sensor range",
+                |c| c.tracking.v3_margin = c.obstacles.sensor_range * 1.001,
+                Some("tracking.v3_margin"),
+            ),
+            (
+                "Version III grown by 32 pixels",
+                |c| {
+                    c.tracking.mode = TrackingMode::V3;
+                    c.tracking.v3_margin = 2.95;
+                },
+                None,
+            ),
+            (
+                "Version III grown past 32 pixels by its margin",
+                |c| {
+                    c.tracking.mode = TrackingMode::V3;
+                    c.tracking.v3_margin = 3.0;
+                },
+                Some("tracking.v3_margin"),
+            ),
+            (
+                "a body of 32 pixels' radius",
+                |c| c.robot.radius = 3.2,
+                None,
+            ),
+            (
+                "a body past 32 pixels' radius",
+                |c| c.robot.radius = 3.21,
+                Some("robot.radius"),
+            ),
+            (
+                "a micrometre a pixel",
+                |c| {
+                    c.meters_per_pixel = 1e-6;
+                    c.robot.radius = 1e-6;
+                },
+                None,
+            ),
+            (
+                "under a micrometre a pixel",
+                |c| {
+                    c.meters_per_pixel = 0.99e-6;
+                    c.robot.radius = 1e-6;
+                },
+                Some("meters_per_pixel"),
+            ),
+            ("a kilometre a pixel", |c| c.meters_per_pixel = 1e3, None),
+            (
+                "over a kilometre a pixel",
+                |c| c.meters_per_pixel = 1.001e3,
+                Some("meters_per_pixel"),
+            ),
+            (
+                "a name of words",
+                |c| c.name = "Test 11 — ξ ≤ 0.5".into(),
+                None,
+            ),
+            (
+                "a name with an escape",
+                |c| c.name = "\u{1b}]0;x\u{7}".into(),
+                Some("name"),
+            ),
+            (
+                "a name with a newline",
+                |c| c.name = "a\nb".into(),
+                Some("name"),
+            ),
             (
                 "margin below 0",
                 |c| c.tracking.v3_margin = -0.1,

@@ -8,6 +8,7 @@ use alloc::vec::Vec;
 use glam::DVec2;
 
 use crate::grid::ObstacleGrid;
+use crate::limits::{Exceeded, Limit};
 
 /// An obstacle grid grown by a radius.
 #[derive(Clone, Debug, PartialEq)]
@@ -23,26 +24,75 @@ pub struct InflatedGrid {
 
 impl InflatedGrid {
     /// `base` grown by `radius` metres.
-    #[must_use]
-    pub fn new(base: &ObstacleGrid, radius: f64) -> Self {
-        let (w, h) = (base.width(), base.height());
-        let mut g = Self {
-            grid: ObstacleGrid::new(w, h, base.meters_per_pixel()),
-            counts: alloc::vec![0; w as usize * h as usize],
-            offsets: disc_offsets(radius / base.meters_per_pixel()),
-            radius,
-        };
-        for (i, &o) in base.cells().iter().enumerate() {
-            if o {
-                #[expect(
-                    clippy::cast_possible_truncation,
-                    reason = "cell indices fit u32 (bitmap sides are bounded)"
-                )]
-                let (col, row) = ((i % w as usize) as u32, (i / w as usize) as u32);
-                g.changed(col, row, true);
+    ///
+    /// Each cell's count is summed row by row over the disc from prefix sums
+    /// of the base rows: O(cells × disc rows) whatever the obstacles, where
+    /// painting every obstacle pixel in turn would cost a whole disc per pixel.
+    ///
+    /// # Errors
+    /// [`Limit::GrownRadiusPixels`] when `radius` is over that many pixels
+    /// (or not a finite number ≥ 0): checked before anything is allocated.
+    pub fn new(base: &ObstacleGrid, radius: f64) -> Result<Self, Exceeded> {
+        let pixels = radius / base.meters_per_pixel();
+        let bound = Limit::GrownRadiusPixels;
+        if !(pixels >= 0.0 && pixels <= bound.max_f64()) {
+            #[expect(
+                clippy::cast_possible_truncation,
+                clippy::cast_sign_loss,
+                reason = "saturating: the value is only reported"
+            )]
+            let value = if pixels.is_nan() {
+                u64::MAX
+            } else {
+                pixels as u64
+            };
+            return Err(Exceeded {
+                limit: bound,
+                value: value.max(bound.max() + 1),
+            });
+        }
+        let (w, h) = (base.width() as usize, base.height() as usize);
+        let offsets = disc_offsets(pixels);
+        let spans = row_spans(&offsets);
+        // prefix[r * (w + 1) + c]: obstacle pixels of row r left of column c
+        // (at most MAX_SIDE, so u16 holds it).
+        let mut prefix = alloc::vec![0u16; (w + 1) * h];
+        for (r, row) in base.cells().chunks_exact(w.max(1)).take(h).enumerate() {
+            let out = &mut prefix[r * (w + 1)..(r + 1) * (w + 1)];
+            for (c, &o) in row.iter().enumerate() {
+                out[c + 1] = out[c] + u16::from(o);
             }
         }
-        g
+        let mut counts = alloc::vec![0u32; w * h];
+        let mut grid = ObstacleGrid::new(base.width(), base.height(), base.meters_per_pixel());
+        for r in 0..h {
+            for c in 0..w {
+                let mut n = 0u32;
+                for &(dr, half) in &spans {
+                    let Some(rr) = r.checked_add_signed(dr as isize).filter(|&rr| rr < h) else {
+                        continue;
+                    };
+                    let lo = c.saturating_sub(half);
+                    let hi = (c + half + 1).min(w);
+                    let row = &prefix[rr * (w + 1)..];
+                    n += u32::from(row[hi] - row[lo]);
+                }
+                counts[r * w + c] = n;
+                if n > 0 {
+                    #[expect(
+                        clippy::cast_possible_truncation,
+                        reason = "cell indices fit u32 (bitmap sides are bounded)"
+                    )]
+                    grid.set(c as u32, r as u32, true);
+                }
+            }
+        }
+        Ok(Self {
+            grid,
+            counts,
+            offsets,
+            radius,
+        })
     }
 
     /// The radius grown by, metres.
@@ -118,27 +168,37 @@ pub struct FreeSpace {
 
 impl FreeSpace {
     /// The free space `config`'s tracking mode needs, if any.
-    #[must_use]
-    pub fn for_config(grid: &ObstacleGrid, config: &crate::config::Config) -> Option<Self> {
+    ///
+    /// # Errors
+    /// A grown radius over [`Limit::GrownRadiusPixels`] (a validated
+    /// configuration never has one).
+    pub fn for_config(
+        grid: &ObstacleGrid,
+        config: &crate::config::Config,
+    ) -> Result<Option<Self>, Exceeded> {
         use crate::config::TrackingMode;
         let r = config.robot.radius;
-        match config.tracking.mode {
+        Ok(match config.tracking.mode {
             TrackingMode::V3 => Some(Self {
-                body: InflatedGrid::new(grid, r),
-                margin: Some(InflatedGrid::new(grid, r + config.tracking.v3_margin)),
+                body: InflatedGrid::new(grid, r)?,
+                margin: Some(InflatedGrid::new(grid, r + config.tracking.v3_margin)?),
             }),
             TrackingMode::Navigation => Some(Self {
-                body: InflatedGrid::new(grid, r),
+                body: InflatedGrid::new(grid, r)?,
                 margin: None,
             }),
             TrackingMode::Off | TrackingMode::V1 | TrackingMode::V2 => None,
-        }
+        })
     }
 
     /// Whether this free space is what `config` asks for (same radii and mode).
     #[must_use]
     pub fn fits(this: Option<&Self>, grid: &ObstacleGrid, config: &crate::config::Config) -> bool {
-        let wanted = Self::for_config(&ObstacleGrid::new(1, 1, grid.meters_per_pixel()), config);
+        let Ok(wanted) =
+            Self::for_config(&ObstacleGrid::new(1, 1, grid.meters_per_pixel()), config)
+        else {
+            return false;
+        };
         match (this, wanted) {
             (None, None) => true,
             (Some(a), Some(b)) => {
@@ -169,12 +229,27 @@ impl FreeSpace {
     }
 }
 
+/// The disc of `offsets` row by row: for each row offset, the half-width of
+/// its span of columns (each row of the disc is one span about 0, since the
+/// test of [`disc_offsets`] grows with |column|).
+fn row_spans(offsets: &[(i32, i32)]) -> Vec<(i32, usize)> {
+    let mut spans: Vec<(i32, usize)> = Vec::new();
+    for &(dc, dr) in offsets {
+        let half = dc.unsigned_abs() as usize;
+        match spans.iter_mut().find(|(r, _)| *r == dr) {
+            Some((_, h)) => *h = (*h).max(half),
+            None => spans.push((dr, half)),
+        }
+    }
+    spans
+}
+
 /// Offsets of the cells whose centre lies within `r` pixels of some point of
 /// the origin pixel (the square [−½, ½]²).
 fn disc_offsets(r: f64) -> Vec<(i32, i32)> {
     #[expect(
         clippy::cast_possible_truncation,
-        reason = "a radius of a few hundred pixels at most"
+        reason = "at most MAX_GROWN_RADIUS_PX, checked by the caller"
     )]
     let reach = crate::math::ceil(r + 0.5) as i32;
     let mut out = Vec::new();
@@ -198,7 +273,7 @@ mod tests {
     fn a_pixel_grows_into_a_disc_and_shrinks_back_when_erased() {
         let mut base = ObstacleGrid::new(40, 40, 0.1);
         base.set(20, 20, true);
-        let mut g = InflatedGrid::new(&base, 0.25);
+        let mut g = InflatedGrid::new(&base, 0.25).expect("a small radius");
         let blocked = |g: &InflatedGrid| g.grid.cells().iter().filter(|&&b| b).count();
         // Cells whose centre is within 2.5 px of the pixel's square: a rounded 5×5 block plus arms.
         let n = blocked(&g);
@@ -207,10 +282,10 @@ mod tests {
         // The same count as building from scratch, after painting and erasing.
         base.set(21, 20, true);
         g.changed(21, 20, true);
-        assert_eq!(g, InflatedGrid::new(&base, 0.25));
+        assert_eq!(g, InflatedGrid::new(&base, 0.25).expect("a small radius"));
         base.set(21, 20, false);
         g.changed(21, 20, false);
-        assert_eq!(g, InflatedGrid::new(&base, 0.25));
+        assert_eq!(g, InflatedGrid::new(&base, 0.25).expect("a small radius"));
     }
 
     #[test]
@@ -219,7 +294,7 @@ mod tests {
         for row in 0..70 {
             base.set(50, row, true);
         }
-        let g = InflatedGrid::new(&base, 0.3);
+        let g = InflatedGrid::new(&base, 0.3).expect("a small radius");
         // Across the wall: blocked; past its end (y < 3 m, rows ≥ 70) with room: clear.
         assert!(!g.sees(DVec2::new(2.0, 6.0), DVec2::new(8.0, 6.0)));
         assert!(g.sees(DVec2::new(2.0, 1.5), DVec2::new(8.0, 1.5)));
@@ -251,7 +326,7 @@ mod tests {
         }
         block(&mut base, 3.05, 5.05); // a post further on, at y = 5 m
         block(&mut base, 4.15, 7.05); // a post just past the point, at y = 7 m
-        let g = InflatedGrid::new(&base, 0.0);
+        let g = InflatedGrid::new(&base, 0.0).expect("a small radius");
         assert_eq!(g.grid, base, "a radius of zero grows nothing");
         let at = |y: f64| DVec2::new(2.12, y);
         assert!(
@@ -296,7 +371,7 @@ mod tests {
             g
         };
         for radius in [0.0, 0.2, 0.5, 0.74, 1.0, 1.3] {
-            let mut g = InflatedGrid::new(&base, radius);
+            let mut g = InflatedGrid::new(&base, radius).expect("a small radius");
             assert_eq!(g.radius(), radius);
             assert_eq!(g.grid, by_rule(&base, radius), "radius {radius}");
             let mut painted = base.clone();
@@ -318,6 +393,48 @@ mod tests {
         }
     }
 
+    /// Built row by row from prefix sums, the grid holds the very counts that
+    /// painting each obstacle pixel into an empty grid gives — so erasing
+    /// later stays exact — on a crowded random grid, for radii from none to
+    /// a few pixels, with discs cut by every edge.
+    #[test]
+    fn a_grid_built_by_rows_counts_what_painting_pixel_by_pixel_counts() {
+        let mut rng = crate::rng::Rng::new(5);
+        let mut base = ObstacleGrid::new(37, 23, 0.1);
+        for r in 0..23 {
+            for c in 0..37 {
+                base.set(c, r, rng.uniform(0.0, 1.0) < 0.3);
+            }
+        }
+        for radius in [0.0, 0.03, 0.17, 0.25, 0.32] {
+            let built = InflatedGrid::new(&base, radius).expect("a small radius");
+            let mut painted =
+                InflatedGrid::new(&ObstacleGrid::new(37, 23, 0.1), radius).expect("a small radius");
+            for r in 0..23 {
+                for c in 0..37 {
+                    if base.is_obstacle(c.into(), r.into()) {
+                        painted.changed(c, r, true);
+                    }
+                }
+            }
+            assert_eq!(built, painted, "radius {radius}");
+        }
+    }
+
+    /// A radius past the bound is refused before anything is allocated, by
+    /// the bound's name; the bound itself is taken.
+    #[test]
+    fn a_radius_past_the_bound_is_refused_naming_it() {
+        let base = ObstacleGrid::new(8, 8, 0.1);
+        let at = InflatedGrid::new(&base, 3.2).expect("32 pixels, the bound");
+        assert_eq!(at.radius(), 3.2);
+        for radius in [3.21, 1e300, f64::INFINITY, f64::NAN, -0.1] {
+            let e = InflatedGrid::new(&base, radius).expect_err("past the bound");
+            assert_eq!(e.limit, Limit::GrownRadiusPixels, "{radius}");
+            assert!(alloc::format!("{e}").contains("MAX_GROWN_RADIUS_PX"));
+        }
+    }
+
     #[test]
     fn the_free_space_follows_the_tracking_mode() {
         use crate::config::{Config, TrackingMode};
@@ -327,11 +444,16 @@ mod tests {
         config.tracking.v3_margin = 0.2;
         for mode in [TrackingMode::Off, TrackingMode::V1, TrackingMode::V2] {
             config.tracking.mode = mode;
-            assert_eq!(FreeSpace::for_config(&base, &config), None);
+            assert_eq!(
+                FreeSpace::for_config(&base, &config).expect("a small radius"),
+                None
+            );
             assert!(FreeSpace::fits(None, &base, &config));
         }
         config.tracking.mode = TrackingMode::Navigation;
-        let nav = FreeSpace::for_config(&base, &config).expect("navigation");
+        let nav = FreeSpace::for_config(&base, &config)
+            .expect("a small radius")
+            .expect("navigation");
         assert_eq!(
             (
                 nav.body.radius(),
@@ -341,7 +463,9 @@ mod tests {
         );
         assert!(FreeSpace::fits(Some(&nav), &base, &config));
         config.tracking.mode = TrackingMode::V3;
-        let v3 = FreeSpace::for_config(&base, &config).expect("Version III");
+        let v3 = FreeSpace::for_config(&base, &config)
+            .expect("a small radius")
+            .expect("Version III");
         assert_eq!(v3.margin.as_ref().map(InflatedGrid::radius), Some(0.5));
         assert!(FreeSpace::fits(Some(&v3), &base, &config));
         assert!(
@@ -372,7 +496,9 @@ mod tests {
         config.robot.radius = 0.2;
         config.tracking.v3_margin = 0.3;
         config.tracking.mode = TrackingMode::V3;
-        let mut free = FreeSpace::for_config(&base, &config).expect("Version III");
+        let mut free = FreeSpace::for_config(&base, &config)
+            .expect("a small radius")
+            .expect("Version III");
         // A pixel 0.4 m beside the segment: clear for the body, inside the margin.
         base.set(50, 45, true);
         free.changed(50, 45, true);

@@ -62,6 +62,8 @@ pub mod tracklog;
 pub mod view;
 
 #[cfg(feature = "std")]
+pub mod capped;
+#[cfg(feature = "std")]
 pub mod scenario;
 
 pub use glam::DVec2;

@@ -62,6 +62,27 @@ pub const MAX_GROUPS: usize = 32;
 /// Longest scenario name, characters.
 pub const MAX_NAME_CHARS: usize = 200;
 
+/// Largest sweep table read back (`--resume`, `sweep merge`, `sweep plot`),
+/// bytes: a row of a thesis scenario is about 160 bytes, so this holds the
+/// [`MAX_SWEEP_RUNS`] rows of a study with room for wide axes.
+pub const MAX_TABLE_BYTES: u64 = 512 * 1024 * 1024;
+
+/// Largest radius, in pixels, by which the obstacle grid is grown (the body
+/// radius, and under Version III the radius plus `tracking.v3_margin`, over
+/// `meters_per_pixel`). Growing the grid costs a disc of this radius per
+/// painted pixel and a row of it per cell, so the bound keeps painting and
+/// building fast on the largest bitmap; 32 pixels is a body 64 pixels across,
+/// six times the resolution of the thesis' worlds (2.5 pixels at 0.1 m a
+/// pixel). A finer world wants a smaller bitmap of the same arena, not more
+/// pixels per body.
+pub const MAX_GROWN_RADIUS_PX: u64 = 32;
+
+/// Most robot pairs whose line of sight Version III's link breaking checks
+/// in a step: every pair in reach is cast through the grown grid, a cast of
+/// up to a bitmap's diagonal, so 10⁷ pairs (about 4 500 robots) is already
+/// seconds a step. Version III's sight is for formations, not swarms.
+pub const MAX_SIGHT_PAIRS: u64 = 10_000_000;
+
 /// Most runs one parameter sweep may hold (the product of its axes and
 /// seeds): a million runs of a thesis scenario is days of a large machine,
 /// and the bound keeps a typo (`1:2:1e9`) from allocating the grid.
@@ -102,11 +123,17 @@ pub enum Limit {
     NameChars,
     /// [`MAX_SWEEP_RUNS`].
     SweepRuns,
+    /// [`MAX_TABLE_BYTES`].
+    TableBytes,
+    /// [`MAX_GROWN_RADIUS_PX`].
+    GrownRadiusPixels,
+    /// [`MAX_SIGHT_PAIRS`].
+    SightPairs,
 }
 
 impl Limit {
     /// Every bound, for documentation and tests.
-    pub const ALL: [Self; 16] = [
+    pub const ALL: [Self; 19] = [
         Self::BitmapSide,
         Self::BitmapFileBytes,
         Self::DecodedBytes,
@@ -123,6 +150,9 @@ impl Limit {
         Self::Groups,
         Self::NameChars,
         Self::SweepRuns,
+        Self::TableBytes,
+        Self::GrownRadiusPixels,
+        Self::SightPairs,
     ];
 
     /// The largest value allowed.
@@ -145,7 +175,21 @@ impl Limit {
             Self::Groups => MAX_GROUPS as u64,
             Self::NameChars => MAX_NAME_CHARS as u64,
             Self::SweepRuns => MAX_SWEEP_RUNS,
+            Self::TableBytes => MAX_TABLE_BYTES,
+            Self::GrownRadiusPixels => MAX_GROWN_RADIUS_PX,
+            Self::SightPairs => MAX_SIGHT_PAIRS,
         }
+    }
+
+    /// [`Limit::max`] as a real number, for bounds on measured sizes.
+    #[must_use]
+    pub const fn max_f64(self) -> f64 {
+        #[expect(
+            clippy::cast_precision_loss,
+            reason = "every bound is far below 2^52, exact in f64"
+        )]
+        let max = self.max() as f64;
+        max
     }
 
     /// The constant's name in this module.
@@ -168,6 +212,9 @@ impl Limit {
             Self::Groups => "MAX_GROUPS",
             Self::NameChars => "MAX_NAME_CHARS",
             Self::SweepRuns => "MAX_SWEEP_RUNS",
+            Self::TableBytes => "MAX_TABLE_BYTES",
+            Self::GrownRadiusPixels => "MAX_GROWN_RADIUS_PX",
+            Self::SightPairs => "MAX_SIGHT_PAIRS",
         }
     }
 
@@ -191,6 +238,9 @@ impl Limit {
             Self::Groups => "hierarchy groups",
             Self::NameChars => "characters in a scenario name",
             Self::SweepRuns => "runs in a sweep",
+            Self::TableBytes => "bytes in a sweep table",
+            Self::GrownRadiusPixels => "pixels of radius to grow the obstacle grid by",
+            Self::SightPairs => "robot pairs to check for line of sight each step",
         }
     }
 

@@ -329,7 +329,7 @@ mod tests {
         for row in 20..100 {
             g.set(100, row, true);
         }
-        InflatedGrid::new(&g, 0.25)
+        InflatedGrid::new(&g, 0.25).expect("a small radius")
     }
 
     #[test]
@@ -368,7 +368,7 @@ mod tests {
                 g.set(col, row, true); // 0.3 m thick, x = 10…10.3 m, up to 8 m
             }
         }
-        let free = InflatedGrid::new(&g, 0.25);
+        let free = InflatedGrid::new(&g, 0.25).expect("a small radius");
         let leader = DVec2::new(10.4, 2.0);
         assert!(
             free.grid.is_obstacle_at(leader),
@@ -403,7 +403,7 @@ mod tests {
         // Two radii of 0.12 m round up to three cells: the wall grown by
         // 0.12 m blocks columns 99…103, so from a leader in column 103 three
         // free columns of seven rows.
-        let thin = InflatedGrid::new(&g, 0.12);
+        let thin = InflatedGrid::new(&g, 0.12).expect("a small radius");
         let by_thin = DVec2::new(10.35, 2.0);
         assert!(thin.grid.is_obstacle_at(by_thin) && !thin.grid.is_obstacle(104, 79));
         fresh.start(&thin, by_thin);
@@ -479,7 +479,7 @@ mod tests {
             g.set(40, row, true); // x = 10…10.5 m, up to 9 m
             g.set(41, row, true);
         }
-        let free = InflatedGrid::new(&g, 0.25);
+        let free = InflatedGrid::new(&g, 0.25).expect("a small radius");
         assert!(free.grid.is_obstacle(39, 19) && !free.grid.is_obstacle(38, 19));
         let leader = DVec2::new(9.8, 5.1);
         assert!(free.grid.is_obstacle_at(leader), "inside the margin");
@@ -613,7 +613,7 @@ mod tests {
         let mut g = scattered();
         let (col, row) = (3_u32, 14_u32);
         g.set(col, row, false);
-        let free = InflatedGrid::new(&g, 0.0);
+        let free = InflatedGrid::new(&g, 0.0).expect("a small radius");
         assert_eq!(free.grid, g, "the premise: a zero radius grows nothing");
         let leader = g.pixel_center(col, row) + DVec2::new(0.07, -0.11);
         let nav = Navigator::new(&free, leader, usize::MAX, 0.5);

@@ -118,6 +118,21 @@ impl Params {
         } else {
             pair.neighbours
         };
+        if sight_links {
+            let n = placements.len() as u64;
+            crate::limits::Limit::SightPairs
+                .check(n * n.saturating_sub(1) / 2)
+                .map_err(|e| {
+                    BuildError::Config(crate::config::ConfigError {
+                        key: "tracking.break_links".into(),
+                        message: alloc::format!(
+                            "with tracking.mode = \"v3\" every pair's line of sight is \
+                             checked each step: {n} robots make {e}; turn link breaking \
+                             off or use another mode for a swarm"
+                        ),
+                    })
+                })?;
+        }
         let reach = f64::from(pair.rows[0].d1.max(pair.rows[1].d1));
         crate::limits::Limit::PairsPerStep
             .check(pairs_examined(placements, neighbours, reach))

@@ -3,10 +3,10 @@
 //! where it can, the line and the key.
 
 use std::fmt;
+use std::format;
 use std::path::{Path, PathBuf};
 use std::string::{String, ToString};
 use std::vec::Vec;
-use std::{format, fs};
 
 use crate::bitmap::{self, Palette, World, WorldError};
 use crate::config::{Config, ConfigError};
@@ -102,15 +102,7 @@ pub struct Scenario {
 }
 
 fn read_limited(path: &Path, limit: Limit) -> Result<Vec<u8>, ScenarioError> {
-    let meta =
-        fs::metadata(path).map_err(|e| ScenarioError::file(path, format!("cannot read: {e}")))?;
-    if !meta.is_file() {
-        return Err(ScenarioError::file(path, "is not a file"));
-    }
-    limit
-        .check(meta.len())
-        .map_err(|e| ScenarioError::file(path, format!("is too large: {e}")))?;
-    fs::read(path).map_err(|e| ScenarioError::file(path, format!("cannot read: {e}")))
+    crate::capped::read(path, limit).map_err(|e| ScenarioError::file(path, e))
 }
 
 /// Decodes PNG or BMP bytes into (width, height, RGBA8), within the bitmap
@@ -522,16 +514,16 @@ mod tests {
     fn files_are_read_only_when_they_are_files() {
         let dir =
             std::env::temp_dir().join(alloc::format!("formica-scenario-{}", std::process::id()));
-        fs::create_dir_all(&dir).expect("a temporary folder");
+        std::fs::create_dir_all(&dir).expect("a temporary folder");
         let e = read_limited(&dir, Limit::ScenarioFileBytes).expect_err("a folder");
         assert_eq!(e.message, "is not a file");
         let file = dir.join("a.toml");
-        fs::write(&file, "steps = 3\n").expect("written");
+        std::fs::write(&file, "steps = 3\n").expect("written");
         assert_eq!(
             read_limited(&file, Limit::ScenarioFileBytes).as_deref(),
             Ok(&b"steps = 3\n"[..])
         );
-        fs::remove_dir_all(&dir).expect("removed");
+        std::fs::remove_dir_all(&dir).expect("removed");
     }
 
     #[test]

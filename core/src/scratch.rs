@@ -30,6 +30,15 @@ pub struct Scratch {
     pub rep_y: Vec<f64>,
     /// The pair kernel's lanes.
     pub lanes: PairLanes,
+    /// The neighbour grid over this step's control points, rebuilt before
+    /// the step to count the pairs its pass would examine (`Simulation::step`).
+    pub census: crate::cells::CellList,
+    /// The control points in `f32`, as the pair kernel sees them, for the census.
+    pub census_x: Vec<f32>,
+    /// The census' y.
+    pub census_y: Vec<f32>,
+    /// The pairs the last census counted (0 before one, and with all pairs).
+    pub census_pairs: u64,
     /// The one-way link's force (to the leader, its attraction point or the group leader), x.
     pub attr_x: Vec<f64>,
     /// The one-way link's force, y.

@@ -505,8 +505,12 @@ impl Session {
                 reason: ReplayError::Build(e),
             })?;
         }
+        let before = self.sim.step_count();
         self.sim.step();
-        self.sim.hash_positions(&mut self.hash);
+        // A refused step (`Simulation::halted`) moved nothing: nothing to hash.
+        if self.sim.step_count() > before {
+            self.sim.hash_positions(&mut self.hash);
+        }
         Ok(())
     }
 

@@ -80,6 +80,8 @@ pub struct Simulation {
     free: Option<FreeSpace>,
     state: State,
     scratch: Scratch,
+    /// The most pairs a step may examine (see [`Self::set_pair_limit`]).
+    pair_limit: u64,
 }
 
 impl Simulation {
@@ -107,8 +109,9 @@ impl Simulation {
             step: 0,
             faults: 0,
             navigator: None,
+            halted: None,
         };
-        let free = FreeSpace::for_config(&world.grid, config);
+        let free = FreeSpace::for_config(&world.grid, config).map_err(BuildError::Limit)?;
         let mut sim = Self {
             tiles: ObstacleTiles::new(&world.grid, params.sensor_reach()),
             free,
@@ -116,6 +119,7 @@ impl Simulation {
             grid: world.grid,
             state,
             scratch: Scratch::default(),
+            pair_limit: crate::limits::MAX_PAIRS_PER_STEP,
         };
         sim.state.track.record(sim.state.leader.position);
         sim.renavigate();
@@ -251,6 +255,12 @@ impl Simulation {
         let mut params = Params::new(config, &placements, self.grid.size())?;
         params.backend = self.params.backend;
         params.parallel = self.params.parallel;
+        // Everything that can fail comes before the first change.
+        let free = if FreeSpace::fits(self.free.as_ref(), &self.grid, config) {
+            None
+        } else {
+            Some(FreeSpace::for_config(&self.grid, config).map_err(BuildError::Limit)?)
+        };
         let t = &config.tracking;
         self.state
             .track
@@ -262,10 +272,11 @@ impl Simulation {
         if params.sensor_reach() != self.params.sensor_reach() {
             self.tiles = ObstacleTiles::new(&self.grid, params.sensor_reach());
         }
-        if !FreeSpace::fits(self.free.as_ref(), &self.grid, config) {
-            self.free = FreeSpace::for_config(&self.grid, config);
+        if let Some(free) = free {
+            self.free = free;
             self.state.navigator = None;
         }
+        self.state.halted = None;
         self.params = params;
         self.renavigate();
         self.refresh();
@@ -425,7 +436,19 @@ impl Simulation {
 
     /// [`Self::step`], calling `done` after each stage (a host can time them;
     /// the core has no clock).
+    ///
+    /// A step whose pair pass would examine more pairs than the bound
+    /// ([`Self::set_pair_limit`], at most [`crate::limits::MAX_PAIRS_PER_STEP`])
+    /// is not taken: the run stops there, [`Self::halted`] says why, and
+    /// every later step is refused too until a change of parameters.
     pub fn step_observed(&mut self, done: &mut dyn FnMut(Stage)) {
+        if self.state.halted.is_some() {
+            return;
+        }
+        if let Err(e) = self.census() {
+            self.state.halted = Some(e);
+            return;
+        }
         let (p, s, scratch) = (&self.params, &mut self.state, &mut self.scratch);
         step::drive_leader(p, s, scratch.leader_repulsion);
         done(Stage::Leader);
@@ -448,6 +471,60 @@ impl Simulation {
         step::control_points(p, s, scratch);
         s.step += 1;
         done(Stage::ControlPoints);
+    }
+
+    /// The pairs the coming pass examines, within the bound. All pairs are
+    /// a fixed count, checked when the parameters were built; the neighbour
+    /// grid's count changes as the robots move, so it is taken from the
+    /// control points the pass will sort — the same cells, so the same count.
+    fn census(&mut self) -> Result<(), crate::limits::Exceeded> {
+        let pair = &self.params.pair;
+        if pair.neighbours != crate::pairs::Neighbours::Grid {
+            return Ok(());
+        }
+        let s = &mut self.scratch;
+        #[expect(clippy::cast_possible_truncation, reason = "the kernel's own f32")]
+        let to_f32 = |v: &[f64], out: &mut Vec<f32>| {
+            out.clear();
+            out.extend(v.iter().map(|&a| a as f32));
+        };
+        to_f32(&s.qx, &mut s.census_x);
+        to_f32(&s.qy, &mut s.census_y);
+        s.census.rebuild(
+            &s.census_x,
+            &s.census_y,
+            pair.rows[0].d1.max(pair.rows[1].d1),
+        );
+        let pairs = s.census.pairs_visited();
+        s.census_pairs = pairs;
+        if pairs > self.pair_limit {
+            return Err(crate::limits::Exceeded {
+                limit: crate::limits::Limit::PairsPerStep,
+                value: pairs,
+            });
+        }
+        Ok(())
+    }
+
+    /// The pairs the neighbour grid's pass examined in the last step (or
+    /// would have, in a refused one); `None` when every pair is visited,
+    /// a fixed count.
+    #[must_use]
+    pub fn pairs_in_reach(&self) -> Option<u64> {
+        (self.params.pair.neighbours == crate::pairs::Neighbours::Grid)
+            .then_some(self.scratch.census_pairs)
+    }
+
+    /// Why the run stopped, if a step was refused (see [`Self::step_observed`]).
+    #[must_use]
+    pub fn halted(&self) -> Option<crate::limits::Exceeded> {
+        self.state.halted
+    }
+
+    /// Lowers the bound on the pairs one step may examine (a host may ask
+    /// for less than [`crate::limits::MAX_PAIRS_PER_STEP`], never more).
+    pub fn set_pair_limit(&mut self, pairs: u64) {
+        self.pair_limit = pairs.min(crate::limits::MAX_PAIRS_PER_STEP);
     }
 
     /// Advances `n` steps.
@@ -621,7 +698,12 @@ mod tests {
             s.tiles(),
             &ObstacleTiles::new(&want, s.params().sensor_reach())
         );
-        assert_eq!(s.free_space(), FreeSpace::for_config(&want, &c).as_ref());
+        assert_eq!(
+            s.free_space(),
+            FreeSpace::for_config(&want, &c)
+                .expect("a small radius")
+                .as_ref()
+        );
         s.step();
         assert!(
             s.state()
@@ -711,7 +793,12 @@ mod tests {
             s.tiles(),
             &ObstacleTiles::new(s.grid(), s.params().sensor_reach())
         );
-        assert_eq!(s.free_space(), FreeSpace::for_config(s.grid(), &c).as_ref());
+        assert_eq!(
+            s.free_space(),
+            FreeSpace::for_config(s.grid(), &c)
+                .expect("a small radius")
+                .as_ref()
+        );
         assert!(s.free_space().is_some() && s.state().navigator.is_some());
         // The same path again leaves a drive that has moved on alone.
         s.run(200);
@@ -1034,6 +1121,85 @@ mod limit_tests {
             leader: DVec2::splat(120.0),
             robots,
         }
+    }
+
+    /// A swarm that gathers after the start: 400 robots 0.8 m apart pulled
+    /// to a leader at their centre, each cell of the neighbour grid filling.
+    fn gathering() -> Simulation {
+        let mut c = Config::default();
+        c.potential.leader = crate::config::LinkParams {
+            xi: 20.0,
+            d0: 0.2,
+            d1: 40.0,
+        };
+        c.potential.vehicle = crate::config::LinkParams {
+            xi: 0.01,
+            d0: 0.3,
+            d1: 1.5,
+        };
+        let robots: Vec<DVec2> = (0..400)
+            .map(|k: i32| DVec2::new(f64::from(k % 20) * 0.8 + 2.4, f64::from(k / 20) * 0.8 + 2.4))
+            .collect();
+        let world = World::open(200, 200, DVec2::new(10.0, 10.0), &robots);
+        Simulation::new(&c, world).expect("a gathering swarm")
+    }
+
+    /// The pairs a step examines are counted before it from the points its
+    /// pass will sort, so the count is the pass's own; a step that would
+    /// examine more than the bound is not taken, the run says why, every
+    /// later step is refused too, and a change of parameters lifts it.
+    #[test]
+    fn a_swarm_that_gathers_past_the_pair_bound_stops_and_says_so() {
+        let mut free = gathering();
+        free.step();
+        let start = free.pairs_in_reach().expect("the neighbour grid");
+        assert_eq!(
+            start,
+            free.scratch().lanes.cells.pairs_visited(),
+            "the pass's count"
+        );
+        let mut gathered = start;
+        let mut steps = 1;
+        while gathered <= 3 * start {
+            free.step();
+            steps += 1;
+            gathered = free.pairs_in_reach().expect("the neighbour grid");
+            assert_eq!(gathered, free.scratch().lanes.cells.pairs_visited());
+            assert!(
+                steps < 5_000,
+                "the swarm gathers: {gathered} pairs of {start}"
+            );
+        }
+        assert_eq!(free.halted(), None, "no bound below the core's own");
+        let mut bounded = gathering();
+        bounded.set_pair_limit(3 * start);
+        bounded.run(steps + 100);
+        let e = bounded.halted().expect("stopped at the bound");
+        assert_eq!(e.limit, crate::limits::Limit::PairsPerStep);
+        assert!(e.value > 3 * start, "{e}");
+        let at = bounded.step_count();
+        assert!(at > 0 && at < steps, "stopped at step {at} of {steps}");
+        let held = bounded.body_position(1);
+        bounded.run(10);
+        assert_eq!(bounded.step_count(), at, "later steps refused too");
+        assert_eq!(bounded.body_position(1), held);
+        // The step before the halt was exactly the free run's.
+        let mut same = gathering();
+        same.run(at);
+        assert_eq!(same.body_position(1), held);
+        // A shorter range d1 means fewer pairs in reach: the run goes on.
+        let mut c = bounded.config().clone();
+        c.potential.vehicle.d1 = 0.6;
+        assert_eq!(bounded.reconfigure(&c), Ok(()));
+        assert_eq!(bounded.halted(), None);
+        bounded.run(10);
+        assert_eq!((bounded.step_count(), bounded.halted()), (at + 10, None));
+        bounded.set_pair_limit(u64::MAX);
+        assert_eq!(
+            bounded.pair_limit,
+            crate::limits::MAX_PAIRS_PER_STEP,
+            "never above the core's"
+        );
     }
 
     /// The robot bound, just inside and just outside, with the count in the error.

@@ -121,6 +121,10 @@ pub struct State {
     /// The navigation field and its wavefront (only in `tracking.mode = "navigation"`):
     /// state, because its time-sliced computation runs on from step to step.
     pub navigator: Option<crate::navigation::Navigator>,
+    /// Why the run stopped, when a step was refused: the robots gathered
+    /// so closely that the next pair pass would examine more pairs than the
+    /// bound. Cleared by a change of parameters, which may resolve it.
+    pub halted: Option<crate::limits::Exceeded>,
 }
 
 #[cfg(test)]

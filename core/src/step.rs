@@ -481,10 +481,11 @@ pub fn pair_forces(p: &Params, scratch: &mut Scratch, free: Option<&FreeSpace>) 
     for i in 0..n {
         let q = |k: usize| DVec2::new(scratch.qx[k], scratch.qy[k]);
         for j in 0..n {
-            if j == i || !drops_unseen(p, free, &scratch.lanes, i, q(i), q(j)) {
+            // The cheap test first: only a pair that pulls is cast for sight.
+            let Some([fx, fy]) = pairs::pair_force(&scratch.lanes, &p.pair, i, j) else {
                 continue;
-            }
-            if let Some([fx, fy]) = pairs::pair_force(&scratch.lanes, &p.pair, i, j) {
+            };
+            if drops_unseen(p, free, &scratch.lanes, i, q(i), q(j)) {
                 scratch.fx[i] -= f64::from(fx);
                 scratch.fy[i] -= f64::from(fy);
             }

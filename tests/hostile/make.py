@@ -95,6 +95,8 @@ def main():
     write(BAD, "name-over-limit.toml", 'world = "../odd/tiny.png"\nname = "' + "x" * 201 + '"\n')
     write(BAD, "missing-world.toml", 'world = "no-such-file.png"\n')
     write(BAD, "world-is-a-folder.toml", 'world = "."\n')
+    # A file that reports 0 bytes and reads on without end (once 2.1 GB read, 7 s).
+    write(BAD, "world-pagemap.toml", 'world = "/proc/self/pagemap"\n')
     write(BAD, "not-utf8.toml", b'name = "\xff\xfe"\n')
     write(BAD, "not-toml.toml", "[[[ this is not toml\n")
     write(BAD, "d1-below-d0.toml", 'world = "../odd/tiny.png"\n[potential]\nvehicle = { xi = 0.05, d0 = 6, d1 = 1 }\n')
@@ -117,6 +119,24 @@ def main():
     write(BAD, "event-changes-radius.link", link(body({}, 40, 30, c, 10, events=varint(3) + b"\x01" + varint(len(change)) + change, count=1)))
     many = codes(1100, 1000, leader=(2, 2), robots=[(col, row) for row in range(6, 996, 2) for col in range(4, 1096, 2)])
     write(BAD, "robots-over-limit.link", link(body({}, 1100, 1000, many, 1)))
+    # Derived sizes: each of these once grew the obstacle grid by a disc of
+    # radius / meters_per_pixel pixels (gigabytes) or cast every pair's sight.
+    write(BAD, "v3-margin-1000.link", link(body({"tracking": {"mode": "v3", "v3_margin": 1000}}, 40, 30, c, 10)))
+    write(BAD, "v3-margin-1e300.link", link(body({"tracking": {"mode": "v3", "v3_margin": 1e300}}, 40, 30, c, 10)))
+    write(BAD, "v3-grown-radius.link", link(body({"meters_per_pixel": 0.01, "tracking": {"mode": "v3", "v3_margin": 0.2}}, 40, 30, c, 10)))
+    write(BAD, "mpp-1e-300-navigation.link", link(body({"meters_per_pixel": 1e-300, "tracking": {"mode": "navigation"}}, 40, 30, c, 10)))
+    write(BAD, "mpp-1e305.link", link(body({"meters_per_pixel": 1e305}, 40, 30, c, 10)))
+    write(BAD, "radius-1e300-navigation.link", link(body({"robot": {"radius": 1e300}, "tracking": {"mode": "navigation"}}, 40, 30, c, 10)))
+    write(BAD, "radius-40px.link", link(body({"robot": {"radius": 4.0}}, 40, 30, c, 10)))
+    lattice = codes(200, 200, leader=(1, 1), robots=[(col, row) for row in range(5, 195, 2) for col in range(5, 195, 2)][:5000])
+    write(BAD, "v3-sight-5000.link", link(body({"tracking": {"mode": "v3", "break_links": True}}, 200, 200, lattice, 1)))
+    write(BAD, "v3-margin-huge.toml", 'world = "../odd/tiny.png"\n[tracking]\nmode = "v3"\nv3_margin = 1e300\n')
+    write(BAD, "navigation-radius-1e300.toml", 'world = "../odd/tiny.png"\n[robot]\nradius = 1e300\n[tracking]\nmode = "navigation"\n')
+    write(BAD, "mpp-1e-300.toml", 'world = "../odd/tiny.png"\nmeters_per_pixel = 1e-300\n[tracking]\nmode = "navigation"\n')
+    # Terminal injection: a name that would set the terminal's title and clear it, or forge a line.
+    write(BAD, "name-escapes.toml", 'world = "../odd/tiny.png"\nname = "\\u001b]0;pwned\\u0007\\u001b[2J"\n')
+    write(BAD, "name-newline.link", link(body({"name": "x\nerror: fake"}, 40, 30, c, 10)))
+    write(BAD, "key-escapes.toml", 'world = "../odd/tiny.png"\n"\\u001b]0;pwned\\u0007" = 1\n')
     # --- odd but valid: these run
     write(ODD, "tiny.png", png(12, 12, world(12, 12, {(5, 5): RED, (8, 8): GREEN})))
     write(ODD, "leader-alone.png", png(12, 12, world(12, 12, {(5, 5): RED})))
@@ -130,6 +150,11 @@ def main():
     write(ODD, "tiny-dt.toml", 'world = "tiny.png"\ndt = 1e-9\nsteps = 50\n')
     write(ODD, "large-dt.toml", 'world = "tiny.png"\ndt = 1\nsteps = 50\n[noise]\nforce = [-1000, 1000]\n')
     write(ODD, "xss-name.toml", 'world = "tiny.png"\nname = "<img src=x onerror=alert(1)>"\nsteps = 10\n')
+    # At the bounds of the derived sizes: a body of 32 pixels' radius, grown for
+    # navigation, and Version III's margin as wide as the sensors reach.
+    write(ODD, "wide.png", png(160, 100, world(160, 100, {(40, 50): RED, (110, 50): GREEN})))
+    write(ODD, "navigation-radius-32px.toml", 'world = "wide.png"\nmeters_per_pixel = 0.01\nsteps = 20\n[robot]\nradius = 0.32\n[tracking]\nmode = "navigation"\n')
+    write(ODD, "v3-margin-at-range.toml", 'world = "tiny.png"\nsteps = 20\n[obstacles]\nsensor_range = 2.0\n[tracking]\nmode = "v3"\nv3_margin = 2.0\n')
     write(ODD, "small.link", link(body({}, 40, 30, c, 10, events=varint(2) + b"\x00" + struct.pack("<ff", 1.0, 0.5), count=1)))
 
 

@@ -12,6 +12,7 @@ use formica_core::session::Session;
 
 use crate::figure::{self, FigureOptions};
 use crate::runner;
+use crate::terminal::{escape, escape_but_newlines};
 
 /// Formica: robot formations held by potential fields, run headless.
 #[derive(Debug, Parser)]
@@ -118,34 +119,51 @@ pub fn main() -> ExitCode {
         }
     };
     let result = match cli.command {
-        Command::Run(args) => run(&args).map(|summary| print!("{summary}")),
+        Command::Run(args) => run(&args).map(|summary| print!("{}", escape_but_newlines(&summary))),
         Command::Serve(args) => crate::serve::serve(&args.dir, &args.address),
-        Command::Bench(args) => bench(&args).map(|summary| print!("{summary}")),
+        Command::Bench(args) => {
+            bench(&args).map(|summary| print!("{}", escape_but_newlines(&summary)))
+        }
         Command::Sweep(args) => {
             // The table may be on standard output: the outcome goes to stderr.
             return match crate::sweep::command(&args) {
                 Ok(outcome) => {
-                    eprintln!("{}", outcome.message);
+                    eprintln!("{}", escape(&outcome.message));
                     ExitCode::from(outcome.status)
                 }
-                Err(message) => {
-                    eprintln!("error: {}", message.replace('\n', " "));
-                    ExitCode::from(2)
-                }
+                Err(message) => fail(&message),
             };
         }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(message) => {
-            eprintln!("error: {}", message.replace('\n', " "));
-            ExitCode::from(2)
-        }
+        Err(message) => fail(&message),
     }
 }
 
+/// Prints `message` as the one `error:` line and gives the exit status 2.
+/// A message's own line breaks become spaces; any other control character
+/// (from a name, a key, a path in it) is shown escaped.
+fn fail(message: &str) -> ExitCode {
+    eprintln!("error: {}", escape(&message.replace('\n', " ")));
+    ExitCode::from(2)
+}
+
 fn write_file(path: &Path, bytes: &[u8]) -> Result<(), String> {
-    std::fs::write(path, bytes).map_err(|e| format!("{}: cannot write: {e}", path.display()))
+    crate::output::write(path, bytes)
+}
+
+/// `formica run`'s outputs, each with its flag.
+fn run_outputs(args: &RunArgs) -> Vec<(&'static str, &Path)> {
+    [
+        ("--json", &args.json),
+        ("--csv", &args.csv),
+        ("--png", &args.png),
+        ("--gif", &args.gif),
+    ]
+    .into_iter()
+    .filter_map(|(flag, path)| path.as_deref().map(|p| (flag, p)))
+    .collect()
 }
 
 /// Runs `formica bench`, writes its JSON if asked, and returns the human summary.
@@ -187,6 +205,8 @@ pub fn run(args: &RunArgs) -> Result<String, String> {
     }
     let record = args.png.is_some() || args.csv.is_some();
     if let Some(url) = &args.url {
+        let file = url.strip_prefix('@').map(Path::new);
+        crate::output::refuse_clashes(file.as_slice(), &run_outputs(args))?;
         let text = link_text(url)?;
         let mut shared = formica_core::share::decode(&text).map_err(|e| format!("--url: {e}"))?;
         overrides(&mut shared.config);
@@ -199,6 +219,7 @@ pub fn run(args: &RunArgs) -> Result<String, String> {
         return Err("name a SCENARIO file or give --url".into());
     };
     let mut scenario = Scenario::load(path).map_err(|e| e.to_string())?;
+    crate::output::refuse_clashes(&[&scenario.path, &scenario.bitmap_path], &run_outputs(args))?;
     if !args.set.is_empty() {
         scenario = with_settings(scenario, &args.set)?;
     }
@@ -263,17 +284,21 @@ where
     let Some(path) = &args.gif else {
         return runner::try_run(stepper, steps, record).map_err(|e| e.to_string());
     };
-    let file = std::fs::File::create(path)
-        .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
+    let whole = crate::output::Output::create(path)?;
     let every = crate::gif::frame_interval(steps, args.gif_every);
-    let mut gif =
-        crate::gif::GifWriter::new(std::io::BufWriter::new(file), stepper.simulation(), every)?;
+    let mut gif = crate::gif::GifWriter::new(
+        std::io::BufWriter::new(whole.handle()?),
+        stepper.simulation(),
+        every,
+    )?;
     let outcome = runner::run_observed(stepper, steps, record, &mut |sim| gif.observe(sim))
         .map_err(|e| match e {
             runner::RunError::Step(e) => e.to_string(),
             runner::RunError::Observe(e) => format!("{}: {e}", path.display()),
         })?;
-    drop(gif);
+    gif.finish()
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    whole.commit()?;
     Ok(outcome)
 }
 
@@ -312,9 +337,13 @@ fn report(
     } else {
         format!("; {} faults (non-finite states put back at rest)", m.faults)
     };
+    let faults = match &m.halted {
+        Some(why) => format!("{faults}\n  stopped early: {why}"),
+        None => faults,
+    };
     Ok(format!(
         "{}: {} robots, {} steps ({:.1} s){goal}{faults}\n  collisions: {} robot pairs, {} robots with obstacles; min separation {}, min obstacle clearance {}\n  tracking: {} blind returns to the leader ({} without repulsion){trap}\n  final energy {:.6}; tracking at end {}; trajectory hash {}\n",
-        m.scenario,
+        escape(&m.scenario),
         m.robots,
         m.steps,
         m.time_s,

@@ -117,6 +117,16 @@ impl<W: Write> GifWriter<W> {
         })
     }
 
+    /// Ends the GIF: its trailer written and the output flushed, so a full
+    /// disk is an error here rather than a silently cut file.
+    ///
+    /// # Errors
+    /// The output cannot take the end of the file.
+    pub fn finish(self) -> Result<(), String> {
+        let mut out = self.encoder.into_inner().map_err(|e| format!("GIF: {e}"))?;
+        out.flush().map_err(|e| format!("GIF: {e}"))
+    }
+
     /// The palette index nearest `c` (cached: a frame has few distinct colours).
     fn index_of(&mut self, c: [u8; 3]) -> u8 {
         if let Some(&i) = self.nearest.get(&c) {

@@ -38,6 +38,10 @@ pub struct Metrics {
     /// Times a body's state turned non-finite and it was put back at rest
     /// where it was (ARCHITECTURE.md, "Faults"); 0 in every sound run.
     pub faults: u64,
+    /// Why the run stopped before its steps, if it did: a step the core
+    /// refused (the robots gathered past the bound on pairs a step may
+    /// examine, `MAX_PAIRS_PER_STEP`), with the step; `None` for a whole run.
+    pub halted: Option<String>,
     /// Followers following the track log at the end.
     pub tracking_at_end: usize,
     /// Switches of a follower's attraction point back to the leader while
@@ -167,6 +171,9 @@ impl MetricsRecorder {
             final_energy: sim.energy(),
             trajectory_hash: format!("{hash:016x}"),
             faults: sim.faults(),
+            halted: sim
+                .halted()
+                .map(|e| format!("step {} was not taken: {e}", sim.step_count() + 1)),
             tracking_at_end: sim
                 .robots()
                 .filter(formica_core::sim::Robot::is_tracking)

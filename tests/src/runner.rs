@@ -143,6 +143,9 @@ pub fn run_observed<S: Stepper, E>(
     for _ in 0..steps {
         stepper.advance().map_err(RunError::Step)?;
         let sim = stepper.simulation();
+        if sim.halted().is_some() {
+            break; // the step was refused, and every one after it would be
+        }
         sim.hash_positions(&mut hash);
         recorder.observe(sim);
         if record {

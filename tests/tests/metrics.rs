@@ -73,3 +73,30 @@ fn cell_list_metrics_equal_the_brute_force_ones() {
         );
     }
 }
+
+/// A run the core stops (a swarm gathered past the bound on pairs a step
+/// may examine) ends there, and its metrics say at which step and why.
+#[test]
+fn a_halted_run_ends_where_it_stopped_and_says_why() {
+    let mut sim = crowd(300, 30.0, 4);
+    let mut c = sim.config().clone();
+    c.potential.leader.xi = 20.0;
+    c.potential.leader.d0 = 0.2;
+    c.potential.leader.d1 = 60.0;
+    c.potential.vehicle.xi = 0.01;
+    c.potential.vehicle.d0 = 0.3;
+    c.potential.vehicle.d1 = 1.5;
+    sim.reconfigure(&c).expect("valid");
+    sim.step();
+    let start = sim.pairs_in_reach().expect("the neighbour grid");
+    sim.set_pair_limit(2 * start);
+    let outcome = formica_headless::runner::try_run(&mut sim, 3000, false).expect("runs");
+    let m = outcome.metrics;
+    let halted = m.halted.expect("stopped");
+    assert!(m.steps < 3000, "ended early, at step {}", m.steps);
+    assert!(
+        halted.starts_with(&format!("step {} was not taken: ", m.steps + 1))
+            && halted.contains("MAX_PAIRS_PER_STEP"),
+        "{halted}"
+    );
+}

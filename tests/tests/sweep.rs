@@ -701,3 +701,119 @@ fn merging_tables_without_rows_is_not_a_success() {
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
     assert!(stderr(&out).contains("no rows"), "{}", stderr(&out));
 }
+
+/// `formica sweep plot` of a table of `rows` (metric `m` over `a` × `b`), as an image.
+fn plot_rows(name: &str, rows: &[&str]) -> image::RgbImage {
+    let table = scratch(&format!("{name}.csv"));
+    std::fs::write(&table, rows.join("\n") + "\n").expect("a table");
+    let png = scratch(&format!("{name}.png"));
+    let out = formica(&[
+        "sweep",
+        "plot",
+        table.to_str().expect("utf-8"),
+        "--x",
+        "a",
+        "--y",
+        "b",
+        "--metric",
+        "m",
+        "--out",
+        png.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    image::open(&png).expect("a PNG").to_rgb8()
+}
+
+/// Pixels of `img` within 12 of `rgb` in each channel.
+fn pixels_near(img: &image::RgbImage, rgb: [u8; 3]) -> usize {
+    img.pixels()
+        .filter(|p| p.0.iter().zip(rgb).all(|(a, b)| a.abs_diff(b) < 12))
+        .count()
+}
+
+/// Cells that are NaN or infinite, or values that span more than an `f64`,
+/// are drawn, not a panic: the non-finite cells crossed as "no value" with
+/// their legend entry, the finite ones in viridis from end to end.
+#[test]
+fn plot_draws_non_finite_cells_as_no_value_and_any_finite_span() {
+    let img = plot_rows(
+        "non-finite",
+        &[
+            "run,runs,study,a,b,m",
+            "0,6,s,1,x,NaN",
+            "1,6,s,2,x,inf",
+            "2,6,s,3,x,-inf",
+            "3,6,s,1,y,1.7e308",
+            "4,6,s,2,y,-1.7e308",
+            "5,6,s,3,y,",
+        ],
+    );
+    let low = pixels_near(&img, [68, 1, 84]);
+    assert!(
+        low > 10_000,
+        "the least finite value, viridis' low end: {low}"
+    );
+    let high = pixels_near(&img, [253, 231, 37]);
+    assert!(high > 10_000, "the most, viridis' high end: {high}");
+    let crossed = pixels_near(&img, [178, 34, 34]);
+    assert!(
+        crossed > 1_000,
+        "three cells and the legend crossed: {crossed}"
+    );
+    let grey = pixels_near(&img, [200, 200, 200]);
+    assert!(grey > 10_000, "the cell not run, grey: {grey}");
+    // The mean of values whose sum overflows is still finite.
+    let img = plot_rows(
+        "huge-mean",
+        &[
+            "run,runs,study,a,b,m",
+            "0,3,s,1,x,1.7e308",
+            "1,3,s,1,x,1.7e308",
+            "2,3,s,2,x,0",
+        ],
+    );
+    assert_eq!(
+        pixels_near(&img, [178, 34, 34]),
+        0,
+        "no cell without a value"
+    );
+}
+
+/// A grid over the bound is refused from the specs' counts alone, before a
+/// value is parsed: within one CPU second (the kernel stops it past that),
+/// however many values the axes list.
+#[test]
+fn an_oversized_grid_is_refused_before_its_values_are_read() {
+    let t = world_path("test5.toml");
+    let masses: Vec<String> = (1..=11).map(|m| m.to_string()).collect();
+    // As long a list as one argument may be (128 KiB), and a hundred more values.
+    let list: Vec<String> = (1..=15_000).map(|k| k.to_string()).collect();
+    let hundred: Vec<String> = (1..=100).map(|m| m.to_string()).collect();
+    for axes in [
+        vec![
+            "leader.speed=1:2:100000".to_owned(),
+            format!("robot.mass={}", masses.join(",")),
+        ],
+        vec![
+            "leader.speed=1:2:1000000".to_owned(),
+            "robot.mass=1,2".to_owned(),
+        ],
+        vec![
+            format!("leader.speed={}", list.join(",")),
+            format!("robot.mass={}", hundred.join(",")),
+        ],
+    ] {
+        let mut cmd = Command::new("bash");
+        cmd.arg("-c")
+            .arg("ulimit -t 1 && exec \"$0\" \"$@\"")
+            .arg(env!("CARGO_BIN_EXE_formica"))
+            .arg("sweep")
+            .arg(&t);
+        for a in &axes {
+            cmd.arg("--param").arg(a);
+        }
+        let out = cmd.output().expect("formica runs");
+        assert_refused(&out, "the grid: ");
+        assert!(stderr(&out).contains("MAX_SWEEP_RUNS"), "{}", stderr(&out));
+    }
+}

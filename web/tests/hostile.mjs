@@ -77,6 +77,15 @@ export function hostileTests({ open, root, shots }) {
         [`#s=${hostile('steps-2e62.link')}`, /MAX_STEPS/],
         [`#s=${hostile('deflate-bomb.link')}`, /MAX_LINK_BODY_BYTES/],
         [`#s=${hostile('event-changes-radius.link')}`, /robot\.radius/],
+        // Derived sizes that once stalled or aborted the module (issue 20, item 1).
+        [`#s=${hostile('v3-margin-1000.link')}`, /tracking\.v3_margin/],
+        [`#s=${hostile('v3-margin-1e300.link')}`, /tracking\.v3_margin/],
+        [`#s=${hostile('v3-grown-radius.link')}`, /MAX_GROWN_RADIUS_PX/],
+        [`#s=${hostile('radius-1e300-navigation.link')}`, /robot\.radius \/ meters_per_pixel.*MAX_GROWN_RADIUS_PX/],
+        [`#s=${hostile('mpp-1e-300-navigation.link')}`, /meters_per_pixel/],
+        [`#s=${hostile('mpp-1e305.link')}`, /meters_per_pixel/],
+        [`#s=${hostile('v3-sight-5000.link')}`, /tracking\.break_links.*MAX_SIGHT_PAIRS/],
+        [`#s=${hostile('name-newline.link')}`, /control characters/],
       ];
       for (const [fragment, says] of cases) {
         const page = await open(`/${fragment}`, watch);

@@ -32,7 +32,14 @@ impl Axis {
             spec.split(',').map(|v| key.parse(v)).collect()
         }
         .map_err(quote)?;
-        for v in &values {
+        // A range's points lie between its ends and take the key's type
+        // from it, so its ends stand for all of them; a list's values are
+        // each as typed.
+        let typed: &[Value] = match (spec.contains(':'), values.as_slice()) {
+            (true, [first, .., last]) => &[first.clone(), last.clone()],
+            _ => &values,
+        };
+        for v in typed {
             crate::settings::check_type(base, &key, v).map_err(quote)?;
         }
         let mut seen = std::collections::BTreeSet::new();
@@ -50,6 +57,25 @@ impl Axis {
             }
         }
         Ok(Self { key, values })
+    }
+
+    /// How many values `KEY=SPEC` gives, read off the spec without parsing
+    /// a value (a range's COUNT, a list's commas): a grid too large is then
+    /// refused before any time is spent on its values. A spec whose count
+    /// cannot be read counts one; [`Axis::parse`] then says what is wrong.
+    #[must_use]
+    pub fn count(text: &str) -> u64 {
+        let Ok((_, spec)) = crate::settings::split_assignment(text) else {
+            return 1;
+        };
+        if spec.contains(':') {
+            spec.split(':')
+                .nth(2)
+                .and_then(|c| c.trim().parse().ok())
+                .unwrap_or(1)
+        } else {
+            spec.bytes().filter(|&b| b == b',').count() as u64 + 1
+        }
     }
 
     /// The value at `i` as its table cell.

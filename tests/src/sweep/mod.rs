@@ -134,6 +134,10 @@ pub fn sweep(args: &SweepArgs) -> Result<Outcome, String> {
         return Err("name a SCENARIO to sweep (or `formica sweep merge|plot …`)".into());
     };
     let study = Study::new(scenario, &args.params, args.seeds, args.steps)?;
+    if let Some(out) = &args.out {
+        // A resumed table is read and written on purpose; the scenario never.
+        crate::output::refuse_clashes(&study.inputs(), &[("--out", out)])?;
+    }
     if let Some(dir) = &args.slurm {
         return slurm::write(&study, args, dir).map(|message| Outcome { message, status: 0 });
     }
@@ -222,6 +226,8 @@ pub fn sweep(args: &SweepArgs) -> Result<Outcome, String> {
 /// # Errors
 /// A table that cannot be read, or tables of different studies.
 pub fn merge(args: &MergeArgs) -> Result<Outcome, String> {
+    let inputs: Vec<&std::path::Path> = args.tables.iter().map(PathBuf::as_path).collect();
+    crate::output::refuse_clashes(&inputs, &[("--out", &args.out)])?;
     let mut joined: Option<Table> = None;
     for path in &args.tables {
         let table = Table::read(path)?;
@@ -245,12 +251,16 @@ pub fn merge(args: &MergeArgs) -> Result<Outcome, String> {
     let Some(joined) = joined else {
         return Err("name the tables to merge".into());
     };
-    let file = std::fs::File::create(&args.out)
-        .map_err(|e| format!("{}: cannot write: {e}", args.out.display()))?;
-    let mut out = TableWriter::new(Box::new(std::io::BufWriter::new(file)), &joined.header)?;
+    let whole = crate::output::Output::create(&args.out)?;
+    let mut out = TableWriter::new(
+        Box::new(std::io::BufWriter::new(whole.handle()?)),
+        &joined.header,
+    )?;
     for row in joined.rows.values() {
         out.row(row)?;
     }
+    drop(out);
+    whole.commit()?;
     let Some(runs) = joined.runs else {
         return Ok(Outcome {
             message: format!(

@@ -64,15 +64,25 @@ pub enum Stat {
 }
 
 impl Stat {
-    /// The statistic of `values`, `None` for none.
+    /// The statistic of `values`, `None` for none. A mean whose sum would
+    /// overflow is taken over the values divided first, so finite values
+    /// give a finite mean.
     fn of(self, values: &[f64]) -> Option<f64> {
         let first = *values.first()?;
+        #[expect(
+            clippy::cast_precision_loss,
+            reason = "a count of runs, far below 2^52"
+        )]
+        let n = values.len() as f64;
         Some(match self {
-            #[expect(
-                clippy::cast_precision_loss,
-                reason = "a count of runs, far below 2^52"
-            )]
-            Self::Mean => values.iter().sum::<f64>() / values.len() as f64,
+            Self::Mean => {
+                let sum = values.iter().sum::<f64>();
+                if sum.is_finite() {
+                    sum / n
+                } else {
+                    values.iter().map(|v| v / n).sum()
+                }
+            }
             Self::Min => values.iter().copied().fold(first, f64::min),
             Self::Max => values.iter().copied().fold(first, f64::max),
         })
@@ -183,19 +193,66 @@ impl HeatMap {
         })
     }
 
-    /// The smallest and largest cell.
+    /// The smallest and largest finite cell (0 and 1 when there is none);
+    /// a single value is widened by half a unit each way, or by a quarter of
+    /// itself where half a unit is lost in its rounding.
     fn range(&self) -> (f64, f64) {
         let all = self.cells.iter().flatten().flatten().copied();
-        let (lo, hi) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        });
+        let (lo, hi) = all
+            .filter(|v| v.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            });
         if lo < hi {
             (lo, hi)
+        } else if lo.is_finite() {
+            let pad = 0.5f64.max(lo.abs() / 4.0);
+            (lo - pad, hi + pad)
         } else {
-            (lo - 0.5, hi + 0.5)
+            (0.0, 1.0)
         }
     }
+
+    /// Whether some cell's statistic is NaN or infinite.
+    fn has_non_finite(&self) -> bool {
+        self.cells
+            .iter()
+            .flatten()
+            .flatten()
+            .any(|v| !v.is_finite())
+    }
+
+    /// Whether some cell has no run with the metric.
+    fn has_missing(&self) -> bool {
+        self.cells.iter().flatten().any(Option::is_none)
+    }
 }
+
+/// Where `v` lies from `lo` (0) to `hi` (1), clamped, for any finite span —
+/// one wider than an `f64` too (both halved before the difference).
+fn fraction(v: f64, lo: f64, hi: f64) -> f64 {
+    let t = (v / 2.0 - lo / 2.0) / (hi / 2.0 - lo / 2.0);
+    if t.is_nan() {
+        0.0
+    } else {
+        t.clamp(0.0, 1.0)
+    }
+}
+
+/// The value a fraction `t` of the way from `lo` to `hi` (no overflow).
+fn between(lo: f64, hi: f64, t: f64) -> f64 {
+    lo * (1.0 - t) + hi * t
+}
+
+/// The colour of a finite value in the map's range.
+fn colour_of(v: f64, lo: f64, hi: f64) -> RGBColor {
+    ViridisRGB.get_color_normalized(fraction(v, lo, hi), 0.0, 1.0)
+}
+
+/// A cell without a run of the metric.
+const MISSING: RGBColor = RGBColor(200, 200, 200);
+/// The cross over a cell whose value is NaN or infinite.
+const NO_VALUE_INK: RGBColor = RGBColor(178, 34, 34);
 
 /// Where along an axis of `labels` the value `v` lies, in cells (0.5 is the
 /// first cell's centre): exact for a label, linear between two numeric
@@ -236,7 +293,13 @@ fn short(text: &str) -> String {
 }
 
 fn value_label(v: f64) -> String {
-    if (v == v.round() && v.abs() < 1e6) || v.abs() >= 100.0 {
+    if v.is_nan() {
+        "NaN".into()
+    } else if v.is_infinite() {
+        if v > 0.0 { "+∞" } else { "−∞" }.into()
+    } else if v.abs() >= 1e6 {
+        format!("{v:.2e}")
+    } else if v == v.round() || v.abs() >= 100.0 {
         format!("{v:.0}")
     } else if v.abs() >= 1.0 {
         format!("{v:.2}")
@@ -294,6 +357,13 @@ fn mark_point(args: &PlotArgs) -> Result<Option<(String, String, String)>, Strin
 /// A table or column that is not there, a mark that cannot be placed, or a
 /// PNG that cannot be written.
 pub fn plot(args: &PlotArgs) -> Result<String, String> {
+    let mut inputs = vec![args.table.as_path()];
+    if let Some(mark) = args.mark.as_deref().map(std::path::Path::new) {
+        if mark.is_file() {
+            inputs.push(mark);
+        }
+    }
+    crate::output::refuse_clashes(&inputs, &[("--out", &args.out)])?;
     let table = Table::read(&args.table)?;
     let map = HeatMap::from_table(&table, &args.x, &args.y, &args.metric, args.stat)?;
     let mark = mark_point(args)?;
@@ -322,8 +392,7 @@ pub fn plot(args: &PlotArgs) -> Result<String, String> {
         .collect();
     let png = formica_core::scenario::encode_png(WIDTH, HEIGHT, rgba)
         .map_err(|e| format!("{}: {e}", args.out.display()))?;
-    std::fs::write(&args.out, png)
-        .map_err(|e| format!("{}: cannot write: {e}", args.out.display()))?;
+    crate::output::write(&args.out, &png)?;
     Ok(format!(
         "{} over {} × {} ({} × {} cells, up to {} runs each) → {}",
         args.metric,
@@ -385,29 +454,28 @@ fn draw(map: &HeatMap, args: &PlotArgs, mark: Option<&(f64, f64, String)>) -> Dr
                     (SegmentValue::Exact(i + 1), SegmentValue::Exact(j + 1)),
                 ];
                 let Some(v) = *cell else {
-                    chart.draw_series([Rectangle::new(
-                        corners.clone(),
-                        RGBColor(200, 200, 200).filled(),
-                    )])?;
+                    chart.draw_series([Rectangle::new(corners.clone(), MISSING.filled())])?;
                     continue;
                 };
-                let colour = ViridisRGB.get_color_normalized(v, lo, hi);
+                let colour = if v.is_finite() {
+                    colour_of(v, lo, hi)
+                } else {
+                    WHITE
+                };
                 chart.draw_series([Rectangle::new(corners.clone(), colour.filled())])?;
+                if !v.is_finite() {
+                    let (a, b) = (
+                        chart.backend_coord(&corners[0]),
+                        chart.backend_coord(&corners[1]),
+                    );
+                    draw_cross(&root, a, b)?;
+                }
                 if annotate {
-                    let (x0, y0) = chart.backend_coord(&corners[0]);
-                    let (x1, y1) = chart.backend_coord(&corners[1]);
-                    let light = 0.299 * f64::from(colour.0)
-                        + 0.587 * f64::from(colour.1)
-                        + 0.114 * f64::from(colour.2)
-                        > 140.0;
-                    let ink = if light { BLACK } else { WHITE };
-                    let style = TextStyle::from(("sans-serif", text_size).into_font())
-                        .color(&ink)
-                        .pos(plotters::style::text_anchor::Pos::new(
-                            plotters::style::text_anchor::HPos::Center,
-                            plotters::style::text_anchor::VPos::Center,
-                        ));
-                    root.draw_text(&value_label(v), &style, ((x0 + x1) / 2, (y0 + y1) / 2))?;
+                    let (a, b) = (
+                        chart.backend_coord(&corners[0]),
+                        chart.backend_coord(&corners[1]),
+                    );
+                    draw_value(&root, v, colour, (a, b), text_size)?;
                 }
             }
         }
@@ -430,6 +498,7 @@ fn draw(map: &HeatMap, args: &PlotArgs, mark: Option<&(f64, f64, String)>) -> Dr
             draw_mark(&root, p, text)?;
         }
         draw_scale(&right, lo, hi)?;
+        draw_legend(&right, map.has_missing(), map.has_non_finite())?;
         root.present()?;
     }
     Ok(buf)
@@ -451,32 +520,101 @@ fn draw_mark(root: &Area, p: (i32, i32), text: &str) -> DrawResult<()> {
     Ok(())
 }
 
-/// The colour scale from `lo` to `hi`, labelled on its right.
+/// A cell's value written at its centre, in ink that reads on its colour.
+fn draw_value(
+    root: &Area,
+    v: f64,
+    colour: RGBColor,
+    (a, b): ((i32, i32), (i32, i32)),
+    size: u32,
+) -> DrawResult<()> {
+    let light =
+        0.299 * f64::from(colour.0) + 0.587 * f64::from(colour.1) + 0.114 * f64::from(colour.2)
+            > 140.0;
+    let ink = if light { BLACK } else { WHITE };
+    let style = TextStyle::from(("sans-serif", size).into_font())
+        .color(&ink)
+        .pos(plotters::style::text_anchor::Pos::new(
+            plotters::style::text_anchor::HPos::Center,
+            plotters::style::text_anchor::VPos::Center,
+        ));
+    let centre = ((a.0 + b.0) / 2, (a.1 + b.1) / 2);
+    if !v.is_finite() {
+        // Over the cross, on a patch of its own so the words stay readable.
+        #[expect(clippy::cast_possible_wrap, reason = "a font size")]
+        let (w, h) = (2 * size as i32, size as i32 * 3 / 4);
+        root.draw(&Rectangle::new(
+            [(centre.0 - w, centre.1 - h), (centre.0 + w, centre.1 + h)],
+            WHITE.filled(),
+        ))?;
+    }
+    root.draw_text(&value_label(v), &style, centre)?;
+    Ok(())
+}
+
+/// A cross from corner `a` to corner `b` of a cell, in pixels: the mark of
+/// a value that has no colour.
+fn draw_cross(root: &Area, a: (i32, i32), b: (i32, i32)) -> DrawResult<()> {
+    let ink = ShapeStyle::from(&NO_VALUE_INK).stroke_width(3);
+    root.draw(&PathElement::new([a, b], ink))?;
+    root.draw(&PathElement::new([(a.0, b.1), (b.0, a.1)], ink))?;
+    Ok(())
+}
+
+/// The colour scale from `lo` to `hi`, labelled on its right. The axis runs
+/// over the fraction of the range, so a range wider than an `f64` draws too.
 fn draw_scale(area: &Area, lo: f64, hi: f64) -> DrawResult<()> {
     let mut scale = ChartBuilder::on(area)
         .margin_top(60)
-        .margin_bottom(72)
+        .margin_bottom(150)
         .margin_right(70)
         .y_label_area_size(0)
         .right_y_label_area_size(60)
-        .build_cartesian_2d(0.0..1.0, lo..hi)?;
+        .build_cartesian_2d(0.0..1.0, 0.0..1.0)?;
     scale
         .configure_mesh()
         .disable_mesh()
         .disable_x_axis()
         .y_labels(6)
-        .y_label_formatter(&|v| value_label(*v))
+        .y_label_formatter(&|t| value_label(between(lo, hi, *t)))
         .label_style(("sans-serif", 14))
         .draw()?;
     let steps = 120;
     scale.draw_series((0..steps).map(|k| {
-        let a = lo + (hi - lo) * f64::from(k) / f64::from(steps);
-        let b = lo + (hi - lo) * f64::from(k + 1) / f64::from(steps);
+        let (a, b) = (
+            f64::from(k) / f64::from(steps),
+            f64::from(k + 1) / f64::from(steps),
+        );
         Rectangle::new(
             [(0.0, a), (1.0, b)],
-            ViridisRGB.get_color_normalized(a, lo, hi).filled(),
+            ViridisRGB.get_color_normalized(a, 0.0, 1.0).filled(),
         )
     }))?;
+    Ok(())
+}
+
+/// Under the scale, what the cells without a colour mean — only the kinds
+/// the map has.
+fn draw_legend(area: &Area, missing: bool, non_finite: bool) -> DrawResult<()> {
+    let (_, height) = area.dim_in_pixel();
+    let style = TextStyle::from(("sans-serif", 14).into_font()).color(&BLACK);
+    #[expect(clippy::cast_possible_wrap, reason = "a picture's height")]
+    let mut y = height as i32 - 120;
+    if missing {
+        area.draw(&Rectangle::new([(10, y), (32, y + 22)], MISSING.filled()))?;
+        area.draw_text("not run", &style, (40, y + 4))?;
+        y += 34;
+    }
+    if non_finite {
+        area.draw(&Rectangle::new([(10, y), (32, y + 22)], WHITE.filled()))?;
+        area.draw(&Rectangle::new(
+            [(10, y), (32, y + 22)],
+            BLACK.stroke_width(1),
+        ))?;
+        draw_cross(area, (10, y), (32, y + 22))?;
+        area.draw_text("no value", &style, (40, y - 4))?;
+        area.draw_text("(NaN or ±∞)", &style, (40, y + 12))?;
+    }
     Ok(())
 }
 

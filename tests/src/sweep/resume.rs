@@ -5,6 +5,7 @@
 //! beside itself and then moved over it.
 
 use std::fs::OpenOptions;
+use std::io::{Read, Seek, SeekFrom};
 use std::path::Path;
 
 use super::study::Study;
@@ -44,16 +45,32 @@ pub fn existing(study: &Study, path: &Path) -> Result<Option<Table>, String> {
 /// when nothing whole is left.
 fn cut_torn_end(path: &Path) -> Result<bool, String> {
     let at = |e: std::io::Error| format!("{}: {e}", path.display());
-    let bytes = std::fs::read(path).map_err(at)?;
-    if bytes.ends_with(b"\n") {
-        return Ok(true);
-    }
-    let keep = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
-    OpenOptions::new()
+    let mut file = OpenOptions::new()
+        .read(true)
         .write(true)
         .open(path)
-        .and_then(|f| f.set_len(keep as u64))
         .map_err(at)?;
+    // Only the end is read: back from it a block at a time to the last newline.
+    let len = file.metadata().map_err(at)?.len();
+    let mut end = len;
+    let mut block = [0u8; 8192];
+    let keep = loop {
+        if end == 0 {
+            break 0;
+        }
+        let from = end.saturating_sub(block.len() as u64);
+        #[expect(clippy::cast_possible_truncation, reason = "at most a block")]
+        let part = &mut block[..(end - from) as usize];
+        file.seek(SeekFrom::Start(from)).map_err(at)?;
+        file.read_exact(part).map_err(at)?;
+        if let Some(i) = part.iter().rposition(|&b| b == b'\n') {
+            break from + i as u64 + 1;
+        }
+        end = from;
+    };
+    if keep < len {
+        file.set_len(keep).map_err(at)?;
+    }
     Ok(keep > 0)
 }
 

@@ -116,8 +116,8 @@ echo \"the table: \"{dir}/sweep.csv
         ("submit.sh", &submit),
     ] {
         let path = dir.join(name);
-        std::fs::write(&path, text)
-            .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
+        crate::output::refuse_clashes(&study.inputs(), &[("--slurm", &path)])?;
+        crate::output::write(&path, text.as_bytes())?;
         executable(&path)?;
     }
     Ok(format!(

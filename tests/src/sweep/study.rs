@@ -49,6 +49,16 @@ impl Study {
         seeds: Option<u64>,
         steps: Option<u64>,
     ) -> Result<Self, String> {
+        // The size of the grid first, from the specs alone: a refusal costs
+        // nothing, however many values the axes would have.
+        let seeds_count = seeds.unwrap_or(1);
+        params.iter().try_fold(seeds_count, |n, p| {
+            let n = n.saturating_mul(Axis::count(p));
+            Limit::SweepRuns
+                .check(n)
+                .map(|()| n)
+                .map_err(|e| format!("the grid: {e}"))
+        })?;
         let scenario = Scenario::load(path).map_err(|e| e.to_string())?;
         let base = settings::parameters(&scenario.config)?;
         let mut axes = Vec::with_capacity(params.len() + 1);
@@ -119,6 +129,12 @@ impl Study {
     #[must_use]
     pub fn runs(&self) -> u64 {
         self.axes.iter().map(|a| a.values.len() as u64).product()
+    }
+
+    /// The files the study was read from: the scenario and its bitmap.
+    #[must_use]
+    pub fn inputs(&self) -> [&std::path::Path; 2] {
+        [&self.scenario.path, &self.scenario.bitmap_path]
     }
 
     /// The study's fingerprint (16 hex digits): of the scenario file, the
@@ -237,17 +253,24 @@ fn study_id(
     axes: &[Axis],
     steps: Option<u64>,
 ) -> Result<String, String> {
-    let read =
-        |p: &Path| std::fs::read(p).map_err(|e| format!("{}: cannot read: {e}", p.display()));
+    let read = |p: &Path, limit: Limit| {
+        formica_core::capped::read(p, limit).map_err(|e| format!("{}: {e}", p.display()))
+    };
     let mut h = Fnv1a64::new();
     h.write(b"formica sweep 1\0");
     // Rows of another release are not mixed in (a rebuild of the same
     // release is trusted to give the same bits, as the determinism tests pin).
     h.write(env!("CARGO_PKG_VERSION").as_bytes());
     h.write(b"\0");
-    h.write(&read(path)?);
+    // A bare bitmap is its own scenario.
+    let own = if path == scenario.bitmap_path {
+        Limit::BitmapFileBytes
+    } else {
+        Limit::ScenarioFileBytes
+    };
+    h.write(&read(path, own)?);
     h.write(b"\0");
-    h.write(&read(&scenario.bitmap_path)?);
+    h.write(&read(&scenario.bitmap_path, Limit::BitmapFileBytes)?);
     for a in axes {
         h.write(b"\0axis\0");
         h.write(a.key.name().as_bytes());

@@ -90,10 +90,11 @@ impl Table {
     /// different rows.
     pub fn read(path: &Path) -> Result<Self, String> {
         let at = |e: String| format!("{}: {e}", path.display());
+        let file = formica_core::capped::open(path, formica_core::limits::Limit::TableBytes)
+            .map_err(at)?;
         let mut reader = csv::ReaderBuilder::new()
             .has_headers(true)
-            .from_path(path)
-            .map_err(|e| at(format!("cannot read: {e}")))?;
+            .from_reader(file);
         let header: Vec<String> = reader
             .headers()
             .map_err(|e| at(e.to_string()))?
