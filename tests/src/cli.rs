@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::time::Duration;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use formica_core::config::TrackingMode;
@@ -45,6 +46,40 @@ pub struct ServeArgs {
     /// Address to listen on.
     #[arg(long, default_value = "127.0.0.1:8000")]
     pub address: String,
+    /// Connections served at once; more wait their turn.
+    #[arg(long, value_name = "N", default_value = "512", value_parser = clap::value_parser!(u32).range(1..))]
+    pub max_connections: u32,
+    /// Seconds a request's headers may take to arrive; an idle keep-alive
+    /// connection is closed after as long.
+    #[arg(long, value_name = "SECS", default_value = "10", value_parser = seconds)]
+    pub header_timeout: Duration,
+    /// Seconds a connection may go with nothing sent or received.
+    #[arg(long, value_name = "SECS", default_value = "30", value_parser = seconds)]
+    pub stall_timeout: Duration,
+}
+
+impl ServeArgs {
+    /// The server's limits as the options set them.
+    #[must_use]
+    pub fn limits(&self) -> crate::serve::Limits {
+        crate::serve::Limits {
+            max_connections: self.max_connections,
+            header_timeout: self.header_timeout,
+            stall_timeout: self.stall_timeout,
+            ..crate::serve::Limits::default()
+        }
+    }
+}
+
+/// A duration in seconds, fractions allowed (the tests use short ones), up to a day.
+fn seconds(text: &str) -> Result<Duration, String> {
+    let secs: f64 = text
+        .parse()
+        .map_err(|_| format!("{text}: not a number of seconds"))?;
+    if !(secs > 0.0 && secs <= 86_400.0) {
+        return Err(format!("{text}: seconds must be over 0 and at most 86400"));
+    }
+    Ok(Duration::from_secs_f64(secs))
 }
 
 /// Track-log algorithm, as on the command line.
@@ -119,7 +154,7 @@ pub fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Run(args) => run(&args).map(|summary| print!("{summary}")),
-        Command::Serve(args) => crate::serve::serve(&args.dir, &args.address),
+        Command::Serve(args) => crate::serve::serve(&args.dir, &args.address, args.limits()),
         Command::Bench(args) => bench(&args).map(|summary| print!("{summary}")),
         Command::Sweep(args) => {
             // The table may be on standard output: the outcome goes to stderr.
@@ -328,4 +363,28 @@ fn report(
         m.tracking_at_end,
         m.trajectory_hash,
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn serve_options_default_to_the_servers_limits() {
+        let cli = Cli::try_parse_from(["formica", "serve"]).expect("parses");
+        let Command::Serve(args) = cli.command else {
+            panic!("serve parses as serve");
+        };
+        assert_eq!(args.limits(), crate::serve::Limits::default());
+        assert_eq!(args.dir, PathBuf::from("web"));
+    }
+
+    #[test]
+    fn timeouts_take_positive_seconds() {
+        assert_eq!(seconds("0.25"), Ok(Duration::from_millis(250)));
+        assert_eq!(seconds("10"), Ok(Duration::from_secs(10)));
+        for bad in ["0", "-1", "NaN", "inf", "1e9", "ten", ""] {
+            assert!(seconds(bad).is_err(), "{bad:?}");
+        }
+    }
 }

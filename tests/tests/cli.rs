@@ -301,7 +301,11 @@ fn serve_answers_files_with_their_types_and_nothing_outside() {
         .to_string();
     let get = |path: &str| {
         let mut s = std::net::TcpStream::connect(&address).expect("connect");
-        write!(s, "GET {path} HTTP/1.1\r\nHost: x\r\n\r\n").expect("send");
+        write!(
+            s,
+            "GET {path} HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n"
+        )
+        .expect("send");
         let mut out = Vec::new();
         s.read_to_end(&mut out).expect("read");
         String::from_utf8_lossy(&out).into_owned()
@@ -314,7 +318,11 @@ fn serve_answers_files_with_their_types_and_nothing_outside() {
         "{index}"
     );
     let wasm = get("/pkg/m.wasm");
-    assert!(wasm.contains("Content-Type: application/wasm"), "{wasm}");
+    assert!(
+        wasm.to_ascii_lowercase()
+            .contains("content-type: application/wasm"),
+        "{wasm}"
+    );
     assert!(get("/missing.js").starts_with("HTTP/1.1 404"));
     assert!(
         get("/../Cargo.toml").starts_with("HTTP/1.1 404"),

@@ -1,0 +1,91 @@
+//! `formica serve`: the page's static file server, made to be left running on
+//! a classroom network. It serves one folder's regular files and nothing
+//! else (no `..`, no symlink out, no dotfile, no test script), holds each
+//! download to one chunk of memory, keeps to a connection limit and closes
+//! idle, slow and stalled clients, and puts the page's security headers on
+//! every answer.
+//!
+//! The stack is hyper 1 on tokio, used directly (with hyper-util for its
+//! tokio glue) rather than through axum: one handler behind one route needs
+//! no router or middleware, and the server's defences sit at hyper's own
+//! level — the connection builder's header timeout and buffer size, the
+//! socket wrapped to time stalls, the accept loop gated by a semaphore —
+//! where a framework would only stand in between. Only HTTP/1.1: a browser
+//! speaks HTTP/2 only over TLS, which a classroom server on a LAN does not
+//! have.
+//!
+//! The seam for later servers (the class's WebSocket) is [`server`]: a
+//! [`Server`] with its [`Limits`] runs any [`Handler`]; [`StaticFiles`] is
+//! the one this command runs.
+//!
+//! What hyper cannot parse as HTTP at all (a request line with raw bytes
+//! outside ASCII, a head past `Limits::max_head_bytes`) it answers itself,
+//! with an empty 400, 414 or 431, before any handler sees the request: those
+//! answers carry no security headers, and no body either, so there is
+//! nothing to sniff, frame or run. Browsers percent-encode paths, and a
+//! percent-encoded path that does not decode gets this server's own 400.
+
+mod body;
+mod conditional;
+mod config;
+mod files;
+mod headers;
+pub mod path;
+mod range;
+pub mod server;
+mod watch;
+
+use std::path::Path;
+use std::sync::Arc;
+
+pub use body::Body;
+pub use config::Limits;
+pub use files::{StaticFiles, CHUNK_BYTES};
+pub use headers::{mime, CSP, PAGE_CSP};
+pub use server::{Connections, Handler, Server};
+
+/// Threads for blocking file work (opening, reading, resolving paths): tokio
+/// would start up to 512 for a thousand downloads at once; a few keep the
+/// disk as busy and the memory small.
+const FILE_THREADS: usize = 16;
+
+/// Serves `root` on `address` until Ctrl-C, printing the address once bound
+/// (the browser tests wait for that line).
+///
+/// # Errors
+/// When `root` is not a folder or the address cannot be bound.
+pub fn serve(root: &Path, address: &str, limits: Limits) -> Result<(), String> {
+    let files = StaticFiles::new(root)
+        .map_err(|e| format!("{}: is not a folder to serve ({e})", root.display()))?;
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .max_blocking_threads(FILE_THREADS)
+        .build()
+        .map_err(|e| format!("cannot start the server: {e}"))?;
+    runtime.block_on(async {
+        let server = Server::bind(address, limits)
+            .await
+            .map_err(|e| format!("{address}: cannot listen: {e}"))?;
+        // Port 0 asks the system for a free port: say which one it gave.
+        let bound = server
+            .local_addr()
+            .map_or_else(|_| address.to_string(), |a| a.to_string());
+        println!(
+            "Formica is served at http://{bound}/ (folder {}); Ctrl-C stops it",
+            root.display()
+        );
+        server.run(Arc::new(files), ctrl_c()).await;
+        Ok::<(), String>(())
+    })?;
+    // A read stuck on a slow disk must not hold the exit.
+    runtime.shutdown_timeout(std::time::Duration::from_secs(1));
+    Ok(())
+}
+
+/// Completes on Ctrl-C; never, where the signal cannot be watched (rather
+/// than stopping a server at once).
+async fn ctrl_c() {
+    if tokio::signal::ctrl_c().await.is_err() {
+        std::future::pending::<()>().await;
+    }
+}
