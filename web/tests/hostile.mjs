@@ -31,7 +31,9 @@ export function hostileTests({ open, root, shots }) {
         assert.ok(header.includes(rule), `header has ${rule}: ${header}`);
       }
       const meta = await page.getAttribute('meta[http-equiv=Content-Security-Policy]', 'content');
-      assert.equal(meta, header, 'the <meta> and the header say the same');
+      // The header adds frame-ancestors, which a <meta> cannot carry: any site
+      // may frame the page (embedding in teaching material).
+      assert.equal(`${meta}; frame-ancestors *`, header, 'the <meta> and the header say the same');
       await page.waitForFunction(() => window.formica && window.formica.sim);
       await stillRuns(page);
       await page.click('#plots-box summary').catch(() => {});

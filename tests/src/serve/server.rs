@@ -7,6 +7,7 @@ use std::convert::Infallible;
 use std::future::Future;
 use std::io;
 use std::net::SocketAddr;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -37,21 +38,34 @@ pub struct Server {
     permits: Arc<Semaphore>,
     /// The permits in all: `limits.max_connections`, as the semaphore counts.
     max: usize,
+    connections: Connections,
 }
 
 /// The count of a server's open connections (tests and a later status page
 /// read it).
-#[derive(Clone, Debug)]
-pub struct Connections {
-    permits: Arc<Semaphore>,
-    max: usize,
-}
+#[derive(Clone, Debug, Default)]
+pub struct Connections(Arc<AtomicUsize>);
 
 impl Connections {
     /// Connections open now.
     #[must_use]
     pub fn open(&self) -> usize {
-        self.max - self.permits.available_permits()
+        self.0.load(Ordering::SeqCst)
+    }
+
+    /// Counts one more connection until the guard is dropped.
+    fn opened(&self) -> Open {
+        self.0.fetch_add(1, Ordering::SeqCst);
+        Open(Arc::clone(&self.0))
+    }
+}
+
+/// One open connection, counted in [`Connections`] while it lives.
+struct Open(Arc<AtomicUsize>);
+
+impl Drop for Open {
+    fn drop(&mut self) {
+        self.0.fetch_sub(1, Ordering::SeqCst);
     }
 }
 
@@ -74,6 +88,7 @@ impl Server {
             limits,
             permits: Arc::new(Semaphore::new(max)),
             max,
+            connections: Connections::default(),
         })
     }
 
@@ -88,10 +103,7 @@ impl Server {
     /// A count of the open connections.
     #[must_use]
     pub fn connections(&self) -> Connections {
-        Connections {
-            permits: Arc::clone(&self.permits),
-            max: self.max,
-        }
+        self.connections.clone()
     }
 
     /// Serves with `handler` until `shutdown` completes; then stops
@@ -103,6 +115,7 @@ impl Server {
             limits,
             permits,
             max,
+            connections,
         } = self;
         let max = u32::try_from(max).unwrap_or(u32::MAX);
         let stop = CancellationToken::new();
@@ -136,7 +149,7 @@ impl Server {
                 Arc::clone(&handler),
                 limits,
                 stop.child_token(),
-                permit,
+                (permit, connections.opened()),
             ));
         }
         drop(listener);
@@ -160,14 +173,14 @@ fn one_connections(e: &io::Error) -> bool {
 }
 
 /// One connection: HTTP/1.1 by hyper, its head under `header_timeout`, the
-/// whole under `stall_timeout`, ended gracefully when `stop` fires. The
-/// permit is held for as long as the connection lives.
+/// whole under `stall_timeout`, ended gracefully when `stop` fires. Its
+/// permit and its place in the count are held for as long as it lives.
 async fn connection<H: Handler>(
     stream: TcpStream,
     handler: Arc<H>,
     limits: Limits,
     stop: CancellationToken,
-    _permit: OwnedSemaphorePermit,
+    _held: (OwnedSemaphorePermit, Open),
 ) {
     // Small answers (a 304, an error) go out at once, not after Nagle's wait.
     let _ = stream.set_nodelay(true);
