@@ -9,8 +9,6 @@
 
 mod http;
 
-use std::os::unix::fs::symlink;
-
 use formica_headless::serve::{CSP, PAGE_CSP};
 use http::{ask, exchange, get, limits, pattern, put, site, start, Reply, SECRET};
 
@@ -135,7 +133,9 @@ fn paths_that_climb_out_are_not_found_and_tell_nothing() {
 }
 
 #[test]
+#[cfg(unix)]
 fn symlinks_are_followed_only_to_files_inside_the_folder() {
+    use std::os::unix::fs::symlink;
     let (root, outside) = site("links");
     put(&root, "pkg/m.js", "the module");
     put(&root, ".env", "TOKEN=hidden");

@@ -10,9 +10,10 @@
 //! no router or middleware, and the server's defences sit at hyper's own
 //! level — the connection builder's header timeout and buffer size, the
 //! socket wrapped to time stalls, the accept loop gated by a semaphore —
-//! where a framework would only stand in between. Only HTTP/1.1: a browser
-//! speaks HTTP/2 only over TLS, which a classroom server on a LAN does not
-//! have.
+//! where a framework would only stand in between. Only HTTP/1.1, so hyper's
+//! own `http1` connection builder rather than hyper-util's `auto` one (which
+//! adds HTTP/2): a browser speaks HTTP/2 only over TLS, which a classroom
+//! server on a LAN does not have.
 //!
 //! The seam for later servers (the class's WebSocket) is [`server`]: a
 //! [`Server`] with its [`Limits`] runs any [`Handler`]; [`StaticFiles`] is
