@@ -96,11 +96,30 @@ fn full_step(c: &mut Criterion) {
     g.finish();
 }
 
+/// The page's readouts on its Swarm preset (`worlds/swarm.toml`: 10 000
+/// robots, V_I3 with the bump, d1 = 2 m) after 100 steps: the energy, whose
+/// pairs come from the cell list, and the minimum separation.
+fn readouts(c: &mut Criterion) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../worlds/swarm.toml");
+    let scenario = formica_core::scenario::Scenario::load(&path).expect("the swarm preset");
+    let mut sim = scenario.simulation().expect("builds");
+    sim.run(100);
+    let mut g = c.benchmark_group("readouts_swarm_preset");
+    g.sample_size(10);
+    g.bench_function("energy", |b| b.iter(|| sim.energy()));
+    let mut cells = formica_core::cells::CellList::default();
+    g.bench_function("min_separation", |b| {
+        b.iter(|| formica_core::measure::min_separation(&sim, &mut cells, &mut |_, _| {}));
+    });
+    g.finish();
+}
+
 criterion_group!(
     benches,
     pair_kernel,
     neighbour_search,
     sensor_pass,
-    full_step
+    full_step,
+    readouts
 );
 criterion_main!(benches);

@@ -26,6 +26,13 @@ pub struct Potential {
 /// potential's `d0³/q` and `ln q` stay finite when robots coincide.
 pub const MIN_DISTANCE: f64 = 1e-6;
 
+#[cfg(all(test, feature = "std"))]
+std::thread_local! {
+    /// The quadratures this test thread has worked out: what a readout
+    /// costs, counted rather than timed.
+    pub(crate) static QUADRATURES: core::cell::Cell<u64> = const { core::cell::Cell::new(0) };
+}
+
 /// Gauss–Legendre nodes and weights on [−1, 1], five points (exact to degree 9).
 const GL_NODES: [f64; 5] = [
     -0.906_179_845_938_664,
@@ -175,6 +182,8 @@ impl Potential {
 
     /// ∫ f(s) β(s) ds from `from` to `to`.
     fn bumped_integral(&self, from: f64, to: f64) -> f64 {
+        #[cfg(all(test, feature = "std"))]
+        QUADRATURES.with(|n| n.set(n.get() + 1));
         #[expect(
             clippy::cast_precision_loss,
             reason = "counts and indices stay far below 2^52"
@@ -193,6 +202,47 @@ impl Potential {
             }
         }
         sum * 0.5 * h
+    }
+}
+
+/// [`Potential::energy`] for many distances at once (a readout over every
+/// pair of a swarm): the two numbers it works out again on every call past
+/// the bump's start — V(a), and beyond d1 the whole plateau V(a) + ∫ from a
+/// to d1, a quadrature of 80 forces — worked out once. The same bits as
+/// `energy`, for every distance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EnergyCurve {
+    potential: Potential,
+    /// V(a) (0 without the bump).
+    at_bump: f64,
+    /// V beyond d1 with the bump (0 without it).
+    plateau: f64,
+}
+
+impl EnergyCurve {
+    /// The curve of `potential`.
+    #[must_use]
+    pub fn new(potential: Potential) -> Self {
+        let (at_bump, plateau) = potential.bump_a.map_or((0.0, 0.0), |a| {
+            let at = potential.raw_energy(a);
+            (at, at + potential.bumped_integral(a, potential.d1))
+        });
+        Self {
+            potential,
+            at_bump,
+            plateau,
+        }
+    }
+
+    /// V(q), as [`Potential::energy`] computes it.
+    #[must_use]
+    pub fn energy(&self, q: f64) -> f64 {
+        let p = &self.potential;
+        match p.bump_a {
+            Some(a) if q > a && q >= p.d1 => self.plateau,
+            Some(a) if q > a => self.at_bump + p.bumped_integral(a, q),
+            _ => p.energy(q),
+        }
     }
 }
 
@@ -399,5 +449,40 @@ mod tests {
         assert!(
             (bump(4.25, 4.0, 5.0) - (0.375 * core::f64::consts::PI).sin().powi(2)).abs() < 1e-7
         );
+    }
+
+    /// The curve gives `energy`'s bits at every distance: inside the bump's
+    /// start, in the bump, at d1 exactly, beyond it, at the ends of the
+    /// number line — for every shape, with and without the bump, and with a
+    /// bump that starts past d1.
+    #[test]
+    fn an_energy_curve_is_energy_to_the_bit() {
+        // The last: a bump that would start past d1.
+        for bump in [None, Some(4.0), Some(6.0)] {
+            for p in all_shapes(bump) {
+                let curve = EnergyCurve::new(p);
+                let mut qs = alloc::vec![
+                    0.0,
+                    MIN_DISTANCE / 2.0,
+                    p.d0,
+                    4.0,
+                    p.d1,
+                    p.d1 * (1.0 + 1e-15),
+                    1e300,
+                    f64::INFINITY,
+                    f64::NAN,
+                    -1.0,
+                ];
+                qs.extend((0..700).map(|i| 0.01 * f64::from(i)));
+                for q in qs {
+                    assert_eq!(
+                        curve.energy(q).to_bits(),
+                        p.energy(q).to_bits(),
+                        "{:?} bump {bump:?} at {q}",
+                        p.kind
+                    );
+                }
+            }
+        }
     }
 }

@@ -8,7 +8,7 @@ use glam::DVec2;
 use crate::bitmap::{Placement, World};
 use crate::body::Body;
 use crate::config::{Config, RobotKind};
-use crate::formation::{BodyIndex, Topology, LEADER};
+use crate::formation::{BodyIndex, LinkClass, Topology, LEADER};
 use crate::grid::ObstacleGrid;
 use crate::hash::Fnv1a64;
 use crate::inflate::FreeSpace;
@@ -17,6 +17,7 @@ use crate::math;
 use crate::navigation::Navigator;
 use crate::pairs::Backend;
 use crate::params::Params;
+use crate::potential::EnergyCurve;
 use crate::rng::Rng;
 use crate::scratch::Scratch;
 use crate::sensors::Reading;
@@ -526,11 +527,20 @@ impl Simulation {
         for &set in &t.pair_set {
             members[usize::from(set)] += 1;
         }
+        // Each class's curve once: a candidate pair past the bump costs a
+        // quadrature, and past d1 (most candidates of a cell of side d1) none.
+        let curves = [
+            LinkClass::VehicleLeader,
+            LinkClass::VehicleVehicle,
+            LinkClass::GroupLeader,
+            LinkClass::GroupVehicle,
+        ]
+        .map(|class| EnergyCurve::new(t.potential(class)));
         let mut sum = 0.0;
         list.for_each_candidate_pair(&mut |i, j| {
             if let Some(class) = t.pair(i, j) {
                 let (qi, qj) = (DVec2::new(s.qx[i], s.qy[i]), DVec2::new(s.qx[j], s.qy[j]));
-                sum += t.potential(class).energy(step::direction(qi, qj).0);
+                sum += curves[class as usize].energy(step::direction(qi, qj).0);
                 visited[usize::from(t.pair_set[i])] += 1;
             }
         });
@@ -542,7 +552,7 @@ impl Simulation {
                 let class = Topology::pair_class(set as u8);
                 #[expect(clippy::cast_precision_loss, reason = "pair counts far below 2^52")]
                 let far = far as f64;
-                sum += far * t.potential(class).energy(f64::INFINITY);
+                sum += far * curves[class as usize].energy(f64::INFINITY);
             }
         }
         sum
@@ -1234,5 +1244,36 @@ mod energy_tests {
             );
             assert!(pairs.abs() > 1.0, "the test has pair energy: {pairs}");
         }
+    }
+
+    /// Issue 20: the readout's pair energy works out the bump's quadrature
+    /// only for the pairs inside the bump (a < q < d1), plus once per link
+    /// class for the constant beyond d1 — not for every candidate pair of
+    /// the cell list past a, most of which lie beyond d1 (the Swarm preset's
+    /// readout took 523 ms in the browser against a 28 ms step so). Counted,
+    /// not timed.
+    #[test]
+    fn the_cell_list_energy_integrates_only_the_pairs_inside_the_bump() {
+        let (world, _) = crate::swarm::world(600, false, 2);
+        let mut c = crate::swarm::config(4.0, false);
+        c.potential.bump_a_fraction = Some(0.5);
+        let sim = Simulation::new(&c, world).expect("valid");
+        let (t, s) = (sim.topology(), sim.scratch());
+        let mut inside = 0;
+        for i in 0..sim.robot_count() {
+            for j in i + 1..sim.robot_count() {
+                let p = t.potential(t.pair(i, j).expect("one pair set"));
+                let d = (DVec2::new(s.qx[i], s.qy[i]) - DVec2::new(s.qx[j], s.qy[j])).length();
+                inside += u64::from(p.bump_a.is_some_and(|a| d > a && d < p.d1));
+            }
+        }
+        assert!(inside > 100, "the test has pairs in the bump: {inside}");
+        let before = crate::potential::QUADRATURES.with(core::cell::Cell::get);
+        let _ = sim.pair_energy_by_cells();
+        let worked = crate::potential::QUADRATURES.with(core::cell::Cell::get) - before;
+        assert!(
+            worked <= inside + 4,
+            "{worked} quadratures for {inside} pairs inside the bump"
+        );
     }
 }
