@@ -294,6 +294,20 @@ impl ClassMap {
         self.height
     }
 
+    /// The world hash: FNV-1a 64 of the width and height (`u32`,
+    /// little-endian) and then every pixel's class code, row by row — one
+    /// number that tells two worlds apart, painted strokes included.
+    #[must_use]
+    pub fn world_hash(&self) -> u64 {
+        let mut h = crate::hash::Fnv1a64::new();
+        h.write(&self.width.to_le_bytes());
+        h.write(&self.height.to_le_bytes());
+        for c in &self.classes {
+            h.write(&[c.code()]);
+        }
+        h.finish()
+    }
+
     /// Class codes, row-major.
     #[must_use]
     pub fn codes(&self) -> Vec<u8> {

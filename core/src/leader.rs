@@ -50,6 +50,9 @@ pub struct Leader {
     pub velocity: DVec2,
     /// Current drive.
     pub drive: Drive,
+    /// The waypoint of the scripted route it was heading for when another
+    /// drive replaced the route: where [`Leader::resume_route`] takes it back to.
+    pub route_next: usize,
 }
 
 impl Leader {
@@ -60,7 +63,28 @@ impl Leader {
             position,
             velocity: DVec2::ZERO,
             drive,
+            route_next: 0,
         }
+    }
+
+    /// Replaces the drive; leaving a route remembers the waypoint it was
+    /// heading for.
+    pub fn set_drive(&mut self, drive: Drive) {
+        if let Drive::Path { next, .. } = self.drive {
+            self.route_next = next;
+        }
+        self.drive = drive;
+    }
+
+    /// Back on the route `path` (a scenario's `[leader] path`), heading for
+    /// the waypoint it left it at — the first for a leader never on it, the
+    /// last when the route has fewer waypoints now. An empty path holds.
+    pub fn resume_route(&mut self, path: &[[f64; 2]]) {
+        let mut drive = Drive::scripted(path);
+        if let Drive::Path { next, waypoints } = &mut drive {
+            *next = self.route_next.min(waypoints.len().saturating_sub(1));
+        }
+        self.set_drive(drive);
     }
 
     /// The velocity the drive asks for now, at most `speed`. Advances past reached waypoints.

@@ -133,6 +133,13 @@ pub struct Session {
     hash: Fnv1a64,
     /// The step a replayed recording ends at (0: no recording to replay).
     replay_end: u64,
+    /// Counts the paints that changed the world (see [`Session::world_revision`]).
+    world_revision: u64,
+}
+
+/// Whether `e` drives the leader (a velocity command or a return to its route).
+fn is_drive(e: &Event) -> bool {
+    matches!(e, Event::Drive { .. } | Event::Route)
 }
 
 fn build(config: &Config, map: &ClassMap) -> Result<Simulation, SessionError> {
@@ -181,6 +188,7 @@ impl Session {
             next_pending: 0,
             hash: Fnv1a64::new(),
             replay_end: 0,
+            world_revision: 0,
         })
     }
 
@@ -220,6 +228,8 @@ impl Session {
         }
         s.pending = shared.events;
         s.replay_end = shared.steps;
+        // What the link painted before its first step is its world at step 0.
+        s.apply_due()?;
         Ok(s)
     }
 
@@ -253,10 +263,48 @@ impl Session {
         self.hash.finish()
     }
 
+    /// The world hash: FNV-1a 64 of the world as painted now
+    /// ([`ClassMap::world_hash`]). A replay that lost or added a stroke has
+    /// another one, whatever its trajectory hash says.
+    #[must_use]
+    pub fn world_hash(&self) -> u64 {
+        self.map.world_hash()
+    }
+
+    /// A number that changes whenever a paint changes the world of this
+    /// session (live or replayed), so a host knows when to redraw it. A
+    /// restart, a rewind or a start over begins a new session, and the
+    /// count with it.
+    #[must_use]
+    pub fn world_revision(&self) -> u64 {
+        self.world_revision
+    }
+
     /// Whether recorded inputs remain to be replayed.
     #[must_use]
     pub fn replaying(&self) -> bool {
         self.next_pending < self.pending.len()
+    }
+
+    /// Whether a recorded drive (a velocity command or a return to the
+    /// route) remains to be replayed: while it does, the replay drives the
+    /// leader, and a user's drive takes it over ([`Session::take_over`]).
+    #[must_use]
+    pub fn replaying_drive(&self) -> bool {
+        self.pending[self.next_pending..]
+            .iter()
+            .any(|(_, e)| is_drive(e))
+    }
+
+    /// The step a link of the session now would end at: the step the run
+    /// is at, or that of the last input still to be replayed if later.
+    #[must_use]
+    pub fn end_step(&self) -> u64 {
+        let last = |events: &[(u64, Event)]| events.last().map_or(0, |e| e.0);
+        self.sim
+            .step_count()
+            .max(last(&self.recorded))
+            .max(last(&self.pending[self.next_pending..]))
     }
 
     /// The step the recording being replayed ends at, while the run has not
@@ -312,10 +360,14 @@ impl Session {
                     f64::from(*radius),
                     class,
                 );
+                if !changed.is_empty() {
+                    self.world_revision += 1;
+                }
                 for (c, r) in changed {
                     self.sim.paint(c, r, obstacle);
                 }
             }
+            Event::Route => self.sim.resume_route(),
         }
     }
 
@@ -345,10 +397,31 @@ impl Session {
         if !(vx.is_finite() && vy.is_finite()) {
             return;
         }
-        let same = matches!(self.recorded.iter().rev().find(|(_, e)| matches!(e, Event::Drive { .. })), Some((_, Event::Drive { vx: a, vy: b })) if *a == vx && *b == vy);
+        // The same command as the last one changes nothing, unless the leader
+        // went back to its route since.
+        let same = matches!(self.recorded.iter().rev().find(|(_, e)| is_drive(e)), Some((_, Event::Drive { vx: a, vy: b })) if *a == vx && *b == vy);
         if !same {
             self.record_input(Event::Drive { vx, vy });
         }
+    }
+
+    /// Sends the leader back to its scripted route (`[leader] path`), to the
+    /// waypoint it was heading for when a drive took it off, and records
+    /// that. Without a route it holds still, as a route-less leader does.
+    pub fn resume_route(&mut self) {
+        self.record_input(Event::Route);
+    }
+
+    /// Whether the leader has a scripted route (`[leader] path`) to follow.
+    #[must_use]
+    pub fn has_route(&self) -> bool {
+        !self.config.leader.path.is_empty()
+    }
+
+    /// Whether the leader follows its route now (not a drive, not holding).
+    #[must_use]
+    pub fn on_route(&self) -> bool {
+        matches!(self.sim.leader().drive, crate::leader::Drive::Path { .. })
     }
 
     /// Applies new parameters now and records them. Parameters that decide
@@ -466,32 +539,45 @@ impl Session {
     /// Never in practice: the start built once. Should it not build again,
     /// the session is left as it was.
     pub fn rewind(&mut self) -> Result<(), SessionError> {
-        let end = self.shared().steps;
+        let end = self.end_step();
         let mut fresh = Self::new(self.start_config.clone(), self.start_map.clone())?;
-        let mut events = core::mem::take(&mut self.recorded);
-        if self.replaying() {
-            events.extend(self.pending.drain(self.next_pending..));
-        }
+        let mut events = self.recorded.clone();
+        events.extend(self.pending[self.next_pending..].iter().cloned());
         fresh.pending = events;
         fresh.replay_end = end;
+        // Inputs of step 0 (a stroke painted before the first step) are the
+        // world at step 0: applied now, not at the first step.
+        fresh.apply_due()?;
         *self = fresh;
         Ok(())
     }
 
-    /// Drops the replayed inputs not yet applied: from here the run takes
-    /// new inputs (the user takes over a replay).
+    /// Starts over from the world as it is now — every stroke painted so far
+    /// in it — under the parameters in force, at step 0 with nothing
+    /// recorded (the bodies back where the world places them).
+    ///
+    /// # Errors
+    /// Never in practice: the world and parameters are the running ones.
+    /// Should they not build, the session is left as it was.
+    pub fn start_over(&mut self) -> Result<(), SessionError> {
+        let (config, map) = (self.config.clone(), self.map.clone());
+        self.restart(config, map)
+    }
+
+    /// The user takes over the drive of a replay: the recorded drives not
+    /// yet applied (velocity commands, returns to the route) are dropped,
+    /// and the rest of the recording — strokes and parameter changes, the
+    /// user's world — still applies at its steps.
     pub fn take_over(&mut self) {
-        self.pending.truncate(self.next_pending);
+        let later = self.pending.split_off(self.next_pending);
+        self.pending
+            .extend(later.into_iter().filter(|(_, e)| !is_drive(e)));
         self.replay_end = 0;
     }
 
-    /// Advances one step, first applying any replayed inputs due now.
-    ///
-    /// # Errors
-    /// A replayed parameter change that does not apply (checked when the
-    /// session was made from a link, so not met in practice); the input is
-    /// dropped and the step not taken.
-    pub fn step(&mut self) -> Result<(), SessionError> {
+    /// Applies every replayed input due by now (stamped with the step the
+    /// run is at, or earlier).
+    fn apply_due(&mut self) -> Result<(), SessionError> {
         while let Some((at, _)) = self.pending.get(self.next_pending) {
             if *at > self.sim.step_count() {
                 break;
@@ -505,9 +591,25 @@ impl Session {
                 reason: ReplayError::Build(e),
             })?;
         }
+        Ok(())
+    }
+
+    /// Advances one step, then applies the replayed inputs due at the step
+    /// reached — so the world a host shows between steps already holds them
+    /// (none moves a body, so the trajectory is the same as applying them
+    /// just before the next step).
+    ///
+    /// # Errors
+    /// A replayed parameter change that does not apply (checked when the
+    /// session was made from a link, so not met in practice); the input is
+    /// dropped.
+    pub fn step(&mut self) -> Result<(), SessionError> {
+        // Due inputs are applied as soon as their step is reached, so none
+        // waits here in practice; this keeps a step from ever passing one.
+        self.apply_due()?;
         self.sim.step();
         self.sim.hash_positions(&mut self.hash);
-        Ok(())
+        self.apply_due()
     }
 
     /// Advances `n` steps.
@@ -530,7 +632,7 @@ impl Session {
         Shared {
             config: self.start_config.clone(),
             map: self.start_map.clone(),
-            steps: self.sim.step_count().max(events.last().map_or(0, |e| e.0)),
+            steps: self.end_step(),
             events,
         }
     }
@@ -568,11 +670,14 @@ mod tests {
         }
     }
 
-    /// Taking over a replay keeps what was replayed and records the new drive.
+    /// Taking over a replay keeps what was replayed, records the new drive
+    /// and drops the recorded drive after it — but the recorded stroke and
+    /// parameter change, the user's world, still come at their steps.
     #[test]
-    fn taking_over_cuts_the_replay_and_records_the_new_drive() {
+    fn taking_over_cuts_the_recorded_drive_and_keeps_the_world() {
         let mut live = Session::new(Config::default(), map()).expect("valid");
         drive_around(&mut live);
+        let xi = live.config().potential.vehicle.xi;
         live.rewind().expect("steps");
         assert_eq!(
             live.replay_end(),
@@ -580,21 +685,202 @@ mod tests {
             "the replay knows where the recording ends"
         );
         live.run_steps(100).expect("steps");
-        assert!(live.replaying());
+        assert!(live.replaying() && live.replaying_drive());
         live.take_over();
-        assert!(!live.replaying(), "the rest of the recording is dropped");
+        assert!(!live.replaying_drive(), "the rest of the drive is dropped");
+        assert!(live.replaying(), "the stroke and the change are not");
         assert_eq!(live.replay_end(), None, "no end to stop at any more");
         live.drive(DVec2::new(0.0, -2.0));
-        live.run_steps(50).expect("steps");
-        let shared = live.shared();
-        assert_eq!(shared.steps, 150, "the link ends where the run is");
-        assert!(
-            matches!(shared.events.last(), Some((100, Event::Drive { vx, vy })) if *vx == 0.0 && *vy == -2.0)
+        assert_eq!(live.end_step(), 300, "a link now would run to the stroke");
+        live.run_steps(250).expect("steps");
+        assert!(!live.replaying());
+        assert_eq!(
+            live.config().potential.vehicle.xi,
+            xi,
+            "the change of step 200"
         );
-        // The cut recording replays to the same run.
+        assert_eq!(
+            live.map().get(80, 40),
+            PixelClass::Obstacle,
+            "the stroke of step 300"
+        );
+        let shared = live.shared();
+        assert_eq!(shared.steps, 350, "the link ends where the run is");
+        let drives: Vec<u64> = shared
+            .events
+            .iter()
+            .filter(|(_, e)| is_drive(e))
+            .map(|(at, _)| *at)
+            .collect();
+        // The recorded drive up to the take-over — its command of step 100
+        // applied as step 100 was reached — then the new one.
+        assert_eq!(drives, [0, 50, 100, 100]);
+        assert!(
+            matches!(shared.events[3], (100, Event::Drive { vx, vy }) if vx == 0.0 && vy == -2.0),
+            "{:?}",
+            shared.events
+        );
+        // The cut recording replays to the same run and the same world.
         let mut again = Session::from_shared(shared).expect("builds");
-        again.run_steps(150).expect("steps");
+        again.run_steps(350).expect("steps");
         assert_eq!(again.hash(), live.hash());
+        assert_eq!(again.world_hash(), live.world_hash());
+    }
+
+    /// Issue 20: a stroke painted before the first step is the world at
+    /// step 0 after a rewind; one painted while running comes back at its
+    /// step; a start over keeps both in its start world, with the
+    /// parameters in force and nothing to replay.
+    #[test]
+    fn paints_survive_a_rewind_and_a_start_over() {
+        let mut live = Session::new(Config::default(), map()).expect("valid");
+        let bare = live.world_hash();
+        live.paint(150.0, 20.0, 4.0, true);
+        let first = live.world_hash();
+        assert_ne!(first, bare, "a stroke changes the world hash");
+        live.rewind().expect("rewinds");
+        assert_eq!(live.map().get(150, 20), PixelClass::Obstacle);
+        assert!(
+            live.sim().grid().is_obstacle(150, 20),
+            "the running world too"
+        );
+        assert_eq!(live.world_hash(), first, "at step 0, before any step");
+        live.drive(DVec2::new(0.5, 0.0));
+        live.run_steps(50).expect("steps");
+        live.paint(150.0, 100.0, 4.0, true);
+        let mut c = live.config().clone();
+        c.potential.vehicle.d0 = 4.0;
+        live.set_config(c).expect("valid");
+        live.run_steps(50).expect("steps");
+        let (both, hash) = (live.world_hash(), live.hash());
+
+        live.rewind().expect("rewinds");
+        assert_eq!(live.world_hash(), first, "step 0: the first stroke only");
+        let revision = live.world_revision();
+        live.run_steps(49).expect("steps");
+        assert_eq!(live.world_revision(), revision, "nothing painted yet");
+        live.step().expect("steps");
+        assert!(
+            live.world_revision() > revision,
+            "the replayed stroke is a change a host sees"
+        );
+        assert_eq!(
+            live.world_hash(),
+            both,
+            "the second stroke is back at step 50"
+        );
+        assert!(live.sim().grid().is_obstacle(150, 100));
+        live.run_steps(50).expect("steps");
+        assert_eq!(live.hash(), hash, "the replay is the run");
+
+        live.start_over().expect("starts over");
+        assert_eq!(live.sim().step_count(), 0);
+        assert!(!live.replaying());
+        assert_eq!(
+            live.world_hash(),
+            both,
+            "the world as it was, both strokes in it"
+        );
+        assert_eq!(
+            live.config().potential.vehicle.d0,
+            4.0,
+            "the parameters in force"
+        );
+        assert_eq!(
+            live.sim().leader().position,
+            Session::new(Config::default(), map())
+                .expect("valid")
+                .sim()
+                .leader()
+                .position,
+            "the bodies where the world places them"
+        );
+        let shared = live.shared();
+        assert!(shared.events.is_empty(), "nothing recorded");
+        assert_eq!(shared.config.potential.vehicle.d0, 4.0);
+        assert_eq!(shared.map.world_hash(), both);
+        live.rewind().expect("rewinds");
+        assert_eq!(live.world_hash(), both, "and a rewind keeps them");
+    }
+
+    /// Issue 20: a link opens with the strokes of its step 0 in its world,
+    /// replays the later ones at their steps, and ends at the live run's
+    /// world hash as well as its trajectory hash.
+    #[test]
+    fn a_link_with_strokes_opens_with_them_and_replays_to_the_same_world_hash() {
+        let mut live = Session::new(Config::default(), map()).expect("valid");
+        live.paint(150.0, 20.0, 4.0, true);
+        let first = live.world_hash();
+        live.paint(120.0, 60.0, 3.0, false); // an erased bite of the obstacle
+        let opened = live.world_hash();
+        drive_around(&mut live);
+        let text = crate::share::encode(&live.shared());
+        let mut replay =
+            Session::from_shared(crate::share::decode(&text).expect("decodes")).expect("builds");
+        assert_ne!(first, opened);
+        assert_eq!(
+            replay.world_hash(),
+            opened,
+            "step 0's strokes, before any step"
+        );
+        assert_eq!(replay.map().get(150, 20), PixelClass::Obstacle);
+        assert_eq!(replay.map().get(120, 60), PixelClass::Free);
+        replay.run_steps(600).expect("steps");
+        assert_eq!(replay.world_hash(), live.world_hash());
+        assert_eq!(replay.hash(), live.hash());
+    }
+
+    /// A drive takes the leader off its route and remembers where;
+    /// resuming heads for that waypoint again, is recorded (a version-2
+    /// link) and replays, and a drive after it is recorded even when it is
+    /// the command given before.
+    #[test]
+    fn the_leader_resumes_its_route_where_it_left_it() {
+        let mut c = Config::default();
+        c.leader.path = alloc::vec![[7.0, 7.0], [16.0, 9.0], [16.0, 11.0]];
+        let mut live = Session::new(c, map()).expect("valid");
+        assert!(live.has_route() && live.on_route());
+        live.run_steps(500).expect("steps");
+        let heading = match &live.sim().leader().drive {
+            crate::leader::Drive::Path { next, .. } => *next,
+            d => panic!("on the route: {d:?}"),
+        };
+        assert!(heading >= 1, "past the first waypoint");
+        live.drive(DVec2::new(0.0, 1.0));
+        assert!(!live.on_route());
+        live.run_steps(100).expect("steps");
+        live.resume_route();
+        assert!(live.on_route());
+        assert!(
+            matches!(live.sim().leader().drive, crate::leader::Drive::Path { next, .. } if next == heading),
+            "{:?}",
+            live.sim().leader().drive
+        );
+        live.run_steps(100).expect("steps");
+        live.drive(DVec2::new(0.0, 1.0));
+        assert!(
+            !live.on_route(),
+            "the same command as before still takes it off"
+        );
+        live.run_steps(20).expect("steps");
+        let shared = live.shared();
+        assert!(shared
+            .events
+            .iter()
+            .any(|(at, e)| *at == 600 && *e == Event::Route));
+        let text = crate::share::encode(&shared);
+        let mut replay =
+            Session::from_shared(crate::share::decode(&text).expect("decodes")).expect("builds");
+        replay.run_steps(720).expect("steps");
+        assert_eq!(replay.hash(), live.hash());
+        let mut none = Session::new(Config::default(), map()).expect("valid");
+        assert!(!none.has_route());
+        none.resume_route();
+        assert_eq!(
+            none.sim().leader().drive,
+            crate::leader::Drive::Hold,
+            "no route: it holds"
+        );
     }
 
     #[test]

@@ -8,6 +8,12 @@
 //! with unsigned LEB128 varints for lengths and counts, little-endian `f32`s,
 //! each event as (step delta, tag, payload). The body is deflated; the link
 //! text is base64url of one version byte followed by the deflated body.
+//!
+//! Versions: 1 has the events drive (tag 0), parameters (1) and paint (2);
+//! 2 adds the leader's return to its route (3) and is otherwise the same
+//! layout. A link is written in the lowest version that holds its events, so
+//! a link without a return to the route still opens in a Formica that reads
+//! only version 1, and every version-1 link opens here.
 
 use alloc::string::String;
 use alloc::vec::Vec;
@@ -17,8 +23,11 @@ use crate::bitmap::{ClassMap, WorldError};
 use crate::config::{Config, ConfigError};
 use crate::limits::{Exceeded, Limit};
 
-/// The format version written first in every link.
-pub const VERSION: u8 = 1;
+/// The newest format version, the highest this build reads (it reads every
+/// version from 1 up).
+pub const VERSION: u8 = 2;
+/// The first version with [`Event::Route`]; a link without one is written as version 1.
+const ROUTE_VERSION: u8 = 2;
 /// The body's magic.
 const MAGIC: &[u8; 3] = b"FMC";
 
@@ -45,6 +54,10 @@ pub enum Event {
         /// Class code ([`crate::bitmap::PixelClass::code`]).
         class: u8,
     },
+    /// The leader goes back to its scripted route (`[leader] path`), heading
+    /// for the waypoint it was heading for when a drive took it off the route
+    /// (from version 2 of the format).
+    Route,
 }
 
 /// Everything a link carries.
@@ -104,7 +117,7 @@ impl core::fmt::Display for ShareError {
             Self::Encoding => f.write_str("the link is not valid base64url text"),
             Self::Version(v) => write!(
                 f,
-                "the link has format version {v}; this Formica reads version {VERSION}"
+                "the link has format version {v}; this Formica reads versions 1 to {VERSION}"
             ),
             Self::Compression => f.write_str("the link's data is corrupt (it does not inflate)"),
             Self::Corrupt(what) => write!(f, "the link's data is corrupt: {what}"),
@@ -193,9 +206,15 @@ pub fn encode(shared: &Shared) -> String {
                 put_f32(&mut body, *radius);
                 body.push(*class);
             }
+            Event::Route => body.push(3),
         }
     }
-    let mut bytes = alloc::vec![VERSION];
+    let version = if shared.events.iter().any(|(_, e)| *e == Event::Route) {
+        ROUTE_VERSION
+    } else {
+        1
+    };
+    let mut bytes = alloc::vec![version];
     bytes.extend_from_slice(&miniz_oxide::deflate::compress_to_vec(&body, 9));
     base64::engine::general_purpose::URL_SAFE_NO_PAD.encode(bytes)
 }
@@ -262,7 +281,7 @@ pub fn decode(text: &str) -> Result<Shared, ShareError> {
         .decode(payload)
         .map_err(|_| ShareError::Encoding)?;
     let (&version, deflated) = bytes.split_first().ok_or(ShareError::Encoding)?;
-    if version != VERSION {
+    if !(1..=VERSION).contains(&version) {
         return Err(ShareError::Version(version));
     }
     let body = miniz_oxide::inflate::decompress_to_vec_with_limit(
@@ -319,6 +338,7 @@ pub fn decode(text: &str) -> Result<Shared, ShareError> {
                 radius: r.f32("paint")?,
                 class: r.take(1, "paint")?[0],
             },
+            3 if version >= ROUTE_VERSION => Event::Route,
             _ => return Err(ShareError::Corrupt("unknown event")),
         };
         events.push((step, event));
@@ -465,7 +485,7 @@ mod tests {
         );
         assert_eq!(
             words(ShareError::Version(9)),
-            "the link has format version 9; this Formica reads version 1"
+            "the link has format version 9; this Formica reads versions 1 to 2"
         );
         assert_eq!(
             words(ShareError::Compression),
@@ -562,7 +582,7 @@ mod tests {
         let bytes = base64::engine::general_purpose::URL_SAFE_NO_PAD
             .decode(encode(&shared))
             .expect("base64url");
-        assert_eq!(bytes[0], VERSION);
+        assert_eq!(bytes[0], 1, "without a return to the route: version 1");
         let body = miniz_oxide::inflate::decompress_to_vec(&bytes[1..]).expect("deflated");
         let json = serde_json::to_vec(&config).expect("json");
         let mut want = b"FMC".to_vec();
@@ -607,5 +627,40 @@ mod tests {
                 assert_eq!(c.tracking.mode, crate::config::TrackingMode::Navigation);
             }
         }
+    }
+
+    /// A return to the route is tag 3 of version 2; a link without one is
+    /// still written as version 1, a version-1 link of the hostile corpus
+    /// (written by `make.py`, not by this code) still opens, and a version-1
+    /// body holding tag 3 is refused as the unknown event it was then.
+    #[test]
+    fn a_return_to_the_route_is_version_2_and_version_1_links_still_open() {
+        let version_of = |s: &Shared| {
+            base64::engine::general_purpose::URL_SAFE_NO_PAD
+                .decode(encode(s))
+                .expect("base64url")[0]
+        };
+        let plain = sample();
+        assert_eq!(version_of(&plain), 1);
+        let mut routed = sample();
+        routed.events.push((450, Event::Route));
+        assert_eq!(version_of(&routed), 2);
+        assert_eq!(decode(&encode(&routed)), Ok(routed.clone()));
+        let old = decode(include_str!("../../tests/hostile/odd/small.link")).expect("opens");
+        assert!(old.map.width() > 0 && old.steps > 0, "{old:?}");
+        // The version-2 link's bytes relabelled as version 1.
+        let mut bytes = base64::engine::general_purpose::URL_SAFE_NO_PAD
+            .decode(encode(&routed))
+            .expect("base64url");
+        bytes[0] = 1;
+        assert_eq!(
+            decode(&base64::engine::general_purpose::URL_SAFE_NO_PAD.encode(&bytes)),
+            Err(ShareError::Corrupt("unknown event"))
+        );
+        bytes[0] = VERSION + 1;
+        assert_eq!(
+            decode(&base64::engine::general_purpose::URL_SAFE_NO_PAD.encode(&bytes)),
+            Err(ShareError::Version(VERSION + 1))
+        );
     }
 }

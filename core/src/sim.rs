@@ -258,6 +258,7 @@ impl Simulation {
             .reconfigure(t.log_len as usize, t.log_spacing);
         if config.leader.path != self.params.config.leader.path {
             self.state.leader.drive = Drive::scripted(&config.leader.path);
+            self.state.leader.route_next = 0;
         }
         // Bodies keep their centres; a differential robot's HP moves to the new offset.
         if params.sensor_reach() != self.params.sensor_reach() {
@@ -391,16 +392,24 @@ impl Simulation {
 
     /// Drives the leader with a velocity command in m/s (a drag, keys, a stick).
     pub fn set_leader_velocity(&mut self, v: DVec2) {
-        self.state.leader.drive = if v.is_finite() {
+        self.state.leader.set_drive(if v.is_finite() {
             Drive::Velocity(v)
         } else {
             Drive::Hold
-        };
+        });
     }
 
     /// Replaces the leader's drive.
     pub fn set_drive(&mut self, drive: Drive) {
-        self.state.leader.drive = drive;
+        self.state.leader.set_drive(drive);
+    }
+
+    /// Sends the leader back along its scripted route (`[leader] path`),
+    /// to the waypoint it was heading for when a drive took it off.
+    pub fn resume_route(&mut self) {
+        self.state
+            .leader
+            .resume_route(&self.params.config.leader.path);
     }
 
     /// Position of a body's control point (0 the leader).

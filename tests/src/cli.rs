@@ -193,7 +193,14 @@ pub fn run(args: &RunArgs) -> Result<String, String> {
         let steps = args.steps.unwrap_or(shared.steps);
         let mut session = Session::from_shared(shared).map_err(|e| format!("--url: {e}"))?;
         let outcome = run_and_animate(args, &mut session, steps, record)?;
-        return report(args, &outcome, session.sim());
+        let mut summary = report(args, &outcome, session.sim())?;
+        summary.push_str(&link_verdict(
+            &text,
+            &outcome.metrics.trajectory_hash,
+            session.world_hash(),
+            args.steps.is_some(),
+        ));
+        return Ok(summary);
     }
     let Some(path) = &args.scenario else {
         return Err("name a SCENARIO file or give --url".into());
@@ -230,6 +237,49 @@ fn with_settings(scenario: Scenario, set: &[String]) -> Result<Scenario, String>
         world,
         ..scenario
     })
+}
+
+/// The world hash after a `--url` replay, and — when the link carries the
+/// page's hashes (`&h=` trajectory, `&w=` world) and the replay ran the
+/// steps it recorded — whether the replay came out as the link says, in the
+/// page's words.
+fn link_verdict(link: &str, trajectory: &str, world: u64, other_steps: bool) -> String {
+    let world = format!("{world:016x}");
+    let mut out = format!("  world hash {world}\n");
+    let fragment = link.rsplit_once('#').map_or("", |(_, f)| f);
+    let field = |name: &str| {
+        fragment
+            .split('&')
+            .find_map(|kv| kv.strip_prefix(name)?.strip_prefix('='))
+            .filter(|v| v.len() == 16 && v.bytes().all(|b| b.is_ascii_hexdigit()))
+    };
+    let Some(h) = field("h") else {
+        return out;
+    };
+    if other_steps {
+        out.push_str("  the link's hashes are for the steps it recorded; --steps ran others\n");
+        return out;
+    }
+    let says = |what: &str, mine: &str, theirs: &str| {
+        if mine == theirs {
+            format!("the {what} hash matches the link's")
+        } else {
+            format!("the {what} hash differs from the link's {theirs}")
+        }
+    };
+    let line = match field("w") {
+        Some(w) if h == trajectory && w == world => "both match the link's".to_owned(),
+        Some(w) => format!(
+            "{}, and {}",
+            says("trajectory", trajectory, h),
+            says("world", &world, w)
+        ),
+        None => format!(
+            "{}; the link carries no world hash",
+            says("trajectory", trajectory, h)
+        ),
+    };
+    format!("{out}  link check: {line}\n")
 }
 
 /// The link text of `--url`: itself, or the contents of the file it names

@@ -253,6 +253,70 @@ fn a_share_link_replays_natively_to_the_same_hash() {
     assert_bad_input(&bad, "--url", "link");
 }
 
+/// Issue 20: a link whose world was painted — before the first step and
+/// while running — replays natively to the page's world hash as well as its
+/// trajectory hash, and checks both against the hashes the page put in it.
+#[test]
+fn a_painted_link_replays_natively_to_the_same_world_hash_and_checks_it() {
+    use formica_core::bitmap::{ClassMap, Palette};
+    use formica_core::session::Session;
+    let s = common::scenario("test8.toml");
+    let bytes = std::fs::read(&s.bitmap_path).expect("bitmap");
+    let (w, h, rgba) = formica_core::scenario::decode_bitmap(&bytes).expect("decodes");
+    let map = ClassMap::from_rgba(w, h, &rgba, &Palette::new(vec![])).expect("map");
+    let mut session = Session::new(s.config.clone(), map).expect("builds");
+    let bare = session.world_hash();
+    session.paint(250.0, 60.0, 20.0, true); // paused at step 0
+    for step in 0..300u32 {
+        if step == 120 {
+            session.paint(550.0, 450.0, 20.0, true); // while running
+        }
+        if step == 200 {
+            session.drive(formica_core::DVec2::new(0.0, 1.0));
+        }
+        session.step().expect("steps");
+    }
+    let (hash, world) = (session.hash(), session.world_hash());
+    assert_ne!(world, bare);
+    let link = format!(
+        "http://127.0.0.1:8000/#s={}&h={hash:016x}&w={world:016x}&o=links",
+        formica_core::share::encode(&session.shared())
+    );
+    let run = |link: &str| {
+        let out = formica(&["run", "--url", link]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8(out.stdout).expect("utf-8")
+    };
+    let said = run(&link);
+    assert!(
+        said.contains(&format!("trajectory hash {hash:016x}")),
+        "{said}"
+    );
+    assert!(said.contains(&format!("world hash {world:016x}")), "{said}");
+    assert!(said.contains("link check: both match the link's"), "{said}");
+    let other = link.replace(&format!("&w={world:016x}"), "&w=0123456789abcdef");
+    let said = run(&other);
+    assert!(
+        said.contains("the trajectory hash matches the link's, and the world hash differs from the link's 0123456789abcdef"),
+        "{said}"
+    );
+    let old = link.replace(&format!("&w={world:016x}"), "");
+    let said = run(&old);
+    assert!(
+        said.contains("the trajectory hash matches the link's; the link carries no world hash"),
+        "{said}"
+    );
+    let said = run(&format!("{link}&x=1").replace("&o=links", ""));
+    assert!(said.contains("both match"), "{said}");
+    let out = formica(&["run", "--url", &link, "--steps", "10"]);
+    let said = String::from_utf8_lossy(&out.stdout);
+    assert!(said.contains("--steps ran others"), "{said}");
+}
+
 #[test]
 fn serve_answers_files_with_their_types_and_nothing_outside() {
     use std::io::{BufRead, BufReader, Read, Write};

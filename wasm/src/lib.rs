@@ -161,6 +161,12 @@ pub struct Formica {
     look: look::Look,
     /// The run's samples for the plots.
     history: History,
+    /// The energy and minimum separation of the state now, once worked out:
+    /// the page reads them four times a second, and on a swarm each costs
+    /// several steps, so a paused page or a frame without a step asks again
+    /// for nothing. Cleared by every step and every change.
+    energy_now: std::cell::Cell<Option<f64>>,
+    separation_now: Option<f64>,
 }
 
 #[wasm_bindgen]
@@ -175,12 +181,21 @@ impl Formica {
             obstacles_stale: true,
             view_options: ViewOptions::default(),
             look: look::Look::default(),
+            energy_now: std::cell::Cell::new(None),
+            separation_now: None,
         };
         f.refresh();
         f
     }
 
+    /// The state changed: the readouts are worked out again when next asked.
+    fn readouts_stale(&mut self) {
+        self.energy_now.set(None);
+        self.separation_now = None;
+    }
+
     fn refresh(&mut self) {
+        self.readouts_stale();
         self.view.fill_with(self.session.sim(), self.view_options);
         self.trails.record(self.session.sim());
         self.history.observe(self.session.sim());
@@ -307,6 +322,7 @@ impl Formica {
     /// A replayed input that does not apply (a link's inputs are checked when
     /// it is opened, so not met in practice); the steps before it stand.
     pub fn step(&mut self, n: u32) -> Result<(), JsError> {
+        let revision = self.session.world_revision();
         let mut result = Ok(());
         for _ in 0..n {
             if let Err(e) = self.session.step() {
@@ -316,6 +332,12 @@ impl Formica {
             self.trails.record(self.session.sim());
             self.history.observe(self.session.sim());
         }
+        if self.session.world_revision() != revision {
+            // A replayed stroke changed the world: draw it, sample the fields again.
+            self.obstacles_stale = true;
+            self.look.world_changed();
+        }
+        self.readouts_stale();
         self.view.fill_with(self.session.sim(), self.view_options);
         result
     }
@@ -414,16 +436,83 @@ impl Formica {
         panic!("a panic on purpose, to test the page's recovery");
     }
 
-    /// Back to the start of the recording, ready to replay it.
+    /// Back to the start of the recording, ready to replay it (the page's
+    /// *Replay from the start*): the start world and parameters, with every
+    /// recorded input — drive, strokes, parameter changes — armed for its step.
     ///
     /// # Errors
     /// Never in practice (the start built once); the run stays as it was then.
     pub fn rewind(&mut self) -> Result<(), JsError> {
         self.session.rewind().map_err(js_err)?;
+        self.restarted();
+        Ok(())
+    }
+
+    /// Starts over from the world as painted now, under the parameters in
+    /// force, with nothing recorded (the page's *Start over*).
+    ///
+    /// # Errors
+    /// Never in practice (the world and parameters are the running ones);
+    /// the run stays as it was then.
+    #[wasm_bindgen(js_name = startOver)]
+    pub fn start_over(&mut self) -> Result<(), JsError> {
+        self.session.start_over().map_err(js_err)?;
+        self.restarted();
+        Ok(())
+    }
+
+    /// After the session began again at step 0: the trails and the obstacle
+    /// image start again too (the history starts a new run by itself).
+    fn restarted(&mut self) {
         self.trails.clear();
         self.obstacles_stale = true;
         self.refresh();
-        Ok(())
+    }
+
+    /// Sends the leader back along its route, to the waypoint it was heading
+    /// for when a drive took it off (recorded, so a link replays it).
+    #[wasm_bindgen(js_name = resumeRoute)]
+    pub fn resume_route(&mut self) {
+        self.session.resume_route();
+    }
+
+    /// Whether the scenario gives the leader a route (`[leader] path`).
+    #[wasm_bindgen(js_name = hasRoute)]
+    #[must_use]
+    pub fn has_route(&self) -> bool {
+        self.session.has_route()
+    }
+
+    /// Whether the leader follows its route now.
+    #[wasm_bindgen(js_name = onRoute)]
+    #[must_use]
+    pub fn on_route(&self) -> bool {
+        self.session.on_route()
+    }
+
+    /// Whether a recorded drive remains to be replayed: while it does, the
+    /// replay drives the leader and a user's drive takes over.
+    #[wasm_bindgen(js_name = replayingDrive)]
+    #[must_use]
+    pub fn replaying_drive(&self) -> bool {
+        self.session.replaying_drive()
+    }
+
+    /// Whether a share link made now would end at the step the run is at
+    /// (no recorded input waits further on): only then do the hashes shown
+    /// now say how its replay must end.
+    #[wasm_bindgen(js_name = atRecordingEnd)]
+    #[must_use]
+    pub fn at_recording_end(&self) -> bool {
+        self.session.end_step() == self.session.sim().step_count()
+    }
+
+    /// The world hash as 16 hex digits: FNV-1a 64 of the world as painted
+    /// now — the number `formica run --url` prints as the world hash.
+    #[wasm_bindgen(js_name = worldHash)]
+    #[must_use]
+    pub fn world_hash(&self) -> String {
+        format!("{:016x}", self.session.world_hash())
     }
 
     /// The step the replayed recording ends at, or 0 when there is none to
@@ -480,21 +569,31 @@ impl Formica {
         self.session.config().dt
     }
 
-    /// Total energy.
+    /// Total energy (worked out once per state).
     #[must_use]
     pub fn energy(&self) -> f64 {
-        self.session.sim().energy()
+        if let Some(e) = self.energy_now.get() {
+            return e;
+        }
+        let e = self.session.sim().energy();
+        self.energy_now.set(Some(e));
+        e
     }
 
     /// Smallest centre-to-centre distance between two bodies now, metres
     /// (the leader counts unless virtual; `Infinity` with one body).
     #[wasm_bindgen(js_name = minSeparation)]
     pub fn min_separation(&mut self) -> f64 {
-        formica_core::measure::min_separation(
+        if let Some(d) = self.separation_now {
+            return d;
+        }
+        let d = formica_core::measure::min_separation(
             self.session.sim(),
             &mut self.look.cells,
             &mut |_, _| {},
-        )
+        );
+        self.separation_now = Some(d);
+        d
     }
 
     /// Robots following the track log now.

@@ -108,6 +108,73 @@ fn share_links_replay_identically_and_corrupt_links_fail() {
     assert!(Formica::from_link(&link[..link.len() / 2]).is_err());
 }
 
+/// Issue 20 through the handle: a stroke of step 0 is in a link's world
+/// before its first step, a replayed stroke reaches the world hash, Replay
+/// from the start and Start over keep the strokes, and a return to the route
+/// replays.
+#[wasm_bindgen_test]
+fn strokes_survive_resets_and_links_and_the_route_resumes() {
+    let mut live = Formica::from_preset("test8").expect("preset");
+    let bare = live.world_hash();
+    live.paint(Tool::Obstacle, 25.0, 44.0, 2.0).expect("paint");
+    let first = live.world_hash();
+    assert_ne!(first, bare);
+    live.rewind().expect("rewinds");
+    assert_eq!(live.world_hash(), first, "step 0 keeps its stroke");
+    assert!(live.step(60).is_ok(), "steps");
+    live.paint(Tool::Obstacle, 55.0, 5.0, 2.0).expect("paint");
+    live.drive(0.0, 1.0);
+    assert!(
+        !live.on_route() && live.has_route(),
+        "a drive takes it off the route"
+    );
+    assert!(live.step(60).is_ok(), "steps");
+    live.resume_route();
+    assert!(live.on_route());
+    assert!(live.step(60).is_ok(), "steps");
+    assert!(live.at_recording_end());
+    let (hash, world) = (live.hash(), live.world_hash());
+    let mut replay = Formica::from_link(&live.share_link()).expect("link");
+    assert_eq!(
+        replay.world_hash(),
+        first,
+        "the link opens with step 0's stroke"
+    );
+    assert!(replay.replaying_drive() && !replay.at_recording_end());
+    assert!(replay.step(180).is_ok(), "steps");
+    assert_eq!(
+        (replay.hash(), replay.world_hash()),
+        (hash.clone(), world.clone())
+    );
+    replay.start_over().expect("starts over");
+    assert_eq!(replay.steps(), 0.0);
+    assert!(!replay.replaying());
+    assert_eq!(replay.world_hash(), world, "both strokes are the new start");
+}
+
+/// The energy readout is kept per state: asked again it answers the same,
+/// and every change — a step, new parameters, a reset — works it out anew.
+#[wasm_bindgen_test]
+fn the_energy_readout_follows_every_change() {
+    let mut f = Formica::from_preset("test8").expect("preset");
+    assert!(f.step(50).is_ok(), "steps");
+    let e = f.energy();
+    assert_eq!(f.energy().to_bits(), e.to_bits(), "the same state");
+    assert!(f.step(1).is_ok(), "steps");
+    let stepped = f.energy();
+    assert_ne!(stepped, e, "a step");
+    let text: String = js_sys::JSON::stringify(&f.params().expect("params"))
+        .expect("json")
+        .into();
+    let stiffer = text.replacen(r#""xi":0.05"#, r#""xi":0.5"#, 1);
+    assert_ne!(stiffer, text, "test8's links have ξ = 0.05");
+    f.set_params(&js_sys::JSON::parse(&stiffer).expect("json"))
+        .expect("valid");
+    assert_ne!(f.energy(), stepped, "a stiffer link");
+    f.rewind().expect("rewinds");
+    assert_ne!(f.energy(), stepped, "back at the start");
+}
+
 #[wasm_bindgen_test]
 fn painting_bodies_edits_the_world_and_bad_edits_are_refused() {
     let mut f = Formica::from_preset("test8").expect("preset");
