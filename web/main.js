@@ -53,8 +53,22 @@ let overlays = DEFAULT_OVERLAYS;
 let views = null;    // typed arrays over wasm memory
 let choices = {};
 let leaderSpeed = 1; // m/s, the [leader] speed in force
-// Measured cost of the loop, smoothed: ms per simulation step, ms per draw, frames per second.
-const perf = { stepMs: 0, drawMs: 0, fps: 60, shown: 0 };
+// Measured cost of the loop: ms per simulation step and per draw (smoothed),
+// and frames per second — frames counted over at least a second of the
+// clock, so a slow frame counts for what it took (no cap, no mean of rates).
+const perf = { stepMs: 0, drawMs: 0, fps: null, shown: 0, frames: 0, since: null };
+const FPS_WINDOW_MS = 1000;
+/** Counts the frame at `now` and closes the window once it spans a second. */
+function countFrame(now) {
+  if (perf.since === null) { perf.since = now; return; }
+  perf.frames++;
+  if (now - perf.since >= FPS_WINDOW_MS) {
+    perf.fps = (1000 * perf.frames) / (now - perf.since);
+    perf.frames = 0;
+    perf.since = now;
+  }
+}
+const fpsText = () => (perf.fps === null ? '…' : perf.fps < 10 ? perf.fps.toFixed(1) : String(Math.round(perf.fps)));
 // A frame spends at most this long stepping; beyond, the run goes slower than
 // real time instead of freezing the page (a swarm's step is not free).
 const STEP_BUDGET_MS = 10;
@@ -165,6 +179,7 @@ function adopt(handle, label) {
   sim = handle;
   views = null;
   carry = 0;
+  remeasure();
   fitCanvas();
   rebuildParams();
   $('figure').textContent = label ?? '';
@@ -174,9 +189,10 @@ function adopt(handle, label) {
   keepGood(performance.now());
 }
 
-// A link's own trajectory hash (`&h=` in its fragment) and the step its
-// recording ends at: the replay is checked against them when it gets there.
-let linkCheck = null; // { hash, end }
+// A link's own trajectory and world hashes (`&h=`, `&w=` in its fragment) and
+// the step its recording ends at: the replay is checked against them when it
+// gets there. Links from before world hashes carry `&h=` alone.
+let linkCheck = null; // { hash, world (null: not in the link), end }
 
 let refreshPanel = () => {};
 let panelShows = '';  // the parameters the panel shows, as JSON text
@@ -194,19 +210,25 @@ function rebuildParams() {
       other.setParams(mine);
     }
     linkCheck = null; // the run is no longer the link's
+    remeasure();
     syncPanel();
   });
   $('preset-params').disabled = $('preset').value === 'custom';
 }
 
-/** Shows the core's parameters in the panel if they changed (an edit, a replay, a reset). */
-function syncPanel() {
+/**
+ * Shows the core's parameters in the panel if they changed (an edit, a
+ * replay). `reset`: after a reset, every field shows the core and every
+ * refused value is dropped — even when the core itself did not change,
+ * since what it refused was never in force.
+ */
+function syncPanel(reset = false) {
   const now = sim.params();
   const text = JSON.stringify(now);
-  if (text === panelShows) return;
+  if (text === panelShows && !reset) return;
   panelShows = text;
   leaderSpeed = now.leader.speed;
-  refreshPanel(now);
+  refreshPanel(now, reset);
 }
 
 const DEFAULT_PRESET = 'test11';
@@ -227,12 +249,12 @@ function readouts() {
   syncPanel();
   $('r-time').textContent = `${sim.time().toFixed(2)} s`;
   $('r-step').textContent = String(sim.steps());
-  $('r-energy').textContent = sim.energy().toPrecision(5);
-  const sep = sim.minSeparation();
-  $('r-sep').textContent = Number.isFinite(sep) ? `${sep.toFixed(2)} m` : '—';
+  measuredReadouts();
   $('r-track').textContent = String(sim.trackingCount());
   $('r-hash').textContent = sim.hash();
-  $('replay-note').hidden = !sim.replaying();
+  $('r-world').textContent = sim.worldHash();
+  $('replay-note').hidden = !sim.replayingDrive();
+  $('resume-route').hidden = !(sim.hasRoute() && !sim.onRoute());
   $('play').textContent = playing ? '❚❚ Pause' : '▶ Play';
   $('zoom-level').textContent = `×${sim.zoom().toFixed(sim.zoom() < 10 ? 1 : 0)}`;
   if (other) {
@@ -242,6 +264,30 @@ function readouts() {
   }
   try { showInspection($('inspector'), sim.inspection()); } catch (e) { showError(e); }
   drawPlots();
+}
+
+// The energy and the minimum separation cost several steps each on a swarm
+// (its pairs in reach, the bump's quadrature): beyond SCALE_BODIES they are
+// worked out at most once a second, and say which step they are of when the
+// run has moved on since. The handle keeps them per state, so a paused page
+// works nothing out again.
+const SCALE_BODIES = 1000;
+const SCALE_READOUT_MS = 1000;
+let measured = { at: -Infinity, step: -1 };
+/** The next readout works out the energy and separation afresh. */
+const remeasure = () => { measured = { at: -Infinity, step: -1 }; };
+function measuredReadouts() {
+  const t = performance.now();
+  const step = sim.steps();
+  if (stateViews().center.length / 2 <= SCALE_BODIES || t - measured.at >= SCALE_READOUT_MS) {
+    measured = { at: t, step };
+    $('r-energy').dataset.value = sim.energy().toPrecision(5);
+    const sep = sim.minSeparation();
+    $('r-sep').dataset.value = Number.isFinite(sep) ? `${sep.toFixed(2)} m` : '—';
+  }
+  const of = measured.step === step ? '' : ` (at step ${measured.step})`;
+  $('r-energy').textContent = $('r-energy').dataset.value + of;
+  $('r-sep').textContent = $('r-sep').dataset.value + of;
 }
 
 /** The live plots, when their panel shows. */
@@ -261,22 +307,29 @@ function render(now) {
   if (now === undefined || now - perf.shown > 250) {
     perf.shown = now ?? 0;
     readouts();
-    $('perf').textContent = `step ${perf.stepMs.toFixed(2)} ms · draw ${perf.drawMs.toFixed(1)} ms · ${Math.round(perf.fps)} fps`;
+    $('perf').textContent = `step ${perf.stepMs.toFixed(2)} ms · draw ${perf.drawMs.toFixed(1)} ms · ${fpsText()} fps`;
   }
 }
 
 /** Pauses at the end of a replayed recording and says whether it came out as recorded. */
 function replayFinished(end) {
   playing = false;
-  const hash = sim.hash();
-  let text = `Replay finished at step ${end}; trajectory hash ${hash}.`;
-  if (linkCheck && linkCheck.end === end) {
-    text = hash === linkCheck.hash
-      ? `Replay finished at step ${end}: the trajectory hash ${hash} matches the link's.`
-      : `Replay finished at step ${end}: the trajectory hash ${hash} differs from the link's ${linkCheck.hash}.`;
-  }
-  announce(text);
+  announce(verdict(end, sim.hash(), sim.worldHash(), linkCheck));
   readouts();
+}
+
+/** What a replay that ended at step `end` says about itself against the link's hashes. */
+function verdict(end, hash, world, check) {
+  if (!check || check.end !== end) return `Replay finished at step ${end}; trajectory hash ${hash}, world hash ${world}.`;
+  const trajectory = hash === check.hash;
+  const says = (what, mine, theirs) => (mine === theirs ? `the ${what} hash ${mine} matches the link's` : `the ${what} hash ${mine} differs from the link's ${theirs}`);
+  if (check.world === null) {
+    return `Replay finished at step ${end}: ${says('trajectory', hash, check.hash)}; the link carries no world hash, so its world (${world} now) was not checked.`;
+  }
+  if (trajectory && world === check.world) {
+    return `Replay finished at step ${end}: the trajectory hash ${hash} and the world hash ${world} match the link's.`;
+  }
+  return `Replay finished at step ${end}, not as the link recorded it: ${says('trajectory', hash, check.hash)}, and ${says('world', world, check.world)}.`;
 }
 
 function frame(now) {
@@ -287,21 +340,29 @@ function frame(now) {
 
 /** One frame's work: drive, step as the clock allows, draw. */
 function advance(now) {
+  // Simulated time owed is capped at 0.1 s a frame (a slow frame runs the
+  // model slower than real time); the frame rate is counted uncapped.
   const elapsed = lastTime === null ? 0 : Math.min(0.1, (now - lastTime) / 1000);
-  if (elapsed > 0) perf.fps = smooth(perf.fps, 1 / elapsed);
+  countFrame(now);
   lastTime = now;
   if (driver.target) sim.setDragTarget(driver.target[0], driver.target[1]); else sim.clearDragTarget();
   if (playing) {
     const v = stateViews();
     const cmd = driver.command([v.center[0], v.center[1]], leaderSpeed);
-    // Any input during a replay takes the drive over: the recording is cut here.
-    if (cmd && sim.replaying()) {
+    // Any input during a replay takes the drive over: the recorded drive is
+    // cut here (recorded strokes and parameter changes still come).
+    if (cmd && sim.replayingDrive()) {
       both((h) => h.takeOver());
       linkCheck = null;
-      announce('You took over the drive; the rest of the recording is dropped.');
+      announce('You took over the drive; the rest of the recorded drive is dropped (recorded strokes and parameter changes still come at their times).');
     }
-    if (!sim.replaying()) {
-      if (cmd) { both((h) => h.drive(cmd[0], cmd[1])); driver.active = true; } else if (driver.active) { both((h) => h.drive(0, 0)); driver.active = false; }
+    if (!sim.replayingDrive()) {
+      if (cmd) {
+        const wasOnRoute = sim.onRoute();
+        both((h) => h.drive(cmd[0], cmd[1]));
+        driver.active = true;
+        if (wasOnRoute && !sim.onRoute()) leftRoute();
+      } else if (driver.active) { both((h) => h.drive(0, 0)); driver.active = false; }
     }
     carry += elapsed * speed;
     const dt = sim.dt();
@@ -347,6 +408,7 @@ function paintAt(e) {
   try {
     both((h) => h.paint(TOOLS[name], x, y, brush()));
     views = null;
+    remeasure();
     if (RESTARTS.has(name)) {
       playing = false;
       notice('Placing or removing a body restarted the run from the edited world (step 0).');
@@ -467,10 +529,44 @@ $('step').onclick = () => {
   try { both((h) => h.step(1)); } catch (e) { showError(e); }
   render();
 };
+// Two ways back to step 0. Replay from the start: the start world and
+// parameters with the whole recording armed (the drive, strokes and parameter
+// changes come back at their times). Start over: the world as it is now,
+// every stroke in it, under the parameters in force, with nothing recorded.
 $('reset').onclick = () => {
   try { both((h) => h.rewind()); } catch (e) { showError(e); }
   views = null;
+  remeasure();
+  syncPanel(true);
   render();
+  announce(sim.replaying()
+    ? 'Back to step 0 with the recording armed: the drive, strokes and parameter changes replay at their times; a drag, a key or the stick takes over the drive.'
+    : 'Back to step 0; there is no recording to replay.');
+};
+$('start-over').onclick = () => {
+  try { both((h) => h.startOver()); } catch (e) { showError(e); }
+  linkCheck = null; // the run is no longer the link's
+  views = null;
+  remeasure();
+  syncPanel(true);
+  render();
+  announce('Started over at step 0 in the world as it is now, under the parameters in force, with nothing recorded.');
+};
+/** A drive just took the leader off its scripted route: say so, and how to go back. */
+function leftRoute() {
+  notice('The leader left its route and follows you now; Resume route takes it back to where it left the route.');
+  $('resume-route').hidden = false;
+}
+$('resume-route').onclick = () => {
+  try {
+    // Resuming is a drive of its own: during a replay it takes the drive over.
+    if (sim.replayingDrive()) { both((h) => h.takeOver()); linkCheck = null; }
+    both((h) => { if (h.hasRoute()) h.resumeRoute(); });
+    // No stop command is owed to a drag that ended before.
+    driver.active = false;
+    readouts();
+    announce('The leader resumes its route, heading for the waypoint it was heading for when it left it.');
+  } catch (e) { showError(e); }
 };
 $('speed').onchange = (e) => { speed = Number(e.target.value); };
 $('brush').oninput = () => { $('brush-size').textContent = `${brush().toFixed(1)} m`; };
@@ -509,12 +605,13 @@ $('preset-params').onclick = () => {
   try {
     sim.setParams(Formica.presetParams($('preset').value));
     linkCheck = null;
-    syncPanel();
+    remeasure();
+    syncPanel(true);
     announce('The preset\'s parameters are back in force.');
   } catch (e) { showError(e); }
 };
 $('defaults').onclick = () => {
-  try { sim.setParams(defaultParams()); rebuildParams(); $('error').hidden = true; announce('Thesis defaults in force.'); } catch (e) { showError(e); }
+  try { sim.setParams(defaultParams()); remeasure(); rebuildParams(); $('error').hidden = true; announce('Thesis defaults in force.'); } catch (e) { showError(e); }
 };
 $('preset').onchange = (e) => {
   if (e.target.value === 'custom') return;
@@ -526,7 +623,10 @@ $('copy-link').onclick = async () => {
   // It carries what is shown: the overlays and the inspected robot.
   const inspected = sim.selected() >= 0 ? `&i=${sim.selected() + 1}` : '';
   const compared = other ? `&cmp=${other.trackingMode()}` : '';
-  const url = `${location.origin}${location.pathname}${embed ? '?embed=1' : ''}#s=${sim.shareLink()}&h=${sim.hash()}&o=${overlayNames(overlays)}${inspected}${compared}`;
+  // The hashes say how the link's replay must end, so they are given only
+  // when the link ends here (mid-replay it records inputs further on).
+  const checks = sim.atRecordingEnd() ? `&h=${sim.hash()}&w=${sim.worldHash()}` : '';
+  const url = `${location.origin}${location.pathname}${embed ? '?embed=1' : ''}#s=${sim.shareLink()}${checks}&o=${overlayNames(overlays)}${inspected}${compared}`;
   $('link').value = url;
   history.replaceState(null, '', url);
   try {
@@ -605,7 +705,9 @@ async function boot() {
       $('preset').value = 'custom';
       $('preset-params').disabled = true;
       const h = fragment.get('h');
-      if (h && /^[0-9a-f]{16}$/.test(h)) linkCheck = { hash: h, end: sim.replayEnd() };
+      const w = fragment.get('w');
+      const hex = (x) => Boolean(x) && /^[0-9a-f]{16}$/.test(x);
+      if (hex(h)) linkCheck = { hash: h, world: hex(w) ? w : null, end: sim.replayEnd() };
     } catch (e) { showError(`This link cannot be opened: ${e.message ?? e}`); }
   }
   // What to show: the link's own choice, then the page address's, else the defaults.

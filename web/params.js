@@ -25,8 +25,9 @@ const shown = (value) => (typeof value === 'string' ? value : typeof value === '
 /**
  * Builds the form for `params` into `form`. `current()` returns the core's
  * parameters now; `apply(params)` hands it a whole new set and throws the
- * core's error when it refuses them. Returns `refresh(params)`, which shows
- * new core parameters in every field the user is not in the middle of fixing.
+ * core's error when it refuses them. Returns `refresh(params, clear)`, which
+ * shows new core parameters in every field the user is not in the middle of
+ * fixing — or, with `clear`, in every field, with every error cleared.
  */
 export function buildParams(form, params, choices, current, apply) {
   form.replaceChildren();
@@ -129,10 +130,13 @@ export function buildParams(form, params, choices, current, apply) {
   };
   walk(params, [], form);
 
-  return (now) => {
+  // `clear` (after a reset) shows the core's value in every field and drops
+  // every refused value and its note: the reset decided what is in force.
+  return (now, clear = false) => {
     for (const [key, { input, kind }] of fields) {
-      // A field being typed in, or holding a refused value, stays as it is.
-      if (document.activeElement === input || input.classList.contains('invalid')) continue;
+      // Otherwise a field being typed in, or holding a refused value, stays as it is.
+      if (!clear && (document.activeElement === input || input.classList.contains('invalid'))) continue;
+      if (clear) report(key, null);
       const value = get(now, key);
       if (kind === 'boolean') input.checked = Boolean(value);
       else input.value = shown(value);

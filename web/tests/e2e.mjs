@@ -5,7 +5,7 @@
 // and the error path. Screenshots land in out/e2e/.
 //
 // node e2e.mjs [path/to/formica] — the binary defaults to target/release/formica;
-// E2E_ONLY=word runs only the tests whose names contain the word.
+// E2E_ONLY=word runs only the tests whose names contain the word (a|b: either).
 
 import { chromium } from 'playwright-core';
 import { spawn, execFileSync } from 'node:child_process';
@@ -15,6 +15,7 @@ import { fileURLToPath } from 'node:url';
 import assert from 'node:assert/strict';
 import { teachingTests } from './teaching.mjs';
 import { hostileTests } from './hostile.mjs';
+import { trustTests } from './trust.mjs';
 
 const root = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
 const formica = process.argv[2] ?? join(root, 'target/release/formica');
@@ -64,6 +65,11 @@ async function countColour(page, rgb, tolerance = 40) {
     return n;
   }, [rgb, tolerance]);
 }
+
+// How long a test waits for what it needs — a step count reached, a frame
+// drawn — before it gives up: generous, since a loaded machine steps slowly.
+// A test waits for a condition, never for a fixed time, and judges no timing.
+const PATIENCE = { timeout: 60000 };
 
 /** Body centres [[x, y], …] in metres, leader first, from the typed-array views. */
 const bodies = (page) => page.evaluate(() => {
@@ -359,12 +365,14 @@ Object.assign(tests, {
     await page.mouse.down();
     await page.mouse.move(px(lx + 30), py(ly), { steps: 10 });
     await page.waitForTimeout(3000);
+    // The frame rate shows once a second of frames has been counted.
+    await page.waitForFunction(() => /[\d.]+ fps/.test(document.getElementById('perf').textContent), null, PATIENCE);
     await page.mouse.up();
     const [lx1] = (await bodies(page))[0];
     assert.ok(lx1 - lx > 1, `the leader was dragged east: ${lx} → ${lx1}`);
     assert.ok(await page.evaluate(() => window.formica.sim.steps()) > 20, 'it runs');
     const perf = await page.textContent('#perf');
-    const m = perf.match(/step ([\d.]+) ms · draw ([\d.]+) ms · (\d+) fps/);
+    const m = perf.match(/step ([\d.]+) ms · draw ([\d.]+) ms · ([\d.]+) fps/);
     assert.ok(m, `the overlay shows step time and frame rate: ${perf}`);
     assert.ok(Number(m[1]) > 0 && Number(m[3]) > 0, perf);
     await page.screenshot({ path: join(shots, 'swarm.png') });
@@ -614,7 +622,7 @@ Object.assign(tests, {
     const link = await page.inputValue('#link');
     const steps = await page.evaluate(() => window.formica.sim.steps());
     assert.match(link, /&h=[0-9a-f]{16}(&|$)/, link);
-    for (const [url, says] of [[link, /matches the link/], [link.replace(/&h=[0-9a-f]{16}/, '&h=0123456789abcdef'), /differs from the link/]]) {
+    for (const [url, says] of [[link, /match the link's/], [link.replace(/&h=[0-9a-f]{16}/, '&h=0123456789abcdef'), /differs from the link/]]) {
       const fresh = await open(url.slice(url.indexOf('/', 8)));
       await fresh.click('#play');
       await fresh.waitForFunction(() => !window.formica.playing, null, { timeout: 30000 });
@@ -640,12 +648,13 @@ Object.assign(tests, {
 
 Object.assign(tests, teachingTests({ browser, contexts, open, base, shots, countColour, bodies, toPage, driveLeader }));
 Object.assign(tests, hostileTests({ open, root, shots }));
+Object.assign(tests, trustTests({ open, base, shots, formica, countColour, bodies, toPage, PATIENCE }));
 
 let failed = 0;
-// E2E_ONLY=word runs just the tests whose names contain it.
-const only = process.env.E2E_ONLY;
+// E2E_ONLY=word runs just the tests whose names contain it (words|apart: any of them).
+const only = process.env.E2E_ONLY?.split('|');
 for (const [name, test] of Object.entries(tests)) {
-  if (only && !name.includes(only)) continue;
+  if (only && !only.some((word) => name.includes(word))) continue;
   // How long each took, to find where a slow run's time went (never judged).
   const started = Date.now();
   const took = () => `(${((Date.now() - started) / 1000).toFixed(1)} s)`;
