@@ -42,6 +42,8 @@ const contexts = [];
 /** A fresh page at `path`, with the handle ready. */
 async function open(path, init) {
   const context = await browser.newContext({ viewport: { width: 1400, height: 900 }, acceptDownloads: true });
+  // Every wait of the page's (a selector, a condition) gets the same generous deadline.
+  context.setDefaultTimeout(PATIENCE.timeout);
   contexts.push(context);
   const page = await context.newPage();
   const errors = [];
@@ -71,6 +73,22 @@ async function countColour(page, rgb, tolerance = 40) {
 // A test waits for a condition, never for a fixed time, and judges no timing.
 const PATIENCE = { timeout: 60000 };
 
+/** Waits until the world canvas has more than `atLeast` pixels close to `rgb` (a frame drawn). */
+async function waitForColour(page, rgb, atLeast, tolerance = 40) {
+  await page.waitForFunction(([rgb, tol, atLeast]) => {
+    const c = document.getElementById('world');
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) {
+      if (Math.abs(d[i] - rgb[0]) < tol && Math.abs(d[i + 1] - rgb[1]) < tol && Math.abs(d[i + 2] - rgb[2]) < tol) n++;
+    }
+    return n > atLeast;
+  }, [rgb, tolerance, atLeast], PATIENCE);
+}
+
+/** Waits until the run has passed step `n`. */
+const waitForSteps = (page, n) => page.waitForFunction((n) => window.formica.sim.steps() > n, n, PATIENCE);
+
 /** Body centres [[x, y], …] in metres, leader first, from the typed-array views. */
 const bodies = (page) => page.evaluate(() => {
   const c = window.formica.views().center;
@@ -91,7 +109,7 @@ async function driveLeader(page, key, metres) {
   const from = await page.evaluate((a) => window.formica.views().center[a], axis);
   await page.keyboard.down(key);
   try {
-    await page.waitForFunction(([a, s, f, m]) => s * (window.formica.views().center[a] - f) > m, [axis, sign, from, metres], { timeout: 30000 });
+    await page.waitForFunction(([a, s, f, m]) => s * (window.formica.views().center[a] - f) > m, [axis, sign, from, metres], PATIENCE);
   } finally {
     await page.keyboard.up(key);
   }
@@ -110,7 +128,7 @@ const mean = (xs) => xs.reduce((a, b) => a + b, 0) / xs.length;
 const tests = {
   async 'a preset loads and draws its robots'() {
     const page = await open('/?preset=test8');
-    await page.waitForTimeout(300);
+    await waitForColour(page, [20, 170, 40], 50);
     assert.ok(await countColour(page, [20, 170, 40]) > 50, 'green robots on the canvas');
     assert.ok(await countColour(page, [220, 20, 20]) > 10, 'a red leader on the canvas');
     assert.ok(await countColour(page, [0, 0, 0], 20) > 1000, 'black obstacles on the canvas');
@@ -133,7 +151,13 @@ const tests = {
     await page.mouse.move(from[0], from[1]);
     await page.mouse.down();
     await page.mouse.move(to[0], to[1], { steps: 10 });
-    await page.waitForTimeout(4000);
+    // Held until the leader has gone 5 m and the followers 3 m on average, however slowly the page steps.
+    await page.waitForFunction((before) => {
+      const c = window.formica.views().center;
+      let dx = 0;
+      for (let i = 2; i < c.length; i += 2) dx += c[i] - before[i / 2][0];
+      return c[0] - before[0][0] > 5 && dx / (c.length / 2 - 1) > 3;
+    }, before, PATIENCE);
     await page.mouse.up();
     const after = await bodies(page);
     assert.ok(after[0][0] - before[0][0] > 5, `leader moved right: ${before[0][0]} → ${after[0][0]}`);
@@ -160,7 +184,7 @@ const tests = {
     });
     await pad.click('#play');
     const g0 = (await bodies(pad))[0][0];
-    await pad.waitForTimeout(2000);
+    await pad.waitForFunction((g0) => window.formica.views().center[0] < g0 - 0.8, g0, PATIENCE);
     const g1 = (await bodies(pad))[0][0];
     assert.ok(g0 - g1 > 0.8, `gamepad: ${g0} → ${g1}`);
   },
@@ -193,8 +217,9 @@ const tests = {
   async 'differential robots are drawn with their wheel axis and holonomic point'() {
     const page = await open('/?preset=test12');
     await page.evaluate(() => window.formica.sim.step(300));
-    await page.waitForTimeout(100);
-    // Three small robots in an 80 m world: a few pixels each.
+    // Three small robots in an 80 m world: a few pixels each (drawn by the paused page's next readout frame).
+    await waitForColour(page, [30, 60, 220], 5);
+    await waitForColour(page, [235, 190, 0], 2);
     const blue = await countColour(page, [30, 60, 220], 40);
     const yellow = await countColour(page, [235, 190, 0], 40);
     assert.ok(blue >= 6, `blue bodies: ${blue} pixels`);
@@ -212,14 +237,20 @@ const tests = {
     await page.mouse.down();
     await page.mouse.move(p[0] + 60, p[1], { steps: 6 });
     await page.mouse.up();
-    await page.waitForTimeout(200);
+    await waitForColour(page, [0, 0, 0], black0 + 500, 20);
     const black1 = await countColour(page, [0, 0, 0], 20);
     assert.ok(black1 > black0 + 500, `obstacle pixels ${black0} → ${black1}`);
     await page.screenshot({ path: join(shots, 'paint.png') });
     await page.check('input[name=tool][value=erase]');
     await page.fill('#brush', '4');
     await page.mouse.click(p[0] + 30, p[1]);
-    await page.waitForTimeout(200);
+    await page.waitForFunction(([black1]) => {
+      const c = document.getElementById('world');
+      const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+      let n = 0;
+      for (let i = 0; i < d.length; i += 4) if (d[i] < 20 && d[i + 1] < 20 && d[i + 2] < 20) n++;
+      return n < black1;
+    }, [black1], PATIENCE);
     assert.ok(await countColour(page, [0, 0, 0], 20) < black1, 'erased');
     // A robot placed with the robot tool joins the world.
     await page.check('input[name=tool][value=robot]');
@@ -292,7 +323,8 @@ const tests = {
     const leaderStart = (await bodies(page))[0];
     await page.click('#play');
     await driveLeader(page, 'ArrowUp', 1);
-    await page.waitForTimeout(600);
+    // Some steps after the key is let go, so the link records a stop too.
+    await waitForSteps(page, await page.evaluate(() => window.formica.sim.steps()) + 40);
     await page.click('#play');
     const a = await page.evaluate(() => ({ hash: window.formica.sim.hash(), steps: window.formica.sim.steps(), params: window.formica.sim.params(), png: Array.from(window.formica.sim.worldPng()) }));
     a.leaderStart = leaderStart;
@@ -303,7 +335,7 @@ const tests = {
     await watch.click('#play');
     await watch.waitForSelector('#replay-note:not([hidden])');
     // Waits for the replay to carry the leader up, however slowly the page steps.
-    await watch.waitForFunction((y) => window.formica.views().center[1] > y + 0.3, a.leaderStart[1], { timeout: 30000 }).catch(() => {});
+    await watch.waitForFunction((y) => window.formica.views().center[1] > y + 0.3, a.leaderStart[1], PATIENCE).catch(() => {});
     const moved = await bodies(watch);
     assert.ok(moved[0][1] > a.leaderStart[1] + 0.3, `Play replays the recorded drive: y ${a.leaderStart[1]} → ${moved[0][1]}`);
     const fresh = await open(link.replace(base, ''));
@@ -324,8 +356,7 @@ const tests = {
     assert.match(await page.textContent('#error'), /link cannot be opened/);
     await page.screenshot({ path: join(shots, 'corrupt-link.png') });
     await page.click('#play');
-    await page.waitForTimeout(500);
-    assert.ok(await page.evaluate(() => window.formica.sim.steps()) > 10, 'still running');
+    await waitForSteps(page, 10); // still running
   },
 
   async 'embed mode shows the canvas and minimal controls'() {
@@ -342,9 +373,10 @@ const tests = {
   async 'the 45-robot formation of Fig. 5.2 runs and draws'() {
     const page = await open('/?preset=test1-45');
     await page.click('#play');
-    await page.waitForTimeout(1500);
+    // Issue 20: a fixed 1.5 s here once saw fewer than 50 steps on a loaded machine.
+    await waitForSteps(page, 50); // it runs
     assert.equal((await bodies(page)).length, 46);
-    assert.ok(await page.evaluate(() => window.formica.sim.steps()) > 50, 'it runs');
+    await waitForColour(page, [20, 170, 40], 45 * 20);
     assert.ok(await countColour(page, [20, 170, 40]) > 45 * 20, 'every robot drawn');
     await page.screenshot({ path: join(shots, 'formation-45.png') });
   },
@@ -364,13 +396,13 @@ Object.assign(tests, {
     await page.mouse.move(px(lx), py(ly));
     await page.mouse.down();
     await page.mouse.move(px(lx + 30), py(ly), { steps: 10 });
-    await page.waitForTimeout(3000);
+    await page.waitForFunction((lx) => window.formica.views().center[0] > lx + 1, lx, PATIENCE);
+    await waitForSteps(page, 20); // it runs
     // The frame rate shows once a second of frames has been counted.
     await page.waitForFunction(() => /[\d.]+ fps/.test(document.getElementById('perf').textContent), null, PATIENCE);
     await page.mouse.up();
     const [lx1] = (await bodies(page))[0];
     assert.ok(lx1 - lx > 1, `the leader was dragged east: ${lx} → ${lx1}`);
-    assert.ok(await page.evaluate(() => window.formica.sim.steps()) > 20, 'it runs');
     const perf = await page.textContent('#perf');
     const m = perf.match(/step ([\d.]+) ms · draw ([\d.]+) ms · ([\d.]+) fps/);
     assert.ok(m, `the overlay shows step time and frame rate: ${perf}`);
@@ -401,8 +433,7 @@ Object.assign(tests, {
     assert.match(text, /more robots than the limit of 250000 \(MAX_ROBOTS\)/, text);
     assert.equal((await bodies(page)).length, 6, 'the old world stays');
     await page.click('#play');
-    await page.waitForTimeout(300);
-    assert.ok(await page.evaluate(() => window.formica.sim.steps()) > 5, 'still running');
+    await waitForSteps(page, 5); // still running
   },
 });
 
@@ -463,13 +494,12 @@ Object.assign(tests, {
     const fresh = await open(link.slice(link.indexOf('/', 8)));
     assert.equal((await fieldState(fresh, 'robot.kappa')).value, '2', 'the link starts at κ = 2');
     await fresh.evaluate(() => window.formica.sim.step(45));
-    await fresh.waitForTimeout(400);
     assert.equal((await core(fresh)).robot.kappa, 7);
-    assert.equal((await fieldState(fresh, 'robot.kappa')).value, '7', 'the replayed change shows');
+    // The panel follows the core at its next readout.
+    await fresh.waitForFunction(() => document.querySelector('[data-key="robot.kappa"]').value === '7', null, PATIENCE);
     await setField(fresh, 'robot.v_max', '5');
     assert.equal((await core(fresh)).robot.kappa, 7, 'another edit keeps the replayed κ');
     await fresh.click('#reset');
-    await fresh.waitForTimeout(400);
     assert.equal((await core(fresh)).robot.kappa, 2);
     assert.equal((await fieldState(fresh, 'robot.kappa')).value, '2', 'reset shows the start');
   },
@@ -494,8 +524,7 @@ Object.assign(tests, {
       const page = await open(path);
       assert.match(await page.textContent('#error'), /nope/, path);
       await page.click('#play');
-      await page.waitForTimeout(300);
-      assert.ok(await page.evaluate(() => window.formica.sim.steps()) > 3, `${path}: the page runs`);
+      await waitForSteps(page, 3); // the page runs
       await page.click('#play');
       await page.click('#step');
     }
@@ -560,6 +589,9 @@ Object.assign(tests, {
       let n = 0;
       const draw = sim.draw.bind(sim);
       sim.draw = (...a) => { n++; return draw(...a); };
+      // A fixed second on purpose: what is measured is an upper bound on the
+      // draws in a window of time, not progress, and a slow machine only
+      // draws fewer.
       await new Promise((ok) => setTimeout(ok, 1000));
       return n;
     });
@@ -591,6 +623,7 @@ Object.assign(tests, {
 Object.assign(tests, {
   async 'on a 390 px phone nothing overflows and Play is under the world'() {
     const context = await browser.newContext({ viewport: { width: 390, height: 844 }, hasTouch: true, isMobile: true, deviceScaleFactor: 2 });
+    context.setDefaultTimeout(PATIENCE.timeout);
     contexts.push(context);
     const page = await context.newPage();
     await page.goto(`${base}/?preset=test11`);
@@ -605,8 +638,7 @@ Object.assign(tests, {
     assert.ok(m.play[0] > m.world[2] && m.play[1] <= 844, `Play under the world, on the first screen: ${m.play}`);
     assert.ok(m.play[2] >= 44, `Play is a 44 px touch target: ${m.play[2]}`);
     await page.tap('#play');
-    await page.waitForTimeout(400);
-    assert.ok(await page.evaluate(() => window.formica.sim.steps()) > 5, 'a tap plays');
+    await waitForSteps(page, 5); // a tap plays
     await page.screenshot({ path: join(shots, 'phone.png') });
   },
 });
@@ -616,7 +648,7 @@ Object.assign(tests, {
     const page = await open('/?preset=test1');
     await page.click('#play');
     await driveLeader(page, 'ArrowRight', 0.5);
-    await page.waitForTimeout(300);
+    await waitForSteps(page, await page.evaluate(() => window.formica.sim.steps()) + 20);
     await page.click('#play');
     await page.click('#copy-link');
     const link = await page.inputValue('#link');
@@ -625,7 +657,7 @@ Object.assign(tests, {
     for (const [url, says] of [[link, /match the link's/], [link.replace(/&h=[0-9a-f]{16}/, '&h=0123456789abcdef'), /differs from the link/]]) {
       const fresh = await open(url.slice(url.indexOf('/', 8)));
       await fresh.click('#play');
-      await fresh.waitForFunction(() => !window.formica.playing, null, { timeout: 30000 });
+      await fresh.waitForFunction(() => !window.formica.playing, null, PATIENCE);
       assert.equal(await fresh.evaluate(() => window.formica.sim.steps()), steps, 'stopped at the end of the recording');
       assert.match(await fresh.textContent('#status'), says);
     }
@@ -646,8 +678,8 @@ Object.assign(tests, {
   },
 });
 
-Object.assign(tests, teachingTests({ browser, contexts, open, base, shots, countColour, bodies, toPage, driveLeader }));
-Object.assign(tests, hostileTests({ open, root, shots }));
+Object.assign(tests, teachingTests({ browser, contexts, open, base, shots, countColour, bodies, toPage, driveLeader, waitForColour, waitForSteps, PATIENCE }));
+Object.assign(tests, hostileTests({ open, root, shots, PATIENCE }));
 Object.assign(tests, trustTests({ open, base, shots, formica, countColour, bodies, toPage, PATIENCE }));
 
 let failed = 0;

@@ -7,7 +7,7 @@ import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import assert from 'node:assert/strict';
 
-export function hostileTests({ open, root, shots }) {
+export function hostileTests({ open, root, shots, PATIENCE }) {
   /** Records CSP violations and dialogs from the first script on. */
   const watch = () => {
     window.cspViolations = [];
@@ -17,7 +17,7 @@ export function hostileTests({ open, root, shots }) {
   async function stillRuns(page) {
     const before = await page.evaluate(() => window.formica.sim.steps());
     await page.evaluate(() => { window.formica.playing = true; });
-    await page.waitForFunction((b) => window.formica.sim.steps() > b + 10, before);
+    await page.waitForFunction((b) => window.formica.sim.steps() > b + 10, before, PATIENCE);
     await page.evaluate(() => { window.formica.playing = false; });
   }
   const hostile = (name) => readFileSync(join(root, 'tests/hostile/bad', name), 'utf8').trim();
@@ -52,8 +52,9 @@ export function hostileTests({ open, root, shots }) {
       let dialogs = 0;
       page.on('dialog', (d) => { dialogs++; d.dismiss(); });
       await stillRuns(page); // the renaming is a recorded input: replaying applies it
-      await page.waitForTimeout(300);
       assert.equal(await page.evaluate(() => window.formica.sim.params().name), name);
+      // The panel shows it at its next readout.
+      await page.waitForFunction((name) => document.querySelector('[name=name]').value === name, name, PATIENCE);
       assert.equal(await page.inputValue('[name=name]'), name, 'the panel shows the name literally');
       assert.equal(await page.locator('img').count(), 0, 'no element was made of it');
       assert.equal(dialogs, 0);
@@ -104,7 +105,7 @@ export function hostileTests({ open, root, shots }) {
       await stillRuns(page);
       // The page keeps a good state a second apart (longer when a save is costly, at most ten).
       await page.evaluate(() => { window.formica.playing = true; });
-      await page.waitForFunction(() => window.formica.lastGood?.steps > 0, null, { timeout: 15000 });
+      await page.waitForFunction(() => window.formica.lastGood?.steps > 0, null, PATIENCE);
       await page.evaluate(() => { window.formica.playing = false; });
       const good = await page.evaluate(() => window.formica.lastGood.steps);
       assert.ok(good > 0, `a good state was kept at step ${good}`);

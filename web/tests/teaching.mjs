@@ -8,10 +8,11 @@ import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import assert from 'node:assert/strict';
 
-export function teachingTests({ browser, contexts, open, base, shots, countColour, bodies, toPage, driveLeader }) {
+export function teachingTests({ browser, contexts, open, base, shots, countColour, bodies, toPage, driveLeader, waitForColour, waitForSteps, PATIENCE }) {
   /** A page on a 390 × 844 touch phone. */
   async function phone(path) {
     const context = await browser.newContext({ viewport: { width: 390, height: 844 }, hasTouch: true, isMobile: true, deviceScaleFactor: 2, acceptDownloads: true });
+    context.setDefaultTimeout(PATIENCE.timeout);
     contexts.push(context);
     const page = await context.newPage();
     const errors = [];
@@ -23,12 +24,15 @@ export function teachingTests({ browser, contexts, open, base, shots, countColou
     return page;
   }
 
-  /** Runs the page for `ms` and pauses it. */
-  async function runFor(page, ms) {
+  /** Plays the page past step `n` and pauses it: a run measured in steps, not in the clock. */
+  async function runPast(page, n) {
     await page.evaluate(() => { window.formica.playing = true; });
-    await page.waitForTimeout(ms);
+    await waitForSteps(page, n);
     await page.evaluate(() => { window.formica.playing = false; });
   }
+
+  /** Waits until the element `id` is shown (`true`) or hidden (`false`). */
+  const waitShown = (page, id, shown) => page.waitForFunction(([id, shown]) => document.getElementById(id).hidden !== shown, [id, shown], PATIENCE);
 
   /** The download that `action` starts, as bytes. */
   async function downloaded(page, action) {
@@ -54,7 +58,7 @@ export function teachingTests({ browser, contexts, open, base, shots, countColou
   return {
     async 'clicking a robot with the inspector shows its forces, rays and clearance cone'() {
       const page = await open('/?preset=test11');
-      await runFor(page, 2500);
+      await runPast(page, 250); // 2.5 s: the robots are in the U
       await page.check('input[name=tool][value=inspect]');
       const robot = (await bodies(page))[2];
       const at = await toPage(page, robot);
@@ -69,7 +73,7 @@ export function teachingTests({ browser, contexts, open, base, shots, countColou
         const sum = parts.reduce((a, t) => a + t[axis], 0);
         assert.ok(Math.abs(sum - total[axis]) <= 1e-3 * Math.max(1, Math.abs(total[axis])), `${axis}: ${sum} vs ${total[axis]}`);
       }
-      await page.waitForTimeout(400);
+      await waitShown(page, 'inspector', true); // at the next readout
       assert.ok(!(await page.isHidden('#inspector')), 'the inspector panel shows');
       assert.equal(await page.locator('#inspect-terms tr').count(), 7);
       assert.match(await page.textContent('#inspect-facts'), /clearance|clear/);
@@ -87,20 +91,19 @@ export function teachingTests({ browser, contexts, open, base, shots, countColou
       const empty = await toPage(page, [2, 2]);
       await page.mouse.click(empty[0], empty[1]);
       assert.equal(await page.evaluate(() => window.formica.sim.selected()), -1);
-      await page.waitForTimeout(400);
+      await waitShown(page, 'inspector', false);
       assert.ok(await page.isHidden('#inspector'));
       assert.deepEqual(page.errors, []);
     },
 
     async 'the potential and force fields colour the world, with contours and arrows'() {
       const page = await open('/?preset=test11');
-      await page.waitForTimeout(300);
       const dark = [68, 1, 84];
       const before = await countColour(page, dark, 40);
       await page.check('input[data-overlay="32"]');
       await page.check('input[data-overlay="64"]');
-      await page.waitForTimeout(300);
       const area = await page.evaluate(() => { const c = document.getElementById('world'); return c.width * c.height; });
+      await waitForColour(page, dark, 0.05 * area);
       const after = await countColour(page, dark, 40);
       assert.ok(before < 0.001 * area, `no field colour before: ${before}`);
       assert.ok(after > 0.05 * area, `the low potential near the leader is coloured: ${after} of ${area}`);
@@ -119,7 +122,14 @@ export function teachingTests({ browser, contexts, open, base, shots, countColou
       await page.click('#play');
       await driveLeader(page, 'ArrowRight', 5);
       await page.click('#play');
-      await page.waitForTimeout(300);
+      // The field is sampled again once the leader has moved: wait for the drawing to follow.
+      await page.waitForFunction((x0) => {
+        const c = document.getElementById('world');
+        const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+        let sx = 0; let n = 0;
+        for (let i = 0; i < d.length; i += 4) if (Math.abs(d[i] - 68) < 20 && d[i + 1] < 30 && Math.abs(d[i + 2] - 84) < 20) { sx += (i / 4) % c.width; n++; }
+        return sx / n > x0 + 10;
+      }, x0, PATIENCE);
       const x1 = await centroid();
       assert.ok(x1 > x0 + 10, `the potential's low moved right with the leader: ${x0} → ${x1}`);
       assert.deepEqual(page.errors, []);
@@ -127,8 +137,15 @@ export function teachingTests({ browser, contexts, open, base, shots, countColou
 
     async 'live plots draw beside the world and export as CSV and PNG'() {
       const page = await open('/?preset=test11');
-      await runFor(page, 3000);
-      await page.waitForTimeout(400);
+      await runPast(page, 300); // 30 history samples
+      // The plots are drawn at the next readout.
+      await page.waitForFunction(() => {
+        const c = document.getElementById('plots');
+        const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+        let ink = 0;
+        for (let i = 0; i < d.length; i += 4) if (d[i] < 245 || d[i + 1] < 245 || d[i + 2] < 245) ink++;
+        return ink > 0.03 * c.width * c.height;
+      }, null, PATIENCE);
       const plots = await canvasInk(page, 'plots', [0, 0, 0], 60);
       assert.ok(plots.ink > 0.03 * plots.area, `the plots have ink: ${plots.ink} of ${plots.area}`);
       const csv = await downloaded(page, () => page.click('#plots-csv'));
@@ -155,9 +172,9 @@ export function teachingTests({ browser, contexts, open, base, shots, countColou
 
     async 'the wheel and the buttons zoom about a point, Shift-drag pans, the view stays in the world'() {
       const page = await open('/?preset=test11');
-      await page.waitForTimeout(300);
       const box = await page.locator('#world').boundingBox();
       const cursor = [box.x + box.width * 0.3, box.y + box.height * 0.4];
+      const zoomed = (test, arg) => page.waitForFunction(test, arg, PATIENCE);
       const worldAt = (p) => page.evaluate(([cx, cy]) => {
         const c = document.getElementById('world');
         const r = c.getBoundingClientRect();
@@ -166,7 +183,7 @@ export function teachingTests({ browser, contexts, open, base, shots, countColou
       const before = await worldAt(cursor);
       await page.mouse.move(cursor[0], cursor[1]);
       await page.mouse.wheel(0, -600);
-      await page.waitForTimeout(200);
+      await zoomed(() => window.formica.sim.zoom() > 1.5);
       const zoom = await page.evaluate(() => window.formica.sim.zoom());
       assert.ok(zoom > 1.5, `the wheel zoomed in: ×${zoom}`);
       const under = await worldAt(cursor);
@@ -188,19 +205,20 @@ export function teachingTests({ browser, contexts, open, base, shots, countColou
       for (let i = 0; i < 30; i++) await page.click('#zoom-in');
       assert.ok(await page.evaluate(() => window.formica.sim.zoom()) <= 64, 'at most ×64');
       await page.click('#zoom-fit');
-      await page.waitForTimeout(100);
+      await zoomed(() => window.formica.sim.zoom() === 1);
       assert.equal(await page.evaluate(() => window.formica.sim.zoom()), 1);
       // Zoomed far out (the wheel over the world), the view never leaves the world.
       await page.mouse.move(cursor[0], cursor[1]);
       await page.mouse.wheel(0, 3000);
-      await page.waitForTimeout(300);
+      // Zoomed out as far as it goes: the whole world again.
+      await zoomed(() => window.formica.sim.zoom() < 1.001);
       assert.equal(await page.evaluate(() => window.scrollY), 0, 'the wheel over the world zooms, it does not scroll the page');
       const corner = await worldAt([box.x + 1, box.y + 1]);
       assert.ok(corner[0] >= -0.5 && corner[1] <= await page.evaluate(() => window.formica.sim.worldHeight()) + 0.5, `${corner}`);
       // Painting while zoomed lands where the pointer is.
       await page.mouse.move(cursor[0], cursor[1]);
       await page.mouse.wheel(0, -900);
-      await page.waitForTimeout(300);
+      await zoomed(() => window.formica.sim.zoom() > 1.5);
       await page.check('input[name=tool][value=robot]');
       const target = await worldAt(cursor);
       const count = (await bodies(page)).length;
@@ -221,7 +239,7 @@ export function teachingTests({ browser, contexts, open, base, shots, countColou
       await page.mouse.move(from[0], from[1]);
       await page.mouse.down();
       await page.mouse.move(to[0], to[1], { steps: 5 });
-      await page.waitForTimeout(300);
+      await waitForColour(page, SELECTION, quiet + 20, 25); // a frame drawn with the target
       const dragging = await countColour(page, SELECTION, 25);
       await page.screenshot({ path: join(shots, 'drag-target.png') });
       await page.mouse.up();
@@ -236,7 +254,7 @@ export function teachingTests({ browser, contexts, open, base, shots, countColou
 
     async 'embed parameters choose autoplay, overlays, the inspected robot and the controls'() {
       const page = await open('/?embed=1&preset=test11&autoplay=1&overlays=links,potential,scale&inspect=2&controls=run,plots');
-      await page.waitForTimeout(800);
+      await waitForSteps(page, 10);
       const state = await page.evaluate(() => ({ playing: window.formica.playing, overlays: window.formica.overlays, selected: window.formica.sim.selected(), steps: window.formica.sim.steps() }));
       assert.equal(state.playing, true, 'autoplay');
       assert.ok(state.steps > 10);
@@ -262,7 +280,7 @@ export function teachingTests({ browser, contexts, open, base, shots, countColou
       await page.check('input[data-overlay="32"]');
       await page.uncheck('input[data-overlay="8"]');
       await page.evaluate(() => window.formica.sim.select(2));
-      await runFor(page, 500);
+      await runPast(page, 50);
       await page.click('#copy-link');
       const link = await page.inputValue('#link');
       assert.match(link, /&o=links,potential,scale/);
@@ -280,7 +298,8 @@ export function teachingTests({ browser, contexts, open, base, shots, countColou
       await page.click('#play');
       await page.click('#record');
       assert.match(await page.textContent('#record'), /Stop/);
-      await page.waitForTimeout(1500);
+      // A clip of drawn frames: recorded until the run has drawn a hundred steps more.
+      await waitForSteps(page, (await page.evaluate(() => window.formica.sim.steps())) + 100);
       const clip = await downloaded(page, () => page.click('#record'));
       assert.match(clip.name, /\.webm$/);
       assert.deepEqual([...clip.bytes.subarray(0, 4)], [0x1a, 0x45, 0xdf, 0xa3], 'a WebM (EBML) file');
@@ -289,7 +308,7 @@ export function teachingTests({ browser, contexts, open, base, shots, countColou
 
     async 'on a 390 x 844 touch screen: pinch zooms, a tap inspects, plots fit, nothing overflows'() {
       const page = await phone('/?preset=test11');
-      await page.waitForTimeout(300);
+      await page.waitForFunction(() => document.getElementById('world').width > 0, null, PATIENCE);
       const box = await page.locator('#world').boundingBox();
       const [cx, cy] = [box.x + box.width / 2, box.y + box.height / 2];
       const touch = (type, points) => page.cdp.send('Input.dispatchTouchEvent', { type, touchPoints: points.map(([x, y], id) => ({ x, y, id })) });
@@ -307,9 +326,9 @@ export function teachingTests({ browser, contexts, open, base, shots, countColou
       await page.touchscreen.tap(at[0], at[1]);
       assert.equal(await page.evaluate(() => window.formica.sim.selected()), 0);
       await page.tap('#play');
-      await page.waitForTimeout(1500);
+      await waitForSteps(page, 150);
       await page.tap('#play');
-      await page.waitForTimeout(400);
+      await waitShown(page, 'inspector', true);
       const m = await page.evaluate(() => ({
         width: document.documentElement.scrollWidth,
         plots: document.getElementById('plots').getBoundingClientRect().right,
@@ -357,8 +376,7 @@ export function teachingTests({ browser, contexts, open, base, shots, countColou
         return [a.inGoal(), b.inGoal(), a.steps(), b.steps()];
       });
       assert.deepEqual(out, [0, 1, 15000, 15000]);
-      await page.waitForTimeout(400);
-      assert.match(await page.textContent('#label-b'), /navigation · 1 in the goal/);
+      await page.waitForFunction(() => /navigation · 1 in the goal/.test(document.getElementById('label-b').textContent), null, PATIENCE);
       await page.screenshot({ path: join(shots, 'compare.png') });
       // The link carries the comparison: a fresh page opens both runs.
       await page.click('#copy-link');
