@@ -167,6 +167,9 @@ pub struct Formica {
     /// for nothing. Cleared by every step and every change.
     energy_now: std::cell::Cell<Option<f64>>,
     separation_now: Option<f64>,
+    /// The world hash, once worked out (a Swarm's world is 2.6 million
+    /// pixels); cleared whenever the world may have changed.
+    world_hash_now: std::cell::Cell<Option<u64>>,
 }
 
 #[wasm_bindgen]
@@ -183,6 +186,7 @@ impl Formica {
             look: look::Look::default(),
             energy_now: std::cell::Cell::new(None),
             separation_now: None,
+            world_hash_now: std::cell::Cell::new(None),
         };
         f.refresh();
         f
@@ -196,6 +200,7 @@ impl Formica {
 
     fn refresh(&mut self) {
         self.readouts_stale();
+        self.world_hash_now.set(None);
         self.view.fill_with(self.session.sim(), self.view_options);
         self.trails.record(self.session.sim());
         self.history.observe(self.session.sim());
@@ -336,6 +341,7 @@ impl Formica {
             // A replayed stroke changed the world: draw it, sample the fields again.
             self.obstacles_stale = true;
             self.look.world_changed();
+            self.world_hash_now.set(None);
         }
         self.readouts_stale();
         self.view.fill_with(self.session.sim(), self.view_options);
@@ -512,7 +518,12 @@ impl Formica {
     #[wasm_bindgen(js_name = worldHash)]
     #[must_use]
     pub fn world_hash(&self) -> String {
-        format!("{:016x}", self.session.world_hash())
+        let h = self.world_hash_now.get().unwrap_or_else(|| {
+            let h = self.session.world_hash();
+            self.world_hash_now.set(Some(h));
+            h
+        });
+        format!("{h:016x}")
     }
 
     /// The step the replayed recording ends at, or 0 when there is none to
