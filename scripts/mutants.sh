@@ -47,7 +47,7 @@ command -v cargo-nextest >/dev/null 2>&1 || cargo install --locked cargo-nextest
 # pairs/wasm.rs is compiled only for wasm32 with SIMD128: on this host its
 # mutants build and pass unseen. The `wasm` pass runs them against the wasm
 # tests in Chromium instead (the SIMD128 kernel must give the portable bits).
-host_only=(--exclude core/src/pairs/wasm.rs)
+host_only=(--exclude core/src/step/pairs/wasm.rs)
 
 docs=docs/mutants
 out=out/mutants
@@ -137,7 +137,7 @@ case "${1:-}" in
     run="$out/wasm/mutants.out"
     rm -rf "$out/wasm" && mkdir -p "$run/diff"
     touch "$out/wasm/seed.txt" "$run/caught.txt" "$run/missed.txt" "$run/unviable.txt" "$run/timeout.txt"
-    cargo mutants --package formica-core --file core/src/pairs/wasm.rs --list --diff --json \
+    cargo mutants --package formica-core --file core/src/step/pairs/wasm.rs --list --diff --json \
       > "$out/wasm/list.json"
     python3 - "$out/wasm/list.json" "$run/diff" > "$out/wasm/queue.txt" <<'PY'
 import json, sys

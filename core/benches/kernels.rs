@@ -69,7 +69,7 @@ fn sensor_pass(c: &mut Criterion) {
         let mut scratch = sim.scratch().clone();
         g.bench_function(name, |b| {
             b.iter(|| {
-                formica_core::step::sense(
+                formica_core::step::stages::sense(
                     sim.params(),
                     sim.grid(),
                     &tiles,

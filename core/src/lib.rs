@@ -27,44 +27,25 @@ extern crate alloc;
 #[cfg(feature = "std")]
 extern crate std;
 
-pub mod bitmap;
-pub mod body;
-pub mod cells;
-pub mod config;
-pub mod error;
-pub mod field;
-pub mod formation;
-pub mod grid;
-pub mod hash;
-pub mod history;
-pub mod inflate;
-pub mod inspect;
-pub mod leader;
-pub mod limits;
-pub mod math;
-pub mod measure;
-pub mod navigation;
-pub mod pairs;
-pub mod params;
-pub mod potential;
-pub mod render;
-pub mod rng;
-pub mod scratch;
-pub mod sensors;
-pub mod session;
-pub mod share;
-pub mod sim;
-pub mod state;
+// The layers, bottom to top: each imports only those before it in this list
+// (checked by `tests/layers.rs`).
+pub mod base;
+pub mod exchange;
+pub mod model;
+pub mod observe;
 pub mod step;
-pub mod swarm;
-pub mod tiles;
-pub mod tracklog;
-pub mod view;
+pub mod world;
 
+// Every module at the root as well, for users: `formica_core::config::Config`
+// reads better than its layer's path. The crate itself names the layer.
+pub use base::{config, error, hash, limits, math, rng};
 #[cfg(feature = "std")]
-pub mod capped;
-#[cfg(feature = "std")]
-pub mod scenario;
+pub use exchange::{capped, scenario};
+pub use exchange::{session, share};
+pub use model::{body, formation, leader, potential, sensors, tracklog};
+pub use observe::{field, history, inspect, measure, render, view};
+pub use step::{pairs, params, scratch, sim, state};
+pub use world::{bitmap, cells, grid, inflate, navigation, swarm, tiles};
 
 pub use glam::DVec2;
 

@@ -1,0 +1,672 @@
+//! Share links: a whole scenario — the world's class map, every parameter and
+//! the recorded inputs — in one URL-safe string. Layout, before compression:
+//!
+//! ```text
+//! "FMC"  config-json  width height codes[width·height]  steps  events
+//! ```
+//!
+//! with unsigned LEB128 varints for lengths and counts, little-endian `f32`s,
+//! each event as (step delta, tag, payload). The body is deflated; the link
+//! text is base64url of one version byte followed by the deflated body.
+//!
+//! Versions: 1 has the events drive (tag 0), parameters (1) and paint (2);
+//! 2 adds the leader's return to its route (3) and is otherwise the same
+//! layout. A link is written in the lowest version that holds its events, so
+//! a link without a return to the route still opens in a Formica that reads
+//! only version 1, and every version-1 link opens here.
+
+use alloc::string::String;
+use alloc::vec::Vec;
+use base64::Engine as _;
+
+use crate::base::config::{Config, ConfigError};
+use crate::base::limits::{Exceeded, Limit};
+use crate::world::bitmap::{ClassMap, WorldError};
+
+/// The newest format version, the highest this build reads (it reads every
+/// version from 1 up).
+pub const VERSION: u8 = 2;
+/// The first version with [`Event::Route`]; a link without one is written as version 1.
+const ROUTE_VERSION: u8 = 2;
+/// The body's magic.
+const MAGIC: &[u8; 3] = b"FMC";
+
+/// One recorded input, applied before the step it is stamped with.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Event {
+    /// A leader velocity command, m/s (stored as `f32`, so replay is exact).
+    Drive {
+        /// x component.
+        vx: f32,
+        /// y component.
+        vy: f32,
+    },
+    /// New parameters (boxed: a config is large, drives are many).
+    Config(alloc::boxed::Box<Config>),
+    /// A disc painted on the class map: pixel centre, radius in pixels, class code.
+    Paint {
+        /// Column, pixels.
+        col: f32,
+        /// Row, pixels.
+        row: f32,
+        /// Radius, pixels.
+        radius: f32,
+        /// Class code ([`crate::world::bitmap::PixelClass::code`]).
+        class: u8,
+    },
+    /// The leader goes back to its scripted route (`[leader] path`), heading
+    /// for the waypoint it was heading for when a drive took it off the route
+    /// (from version 2 of the format).
+    Route,
+}
+
+/// Everything a link carries.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Shared {
+    /// Parameters at the start.
+    pub config: Config,
+    /// The world at the start.
+    pub map: ClassMap,
+    /// Steps recorded.
+    pub steps: u64,
+    /// Inputs, stamped with the step before which they apply, in order.
+    pub events: Vec<(u64, Event)>,
+}
+
+impl Shared {
+    /// The same start and inputs under another tracking mode: the start's
+    /// parameters and every recorded parameter change take `mode`, so a
+    /// replay runs the same world and drive with only the tracking changed
+    /// (the page's compare view).
+    #[must_use]
+    pub fn with_tracking(mut self, mode: crate::base::config::TrackingMode) -> Self {
+        self.config.tracking.mode = mode;
+        for (_, e) in &mut self.events {
+            if let Event::Config(c) = e {
+                c.tracking.mode = mode;
+            }
+        }
+        self
+    }
+}
+
+/// Why a link cannot be read.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum ShareError {
+    /// Not base64url text.
+    Encoding,
+    /// Written by a version this build does not read.
+    Version(u8),
+    /// The deflated body is corrupt or too large.
+    Compression,
+    /// The body ends early or has bytes of the wrong kind.
+    Corrupt(&'static str),
+    /// The parameters inside are not JSON of the schema (serde's words).
+    Parameters(String),
+    /// The parameters inside are out of their domain.
+    Config(ConfigError),
+    /// Longer, larger or asking for more than the limits allow.
+    Limit(Exceeded),
+    /// The world inside is not valid.
+    World(WorldError),
+}
+
+impl core::fmt::Display for ShareError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::Encoding => f.write_str("the link is not valid base64url text"),
+            Self::Version(v) => write!(
+                f,
+                "the link has format version {v}; this Formica reads versions 1 to {VERSION}"
+            ),
+            Self::Compression => f.write_str("the link's data is corrupt (it does not inflate)"),
+            Self::Corrupt(what) => write!(f, "the link's data is corrupt: {what}"),
+            Self::Parameters(e) => write!(f, "the link's parameters are invalid: {e}"),
+            Self::Config(e) => write!(f, "the link's parameters are invalid: {e}"),
+            Self::Limit(e) => write!(f, "the link is too large: {e}"),
+            Self::World(e) => write!(f, "the link's world is invalid: {e}"),
+        }
+    }
+}
+
+impl core::error::Error for ShareError {}
+
+impl From<ConfigError> for ShareError {
+    fn from(e: ConfigError) -> Self {
+        Self::Config(e)
+    }
+}
+
+impl From<Exceeded> for ShareError {
+    fn from(e: Exceeded) -> Self {
+        Self::Limit(e)
+    }
+}
+
+fn put_varint(out: &mut Vec<u8>, mut v: u64) {
+    loop {
+        let byte = (v & 0x7f) as u8;
+        v >>= 7;
+        if v == 0 {
+            out.push(byte);
+            return;
+        }
+        out.push(byte | 0x80);
+    }
+}
+
+fn put_bytes(out: &mut Vec<u8>, bytes: &[u8]) {
+    put_varint(out, bytes.len() as u64);
+    out.extend_from_slice(bytes);
+}
+
+fn put_f32(out: &mut Vec<u8>, x: f32) {
+    out.extend_from_slice(&x.to_bits().to_le_bytes());
+}
+
+fn config_json(c: &Config) -> Vec<u8> {
+    // Serialising plain structs of numbers, strings and vectors cannot fail.
+    serde_json::to_vec(c).unwrap_or_default()
+}
+
+/// Encodes `shared` as link text (no `#`).
+#[must_use]
+pub fn encode(shared: &Shared) -> String {
+    let mut body = Vec::new();
+    body.extend_from_slice(MAGIC);
+    put_bytes(&mut body, &config_json(&shared.config));
+    put_varint(&mut body, u64::from(shared.map.width()));
+    put_varint(&mut body, u64::from(shared.map.height()));
+    body.extend_from_slice(&shared.map.codes());
+    put_varint(&mut body, shared.steps);
+    put_varint(&mut body, shared.events.len() as u64);
+    let mut last = 0;
+    for (step, event) in &shared.events {
+        put_varint(&mut body, step.saturating_sub(last));
+        last = *step;
+        match event {
+            Event::Drive { vx, vy } => {
+                body.push(0);
+                put_f32(&mut body, *vx);
+                put_f32(&mut body, *vy);
+            }
+            Event::Config(c) => {
+                body.push(1);
+                put_bytes(&mut body, &config_json(c));
+            }
+            Event::Paint {
+                col,
+                row,
+                radius,
+                class,
+            } => {
+                body.push(2);
+                put_f32(&mut body, *col);
+                put_f32(&mut body, *row);
+                put_f32(&mut body, *radius);
+                body.push(*class);
+            }
+            Event::Route => body.push(3),
+        }
+    }
+    let version = if shared.events.iter().any(|(_, e)| *e == Event::Route) {
+        ROUTE_VERSION
+    } else {
+        1
+    };
+    let mut bytes = alloc::vec![version];
+    bytes.extend_from_slice(&miniz_oxide::deflate::compress_to_vec(&body, 9));
+    base64::engine::general_purpose::URL_SAFE_NO_PAD.encode(bytes)
+}
+
+struct Reader<'a> {
+    bytes: &'a [u8],
+    at: usize,
+}
+
+impl Reader<'_> {
+    fn take(&mut self, n: usize, what: &'static str) -> Result<&[u8], ShareError> {
+        let end = self
+            .at
+            .checked_add(n)
+            .filter(|&e| e <= self.bytes.len())
+            .ok_or(ShareError::Corrupt(what))?;
+        let s = &self.bytes[self.at..end];
+        self.at = end;
+        Ok(s)
+    }
+
+    fn varint(&mut self, what: &'static str) -> Result<u64, ShareError> {
+        let mut v = 0u64;
+        for shift in (0..64).step_by(7) {
+            let b = self.take(1, what)?[0];
+            v |= u64::from(b & 0x7f) << shift;
+            if b & 0x80 == 0 {
+                return Ok(v);
+            }
+        }
+        Err(ShareError::Corrupt(what))
+    }
+
+    fn len(&mut self, what: &'static str) -> Result<usize, ShareError> {
+        usize::try_from(self.varint(what)?).map_err(|_| ShareError::Corrupt(what))
+    }
+
+    fn f32(&mut self, what: &'static str) -> Result<f32, ShareError> {
+        let b = self.take(4, what)?;
+        Ok(f32::from_bits(u32::from_le_bytes([b[0], b[1], b[2], b[3]])))
+    }
+
+    fn config(&mut self, what: &'static str) -> Result<Config, ShareError> {
+        let n = self.len(what)?;
+        let json = self.take(n, what)?;
+        let c: Config = serde_json::from_slice(json)
+            .map_err(|e| ShareError::Parameters(alloc::format!("{e}")))?;
+        c.validate()?;
+        Ok(c)
+    }
+}
+
+/// Decodes link text: the part after `#s=`, or a whole URL containing it.
+///
+/// # Errors
+/// See [`ShareError`]; nothing in the text can make this panic, and nothing
+/// is decoded from a text longer than [`crate::base::limits::MAX_LINK_BYTES`].
+pub fn decode(text: &str) -> Result<Shared, ShareError> {
+    Limit::LinkBytes.check_count(text.len())?;
+    let text = text.trim();
+    let payload = text.rsplit_once("s=").map_or(text, |(_, p)| p);
+    let payload = payload.split(['&', '#']).next().unwrap_or(payload);
+    let bytes = base64::engine::general_purpose::URL_SAFE_NO_PAD
+        .decode(payload)
+        .map_err(|_| ShareError::Encoding)?;
+    let (&version, deflated) = bytes.split_first().ok_or(ShareError::Encoding)?;
+    if !(1..=VERSION).contains(&version) {
+        return Err(ShareError::Version(version));
+    }
+    let body = miniz_oxide::inflate::decompress_to_vec_with_limit(
+        deflated,
+        crate::base::limits::MAX_LINK_BODY_BYTES,
+    )
+    .map_err(|e| match e.status {
+        miniz_oxide::inflate::TINFLStatus::HasMoreOutput => ShareError::Limit(Exceeded {
+            limit: Limit::LinkBodyBytes,
+            value: crate::base::limits::MAX_LINK_BODY_BYTES as u64 + 1,
+        }),
+        _ => ShareError::Compression,
+    })?;
+    let mut r = Reader {
+        bytes: &body,
+        at: 0,
+    };
+    if r.take(3, "magic")? != MAGIC {
+        return Err(ShareError::Corrupt("not a Formica scenario"));
+    }
+    let config = r.config("parameters")?;
+    let width = u32::try_from(r.varint("width")?).map_err(|_| ShareError::Corrupt("width"))?;
+    let height = u32::try_from(r.varint("height")?).map_err(|_| ShareError::Corrupt("height"))?;
+    let n = usize::try_from(u64::from(width) * u64::from(height))
+        .map_err(|_| ShareError::Corrupt("size"))?;
+    if width == 0
+        || height == 0
+        || width > crate::world::bitmap::MAX_SIDE
+        || height > crate::world::bitmap::MAX_SIDE
+    {
+        return Err(ShareError::World(WorldError::BadSize { width, height }));
+    }
+    let codes = r.take(n, "world pixels")?;
+    let map = ClassMap::from_codes(width, height, codes).map_err(ShareError::World)?;
+    let steps = r.varint("steps")?;
+    Limit::Steps.check(steps)?;
+    let count = r.len("event count")?;
+    Limit::Events.check_count(count)?;
+    let mut events = Vec::with_capacity(count.min(1 << 16));
+    let mut step = 0u64;
+    for _ in 0..count {
+        step = step
+            .checked_add(r.varint("event step")?)
+            .ok_or(ShareError::Corrupt("event step"))?;
+        let event = match r.take(1, "event tag")?[0] {
+            0 => Event::Drive {
+                vx: r.f32("drive")?,
+                vy: r.f32("drive")?,
+            },
+            1 => Event::Config(alloc::boxed::Box::new(r.config("parameter change")?)),
+            2 => Event::Paint {
+                col: r.f32("paint")?,
+                row: r.f32("paint")?,
+                radius: r.f32("paint")?,
+                class: r.take(1, "paint")?[0],
+            },
+            3 if version >= ROUTE_VERSION => Event::Route,
+            _ => return Err(ShareError::Corrupt("unknown event")),
+        };
+        events.push((step, event));
+    }
+    if r.at != body.len() {
+        return Err(ShareError::Corrupt("trailing bytes"));
+    }
+    Ok(Shared {
+        config,
+        map,
+        steps,
+        events,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::bitmap::PixelClass;
+
+    /// The link's own bounds, just inside and just outside: its length
+    /// (checked before anything is decoded), its steps and its inputs.
+    #[test]
+    fn link_bounds_hold_just_inside_and_refuse_just_outside() {
+        use crate::base::limits::{Limit, MAX_EVENTS, MAX_LINK_BYTES, MAX_STEPS};
+        let limit_of = |r: Result<Shared, ShareError>| match r {
+            Err(ShareError::Limit(e)) => Some(e.limit),
+            _ => None,
+        };
+        let long = "A".repeat(MAX_LINK_BYTES);
+        assert_eq!(
+            limit_of(decode(&long)),
+            None,
+            "at the length limit it is decoded (and is no link)"
+        );
+        assert_eq!(limit_of(decode(&(long + "A"))), Some(Limit::LinkBytes));
+        let mut s = sample();
+        s.steps = MAX_STEPS;
+        assert_eq!(decode(&encode(&s)).map(|d| d.steps), Ok(MAX_STEPS));
+        s.steps = MAX_STEPS + 1;
+        assert_eq!(limit_of(decode(&encode(&s))), Some(Limit::Steps));
+        let mut s = sample();
+        s.steps = 10;
+        s.events = alloc::vec![(0, Event::Drive { vx: 1.0, vy: 0.0 }); MAX_EVENTS];
+        assert_eq!(decode(&encode(&s)).map(|d| d.events.len()), Ok(MAX_EVENTS));
+        s.events.push((0, Event::Drive { vx: 1.0, vy: 0.0 }));
+        assert_eq!(limit_of(decode(&encode(&s))), Some(Limit::Events));
+    }
+
+    fn sample() -> Shared {
+        let mut map = ClassMap::new(40, 30).expect("size");
+        map.set(3, 3, PixelClass::Leader);
+        map.set(10, 10, PixelClass::Robot);
+        map.paint_disc(20.0, 15.0, 4.0, PixelClass::Obstacle);
+        let mut config = Config::default();
+        config.leader.speed = 0.1 + 0.2; // not exactly representable: must survive
+        let mut changed = config.clone();
+        changed.potential.leader.xi = 1.0 / 3.0;
+        Shared {
+            config,
+            map,
+            steps: 500,
+            events: alloc::vec![
+                (0, Event::Drive { vx: 0.5, vy: -0.25 }),
+                (120, Event::Config(alloc::boxed::Box::new(changed))),
+                (
+                    121,
+                    Event::Paint {
+                        col: 5.5,
+                        row: 6.5,
+                        radius: 2.0,
+                        class: 1
+                    }
+                ),
+                (400, Event::Drive { vx: 0.0, vy: 0.0 }),
+            ],
+        }
+    }
+
+    #[test]
+    fn links_round_trip_exactly() {
+        let s = sample();
+        let text = encode(&s);
+        assert!(
+            text.bytes()
+                .all(|b| b.is_ascii_alphanumeric() || b == b'-' || b == b'_'),
+            "URL-safe: {text}"
+        );
+        assert_eq!(decode(&text), Ok(s.clone()));
+        assert_eq!(
+            decode(&alloc::format!("http://127.0.0.1:8000/#s={text}")),
+            Ok(s)
+        );
+    }
+
+    #[test]
+    fn corrupt_links_are_errors_not_panics() {
+        let text = encode(&sample());
+        assert_eq!(decode("not base64 !!"), Err(ShareError::Encoding));
+        assert_eq!(decode(""), Err(ShareError::Encoding));
+        let mut other = base64::engine::general_purpose::URL_SAFE_NO_PAD
+            .decode(&text)
+            .expect("b64");
+        other[0] = 9;
+        assert_eq!(
+            decode(&base64::engine::general_purpose::URL_SAFE_NO_PAD.encode(&other)),
+            Err(ShareError::Version(9))
+        );
+        // Every truncation and many bit flips give an error, never a panic.
+        for cut in 1..text.len() {
+            let _ = decode(&text[..cut]);
+        }
+        let raw = base64::engine::general_purpose::URL_SAFE_NO_PAD
+            .decode(&text)
+            .expect("b64");
+        for i in 1..raw.len() {
+            let mut flipped = raw.clone();
+            flipped[i] ^= 0x5a;
+            let _ = decode(&base64::engine::general_purpose::URL_SAFE_NO_PAD.encode(&flipped));
+        }
+    }
+
+    /// Every refusal in words: what is wrong with the link, and for a body
+    /// that inflates past [`crate::base::limits::MAX_LINK_BODY_BYTES`] (the
+    /// hostile corpus' 80 MiB of zeros, deflated), the limit by name.
+    #[test]
+    fn every_refusal_says_what_is_wrong_with_the_link() {
+        use alloc::string::ToString;
+        let bomb = include_str!("../../../tests/hostile/bad/deflate-bomb.link");
+        let e = decode(bomb).expect_err("too large");
+        assert_eq!(
+            e,
+            ShareError::Limit(Exceeded {
+                limit: Limit::LinkBodyBytes,
+                value: crate::base::limits::MAX_LINK_BODY_BYTES as u64 + 1
+            })
+        );
+        assert!(e.to_string().starts_with("the link is too large: "), "{e}");
+        assert!(e.to_string().contains("MAX_LINK_BODY_BYTES"), "{e}");
+        let words = |e: ShareError| e.to_string();
+        assert_eq!(
+            words(ShareError::Encoding),
+            "the link is not valid base64url text"
+        );
+        assert_eq!(
+            words(ShareError::Version(9)),
+            "the link has format version 9; this Formica reads versions 1 to 2"
+        );
+        assert_eq!(
+            words(ShareError::Compression),
+            "the link's data is corrupt (it does not inflate)"
+        );
+        assert_eq!(
+            words(ShareError::Corrupt("width")),
+            "the link's data is corrupt: width"
+        );
+        assert_eq!(
+            words(ShareError::Parameters("expected a map".into())),
+            "the link's parameters are invalid: expected a map"
+        );
+        let mut c = Config::default();
+        c.dt = 0.0;
+        let config = c.validate().expect_err("dt = 0");
+        let in_words = config.to_string();
+        assert_eq!(
+            words(ShareError::Config(config)),
+            alloc::format!("the link's parameters are invalid: {in_words}")
+        );
+        let world = crate::world::bitmap::WorldError::NoLeader;
+        let in_words = world.to_string();
+        assert_eq!(
+            words(ShareError::World(world)),
+            alloc::format!("the link's world is invalid: {in_words}")
+        );
+    }
+
+    /// A world side past [`crate::world::bitmap::MAX_SIDE`] is named as the world's
+    /// size before any pixel is read (a body that short has none to read).
+    #[test]
+    fn a_side_past_the_limit_is_a_bad_size_not_missing_pixels() {
+        let link = |width: u64, height: u64| {
+            let mut body = b"FMC".to_vec();
+            put_bytes(
+                &mut body,
+                &serde_json::to_vec(&Config::default()).expect("json"),
+            );
+            put_varint(&mut body, width);
+            put_varint(&mut body, height);
+            let mut bytes = alloc::vec![VERSION];
+            bytes.extend_from_slice(&miniz_oxide::deflate::compress_to_vec(&body, 6));
+            base64::engine::general_purpose::URL_SAFE_NO_PAD.encode(bytes)
+        };
+        let max = u64::from(crate::world::bitmap::MAX_SIDE);
+        for (w, h) in [(max + 1, 1), (1, max + 1), (0, 5), (5, 0)] {
+            let (width, height) = (
+                u32::try_from(w).expect("small"),
+                u32::try_from(h).expect("small"),
+            );
+            assert_eq!(
+                decode(&link(w, h)),
+                Err(ShareError::World(WorldError::BadSize { width, height })),
+                "{w} × {h}"
+            );
+        }
+        for (w, h) in [(max, 1), (1, max)] {
+            assert_eq!(
+                decode(&link(w, h)),
+                Err(ShareError::Corrupt("world pixels")),
+                "{w} × {h}"
+            );
+        }
+    }
+
+    /// The body's bytes are the layout the module documents — so links made
+    /// by an earlier build keep opening: a version byte, then deflated
+    /// "FMC", the parameters' JSON, the map's size and codes, the steps and
+    /// the events as (step delta, tag, payload), with LEB128 varints.
+    #[test]
+    fn the_body_is_the_documented_layout() {
+        let mut map = ClassMap::new(3, 2).expect("size");
+        map.set(0, 0, PixelClass::Leader);
+        map.set(2, 1, PixelClass::Robot);
+        let config = Config::default();
+        let shared = Shared {
+            config: config.clone(),
+            map,
+            steps: 300,
+            events: alloc::vec![
+                (5, Event::Drive { vx: 1.5, vy: -2.0 }),
+                (
+                    7,
+                    Event::Paint {
+                        col: 0.5,
+                        row: 1.0,
+                        radius: 2.0,
+                        class: 1
+                    }
+                ),
+            ],
+        };
+        let bytes = base64::engine::general_purpose::URL_SAFE_NO_PAD
+            .decode(encode(&shared))
+            .expect("base64url");
+        assert_eq!(bytes[0], 1, "without a return to the route: version 1");
+        let body = miniz_oxide::inflate::decompress_to_vec(&bytes[1..]).expect("deflated");
+        let json = serde_json::to_vec(&config).expect("json");
+        let mut want = b"FMC".to_vec();
+        // The JSON's length as a varint: seven bits a byte, low first, high bit "more".
+        let mut n = json.len();
+        while n >= 0x80 {
+            want.push(u8::try_from(n & 0x7f).expect("seven bits") | 0x80);
+            n >>= 7;
+        }
+        want.push(u8::try_from(n).expect("seven bits"));
+        want.extend_from_slice(&json);
+        want.extend_from_slice(&[3, 2, 2, 0, 0, 0, 0, 3]); // 3 × 2, codes row by row
+        want.extend_from_slice(&[0xac, 0x02]); // 300 steps
+        want.push(2); // two events
+        want.extend_from_slice(&[5, 0]); // at step 5, a drive
+        want.extend_from_slice(&1.5_f32.to_le_bytes());
+        want.extend_from_slice(&(-2.0_f32).to_le_bytes());
+        want.extend_from_slice(&[2, 2]); // 2 steps later, a paint
+        for x in [0.5_f32, 1.0, 2.0] {
+            want.extend_from_slice(&x.to_le_bytes());
+        }
+        want.push(1);
+        assert_eq!(body, want);
+    }
+
+    #[test]
+    fn a_long_varint_and_a_tracking_mode_for_every_change() {
+        let mut s = sample();
+        s.steps = crate::base::limits::MAX_STEPS; // three varint bytes
+        s.events
+            .push((u64::from(u32::MAX) + 7, Event::Drive { vx: 1.0, vy: 1.0 }));
+        let back = decode(&encode(&s));
+        assert_eq!(
+            back.as_ref().map(|b| b.steps),
+            Ok(crate::base::limits::MAX_STEPS)
+        );
+        assert_eq!(back.map(|b| b.events), Ok(s.events.clone()));
+        let nav = s.with_tracking(crate::base::config::TrackingMode::Navigation);
+        assert_eq!(
+            nav.config.tracking.mode,
+            crate::base::config::TrackingMode::Navigation
+        );
+        for (_, e) in &nav.events {
+            if let Event::Config(c) = e {
+                assert_eq!(
+                    c.tracking.mode,
+                    crate::base::config::TrackingMode::Navigation
+                );
+            }
+        }
+    }
+
+    /// A return to the route is tag 3 of version 2; a link without one is
+    /// still written as version 1, a version-1 link of the hostile corpus
+    /// (written by `make.py`, not by this code) still opens, and a version-1
+    /// body holding tag 3 is refused as the unknown event it was then.
+    #[test]
+    fn a_return_to_the_route_is_version_2_and_version_1_links_still_open() {
+        let version_of = |s: &Shared| {
+            base64::engine::general_purpose::URL_SAFE_NO_PAD
+                .decode(encode(s))
+                .expect("base64url")[0]
+        };
+        let plain = sample();
+        assert_eq!(version_of(&plain), 1);
+        let mut routed = sample();
+        routed.events.push((450, Event::Route));
+        assert_eq!(version_of(&routed), 2);
+        assert_eq!(decode(&encode(&routed)), Ok(routed.clone()));
+        let old = decode(include_str!("../../../tests/hostile/odd/small.link")).expect("opens");
+        assert!(old.map.width() > 0 && old.steps > 0, "{old:?}");
+        // The version-2 link's bytes relabelled as version 1.
+        let mut bytes = base64::engine::general_purpose::URL_SAFE_NO_PAD
+            .decode(encode(&routed))
+            .expect("base64url");
+        bytes[0] = 1;
+        assert_eq!(
+            decode(&base64::engine::general_purpose::URL_SAFE_NO_PAD.encode(&bytes)),
+            Err(ShareError::Corrupt("unknown event"))
+        );
+        bytes[0] = VERSION + 1;
+        assert_eq!(
+            decode(&base64::engine::general_purpose::URL_SAFE_NO_PAD.encode(&bytes)),
+            Err(ShareError::Version(VERSION + 1))
+        );
+    }
+}

@@ -1,0 +1,70 @@
+//! The one definition of a formation's minimum separation, shared by the
+//! harness's metrics, the page's readout and its plots: the smallest
+//! centre-to-centre distance between two bodies, the leader included unless
+//! it is virtual (a virtual leader has no body to collide with).
+
+use alloc::vec::Vec;
+use glam::DVec2;
+
+use crate::model::formation::{BodyIndex, LEADER};
+use crate::step::sim::Simulation;
+use crate::world::cells::{closest_pairs, CellList};
+
+/// The bodies the separation is measured between: (body index, centre).
+#[must_use]
+pub fn separation_bodies(sim: &Simulation) -> Vec<(BodyIndex, DVec2)> {
+    let mut out = Vec::with_capacity(sim.robot_count() + 1);
+    if !sim.config().leader.is_virtual {
+        out.push((LEADER, sim.leader().position));
+    }
+    let r = &sim.state().robots;
+    out.extend((0..r.len()).map(|i| (i + 1, DVec2::new(r.x[i], r.y[i]))));
+    out
+}
+
+/// The minimum separation now, metres (`Infinity` with fewer than two
+/// bodies), calling `touching(a, b)` for every pair of bodies whose discs
+/// overlap. `cells` is reused between calls.
+pub fn min_separation(
+    sim: &Simulation,
+    cells: &mut CellList,
+    touching: &mut dyn FnMut(BodyIndex, BodyIndex),
+) -> f64 {
+    let bodies = separation_bodies(sim);
+    let points: Vec<DVec2> = bodies.iter().map(|b| b.1).collect();
+    let contact = 2.0 * sim.config().robot.radius;
+    closest_pairs(cells, &points, contact, &mut |a, b, _| {
+        touching(bodies[a].0, bodies[b].0);
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::base::config::Config;
+    use crate::world::bitmap::World;
+
+    fn sim(virtual_leader: bool) -> Simulation {
+        let robots = [
+            DVec2::new(5.3, 5.0),
+            DVec2::new(2.0, 2.0),
+            DVec2::new(2.0, 4.0),
+        ];
+        let world = World::open(100, 100, DVec2::new(5.0, 5.0), &robots);
+        let mut c = Config::default();
+        c.leader.is_virtual = virtual_leader;
+        Simulation::new(&c, world).expect("valid")
+    }
+
+    #[test]
+    fn the_leader_counts_unless_virtual() {
+        let mut cells = CellList::default();
+        let mut touching = alloc::vec::Vec::new();
+        let d = min_separation(&sim(false), &mut cells, &mut |a, b| touching.push((a, b)));
+        assert!((d - 0.3).abs() < 1e-9, "{d}");
+        // Radius 0.2: the leader and robot 0 (body 1) overlap.
+        assert_eq!(touching, [(0, 1)]);
+        let d = min_separation(&sim(true), &mut cells, &mut |_, _| {});
+        assert!((d - 2.0).abs() < 1e-9, "{d}");
+    }
+}

@@ -1,0 +1,12 @@
+//! The step layer: the parameters derived once from a scenario, the state that
+//! evolves, the per-step scratch, the named stages, the pair kernel and the
+//! `Simulation` that runs them. It imports `base`, `world` and `model`.
+
+pub mod pairs;
+pub mod params;
+pub mod scratch;
+pub mod sim;
+pub mod stages;
+pub mod state;
+
+pub use stages::Stage;

@@ -1,0 +1,250 @@
+//! The parameters of a run ready for the step: the scenario's configuration
+//! plus what is derived from it once — the formation's topology, the pair
+//! kernel's `f32` parameters, the sensor rings — and never changed by a step.
+
+use crate::base::config::Config;
+use crate::base::error::BuildError;
+use crate::base::math;
+use crate::model::formation::{self, Topology};
+use crate::model::sensors::SensorRing;
+use crate::step::pairs::{Backend, Neighbours, PairParams};
+
+/// Read-only during a step.
+#[derive(Clone, Debug)]
+pub struct Params {
+    /// The scenario's parameters.
+    pub config: Config,
+    /// Who is linked to whom.
+    pub topology: Topology,
+    /// The pair kernel's parameters.
+    pub pair: PairParams,
+    /// Which code runs the pair pass.
+    pub backend: Backend,
+    /// Whether the sensor pass may use every core (only with the `parallel`
+    /// feature; the bits are the same either way).
+    pub parallel: bool,
+    /// The followers' sensors and repulsion.
+    pub robot_ring: SensorRing,
+    /// The leader's sensors and repulsion.
+    pub leader_ring: SensorRing,
+    /// Holonomic-point offset L = α R of differential robots.
+    pub hp_l: f64,
+    /// The world's size, metres: its edge is a wall for the bodies.
+    pub world_size: glam::DVec2,
+    /// Unit ray directions at heading 0 (every holonomic robot), one per bearing:
+    /// `math::unit(bearing)`, the same bits the step would compute.
+    pub ray_dirs: alloc::vec::Vec<glam::DVec2>,
+}
+
+fn ring(angles: &[f64], range: f64, eta: f64, d_l: f64) -> SensorRing {
+    SensorRing {
+        bearings: angles.iter().map(|a| math::radians(*a)).collect(),
+        range,
+        eta,
+        d_l,
+    }
+}
+
+/// Robot pairs the pair pass examines in a step with the robots where
+/// `placements` stand: every pair for the all-pairs pass; for the grid, the
+/// pairs within each cell of side `reach` and between neighbouring cells.
+/// An estimate from the start — a formation that gathers later examines more.
+#[must_use]
+pub fn pairs_examined(
+    placements: &[crate::world::bitmap::Placement],
+    neighbours: Neighbours,
+    reach: f64,
+) -> u64 {
+    let n = placements.len() as u64;
+    let all = n * n.saturating_sub(1) / 2;
+    if neighbours == Neighbours::AllPairs || !(reach.is_finite() && reach > 0.0) {
+        return all;
+    }
+    let mut cells = alloc::collections::BTreeMap::<(i64, i64), u64>::new();
+    for p in placements {
+        #[expect(
+            clippy::cast_possible_truncation,
+            reason = "cell indices of a bounded world"
+        )]
+        let key = (
+            math::floor(p.position.x / reach) as i64,
+            math::floor(p.position.y / reach) as i64,
+        );
+        *cells.entry(key).or_default() += 1;
+    }
+    let mut pairs = 0u64;
+    for (&(cx, cy), &k) in &cells {
+        pairs = pairs.saturating_add(k * (k - 1) / 2);
+        // Each neighbouring pair of cells once: the four ahead of this one.
+        for (dx, dy) in [(1, 0), (-1, 1), (0, 1), (1, 1)] {
+            if let Some(&m) = cells.get(&(cx + dx, cy + dy)) {
+                pairs = pairs.saturating_add(k * m);
+            }
+        }
+    }
+    pairs.min(all)
+}
+
+impl Params {
+    /// How far from a robot's centre its rays reach: body radius plus range.
+    #[must_use]
+    pub fn sensor_reach(&self) -> f64 {
+        self.config.robot.radius + self.config.obstacles.sensor_range
+    }
+
+    /// The parameters of `config` for robots placed as `placements` in an arena of `arena` metres.
+    ///
+    /// # Errors
+    /// An invalid parameter, or hierarchy groups the robots do not fill.
+    pub fn new(
+        config: &Config,
+        placements: &[crate::world::bitmap::Placement],
+        arena: glam::DVec2,
+    ) -> Result<Self, BuildError> {
+        config.validate().map_err(BuildError::Config)?;
+        let topology = formation::build(config, placements).map_err(BuildError::Formation)?;
+        let o = &config.obstacles;
+        let pair = PairParams::new(
+            &topology,
+            config.tracking.xi_max1,
+            config.tracking.break_links,
+            arena,
+        );
+        let t = &config.tracking;
+        let sight_links = t.mode == crate::base::config::TrackingMode::V3 && t.break_links;
+        let neighbours = if sight_links {
+            // Version III's link sight looks at every pair (step::drops_unseen).
+            Neighbours::AllPairs
+        } else {
+            pair.neighbours
+        };
+        if sight_links {
+            let n = placements.len() as u64;
+            crate::base::limits::Limit::SightPairs
+                .check(n * n.saturating_sub(1) / 2)
+                .map_err(|e| {
+                    BuildError::Config(crate::base::config::ConfigError {
+                        key: "tracking.break_links".into(),
+                        message: alloc::format!(
+                            "with tracking.mode = \"v3\" every pair's line of sight is \
+                             checked each step: {n} robots make {e}; turn link breaking \
+                             off or use another mode for a swarm"
+                        ),
+                    })
+                })?;
+        }
+        let reach = f64::from(pair.rows[0].d1.max(pair.rows[1].d1));
+        crate::base::limits::Limit::PairsPerStep
+            .check(pairs_examined(placements, neighbours, reach))
+            .map_err(BuildError::Limit)?;
+        Ok(Self {
+            pair,
+            topology,
+            backend: Backend::Auto,
+            parallel: false,
+            robot_ring: ring(&o.sensor_angles_deg, o.sensor_range, o.eta, o.d_l),
+            leader_ring: ring(
+                &o.sensor_angles_deg,
+                o.sensor_range,
+                config.leader.eta,
+                config.leader.d_l,
+            ),
+            hp_l: config.robot.hp_alpha * config.robot.radius,
+            world_size: arena,
+            ray_dirs: o
+                .sensor_angles_deg
+                .iter()
+                .map(|a| math::unit(math::radians(*a)))
+                .collect(),
+            config: config.clone(),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::bitmap::Placement;
+    use glam::DVec2;
+
+    fn placed(points: &[DVec2]) -> alloc::vec::Vec<Placement> {
+        points.iter().map(|&p| Placement::holonomic(p)).collect()
+    }
+
+    /// The pairs the neighbour grid examines: those whose cells of side
+    /// `reach` touch (the same cell or one of its eight neighbours), by
+    /// brute force.
+    #[test]
+    fn pairs_examined_counts_the_pairs_of_touching_cells() {
+        let mut rng = crate::base::rng::Rng::new(2);
+        let points: alloc::vec::Vec<DVec2> = (0..300)
+            .map(|_| DVec2::new(rng.uniform(-20.0, 60.0), rng.uniform(0.0, 40.0)))
+            .collect();
+        let robots = placed(&points);
+        for reach in [1.5, 4.0, 25.0] {
+            let cell = |p: DVec2| ((p.x / reach).floor(), (p.y / reach).floor());
+            let mut want = 0u64;
+            for a in 0..points.len() {
+                for b in a + 1..points.len() {
+                    let (ca, cb) = (cell(points[a]), cell(points[b]));
+                    if (ca.0 - cb.0).abs() <= 1.0 && (ca.1 - cb.1).abs() <= 1.0 {
+                        want += 1;
+                    }
+                }
+            }
+            assert_eq!(
+                pairs_examined(&robots, Neighbours::Grid, reach),
+                want,
+                "reach {reach}"
+            );
+        }
+        let all = 300 * 299 / 2;
+        assert_eq!(pairs_examined(&robots, Neighbours::AllPairs, 1.5), all);
+        assert_eq!(
+            pairs_examined(&robots, Neighbours::Grid, f64::INFINITY),
+            all
+        );
+        assert_eq!(pairs_examined(&robots, Neighbours::Grid, 0.0), all);
+        assert_eq!(
+            pairs_examined(&robots, Neighbours::Grid, 1e6),
+            all,
+            "one cell"
+        );
+        assert_eq!(pairs_examined(&[], Neighbours::Grid, 1.0), 0);
+    }
+
+    #[test]
+    fn the_step_parameters_come_from_the_scenario() {
+        let mut config = Config::default();
+        config.robot.radius = 0.4;
+        config.robot.hp_alpha = 0.5;
+        config.obstacles.sensor_range = 3.0;
+        config.obstacles.sensor_angles_deg = alloc::vec![0.0, 90.0];
+        config.obstacles.eta = 7.0;
+        config.obstacles.d_l = 1.5;
+        config.leader.eta = 11.0;
+        config.leader.d_l = 2.5;
+        let p =
+            Params::new(&config, &placed(&[DVec2::ONE]), DVec2::new(30.0, 20.0)).expect("valid");
+        assert_eq!(p.sensor_reach(), 3.4);
+        assert_eq!(p.hp_l, 0.2);
+        assert_eq!(p.world_size, DVec2::new(30.0, 20.0));
+        assert_eq!(
+            (p.robot_ring.eta, p.robot_ring.d_l, p.robot_ring.range),
+            (7.0, 1.5, 3.0)
+        );
+        assert_eq!(
+            (p.leader_ring.eta, p.leader_ring.d_l, p.leader_ring.range),
+            (11.0, 2.5, 3.0)
+        );
+        assert_eq!(p.robot_ring.bearings, [0.0, core::f64::consts::FRAC_PI_2]);
+        assert_eq!(p.ray_dirs[0], DVec2::X);
+        assert!((p.ray_dirs[1] - DVec2::Y).length() < 1e-15);
+        assert!(!p.parallel);
+        config.robot.mass = 0.0;
+        assert!(matches!(
+            Params::new(&config, &[], DVec2::ONE),
+            Err(BuildError::Config(e)) if e.key == "robot.mass"
+        ));
+    }
+}

@@ -1,0 +1,149 @@
+//! The simulation's state as structure-of-arrays — one flat array per
+//! quantity — plus the leader, the track log, the random stream and the step
+//! count. Nothing here is derived: parameters live in [`crate::step::params`],
+//! per-step buffers in [`crate::step::scratch`].
+
+use alloc::vec::Vec;
+use glam::DVec2;
+
+use crate::base::config::RobotKind;
+use crate::base::rng::Rng;
+use crate::model::body::{Body, DiffState};
+use crate::model::leader::Leader;
+use crate::model::tracklog::{Cap, TrackLog};
+
+/// Every follower, one array per quantity, indexed by robot.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Robots {
+    /// Locomotion.
+    pub kind: Vec<RobotKind>,
+    /// Hierarchy group painted, if any.
+    pub group: Vec<Option<u8>>,
+    /// Centre of the body disc (the wheel axis of a differential robot), x.
+    pub x: Vec<f64>,
+    /// Centre, y.
+    pub y: Vec<f64>,
+    /// Velocity of a holonomic robot's centre, x (0 for a differential robot).
+    pub vx: Vec<f64>,
+    /// Velocity of a holonomic robot's centre, y.
+    pub vy: Vec<f64>,
+    /// Heading θ of a differential robot, radians (0 for a holonomic robot).
+    pub theta: Vec<f64>,
+    /// Linear speed v of a differential robot along its heading.
+    pub v: Vec<f64>,
+    /// Angular speed ω of a differential robot.
+    pub omega: Vec<f64>,
+    /// Current attraction point of the link to the operator's leader.
+    pub cap: Vec<Cap>,
+}
+
+impl Robots {
+    /// Number of robots.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.kind.len()
+    }
+
+    /// Whether there is no robot.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.kind.is_empty()
+    }
+
+    /// Adds a robot at rest.
+    pub fn push(&mut self, kind: RobotKind, group: Option<u8>, center: DVec2, heading: f64) {
+        self.kind.push(kind);
+        self.group.push(group);
+        self.x.push(center.x);
+        self.y.push(center.y);
+        self.vx.push(0.0);
+        self.vy.push(0.0);
+        self.theta.push(if kind == RobotKind::Differential {
+            heading
+        } else {
+            0.0
+        });
+        self.v.push(0.0);
+        self.omega.push(0.0);
+        self.cap.push(Cap::Leader);
+    }
+
+    /// Robot `i` as a [`Body`], with holonomic-point offset `l`.
+    #[must_use]
+    pub fn body(&self, i: usize, l: f64) -> Body {
+        match self.kind[i] {
+            RobotKind::Holonomic => Body::Holonomic {
+                position: DVec2::new(self.x[i], self.y[i]),
+                velocity: DVec2::new(self.vx[i], self.vy[i]),
+            },
+            RobotKind::Differential => Body::Differential {
+                state: DiffState {
+                    center: DVec2::new(self.x[i], self.y[i]),
+                    theta: self.theta[i],
+                    v: self.v[i],
+                    omega: self.omega[i],
+                },
+                l,
+            },
+        }
+    }
+
+    /// Writes `body` back as robot `i`'s state (its kind does not change).
+    pub fn set_body(&mut self, i: usize, body: &Body) {
+        match body {
+            Body::Holonomic { position, velocity } => {
+                (self.x[i], self.y[i]) = (position.x, position.y);
+                (self.vx[i], self.vy[i]) = (velocity.x, velocity.y);
+            }
+            Body::Differential { state, .. } => {
+                (self.x[i], self.y[i]) = (state.center.x, state.center.y);
+                (self.theta[i], self.v[i], self.omega[i]) = (state.theta, state.v, state.omega);
+            }
+        }
+    }
+}
+
+/// Everything that evolves.
+#[derive(Clone, Debug)]
+pub struct State {
+    /// The operator's leader.
+    pub leader: Leader,
+    /// The followers.
+    pub robots: Robots,
+    /// The leader's logged track.
+    pub track: TrackLog,
+    /// The random forces' stream.
+    pub rng: Rng,
+    /// Steps taken.
+    pub step: u64,
+    /// Robots whose state became non-finite and was put back at rest where it last was.
+    pub faults: u64,
+    /// The navigation field and its wavefront (only in `tracking.mode = "navigation"`):
+    /// state, because its time-sliced computation runs on from step to step.
+    pub navigator: Option<crate::world::navigation::Navigator>,
+    /// Why the run stopped, when a step was refused: the robots gathered
+    /// so closely that the next pair pass would examine more pairs than the
+    /// bound. Cleared by a change of parameters, which may resolve it.
+    pub halted: Option<crate::base::limits::Exceeded>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A pushed robot is at rest, follows the leader itself, and keeps the
+    /// heading only if it has one (a differential robot).
+    #[test]
+    fn a_robot_is_pushed_at_rest_with_a_heading_only_if_differential() {
+        let mut r = Robots::default();
+        assert!(r.is_empty());
+        r.push(RobotKind::Differential, Some(2), DVec2::new(1.0, 2.0), 0.5);
+        r.push(RobotKind::Holonomic, None, DVec2::new(3.0, 4.0), 0.5);
+        assert!(!r.is_empty());
+        assert_eq!(r.len(), 2);
+        assert_eq!(r.theta, [0.5, 0.0]);
+        assert_eq!((r.x[1], r.y[1], r.group[0]), (3.0, 4.0, Some(2)));
+        assert_eq!((r.vx[1], r.vy[1], r.v[0], r.omega[0]), (0.0, 0.0, 0.0, 0.0));
+        assert_eq!(r.cap, [Cap::Leader; 2]);
+    }
+}

@@ -1,0 +1,12 @@
+//! The world layer: the arena the robots move in — the bitmap convention and
+//! its obstacle grid, the tiles that make sensing cheap, the grid grown by a
+//! robot's radius, the neighbour cells over points and the navigation field.
+//! It imports only `base`.
+
+pub mod bitmap;
+pub mod cells;
+pub mod grid;
+pub mod inflate;
+pub mod navigation;
+pub mod swarm;
+pub mod tiles;
