@@ -6,7 +6,7 @@
 //! landscape one follower moves in, local minima included.
 //!
 //! Repulsion is a force per ray (eq. 3.3); the potential it derives from is,
-//! per ray that reads d < d_l, U(d) = η/2 · (1/d − 1/d_l)², whose derivative
+//! per ray that reads d < d_l, U(d) = η/2 · (1/d − 1/d_l)² (eq. 3.2), whose derivative
 //! along the ray is eq. 3.3's magnitude. Points inside an obstacle have no value.
 
 use alloc::vec::Vec;

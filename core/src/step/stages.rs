@@ -407,8 +407,8 @@ pub fn attraction_point(p: &Params, s: &State, scratch: &Scratch, i: usize) -> D
     }
 }
 
-/// Stage 7: the force of every robot besides its pair links — repulsion
-/// (eq. 3.4), dissipation, noise and its one-way link, in `f64`. In
+/// Stage 7: the force of every robot besides its pair links (eq. 2.11, with
+/// repulsion as eq. 3.4 adds it): repulsion, dissipation, noise and its one-way link, in `f64`. In
 /// navigation mode the link to the leader pulls down the navigation field,
 /// with the link's force at the geodesic distance (eq. 6.1, with the link's
 /// own potential as φ's profile).
