@@ -26,7 +26,8 @@ fn golden_trajectory_hashes_are_stable() {
     }
 }
 
-/// Every pair-kernel backend this machine runs (portable, SSE2, AVX) gives the golden bits.
+/// Every pair-kernel backend this machine runs (portable, SSE2, AVX) gives
+/// the golden bits of every golden scenario.
 #[test]
 fn every_kernel_backend_gives_the_golden_hash() {
     use formica_core::pairs::Backend;
@@ -34,14 +35,15 @@ fn every_kernel_backend_gives_the_golden_hash() {
         if !backend.available() {
             continue;
         }
-        let (name, steps, golden) = GOLDEN[2];
-        let mut s = sim(name);
-        s.set_backend(backend);
-        assert_eq!(
-            trajectory_hash(&mut s, steps),
-            golden,
-            "{name} on {backend:?}"
-        );
+        for (name, steps, golden) in GOLDEN {
+            let mut s = sim(name);
+            s.set_backend(backend);
+            assert_eq!(
+                trajectory_hash(&mut s, steps),
+                golden,
+                "{name} on {backend:?}"
+            );
+        }
     }
 }
 

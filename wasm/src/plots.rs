@@ -4,6 +4,7 @@
 //! tracking the log, over simulated time. The same history exports as CSV.
 
 use formica_core::history::{History, Sample};
+use formica_core::render::style::{self, Rgba};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters_canvas::CanvasBackend;
@@ -22,6 +23,12 @@ const TWO_COLUMNS_FROM_PX: u32 = 560;
 const FONT: &str = "sans-serif";
 
 type Area = DrawingArea<CanvasBackend, Shift>;
+
+/// A colour of the core's palette, as plotters takes it (opaque).
+fn rgb(c: Rgba) -> RGBColor {
+    let [r, g, b, _] = c.0;
+    RGBColor(r, g, b)
+}
 
 /// One line of a plot.
 struct Series {
@@ -87,7 +94,7 @@ fn plot(area: &Area, panel: &Panel, x: core::ops::Range<f64>) -> Result<(), Stri
         .x_labels(5)
         .y_labels(4)
         .label_style((FONT, 10))
-        .light_line_style(RGBColor(235, 235, 235))
+        .light_line_style(rgb(style::plot::GRID))
         .draw()
         .map_err(|e| err(&e))?;
     for s in &panel.series {
@@ -107,8 +114,8 @@ fn plot(area: &Area, panel: &Panel, x: core::ops::Range<f64>) -> Result<(), Stri
             .configure_series_labels()
             .position(SeriesLabelPosition::UpperRight)
             .label_font((FONT, 10))
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(200, 200, 200))
+            .background_style(rgb(style::PAPER).mix(0.85))
+            .border_style(rgb(style::plot::LEGEND_BORDER))
             .draw()
             .map_err(|e| err(&e))?;
     }
@@ -120,16 +127,21 @@ fn energy_panel(h: &History) -> Panel {
     Panel {
         title: "energy (Lyapunov function)",
         series: vec![
-            Series::of("total", RGBColor(0, 0, 0), 2, over_time(h, Sample::energy)),
+            Series::of(
+                "total",
+                rgb(style::plot::MAIN),
+                2,
+                over_time(h, Sample::energy),
+            ),
             Series::of(
                 "kinetic",
-                RGBColor(220, 20, 20),
+                rgb(style::plot::HIGH),
                 1,
                 over_time(h, |s| s.kinetic),
             ),
             Series::of(
                 "potential",
-                RGBColor(30, 60, 220),
+                rgb(style::plot::LOW),
                 1,
                 over_time(h, |s| s.potential),
             ),
@@ -168,19 +180,19 @@ fn distance_panel(h: &History) -> Panel {
         vec![
             Series::of(
                 "largest",
-                RGBColor(220, 20, 20),
+                rgb(style::plot::HIGH),
                 1,
                 over_time(h, |s| s.leader_distance[2]),
             ),
             Series::of(
                 "mean",
-                RGBColor(0, 0, 0),
+                rgb(style::plot::MAIN),
                 2,
                 over_time(h, |s| s.leader_distance[1]),
             ),
             Series::of(
                 "smallest",
-                RGBColor(30, 60, 220),
+                rgb(style::plot::LOW),
                 1,
                 over_time(h, |s| s.leader_distance[0]),
             ),
@@ -205,7 +217,7 @@ fn single(title: &'static str, colour: RGBColor, points: Vec<(f64, f64)>) -> Pan
 }
 
 fn draw_all(root: &Area, h: &History) -> Result<(), String> {
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    root.fill(&rgb(style::PAPER)).map_err(|e| e.to_string())?;
     let samples = h.samples();
     let t0 = samples.first().map_or(0.0, |s| s.time);
     let t1 = samples.last().map_or(1.0, |s| s.time).max(t0 + 1e-6);
@@ -219,13 +231,13 @@ fn draw_all(root: &Area, h: &History) -> Result<(), String> {
         energy_panel(h),
         single(
             "minimum separation, m",
-            RGBColor(200, 0, 200),
+            rgb(style::plot::SEPARATION),
             over_time(h, |s| s.min_separation),
         ),
         distance_panel(h),
         single(
             "robots tracking the log",
-            RGBColor(200, 150, 0),
+            rgb(style::plot::TRACKING),
             over_time(h, |s| f64::from(s.tracking)),
         ),
     ];

@@ -57,6 +57,55 @@ pub fn abs(x: f64) -> f64 {
     libm::fabs(x)
 }
 
+/// Arc cosine of `x` in [−1, 1], in radians.
+#[must_use]
+#[inline]
+pub fn acos(x: f64) -> f64 {
+    libm::acos(x)
+}
+
+/// `x` raised to the power `y`.
+#[must_use]
+#[inline]
+pub fn pow(x: f64, y: f64) -> f64 {
+    libm::pow(x, y)
+}
+
+/// Base-10 logarithm.
+#[must_use]
+#[inline]
+pub fn log10(x: f64) -> f64 {
+    libm::log10(x)
+}
+
+/// Nearest integer, halves away from zero.
+#[must_use]
+#[inline]
+pub fn round(x: f64) -> f64 {
+    libm::round(x)
+}
+
+/// √(x² + y²) without undue overflow.
+#[must_use]
+#[inline]
+pub fn hypot(x: f64, y: f64) -> f64 {
+    libm::hypot(x, y)
+}
+
+/// √(x² + y²) in `f32`, for the renderer's pixel-space points.
+#[must_use]
+#[inline]
+pub fn hypotf(x: f32, y: f32) -> f32 {
+    libm::hypotf(x, y)
+}
+
+/// Square root in `f32` (correctly rounded), for the pair kernel's lanes and the cells.
+#[must_use]
+#[inline]
+pub fn sqrtf(x: f32) -> f32 {
+    libm::sqrtf(x)
+}
+
 /// Degrees to radians.
 #[must_use]
 #[inline]

@@ -66,28 +66,6 @@ impl Field {
         Some((lo, if hi > lo { hi } else { lo + 1.0 }))
     }
 
-    /// The potential as an RGBA image in the field colour map, top row first
-    /// (as images go), cells inside obstacles transparent.
-    #[must_use]
-    pub fn colours(&self) -> Vec<u8> {
-        let mut out = alloc::vec![0u8; self.cols * self.rows * 4];
-        let Some((lo, hi)) = self.range() else {
-            return out;
-        };
-        for r in 0..self.rows {
-            for c in 0..self.cols {
-                let v = self.potential[r * self.cols + c];
-                if !v.is_finite() {
-                    continue;
-                }
-                let at = ((self.rows - 1 - r) * self.cols + c) * 4;
-                let colour = crate::observe::render::style::field_colour((v - lo) / (hi - lo));
-                out[at..at + 4].copy_from_slice(&colour.0);
-            }
-        }
-        out
-    }
-
     /// Contour lines of the potential at `levels` values evenly spaced over
     /// [`Self::range`], by marching squares: segments (x0, y0, x1, y1) in metres.
     #[must_use]
@@ -302,7 +280,7 @@ mod tests {
     }
 
     #[test]
-    fn contours_cross_the_window_and_colours_cover_it() {
+    fn contours_cross_the_window_and_obstacle_cells_have_no_value() {
         let s = sim();
         let f = s.field(DVec2::ZERO, DVec2::new(20.0, 10.0), 0.25);
         let lines = f.contours(6);
@@ -310,13 +288,8 @@ mod tests {
         for l in &lines {
             assert!(l.iter().all(|v| v.is_finite()));
         }
-        let rgba = f.colours();
-        assert_eq!(rgba.len(), f.cols * f.rows * 4);
-        // Obstacle cells are transparent, every other cell opaque.
-        let transparent = rgba.chunks_exact(4).filter(|p| p[3] == 0).count();
-        let nan = f.potential.iter().filter(|v| v.is_nan()).count();
-        assert_eq!(transparent, nan);
-        assert!(nan > 0);
+        // Obstacle cells have no value (the colour map leaves them clear).
+        assert!(f.potential.iter().any(|v| v.is_nan()));
     }
 
     #[test]
@@ -364,32 +337,6 @@ mod tests {
         assert_eq!(with(&[2.0, 2.0, 2.0]).range(), Some((2.0, 3.0)));
         assert_eq!(with(&[f64::NAN, f64::INFINITY]).range(), None);
         assert_eq!(with(&[]).range(), None);
-    }
-
-    #[test]
-    fn colours_flip_rows_to_image_order_and_map_the_range_to_zero_one() {
-        let f = Field {
-            cols: 2,
-            rows: 3,
-            potential: alloc::vec![1.0, 2.0, 3.0, f64::NAN, 5.0, 6.0],
-            ..Field::default()
-        };
-        // Range: 1 to the 90th percentile of [1, 2, 3, 5, 6], index 3: 5.
-        assert_eq!(f.range(), Some((1.0, 5.0)));
-        let rgba = f.colours();
-        for r in 0..3 {
-            for c in 0..2 {
-                let v = f.potential[r * 2 + c];
-                // Image rows run from the top: the field's row r is image row 2 − r.
-                let at = ((2 - r) * 2 + c) * 4;
-                let want = if v.is_nan() {
-                    [0; 4]
-                } else {
-                    crate::observe::render::style::field_colour((v - 1.0) / 4.0).0
-                };
-                assert_eq!(rgba[at..at + 4], want, "sample ({c}, {r}) = {v}");
-            }
-        }
     }
 
     #[test]

@@ -140,7 +140,7 @@ impl Simulation {
             Clearance {
                 axis: repulsion / rep_len,
                 xi_max,
-                half_angle: libm::acos(xi_max.clamp(-1.0, 1.0)),
+                half_angle: crate::base::math::acos(xi_max.clamp(-1.0, 1.0)),
                 to_leader,
                 leader_clear: has_clearance(control, repulsion, leader, xi_max),
             }
@@ -264,7 +264,7 @@ mod tests {
         assert!(wall.repulsion.length() > 0.0);
         let cone = wall.clearance.expect("repulsion felt");
         assert!(cone.axis.x < -0.5, "axis {}", cone.axis);
-        assert!((libm::cos(cone.half_angle) - cone.xi_max).abs() < 1e-12);
+        assert!((crate::base::math::cos(cone.half_angle) - cone.xi_max).abs() < 1e-12);
         // A robot in the open feels no repulsion and has no cone.
         let open = s.inspect(3).expect("robot 3");
         assert_eq!(open.repulsion, DVec2::ZERO);

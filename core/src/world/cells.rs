@@ -59,7 +59,7 @@ impl CellList {
         }
         let (w, h) = (hi[0] - lo[0], hi[1] - lo[1]);
         let budget = (4 * n + 64) as f32;
-        let spread = libm::sqrtf(w * h / budget);
+        let spread = crate::base::math::sqrtf(w * h / budget);
         let cell = if cell.is_finite() && cell > 0.0 {
             cell
         } else {
@@ -315,7 +315,7 @@ mod tests {
             for i in 0..n {
                 for j in i + 1..n {
                     let (dx, dy) = (x[i] - x[j], y[i] - y[j]);
-                    let d = libm::sqrtf(dx * dx + dy * dy);
+                    let d = crate::base::math::sqrtf(dx * dx + dy * dy);
                     if d < list.cell_size() {
                         assert!(
                             seen.contains_key(&(i, j)),
@@ -517,7 +517,7 @@ mod tests {
         let ((x0, x1), (y0, y1)) = (bounds(&x), bounds(&y));
         let mut list = CellList::default();
         list.rebuild(&x, &y, 1.0);
-        let spread = libm::sqrtf((x1 - x0) * (y1 - y0) / (4.0 * 50.0 + 64.0));
+        let spread = crate::base::math::sqrtf((x1 - x0) * (y1 - y0) / (4.0 * 50.0 + 64.0));
         assert_eq!(list.cell_size(), spread);
         assert_eq!(list.min, [x0, y0]);
         #[expect(

@@ -27,6 +27,28 @@ pub struct FieldLayer {
     pub generation: u64,
 }
 
+/// The potential of `field` as an RGBA image in the field colour map
+/// ([`style::field_colour`] over [`Field::range`]), top row first as images
+/// go; cells inside obstacles (no value) transparent.
+#[must_use]
+pub fn field_image(field: &Field) -> Vec<u8> {
+    let mut out = alloc::vec![0u8; field.cols * field.rows * 4];
+    let Some((lo, hi)) = field.range() else {
+        return out;
+    };
+    for r in 0..field.rows {
+        for c in 0..field.cols {
+            let v = field.potential[r * field.cols + c];
+            if !v.is_finite() {
+                continue;
+            }
+            let at = ((field.rows - 1 - r) * field.cols + c) * 4;
+            out[at..at + 4].copy_from_slice(&style::field_colour((v - lo) / (hi - lo)).0);
+        }
+    }
+    out
+}
+
 /// Contour levels drawn over the potential.
 pub const CONTOUR_LEVELS: usize = 8;
 
@@ -35,7 +57,7 @@ impl FieldLayer {
     #[must_use]
     pub fn new(field: Field, generation: u64) -> Self {
         Self {
-            rgba: field.colours(),
+            rgba: field_image(&field),
             contours: field.contours(CONTOUR_LEVELS),
             field,
             generation,
@@ -234,7 +256,7 @@ fn draw_potential(p: &mut dyn Painter, cam: &Camera, f: &FieldLayer) {
                 cam.to_px(DVec2::new(s[2], s[3])),
             );
         }
-        p.stroke(&Stroke::solid(Rgba([255, 255, 255, 170]), 1.0));
+        p.stroke(&Stroke::solid(style::CONTOUR, 1.0));
     }
 }
 
@@ -267,7 +289,7 @@ fn draw_force_field(p: &mut dyn Painter, cam: &Camera, field: &Field) {
             arrow(p, cam.to_px(field.point(c, r)), px_vector(f / len) * shown);
         }
     }
-    p.stroke(&Stroke::solid(Rgba([20, 20, 20, 200]), 1.2));
+    p.stroke(&Stroke::solid(style::FIELD_ARROW, 1.2));
 }
 
 fn draw_rays(p: &mut dyn Painter, cam: &Camera, view: &View) {
@@ -500,12 +522,12 @@ fn draw_inspection(p: &mut dyn Painter, cam: &Camera, i: &Inspection, radius_px:
             );
         }
         p.close();
-        p.fill(Rgba([20, 170, 40, 40]));
-        p.stroke(&Stroke::solid(Rgba([20, 140, 40, 160]), 1.0));
+        p.fill(style::CONE);
+        p.stroke(&Stroke::solid(style::CONE_EDGE, 1.0));
         let verdict = if cl.leader_clear {
-            Rgba::rgb(20, 150, 40)
+            style::CLEAR
         } else {
-            Rgba::rgb(200, 30, 30)
+            style::BLOCKED
         };
         p.begin_path();
         segment(p, q, q + px_vector(cl.to_leader) * cone_px * 1.2);
@@ -562,7 +584,10 @@ pub fn scale_bar_metres(scale: f64, px: f64) -> f64 {
     if !(target.is_finite() && target > 0.0) {
         return 1.0;
     }
-    let mut unit = libm::pow(10.0, libm::floor(libm::log10(target)));
+    let mut unit = crate::base::math::pow(
+        10.0,
+        crate::base::math::floor(crate::base::math::log10(target)),
+    );
     for m in [5.0, 2.0, 1.0] {
         if m * unit <= target {
             unit *= m;
@@ -578,7 +603,7 @@ fn draw_scale_bar(p: &mut dyn Painter, cam: &Camera) {
     let (x, y) = (12.0, cam.height - 12.0);
     p.begin_path();
     p.rect(x - 4.0, y - 24.0, len + 8.0, 30.0);
-    p.fill(Rgba([255, 255, 255, 200]));
+    p.fill(style::LABEL_BACKDROP);
     p.begin_path();
     segment(p, DVec2::new(x, y), DVec2::new(x + len, y));
     segment(p, DVec2::new(x, y - 5.0), DVec2::new(x, y));
@@ -626,7 +651,7 @@ mod tests {
     /// A number rounded to a millionth, so that hand-worked coordinates
     /// compare exactly with drawn ones.
     fn q(x: f64) -> f64 {
-        libm::round(x * 1e6) / 1e6
+        crate::base::math::round(x * 1e6) / 1e6
     }
 
     /// One call on the painter.
@@ -1192,7 +1217,7 @@ mod tests {
             a,
             b,
             c,
-            vec![Op::Stroke(Stroke::solid(Rgba([20, 20, 20, 200]), 1.2))],
+            vec![Op::Stroke(Stroke::solid(style::FIELD_ARROW, 1.2))],
         ]
         .concat();
         assert_eq!(drawn(&s), expected);
@@ -1241,7 +1266,7 @@ mod tests {
             seg(px(1.0, 2.0), px(3.0, 4.0)).to_vec(),
             seg(px(5.0, 6.0), px(7.0, 8.0)).to_vec(),
             vec![
-                Op::Stroke(Stroke::solid(Rgba([255, 255, 255, 170]), 1.0)),
+                Op::Stroke(Stroke::solid(style::CONTOUR, 1.0)),
                 Op::Obstacles([20.0, 20.0, 600.0, 400.0]),
             ],
         ]
@@ -1272,7 +1297,7 @@ mod tests {
         };
         let l = FieldLayer::new(field.clone(), 5);
         assert_eq!(l.generation, 5);
-        assert_eq!(l.rgba, field.colours());
+        assert_eq!(l.rgba, field_image(&field));
         assert_eq!(l.rgba.len(), 36);
         assert!(!l.contours.is_empty());
         assert_eq!(l.contours, field.contours(CONTOUR_LEVELS));
@@ -1310,7 +1335,7 @@ mod tests {
             vec![
                 Op::Begin,
                 Op::Rect(8.0, 404.0, 108.0, 30.0),
-                Op::Fill(Rgba([255, 255, 255, 200])),
+                Op::Fill(style::LABEL_BACKDROP),
                 Op::Begin,
             ],
             seg((12.0, 428.0), (112.0, 428.0)).to_vec(),
@@ -1427,16 +1452,13 @@ mod tests {
                 Op::Begin,
                 Op::Move(225.0, 220.0),
                 Op::Close,
-                Op::Fill(Rgba([20, 170, 40, 40])),
-                solid(Rgba([20, 140, 40, 160]), 1.0),
+                Op::Fill(style::CONE),
+                solid(style::CONE_EDGE, 1.0),
                 Op::Begin,
             ],
             // Not clear: the direction to the leader in red, 1.2 cones long.
             seg(q0, (225.0, 114.4)).to_vec(),
-            vec![
-                Op::Stroke(Stroke::dashed(Rgba::rgb(200, 30, 30), 2.0)),
-                Op::Begin,
-            ],
+            vec![Op::Stroke(Stroke::dashed(style::BLOCKED, 2.0)), Op::Begin],
             seg(q0, (270.0, 170.0)).to_vec(),
             vec![
                 Op::Stroke(Stroke::dashed(style::ATTRACTION, 1.5)),
@@ -1481,14 +1503,14 @@ mod tests {
         assert_eq!(arc[16], (313.0, 220.0));
         assert_eq!(arc[32], (225.0, 308.0));
         for &(x, y) in &arc {
-            assert!((libm::hypot(x - 225.0, y - 220.0) - 88.0).abs() < 1e-5);
+            assert!((crate::base::math::hypot(x - 225.0, y - 220.0) - 88.0).abs() < 1e-5);
         }
     }
 
     #[test]
     fn the_inspector_s_verdict_colour_and_cone_follow_the_clearance() {
         let mut i = inspection();
-        let clear = Op::Stroke(Stroke::dashed(Rgba::rgb(20, 150, 40), 2.0));
+        let clear = Op::Stroke(Stroke::dashed(style::CLEAR, 2.0));
         assert!(!inspected(&i).0.contains(&clear));
         if let Some(cl) = &mut i.clearance {
             cl.leader_clear = true;
@@ -1572,5 +1594,31 @@ mod tests {
             sizes.iter().map(|n| n - base).sum::<usize>(),
             "all the layers are each layer once"
         );
+    }
+
+    #[test]
+    fn colours_flip_rows_to_image_order_and_map_the_range_to_zero_one() {
+        let f = Field {
+            cols: 2,
+            rows: 3,
+            potential: vec![1.0, 2.0, 3.0, f64::NAN, 5.0, 6.0],
+            ..Field::default()
+        };
+        // Range: 1 to the 90th percentile of [1, 2, 3, 5, 6], index 3: 5.
+        assert_eq!(f.range(), Some((1.0, 5.0)));
+        let rgba = field_image(&f);
+        for r in 0..3 {
+            for c in 0..2 {
+                let v = f.potential[r * 2 + c];
+                // Image rows run from the top: the field's row r is image row 2 − r.
+                let at = ((2 - r) * 2 + c) * 4;
+                let want = if v.is_nan() {
+                    [0; 4]
+                } else {
+                    style::field_colour((v - 1.0) / 4.0).0
+                };
+                assert_eq!(rgba[at..at + 4], want, "sample ({c}, {r}) = {v}");
+            }
+        }
     }
 }

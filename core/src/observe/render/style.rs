@@ -24,7 +24,19 @@ impl Rgba {
     )]
     pub fn with_alpha(self, alpha: f64) -> Self {
         let [r, g, b, _] = self.0;
-        Self([r, g, b, libm::round(alpha.clamp(0.0, 1.0) * 255.0) as u8])
+        Self([
+            r,
+            g,
+            b,
+            crate::base::math::round(alpha.clamp(0.0, 1.0) * 255.0) as u8,
+        ])
+    }
+
+    /// The same colour, fully opaque.
+    #[must_use]
+    pub const fn opaque(self) -> Self {
+        let [r, g, b, _] = self.0;
+        Self([r, g, b, 255])
     }
 
     /// Opacity in [0, 1].
@@ -104,6 +116,54 @@ pub const SELECTION: Rgba = Rgba::rgb(255, 140, 0);
 /// The scale bar and its label.
 pub const SCALE: Rgba = Rgba::rgb(30, 30, 30);
 
+/// The field's contour lines, over its colour map.
+pub const CONTOUR: Rgba = Rgba([255, 255, 255, 170]);
+/// The force field's arrows.
+pub const FIELD_ARROW: Rgba = Rgba([20, 20, 20, 200]);
+/// The inspector's clearance cone: its fill and its edge.
+pub const CONE: Rgba = Rgba([20, 170, 40, 40]);
+/// The edge of the clearance cone.
+pub const CONE_EDGE: Rgba = Rgba([20, 140, 40, 160]);
+/// A direction the clearance test passed.
+pub const CLEAR: Rgba = Rgba::rgb(20, 150, 40);
+/// A direction the clearance test failed.
+pub const BLOCKED: Rgba = Rgba::rgb(200, 30, 30);
+/// The backdrop of a label drawn over the world (the scale bar's).
+pub const LABEL_BACKDROP: Rgba = Rgba([255, 255, 255, 200]);
+
+/// The palette entries the page's stylesheet uses, by their CSS names: the
+/// legend's swatches take these, through [`css_variables`].
+pub const CSS_NAMED: [(&str, Rgba); 9] = [
+    ("paper", PAPER),
+    ("ink", INK),
+    ("leader", LEADER),
+    ("robot", ROBOT),
+    ("differential", DIFFERENTIAL),
+    ("attraction", ATTRACTION),
+    ("link-vehicle", LINK_VEHICLE),
+    ("link-leader", LINK_LEADER),
+    ("link-level2", LINK_LEVEL2),
+];
+
+/// The CSS custom properties of [`CSS_NAMED`], one per line in a `:root`
+/// rule, as `web/style.css` holds them between its palette markers (a test
+/// checks the two are equal, so the page's legend cannot drift from the
+/// drawing): `--leader: #dc1414;`, with the alpha appended when not opaque.
+#[must_use]
+pub fn css_variables() -> alloc::string::String {
+    use core::fmt::Write;
+    let mut out = alloc::string::String::from(":root {\n");
+    for (name, Rgba([r, g, b, a])) in CSS_NAMED {
+        let _ = write!(out, "  --{name}: #{r:02x}{g:02x}{b:02x}");
+        if a != 255 {
+            let _ = write!(out, "{a:02x}");
+        }
+        out.push_str(";\n");
+    }
+    out.push('}');
+    out
+}
+
 /// Colours of the inspector's force terms (see [`crate::observe::inspect::Inspection`]).
 pub mod force {
     use super::Rgba;
@@ -121,6 +181,25 @@ pub mod force {
     pub const TOTAL: Rgba = Rgba::rgb(0, 0, 0);
     /// The control force u after the clamp to f_max.
     pub const CLAMPED: Rgba = Rgba::rgb(255, 140, 0);
+}
+
+/// Colours of the run's plots (energy, separation, distances, tracking).
+pub mod plot {
+    use super::Rgba;
+    /// The grid lines behind a plot.
+    pub const GRID: Rgba = Rgba::rgb(235, 235, 235);
+    /// The frame of a plot's legend.
+    pub const LEGEND_BORDER: Rgba = Rgba::rgb(200, 200, 200);
+    /// A panel's main series: total energy, the mean distance.
+    pub const MAIN: Rgba = super::INK;
+    /// Kinetic energy, the largest distance.
+    pub const HIGH: Rgba = super::LEADER;
+    /// Potential energy, the smallest distance.
+    pub const LOW: Rgba = super::LINK_VEHICLE;
+    /// Minimum separation: the colour of what keeps robots apart.
+    pub const SEPARATION: Rgba = super::REPULSION.opaque();
+    /// Robots tracking the log: the colour of the track.
+    pub const TRACKING: Rgba = Rgba::rgb(200, 150, 0);
 }
 
 /// The colour of a link of `class`: yellow when it pulls to an attraction point.
@@ -143,7 +222,7 @@ pub fn link_colour(class: crate::model::formation::LinkClass, to_attraction_poin
     reason = "link counts stay far below 2^52"
 )]
 pub fn link_alpha(n: usize) -> f64 {
-    (0.8 * libm::sqrt(60.0 / n.max(1) as f64)).clamp(0.2, 0.8)
+    (0.8 * crate::base::math::sqrt(60.0 / n.max(1) as f64)).clamp(0.2, 0.8)
 }
 
 /// The field colour map at `t` in [0, 1]: dark blue (low potential) through
@@ -169,7 +248,7 @@ pub fn field_colour(t: f64) -> Rgba {
         clippy::cast_sign_loss,
         reason = "x is in [0, 4]"
     )]
-    let k = (libm::floor(x) as usize).min(3);
+    let k = (crate::base::math::floor(x) as usize).min(3);
     #[expect(clippy::cast_precision_loss, reason = "k is at most 3")]
     let f = x - k as f64;
     let mut c = [0u8; 4];
@@ -181,7 +260,7 @@ pub fn field_colour(t: f64) -> Rgba {
             reason = "v is in [0, 255]"
         )]
         {
-            *out = libm::round(v) as u8;
+            *out = crate::base::math::round(v) as u8;
         }
     }
     c[3] = 255;
@@ -256,5 +335,18 @@ mod tests {
         assert_eq!(field_colour(1.0), Rgba::rgb(253, 231, 37));
         // Halfway between the second and third stops, rounded.
         assert_eq!(field_colour(0.375), Rgba::rgb(46, 114, 140));
+    }
+
+    #[test]
+    fn css_variables_write_each_named_colour_in_hex() {
+        let css = css_variables();
+        assert!(
+            css.starts_with(
+                ":root {\n  --paper: #ffffff;\n  --ink: #000000;\n  --leader: #dc1414;\n"
+            ),
+            "{css}"
+        );
+        assert!(css.ends_with("  --link-level2: #a00078;\n}"), "{css}");
+        assert_eq!(css.lines().count(), CSS_NAMED.len() + 2);
     }
 }

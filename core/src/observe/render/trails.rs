@@ -43,9 +43,9 @@ impl Trails {
             .take(kept);
         self.paths.resize_with(kept, Vec::new);
         for (path, p) in self.paths.iter_mut().zip(centres) {
-            let far = path
-                .last()
-                .is_none_or(|q| libm::hypotf(p[0] - q[0], p[1] - q[1]) >= TRAIL_SPACING);
+            let far = path.last().is_none_or(|q| {
+                crate::base::math::hypotf(p[0] - q[0], p[1] - q[1]) >= TRAIL_SPACING
+            });
             if far {
                 if path.len() >= TRAIL_CAP {
                     path.drain(..TRAIL_CAP / 2);
@@ -102,7 +102,9 @@ mod tests {
         let leader = &t.paths()[0];
         assert!(leader.len() > 5, "{} points", leader.len());
         for w in leader.windows(2) {
-            assert!(libm::hypotf(w[1][0] - w[0][0], w[1][1] - w[0][1]) >= TRAIL_SPACING);
+            assert!(
+                crate::base::math::hypotf(w[1][0] - w[0][0], w[1][1] - w[0][1]) >= TRAIL_SPACING
+            );
         }
         t.clear();
         assert!(t.paths().is_empty());

@@ -106,7 +106,7 @@ impl Lanes for Scalar8 {
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
-        self.map2(self, |a, _| libm::sqrtf(a))
+        self.map2(self, |a, _| crate::base::math::sqrtf(a))
     }
     #[inline(always)]
     fn lt(self, o: Self) -> Self {

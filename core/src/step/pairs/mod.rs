@@ -420,7 +420,7 @@ pub fn pair_force(lanes: &PairLanes, params: &PairParams, i: usize, j: usize) ->
     }
     let p = &params.rows[usize::from(lanes.set[i] == LEADERS_SET_LANE)];
     let (mut dx, mut dy) = (lanes.x[i] - lanes.x[j], lanes.y[i] - lanes.y[j]);
-    let mut q = libm::sqrtf(dx * dx + dy * dy);
+    let mut q = crate::base::math::sqrtf(dx * dx + dy * dy);
     #[expect(clippy::cast_possible_truncation, reason = "the baseline works in f32")]
     let min = crate::model::potential::MIN_DISTANCE as f32;
     if q < min {
@@ -439,13 +439,28 @@ pub fn pair_force(lanes: &PairLanes, params: &PairParams, i: usize, j: usize) ->
         Shape::Constant => 0.0,
         Shape::Log => p.xi * (q * q - p.d0 * p.d0 * p.d0 / q),
     };
-    let beta = if params.bump && q > p.bump_a {
-        let s = libm::sinf(core::f32::consts::FRAC_PI_2 * (p.d1 - q) * p.inv_bump_width);
-        s * s
-    } else {
-        1.0
-    };
+    let beta = if params.bump { bump(p, q) } else { 1.0 };
     Some([-f * beta * dx / q, -f * beta * dy / q])
+}
+
+/// β of eq. 2.15 at `q` in scalar `f32`, by the kernel's own polynomial in
+/// the kernel's order of operations (`kernel::RowConsts::bump`), so the
+/// baseline and Version III's unseen links take the bump the kernel took.
+#[must_use]
+pub fn bump(p: &RowParams, q: f32) -> f32 {
+    if q <= p.bump_a {
+        return 1.0;
+    }
+    #[expect(
+        clippy::cast_possible_truncation,
+        reason = "the polynomial is evaluated in f32, as in the lanes"
+    )]
+    let c = crate::model::potential::SIN_TAYLOR.map(|c| c as f32);
+    let t = ((p.d1 - q) * p.inv_bump_width).clamp(0.0, 1.0);
+    let s = core::f32::consts::PI * (t - 0.5);
+    let s2 = s * s;
+    let acc = ((((c[5] * s2 + c[4]) * s2 + c[3]) * s2 + c[2]) * s2 + c[1]) * s2 + c[0];
+    0.5 + 0.5 * (acc * s)
 }
 
 #[cfg(test)]

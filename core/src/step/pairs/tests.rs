@@ -371,3 +371,31 @@ fn pair_force_of_the_constant_shape_is_zero_exactly_at_d0() {
         );
     }
 }
+
+/// The scalar β is the kernel's polynomial: 1 up to a, ½ halfway to d1,
+/// about 0 at d1, and within f32 rounding of the f64 bump between.
+#[test]
+fn the_scalar_bump_is_the_polynomial_bump() {
+    let p = super::RowParams {
+        xi: 1.0,
+        d0: 1.0,
+        d1: 6.0,
+        bump_a: 4.0,
+        inv_bump_width: 0.5,
+    };
+    assert_eq!(super::bump(&p, 3.0), 1.0);
+    assert_eq!(super::bump(&p, 4.0), 1.0, "a itself is inside");
+    assert_eq!(super::bump(&p, 5.0), 0.5, "t = ½: the sine's argument is 0");
+    assert!(
+        super::bump(&p, 6.0).abs() < 1e-6,
+        "{}",
+        super::bump(&p, 6.0)
+    );
+    for k in 0..=40 {
+        let q = 4.0 + 2.0 * f64::from(k) / 40.0;
+        let want = crate::model::potential::bump_of_t((6.0 - q) / 2.0);
+        #[expect(clippy::cast_possible_truncation, reason = "test distances")]
+        let got = f64::from(super::bump(&p, q as f32));
+        assert!((got - want).abs() < 1e-6, "q {q}: {got} against {want}");
+    }
+}
