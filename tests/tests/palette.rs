@@ -2,10 +2,6 @@
 //! variables `render::style::css_variables` writes, and every legend swatch in
 //! `web/index.html` takes the variable of its own name — so the legend cannot
 //! drift from what the renderer draws.
-#![expect(
-    clippy::expect_used,
-    reason = "tests: a failed expectation is a failed test"
-)]
 
 use std::fs;
 use std::path::Path;
