@@ -8,8 +8,10 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use formica_core::pairs::{self, Backend, Neighbours};
 use formica_core::sim::Simulation;
+use formica_core::step::StepContext;
 use formica_core::swarm;
 use formica_core::tiles::ObstacleTiles;
+use formica_core::world::arena::Arena;
 
 /// A swarm of `n` after one step, so every buffer holds real values.
 fn swarm_sim(n: usize, d1: f64, sensors: bool) -> Simulation {
@@ -60,23 +62,21 @@ fn sensor_pass(c: &mut Criterion) {
     let mut g = c.benchmark_group("sensor_pass_10000");
     g.sample_size(20);
     let sim = swarm_sim(10_000, 5.0, true);
-    let tiles = ObstacleTiles::new(sim.grid(), sim.params().sensor_reach());
+    let reach = sim.params().sensor_reach();
+    let tiles = ObstacleTiles::new(sim.grid(), reach);
     // Empty tiles know nothing, so every ray is cast: the plain DDA pass.
     for (name, tiles) in [
         ("tiles", tiles),
         ("every_ray_cast", ObstacleTiles::default()),
     ] {
+        let arena = Arena::from_parts(sim.grid().clone(), tiles, reach, None);
+        let ctx = StepContext {
+            arena: &arena,
+            ..sim.context()
+        };
         let mut scratch = sim.scratch().clone();
         g.bench_function(name, |b| {
-            b.iter(|| {
-                formica_core::step::stages::sense(
-                    sim.params(),
-                    sim.grid(),
-                    &tiles,
-                    sim.state(),
-                    &mut scratch,
-                );
-            });
+            b.iter(|| formica_core::step::stages::sense(&ctx, sim.state(), &mut scratch));
         });
     }
     g.finish();

@@ -151,7 +151,7 @@ pub fn bench(args: &BenchArgs) -> Result<BenchReport, String> {
         } else {
             sim.params().pair.neighbours.name()
         },
-        backend: format!("{:?}", sim.params().backend.resolve()),
+        backend: format!("{:?}", sim.runtime().backend.resolve()),
         sensor_threads: if args.parallel {
             rayon::current_num_threads()
         } else {

@@ -62,7 +62,7 @@ impl SwarmBench {
     /// The pair kernel's backend, e.g. `Simd128`.
     #[must_use]
     pub fn backend(&self) -> String {
-        format!("{:?}", self.sim.params().backend.resolve())
+        format!("{:?}", self.sim.runtime().backend.resolve())
     }
 
     /// Hex trajectory-independent digest of the current positions, to compare with native.

@@ -2,6 +2,7 @@
 //! evolves, the per-step scratch, the named stages, the pair kernel and the
 //! `Simulation` that runs them. It imports `base`, `world` and `model`.
 
+pub mod context;
 pub mod pairs;
 pub mod params;
 pub mod scratch;
@@ -9,4 +10,5 @@ pub mod sim;
 pub mod stages;
 pub mod state;
 
+pub use context::{Runtime, StepContext};
 pub use stages::Stage;

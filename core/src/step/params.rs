@@ -7,7 +7,7 @@ use crate::base::error::BuildError;
 use crate::base::math;
 use crate::model::formation::{self, Topology};
 use crate::model::sensors::SensorRing;
-use crate::step::pairs::{Backend, Neighbours, PairParams};
+use crate::step::pairs::{Neighbours, PairParams};
 
 /// Read-only during a step.
 #[derive(Clone, Debug)]
@@ -18,11 +18,6 @@ pub struct Params {
     pub topology: Topology,
     /// The pair kernel's parameters.
     pub pair: PairParams,
-    /// Which code runs the pair pass.
-    pub backend: Backend,
-    /// Whether the sensor pass may use every core (only with the `parallel`
-    /// feature; the bits are the same either way).
-    pub parallel: bool,
     /// The followers' sensors and repulsion.
     pub robot_ring: SensorRing,
     /// The leader's sensors and repulsion.
@@ -140,8 +135,6 @@ impl Params {
         Ok(Self {
             pair,
             topology,
-            backend: Backend::Auto,
-            parallel: false,
             robot_ring: ring(&o.sensor_angles_deg, o.sensor_range, o.eta, o.d_l),
             leader_ring: ring(
                 &o.sensor_angles_deg,
@@ -240,7 +233,6 @@ mod tests {
         assert_eq!(p.robot_ring.bearings, [0.0, core::f64::consts::FRAC_PI_2]);
         assert_eq!(p.ray_dirs[0], DVec2::X);
         assert!((p.ray_dirs[1] - DVec2::Y).length() < 1e-15);
-        assert!(!p.parallel);
         config.robot.mass = 0.0;
         assert!(matches!(
             Params::new(&config, &[], DVec2::ONE),

@@ -1,6 +1,7 @@
-//! The simulation: parameters, state and per-step scratch kept apart (as
-//! Box2D v3 keeps its world apart from the step context), and the step that
-//! runs the stages of [`crate::step::stages`] in order over them.
+//! The simulation: parameters, arena, run-time choices, state and per-step
+//! scratch kept apart (as Box2D v3 keeps its world apart from the step
+//! context), and the step that runs the stages of [`crate::step::stages`] in
+//! order over them, each given one [`StepContext`].
 
 use alloc::vec::Vec;
 use glam::DVec2;
@@ -15,11 +16,13 @@ use crate::model::leader::{Drive, Leader};
 use crate::model::potential::EnergyCurve;
 use crate::model::sensors::Reading;
 use crate::model::tracklog::{Cap, TrackLog};
+use crate::step::context::{Runtime, StepContext};
 use crate::step::pairs::Backend;
 use crate::step::params::Params;
 use crate::step::scratch::Scratch;
 use crate::step::stages::{self, Stage};
 use crate::step::state::{Robots, State};
+use crate::world::arena::Arena;
 use crate::world::bitmap::{Placement, World};
 use crate::world::grid::ObstacleGrid;
 use crate::world::inflate::FreeSpace;
@@ -73,12 +76,10 @@ pub struct Energy {
 #[derive(Clone, Debug)]
 pub struct Simulation {
     params: Params,
-    grid: ObstacleGrid,
-    /// Derived from the grid, kept current by [`Self::paint`].
-    tiles: ObstacleTiles,
-    /// The grid grown by the body radius, for Version III and navigation;
-    /// derived, kept current by [`Self::paint`].
-    free: Option<FreeSpace>,
+    /// The obstacle grid with its tiles and free space, kept current by [`Self::paint`].
+    arena: Arena,
+    /// The host's choices of how a step runs.
+    runtime: Runtime,
     state: State,
     scratch: Scratch,
     /// The most pairs a step may examine (see [`Self::set_pair_limit`]).
@@ -112,12 +113,12 @@ impl Simulation {
             navigator: None,
             halted: None,
         };
-        let free = FreeSpace::for_config(&world.grid, config).map_err(BuildError::Limit)?;
+        let arena =
+            Arena::new(world.grid, params.sensor_reach(), config).map_err(BuildError::Limit)?;
         let mut sim = Self {
-            tiles: ObstacleTiles::new(&world.grid, params.sensor_reach()),
-            free,
+            arena,
+            runtime: Runtime::default(),
             params,
-            grid: world.grid,
             state,
             scratch: Scratch::default(),
             pair_limit: crate::base::limits::MAX_PAIRS_PER_STEP,
@@ -133,7 +134,7 @@ impl Simulation {
     fn renavigate(&mut self) {
         let t = &self.params.config.tracking;
         let wanted = t.mode == crate::base::config::TrackingMode::Navigation;
-        match (&mut self.state.navigator, &self.free, wanted) {
+        match (&mut self.state.navigator, self.arena.free(), wanted) {
             (Some(nav), Some(_), true) => {
                 nav.budget = t.nav_cells_per_step as usize;
                 nav.replan_m = t.nav_replan_m;
@@ -153,7 +154,17 @@ impl Simulation {
     /// The free space of Version III and navigation, if the mode uses it.
     #[must_use]
     pub fn free_space(&self) -> Option<&FreeSpace> {
-        self.free.as_ref()
+        self.arena.free()
+    }
+
+    /// What every stage reads: the parameters, the arena, the run-time choices.
+    #[must_use]
+    pub fn context(&self) -> StepContext<'_> {
+        StepContext {
+            params: &self.params,
+            arena: &self.arena,
+            runtime: self.runtime,
+        }
     }
 
     /// Sizes the scratch for the parameters in force and runs the stages that
@@ -163,14 +174,13 @@ impl Simulation {
         self.scratch
             .resize(n, self.params.robot_ring.bearings.len());
         self.scratch.lanes.reset(&self.params.topology);
-        stages::control_points(&self.params, &self.state, &mut self.scratch);
-        stages::sense(
-            &self.params,
-            &self.grid,
-            &self.tiles,
-            &self.state,
-            &mut self.scratch,
-        );
+        let ctx = StepContext {
+            params: &self.params,
+            arena: &self.arena,
+            runtime: self.runtime,
+        };
+        stages::control_points(&ctx, &self.state, &mut self.scratch);
+        stages::sense(&ctx, &self.state, &mut self.scratch);
     }
 
     /// The parameters in force.
@@ -187,13 +197,19 @@ impl Simulation {
 
     /// Chooses the code that runs the pair pass (every backend gives the same bits).
     pub fn set_backend(&mut self, backend: Backend) {
-        self.params.backend = backend;
+        self.runtime.backend = backend;
     }
 
     /// Lets the sensor pass use every core (with the `parallel` feature; the
     /// result is the same bits as on one thread).
     pub fn set_parallel(&mut self, parallel: bool) {
-        self.params.parallel = parallel;
+        self.runtime.parallel = parallel;
+    }
+
+    /// The host's choices of how a step runs (pair backend, threads).
+    #[must_use]
+    pub fn runtime(&self) -> Runtime {
+        self.runtime
     }
 
     /// The state: leader, robots, track log.
@@ -211,26 +227,24 @@ impl Simulation {
     /// The obstacle grid.
     #[must_use]
     pub fn grid(&self) -> &ObstacleGrid {
-        &self.grid
+        self.arena.grid()
+    }
+
+    /// The obstacle grid with its derived tiles and free space.
+    #[must_use]
+    pub fn arena(&self) -> &Arena {
+        &self.arena
     }
 
     /// The obstacle tiles derived from the grid.
     pub(crate) fn tiles(&self) -> &ObstacleTiles {
-        &self.tiles
+        self.arena.tiles()
     }
 
     /// Marks or clears obstacle pixel (col, row) of the running world
     /// (outside the bitmap is ignored), keeping the sensor tiles current.
     pub fn paint(&mut self, col: u32, row: u32, obstacle: bool) {
-        if col >= self.grid.width() || row >= self.grid.height() {
-            return;
-        }
-        if self.grid.is_obstacle(col.into(), row.into()) != obstacle {
-            self.grid.set(col, row, obstacle);
-            self.tiles.changed(col, row, obstacle);
-            if let Some(f) = &mut self.free {
-                f.changed(col, row, obstacle);
-            }
+        if self.arena.paint(col, row, obstacle) {
             if let Some(n) = &mut self.state.navigator {
                 n.world_changed();
             }
@@ -253,15 +267,12 @@ impl Simulation {
                 pixel: (0, 0),
             })
             .collect();
-        let mut params = Params::new(config, &placements, self.grid.size())?;
-        params.backend = self.params.backend;
-        params.parallel = self.params.parallel;
+        let params = Params::new(config, &placements, self.arena.grid().size())?;
         // Everything that can fail comes before the first change.
-        let free = if FreeSpace::fits(self.free.as_ref(), &self.grid, config) {
-            None
-        } else {
-            Some(FreeSpace::for_config(&self.grid, config).map_err(BuildError::Limit)?)
-        };
+        let rework = self
+            .arena
+            .rework(params.sensor_reach(), config)
+            .map_err(BuildError::Limit)?;
         let t = &config.tracking;
         self.state
             .track
@@ -271,11 +282,7 @@ impl Simulation {
             self.state.leader.route_next = 0;
         }
         // Bodies keep their centres; a differential robot's HP moves to the new offset.
-        if params.sensor_reach() != self.params.sensor_reach() {
-            self.tiles = ObstacleTiles::new(&self.grid, params.sensor_reach());
-        }
-        if let Some(free) = free {
-            self.free = free;
+        if self.arena.apply(rework) {
             self.state.navigator = None;
         }
         self.state.halted = None;
@@ -369,7 +376,7 @@ impl Simulation {
         let qj = DVec2::new(s.qx[j], s.qy[j]);
         let rep = DVec2::new(s.rep_x[i], s.rep_y[i]);
         !crate::model::tracklog::has_clearance(qi, rep, qj, self.params.config.tracking.xi_max1)
-            || stages::drops_unseen(&self.params, self.free.as_ref(), &s.lanes, i, qi, qj)
+            || stages::drops_unseen(&self.context(), &s.lanes, i, qi, qj)
     }
 
     /// The leader's track log.
@@ -459,26 +466,31 @@ impl Simulation {
             self.state.halted = Some(e);
             return;
         }
-        let (p, s, scratch) = (&self.params, &mut self.state, &mut self.scratch);
-        stages::drive_leader(p, s, scratch.leader_repulsion);
+        let ctx = StepContext {
+            params: &self.params,
+            arena: &self.arena,
+            runtime: self.runtime,
+        };
+        let (s, scratch) = (&mut self.state, &mut self.scratch);
+        stages::drive_leader(&ctx, s, scratch);
         done(Stage::Leader);
         stages::log_track(s);
         done(Stage::TrackLog);
-        stages::plan_navigation(self.free.as_ref(), s);
+        stages::plan_navigation(&ctx, s);
         done(Stage::Navigation);
-        stages::sense(p, &self.grid, &self.tiles, s, scratch);
+        stages::sense(&ctx, s, scratch);
         done(Stage::Sense);
-        stages::choose_caps(p, s, scratch, self.free.as_ref());
+        stages::choose_caps(&ctx, s, scratch);
         done(Stage::AttractionPoints);
-        stages::judge_links(p, scratch);
+        stages::judge_links(&ctx, scratch);
         done(Stage::Links);
-        stages::base_forces(p, s, scratch, self.free.as_ref());
+        stages::base_forces(&ctx, s, scratch);
         done(Stage::BaseForces);
-        stages::pair_forces(p, scratch, self.free.as_ref());
+        stages::pair_forces(&ctx, scratch);
         done(Stage::PairForces);
-        stages::integrate(p, s, scratch);
+        stages::integrate(&ctx, s, scratch);
         done(Stage::Integrate);
-        stages::control_points(p, s, scratch);
+        stages::control_points(&ctx, s, scratch);
         s.step += 1;
         done(Stage::ControlPoints);
     }
@@ -869,13 +881,16 @@ mod tests {
         s.set_backend(Backend::Portable);
         s.set_parallel(true);
         assert_eq!(
-            (s.params().backend, s.params().parallel),
-            (Backend::Portable, true)
+            s.runtime(),
+            Runtime {
+                backend: Backend::Portable,
+                parallel: true
+            }
         );
         s.set_backend(Backend::Baseline);
         s.set_parallel(false);
         assert_eq!(
-            (s.params().backend, s.params().parallel),
+            (s.runtime().backend, s.runtime().parallel),
             (Backend::Baseline, false)
         );
     }
@@ -1061,7 +1076,12 @@ mod tests {
         let mut s = walled(false);
         s.run(10);
         s.state.robots.x[0] = f64::NAN;
-        stages::integrate(&s.params, &mut s.state, &mut s.scratch);
+        let ctx = StepContext {
+            params: &s.params,
+            arena: &s.arena,
+            runtime: s.runtime,
+        };
+        stages::integrate(&ctx, &mut s.state, &mut s.scratch);
         assert_eq!(s.faults(), 1);
         assert_eq!(s.robot(0).body.control_velocity(), DVec2::ZERO, "at rest");
     }
@@ -1099,7 +1119,12 @@ mod tests {
             .enumerate()
         {
             s.state.leader.velocity = spoiled;
-            stages::drive_leader(&s.params, &mut s.state, DVec2::ZERO);
+            let ctx = StepContext {
+                params: &s.params,
+                arena: &s.arena,
+                runtime: s.runtime,
+            };
+            stages::drive_leader(&ctx, &mut s.state, &Scratch::default());
             assert_eq!(s.leader().position, before, "{spoiled}");
             assert_eq!(s.leader().velocity, DVec2::ZERO, "{spoiled}");
             assert_eq!(s.faults(), faults + k as u64 + 1, "{spoiled}");
@@ -1107,7 +1132,12 @@ mod tests {
         // A bad position alone (the velocity's update stays finite: the push
         // is clamped) is a fault too.
         s.state.leader.position.x = f64::NAN;
-        stages::drive_leader(&s.params, &mut s.state, DVec2::ZERO);
+        let ctx = StepContext {
+            params: &s.params,
+            arena: &s.arena,
+            runtime: s.runtime,
+        };
+        stages::drive_leader(&ctx, &mut s.state, &Scratch::default());
         assert_eq!(s.faults(), faults + 3);
         assert_eq!(s.leader().velocity, DVec2::ZERO);
     }
@@ -1262,13 +1292,12 @@ mod limit_tests {
             for parallel in [true, false] {
                 sim.set_parallel(parallel);
                 (sim.scratch.rep_x[i], sim.scratch.rep_y[i]) = (0.0, 0.0);
-                stages::sense(
-                    &sim.params,
-                    &sim.grid,
-                    &sim.tiles,
-                    &sim.state,
-                    &mut sim.scratch,
-                );
+                let ctx = StepContext {
+                    params: &sim.params,
+                    arena: &sim.arena,
+                    runtime: sim.runtime,
+                };
+                stages::sense(&ctx, &sim.state, &mut sim.scratch);
                 assert_eq!(sim.robot(i).repulsion, by_wall, "parallel {parallel}");
             }
         }

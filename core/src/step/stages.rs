@@ -19,13 +19,11 @@ use crate::model::body::psi;
 use crate::model::formation::LEADER;
 use crate::model::leader::Drive;
 use crate::model::potential::{Potential, MIN_DISTANCE};
+use crate::step::context::StepContext;
 use crate::step::pairs;
 use crate::step::params::Params;
 use crate::step::scratch::Scratch;
 use crate::step::state::State;
-use crate::world::grid::ObstacleGrid;
-use crate::world::inflate::FreeSpace;
-use crate::world::tiles::ObstacleTiles;
 
 /// The stages of a step, in the order they run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -86,7 +84,8 @@ impl Stage {
 }
 
 /// Stage 1: the leader follows its command, pushed off obstacles unless virtual.
-pub fn drive_leader(p: &Params, s: &mut State, leader_repulsion: DVec2) {
+pub fn drive_leader(ctx: &StepContext, s: &mut State, scratch: &Scratch) {
+    let p = ctx.params;
     let lc = &p.config.leader;
     #[expect(
         clippy::cast_precision_loss,
@@ -102,7 +101,7 @@ pub fn drive_leader(p: &Params, s: &mut State, leader_repulsion: DVec2) {
     let before = s.leader.position;
     s.leader.advance(
         v_cmd,
-        leader_repulsion,
+        scratch.leader_repulsion,
         lc.response,
         p.config.robot.f_max,
         p.config.dt,
@@ -133,14 +132,15 @@ pub fn log_track(s: &mut State) {
 
 /// Stage 3 (navigation only): the navigation field's wavefront advances by
 /// its budget, starting anew when the leader has moved far enough.
-pub fn plan_navigation(free: Option<&FreeSpace>, s: &mut State) {
-    if let (Some(free), Some(nav)) = (free, &mut s.navigator) {
+pub fn plan_navigation(ctx: &StepContext, s: &mut State) {
+    if let (Some(free), Some(nav)) = (ctx.arena.free(), &mut s.navigator) {
         nav.plan(&free.body, s.leader.position);
     }
 }
 
 /// Stage 10: every robot's control point and its velocity (Ψ of eq. 2.25 for a differential robot).
-pub fn control_points(p: &Params, s: &State, out: &mut Scratch) {
+pub fn control_points(ctx: &StepContext, s: &State, out: &mut Scratch) {
+    let p = ctx.params;
     let r = &s.robots;
     for i in 0..r.len() {
         let (q, v) = match r.kind[i] {
@@ -166,7 +166,8 @@ pub fn control_points(p: &Params, s: &State, out: &mut Scratch) {
 ///
 /// A robot with no obstacle within its reach (by `tiles`) reads a miss on
 /// every ray without casting it — the same readings the cast would give.
-pub fn sense(p: &Params, grid: &ObstacleGrid, tiles: &ObstacleTiles, s: &State, out: &mut Scratch) {
+pub fn sense(ctx: &StepContext, s: &State, out: &mut Scratch) {
+    let p = ctx.params;
     let sensors = p.robot_ring.bearings.len();
     let r = &s.robots;
     let Scratch {
@@ -179,7 +180,7 @@ pub fn sense(p: &Params, grid: &ObstacleGrid, tiles: &ObstacleTiles, s: &State, 
     if sensors == 0 {
         rep_x.fill(0.0);
         rep_y.fill(0.0);
-    } else if p.parallel && cfg!(feature = "parallel") && r.len() >= PARALLEL_MIN_ROBOTS {
+    } else if ctx.runtime.parallel && cfg!(feature = "parallel") && r.len() >= PARALLEL_MIN_ROBOTS {
         #[cfg(feature = "parallel")]
         {
             // One contiguous block of robots per thread, each the serial loop.
@@ -200,13 +201,13 @@ pub fn sense(p: &Params, grid: &ObstacleGrid, tiles: &ObstacleTiles, s: &State, 
                     let (x, x_rest) = core::mem::take(&mut rest.2).split_at_mut(len);
                     let (y, y_rest) = core::mem::take(&mut rest.3).split_at_mut(len);
                     rest = (d_rest, h_rest, x_rest, y_rest);
-                    scope.spawn(move |_| sense_block(p, grid, tiles, r, first, d, h, x, y));
+                    scope.spawn(move |_| sense_block(ctx, r, first, d, h, x, y));
                     first += len;
                 }
             });
         }
     } else {
-        sense_block(p, grid, tiles, r, 0, ray_distance, ray_hit, rep_x, rep_y);
+        sense_block(ctx, r, 0, ray_distance, ray_hit, rep_x, rep_y);
     }
     let radius = p.config.robot.radius;
     if p.config.leader.is_virtual {
@@ -214,7 +215,7 @@ pub fn sense(p: &Params, grid: &ObstacleGrid, tiles: &ObstacleTiles, s: &State, 
         out.leader_repulsion = DVec2::ZERO;
     } else {
         p.leader_ring.read(
-            grid,
+            ctx.arena.grid(),
             s.leader.position,
             radius,
             0.0,
@@ -228,11 +229,8 @@ pub fn sense(p: &Params, grid: &ObstacleGrid, tiles: &ObstacleTiles, s: &State, 
 pub const PARALLEL_MIN_ROBOTS: usize = 2048;
 
 /// The robots `first..first + rep_x.len()`: their readings and F_rep.
-#[expect(clippy::too_many_arguments, reason = "one block of the flat arrays")]
 fn sense_block(
-    p: &Params,
-    grid: &ObstacleGrid,
-    tiles: &ObstacleTiles,
+    ctx: &StepContext,
     r: &crate::step::state::Robots,
     first: usize,
     distances: &mut [f64],
@@ -240,14 +238,12 @@ fn sense_block(
     rep_x: &mut [f64],
     rep_y: &mut [f64],
 ) {
-    let sensors = p.robot_ring.bearings.len();
+    let sensors = ctx.params.robot_ring.bearings.len();
     for k in 0..rep_x.len() {
         let i = first + k;
         let span = k * sensors..(k + 1) * sensors;
         let rep = sense_robot(
-            p,
-            grid,
-            tiles,
+            ctx,
             DVec2::new(r.x[i], r.y[i]),
             r.theta[i],
             &mut distances[span.clone()],
@@ -260,14 +256,13 @@ fn sense_block(
 /// One robot's rays: writes its readings and returns its F_rep. The same
 /// function serially and on every thread, so both give the same bits.
 fn sense_robot(
-    p: &Params,
-    grid: &ObstacleGrid,
-    tiles: &ObstacleTiles,
+    ctx: &StepContext,
     center: DVec2,
     theta: f64,
     distances: &mut [f64],
     hits: &mut [bool],
 ) -> DVec2 {
+    let (p, grid, tiles) = (ctx.params, ctx.arena.grid(), ctx.arena.tiles());
     let ring = &p.robot_ring;
     if tiles.clear_around(center) {
         distances.fill(ring.range);
@@ -300,7 +295,8 @@ fn sense_robot(
 }
 
 /// Stage 5: each robot linked to the operator's leader picks its attraction point on the track log.
-pub fn choose_caps(p: &Params, s: &mut State, scratch: &Scratch, free: Option<&FreeSpace>) {
+pub fn choose_caps(ctx: &StepContext, s: &mut State, scratch: &Scratch) {
+    let (p, free) = (ctx.params, ctx.arena.free());
     let t = &p.config.tracking;
     let leader = s.leader.position;
     for i in 0..s.robots.len() {
@@ -345,7 +341,8 @@ pub fn choose_caps(p: &Params, s: &mut State, scratch: &Scratch, free: Option<&F
 /// Stage 6: the pair kernel's lanes — control points in `f32`, and for link
 /// breaking (sec. 3.3.2) each robot's repulsion direction: the kernel drops
 /// the link from i to j wherever j is not clear from i.
-pub fn judge_links(p: &Params, scratch: &mut Scratch) {
+pub fn judge_links(ctx: &StepContext, scratch: &mut Scratch) {
+    let p = ctx.params;
     let on = p.config.tracking.break_links;
     let Scratch {
         qx,
@@ -412,7 +409,8 @@ pub fn attraction_point(p: &Params, s: &State, scratch: &Scratch, i: usize) -> D
 /// navigation mode the link to the leader pulls down the navigation field,
 /// with the link's force at the geodesic distance (eq. 6.1, with the link's
 /// own potential as φ's profile).
-pub fn base_forces(p: &Params, s: &mut State, scratch: &mut Scratch, free: Option<&FreeSpace>) {
+pub fn base_forces(ctx: &StepContext, s: &mut State, scratch: &mut Scratch) {
+    let (p, free) = (ctx.params, ctx.arena.free());
     let rc = &p.config.robot;
     let [lo, hi] = p.config.noise.force;
     // Eq. 3.4 writes −F_rep, but F_rep of eq. 3.3 already points away from the
@@ -466,14 +464,15 @@ pub fn base_forces(p: &Params, s: &mut State, scratch: &mut Scratch, free: Optio
 /// to a robot it does not see on the grid — with or without repulsion, since
 /// no repulsion is no clearance there: the link's force, as the kernel would
 /// give it, is taken back out.
-pub fn pair_forces(p: &Params, scratch: &mut Scratch, free: Option<&FreeSpace>) {
-    pairs::accumulate(&mut scratch.lanes, &p.pair, p.backend);
+pub fn pair_forces(ctx: &StepContext, scratch: &mut Scratch) {
+    let p = ctx.params;
+    pairs::accumulate(&mut scratch.lanes, &p.pair, ctx.runtime.backend);
     for i in 0..scratch.fx.len() {
         scratch.fx[i] += f64::from(scratch.lanes.fx[i]);
         scratch.fy[i] += f64::from(scratch.lanes.fy[i]);
     }
     let t = &p.config.tracking;
-    if !(t.mode == TrackingMode::V3 && t.break_links && free.is_some()) {
+    if !(t.mode == TrackingMode::V3 && t.break_links && ctx.arena.free().is_some()) {
         return;
     }
     // O(N²) sight checks: Version III is for formations, not swarms.
@@ -485,7 +484,7 @@ pub fn pair_forces(p: &Params, scratch: &mut Scratch, free: Option<&FreeSpace>) 
             let Some([fx, fy]) = pairs::pair_force(&scratch.lanes, &p.pair, i, j) else {
                 continue;
             };
-            if drops_unseen(p, free, &scratch.lanes, i, q(i), q(j)) {
+            if drops_unseen(ctx, &scratch.lanes, i, q(i), q(j)) {
                 scratch.fx[i] -= f64::from(fx);
                 scratch.fy[i] -= f64::from(fy);
             }
@@ -498,15 +497,14 @@ pub fn pair_forces(p: &Params, scratch: &mut Scratch, free: Option<&FreeSpace>) 
 /// them blocked.
 #[must_use]
 pub fn drops_unseen(
-    p: &Params,
-    free: Option<&FreeSpace>,
+    ctx: &StepContext,
     lanes: &pairs::PairLanes,
     i: usize,
     qi: DVec2,
     qj: DVec2,
 ) -> bool {
-    let t = &p.config.tracking;
-    match free {
+    let t = &ctx.params.config.tracking;
+    match ctx.arena.free() {
         Some(f) if t.mode == TrackingMode::V3 && t.break_links => {
             i < lanes.len() && !f.sees(qi, qj, false)
         }
@@ -517,7 +515,8 @@ pub fn drops_unseen(
 /// Stage 9: clamp every force to f_max and advance every robot one step.
 /// A robot whose state turns non-finite is put back at rest where it was and
 /// counted as a fault; one that would leave the world stops at its edge.
-pub fn integrate(p: &Params, s: &mut State, scratch: &mut Scratch) {
+pub fn integrate(ctx: &StepContext, s: &mut State, scratch: &mut Scratch) {
+    let p = ctx.params;
     let rc = &p.config.robot;
     let dt = p.config.dt;
     for i in 0..s.robots.len() {
@@ -751,7 +750,7 @@ mod tests {
         let mut scratch = sim.scratch().clone();
         scratch.rep_x[..3].copy_from_slice(&[3.0, 0.0, f64::INFINITY]);
         scratch.rep_y[..3].copy_from_slice(&[-4.0, 0.0, 0.0]);
-        judge_links(sim.params(), &mut scratch);
+        judge_links(&sim.context(), &mut scratch);
         let l = &scratch.lanes;
         assert_eq!((l.rx[0], l.ry[0], l.judges[0]), (0.6, -0.8, 1.0));
         for i in 1..3 {
@@ -765,7 +764,7 @@ mod tests {
         c.tracking.break_links = false;
         let sim = open(&c, &robots);
         let mut off = scratch.clone();
-        judge_links(sim.params(), &mut off);
+        judge_links(&sim.context(), &mut off);
         assert_eq!(off.lanes.judges[0], 0.0, "link breaking off");
     }
 
@@ -784,8 +783,7 @@ mod tests {
         sim.run(250);
         let (oldest, at) = sim.track().samples().last().expect("a log");
         assert_eq!(at, DVec2::new(10.0, 5.0));
-        let free = sim.free_space().cloned();
-        assert!(free.is_some(), "Version III has its free space");
+        assert!(sim.free_space().is_some(), "Version III has its free space");
         // Pushed towards −x, away from every newer point.
         let cap_from = |x: f64, push: f64| {
             let mut state = sim.state().clone();
@@ -793,7 +791,7 @@ mod tests {
             state.robots.cap[0] = Cap::Sample(oldest);
             (scratch.qx[0], scratch.qy[0]) = (x, 5.0);
             (scratch.rep_x[0], scratch.rep_y[0]) = (-push, 0.0);
-            choose_caps(sim.params(), &mut state, &scratch, free.as_ref());
+            choose_caps(&sim.context(), &mut state, &scratch);
             state.robots.cap[0]
         };
         // 2 r = 0.5 m: 0.4 m off the CAP it rests there; 0.5 m or 0.8 m off

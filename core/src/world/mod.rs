@@ -3,6 +3,7 @@
 //! robot's radius, the neighbour cells over points and the navigation field.
 //! It imports only `base`.
 
+pub mod arena;
 pub mod bitmap;
 pub mod cells;
 pub mod grid;
