@@ -1,11 +1,12 @@
 // Formica's page: wires the DOM to the wasm handle. All the model, the drawing
 // and the share format live in Rust; this file only routes input and output.
 
-import init, { Formica, Tool, Overlay, presets, defaultParams, paramChoices, lastPanic } from './pkg/formica_wasm.js';
+import init, { Formica, Tool, presets, defaultParams, paramChoices, lastPanic } from './pkg/formica_wasm.js';
 import { Driver } from './input.js';
 import { buildParams } from './params.js';
 import { showInspection } from './inspector.js';
 import { download, fitPlots, Recorder } from './plots.js';
+import { DEFAULT_OVERLAYS, parseOverlays, overlayNames } from './overlays.js';
 
 const $ = (id) => document.getElementById(id);
 const canvas = $('world');
@@ -14,21 +15,6 @@ const query = new URLSearchParams(location.search);
 const embed = query.get('embed') === '1';
 if (embed) document.body.classList.add('embed');
 
-// Overlays by the names links and embeds use (`overlays=links,potential`).
-const OVERLAYS = {
-  links: Overlay.Links, rays: Overlay.Rays, repulsion: Overlay.Repulsion, trails: Overlay.Trails,
-  tracklog: Overlay.TrackLog, potential: Overlay.Potential, forces: Overlay.Forces, scale: Overlay.ScaleBar,
-};
-const DEFAULT_OVERLAYS = Overlay.Links | Overlay.Trails | Overlay.ScaleBar;
-/** The overlay bits of a comma list of names; unknown names are reported, not fatal. */
-function parseOverlays(text, unknown) {
-  let bits = 0;
-  for (const name of text.split(',').map((n) => n.trim().toLowerCase()).filter(Boolean)) {
-    if (name in OVERLAYS) bits |= OVERLAYS[name]; else unknown.push(name);
-  }
-  return bits;
-}
-const overlayNames = (bits) => Object.entries(OVERLAYS).filter(([, b]) => bits & b).map(([n]) => n).join(',');
 // The page's tools: radio values to the module's Tool enum (Pan is the page's own).
 const TOOLS = {
   drive: Tool.Drive, obstacle: Tool.Obstacle, erase: Tool.Erase, leader: Tool.Leader,
@@ -213,7 +199,7 @@ function rebuildParams() {
     remeasure();
     syncPanel();
   });
-  $('preset-params').disabled = $('preset').value === 'custom';
+  $('preset-params').disabled = $('preset').value === CUSTOM;
 }
 
 /**
@@ -231,7 +217,10 @@ function syncPanel(reset = false) {
   refreshPanel(now, reset);
 }
 
+// The preset a page without `?preset=` (or with an unknown one) opens.
 const DEFAULT_PRESET = 'test11';
+// The scenario menu's entry for a world that is no preset: an upload or a link.
+const CUSTOM = 'custom';
 
 function loadPreset(name) {
   let p = presets().find((q) => q.name === name);
@@ -498,7 +487,7 @@ async function loadFile(file) {
   try {
     // A new world starts from the thesis defaults, as a bare bitmap does in `formica run`.
     adopt(Formica.fromBitmap(new Uint8Array(await file.arrayBuffer())), file.name);
-    $('preset').value = 'custom';
+    $('preset').value = CUSTOM;
     $('preset-params').disabled = true;
     announce(`Loaded ${file.name} with the thesis defaults.`);
   } catch (e) { showError(`${file.name}: ${e.message ?? e}`); }
@@ -614,7 +603,7 @@ $('defaults').onclick = () => {
   try { sim.setParams(defaultParams()); remeasure(); rebuildParams(); $('error').hidden = true; announce('Thesis defaults in force.'); } catch (e) { showError(e); }
 };
 $('preset').onchange = (e) => {
-  if (e.target.value === 'custom') return;
+  if (e.target.value === CUSTOM) return;
   playing = false; history.replaceState(null, '', `?preset=${e.target.value}${embed ? '&embed=1' : ''}`); loadPreset(e.target.value); };
 
 // Share: the whole scenario and the drive so far, in the URL fragment.
@@ -695,14 +684,14 @@ async function boot() {
   for (const m of choices['tracking.mode'] ?? []) $('compare-mode').add(new Option(m, m));
   $('compare-mode').value = 'navigation';
   for (const p of presets()) $('preset').add(new Option(`${p.title} (${p.figure})`, p.name));
-  $('preset').add(new Option('Custom world (an upload or a link)', 'custom'));
+  $('preset').add(new Option('Custom world (an upload or a link)', CUSTOM));
   const fragment = new URLSearchParams(location.hash.slice(1));
   const hash = fragment.get('s') ?? '';
-  loadPreset(query.get('preset') ?? 'test11');
+  loadPreset(query.get('preset') ?? DEFAULT_PRESET);
   if (hash) {
     try {
       adopt(Formica.fromLink(hash), 'shared link: press Play to replay the recorded drive');
-      $('preset').value = 'custom';
+      $('preset').value = CUSTOM;
       $('preset-params').disabled = true;
       const h = fragment.get('h');
       const w = fragment.get('w');
@@ -710,23 +699,27 @@ async function boot() {
       if (hex(h)) linkCheck = { hash: h, world: hex(w) ? w : null, end: sim.replayEnd() };
     } catch (e) { showError(`This link cannot be opened: ${e.message ?? e}`); }
   }
-  // What to show: the link's own choice, then the page address's, else the defaults.
+  // What to show: the link's own choice, then the page address's, else the
+  // defaults. What cannot be shown is said, and the rest of the page works:
+  // overlay names that are no overlay, and sentences on everything else.
+  let unknownOverlays = [];
   const problems = [];
   const cmp = fragment.get('cmp') ?? query.get('compare');
   if (cmp !== null) {
     try { startCompare(cmp); $('compare-mode').value = cmp; } catch (e) { problems.push(`compare: ${e.message ?? e}`); }
   }
   const shownOverlays = fragment.get('o') ?? query.get('overlays');
-  setOverlays(shownOverlays === null ? DEFAULT_OVERLAYS : parseOverlays(shownOverlays, problems));
+  if (shownOverlays === null) setOverlays(DEFAULT_OVERLAYS);
+  else {
+    const asked = parseOverlays(shownOverlays);
+    unknownOverlays = asked.unknown;
+    setOverlays(asked.bits);
+  }
   const inspect = fragment.get('i') ?? query.get('inspect');
   if (inspect !== null) inspectRobot(inspect, problems);
   if (embed) problems.push(...embedControls().map((c) => `controls=${c} is not a section`));
-  if (problems.length) {
-    // Unknown names are reported, the rest of the page works.
-    const names = problems.filter((p) => !p.includes(' ')).map((n) => `“${n}”`);
-    const text = [...(names.length ? [`unknown overlay ${names.join(', ')}`] : []), ...problems.filter((p) => p.includes(' '))];
-    notice(`Ignored: ${text.join('; ')}.`);
-  }
+  if (unknownOverlays.length) problems.unshift(`unknown overlay ${unknownOverlays.map((n) => `“${n}”`).join(', ')}`);
+  if (problems.length) notice(`Ignored: ${problems.join('; ')}.`);
   window.addEventListener('resize', () => { fitCanvas(); render(); });
   requestAnimationFrame(frame);
   if (query.get('autoplay') === '1') setPlaying(true);
