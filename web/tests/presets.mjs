@@ -1,6 +1,7 @@
 // End-to-end tests of the presets: one loads and draws its robots, the menu
 // loads another, an unknown name opens the default with a notice, and the
-// 45-robot formation of Fig. 5.2 runs and draws.
+// 45-robot formation of Fig. 5.2 runs and draws; a preset chosen while
+// comparing closes the comparison and opens.
 // Run by e2e.mjs over harness.mjs.
 
 import { join } from 'node:path';
@@ -44,5 +45,20 @@ export default {
       await page.click('#play');
       await page.click('#step');
     }
+  },
+
+  async 'a preset chosen while comparing closes the comparison and opens'() {
+    // The comparison once closed after the old run was freed, and refitting
+    // the canvas to that run's world trapped: the page rebuilt the old run.
+    const page = await open('/?preset=bottle-1');
+    await page.click('#compare');
+    await page.waitForFunction(() => window.formica.other !== null);
+    await page.selectOption('#preset', 'test1');
+    await page.waitForFunction(() => window.formica.views().center.length === 2 * 6);
+    assert.match(await page.textContent('#figure'), /Fig\. 5\.1\b/);
+    assert.equal(await page.evaluate(() => window.formica.other), null, 'the comparison closed');
+    assert.ok(await page.isHidden('#world-b'));
+    assert.ok(await page.isHidden('#error'), await page.textContent('#error'));
+    assert.deepEqual(page.errors, []);
   },
 };
