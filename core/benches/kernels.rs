@@ -28,7 +28,7 @@ fn pair_kernel(c: &mut Criterion) {
     let params = sim.params().pair;
     assert_eq!(params.neighbours, Neighbours::AllPairs);
     for backend in [Backend::Auto, Backend::Portable, Backend::Baseline] {
-        let mut lanes = sim.scratch().lanes.clone();
+        let mut lanes = sim.scratch().lanes().clone();
         g.bench_function(
             BenchmarkId::from_parameter(format!("{:?}", backend.resolve())),
             |b| {
@@ -50,7 +50,7 @@ fn neighbour_search(c: &mut Criterion) {
         ..grid
     };
     for (name, params) in [("grid", grid), ("all_pairs", all)] {
-        let mut lanes = sim.scratch().lanes.clone();
+        let mut lanes = sim.scratch().lanes().clone();
         g.bench_function(name, |b| {
             b.iter(|| pairs::accumulate(&mut lanes, &params, Backend::Auto));
         });

@@ -180,3 +180,56 @@ fn the_check_passes_comments_and_lower_layers() {
     let source = "/// See [`crate::observe::view`].\nuse crate::world::grid::ObstacleGrid;\nlet v: crate::DVec2;\n";
     assert!(breaches(source, model).is_empty());
 }
+
+/// Where a file reads the step's scratch (`.scratch()`, `Scratch`, the
+/// `scratch` module): the lines that do, outside comments.
+fn scratch_reads(source: &str) -> Vec<usize> {
+    source
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim_start().starts_with("//"))
+        .filter(|(_, l)| {
+            l.contains(".scratch()") || l.contains("Scratch") || l.contains("step::scratch")
+        })
+        .map(|(n, _)| n + 1)
+        .collect()
+}
+
+/// Scratch is the step's own: the observing and exchanging layers, the wasm
+/// crate and the harness read the last step through its readout.
+#[test]
+fn nothing_outside_the_step_reads_its_scratch() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let mut files = Vec::new();
+    for dir in ["core/src", "wasm/src", "tests/src"] {
+        sources(&root.join(dir), &mut files).expect("a source folder is readable");
+    }
+    let (step, core_root) = (root.join("core/src/step"), root.join("core/src/lib.rs"));
+    let mut report = Vec::new();
+    for file in files
+        .iter()
+        .filter(|f| !f.starts_with(&step) && **f != core_root)
+    {
+        let text = fs::read_to_string(file).expect("a source file is readable");
+        for line in scratch_reads(&text) {
+            report.push(format!(
+                "{}:{line}",
+                file.strip_prefix(&root).unwrap_or(file).display()
+            ));
+        }
+    }
+    assert!(
+        files.len() > 60,
+        "the walk found the sources ({})",
+        files.len()
+    );
+    assert!(
+        report.is_empty(),
+        "reads of the step's scratch outside the step:\n{}",
+        report.join("\n")
+    );
+    assert_eq!(
+        scratch_reads("let s = sim.scratch();\n// sim.scratch()\nlet r = sim.readout();\n"),
+        [1]
+    );
+}

@@ -76,7 +76,7 @@ fn the_parallel_sensor_pass_gives_the_serial_bits() {
         }
         (
             h.finish(),
-            sim.scratch().rep_x.iter().filter(|x| **x != 0.0).count(),
+            sim.readout().rep_x.iter().filter(|x| **x != 0.0).count(),
         )
     };
     let (serial, felt) = run(false);

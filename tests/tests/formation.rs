@@ -269,7 +269,7 @@ fn test6_members_are_pulled_to_their_own_heads() {
         s.run(199);
         // The control points the next step's forces start from.
         let q: Vec<DVec2> = (0..s.robot_count())
-            .map(|i| DVec2::new(s.scratch().qx[i], s.scratch().qy[i]))
+            .map(|i| DVec2::new(s.readout().qx[i], s.readout().qy[i]))
             .collect();
         s.step();
         let mut members = 0;
@@ -287,7 +287,7 @@ fn test6_members_are_pulled_to_their_own_heads() {
                 t - 1
             );
             let to_head = q[t - 1] - q[i];
-            let attr = DVec2::new(s.scratch().attr_x[i], s.scratch().attr_y[i]);
+            let attr = DVec2::new(s.readout().attr_x[i], s.readout().attr_y[i]);
             let across = attr.perp_dot(to_head).abs();
             assert!(
                 across <= 1e-9 * attr.length() * to_head.length(),

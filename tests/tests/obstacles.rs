@@ -249,7 +249,7 @@ fn readings_are_the_rays_own_among_scattered_obstacles() {
     check_readings(&mut s, "corner", 1);
     let bearing_45 = 4; // the thesis' ring: −135°, −90°, −45°, 0°, 45°, …
     assert!(
-        s.scratch().ray_hit[bearing_45],
+        s.readout().ray_hit[bearing_45],
         "the 45° ray meets the block"
     );
 }
@@ -276,18 +276,18 @@ fn check_readings(s: &mut formica_core::sim::Simulation, world: &str, steps: usi
         if step % 50 != 49 && step + 1 != steps {
             continue;
         }
-        let scratch = s.scratch();
+        let readout = s.readout();
         for (i, &(center, heading)) in before.iter().enumerate() {
             ring.read(s.grid(), center, radius, heading, &mut readings);
             let span = i * sensors..(i + 1) * sensors;
             let distances: Vec<f64> = readings.iter().map(|r| r.distance).collect();
             let seen: Vec<bool> = readings.iter().map(|r| r.hit).collect();
             assert_eq!(
-                scratch.ray_distance[span.clone()],
+                readout.ray_distance[span.clone()],
                 distances[..],
                 "robot {i}, step {step}"
             );
-            assert_eq!(scratch.ray_hit[span], seen[..], "robot {i}, step {step}");
+            assert_eq!(readout.ray_hit[span], seen[..], "robot {i}, step {step}");
             hits += seen.iter().filter(|h| **h).count();
         }
     }

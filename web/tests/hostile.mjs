@@ -37,7 +37,9 @@ export default {
     assert.equal(`${meta}; frame-ancestors *`, header, 'the <meta> and the header say the same');
     await page.waitForFunction(() => window.formica && window.formica.sim);
     await stillRuns(page);
-    await page.click('#plots-box summary').catch(() => {});
+    // The plots measure their text with styled spans: draw them once, so the
+    // CSP check below covers what plotters does too.
+    await page.evaluate(() => window.formica.sim.drawPlots(document.getElementById('plots')));
     assert.deepEqual(await page.evaluate(() => window.cspViolations), []);
     assert.deepEqual(page.errors, []);
   },

@@ -12,7 +12,6 @@ use crate::base::math;
 use crate::model::formation::{BodyIndex, LinkClass};
 use crate::model::sensors::Reading;
 use crate::model::tracklog::has_clearance;
-use crate::step::pairs;
 use crate::step::sim::Simulation;
 
 /// One vehicle link's pull on the inspected robot.
@@ -98,36 +97,18 @@ impl Simulation {
         if i >= self.robot_count() {
             return None;
         }
-        let s = self.scratch();
+        let s = self.readout();
         let p = self.params();
         let robot = self.robot(i);
         let v2 = |x: &[f64], y: &[f64]| DVec2::new(x[i], y[i]);
-        let mut links = Vec::new();
-        let mut links_total = DVec2::ZERO;
-        let mut dropped_links = 0;
-        let stepped = self.step_count() > 0;
-        if stepped {
-            let lanes = &s.lanes;
-            for j in 0..self.robot_count() {
-                if j == i || self.topology().pair(i, j).is_none() {
-                    continue;
-                }
-                match pairs::pair_force(lanes, &p.pair, i, j) {
-                    Some([fx, fy]) => {
-                        let force = DVec2::new(f64::from(fx), f64::from(fy));
-                        links_total += force;
-                        links.push(LinkForce {
-                            other: j + 1,
-                            force,
-                        });
-                    }
-                    None if lanes.judges[i] != 0.0 && within_range(lanes, &p.pair, i, j) => {
-                        dropped_links += 1;
-                    }
-                    None => {}
-                }
-            }
-        }
+        let pair = self.pair_links(i);
+        let mut links: Vec<LinkForce> = pair
+            .kept
+            .iter()
+            .map(|&(other, force)| LinkForce { other, force })
+            .collect();
+        let links_total = links.iter().fold(DVec2::ZERO, |sum, l| sum + l.force);
+        let dropped_links = pair.dropped;
         links.sort_by(|a, b| b.force.length().total_cmp(&a.force.length()));
         links.truncate(MAX_LISTED_LINKS);
         let control = robot.body.control_point();
@@ -184,14 +165,6 @@ impl Simulation {
         }
         best.map(|(i, _)| i)
     }
-}
-
-/// Whether robots `i` and `j` were within their link's range d1 in the last pass.
-fn within_range(lanes: &pairs::PairLanes, params: &pairs::PairParams, i: usize, j: usize) -> bool {
-    let row = &params.rows
-        [usize::from(lanes.set[i] == f32::from(crate::model::formation::GROUP_LEADERS_SET))];
-    let (dx, dy) = (lanes.x[i] - lanes.x[j], lanes.y[i] - lanes.y[j]);
-    dx * dx + dy * dy <= row.d1 * row.d1
 }
 
 #[cfg(test)]

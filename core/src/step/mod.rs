@@ -5,6 +5,7 @@
 pub mod context;
 pub mod pairs;
 pub mod params;
+pub mod readout;
 pub mod scratch;
 pub mod sim;
 pub mod stages;

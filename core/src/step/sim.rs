@@ -19,6 +19,7 @@ use crate::model::tracklog::{Cap, TrackLog};
 use crate::step::context::{Runtime, StepContext};
 use crate::step::pairs::Backend;
 use crate::step::params::Params;
+use crate::step::readout::{PairLinks, Readout};
 use crate::step::scratch::Scratch;
 use crate::step::stages::{self, Stage};
 use crate::step::state::{Robots, State};
@@ -218,10 +219,49 @@ impl Simulation {
         &self.state
     }
 
-    /// The last step's buffers: control points, readings, repulsions, forces.
+    /// What the last step leaves for readers: control points, readings,
+    /// repulsions, every force term.
+    #[must_use]
+    pub fn readout(&self) -> &Readout {
+        &self.scratch.readout
+    }
+
+    /// The step's own buffers, for the core's tests and for benchmarks that
+    /// re-run a stage (the `internals` feature); readers of the last step
+    /// take [`Self::readout`].
+    #[cfg(any(test, feature = "internals"))]
     #[must_use]
     pub fn scratch(&self) -> &Scratch {
         &self.scratch
+    }
+
+    /// Robot `i`'s pair links in the last step: the force of each it kept
+    /// (as the kernel computed it, within rounding) and how many within range
+    /// it dropped for lack of clearance. Empty before the first step.
+    #[must_use]
+    pub fn pair_links(&self, i: usize) -> PairLinks {
+        let mut links = PairLinks::default();
+        if self.step_count() == 0 || i >= self.robot_count() {
+            return links;
+        }
+        let (lanes, pair) = (&self.scratch.lanes, &self.params.pair);
+        for j in 0..self.robot_count() {
+            if j == i || self.topology().pair(i, j).is_none() {
+                continue;
+            }
+            match crate::step::pairs::pair_force(lanes, pair, i, j) {
+                Some([fx, fy]) => links
+                    .kept
+                    .push((j + 1, DVec2::new(f64::from(fx), f64::from(fy)))),
+                None if lanes.judges[i] != 0.0
+                    && crate::step::pairs::within_reach(lanes, pair, i, j) =>
+                {
+                    links.dropped += 1;
+                }
+                None => {}
+            }
+        }
+        links
     }
 
     /// The obstacle grid.
@@ -301,13 +341,13 @@ impl Simulation {
     /// The leader's sensor readings (empty for a virtual leader).
     #[must_use]
     pub fn leader_readings(&self) -> &[Reading] {
-        &self.scratch.leader_readings
+        &self.scratch.readout.leader_readings
     }
 
     /// The leader's obstacle repulsion.
     #[must_use]
     pub fn leader_repulsion(&self) -> DVec2 {
-        self.scratch.leader_repulsion
+        self.scratch.readout.leader_repulsion
     }
 
     /// Number of followers.
@@ -328,8 +368,8 @@ impl Simulation {
             body: r.body(i, self.params.hp_l),
             group: r.group[i],
             cap: r.cap[i],
-            repulsion: DVec2::new(s.rep_x[i], s.rep_y[i]),
-            control: DVec2::new(s.ux[i], s.uy[i]),
+            repulsion: DVec2::new(s.readout.rep_x[i], s.readout.rep_y[i]),
+            control: DVec2::new(s.readout.ux[i], s.readout.uy[i]),
         }
     }
 
@@ -352,8 +392,8 @@ impl Simulation {
             Reading {
                 origin: center + radius * dir,
                 dir,
-                distance: self.scratch.ray_distance[i * n + k],
-                hit: self.scratch.ray_hit[i * n + k],
+                distance: self.scratch.readout.ray_distance[i * n + k],
+                hit: self.scratch.readout.ray_hit[i * n + k],
             }
         })
     }
@@ -372,9 +412,9 @@ impl Simulation {
             return false;
         }
         let s = &self.scratch;
-        let qi = DVec2::new(s.qx[i], s.qy[i]);
-        let qj = DVec2::new(s.qx[j], s.qy[j]);
-        let rep = DVec2::new(s.rep_x[i], s.rep_y[i]);
+        let qi = DVec2::new(s.readout.qx[i], s.readout.qy[i]);
+        let qj = DVec2::new(s.readout.qx[j], s.readout.qy[j]);
+        let rep = DVec2::new(s.readout.rep_x[i], s.readout.rep_y[i]);
         !crate::model::tracklog::has_clearance(qi, rep, qj, self.params.config.tracking.xi_max1)
             || stages::drops_unseen(&self.context(), &s.lanes, i, qi, qj)
     }
@@ -436,7 +476,10 @@ impl Simulation {
         if b == LEADER {
             self.state.leader.position
         } else {
-            DVec2::new(self.scratch.qx[b - 1], self.scratch.qy[b - 1])
+            DVec2::new(
+                self.scratch.readout.qx[b - 1],
+                self.scratch.readout.qy[b - 1],
+            )
         }
     }
 
@@ -510,8 +553,8 @@ impl Simulation {
             out.clear();
             out.extend(v.iter().map(|&a| a as f32));
         };
-        to_f32(&s.qx, &mut s.census_x);
-        to_f32(&s.qy, &mut s.census_y);
+        to_f32(&s.readout.qx, &mut s.census_x);
+        to_f32(&s.readout.qy, &mut s.census_y);
         s.census.rebuild(
             &s.census_x,
             &s.census_y,
@@ -573,11 +616,13 @@ impl Simulation {
         let s = &self.scratch;
         let t = &self.params.topology;
         let n = self.robot_count();
-        let q = |i: usize| DVec2::new(s.qx[i], s.qy[i]);
+        let q = |i: usize| DVec2::new(s.readout.qx[i], s.readout.qy[i]);
         let mut kinetic = 0.0;
         let mut links = 0.0;
         for i in 0..n {
-            kinetic += 0.5 * m * (s.qvx[i] * s.qvx[i] + s.qvy[i] * s.qvy[i]);
+            kinetic += 0.5
+                * m
+                * (s.readout.qvx[i] * s.readout.qvx[i] + s.readout.qvy[i] * s.readout.qvy[i]);
             let target = self.body_position(t.target[i]);
             links += t
                 .potential(t.leader_class[i])
@@ -611,8 +656,9 @@ impl Simulation {
         let n = self.robot_count();
         let mut list = crate::world::cells::CellList::default();
         #[expect(clippy::cast_possible_truncation, reason = "cells sort in f32")]
-        let (xs, ys): (Vec<f32>, Vec<f32>) =
-            (0..n).map(|i| (s.qx[i] as f32, s.qy[i] as f32)).unzip();
+        let (xs, ys): (Vec<f32>, Vec<f32>) = (0..n)
+            .map(|i| (s.readout.qx[i] as f32, s.readout.qy[i] as f32))
+            .unzip();
         let d1 = t
             .potential(crate::model::formation::LinkClass::VehicleVehicle)
             .d1
@@ -640,7 +686,10 @@ impl Simulation {
         let mut sum = 0.0;
         list.for_each_candidate_pair(&mut |i, j| {
             if let Some(class) = t.pair(i, j) {
-                let (qi, qj) = (DVec2::new(s.qx[i], s.qy[i]), DVec2::new(s.qx[j], s.qy[j]));
+                let (qi, qj) = (
+                    DVec2::new(s.readout.qx[i], s.readout.qy[i]),
+                    DVec2::new(s.readout.qx[j], s.readout.qy[j]),
+                );
                 sum += curves[class as usize].energy(stages::direction(qi, qj).0);
                 visited[usize::from(t.pair_set[i])] += 1;
             }
@@ -967,12 +1016,12 @@ mod tests {
         c.noise.force = [1.5, 1.5];
         let mut s = walled_with(c);
         s.step();
-        assert_eq!((s.scratch().noise_x[0], s.scratch().noise_y[0]), (1.5, 1.5));
+        assert_eq!((s.readout().noise_x[0], s.readout().noise_y[0]), (1.5, 1.5));
         let mut quiet = walled(false);
         let rng = quiet.state().rng.clone();
         quiet.step();
         assert_eq!(
-            (quiet.scratch().noise_x[0], quiet.scratch().noise_y[0]),
+            (quiet.readout().noise_x[0], quiet.readout().noise_y[0]),
             (0.0, 0.0)
         );
         assert_eq!(quiet.state().rng, rng, "[0, 0] draws nothing");
@@ -982,7 +1031,7 @@ mod tests {
             c.noise.force = [lo, hi];
             let mut s = walled_with(c);
             s.step();
-            let n = (s.scratch().noise_x[0], s.scratch().noise_y[0]);
+            let n = (s.readout().noise_x[0], s.readout().noise_y[0]);
             assert!(n != (0.0, 0.0), "[{lo}, {hi}]: {n:?}");
             assert!(
                 [n.0, n.1].iter().all(|v| (lo..=hi).contains(v)),
@@ -1016,7 +1065,7 @@ mod tests {
             let mut s = Simulation::new(&c, world).expect("valid");
             s.step();
             assert_eq!(
-                s.scratch().rep_x[0],
+                s.readout().rep_x[0],
                 0.0,
                 "the wall is out of the sensors' reach"
             );
@@ -1025,7 +1074,7 @@ mod tests {
         let v3 = crate::base::config::TrackingMode::V3;
         let force_on_a = |b: Option<DVec2>, break_links: bool| {
             let s = run(b, break_links, v3);
-            DVec2::new(s.scratch().fx[0], s.scratch().fy[0])
+            DVec2::new(s.readout().fx[0], s.readout().fy[0])
         };
         // What the page shows as a broken link: only Version III looks at sight.
         assert!(run(Some(hidden), true, v3).drops_link(0, 1));
@@ -1093,7 +1142,7 @@ mod tests {
             c.robot.mass = mass;
             let mut s = walled_with(c);
             s.step();
-            let u = DVec2::new(s.scratch().ux[0], s.scratch().uy[0]);
+            let u = DVec2::new(s.readout().ux[0], s.readout().uy[0]);
             (u, s.robot(0).body.control_velocity())
         };
         let (u1, v1) = first_speed(1.0);
@@ -1291,7 +1340,7 @@ mod limit_tests {
         for (mut sim, i) in [(swarm, 63), (lone, 0)] {
             for parallel in [true, false] {
                 sim.set_parallel(parallel);
-                (sim.scratch.rep_x[i], sim.scratch.rep_y[i]) = (0.0, 0.0);
+                (sim.scratch.readout.rep_x[i], sim.scratch.readout.rep_y[i]) = (0.0, 0.0);
                 let ctx = StepContext {
                     params: &sim.params,
                     arena: &sim.arena,
@@ -1388,7 +1437,7 @@ mod energy_tests {
         );
         let v = [(1.0, 2.0), (0.0, -3.0), (0.5, 0.0)];
         for (i, &(vx, vy)) in v.iter().enumerate() {
-            (sim.scratch.qvx[i], sim.scratch.qvy[i]) = (vx, vy);
+            (sim.scratch.readout.qvx[i], sim.scratch.readout.qvy[i]) = (vx, vy);
         }
         let m = c.robot.mass;
         let kinetic = 0.5 * m * (5.0 + 9.0 + 0.25);
@@ -1440,7 +1489,9 @@ mod energy_tests {
             for i in 0..sim.robot_count() {
                 for j in i + 1..sim.robot_count() {
                     let class = t.pair(i, j).expect("one pair set");
-                    let d = (DVec2::new(s.qx[i], s.qy[i]) - DVec2::new(s.qx[j], s.qy[j])).length();
+                    let d = (DVec2::new(s.readout.qx[i], s.readout.qy[i])
+                        - DVec2::new(s.readout.qx[j], s.readout.qy[j]))
+                    .length();
                     pairs += t.potential(class).energy(d);
                 }
             }
@@ -1470,7 +1521,9 @@ mod energy_tests {
         for i in 0..sim.robot_count() {
             for j in i + 1..sim.robot_count() {
                 let p = t.potential(t.pair(i, j).expect("one pair set"));
-                let d = (DVec2::new(s.qx[i], s.qy[i]) - DVec2::new(s.qx[j], s.qy[j])).length();
+                let d = (DVec2::new(s.readout.qx[i], s.readout.qy[i])
+                    - DVec2::new(s.readout.qx[j], s.readout.qy[j]))
+                .length();
                 inside += u64::from(p.bump_a.is_some_and(|a| d > a && d < p.d1));
             }
         }

@@ -22,6 +22,7 @@ use crate::model::potential::{Potential, MIN_DISTANCE};
 use crate::step::context::StepContext;
 use crate::step::pairs;
 use crate::step::params::Params;
+use crate::step::readout::Readout;
 use crate::step::scratch::Scratch;
 use crate::step::state::State;
 
@@ -101,7 +102,7 @@ pub fn drive_leader(ctx: &StepContext, s: &mut State, scratch: &Scratch) {
     let before = s.leader.position;
     s.leader.advance(
         v_cmd,
-        scratch.leader_repulsion,
+        scratch.readout.leader_repulsion,
         lc.response,
         p.config.robot.f_max,
         p.config.dt,
@@ -158,7 +159,12 @@ pub fn control_points(ctx: &StepContext, s: &State, out: &mut Scratch) {
                 (hp.position, hp.velocity)
             }
         };
-        (out.qx[i], out.qy[i], out.qvx[i], out.qvy[i]) = (q.x, q.y, v.x, v.y);
+        (
+            out.readout.qx[i],
+            out.readout.qy[i],
+            out.readout.qvx[i],
+            out.readout.qvy[i],
+        ) = (q.x, q.y, v.x, v.y);
     }
 }
 
@@ -170,13 +176,13 @@ pub fn sense(ctx: &StepContext, s: &State, out: &mut Scratch) {
     let p = ctx.params;
     let sensors = p.robot_ring.bearings.len();
     let r = &s.robots;
-    let Scratch {
+    let Readout {
         ray_distance,
         ray_hit,
         rep_x,
         rep_y,
         ..
-    } = out;
+    } = &mut out.readout;
     if sensors == 0 {
         rep_x.fill(0.0);
         rep_y.fill(0.0);
@@ -211,17 +217,17 @@ pub fn sense(ctx: &StepContext, s: &State, out: &mut Scratch) {
     }
     let radius = p.config.robot.radius;
     if p.config.leader.is_virtual {
-        out.leader_readings.clear();
-        out.leader_repulsion = DVec2::ZERO;
+        out.readout.leader_readings.clear();
+        out.readout.leader_repulsion = DVec2::ZERO;
     } else {
         p.leader_ring.read(
             ctx.arena.grid(),
             s.leader.position,
             radius,
             0.0,
-            &mut out.leader_readings,
+            &mut out.readout.leader_readings,
         );
-        out.leader_repulsion = p.leader_ring.total_repulsion(&out.leader_readings);
+        out.readout.leader_repulsion = p.leader_ring.total_repulsion(&out.readout.leader_readings);
     }
 }
 
@@ -303,8 +309,8 @@ pub fn choose_caps(ctx: &StepContext, s: &mut State, scratch: &Scratch) {
         if p.topology.target[i] != LEADER {
             continue;
         }
-        let q = DVec2::new(scratch.qx[i], scratch.qy[i]);
-        let rep = DVec2::new(scratch.rep_x[i], scratch.rep_y[i]);
+        let q = DVec2::new(scratch.readout.qx[i], scratch.readout.qy[i]);
+        let rep = DVec2::new(scratch.readout.rep_x[i], scratch.readout.rep_y[i]);
         s.robots.cap[i] = match t.mode {
             // Off follows the leader itself; navigation's field replaces the track log.
             TrackingMode::Off | TrackingMode::Navigation => crate::model::tracklog::Cap::Leader,
@@ -344,14 +350,14 @@ pub fn choose_caps(ctx: &StepContext, s: &mut State, scratch: &Scratch) {
 pub fn judge_links(ctx: &StepContext, scratch: &mut Scratch) {
     let p = ctx.params;
     let on = p.config.tracking.break_links;
-    let Scratch {
+    let Scratch { readout, lanes, .. } = scratch;
+    let Readout {
         qx,
         qy,
         rep_x,
         rep_y,
-        lanes,
         ..
-    } = scratch;
+    } = readout;
     #[expect(
         clippy::cast_possible_truncation,
         reason = "the pair kernel works in f32"
@@ -400,7 +406,7 @@ pub fn tracking_potential(p: &Params, base: Potential) -> Potential {
 pub fn attraction_point(p: &Params, s: &State, scratch: &Scratch, i: usize) -> DVec2 {
     match p.topology.target[i] {
         LEADER => s.track.position(s.robots.cap[i], s.leader.position),
-        t => DVec2::new(scratch.qx[t - 1], scratch.qy[t - 1]),
+        t => DVec2::new(scratch.readout.qx[t - 1], scratch.readout.qy[t - 1]),
     }
 }
 
@@ -419,8 +425,8 @@ pub fn base_forces(ctx: &StepContext, s: &mut State, scratch: &mut Scratch) {
         // Each term is kept for the inspector; the sum is formed in the same
         // order as ever (repulsion, dissipation, noise, link), so the bits of
         // the total do not depend on the keeping.
-        let damp = -(rc.kappa * DVec2::new(scratch.qvx[i], scratch.qvy[i]));
-        let mut f = DVec2::new(scratch.rep_x[i], scratch.rep_y[i]) + damp;
+        let damp = -(rc.kappa * DVec2::new(scratch.readout.qvx[i], scratch.readout.qvy[i]));
+        let mut f = DVec2::new(scratch.readout.rep_x[i], scratch.readout.rep_y[i]) + damp;
         // [0, 0] is no noise (and draws nothing); any other interval, even
         // one of a single value (a steady push, a wind), is drawn from.
         let noisy = lo != 0.0 || hi != 0.0;
@@ -438,7 +444,7 @@ pub fn base_forces(ctx: &StepContext, s: &mut State, scratch: &mut Scratch) {
         } else {
             tracking_potential(p, base)
         };
-        let q = DVec2::new(scratch.qx[i], scratch.qy[i]);
+        let q = DVec2::new(scratch.readout.qx[i], scratch.readout.qy[i]);
         let pull = match (free, &s.navigator) {
             (Some(free), Some(nav)) if p.topology.target[i] == LEADER => {
                 nav.pull(&free.body, q, s.leader.position)
@@ -452,10 +458,10 @@ pub fn base_forces(ctx: &StepContext, s: &mut State, scratch: &mut Scratch) {
             -(potential.force(dist) * dir)
         };
         f += attr;
-        (scratch.fx[i], scratch.fy[i]) = (f.x, f.y);
-        (scratch.attr_x[i], scratch.attr_y[i]) = (attr.x, attr.y);
-        (scratch.damp_x[i], scratch.damp_y[i]) = (damp.x, damp.y);
-        (scratch.noise_x[i], scratch.noise_y[i]) = (noise.x, noise.y);
+        (scratch.readout.fx[i], scratch.readout.fy[i]) = (f.x, f.y);
+        (scratch.readout.attr_x[i], scratch.readout.attr_y[i]) = (attr.x, attr.y);
+        (scratch.readout.damp_x[i], scratch.readout.damp_y[i]) = (damp.x, damp.y);
+        (scratch.readout.noise_x[i], scratch.readout.noise_y[i]) = (noise.x, noise.y);
     }
 }
 
@@ -467,26 +473,26 @@ pub fn base_forces(ctx: &StepContext, s: &mut State, scratch: &mut Scratch) {
 pub fn pair_forces(ctx: &StepContext, scratch: &mut Scratch) {
     let p = ctx.params;
     pairs::accumulate(&mut scratch.lanes, &p.pair, ctx.runtime.backend);
-    for i in 0..scratch.fx.len() {
-        scratch.fx[i] += f64::from(scratch.lanes.fx[i]);
-        scratch.fy[i] += f64::from(scratch.lanes.fy[i]);
+    for i in 0..scratch.readout.fx.len() {
+        scratch.readout.fx[i] += f64::from(scratch.lanes.fx[i]);
+        scratch.readout.fy[i] += f64::from(scratch.lanes.fy[i]);
     }
     let t = &p.config.tracking;
     if !(t.mode == TrackingMode::V3 && t.break_links && ctx.arena.free().is_some()) {
         return;
     }
     // O(N²) sight checks: Version III is for formations, not swarms.
-    let n = scratch.fx.len();
+    let n = scratch.readout.fx.len();
     for i in 0..n {
-        let q = |k: usize| DVec2::new(scratch.qx[k], scratch.qy[k]);
+        let q = |k: usize| DVec2::new(scratch.readout.qx[k], scratch.readout.qy[k]);
         for j in 0..n {
             // The cheap test first: only a pair that pulls is cast for sight.
             let Some([fx, fy]) = pairs::pair_force(&scratch.lanes, &p.pair, i, j) else {
                 continue;
             };
             if drops_unseen(ctx, &scratch.lanes, i, q(i), q(j)) {
-                scratch.fx[i] -= f64::from(fx);
-                scratch.fy[i] -= f64::from(fy);
+                scratch.readout.fx[i] -= f64::from(fx);
+                scratch.readout.fy[i] -= f64::from(fy);
             }
         }
     }
@@ -520,8 +526,11 @@ pub fn integrate(ctx: &StepContext, s: &mut State, scratch: &mut Scratch) {
     let rc = &p.config.robot;
     let dt = p.config.dt;
     for i in 0..s.robots.len() {
-        let u = math::clamp_length(DVec2::new(scratch.fx[i], scratch.fy[i]), rc.f_max);
-        (scratch.ux[i], scratch.uy[i]) = (u.x, u.y);
+        let u = math::clamp_length(
+            DVec2::new(scratch.readout.fx[i], scratch.readout.fy[i]),
+            rc.f_max,
+        );
+        (scratch.readout.ux[i], scratch.readout.uy[i]) = (u.x, u.y);
         let before = s.robots.body(i, p.hp_l);
         let mut body = before;
         body.advance(u / rc.mass, dt, rc.v_max, rc.mass, rc.inertia);
@@ -605,12 +614,12 @@ mod tests {
         }
         let sim = Simulation::new(&c, world).expect("valid");
         let s = sim.scratch();
-        assert!(s.ray_hit[0], "the post is within the range");
+        assert!(s.readout.ray_hit[0], "the post is within the range");
         let d = 4.5 - 0.5 - c.robot.radius;
         assert!(
-            (s.ray_distance[0] - d).abs() < 1e-9,
+            (s.readout.ray_distance[0] - d).abs() < 1e-9,
             "{} m",
-            s.ray_distance[0]
+            s.readout.ray_distance[0]
         );
     }
 
@@ -662,12 +671,12 @@ mod tests {
         sim.set_leader_velocity(DVec2::new(1.0, 0.5));
         sim.run(30);
         let qv: alloc::vec::Vec<DVec2> = (0..3)
-            .map(|i| DVec2::new(sim.scratch().qvx[i], sim.scratch().qvy[i]))
+            .map(|i| DVec2::new(sim.readout().qvx[i], sim.readout().qvy[i]))
             .collect();
         sim.step();
         let kappa = c.robot.kappa;
         for (i, v) in qv.iter().enumerate() {
-            let damp = DVec2::new(sim.scratch().damp_x[i], sim.scratch().damp_y[i]);
+            let damp = DVec2::new(sim.readout().damp_x[i], sim.readout().damp_y[i]);
             assert!(v.length() > 1e-3, "robot {i} moves");
             assert_eq!(damp, -(kappa * *v), "robot {i}");
         }
@@ -679,13 +688,13 @@ mod tests {
     fn the_one_way_link_pulls_straight_at_the_leader() {
         let c = Config::default();
         let mut sim = open(&c, &[DVec2::new(2.0, 3.0)]);
-        let q = DVec2::new(sim.scratch().qx[0], sim.scratch().qy[0]);
+        let q = DVec2::new(sim.readout().qx[0], sim.readout().qy[0]);
         sim.step();
         let link = sim.topology().potential(sim.topology().leader_class[0]);
         // 10 m from the leader at (10, 5), past d0 = 6 m: attracted.
         let d = (DVec2::new(10.0, 5.0) - q).length();
         let want = link.force(d) * (DVec2::new(10.0, 5.0) - q) / d;
-        let attr = DVec2::new(sim.scratch().attr_x[0], sim.scratch().attr_y[0]);
+        let attr = DVec2::new(sim.readout().attr_x[0], sim.readout().attr_y[0]);
         assert!(want.x > 0.0 && want.y > 0.0, "the test's premise: {want}");
         assert!((attr - want).length() < 1e-12, "{attr} against {want}");
     }
@@ -703,11 +712,11 @@ mod tests {
         }
         let mut sim = Simulation::new(&c, world).expect("valid");
         assert_eq!(sim.topology().target, [0, 1], "the test's premise");
-        let q = |sim: &Simulation, i: usize| DVec2::new(sim.scratch().qx[i], sim.scratch().qy[i]);
+        let q = |sim: &Simulation, i: usize| DVec2::new(sim.readout().qx[i], sim.readout().qy[i]);
         let (q0, q1) = (q(&sim, 0), q(&sim, 1));
         sim.step();
         // The leader's stage runs first: the pull is to where it is now.
-        let attr = |i: usize| DVec2::new(sim.scratch().attr_x[i], sim.scratch().attr_y[i]);
+        let attr = |i: usize| DVec2::new(sim.readout().attr_x[i], sim.readout().attr_y[i]);
         let t = sim.topology();
         let free = sim.free_space().expect("navigation has its free space");
         let nav = sim.state().navigator.as_ref().expect("a field");
@@ -748,8 +757,8 @@ mod tests {
         ];
         let sim = open(&c, &robots);
         let mut scratch = sim.scratch().clone();
-        scratch.rep_x[..3].copy_from_slice(&[3.0, 0.0, f64::INFINITY]);
-        scratch.rep_y[..3].copy_from_slice(&[-4.0, 0.0, 0.0]);
+        scratch.readout.rep_x[..3].copy_from_slice(&[3.0, 0.0, f64::INFINITY]);
+        scratch.readout.rep_y[..3].copy_from_slice(&[-4.0, 0.0, 0.0]);
         judge_links(&sim.context(), &mut scratch);
         let l = &scratch.lanes;
         assert_eq!((l.rx[0], l.ry[0], l.judges[0]), (0.6, -0.8, 1.0));
@@ -789,8 +798,8 @@ mod tests {
             let mut state = sim.state().clone();
             let mut scratch = sim.scratch().clone();
             state.robots.cap[0] = Cap::Sample(oldest);
-            (scratch.qx[0], scratch.qy[0]) = (x, 5.0);
-            (scratch.rep_x[0], scratch.rep_y[0]) = (-push, 0.0);
+            (scratch.readout.qx[0], scratch.readout.qy[0]) = (x, 5.0);
+            (scratch.readout.rep_x[0], scratch.readout.rep_y[0]) = (-push, 0.0);
             choose_caps(&sim.context(), &mut state, &scratch);
             state.robots.cap[0]
         };

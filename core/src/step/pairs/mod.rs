@@ -443,6 +443,15 @@ pub fn pair_force(lanes: &PairLanes, params: &PairParams, i: usize, j: usize) ->
     Some([-f * beta * dx / q, -f * beta * dy / q])
 }
 
+/// Whether robots `i` and `j` were within their link's range d1 in the
+/// lanes of the last pass.
+#[must_use]
+pub fn within_reach(lanes: &PairLanes, params: &PairParams, i: usize, j: usize) -> bool {
+    let row = &params.rows[usize::from(lanes.set[i] == LEADERS_SET_LANE)];
+    let (dx, dy) = (lanes.x[i] - lanes.x[j], lanes.y[i] - lanes.y[j]);
+    dx * dx + dy * dy <= row.d1 * row.d1
+}
+
 /// β of eq. 2.15 at `q` in scalar `f32`, by the kernel's own polynomial in
 /// the kernel's order of operations (`kernel::RowConsts::bump`), so the
 /// baseline and Version III's unseen links take the bump the kernel took.
