@@ -25,6 +25,8 @@ trap 'echo "== end [${SECONDS}s]"' EXIT
 section "format, lints, docs"
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets --locked -- -D warnings
+# The core's criterion benches need the `internals` feature (they re-run one stage).
+cargo clippy -p formica-core --all-targets --features internals --locked -- -D warnings
 cargo clippy -p formica-wasm --target wasm32-unknown-unknown --all-targets --locked -- -D warnings
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked
 
