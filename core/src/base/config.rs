@@ -18,6 +18,13 @@ pub const MIN_METERS_PER_PIXEL: f64 = 1e-6;
 /// positions are already a quarter metre apart.
 pub const MAX_METERS_PER_PIXEL: f64 = 1e3;
 
+/// Smallest repulsion range `d_l` (obstacles and leader): a millimetre,
+/// the closest reading the sensors take (`sensors::MIN_READING`). A ray
+/// that reads closer is taken as this close, so with a shorter `d_l`
+/// eq. 3.3's excess 1/d − 1/d_l would turn negative and pull a robot into
+/// the wall it reads.
+pub const MIN_D_L: f64 = 1e-3;
+
 /// A whole scenario: world, integration, and every model parameter.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -438,6 +445,16 @@ fn positive(key: &str, value: f64) -> Result<(), ConfigError> {
     )
 }
 
+/// A repulsion range: finite and at least [`MIN_D_L`].
+fn repulsion_range(key: &str, value: f64) -> Result<(), ConfigError> {
+    check(
+        key,
+        value,
+        value.is_finite() && value >= MIN_D_L,
+        "a finite number of at least 0.001 m (the closest reading the sensors take)",
+    )
+}
+
 fn non_negative(key: &str, value: f64) -> Result<(), ConfigError> {
     check(
         key,
@@ -606,7 +623,7 @@ impl Config {
         }
         let o = &self.obstacles;
         non_negative("obstacles.eta", o.eta)?;
-        positive("obstacles.d_l", o.d_l)?;
+        repulsion_range("obstacles.d_l", o.d_l)?;
         positive("obstacles.sensor_range", o.sensor_range)?;
         within(
             "obstacles.sensor_angles_deg",
@@ -618,7 +635,7 @@ impl Config {
         }
         let l = &self.leader;
         non_negative("leader.eta", l.eta)?;
-        positive("leader.d_l", l.d_l)?;
+        repulsion_range("leader.d_l", l.d_l)?;
         positive("leader.speed", l.speed)?;
         positive("leader.response", l.response)?;
         non_negative("leader.start_s", l.start_s)?;
@@ -888,6 +905,26 @@ mod tests {
         assert!(parse_hex_color("#gg8000").is_err());
     }
 
+    /// Under a millimetre a reading is taken as a millimetre away, so a
+    /// shorter repulsion range would read every close wall as past it:
+    /// 0.5 mm is refused by its key, in millimetres' terms.
+    #[test]
+    fn a_repulsion_range_under_the_closest_reading_is_refused_by_its_key() {
+        let cases: [(&str, fn(&mut Config, f64)); 2] = [
+            ("obstacles.d_l", |c, v| c.obstacles.d_l = v),
+            ("leader.d_l", |c, v| c.leader.d_l = v),
+        ];
+        for (key, set) in cases {
+            let mut c = Config::default();
+            set(&mut c, 5e-4);
+            let e = c.validate().expect_err("half a millimetre");
+            assert_eq!(e.key, key);
+            assert!(e.message.contains("at least 0.001 m"), "{e}");
+            set(&mut c, f64::NAN);
+            assert_eq!(c.validate().map_err(|e| e.key), Err(key.into()));
+        }
+    }
+
     /// Each domain's edges: the value at the edge and just past it, and the
     /// key the refusal names (`None`: valid).
     #[test]
@@ -1011,6 +1048,22 @@ mod tests {
                 Some("obstacles.eta"),
             ),
             ("d_l at 0", |c| c.obstacles.d_l = 0.0, Some("obstacles.d_l")),
+            ("d_l at a millimetre", |c| c.obstacles.d_l = 1e-3, None),
+            (
+                "d_l under a millimetre",
+                |c| c.obstacles.d_l = 0.99e-3,
+                Some("obstacles.d_l"),
+            ),
+            (
+                "leader d_l at a millimetre",
+                |c| c.leader.d_l = 1e-3,
+                None,
+            ),
+            (
+                "leader d_l under a millimetre",
+                |c| c.leader.d_l = 5e-4,
+                Some("leader.d_l"),
+            ),
             (
                 "range at 0",
                 |c| c.obstacles.sensor_range = 0.0,

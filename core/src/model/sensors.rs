@@ -8,8 +8,10 @@ use crate::base::math;
 use crate::world::grid::ObstacleGrid;
 
 /// A reading closer than this is taken as this close: eq. 3.3 diverges at 0,
-/// and the force clamp bounds the result anyway.
-pub const MIN_READING: f64 = 1e-3;
+/// and the force clamp bounds the result anyway. It is also the smallest
+/// `d_l` a configuration may have, so a clamped reading never lies beyond
+/// `d_l`, where the excess 1/d − 1/d_l would change sign.
+pub const MIN_READING: f64 = crate::base::config::MIN_D_L;
 
 /// One sensor's reading.
 #[derive(Clone, Copy, Debug, PartialEq)]

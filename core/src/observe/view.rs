@@ -446,7 +446,7 @@ mod tests {
     /// one more and only the one-way links and the near pairs are.
     #[test]
     fn automatic_links_are_all_of_them_up_to_the_bound() {
-        let count = |n: usize| {
+        let count = |n: usize, d0: f64| {
             let robots: Vec<DVec2> = (0..n)
                 .map(|k| {
                     let (col, row) = (
@@ -456,18 +456,19 @@ mod tests {
                     DVec2::new(f64::from(col) * 2.0 + 1.0, f64::from(row) * 2.0 + 1.0)
                 })
                 .collect();
-            // d0 = 2 m: the near pairs are those closer than 2.5 m, which
-            // 1.25 + d0 would not tell apart on a 2 m lattice with d0 = 6 m.
             let mut c = Config::default();
-            c.potential.vehicle.d0 = 2.0;
+            c.potential.vehicle.d0 = d0;
             let s = Simulation::new(&c, World::open(500, 500, DVec2::splat(45.0), &robots))
                 .expect("valid");
             let mut v = View::default();
             v.fill(&s);
             v
         };
-        assert_eq!(count(ALL_LINKS_UP_TO).link_state.len(), 100 + 100 * 99 / 2);
-        let over = count(ALL_LINKS_UP_TO + 1);
+        assert_eq!(
+            count(ALL_LINKS_UP_TO, 2.0).link_state.len(),
+            100 + 100 * 99 / 2
+        );
+        let over = count(ALL_LINKS_UP_TO + 1, 2.0);
         let links = over.link_state.len();
         assert!(
             links > 101 && links < 101 + 101 * 100 / 2,
@@ -479,19 +480,25 @@ mod tests {
             &one_way[..],
             "the one-way links first"
         );
-        // Then exactly the pairs closer than 1.25 d0 = 2.5 m, by brute force
-        // over the lattice's sites, 2 m apart (no robot has moved).
+        // Then exactly the pairs closer than 1.25 d0, by brute force over the
+        // lattice's sites, 2 m apart (no robot has moved): 2.5 m for d0 =
+        // 2 m; and 12.5 m for d0 = 10 m, where 1.25 + d0 = 11.25 m would
+        // leave out the sites 2·√32, 2·√34, 12 and 2·√37 m apart.
         let site =
             |k: u32| DVec2::new(f64::from(k % 20) * 2.0 + 1.0, f64::from(k / 20) * 2.0 + 1.0);
-        let near: Vec<u32> = (0..101u32)
-            .flat_map(|i| (i + 1..101).map(move |j| (i, j)))
-            .filter(|&(i, j)| (site(i) - site(j)).length() < 2.5)
-            .flat_map(|(i, j)| [i + 1, j + 1])
-            .collect();
-        assert_eq!(&over.link_ends[202..], &near[..]);
+        let near = |within: f64| -> Vec<u32> {
+            (0..101u32)
+                .flat_map(|i| (i + 1..101).map(move |j| (i, j)))
+                .filter(|&(i, j)| (site(i) - site(j)).length() < within)
+                .flat_map(|(i, j)| [i + 1, j + 1])
+                .collect()
+        };
+        assert_eq!(&over.link_ends[202..], &near(2.5)[..]);
         assert!(over.link_state[101..]
             .iter()
             .all(|&s| s == LinkState::Active as u32));
+        let wide = count(ALL_LINKS_UP_TO + 1, 10.0);
+        assert_eq!(&wide.link_ends[202..], &near(12.5)[..]);
     }
 
     #[test]

@@ -331,6 +331,33 @@ mod tests {
     /// The count a pass will visit, read off the cells alone, is the number of
     /// candidate pairs it then visits — for spreads from one crowded cell to
     /// points far apart.
+    /// A point's forward spans are the rest of its own cell, then the
+    /// forward neighbours that hold a point, in the order right-below,
+    /// right, right-above, above. Three points at (0, 0), (1.5, 0) and
+    /// (2.5, 2.5) with 1 m cells make a 3 × 3 grid with points in cells 0,
+    /// 1 and 8 (sorted in that order): the first point's own cell has
+    /// nothing after it, (1, 1); of its forward neighbours only cell 1
+    /// holds a point, (1, 2). The last point's forward cells lie off the
+    /// grid. On a full 3 × 3 lattice (point i in cell i) the centre, 4,
+    /// pairs with cells 2, 5, 8 and 7.
+    #[test]
+    fn forward_spans_are_the_forward_neighbour_cells_that_hold_points() {
+        let mut list = CellList::default();
+        list.rebuild(&[0.0, 1.5, 2.5], &[0.0, 0.0, 2.5], 1.0);
+        assert_eq!((list.cols, list.rows, list.cell), (3, 3, 1.0));
+        let mut out = [(0, 0); 5];
+        assert_eq!(list.forward_spans(0, &mut out), 2);
+        assert_eq!(out[..2], [(1, 1), (1, 2)]);
+        assert_eq!(list.forward_spans(2, &mut out), 1);
+        assert_eq!(out[0], (3, 3));
+        let x = [0.0, 1.0, 2.0, 0.0, 1.0, 2.0, 0.0, 1.0, 2.0];
+        let y = [0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 2.0, 2.0, 2.0];
+        list.rebuild(&x, &y, 1.0);
+        assert_eq!((list.cols, list.rows), (3, 3));
+        assert_eq!(list.forward_spans(4, &mut out), 5);
+        assert_eq!(out, [(5, 5), (2, 3), (5, 6), (8, 9), (7, 8)]);
+    }
+
     #[test]
     fn pairs_visited_counts_the_candidate_pairs_without_visiting_them() {
         for (n, spread, cell) in [

@@ -347,6 +347,23 @@ mod tests {
         assert!(!g.sees(at(7.05), DVec2::new(4.5, 7.05)));
     }
 
+    /// Only a segment shorter than 10⁻¹² m is taken as a point, seen
+    /// wherever it ends; one exactly that long is cast like any other. From
+    /// the bitmap's left edge, x = 0, to 10⁻¹² m past it, outside the world
+    /// (a wall): not seen. The segment's length is √((10⁻¹²)²), which
+    /// rounds back to 10⁻¹² exactly.
+    #[test]
+    fn a_segment_of_exactly_the_point_length_is_cast_not_taken_as_a_point() {
+        let base = ObstacleGrid::new(20, 100, 0.1);
+        let g = InflatedGrid::new(&base, 0.0).expect("a small radius");
+        let a = DVec2::new(0.0, 5.0);
+        let out = DVec2::new(-1e-12, 5.0);
+        assert!(!g.grid.is_obstacle_at(a) && g.grid.is_obstacle_at(out));
+        assert_eq!(crate::base::math::length(out - a), 1e-12);
+        assert!(!g.sees(a, out));
+        assert!(g.sees(a, DVec2::new(-0.5e-12, 5.0)), "shorter: a point");
+    }
+
     /// A cell is blocked exactly when an obstacle pixel's square lies within
     /// the radius of its centre — checked cell by cell against every pixel,
     /// for radii on and off whole pixels, near the edges too, and kept so by

@@ -244,4 +244,16 @@ mod tests {
         // A surface of no width: one pixel a metre, not none.
         assert_eq!(Camera::fit(DVec2::new(60.0, 40.0), 0.0, 400.0).scale, 1.0);
     }
+
+    /// Where the fallback scale leaves the world overflowing the surface,
+    /// the fitted camera is centred on the world's middle. A surface of no
+    /// width at one pixel a metre is a view 0 m wide and 400 m tall: across,
+    /// the view sits at the middle, x = 60 / 2 = 30 m; up, the 40 m world is
+    /// centred in it, so the top edge is (400 − 40) / 2 = 180 m above the
+    /// world's top, at y = 220 m.
+    #[test]
+    fn a_fitted_camera_that_cannot_show_the_whole_world_shows_its_middle() {
+        let c = Camera::fit(DVec2::new(60.0, 40.0), 0.0, 400.0);
+        assert_eq!(c.top_left, DVec2::new(30.0, 220.0));
+    }
 }

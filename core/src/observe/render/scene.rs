@@ -1085,8 +1085,13 @@ mod tests {
             (BodyKind::Holonomic, [20.0, 20.0]),
             (BodyKind::Holonomic, [20.0, 10.0]),
             (BodyKind::Holonomic, [30.0, 30.0]),
+            (BodyKind::Holonomic, [30.0, 20.0]),
         ]);
-        v.repulsion = vec![0.0, -1.0, 3.0, 4.0, 30.0, 40.0, 1e-7, 0.0];
+        // Robot 4's push is an f32 pair (0x1.c1392ep-21, 0x1.25fcd8p-21)
+        // whose length in f64 is exactly the threshold, 10⁻⁶ N.
+        let (tx, ty) = (f32::from_bits(0x3560_9c97), f32::from_bits(0x3512_fe6c));
+        assert_eq!(DVec2::new(f64::from(tx), f64::from(ty)).length(), 1e-6);
+        v.repulsion = vec![0.0, -1.0, 3.0, 4.0, 30.0, 40.0, 1e-7, 0.0, tx, ty];
         let expected = [
             vec![Op::Begin],
             seg(px(10.0, 20.0), px(10.0, 19.6)).to_vec(),
@@ -1094,7 +1099,7 @@ mod tests {
             seg(px(20.0, 20.0), px(21.2, 21.6)).to_vec(),
             // 50 N: capped at 4 m.
             seg(px(20.0, 10.0), px(22.4, 13.2)).to_vec(),
-            // Robot 3's push is too weak to draw.
+            // Robots 3 and 4 are pushed too weakly to draw: at most 10⁻⁶ N.
             vec![Op::Stroke(Stroke::solid(style::REPULSION, 2.0))],
         ]
         .concat();

@@ -348,6 +348,28 @@ fn pair_force_holds_at_exactly_d1_and_refuses_robots_past_the_lanes() {
     }
 }
 
+/// Two robots exactly `MIN_DISTANCE` apart (in `f32`) are not coincident:
+/// the push runs along the line between them, not along x. Robot 0 stands at
+/// (dx, dy) = (0x1.0b122cp-20, 0x1.b07fbcp-24) m ≈ (9.949 × 10⁻⁷,
+/// 1.007 × 10⁻⁷) from robot 1, whose distance `sqrtf(dx² + dy²)` rounds to
+/// 10⁻⁶ exactly; under d0 the constant shape pushes it away by ξ = 0.7 N,
+/// 0.7 · (dx, dy) / 10⁻⁶ ≈ (0.6964, 0.0705) N.
+#[test]
+fn pair_force_at_exactly_the_minimum_distance_pushes_along_the_pair() {
+    let mut c = case(2, PotentialKind::Constant, false, false, false, 4);
+    assert_eq!(c.params.rows[0].xi, 0.7);
+    let (dx, dy) = (f32::from_bits(0x3585_8916), f32::from_bits(0x33d8_3fde));
+    #[expect(clippy::cast_possible_truncation, reason = "the kernel's f32")]
+    let min = crate::model::potential::MIN_DISTANCE as f32;
+    assert_eq!(libm::sqrtf(dx * dx + dy * dy), min);
+    (c.lanes.x[0], c.lanes.y[0], c.lanes.x[1], c.lanes.y[1]) = (dx, dy, 0.0, 0.0);
+    let f = super::pair_force(&c.lanes, &c.params, 0, 1).expect("linked");
+    assert!(
+        (f[0] - 0.696_44).abs() < 1e-5 && (f[1] - 0.070_49).abs() < 1e-5,
+        "{f:?}"
+    );
+}
+
 /// V_I2 in `pair_force` as in the kernel: ±ξ either side of d0 and nothing
 /// exactly at d0 (no dead band, no push at equilibrium).
 #[test]
