@@ -13,12 +13,16 @@
 #   scripts/mutants.sh b          pass B: what pass A missed, against the
 #                                 workspace's tests under nextest
 #   scripts/mutants.sh wasm       pairs/wasm.rs, which only a wasm32 build
-#                                 sees: each mutant applied in turn, built
+#                                 sees, and the backend choice of
+#                                 pairs/mod.rs, which only wasm32 tells
+#                                 apart: each mutant applied in turn, built
 #                                 for wasm32 and run by the wasm tests in
 #                                 headless Chromium
 #   scripts/mutants.sh record     folds the runs' results into docs/mutants/
 #   scripts/mutants.sh report     per file: mutants, caught, timeouts, missed,
 #                                 survivors and not yet run
+#   scripts/mutants.sh verdicts   the survivors' verdicts (verdicts.tsv) counted
+#                                 by kind, and any survivor without one
 #   scripts/mutants.sh recheck RE [FILTER]
 #                                 applies each mutant a pass-A run in
 #                                 out/mutants/a missed whose name matches the
@@ -139,10 +143,17 @@ case "${1:-}" in
     touch "$out/wasm/seed.txt" "$run/caught.txt" "$run/missed.txt" "$run/unviable.txt" "$run/timeout.txt"
     cargo mutants --package formica-core --file core/src/step/pairs/wasm.rs --list --diff --json \
       > "$out/wasm/list.json"
-    python3 - "$out/wasm/list.json" "$run/diff" > "$out/wasm/queue.txt" <<'PY'
+    # Also `Backend::resolve`'s guards and `avx_available`, which on x86-64
+    # with AVX are equivalent but in the browser decide that `Auto` is
+    # SIMD128 (the wasm tests assert it).
+    cargo mutants --package formica-core --file core/src/step/pairs/mod.rs \
+      -F 'in Backend::resolve$|^[^ ]+ replace avx_available -> bool' --list --diff --json \
+      > "$out/wasm/list-mod.json"
+    python3 - "$run/diff" "$out/wasm/list.json" "$out/wasm/list-mod.json" > "$out/wasm/queue.txt" <<'PY'
 import json, sys
-for k, m in enumerate(json.load(open(sys.argv[1]))):
-    path = f"{sys.argv[2]}/{k:03}.diff"
+listed = [m for f in sys.argv[2:] for m in json.load(open(f))]
+for k, m in enumerate(listed):
+    path = f"{sys.argv[1]}/{k:03}.diff"
     open(path, "w").write(m["diff"])
     print(path + "\t" + m["name"])
 PY
@@ -232,6 +243,24 @@ PY
         printf "%-22s %7d %7d %7d %7d %9d %8d\n", "all", total, sum["caught"], sum["timeout"], sum["missed"], sum["survivors"], sum["untested"]
       }' "$out/all.txt"
     ;;
+  verdicts)
+    # One row per survivor: name, kind, the test that kills it (or -), reason.
+    awk -F'\t' 'NR > 1 {
+        n[$2]++; all++
+        if ($2 == "not-equivalent" && $3 == "-") open++
+      }
+      END {
+        for (k in n) printf "%-15s %3d\n", k, n[k] | "sort"
+        close("sort")
+        printf "%-15s %3d\n", "all", all
+        printf "not equivalent, no test yet: %d\n", open
+      }' "$docs/verdicts.tsv"
+    tail -n +2 "$docs/verdicts.tsv" | cut -f1 > "$out/judged.txt"
+    if grep -vxFf "$out/judged.txt" "$docs/survivors.txt"; then
+      echo "mutants.sh: the survivors above have no verdict" >&2
+      exit 1
+    fi
+    ;;
   recheck)
     # In the tree being edited (not the run's): the mutants' diffs patch the
     # file in place, one at a time, restored from a copy after each.
@@ -266,7 +295,7 @@ PY
     rm -f "$backup"
     ;;
   *)
-    sed -n '2,37p' "$0"
+    sed -n '2,41p' "$0"
     exit 2
     ;;
 esac

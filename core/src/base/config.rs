@@ -905,16 +905,19 @@ mod tests {
         assert!(parse_hex_color("#gg8000").is_err());
     }
 
-    /// Under a millimetre a reading is taken as a millimetre away, so a
-    /// shorter repulsion range would read every close wall as past it:
-    /// 0.5 mm is refused by its key, in millimetres' terms.
+    /// Under a millimetre a reading is taken as a millimetre away, so under
+    /// a shorter repulsion range eq. 3.3 would pull a robot into the wall:
+    /// 0.5 mm (and NaN) is refused by its key, the message naming the bound.
     #[test]
     fn a_repulsion_range_under_the_closest_reading_is_refused_by_its_key() {
-        let cases: [(&str, fn(&mut Config, f64)); 2] = [
-            ("obstacles.d_l", |c, v| c.obstacles.d_l = v),
-            ("leader.d_l", |c, v| c.leader.d_l = v),
-        ];
-        for (key, set) in cases {
+        for key in ["obstacles.d_l", "leader.d_l"] {
+            let set = |c: &mut Config, v: f64| {
+                if key == "leader.d_l" {
+                    c.leader.d_l = v;
+                } else {
+                    c.obstacles.d_l = v;
+                }
+            };
             let mut c = Config::default();
             set(&mut c, 5e-4);
             let e = c.validate().expect_err("half a millimetre");
@@ -1054,11 +1057,7 @@ mod tests {
                 |c| c.obstacles.d_l = 0.99e-3,
                 Some("obstacles.d_l"),
             ),
-            (
-                "leader d_l at a millimetre",
-                |c| c.leader.d_l = 1e-3,
-                None,
-            ),
+            ("leader d_l at a millimetre", |c| c.leader.d_l = 1e-3, None),
             (
                 "leader d_l under a millimetre",
                 |c| c.leader.d_l = 5e-4,

@@ -626,6 +626,13 @@ mod tests {
         };
         assert!(first < 5.0, "the first cell holds no pair: {first}");
         assert_eq!(list.cell_size(), (4.0 * first) as f32);
+        // The same lattice centred on the origin, where the corners' sum is
+        // zero and only their difference is the spread to grow up to.
+        let centred = lattice(600, 25, 10.0, glam::DVec2::new(-120.0, -115.0));
+        assert_eq!(
+            closest_pairs(&mut list, &centred, 1.0, &mut |_, _, _| {}),
+            10.0
+        );
     }
 
     /// A pair in neighbouring cells, and a closer one two cells apart that
@@ -646,22 +653,30 @@ mod tests {
         list.rebuild(&xs, &ys, 1.0);
         let (c, x0) = (f64::from(list.cell_size()), f64::from(list.min[0]));
         let at = |col: f64, y: f64| glam::DVec2::new(x0 + col * c, y);
-        // Pair A, c + 0.5 m apart in neighbouring columns 24 and 25.
-        pts[n] = at(24.5, 80.0);
-        pts[n + 1] = at(25.5, 80.0) + glam::DVec2::new(0.5, 0.0);
-        // Pair B, 1.04 c apart in columns 32 and 34: closer, not neighbours.
-        pts[n + 2] = at(32.98, 110.0);
-        pts[n + 3] = at(34.02, 110.0);
-        for p in &pts[n..] {
-            assert!(p.x > 110.0 && p.x < 190.0, "{p} in the void (cell {c})");
+        // Pair A, c + 0.5 m apart in neighbouring columns 24 and 25; pair B,
+        // 1.04 c apart in columns 32 and 34: closer, not neighbours. Then the
+        // same within the end test's allowance of 10⁻⁴ c: A (1 + 8·10⁻⁵) c
+        // apart, B (1 + 5·10⁻⁵) c, each end of B 2.5·10⁻⁵ c (some 8 f32
+        // steps) past a column's border.
+        for (a_past, b_from, b_to) in [
+            (0.5 / c, 32.98, 34.02),
+            (8e-5, 33.0 - 2.5e-5, 34.0 + 2.5e-5),
+        ] {
+            pts[n] = at(24.5, 80.0);
+            pts[n + 1] = at(25.5 + a_past, 80.0);
+            pts[n + 2] = at(b_from, 110.0);
+            pts[n + 3] = at(b_to, 110.0);
+            for p in &pts[n..] {
+                assert!(p.x > 110.0 && p.x < 190.0, "{p} in the void (cell {c})");
+            }
+            let (want, _) = by_every_pair(&pts, 1.0);
+            assert!(
+                (want - (b_to - b_from) * c).abs() < 1e-9,
+                "pair B is the closest: {want}"
+            );
+            let min = closest_pairs(&mut list, &pts, 1.0, &mut |_, _, _| {});
+            assert_eq!(min, want);
         }
-        let (want, _) = by_every_pair(&pts, 1.0);
-        assert!(
-            (want - 1.04 * c).abs() < 1e-9,
-            "pair B is the closest: {want}"
-        );
-        let min = closest_pairs(&mut list, &pts, 1.0, &mut |_, _, _| {});
-        assert_eq!(min, want);
     }
 
     #[test]

@@ -130,7 +130,10 @@ impl ObstacleGrid {
 
     /// Casts a ray from `origin` along unit `dir` up to `range` metres through
     /// the grid (Amanatides & Woo's DDA) and returns the distance to the first
-    /// obstacle pixel. A ray starting inside an obstacle reads 0.
+    /// obstacle pixel. A ray starting inside an obstacle reads 0; an obstacle
+    /// whose edge lies exactly at `range` is met. A ray through a pixel's
+    /// corner exactly crosses the horizontal edge first: it enters the pixel
+    /// above or below before the one beside.
     #[must_use]
     pub fn raycast(&self, origin: DVec2, dir: DVec2, range: f64) -> RayHit {
         let miss = RayHit {
@@ -462,5 +465,53 @@ mod tests {
                 "{origin} along {dir}: {hit:?}"
             );
         }
+    }
+
+    /// An obstacle at exactly the range is met: at 0.5 m a pixel the DDA's
+    /// steps are exact, and from (0.5, 2.25) m along +x the face of column 9
+    /// is 9 · 0.5 − 0.5 = 4 m away.
+    #[test]
+    fn an_obstacle_at_exactly_the_range_is_met() {
+        let mut g = ObstacleGrid::new(20, 10, 0.5);
+        for row in 0..10 {
+            g.set(9, row, true);
+        }
+        let (origin, dir) = (DVec2::new(0.5, 2.25), DVec2::X);
+        let met = RayHit {
+            distance: 4.0,
+            hit: true,
+        };
+        assert_eq!(g.raycast(origin, dir, 4.0), met);
+        assert_eq!(g.raycast(origin, dir, 8.0), met);
+        let short = RayHit {
+            distance: 3.75,
+            hit: false,
+        };
+        assert_eq!(g.raycast(origin, dir, 3.75), short);
+    }
+
+    /// A ray at 45° from a pixel's centre runs through pixel corners exactly
+    /// (both axes' edges at the same distance, 0.25 √2 m at 0.5 m a pixel):
+    /// it crosses into the pixel above first, so an obstacle there is met at
+    /// the corner and one beside the corner is passed.
+    #[test]
+    fn through_a_corner_the_ray_enters_the_pixel_above_first() {
+        let origin = DVec2::new(0.25, 0.25);
+        let dir = DVec2::splat(core::f64::consts::FRAC_1_SQRT_2);
+        // Pixel (0, 0) is the bottom-left one: row 9 of ten.
+        let mut above = ObstacleGrid::new(10, 10, 0.5);
+        above.set(0, 8, true);
+        let hit = above.raycast(origin, dir, 2.0);
+        assert!(
+            hit.hit && (hit.distance - 0.25 * 2f64.sqrt()).abs() < 1e-12,
+            "{hit:?}"
+        );
+        let mut beside = ObstacleGrid::new(10, 10, 0.5);
+        beside.set(1, 9, true);
+        let miss = RayHit {
+            distance: 2.0,
+            hit: false,
+        };
+        assert_eq!(beside.raycast(origin, dir, 2.0), miss);
     }
 }

@@ -183,6 +183,45 @@ mod tests {
         }
     }
 
+    /// The bench world is drawn the same in every version, so that benches
+    /// compare: its robots keep the seed's draws, and its boxes the pixels
+    /// `centre + r (cos, sin)` gives, f64 rounding and all. With 1 025 robots (a 33 × 33 lattice, 57 m, 228
+    /// pixels of 0.25 m) the circle has r = 9.9 m about 28.5 m. The top box's
+    /// x is 28.5 + 9.9 cos(π/2) = 28.5 + 6·10⁻¹⁶, which rounds to 28.5:
+    /// columns (27 / 0.25 =) 108 to 120. The bottom box's is 28.5 + 9.9 ·
+    /// cos(3π/2), and cos(3π/2) is −1.8·10⁻¹⁶ in f64, which rounds the x
+    /// down a step, to 28.499 999 999 999 996: columns 107 to 119.
+    #[test]
+    fn the_bench_world_keeps_its_boxes_pixels_and_its_draws() {
+        let (w, extent) = world(1025, true, 1);
+        assert_eq!((extent, w.grid.width()), (57.0, 228));
+        assert_eq!(w.robots.len(), 1025, "every robot placed");
+        // The first site is the lattice's corner, (12.5, 12.5) m, and its
+        // robot is jittered by the seed's first two draws, added.
+        let mut rng = Rng::new(1);
+        let jitter = DVec2::new(rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2));
+        assert_eq!(w.robots[0].position, DVec2::splat(12.5) + jitter);
+        // Rows 68–80 hold the top box (y 38.4 ± 1.5 m), rows 147–159 the bottom one.
+        let (top, bottom) = (74, 153);
+        for (col, on_top, on_bottom) in [
+            (107, false, true),
+            (108, true, true),
+            (119, true, true),
+            (120, true, false),
+        ] {
+            assert_eq!(
+                w.grid.is_obstacle(col, top),
+                on_top,
+                "column {col}, top box"
+            );
+            assert_eq!(
+                w.grid.is_obstacle(col, bottom),
+                on_bottom,
+                "column {col}, bottom box"
+            );
+        }
+    }
+
     #[test]
     fn the_lattice_is_jittered_round_its_sites_with_the_leader_alone_at_the_centre() {
         let (w, extent) = world(400, false, 5);
