@@ -15,14 +15,18 @@ tree, and maps each old name to a new one:
   (function, description, the function's whole text with paths and spaces
   stripped), so a mutant keeps its judgement when only its position moved;
   then what is left on (function, description, the mutated line's text), so
-  that an edit elsewhere in the function does not drop it. A mutant whose own
-  line changed loses its judgement.
+  that an edit elsewhere in the function does not drop it; last, a line
+  edited a little (at least 85 % alike, the same function and description).
+  A mutant whose own line changed more loses its judgement.
 
 A recorded name that FROM's code does not have (a stale record, left from
 code older than FROM) is dropped, and so is one with no counterpart here.
 Every file under docs/mutants/ with one name a line (*.txt) or a name in the
 first tab-separated column (*.tsv) is rewritten, unless --dry-run; a summary
-of what was kept, renamed and dropped goes to standard output.
+of what was kept, renamed and dropped goes to standard output. Run it once
+per move of the code: the records it writes are keyed to this tree, no
+longer to FROM's code (commit them, and the next run's default FROM is that
+commit).
 """
 
 import difflib
@@ -111,6 +115,20 @@ def mapping(old, tree):
             for a, b, n in match.get_matching_blocks():
                 for k in range(n):
                     new_name[left_old[a + k][0]] = left_new[b + k][0]
+        # Last, a line edited only a little (a name lengthened, an argument
+        # passed another way): the same function and description, in order,
+        # on lines at least 85 % alike.
+        taken = set(new_name.values())
+        left_new = [(n, k) for n, k in news if n not in taken]
+        for name, key in olds:
+            if name in new_name:
+                continue
+            for other, k in left_new:
+                alike = difflib.SequenceMatcher(None, key[1][2], k[1][2], autojunk=False).ratio()
+                if other not in taken and k[1][:2] == key[1][:2] and alike >= 0.85:
+                    new_name[name] = other
+                    taken.add(other)
+                    break
     return {name for name, _, _ in before}, new_name
 
 
@@ -121,6 +139,9 @@ def main():
     if not args:
         args = [run(["git", "log", "-1", "--format=%H", "--", "docs/mutants"], ROOT).strip()]
     old_names, new_name = mapping(args[0], ROOT)
+    # Every record is rewritten only once all are worked out: run twice, or
+    # stopped half way, the names would be taken for FROM's a second time.
+    writes = []
     for record in sorted(os.listdir(DOCS)):
         path = os.path.join(DOCS, record)
         if not (record.endswith(".txt") or record.endswith(".tsv")):
@@ -154,9 +175,11 @@ def main():
             print(f"    stale in {f}: {n}")
         for name in lost:
             print(f"    no counterpart: {name}")
-        if "--dry-run" not in sys.argv:
+        writes.append((path, "".join(r + "\n" for r in header + body)))
+    if "--dry-run" not in sys.argv:
+        for path, text in writes:
             with open(path, "w", encoding="utf-8") as f:
-                f.write("".join(r + "\n" for r in header + body))
+                f.write(text)
 
 
 if __name__ == "__main__":
