@@ -114,7 +114,7 @@ fn derived_sizes_are_refused_within_a_cpu_second_naming_their_keys() {
         ("radius-40px.link", &["robot.radius / meters_per_pixel"][..]),
         (
             "v3-sight-5000.link",
-            &["tracking.break_links", "MAX_SIGHT_PAIRS"][..],
+            &["tracking.break_links", "MAX_SIGHT_CELLS"][..],
         ),
         // Not a derived size, but the same stall: a file that says it is empty.
         (

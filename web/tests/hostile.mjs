@@ -90,7 +90,7 @@ export default {
       [`#s=${hostile('radius-1e300-navigation.link')}`, /robot\.radius \/ meters_per_pixel.*MAX_GROWN_RADIUS_PX/],
       [`#s=${hostile('mpp-1e-300-navigation.link')}`, /meters_per_pixel/],
       [`#s=${hostile('mpp-1e305.link')}`, /meters_per_pixel/],
-      [`#s=${hostile('v3-sight-5000.link')}`, /tracking\.break_links.*MAX_SIGHT_PAIRS/],
+      [`#s=${hostile('v3-sight-5000.link')}`, /tracking\.break_links.*MAX_SIGHT_CELLS/],
       [`#s=${hostile('name-newline.link')}`, /control characters/],
     ];
     for (const [fragment, says] of cases) {

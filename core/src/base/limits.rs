@@ -77,11 +77,13 @@ pub const MAX_TABLE_BYTES: u64 = 512 * 1024 * 1024;
 /// pixels per body.
 pub const MAX_GROWN_RADIUS_PX: u64 = 32;
 
-/// Most robot pairs whose line of sight Version III's link breaking checks
-/// in a step: every pair in reach is cast through the grown grid, a cast of
-/// up to a bitmap's diagonal, so 10⁷ pairs (about 4 500 robots) is already
-/// seconds a step. Version III's sight is for formations, not swarms.
-pub const MAX_SIGHT_PAIRS: u64 = 10_000_000;
+/// Most grid cells Version III's link breaking may cast through in a step:
+/// every linked pair's line of sight is cast through the grown grid, across
+/// up to √2·d1 / `meters_per_pixel` cells (and never more than the bitmap's
+/// width plus height), so the bound is on pairs × cells a cast, not on pairs
+/// alone — 10⁷ pairs of a long reach were minutes a step. Version III's sight
+/// is for formations, not swarms.
+pub const MAX_SIGHT_CELLS: u64 = 50_000_000;
 
 /// Most runs one parameter sweep may hold (the product of its axes and
 /// seeds): a million runs of a thesis scenario is days of a large machine,
@@ -127,8 +129,8 @@ pub enum Limit {
     TableBytes,
     /// [`MAX_GROWN_RADIUS_PX`].
     GrownRadiusPixels,
-    /// [`MAX_SIGHT_PAIRS`].
-    SightPairs,
+    /// [`MAX_SIGHT_CELLS`].
+    SightCells,
 }
 
 impl Limit {
@@ -152,7 +154,7 @@ impl Limit {
         Self::SweepRuns,
         Self::TableBytes,
         Self::GrownRadiusPixels,
-        Self::SightPairs,
+        Self::SightCells,
     ];
 
     /// The largest value allowed.
@@ -177,7 +179,7 @@ impl Limit {
             Self::SweepRuns => MAX_SWEEP_RUNS,
             Self::TableBytes => MAX_TABLE_BYTES,
             Self::GrownRadiusPixels => MAX_GROWN_RADIUS_PX,
-            Self::SightPairs => MAX_SIGHT_PAIRS,
+            Self::SightCells => MAX_SIGHT_CELLS,
         }
     }
 
@@ -214,7 +216,7 @@ impl Limit {
             Self::SweepRuns => "MAX_SWEEP_RUNS",
             Self::TableBytes => "MAX_TABLE_BYTES",
             Self::GrownRadiusPixels => "MAX_GROWN_RADIUS_PX",
-            Self::SightPairs => "MAX_SIGHT_PAIRS",
+            Self::SightCells => "MAX_SIGHT_CELLS",
         }
     }
 
@@ -240,7 +242,7 @@ impl Limit {
             Self::SweepRuns => "runs in a sweep",
             Self::TableBytes => "bytes in a sweep table",
             Self::GrownRadiusPixels => "pixels of radius to grow the obstacle grid by",
-            Self::SightPairs => "robot pairs to check for line of sight each step",
+            Self::SightCells => "grid cells to cast through for line of sight each step",
         }
     }
 

@@ -40,6 +40,27 @@ fn ring(angles: &[f64], range: f64, eta: f64, d_l: f64) -> SensorRing {
     }
 }
 
+/// The most grid cells one line-of-sight cast between two linked robots
+/// crosses: the pair is within `reach` metres, so at most √2·reach /
+/// `meters_per_pixel` cells apart along both axes together (plus the two
+/// end cells), and never more than the arena's width plus height in cells.
+#[must_use]
+#[expect(
+    clippy::cast_possible_truncation,
+    clippy::cast_sign_loss,
+    reason = "clamped to the arena's cells, at most 2 × MAX_SIDE + 2"
+)]
+pub fn sight_cells_per_cast(reach: f64, meters_per_pixel: f64, arena: glam::DVec2) -> u64 {
+    let across = (arena.x + arena.y) / meters_per_pixel + 2.0;
+    let span = core::f64::consts::SQRT_2 * reach / meters_per_pixel + 2.0;
+    let cells = if span.is_finite() {
+        span.min(across)
+    } else {
+        across
+    };
+    math::ceil(cells.max(0.0)) as u64
+}
+
 /// Robot pairs the pair pass examines in a step with the robots where
 /// `placements` stand: every pair for the all-pairs pass; for the grid, the
 /// pairs within each cell of side `reach` and between neighbouring cells.
@@ -113,22 +134,23 @@ impl Params {
         } else {
             pair.neighbours
         };
+        let reach = f64::from(pair.rows[0].d1.max(pair.rows[1].d1));
         if sight_links {
             let n = placements.len() as u64;
-            crate::base::limits::Limit::SightPairs
-                .check(n * n.saturating_sub(1) / 2)
+            let cells = sight_cells_per_cast(reach, config.meters_per_pixel, arena);
+            crate::base::limits::Limit::SightCells
+                .check((n * n.saturating_sub(1) / 2).saturating_mul(cells))
                 .map_err(|e| {
                     BuildError::Config(crate::base::config::ConfigError {
                         key: "tracking.break_links".into(),
                         message: alloc::format!(
-                            "with tracking.mode = \"v3\" every pair's line of sight is \
-                             checked each step: {n} robots make {e}; turn link breaking \
-                             off or use another mode for a swarm"
+                            "with tracking.mode = \"v3\" every linked pair's line of sight is \
+                             cast each step, up to {cells} cells each: {n} robots make {e}; \
+                             turn link breaking off, shorten d1 or use another mode for a swarm"
                         ),
                     })
                 })?;
         }
-        let reach = f64::from(pair.rows[0].d1.max(pair.rows[1].d1));
         crate::base::limits::Limit::PairsPerStep
             .check(pairs_examined(placements, neighbours, reach))
             .map_err(BuildError::Limit)?;
@@ -238,5 +260,17 @@ mod tests {
             Params::new(&config, &[], DVec2::ONE),
             Err(BuildError::Config(e)) if e.key == "robot.mass"
         ));
+    }
+
+    /// A cast between robots within reach crosses at most √2·reach/mpp + 2
+    /// cells, and no more than the arena's width plus height plus 2.
+    #[test]
+    fn a_sight_cast_crosses_at_most_the_reach_or_the_arena() {
+        let arena = DVec2::new(20.0, 10.0);
+        // √2 · 10 / 0.1 + 2 = 143.42…: 144 cells.
+        assert_eq!(sight_cells_per_cast(10.0, 0.1, arena), 144);
+        // A reach past the arena: (200 + 100) + 2 cells.
+        assert_eq!(sight_cells_per_cast(1000.0, 0.1, arena), 302);
+        assert_eq!(sight_cells_per_cast(f64::INFINITY, 0.1, arena), 302);
     }
 }
