@@ -151,12 +151,7 @@ impl MetricsRecorder {
     /// The metrics at the end of the run.
     #[must_use]
     pub fn finish(&self, sim: &Simulation, hash: u64) -> Metrics {
-        let reached_goal = sim.config().goal.as_ref().map(|g| {
-            let c = formica_core::DVec2::new(g.center[0], g.center[1]);
-            sim.robots()
-                .filter(|r| (r.body.center() - c).length() <= g.radius)
-                .count()
-        });
+        let reached_goal = measure::robots_in_goal(sim);
         let finite = |x: f64| x.is_finite().then_some(x);
         Metrics {
             scenario: sim.config().name.clone(),

@@ -274,15 +274,7 @@ impl Formica {
     #[wasm_bindgen(js_name = inGoal)]
     #[must_use]
     pub fn in_goal(&self) -> u32 {
-        let sim = self.session.sim();
-        let Some(g) = &sim.config().goal else {
-            return 0;
-        };
-        let c = DVec2::new(g.center[0], g.center[1]);
-        let n = sim
-            .robots()
-            .filter(|r| (r.body.center() - c).length() <= g.radius)
-            .count();
+        let n = formica_core::measure::robots_in_goal(self.session.sim()).unwrap_or(0);
         u32::try_from(n).unwrap_or(u32::MAX)
     }
 

@@ -1,7 +1,8 @@
-//! The one definition of a formation's minimum separation, shared by the
-//! harness's metrics, the page's readout and its plots: the smallest
-//! centre-to-centre distance between two bodies, the leader included unless
-//! it is virtual (a virtual leader has no body to collide with).
+//! The one definition of each measure a run is judged by that both the
+//! harness's metrics and the page show: a formation's minimum separation
+//! (the smallest centre-to-centre distance between two bodies, the leader
+//! included unless it is virtual, as a virtual leader has no body to collide
+//! with) and the robots in the goal.
 
 use alloc::vec::Vec;
 use glam::DVec2;
@@ -38,10 +39,24 @@ pub fn min_separation(
     })
 }
 
+/// Followers whose centre lies in the goal circle now, its rim included;
+/// `None` when the scenario sets no goal. The harness's `reached_goal` and
+/// the page's readout both count through here, so they cannot disagree.
+#[must_use]
+pub fn robots_in_goal(sim: &Simulation) -> Option<usize> {
+    let goal = sim.config().goal.as_ref()?;
+    let centre = DVec2::new(goal.center[0], goal.center[1]);
+    Some(
+        sim.robots()
+            .filter(|r| (r.body.center() - centre).length() <= goal.radius)
+            .count(),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::base::config::Config;
+    use crate::base::config::{Config, GoalConfig};
     use crate::world::bitmap::World;
 
     fn sim(virtual_leader: bool) -> Simulation {
@@ -66,5 +81,33 @@ mod tests {
         assert_eq!(touching, [(0, 1)]);
         let d = min_separation(&sim(true), &mut cells, &mut |_, _| {});
         assert!((d - 2.0).abs() < 1e-9, "{d}");
+    }
+
+    /// The three-robot world of [`sim`] with a goal of `radius` about (2, 3).
+    fn with_goal(radius: Option<f64>) -> Simulation {
+        let robots = [
+            DVec2::new(5.3, 5.0),
+            DVec2::new(2.0, 2.0),
+            DVec2::new(2.0, 4.0),
+        ];
+        let world = World::open(100, 100, DVec2::new(5.0, 5.0), &robots);
+        let mut c = Config::default();
+        c.goal = radius.map(|radius| GoalConfig {
+            center: [2.0, 3.0],
+            radius,
+        });
+        Simulation::new(&c, world).expect("valid")
+    }
+
+    #[test]
+    fn robots_in_goal_count_the_centres_inside_the_circle() {
+        assert_eq!(robots_in_goal(&with_goal(None)), None, "no goal, no count");
+        // The followers at (2, 2) and (2, 4) are 1 m from the centre (2, 3);
+        // the one at (5.3, 5) is sqrt(3.3² + 2²) ≈ 3.86 m from it.
+        assert_eq!(robots_in_goal(&with_goal(Some(4.0))), Some(3));
+        assert_eq!(robots_in_goal(&with_goal(Some(3.8))), Some(2));
+        // Radius 1: the two sit on the rim, which counts.
+        assert_eq!(robots_in_goal(&with_goal(Some(1.0))), Some(2));
+        assert_eq!(robots_in_goal(&with_goal(Some(0.5))), Some(0));
     }
 }
