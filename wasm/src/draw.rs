@@ -7,6 +7,30 @@ use formica_core::render::{Align, Painter, PxRect, Rgba, Stroke};
 use wasm_bindgen::{Clamped, JsCast};
 use web_sys::{CanvasRenderingContext2d, HtmlCanvasElement, ImageData};
 
+/// Why an offscreen canvas cannot be made. The browser's own error values
+/// say nothing a reader could act on, so each step that fails is named.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum CanvasError {
+    /// Not in a page (a worker, say).
+    #[error("no document")]
+    NoDocument,
+    /// `createElement("canvas")` refused.
+    #[error("cannot create a canvas")]
+    Create,
+    /// The element made is not a canvas.
+    #[error("not a canvas")]
+    NotACanvas,
+    /// The canvas gives no 2D context.
+    #[error("no 2d context")]
+    NoContext,
+    /// The pixels do not make image data (a size that does not match).
+    #[error("cannot make image data")]
+    ImageData,
+    /// The image data cannot be drawn.
+    #[error("cannot draw the image")]
+    Draw,
+}
+
 /// A CSS colour for `c`.
 fn css(c: Rgba) -> String {
     let [r, g, b, _] = c.0;
@@ -17,15 +41,19 @@ fn css(c: Rgba) -> String {
 ///
 /// # Errors
 /// Without a document, or when the browser refuses the canvas.
-pub fn image_canvas(rgba: &[u8], width: u32, height: u32) -> Result<HtmlCanvasElement, String> {
+pub fn image_canvas(
+    rgba: &[u8],
+    width: u32,
+    height: u32,
+) -> Result<HtmlCanvasElement, CanvasError> {
     let document = web_sys::window()
         .and_then(|w| w.document())
-        .ok_or("no document")?;
+        .ok_or(CanvasError::NoDocument)?;
     let canvas: HtmlCanvasElement = document
         .create_element("canvas")
-        .map_err(|_| "cannot create a canvas")?
+        .map_err(|_| CanvasError::Create)?
         .dyn_into()
-        .map_err(|_| "not a canvas")?;
+        .map_err(|_| CanvasError::NotACanvas)?;
     canvas.set_width(width);
     canvas.set_height(height);
     let ctx: CanvasRenderingContext2d = canvas
@@ -33,11 +61,11 @@ pub fn image_canvas(rgba: &[u8], width: u32, height: u32) -> Result<HtmlCanvasEl
         .ok()
         .flatten()
         .and_then(|c| c.dyn_into().ok())
-        .ok_or("no 2d context")?;
+        .ok_or(CanvasError::NoContext)?;
     let data = ImageData::new_with_u8_clamped_array_and_sh(Clamped(rgba), width, height)
-        .map_err(|_| "cannot make image data")?;
+        .map_err(|_| CanvasError::ImageData)?;
     ctx.put_image_data(&data, 0.0, 0.0)
-        .map_err(|_| "cannot draw the image")?;
+        .map_err(|_| CanvasError::Draw)?;
     Ok(canvas)
 }
 

@@ -312,8 +312,7 @@ impl Formica {
                 rgba[4 * i + 3] = 255;
             }
         }
-        let canvas = crate::draw::image_canvas(&rgba, map.width(), map.height())
-            .map_err(|e| JsError::new(&e))?;
+        let canvas = crate::draw::image_canvas(&rgba, map.width(), map.height()).map_err(js_err)?;
         self.obstacles = Some(canvas.clone());
         self.obstacles_stale = false;
         self.look.world += 1;

@@ -24,6 +24,25 @@ const FONT: &str = "sans-serif";
 
 type Area = DrawingArea<CanvasBackend, Shift>;
 
+/// What plotters' drawing on a canvas fails with.
+type DrawError = DrawingAreaErrorKind<<CanvasBackend as DrawingBackend>::ErrorType>;
+
+/// Why the plots cannot be drawn.
+#[derive(Debug, thiserror::Error)]
+enum PlotError {
+    /// One plot failed, named by its title.
+    #[error("cannot draw the {title} plot: {source}")]
+    Panel {
+        /// The plot's title.
+        title: &'static str,
+        /// plotters' words.
+        source: DrawError,
+    },
+    /// Clearing or presenting the whole canvas failed.
+    #[error("{0}")]
+    Canvas(#[source] DrawError),
+}
+
 /// A colour of the core's palette, as plotters takes it (opaque).
 fn rgb(c: Rgba) -> RGBColor {
     let [r, g, b, _] = c.0;
@@ -80,15 +99,18 @@ struct Panel {
     legend: bool,
 }
 
-fn plot(area: &Area, panel: &Panel, x: core::ops::Range<f64>) -> Result<(), String> {
-    let err = |e: &dyn core::fmt::Display| format!("cannot draw the {} plot: {e}", panel.title);
+fn plot(area: &Area, panel: &Panel, x: core::ops::Range<f64>) -> Result<(), PlotError> {
+    let err = |source| PlotError::Panel {
+        title: panel.title,
+        source,
+    };
     let mut chart = ChartBuilder::on(area)
         .margin(6)
         .caption(panel.title, (FONT, 13))
         .x_label_area_size(20)
         .y_label_area_size(46)
         .build_cartesian_2d(x, y_range(&panel.series, panel.from_zero))
-        .map_err(|e| err(&e))?;
+        .map_err(err)?;
     chart
         .configure_mesh()
         .x_labels(5)
@@ -96,12 +118,12 @@ fn plot(area: &Area, panel: &Panel, x: core::ops::Range<f64>) -> Result<(), Stri
         .label_style((FONT, 10))
         .light_line_style(rgb(style::plot::GRID))
         .draw()
-        .map_err(|e| err(&e))?;
+        .map_err(err)?;
     for s in &panel.series {
         let style = ShapeStyle::from(&s.colour).stroke_width(s.width);
         let drawn = chart
             .draw_series(LineSeries::new(s.points.iter().copied(), style))
-            .map_err(|e| err(&e))?;
+            .map_err(err)?;
         if panel.legend {
             let c = s.colour;
             drawn.label(s.label.clone()).legend(move |(x, y)| {
@@ -117,7 +139,7 @@ fn plot(area: &Area, panel: &Panel, x: core::ops::Range<f64>) -> Result<(), Stri
             .background_style(rgb(style::PAPER).mix(0.85))
             .border_style(rgb(style::plot::LEGEND_BORDER))
             .draw()
-            .map_err(|e| err(&e))?;
+            .map_err(err)?;
     }
     Ok(())
 }
@@ -216,8 +238,8 @@ fn single(title: &'static str, colour: RGBColor, points: Vec<(f64, f64)>) -> Pan
     }
 }
 
-fn draw_all(root: &Area, h: &History) -> Result<(), String> {
-    root.fill(&rgb(style::PAPER)).map_err(|e| e.to_string())?;
+fn draw_all(root: &Area, h: &History) -> Result<(), PlotError> {
+    root.fill(&rgb(style::PAPER)).map_err(PlotError::Canvas)?;
     let samples = h.samples();
     let t0 = samples.first().map_or(0.0, |s| s.time);
     let t1 = samples.last().map_or(1.0, |s| s.time).max(t0 + 1e-6);
@@ -244,7 +266,7 @@ fn draw_all(root: &Area, h: &History) -> Result<(), String> {
     for (area, panel) in areas.iter().zip(&panels) {
         plot(area, panel, t0..t1)?;
     }
-    root.present().map_err(|e| e.to_string())
+    root.present().map_err(PlotError::Canvas)
 }
 
 #[wasm_bindgen]
@@ -257,7 +279,7 @@ impl Formica {
     pub fn draw_plots(&self, canvas: HtmlCanvasElement) -> Result<(), JsError> {
         let backend = CanvasBackend::with_canvas_object(canvas)
             .ok_or_else(|| JsError::new("the plot canvas has no 2D context"))?;
-        draw_all(&backend.into_drawing_area(), &self.history).map_err(|e| JsError::new(&e))
+        draw_all(&backend.into_drawing_area(), &self.history).map_err(crate::js_err)
     }
 
     /// The plotted history as CSV (see `formica_core::history::History::csv`).

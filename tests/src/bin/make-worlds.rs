@@ -2,9 +2,25 @@
 //! can be read as code and regenerated: `cargo run -p formica-headless --bin make-worlds -- worlds`.
 //! Coordinates are in metres in the world frame (x right, y up); 0.1 m per pixel.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 const MPP: f64 = 0.1;
+
+/// Why a world's bitmap is not written.
+#[derive(Debug, thiserror::Error)]
+enum MakeError {
+    /// The pixels do not fill the picture (a bug in a world's drawing).
+    #[error("{}: the pixels do not match the size", .0.display())]
+    Size(PathBuf),
+    /// The image cannot be encoded or saved.
+    #[error("{}: {source}", .path.display())]
+    Save {
+        /// The bitmap.
+        path: PathBuf,
+        /// The image library's words.
+        source: image::ImageError,
+    },
+}
 
 struct World {
     w: u32,
@@ -154,12 +170,15 @@ impl World {
         }
     }
 
-    fn save(&self, dir: &Path, name: &str) -> Result<(), String> {
+    fn save(&self, dir: &Path, name: &str) -> Result<(), MakeError> {
         let path = dir.join(name);
-        let img =
-            image::RgbaImage::from_raw(self.w, self.h, self.px.clone()).ok_or("size mismatch")?;
-        img.save(&path)
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+        let Some(img) = image::RgbaImage::from_raw(self.w, self.h, self.px.clone()) else {
+            return Err(MakeError::Size(path));
+        };
+        img.save(&path).map_err(|source| MakeError::Save {
+            path: path.clone(),
+            source,
+        })?;
         println!("wrote {}", path.display());
         Ok(())
     }
@@ -183,7 +202,7 @@ fn main() -> std::process::ExitCode {
     clippy::too_many_lines,
     reason = "one block per world, read top to bottom"
 )]
-fn make(dir: &Path) -> Result<(), String> {
+fn make(dir: &Path) -> Result<(), MakeError> {
     // Test 1 / Fig. 5.1: equilibria of 3, 4, 5 and 16 robots.
     for (n, size) in [(3usize, 30.0), (4, 30.0), (5, 30.0), (16, 40.0)] {
         let name = format!("free-{n}.png");
@@ -336,7 +355,7 @@ fn make(dir: &Path) -> Result<(), String> {
 /// The trap worlds of the tracking study: Fig. 5.17 as the thesis tells it,
 /// Version II's cycle in a bottle, a dead-end corridor, and the U and L walls
 /// approached from their other sides.
-fn trap_worlds(dir: &Path) -> Result<(), String> {
+fn trap_worlds(dir: &Path) -> Result<(), MakeError> {
     // Test 10 as Fig. 5.17 tells it: the L wall of l-wall.png, taller, with
     // the robot and the leader on the same side; the leader goes up that
     // side, over the wall and away down the far side, past the foot.
@@ -420,7 +439,7 @@ fn swarm(
     n: usize,
     spacing: f64,
     colour: [u8; 3],
-) -> Result<(), String> {
+) -> Result<(), MakeError> {
     let mut w = World::new(size.0, size.1);
     w.leader(leader.0, leader.1);
     w.cloud(leader.0, leader.1, n, spacing, colour);
@@ -433,7 +452,7 @@ fn trap_world(
     name: &str,
     robots: &[(f64, f64)],
     colour: [u8; 3],
-) -> Result<(), String> {
+) -> Result<(), MakeError> {
     let mut w = World::new(80.0, 50.0);
     border(&mut w);
     u_trap(&mut w);
