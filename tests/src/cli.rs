@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Duration;
 
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{Parser, Subcommand};
 use formica_core::config::TrackingMode;
 use formica_core::limits::Limit;
 use formica_core::scenario::Scenario;
@@ -83,21 +83,6 @@ fn seconds(text: &str) -> Result<Duration, String> {
     Ok(Duration::from_secs_f64(secs))
 }
 
-/// Track-log algorithm, as on the command line.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
-pub enum Tracking {
-    /// Always follow the leader itself.
-    Off,
-    /// Version I (Algorithm 1).
-    V1,
-    /// Version II (Algorithm 4).
-    V2,
-    /// Version III: Version II with line of sight, hysteresis and a repulsion threshold.
-    V3,
-    /// The navigation field: a geodesic distance to the leader.
-    Navigation,
-}
-
 /// `formica run` options.
 #[derive(Debug, clap::Args)]
 pub struct RunArgs {
@@ -119,9 +104,10 @@ pub struct RunArgs {
     /// `--set potential.leader.xi=2.5`; may be given again.
     #[arg(long = "set", value_name = "KEY=VALUE", conflicts_with = "url")]
     pub set: Vec<String>,
-    /// Track-log algorithm (default: the scenario's `tracking.mode`).
+    /// Track-log algorithm (default: the scenario's `tracking.mode`); the
+    /// values are the scenario file's, taken from the core's own enum.
     #[arg(long, value_enum)]
-    pub tracking: Option<Tracking>,
+    pub tracking: Option<TrackingMode>,
     /// Write the metrics as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -223,14 +209,8 @@ pub fn run(args: &RunArgs) -> Result<String, String> {
         if let Some(seed) = args.seed {
             config.seed = seed;
         }
-        if let Some(t) = args.tracking {
-            config.tracking.mode = match t {
-                Tracking::Off => TrackingMode::Off,
-                Tracking::V1 => TrackingMode::V1,
-                Tracking::V2 => TrackingMode::V2,
-                Tracking::V3 => TrackingMode::V3,
-                Tracking::Navigation => TrackingMode::Navigation,
-            };
+        if let Some(mode) = args.tracking {
+            config.tracking.mode = mode;
         }
     };
     if let Some(steps) = args.steps {
@@ -456,6 +436,30 @@ mod tests {
         };
         assert_eq!(args.limits(), crate::serve::Limits::default());
         assert_eq!(args.dir, PathBuf::from("web"));
+    }
+
+    #[test]
+    fn every_tracking_mode_of_the_core_is_a_tracking_value_under_its_scenario_name() {
+        use clap::ValueEnum;
+        let modes = TrackingMode::value_variants();
+        assert!(modes.len() >= 5, "off, v1, v2, v3 and navigation at least");
+        for &mode in modes {
+            let name = serde_json::to_value(mode)
+                .ok()
+                .and_then(|v| v.as_str().map(String::from))
+                .unwrap_or_default();
+            let cli = Cli::try_parse_from(["formica", "run", "s.toml", "--tracking", &name])
+                .unwrap_or_else(|e| panic!("--tracking {name}: {e}"));
+            let Command::Run(args) = cli.command else {
+                panic!("run parses as run");
+            };
+            assert_eq!(args.tracking, Some(mode), "--tracking {name}");
+        }
+        let e = Cli::try_parse_from(["formica", "run", "s.toml", "--tracking", "v9"])
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(e.contains("navigation"), "the values are listed: {e}");
     }
 
     #[test]

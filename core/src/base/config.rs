@@ -263,9 +263,16 @@ impl Default for LeaderConfig {
     }
 }
 
-/// Which track-log algorithm the followers use.
+/// Which track-log algorithm the followers use. With the `clap` feature
+/// it is a command-line value too, under the same lowercase names as in a
+/// scenario file, so a new mode is one edit here.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
+#[cfg_attr(
+    feature = "clap",
+    derive(clap::ValueEnum),
+    value(rename_all = "lowercase")
+)]
 pub enum TrackingMode {
     /// Always attracted to the leader itself.
     Off,
