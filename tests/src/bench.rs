@@ -6,10 +6,33 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
+use formica_core::error::BuildError;
 use formica_core::sim::Simulation;
 use formica_core::step::Stage;
 use formica_core::swarm;
 use serde::Serialize;
+
+use crate::output::OutputError;
+
+/// Why `formica bench` cannot run or report.
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    /// `--steps 0`: nothing to time.
+    #[error("--steps must be at least 1")]
+    NoSteps,
+    /// A link range that is no positive number.
+    #[error("--d1 must be a positive number of metres, got {0}")]
+    D1(f64),
+    /// A swarm the core refuses (too many robots, say).
+    #[error(transparent)]
+    Build(#[from] BuildError),
+    /// The report does not serialise (never: it is plain data).
+    #[error("the report: {0}")]
+    Json(#[from] serde_json::Error),
+    /// The report cannot be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+}
 
 /// `formica bench` options.
 #[derive(Debug, clap::Args)]
@@ -100,22 +123,19 @@ fn circle_drive(sim: &mut Simulation, radius: f64) {
 ///
 /// # Errors
 /// A robot count the core refuses, or a report that cannot be written.
-pub fn bench(args: &BenchArgs) -> Result<BenchReport, String> {
+pub fn bench(args: &BenchArgs) -> Result<BenchReport, BenchError> {
     if args.steps == 0 {
-        return Err("--steps must be at least 1".into());
+        return Err(BenchError::NoSteps);
     }
     let sensors = args.sensors == OnOff::On;
     if !(args.d1.is_finite() && args.d1 > 0.0) {
-        return Err(format!(
-            "--d1 must be a positive number of metres, got {}",
-            args.d1
-        ));
+        return Err(BenchError::D1(args.d1));
     }
     // Before a placement is made for each: `--robots 1000000000` must not allocate first.
-    swarm::check_count(args.robots).map_err(|e| e.to_string())?;
+    swarm::check_count(args.robots)?;
     let (world, extent) = swarm::world(args.robots, sensors, args.seed);
     let config = swarm::config(args.d1, sensors);
-    let mut sim = Simulation::new(&config, world).map_err(|e| e.to_string())?;
+    let mut sim = Simulation::new(&config, world)?;
     if args.baseline {
         sim.set_backend(formica_core::pairs::Backend::Baseline);
     }

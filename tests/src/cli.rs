@@ -1,5 +1,8 @@
 //! The `formica` command line: `formica run SCENARIO [options]`. Bad input
-//! exits with status 2 and one line `error: …`; nothing panics.
+//! exits with status 2 and one line `error: …`; nothing panics. Each command
+//! fails with its own error type ([`RunError`], [`ServeError`],
+//! [`BenchError`], [`SweepError`]); [`CliError`] gathers them and gives the
+//! exit status.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -7,13 +10,155 @@ use std::time::Duration;
 
 use clap::{Parser, Subcommand};
 use formica_core::config::TrackingMode;
-use formica_core::limits::Limit;
-use formica_core::scenario::Scenario;
-use formica_core::session::Session;
+use formica_core::limits::{Exceeded, Limit};
+use formica_core::scenario::{BitmapError, Scenario, ScenarioError};
+use formica_core::session::{Session, SessionError};
+use formica_core::share::ShareError;
 
+use crate::bench::BenchError;
 use crate::figure::{self, FigureOptions};
+use crate::gif::GifError;
+use crate::output::OutputError;
 use crate::runner;
+use crate::serve::ServeError;
+use crate::settings::SettingError;
+use crate::sweep::SweepError;
 use crate::terminal::{escape, escape_but_newlines};
+
+/// Why a `formica` command fails: each command's own error, or the command
+/// line itself.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// The arguments do not parse, or `--help`/`--version` was asked for
+    /// (clap prints these itself).
+    #[error(transparent)]
+    Usage(#[from] clap::Error),
+    /// `formica run`.
+    #[error(transparent)]
+    Run(#[from] RunError),
+    /// `formica serve`.
+    #[error(transparent)]
+    Serve(#[from] ServeError),
+    /// `formica bench`.
+    #[error(transparent)]
+    Bench(#[from] BenchError),
+    /// `formica sweep` and its helpers.
+    #[error(transparent)]
+    Sweep(#[from] SweepError),
+}
+
+impl CliError {
+    /// The exit status: 2 for every refusal, as README.md promises — bad
+    /// input, a file that cannot be read or written, a port in use — and
+    /// clap's own for the command line (2 for bad arguments, 0 for `--help`
+    /// and `--version`). A run that stopped early is no error: its report
+    /// says so and it exits 0; a sweep's incomplete tables have
+    /// [`crate::sweep::Status`]es of their own.
+    #[must_use]
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Self::Usage(e) => u8::try_from(e.exit_code()).unwrap_or(2),
+            Self::Run(_) | Self::Serve(_) | Self::Bench(_) | Self::Sweep(_) => 2,
+        }
+    }
+}
+
+/// Why `formica run` fails.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// Neither a scenario nor a link.
+    #[error("name a SCENARIO file or give --url")]
+    NoScenario,
+    /// More steps than a run may take.
+    #[error("--steps: {0}")]
+    Steps(#[source] Exceeded),
+    /// The scenario, or its bitmap, does not load.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// A `--set` refused.
+    #[error("--set {text}: {fault}")]
+    Set {
+        /// The `--set` as given.
+        text: String,
+        /// What is wrong with it.
+        #[source]
+        fault: SettingError,
+    },
+    /// The `--set` values do not fit together, or the scenario's own parameters.
+    #[error(transparent)]
+    Setting(#[from] SettingError),
+    /// The file of `--url @FILE` cannot be read.
+    #[error("--url {url}: cannot read: {source}")]
+    LinkFile {
+        /// The `--url` as given.
+        url: String,
+        /// The system's words.
+        source: std::io::Error,
+    },
+    /// A link longer than a link may be.
+    #[error("--url {url}: {source}")]
+    LinkSize {
+        /// The `--url` as given.
+        url: String,
+        /// The bound.
+        source: Exceeded,
+    },
+    /// The file of `--url @FILE` holds no text.
+    #[error("--url {url}: is not text")]
+    LinkNotText {
+        /// The `--url` as given.
+        url: String,
+    },
+    /// A link that does not decode.
+    #[error("--url: {0}")]
+    Link(#[source] ShareError),
+    /// A decoded link that makes no session.
+    #[error("--url: {0}")]
+    Replay(#[source] SessionError),
+    /// A replayed input that does not apply at its step.
+    #[error(transparent)]
+    Step(#[from] SessionError),
+    /// An output refused or not written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// The GIF cannot be written.
+    #[error("{}: {source}", .path.display())]
+    Gif {
+        /// The GIF.
+        path: PathBuf,
+        /// What went wrong.
+        source: GifError,
+    },
+    /// The figure does not encode.
+    #[error("{}: {source}", .path.display())]
+    Png {
+        /// The PNG.
+        path: PathBuf,
+        /// The encoder's words.
+        source: BitmapError,
+    },
+    /// The metrics do not serialise (never: they are plain data).
+    #[error("the metrics: {0}")]
+    Json(#[from] serde_json::Error),
+}
+
+/// A bare simulation's steps cannot fail.
+impl From<core::convert::Infallible> for RunError {
+    fn from(never: core::convert::Infallible) -> Self {
+        match never {}
+    }
+}
+
+/// Why a `--header-timeout` or `--stall-timeout` is refused.
+#[derive(Debug, PartialEq, Eq, thiserror::Error)]
+pub enum SecondsError {
+    /// Not a number.
+    #[error("{0}: not a number of seconds")]
+    NotANumber(String),
+    /// Zero, negative, or over a day.
+    #[error("{0}: seconds must be over 0 and at most 86400")]
+    OutOfRange(String),
+}
 
 /// Formica: robot formations held by potential fields, run headless.
 #[derive(Debug, Parser)]
@@ -73,12 +218,12 @@ impl ServeArgs {
 }
 
 /// A duration in seconds, fractions allowed (the tests use short ones), up to a day.
-fn seconds(text: &str) -> Result<Duration, String> {
+fn seconds(text: &str) -> Result<Duration, SecondsError> {
     let secs: f64 = text
         .parse()
-        .map_err(|_| format!("{text}: not a number of seconds"))?;
+        .map_err(|_| SecondsError::NotANumber(text.to_owned()))?;
     if !(secs > 0.0 && secs <= 86_400.0) {
-        return Err(format!("{text}: seconds must be over 0 and at most 86400"));
+        return Err(SecondsError::OutOfRange(text.to_owned()));
     }
     Ok(Duration::from_secs_f64(secs))
 }
@@ -131,47 +276,40 @@ pub struct RunArgs {
 /// Runs the command line; returns the process exit code.
 #[must_use]
 pub fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
-        Ok(cli) => cli,
-        Err(e) => {
-            let code = if e.use_stderr() { 2 } else { 0 };
+    match execute() {
+        Ok(status) => ExitCode::from(status),
+        Err(CliError::Usage(e)) => {
             let _ = e.print();
-            return ExitCode::from(code);
+            ExitCode::from(CliError::Usage(e).exit_code())
         }
-    };
-    let result = match cli.command {
-        Command::Run(args) => run(&args).map(|summary| print!("{}", escape_but_newlines(&summary))),
-        Command::Serve(args) => crate::serve::serve(&args.dir, &args.address, args.limits()),
-        Command::Bench(args) => {
-            bench(&args).map(|summary| print!("{}", escape_but_newlines(&summary)))
+        Err(e) => {
+            // One `error:` line: a message's own line breaks become spaces;
+            // any other control character (from a name, a key, a path in
+            // it) is shown escaped.
+            eprintln!("error: {}", escape(&e.to_string().replace('\n', " ")));
+            ExitCode::from(e.exit_code())
         }
-        Command::Sweep(args) => {
-            // The table may be on standard output: the outcome goes to stderr.
-            return match crate::sweep::command(&args) {
-                Ok(outcome) => {
-                    eprintln!("{}", escape(&outcome.message));
-                    ExitCode::from(outcome.status)
-                }
-                Err(message) => fail(&message),
-            };
-        }
-    };
-    match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(message) => fail(&message),
     }
 }
 
-/// Prints `message` as the one `error:` line and gives the exit status 2.
-/// A message's own line breaks become spaces; any other control character
-/// (from a name, a key, a path in it) is shown escaped.
-fn fail(message: &str) -> ExitCode {
-    eprintln!("error: {}", escape(&message.replace('\n', " ")));
-    ExitCode::from(2)
-}
-
-fn write_file(path: &Path, bytes: &[u8]) -> Result<(), String> {
-    crate::output::write(path, bytes)
+/// Parses the command line and runs its command, printing its report;
+/// returns the exit status of a command that finished.
+///
+/// # Errors
+/// The command's own, or the command line's.
+pub fn execute() -> Result<u8, CliError> {
+    match Cli::try_parse()?.command {
+        Command::Run(args) => print!("{}", escape_but_newlines(&run(&args)?)),
+        Command::Serve(args) => crate::serve::serve(&args.dir, &args.address, args.limits())?,
+        Command::Bench(args) => print!("{}", escape_but_newlines(&bench(&args)?)),
+        Command::Sweep(args) => {
+            // The table may be on standard output: the outcome goes to stderr.
+            let outcome = crate::sweep::command(&args)?;
+            eprintln!("{}", escape(&outcome.message));
+            return Ok(outcome.status.exit_code());
+        }
+    }
+    Ok(0)
 }
 
 /// `formica run`'s outputs, each with its flag.
@@ -190,12 +328,12 @@ fn run_outputs(args: &RunArgs) -> Vec<(&'static str, &Path)> {
 /// Runs `formica bench`, writes its JSON if asked, and returns the human summary.
 ///
 /// # Errors
-/// A one-line message naming what is wrong.
-pub fn bench(args: &crate::bench::BenchArgs) -> Result<String, String> {
+/// A [`BenchError`] naming what is wrong.
+pub fn bench(args: &crate::bench::BenchArgs) -> Result<String, BenchError> {
     let report = crate::bench::bench(args)?;
     if let Some(path) = &args.json {
-        let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
-        write_file(path, json.as_bytes())?;
+        let json = serde_json::to_string_pretty(&report)?;
+        crate::output::write(path, json.as_bytes())?;
     }
     Ok(report.summary())
 }
@@ -203,8 +341,8 @@ pub fn bench(args: &crate::bench::BenchArgs) -> Result<String, String> {
 /// Runs `formica run` and returns the human summary.
 ///
 /// # Errors
-/// A one-line message naming the file and what is wrong.
-pub fn run(args: &RunArgs) -> Result<String, String> {
+/// A [`RunError`] naming the file or flag and what is wrong.
+pub fn run(args: &RunArgs) -> Result<String, RunError> {
     let overrides = |config: &mut formica_core::config::Config| {
         if let Some(seed) = args.seed {
             config.seed = seed;
@@ -214,19 +352,17 @@ pub fn run(args: &RunArgs) -> Result<String, String> {
         }
     };
     if let Some(steps) = args.steps {
-        Limit::Steps
-            .check(steps)
-            .map_err(|e| format!("--steps: {e}"))?;
+        Limit::Steps.check(steps).map_err(RunError::Steps)?;
     }
     let record = args.png.is_some() || args.csv.is_some();
     if let Some(url) = &args.url {
         let file = url.strip_prefix('@').map(Path::new);
         crate::output::refuse_clashes(file.as_slice(), &run_outputs(args))?;
         let text = link_text(url)?;
-        let mut shared = formica_core::share::decode(&text).map_err(|e| format!("--url: {e}"))?;
+        let mut shared = formica_core::share::decode(&text).map_err(RunError::Link)?;
         overrides(&mut shared.config);
         let steps = args.steps.unwrap_or(shared.steps);
-        let mut session = Session::from_shared(shared).map_err(|e| format!("--url: {e}"))?;
+        let mut session = Session::from_shared(shared).map_err(RunError::Replay)?;
         let outcome = run_and_animate(args, &mut session, steps, record)?;
         let mut summary = report(args, &outcome, session.sim())?;
         summary.push_str(&link_verdict(
@@ -238,15 +374,15 @@ pub fn run(args: &RunArgs) -> Result<String, String> {
         return Ok(summary);
     }
     let Some(path) = &args.scenario else {
-        return Err("name a SCENARIO file or give --url".into());
+        return Err(RunError::NoScenario);
     };
-    let mut scenario = Scenario::load(path).map_err(|e| e.to_string())?;
+    let mut scenario = Scenario::load(path)?;
     crate::output::refuse_clashes(&[&scenario.path, &scenario.bitmap_path], &run_outputs(args))?;
     if !args.set.is_empty() {
         scenario = with_settings(scenario, &args.set)?;
     }
     overrides(&mut scenario.config);
-    let mut sim = scenario.simulation().map_err(|e| e.to_string())?;
+    let mut sim = scenario.simulation()?;
     let steps = args.steps.unwrap_or(u64::from(scenario.config.steps));
     let outcome = run_and_animate(args, &mut sim, steps, record)?;
     report(args, &outcome, &sim)
@@ -254,11 +390,14 @@ pub fn run(args: &RunArgs) -> Result<String, String> {
 
 /// `scenario` with every `--set KEY=VALUE` applied, its world rebuilt from
 /// the bitmap under the new parameters (as `formica sweep` builds each point).
-fn with_settings(scenario: Scenario, set: &[String]) -> Result<Scenario, String> {
+fn with_settings(scenario: Scenario, set: &[String]) -> Result<Scenario, RunError> {
     let base = crate::settings::parameters(&scenario.config)?;
     let mut keys = Vec::with_capacity(set.len());
     for text in set {
-        let quote = |e: String| format!("--set {text}: {e}");
+        let quote = |fault| RunError::Set {
+            text: text.clone(),
+            fault,
+        };
         let (name, value) = crate::settings::split_assignment(text).map_err(quote)?;
         let key = crate::settings::Key::resolve(&base, name).map_err(quote)?;
         let value = key.parse(value).map_err(quote)?;
@@ -266,8 +405,7 @@ fn with_settings(scenario: Scenario, set: &[String]) -> Result<Scenario, String>
     }
     let pairs: Vec<_> = keys.iter().map(|(k, v)| (k, v)).collect();
     let config = crate::settings::configure(&base, &pairs)?;
-    let world = formica_core::scenario::load_world(&scenario.bitmap_path, &config)
-        .map_err(|e| e.to_string())?;
+    let world = formica_core::scenario::load_world(&scenario.bitmap_path, &config)?;
     Ok(Scenario {
         config,
         world,
@@ -321,19 +459,27 @@ fn link_verdict(link: &str, trajectory: &str, world: u64, other_steps: bool) -> 
 /// The link text of `--url`: itself, or the contents of the file it names
 /// after `@` — read no further than one byte over the link limit, so a huge
 /// file is refused without being read whole.
-fn link_text(url: &str) -> Result<String, String> {
+fn link_text(url: &str) -> Result<String, RunError> {
     let Some(path) = url.strip_prefix('@') else {
         return Ok(url.to_owned());
     };
-    let file = std::fs::File::open(path).map_err(|e| format!("--url {url}: cannot read: {e}"))?;
+    let unread = |source| RunError::LinkFile {
+        url: url.to_owned(),
+        source,
+    };
+    let file = std::fs::File::open(path).map_err(unread)?;
     let mut bytes = Vec::new();
     let most = formica_core::limits::MAX_LINK_BYTES as u64 + 1;
-    std::io::Read::read_to_end(&mut std::io::Read::take(file, most), &mut bytes)
-        .map_err(|e| format!("--url {url}: cannot read: {e}"))?;
+    std::io::Read::read_to_end(&mut std::io::Read::take(file, most), &mut bytes).map_err(unread)?;
     Limit::LinkBytes
         .check_count(bytes.len())
-        .map_err(|e| format!("--url {url}: {e}"))?;
-    String::from_utf8(bytes).map_err(|_| format!("--url {url}: is not text"))
+        .map_err(|source| RunError::LinkSize {
+            url: url.to_owned(),
+            source,
+        })?;
+    String::from_utf8(bytes).map_err(|_| RunError::LinkNotText {
+        url: url.to_owned(),
+    })
 }
 
 /// Runs the steps, writing the GIF as they go when `--gif` asks for one.
@@ -342,12 +488,16 @@ fn run_and_animate<S: runner::Stepper>(
     stepper: &mut S,
     steps: u64,
     record: bool,
-) -> Result<runner::RunOutcome, String>
+) -> Result<runner::RunOutcome, RunError>
 where
-    S::Error: std::fmt::Display,
+    S::Error: Into<RunError>,
 {
     let Some(path) = &args.gif else {
-        return runner::try_run(stepper, steps, record).map_err(|e| e.to_string());
+        return runner::try_run(stepper, steps, record).map_err(Into::into);
+    };
+    let at = |source| RunError::Gif {
+        path: path.clone(),
+        source,
     };
     let whole = crate::output::Output::create(path)?;
     let every = crate::gif::frame_interval(steps, args.gif_every);
@@ -355,14 +505,14 @@ where
         std::io::BufWriter::new(whole.handle()?),
         stepper.simulation(),
         every,
-    )?;
+    )
+    .map_err(at)?;
     let outcome = runner::run_observed(stepper, steps, record, &mut |sim| gif.observe(sim))
         .map_err(|e| match e {
-            runner::RunError::Step(e) => e.to_string(),
-            runner::RunError::Observe(e) => format!("{}: {e}", path.display()),
+            runner::RunError::Step(e) => e.into(),
+            runner::RunError::Observe(e) => at(e),
         })?;
-    gif.finish()
-        .map_err(|e| format!("{}: {e}", path.display()))?;
+    gif.finish().map_err(at)?;
     whole.commit()?;
     Ok(outcome)
 }
@@ -372,14 +522,14 @@ fn report(
     args: &RunArgs,
     outcome: &runner::RunOutcome,
     sim: &formica_core::sim::Simulation,
-) -> Result<String, String> {
+) -> Result<String, RunError> {
     let m = &outcome.metrics;
     if let Some(path) = &args.json {
-        let text = serde_json::to_string_pretty(m).map_err(|e| e.to_string())?;
-        write_file(path, format!("{text}\n").as_bytes())?;
+        let text = serde_json::to_string_pretty(m)?;
+        crate::output::write(path, format!("{text}\n").as_bytes())?;
     }
     if let Some(path) = &args.csv {
-        write_file(
+        crate::output::write(
             path,
             crate::csv::trajectory_csv(&outcome.trajectory).as_bytes(),
         )?;
@@ -387,8 +537,11 @@ fn report(
     if let Some(path) = &args.png {
         let img = figure::render(sim, &outcome.trajectory, FigureOptions { rays: args.rays });
         let png = formica_core::scenario::encode_png(img.width(), img.height(), img.into_raw())
-            .map_err(|e| format!("{}: {e}", path.display()))?;
-        write_file(path, &png)?;
+            .map_err(|source| RunError::Png {
+                path: path.clone(),
+                source,
+            })?;
+        crate::output::write(path, &png)?;
     }
     let opt = |x: Option<f64>| x.map_or_else(|| "n/a".into(), |v| format!("{v:.3} m"));
     let goal = m.reached_goal.map_or_else(String::new, |n| {
@@ -463,9 +616,32 @@ mod tests {
     }
 
     #[test]
+    fn every_command_error_exits_with_status_2() {
+        let run: CliError = RunError::NoScenario.into();
+        let sweep: CliError = SweepError::NoTables.into();
+        let bench: CliError = BenchError::NoSteps.into();
+        let serve: CliError = ServeError::Runtime(std::io::Error::other("x")).into();
+        for e in [run, sweep, bench, serve] {
+            assert_eq!(e.exit_code(), 2, "{e}");
+        }
+        let usage = Cli::try_parse_from(["formica", "walk"])
+            .err()
+            .map(CliError::from);
+        assert_eq!(usage.map(|e| e.exit_code()), Some(2));
+        let help = Cli::try_parse_from(["formica", "--help"])
+            .err()
+            .map(CliError::from);
+        assert_eq!(help.map(|e| e.exit_code()), Some(0));
+    }
+
+    #[test]
     fn timeouts_take_positive_seconds() {
         assert_eq!(seconds("0.25"), Ok(Duration::from_millis(250)));
         assert_eq!(seconds("10"), Ok(Duration::from_secs(10)));
+        assert_eq!(
+            seconds("ten").map_err(|e| e.to_string()),
+            Err("ten: not a number of seconds".to_owned())
+        );
         for bad in ["0", "-1", "NaN", "inf", "1e9", "ten", ""] {
             assert!(seconds(bad).is_err(), "{bad:?}");
         }

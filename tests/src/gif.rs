@@ -15,6 +15,20 @@ use formica_core::render::{layer, Rgba};
 use formica_core::sim::Simulation;
 use gif::{Encoder, Frame, Repeat};
 
+/// Why a GIF cannot be written.
+#[derive(Debug, thiserror::Error)]
+pub enum GifError {
+    /// A frame wider or taller than GIF's 65 535 pixels.
+    #[error("GIF: the frame is too large")]
+    FrameTooLarge,
+    /// The encoder failed (the output refused a write, say).
+    #[error("GIF: {0}")]
+    Encode(#[from] gif::EncodingError),
+    /// The end of the file could not be flushed.
+    #[error("GIF: {0}")]
+    Flush(#[from] std::io::Error),
+}
+
 /// The most frames a GIF holds: beyond, `--gif-every` is raised.
 pub const MAX_FRAMES: u64 = 300;
 /// The longest side of a frame, pixels.
@@ -83,13 +97,13 @@ impl<W: Write> GifWriter<W> {
     ///
     /// # Errors
     /// When the encoder cannot start.
-    pub fn new(out: W, sim: &Simulation, every: u64) -> Result<Self, String> {
+    pub fn new(out: W, sim: &Simulation, every: u64) -> Result<Self, GifError> {
         let grid = sim.grid();
         let long = f64::from(grid.width().max(grid.height()).max(1));
         let zoom = (f64::from(MAX_SIDE) / long).min(4.0);
         let probe = crate::figure::frame(sim, &[], zoom, 0);
         let (Ok(w), Ok(h)) = (u16::try_from(probe.width()), u16::try_from(probe.height())) else {
-            return Err("GIF: the frame is too large".into());
+            return Err(GifError::FrameTooLarge);
         };
         // Real time: the steps between frames, in hundredths of a second (GIF's unit).
         #[expect(
@@ -101,10 +115,8 @@ impl<W: Write> GifWriter<W> {
         let delay = ((every as f64 * sim.config().dt * 100.0).round() as u16).clamp(2, 1000);
         let palette = palette();
         let flat: Vec<u8> = palette.iter().flatten().copied().collect();
-        let mut encoder = Encoder::new(out, w, h, &flat).map_err(|e| format!("GIF: {e}"))?;
-        encoder
-            .set_repeat(Repeat::Infinite)
-            .map_err(|e| format!("GIF: {e}"))?;
+        let mut encoder = Encoder::new(out, w, h, &flat)?;
+        encoder.set_repeat(Repeat::Infinite)?;
         Ok(Self {
             encoder,
             every,
@@ -122,9 +134,9 @@ impl<W: Write> GifWriter<W> {
     ///
     /// # Errors
     /// The output cannot take the end of the file.
-    pub fn finish(self) -> Result<(), String> {
-        let mut out = self.encoder.into_inner().map_err(|e| format!("GIF: {e}"))?;
-        out.flush().map_err(|e| format!("GIF: {e}"))
+    pub fn finish(self) -> Result<(), GifError> {
+        let mut out = self.encoder.into_inner()?;
+        Ok(out.flush()?)
     }
 
     /// The palette index nearest `c` (cached: a frame has few distinct colours).
@@ -149,7 +161,7 @@ impl<W: Write> GifWriter<W> {
     ///
     /// # Errors
     /// When the encoder fails.
-    pub fn observe(&mut self, sim: &Simulation) -> Result<(), String> {
+    pub fn observe(&mut self, sim: &Simulation) -> Result<(), GifError> {
         self.trails.record(sim);
         if sim.step_count() % self.every != 0 {
             return Ok(());
@@ -162,7 +174,7 @@ impl<W: Write> GifWriter<W> {
         );
         let (Ok(width), Ok(height)) = (u16::try_from(image.width()), u16::try_from(image.height()))
         else {
-            return Err("the frame is too large".into());
+            return Err(GifError::FrameTooLarge);
         };
         let indices: Vec<u8> = image
             .pixels()
@@ -175,9 +187,7 @@ impl<W: Write> GifWriter<W> {
             buffer: std::borrow::Cow::Owned(indices),
             ..Frame::default()
         };
-        self.encoder
-            .write_frame(&frame)
-            .map_err(|e| format!("GIF: {e}"))?;
+        self.encoder.write_frame(&frame)?;
         self.frames += 1;
         Ok(())
     }

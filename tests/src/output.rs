@@ -8,30 +8,77 @@ use std::fs::File;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+/// Why an output is refused or cannot be written.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    /// An output that is one of the command's inputs.
+    #[error("{flag} {}: is an input of this command ({}); it would be overwritten — write somewhere else", .output.display(), .input.display())]
+    IsAnInput {
+        /// The flag naming the output.
+        flag: String,
+        /// The output's path.
+        output: PathBuf,
+        /// The input it is.
+        input: PathBuf,
+    },
+    /// Two outputs on one file.
+    #[error("{flag} {} and {other_flag} {} are the same file", .output.display(), .other.display())]
+    SameFile {
+        /// The later flag.
+        flag: String,
+        /// Its path.
+        output: PathBuf,
+        /// The earlier flag.
+        other_flag: String,
+        /// Its path.
+        other: PathBuf,
+    },
+    /// The file system refused the file.
+    #[error("{}: cannot write: {source}", .path.display())]
+    Write {
+        /// The output's path.
+        path: PathBuf,
+        /// What the system said.
+        source: std::io::Error,
+    },
+}
+
+impl OutputError {
+    /// The system's refusal to write `path`.
+    #[must_use]
+    pub fn write(path: &Path, source: std::io::Error) -> Self {
+        Self::Write {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+}
+
 /// Refuses `outputs` (each with the flag that names it) when one is the same
 /// file as one of `inputs` — by path, by a link to it or a hard link — or as
 /// another output.
 ///
 /// # Errors
 /// The clash, naming the flag and both paths.
-pub fn refuse_clashes(inputs: &[&Path], outputs: &[(&str, &Path)]) -> Result<(), String> {
+pub fn refuse_clashes(inputs: &[&Path], outputs: &[(&str, &Path)]) -> Result<(), OutputError> {
     for (k, &(flag, out)) in outputs.iter().enumerate() {
         for &input in inputs {
             if same_file(out, input) {
-                return Err(format!(
-                    "{flag} {}: is an input of this command ({}); it would be overwritten — write somewhere else",
-                    out.display(),
-                    input.display()
-                ));
+                return Err(OutputError::IsAnInput {
+                    flag: flag.to_owned(),
+                    output: out.to_path_buf(),
+                    input: input.to_path_buf(),
+                });
             }
         }
         for &(other, path) in &outputs[..k] {
             if same_place(out, path) {
-                return Err(format!(
-                    "{flag} {} and {other} {} are the same file",
-                    out.display(),
-                    path.display()
-                ));
+                return Err(OutputError::SameFile {
+                    flag: flag.to_owned(),
+                    output: out.to_path_buf(),
+                    other_flag: other.to_owned(),
+                    other: path.to_path_buf(),
+                });
             }
         }
     }
@@ -81,7 +128,7 @@ impl Output {
     ///
     /// # Errors
     /// The folder cannot take a new file.
-    pub fn create(path: &Path) -> Result<Self, String> {
+    pub fn create(path: &Path) -> Result<Self, OutputError> {
         use std::os::unix::fs::PermissionsExt;
         // The mode a plain `File::create` gives (less the umask), not tempfile's private 0600.
         let tmp = tempfile::Builder::new()
@@ -89,7 +136,7 @@ impl Output {
             .suffix(".part")
             .permissions(std::fs::Permissions::from_mode(0o666))
             .tempfile_in(folder(path))
-            .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
+            .map_err(|e| OutputError::write(path, e))?;
         Ok(Self {
             tmp,
             path: path.to_path_buf(),
@@ -105,20 +152,20 @@ impl Output {
     ///
     /// # Errors
     /// The handle cannot be duplicated.
-    pub fn handle(&self) -> Result<File, String> {
+    pub fn handle(&self) -> Result<File, OutputError> {
         self.tmp
             .as_file()
             .try_clone()
-            .map_err(|e| format!("{}: cannot write: {e}", self.path.display()))
+            .map_err(|e| OutputError::write(&self.path, e))
     }
 
     /// The file is complete: flushed to disk and moved into its place.
     ///
     /// # Errors
     /// The data cannot be flushed or the file not moved.
-    pub fn commit(self) -> Result<(), String> {
+    pub fn commit(self) -> Result<(), OutputError> {
         let path = self.path;
-        let at = |e: std::io::Error| format!("{}: cannot write: {e}", path.display());
+        let at = |e: std::io::Error| OutputError::write(&path, e);
         self.tmp.as_file().sync_all().map_err(at)?;
         self.tmp.persist(&path).map_err(|e| at(e.error))?;
         Ok(())
@@ -129,11 +176,11 @@ impl Output {
 ///
 /// # Errors
 /// The file cannot be written, in words naming it.
-pub fn write(path: &Path, bytes: &[u8]) -> Result<(), String> {
+pub fn write(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     let mut out = Output::create(path)?;
     out.file()
         .write_all(bytes)
-        .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
+        .map_err(|e| OutputError::write(path, e))?;
     out.commit()
 }
 
@@ -159,16 +206,19 @@ mod tests {
         std::os::unix::fs::symlink(&input, &soft).expect("a symlink");
         let dotted = d.join(".").join("s.toml");
         for out in [&input, &hard, &soft, &dotted] {
-            let e = refuse_clashes(&[&input], &[("--out", out)]).expect_err("a clash");
+            let e = refuse_clashes(&[&input], &[("--out", out)])
+                .expect_err("a clash")
+                .to_string();
             assert!(e.starts_with("--out ") && e.contains("is an input"), "{e}");
         }
         let fresh = d.join("t.png");
-        assert_eq!(refuse_clashes(&[&input], &[("--out", &fresh)]), Ok(()));
+        assert!(refuse_clashes(&[&input], &[("--out", &fresh)]).is_ok());
         let e = refuse_clashes(
             &[&input],
             &[("--json", &fresh), ("--csv", &d.join("./t.png"))],
         )
-        .expect_err("two outputs on one file");
+        .expect_err("two outputs on one file")
+        .to_string();
         assert!(e.contains("are the same file"), "{e}");
         assert_eq!(
             std::fs::read_to_string(&input).ok().as_deref(),
@@ -213,7 +263,9 @@ mod tests {
             mode(&plain).ok(),
             "the mode of a plain create"
         );
-        let e = write(&d.join("no/such/folder/x"), b"").expect_err("no folder");
+        let e = write(&d.join("no/such/folder/x"), b"")
+            .expect_err("no folder")
+            .to_string();
         assert!(e.contains("cannot write"), "{e}");
     }
 }

@@ -7,8 +7,132 @@
 //! is refused before anything runs, with the keys its table does have; the
 //! value's type is the one the key already holds.
 
-use formica_core::config::Config;
+use formica_core::config::{Config, ConfigError};
 use serde_json::{Number, Value};
+
+/// Why a dotted key or its value is refused.
+#[derive(Debug, thiserror::Error)]
+pub enum SettingError {
+    /// No key at all.
+    #[error("an empty key: name one such as potential.leader.xi")]
+    EmptyKey,
+    /// A key that names the scenario rather than a parameter.
+    #[error("`{0}` is not a parameter a run can vary (it names the scenario)")]
+    Fixed(String),
+    /// A field the table does not have.
+    #[error("unknown key `{name}`: {} has {}", table_words(.table), .keys.join(", "))]
+    UnknownField {
+        /// The key, as given.
+        name: String,
+        /// The table searched (empty: the scenario itself).
+        table: String,
+        /// The fields it has.
+        keys: Vec<String>,
+    },
+    /// An element past a list's end, or not a number.
+    #[error("unknown key `{name}`: `{list}` is a list of {len} values, numbered from 0")]
+    UnknownElement {
+        /// The key, as given.
+        name: String,
+        /// The list.
+        list: String,
+        /// Its length.
+        len: usize,
+    },
+    /// A step below a value.
+    #[error("unknown key `{name}`: `{value}` is a value, not a table")]
+    BelowAValue {
+        /// The key, as given.
+        name: String,
+        /// The value it goes below.
+        value: String,
+    },
+    /// A key inside an option the scenario leaves unset.
+    #[error(
+        "`{option}` is not set in this scenario: add it to the scenario first to vary `{name}`"
+    )]
+    NotSet {
+        /// The key, as given.
+        name: String,
+        /// The option not set.
+        option: String,
+    },
+    /// A key that names a table.
+    #[error("`{name}` is a table: name one of its keys ({})", .keys.join(", "))]
+    IsATable {
+        /// The key, as given.
+        name: String,
+        /// The table's fields.
+        keys: Vec<String>,
+    },
+    /// A key that names a list.
+    #[error("`{name}` is a list of {len} values: name one, as `{name}.0`")]
+    IsAList {
+        /// The key, as given.
+        name: String,
+        /// Its length.
+        len: usize,
+    },
+    /// Text that is not a value of the key's type.
+    #[error("`{name}` takes {takes}, not `{text}`")]
+    BadText {
+        /// The key.
+        name: String,
+        /// What it takes, in words.
+        takes: &'static str,
+        /// The text given.
+        text: String,
+    },
+    /// A number that the key cannot hold.
+    #[error("`{name}` takes {takes}, not {value}")]
+    BadNumber {
+        /// The key.
+        name: String,
+        /// What it takes, in words.
+        takes: &'static str,
+        /// The number.
+        value: f64,
+    },
+    /// A range of numbers for a key that holds no number.
+    #[error("`{name}` takes {takes}, not a range of numbers: list its values (a,b,c)")]
+    NotARange {
+        /// The key.
+        name: String,
+        /// What it takes, in words.
+        takes: &'static str,
+    },
+    /// A value of the wrong type once set, as a scenario file's would be.
+    #[error("key `{key}`: {source}")]
+    Type {
+        /// The dotted path serde reports.
+        key: String,
+        /// serde's words.
+        source: serde_json::Error,
+    },
+    /// A value out of its domain, as [`Config::validate`] finds it.
+    #[error(transparent)]
+    Domain(#[from] ConfigError),
+    /// The scenario's parameters would not serialise (never for one that loaded).
+    #[error("the scenario's parameters: {0}")]
+    Parameters(serde_json::Error),
+    /// No `=` in `KEY=VALUE`.
+    #[error("`{0}`: expected KEY=VALUE, e.g. potential.leader.xi=2.5")]
+    NoAssignment(String),
+}
+
+/// The table a key was searched in, as its error says it.
+fn table_words(table: &str) -> String {
+    if table.is_empty() {
+        "the scenario".to_owned()
+    } else {
+        format!("`{table}`")
+    }
+}
+
+/// A table's fields, for an error naming them.
+fn fields(map: &serde_json::Map<String, Value>) -> Vec<String> {
+    map.keys().cloned().collect()
+}
 
 /// One step of a dotted key: a table's field or a list's element.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -47,14 +171,12 @@ impl Key {
     /// # Errors
     /// An empty or unknown key, a key naming a table or a list rather than a
     /// value, or one inside an option the scenario does not set.
-    pub fn resolve(base: &Value, name: &str) -> Result<Self, String> {
+    pub fn resolve(base: &Value, name: &str) -> Result<Self, SettingError> {
         if name.is_empty() {
-            return Err("an empty key: name one such as potential.leader.xi".into());
+            return Err(SettingError::EmptyKey);
         }
         if matches!(name, "world" | "name") {
-            return Err(format!(
-                "`{name}` is not a parameter a run can vary (it names the scenario)"
-            ));
+            return Err(SettingError::Fixed(name.to_owned()));
         }
         let mut at = base;
         let mut path = Vec::new();
@@ -63,16 +185,11 @@ impl Key {
             let step = match at {
                 Value::Object(map) => {
                     let Some(next) = map.get(part) else {
-                        let keys: Vec<&str> = map.keys().map(String::as_str).collect();
-                        let table = if seen.is_empty() {
-                            "the scenario".to_owned()
-                        } else {
-                            format!("`{seen}`")
-                        };
-                        return Err(format!(
-                            "unknown key `{name}`: {table} has {}",
-                            keys.join(", ")
-                        ));
+                        return Err(SettingError::UnknownField {
+                            name: name.to_owned(),
+                            table: seen,
+                            keys: fields(map),
+                        });
                     };
                     at = next;
                     Step::Field(part.to_owned())
@@ -80,20 +197,27 @@ impl Key {
                 Value::Array(items) => {
                     let index = part.parse::<usize>().ok().filter(|&i| i < items.len());
                     let Some(index) = index else {
-                        return Err(format!(
-                            "unknown key `{name}`: `{seen}` is a list of {} values, numbered from 0",
-                            items.len()
-                        ));
+                        return Err(SettingError::UnknownElement {
+                            name: name.to_owned(),
+                            list: seen,
+                            len: items.len(),
+                        });
                     };
                     at = &items[index];
                     Step::Index(index)
                 }
                 Value::Null => {
-                    return Err(format!(
-                        "`{seen}` is not set in this scenario: add it to the scenario first to vary `{name}`"
-                    ))
+                    return Err(SettingError::NotSet {
+                        name: name.to_owned(),
+                        option: seen,
+                    })
                 }
-                _ => return Err(format!("unknown key `{name}`: `{seen}` is a value, not a table")),
+                _ => {
+                    return Err(SettingError::BelowAValue {
+                        name: name.to_owned(),
+                        value: seen,
+                    })
+                }
             };
             path.push(step);
             if !seen.is_empty() {
@@ -108,17 +232,16 @@ impl Key {
             Value::Bool(_) => KeyType::Bool,
             Value::Null => KeyType::Unset,
             Value::Object(map) => {
-                let keys: Vec<&str> = map.keys().map(String::as_str).collect();
-                return Err(format!(
-                    "`{name}` is a table: name one of its keys ({})",
-                    keys.join(", ")
-                ));
+                return Err(SettingError::IsATable {
+                    name: name.to_owned(),
+                    keys: fields(map),
+                });
             }
             Value::Array(items) => {
-                return Err(format!(
-                    "`{name}` is a list of {} values: name one, as `{name}.0`",
-                    items.len()
-                ))
+                return Err(SettingError::IsAList {
+                    name: name.to_owned(),
+                    len: items.len(),
+                })
             }
         };
         Ok(Self {
@@ -151,9 +274,13 @@ impl Key {
     ///
     /// # Errors
     /// Text that is not a value of the key's type.
-    pub fn parse(&self, text: &str) -> Result<Value, String> {
+    pub fn parse(&self, text: &str) -> Result<Value, SettingError> {
         let text = text.trim();
-        let bad = |what: &str| format!("`{}` takes {what}, not `{text}`", self.name);
+        let bad = |takes: &'static str| SettingError::BadText {
+            name: self.name.clone(),
+            takes,
+            text: text.to_owned(),
+        };
         match self.kind {
             KeyType::Integer => text
                 .parse::<i64>()
@@ -183,7 +310,12 @@ impl Key {
     ///
     /// # Errors
     /// A key that holds no number, or a number that is not finite.
-    pub fn from_f64(&self, x: f64) -> Result<Value, String> {
+    pub fn from_f64(&self, x: f64) -> Result<Value, SettingError> {
+        let bad = |takes: &'static str| SettingError::BadNumber {
+            name: self.name.clone(),
+            takes,
+            value: x,
+        };
         match self.kind {
             KeyType::Integer => {
                 let rounded = x.round();
@@ -194,21 +326,20 @@ impl Key {
                     )]
                     Ok(Value::from(rounded as i64))
                 } else {
-                    Err(format!("`{}` takes a whole number, not {x}", self.name))
+                    Err(bad("a whole number"))
                 }
             }
             KeyType::Number | KeyType::Unset => Number::from_f64(x)
                 .map(Value::Number)
-                .ok_or_else(|| format!("`{}` takes a finite number, not {x}", self.name)),
-            KeyType::Word | KeyType::Bool => Err(format!(
-                "`{}` takes {}, not a range of numbers: list its values (a,b,c)",
-                self.name,
-                if self.kind == KeyType::Bool {
+                .ok_or_else(|| bad("a finite number")),
+            KeyType::Word | KeyType::Bool => Err(SettingError::NotARange {
+                name: self.name.clone(),
+                takes: if self.kind == KeyType::Bool {
                     "true or false"
                 } else {
                     "a word"
-                }
-            )),
+                },
+            }),
         }
     }
 
@@ -246,8 +377,8 @@ fn number(text: &str) -> Option<Value> {
 ///
 /// # Errors
 /// Never for a scenario that loaded (its parameters are plain data).
-pub fn parameters(config: &Config) -> Result<Value, String> {
-    serde_json::to_value(config).map_err(|e| format!("the scenario's parameters: {e}"))
+pub fn parameters(config: &Config) -> Result<Value, SettingError> {
+    serde_json::to_value(config).map_err(SettingError::Parameters)
 }
 
 /// `base` with every `(key, value)` set, checked like a scenario file: the
@@ -255,9 +386,9 @@ pub fn parameters(config: &Config) -> Result<Value, String> {
 ///
 /// # Errors
 /// The first key whose value does not fit, named.
-pub fn configure(base: &Value, settings: &[(&Key, &Value)]) -> Result<Config, String> {
+pub fn configure(base: &Value, settings: &[(&Key, &Value)]) -> Result<Config, SettingError> {
     let config = read_settings(base, settings)?;
-    config.validate().map_err(|e| e.to_string())?;
+    config.validate()?;
     Ok(config)
 }
 
@@ -267,18 +398,18 @@ pub fn configure(base: &Value, settings: &[(&Key, &Value)]) -> Result<Config, St
 ///
 /// # Errors
 /// A value the key cannot hold.
-pub fn check_type(base: &Value, key: &Key, value: &Value) -> Result<(), String> {
+pub fn check_type(base: &Value, key: &Key, value: &Value) -> Result<(), SettingError> {
     read_settings(base, &[(key, value)]).map(|_| ())
 }
 
-fn read_settings(base: &Value, settings: &[(&Key, &Value)]) -> Result<Config, String> {
+fn read_settings(base: &Value, settings: &[(&Key, &Value)]) -> Result<Config, SettingError> {
     let mut params = base.clone();
     for (key, value) in settings {
         key.set(&mut params, (*value).clone());
     }
-    serde_path_to_error::deserialize(params).map_err(|e| {
-        let path = e.path().to_string();
-        format!("key `{path}`: {}", e.into_inner())
+    serde_path_to_error::deserialize(params).map_err(|e| SettingError::Type {
+        key: e.path().to_string(),
+        source: e.into_inner(),
     })
 }
 
@@ -286,10 +417,10 @@ fn read_settings(base: &Value, settings: &[(&Key, &Value)]) -> Result<Config, St
 ///
 /// # Errors
 /// No `=`.
-pub fn split_assignment(text: &str) -> Result<(&str, &str), String> {
+pub fn split_assignment(text: &str) -> Result<(&str, &str), SettingError> {
     text.split_once('=')
         .map(|(k, v)| (k.trim(), v))
-        .ok_or_else(|| format!("`{text}`: expected KEY=VALUE, e.g. potential.leader.xi=2.5"))
+        .ok_or_else(|| SettingError::NoAssignment(text.to_owned()))
 }
 
 #[cfg(test)]
@@ -303,20 +434,25 @@ mod tests {
     #[test]
     fn keys_resolve_to_the_type_they_hold() {
         let base = base();
-        let kind = |name: &str| Key::resolve(&base, name).map(|k| k.kind());
-        assert_eq!(kind("potential.leader.xi"), Ok(KeyType::Number));
-        assert_eq!(kind("steps"), Ok(KeyType::Integer));
-        assert_eq!(kind("tracking.mode"), Ok(KeyType::Word));
-        assert_eq!(kind("tracking.break_links"), Ok(KeyType::Bool));
-        assert_eq!(kind("leader.virtual"), Ok(KeyType::Bool));
-        assert_eq!(kind("potential.bump_a_fraction"), Ok(KeyType::Unset));
-        assert_eq!(kind("noise.force.1"), Ok(KeyType::Number));
+        let kind = |name: &str| Key::resolve(&base, name).map(|k| k.kind()).ok();
+        assert_eq!(kind("potential.leader.xi"), Some(KeyType::Number));
+        assert_eq!(kind("steps"), Some(KeyType::Integer));
+        assert_eq!(kind("tracking.mode"), Some(KeyType::Word));
+        assert_eq!(kind("tracking.break_links"), Some(KeyType::Bool));
+        assert_eq!(kind("leader.virtual"), Some(KeyType::Bool));
+        assert_eq!(kind("potential.bump_a_fraction"), Some(KeyType::Unset));
+        assert_eq!(kind("noise.force.1"), Some(KeyType::Number));
     }
 
     #[test]
     fn unknown_keys_name_what_the_table_has() {
         let base = base();
-        let err = |name: &str| Key::resolve(&base, name).err().unwrap_or_default();
+        let err = |name: &str| {
+            Key::resolve(&base, name)
+                .err()
+                .map(|e| e.to_string())
+                .unwrap_or_default()
+        };
         let e = err("potential.leader.xii");
         assert!(e.contains("unknown key `potential.leader.xii`"), "{e}");
         assert!(
@@ -338,20 +474,20 @@ mod tests {
         let key = |name: &str| Key::resolve(&base, name).ok();
         let xi = key("potential.leader.xi");
         assert_eq!(
-            xi.as_ref().map(|k| k.parse("2.5")),
-            Some(Ok(Value::from(2.5)))
+            xi.as_ref().and_then(|k| k.parse("2.5").ok()),
+            Some(Value::from(2.5))
         );
         assert!(xi.as_ref().is_some_and(|k| k.parse("NaN").is_err()));
         assert!(xi.as_ref().is_some_and(|k| k.parse("two").is_err()));
         let steps = key("steps");
         assert_eq!(
-            steps.as_ref().map(|k| k.parse("40")),
-            Some(Ok(Value::from(40)))
+            steps.as_ref().and_then(|k| k.parse("40").ok()),
+            Some(Value::from(40))
         );
         assert!(steps.as_ref().is_some_and(|k| k.parse("4.5").is_err()));
         assert_eq!(
-            steps.as_ref().map(|k| k.from_f64(4.6)),
-            Some(Ok(Value::from(5)))
+            steps.as_ref().and_then(|k| k.from_f64(4.6).ok()),
+            Some(Value::from(5))
         );
         let mode = key("tracking.mode");
         assert!(mode.as_ref().is_some_and(|k| k.from_f64(1.0).is_err()));
@@ -373,8 +509,8 @@ mod tests {
         assert_eq!(config.potential.leader.xi, 7.5);
         assert_eq!(config.tracking.mode, formica_core::config::TrackingMode::V2);
         let e = configure(&base, &[(&mode, &Value::from("v9"))]).err();
-        assert!(e.is_some_and(|e| e.contains("tracking.mode")));
+        assert!(e.is_some_and(|e| e.to_string().contains("tracking.mode")));
         let e = configure(&base, &[(&xi, &Value::from(-1.0))]).err();
-        assert!(e.is_some_and(|e| e.contains("potential.leader.xi")));
+        assert!(e.is_some_and(|e| e.to_string().contains("potential.leader.xi")));
     }
 }

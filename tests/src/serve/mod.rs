@@ -36,7 +36,7 @@ mod range;
 pub mod server;
 mod watch;
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 pub use body::Body;
@@ -50,23 +50,52 @@ pub use server::{Connections, Handler, Server};
 /// disk as busy and the memory small.
 const FILE_THREADS: usize = 16;
 
+/// Why the server cannot start.
+#[derive(Debug, thiserror::Error)]
+pub enum ServeError {
+    /// The folder cannot be served.
+    #[error("{}: is not a folder to serve ({source})", .root.display())]
+    NotAFolder {
+        /// The folder.
+        root: PathBuf,
+        /// The system's words.
+        source: std::io::Error,
+    },
+    /// tokio's runtime cannot start.
+    #[error("cannot start the server: {0}")]
+    Runtime(#[source] std::io::Error),
+    /// The address cannot be listened on (in use, not an address, not ours).
+    #[error("{address}: cannot listen: {source}")]
+    Listen {
+        /// The address.
+        address: String,
+        /// The system's words.
+        source: std::io::Error,
+    },
+}
+
 /// Serves `root` on `address` until Ctrl-C, printing the address once bound
 /// (the browser tests wait for that line).
 ///
 /// # Errors
 /// When `root` is not a folder or the address cannot be bound.
-pub fn serve(root: &Path, address: &str, limits: Limits) -> Result<(), String> {
-    let files = StaticFiles::new(root)
-        .map_err(|e| format!("{}: is not a folder to serve ({e})", root.display()))?;
+pub fn serve(root: &Path, address: &str, limits: Limits) -> Result<(), ServeError> {
+    let files = StaticFiles::new(root).map_err(|source| ServeError::NotAFolder {
+        root: root.to_path_buf(),
+        source,
+    })?;
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .max_blocking_threads(FILE_THREADS)
         .build()
-        .map_err(|e| format!("cannot start the server: {e}"))?;
+        .map_err(ServeError::Runtime)?;
     runtime.block_on(async {
         let server = Server::bind(address, limits)
             .await
-            .map_err(|e| format!("{address}: cannot listen: {e}"))?;
+            .map_err(|source| ServeError::Listen {
+                address: address.to_owned(),
+                source,
+            })?;
         // Port 0 asks the system for a free port: say which one it gave.
         let bound = server
             .local_addr()
@@ -76,7 +105,7 @@ pub fn serve(root: &Path, address: &str, limits: Limits) -> Result<(), String> {
             crate::terminal::escape(&root.display().to_string())
         );
         server.run(Arc::new(files), ctrl_c()).await;
-        Ok::<(), String>(())
+        Ok::<(), ServeError>(())
     })?;
     // A read stuck on a slow disk must not hold the exit.
     runtime.shutdown_timeout(std::time::Duration::from_secs(1));

@@ -2,10 +2,55 @@
 //! values it takes — a range `A:B:COUNT`, a log range `A:B:COUNT:log`, or a
 //! list `a,b,c`.
 
-use formica_core::limits::Limit;
+use formica_core::limits::{Exceeded, Limit};
 use serde_json::Value;
 
-use crate::settings::Key;
+use crate::settings::{Key, SettingError};
+
+/// A `--param` refused, quoted whole.
+#[derive(Debug, thiserror::Error)]
+#[error("--param {param}: {fault}")]
+pub struct ParamError {
+    /// The `--param` as given.
+    pub param: String,
+    /// What is wrong with it.
+    #[source]
+    pub fault: SpecError,
+}
+
+/// What is wrong with a `KEY=SPEC`.
+#[derive(Debug, thiserror::Error)]
+pub enum SpecError {
+    /// The key, or a value for it.
+    #[error(transparent)]
+    Setting(#[from] SettingError),
+    /// Neither `A:B:COUNT` nor `A:B:COUNT:log`.
+    #[error("a range is A:B:COUNT or A:B:COUNT:log")]
+    RangeForm,
+    /// A range's end that is no finite number.
+    #[error("`{0}` is not a finite number")]
+    End(String),
+    /// A range's count that is no whole number.
+    #[error("COUNT `{0}` is not a whole number")]
+    Count(String),
+    /// More points than a sweep may run.
+    #[error(transparent)]
+    Limit(#[from] Exceeded),
+    /// A range between two ends with one point.
+    #[error("a range from A to B needs COUNT of at least 2")]
+    OnePoint,
+    /// A log range reaching 0 or below.
+    #[error("a log range needs A and B above 0")]
+    LogNotPositive,
+    /// One value twice on the axis.
+    #[error("gives {cell} twice{}", if *.range { " (a whole-number key rounds a range's points): use fewer points" } else { "" })]
+    Twice {
+        /// The value, as its cell reads.
+        cell: String,
+        /// Whether it came of a range.
+        range: bool,
+    },
+}
 
 /// A key and the values a sweep gives it, in order.
 #[derive(Clone, Debug, PartialEq)]
@@ -22,16 +67,24 @@ impl Axis {
     /// # Errors
     /// An unknown key, a malformed spec, a value of the wrong type, or two
     /// equal values, with the `--param` quoted.
-    pub fn parse(base: &Value, text: &str) -> Result<Self, String> {
-        let quote = |e: String| format!("--param {text}: {e}");
-        let (name, spec) = crate::settings::split_assignment(text).map_err(quote)?;
-        let key = Key::resolve(base, name).map_err(quote)?;
+    pub fn parse(base: &Value, text: &str) -> Result<Self, ParamError> {
+        Self::parse_spec(base, text).map_err(|fault| ParamError {
+            param: text.to_owned(),
+            fault,
+        })
+    }
+
+    /// [`Axis::parse`] before its error is quoted.
+    fn parse_spec(base: &Value, text: &str) -> Result<Self, SpecError> {
+        let (name, spec) = crate::settings::split_assignment(text)?;
+        let key = Key::resolve(base, name)?;
         let values = if spec.contains(':') {
-            range(&key, spec)
+            range(&key, spec)?
         } else {
-            spec.split(',').map(|v| key.parse(v)).collect()
-        }
-        .map_err(quote)?;
+            spec.split(',')
+                .map(|v| key.parse(v))
+                .collect::<Result<_, _>>()?
+        };
         // A range's points lie between its ends and take the key's type
         // from it, so its ends stand for all of them; a list's values are
         // each as typed.
@@ -40,20 +93,15 @@ impl Axis {
             _ => &values,
         };
         for v in typed {
-            crate::settings::check_type(base, &key, v).map_err(quote)?;
+            crate::settings::check_type(base, &key, v)?;
         }
         let mut seen = std::collections::BTreeSet::new();
         for v in &values {
             if !seen.insert(cell(v)) {
-                return Err(quote(format!(
-                    "gives {} twice{}",
-                    cell(v),
-                    if spec.contains(':') {
-                        " (a whole-number key rounds a range's points): use fewer points"
-                    } else {
-                        ""
-                    }
-                )));
+                return Err(SpecError::Twice {
+                    cell: cell(v),
+                    range: spec.contains(':'),
+                });
             }
         }
         Ok(Self { key, values })
@@ -96,29 +144,29 @@ pub fn cell(v: &Value) -> String {
 }
 
 /// The points of `A:B:COUNT` or `A:B:COUNT:log`, both ends included.
-fn range(key: &Key, spec: &str) -> Result<Vec<Value>, String> {
+fn range(key: &Key, spec: &str) -> Result<Vec<Value>, SpecError> {
     let parts: Vec<&str> = spec.split(':').map(str::trim).collect();
     let log = match parts.as_slice() {
         [_, _, _] => false,
         [_, _, _, "log"] => true,
-        _ => return Err("a range is A:B:COUNT or A:B:COUNT:log".into()),
+        _ => return Err(SpecError::RangeForm),
     };
     let end = |t: &str| {
         t.parse::<f64>()
             .ok()
             .filter(|x| x.is_finite())
-            .ok_or_else(|| format!("`{t}` is not a finite number"))
+            .ok_or_else(|| SpecError::End(t.to_owned()))
     };
     let (a, b) = (end(parts[0])?, end(parts[1])?);
     let count: u64 = parts[2]
         .parse()
-        .map_err(|_| format!("COUNT `{}` is not a whole number", parts[2]))?;
-    Limit::SweepRuns.check(count).map_err(|e| e.to_string())?;
+        .map_err(|_| SpecError::Count(parts[2].to_owned()))?;
+    Limit::SweepRuns.check(count)?;
     if count < 2 && a != b {
-        return Err("a range from A to B needs COUNT of at least 2".into());
+        return Err(SpecError::OnePoint);
     }
     if log && !(a > 0.0 && b > 0.0) {
-        return Err("a log range needs A and B above 0".into());
+        return Err(SpecError::LogNotPositive);
     }
     let n = count.max(1);
     let last = n - 1;
@@ -143,7 +191,7 @@ fn range(key: &Key, spec: &str) -> Result<Vec<Value>, String> {
             } else {
                 tidy(a + (b - a) * t)
             };
-            key.from_f64(x)
+            key.from_f64(x).map_err(SpecError::from)
         })
         .collect()
 }
@@ -176,14 +224,14 @@ mod tests {
     use super::*;
     use formica_core::config::Config;
 
-    fn axis(text: &str) -> Result<Axis, String> {
-        let base = crate::settings::parameters(&Config::default())?;
+    fn axis(text: &str) -> Result<Axis, ParamError> {
+        let base = crate::settings::parameters(&Config::default()).unwrap_or_default();
         Axis::parse(&base, text)
     }
 
     fn cells(text: &str) -> Vec<String> {
         axis(text).map_or_else(
-            |e| vec![e],
+            |e| vec![e.to_string()],
             |a| (0..a.values.len()).map(|i| a.cell(i)).collect(),
         )
     }
@@ -224,7 +272,7 @@ mod tests {
 
     #[test]
     fn bad_specs_say_what_is_wrong_quoting_the_param() {
-        let e = |t: &str| axis(t).err().unwrap_or_default();
+        let e = |t: &str| axis(t).err().map(|e| e.to_string()).unwrap_or_default();
         assert!(e("potential.leader.xi").contains("expected KEY=VALUE"));
         assert!(
             e("potential.leader.xii=1,2").contains("--param potential.leader.xii=1,2: unknown key")

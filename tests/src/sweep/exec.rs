@@ -5,12 +5,31 @@
 
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::{mpsc, OnceLock};
+use std::sync::{mpsc, Arc, OnceLock};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use super::study::Study;
-use super::table::TableWriter;
+use super::table::{TableError, TableWriter};
+
+/// Why a study's runs cannot be carried out.
+#[derive(Debug, thiserror::Error)]
+pub enum ExecError {
+    /// The Ctrl-C handler cannot be installed (shared: it is tried once a process).
+    #[error("cannot watch for Ctrl-C: {0}")]
+    Signal(#[source] Arc<ctrlc::Error>),
+    /// The worker threads cannot start.
+    #[error("cannot start {jobs} threads: {source}")]
+    Threads {
+        /// Threads asked for.
+        jobs: usize,
+        /// rayon's words.
+        source: rayon::ThreadPoolBuildError,
+    },
+    /// A row cannot be written.
+    #[error(transparent)]
+    Table(#[from] TableError),
+}
 
 /// Raised by the first Ctrl-C or SIGTERM; a second one ends the process at once.
 static STOP: AtomicBool = AtomicBool::new(false);
@@ -19,8 +38,8 @@ static STOP: AtomicBool = AtomicBool::new(false);
 ///
 /// # Errors
 /// The handler cannot be installed.
-pub fn stop_flag() -> Result<&'static AtomicBool, String> {
-    static INSTALLED: OnceLock<Result<(), String>> = OnceLock::new();
+pub fn stop_flag() -> Result<&'static AtomicBool, ExecError> {
+    static INSTALLED: OnceLock<Result<(), Arc<ctrlc::Error>>> = OnceLock::new();
     INSTALLED
         .get_or_init(|| {
             ctrlc::set_handler(|| {
@@ -28,9 +47,10 @@ pub fn stop_flag() -> Result<&'static AtomicBool, String> {
                     std::process::exit(130);
                 }
             })
-            .map_err(|e| format!("cannot watch for Ctrl-C: {e}"))
+            .map_err(Arc::new)
         })
-        .clone()?;
+        .clone()
+        .map_err(ExecError::Signal)?;
     Ok(&STOP)
 }
 
@@ -56,14 +76,14 @@ pub fn execute(
     jobs: usize,
     out: &mut TableWriter,
     stop: &AtomicBool,
-) -> Result<Finished, String> {
+) -> Result<Finished, ExecError> {
     // More threads than runs would only wait.
     let jobs = jobs.clamp(1, todo.len().max(1));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
         .thread_name(|i| format!("sweep-{i}"))
         .build()
-        .map_err(|e| format!("cannot start {jobs} threads: {e}"))?;
+        .map_err(|source| ExecError::Threads { jobs, source })?;
     let progress = progress_bar(todo.len() as u64);
     let next = AtomicUsize::new(0);
     let mut done: BTreeMap<u64, Vec<String>> = BTreeMap::new();
@@ -81,7 +101,7 @@ pub fn execute(
             }
             cursor += 1;
         }
-        Ok::<(), String>(())
+        Ok::<(), TableError>(())
     };
     let (tx, rx) = mpsc::channel::<(u64, Vec<String>)>();
     let mut failure = None;
@@ -120,7 +140,7 @@ pub fn execute(
     });
     progress.finish_and_clear();
     if let Some(e) = failure {
-        return Err(e);
+        return Err(e.into());
     }
     write_ready(&mut done, true)?;
     Ok(Finished {

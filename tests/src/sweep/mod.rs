@@ -14,8 +14,68 @@ use std::path::PathBuf;
 
 use clap::{Args, Subcommand};
 
-use study::Study;
-use table::{Table, TableWriter};
+use crate::output::OutputError;
+use exec::ExecError;
+use plot::PlotError;
+use resume::ResumeError;
+use slurm::SlurmError;
+use study::{Study, StudyError};
+use table::{RowError, Table, TableError, TableWriter};
+
+/// Why `formica sweep` (or its `merge` or `plot`) stops before its table.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// No scenario named.
+    #[error("name a SCENARIO to sweep (or `formica sweep merge|plot …`)")]
+    NoScenario,
+    /// The study cannot be set up.
+    #[error(transparent)]
+    Study(#[from] StudyError),
+    /// An output refused or not written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// The Slurm scripts cannot be written.
+    #[error(transparent)]
+    Slurm(#[from] SlurmError),
+    /// A `--shard` that is not `K/N`.
+    #[error("--shard {0}: expected K/N with K from 0 to N−1, e.g. 0/4")]
+    Shard(String),
+    /// `--jobs 0`.
+    #[error("--jobs 0: at least one run at a time")]
+    NoJobs,
+    /// The table to resume is not this study's, or does not read.
+    #[error(transparent)]
+    Resume(#[from] ResumeError),
+    /// The runs cannot be carried out.
+    #[error(transparent)]
+    Exec(#[from] ExecError),
+    /// A table does not read or write.
+    #[error(transparent)]
+    Table(#[from] TableError),
+    /// A shard of another study's columns.
+    #[error("{}: its columns differ from {}'s: not the same study", .path.display(), .first.display())]
+    OtherColumns {
+        /// The shard.
+        path: PathBuf,
+        /// The first shard, whose columns it differs from.
+        first: PathBuf,
+    },
+    /// A shard's row that does not fit the others.
+    #[error("{}: {fault}", .path.display())]
+    MergeRow {
+        /// The shard.
+        path: PathBuf,
+        /// What is wrong with the row.
+        #[source]
+        fault: RowError,
+    },
+    /// `merge` with no tables.
+    #[error("name the tables to merge")]
+    NoTables,
+    /// The heat map cannot be drawn.
+    #[error(transparent)]
+    Plot(#[from] PlotError),
+}
 
 /// `formica sweep` options and its two helpers.
 #[derive(Debug, Args)]
@@ -95,27 +155,53 @@ pub struct MergeArgs {
 pub struct Outcome {
     /// For the terminal.
     pub message: String,
-    /// The exit status: 0 done, 1 rows missing after a merge, 130 interrupted.
-    pub status: u8,
+    /// How complete the table is.
+    pub status: Status,
+}
+
+/// How complete a command's table is: each its own exit status, so a
+/// script or a scheduler can tell them apart.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Status {
+    /// Every run asked for is in the table.
+    Done,
+    /// A merge whose shards lack some runs (named in the message).
+    RowsMissing,
+    /// A sweep stopped by Ctrl-C or SIGTERM, the rows finished kept.
+    Interrupted,
+}
+
+impl Status {
+    /// The exit status: 0 done, 1 rows missing after a merge, 130 interrupted
+    /// (128 + SIGINT, as a shell reports a process Ctrl-C stopped).
+    #[must_use]
+    pub fn exit_code(self) -> u8 {
+        match self {
+            Self::Done => 0,
+            Self::RowsMissing => 1,
+            Self::Interrupted => 130,
+        }
+    }
 }
 
 /// Runs `formica sweep …`.
 ///
 /// # Errors
-/// A one-line message naming what is wrong.
-pub fn command(cmd: &SweepCommand) -> Result<Outcome, String> {
+/// A [`SweepError`] naming what is wrong; its words fit one line.
+pub fn command(cmd: &SweepCommand) -> Result<Outcome, SweepError> {
     match &cmd.helper {
         Some(SweepHelper::Merge(args)) => merge(args),
-        Some(SweepHelper::Plot(args)) => {
-            plot::plot(args).map(|message| Outcome { message, status: 0 })
-        }
+        Some(SweepHelper::Plot(args)) => Ok(plot::plot(args).map(|message| Outcome {
+            message,
+            status: Status::Done,
+        })?),
         None => sweep(&cmd.run),
     }
 }
 
 /// `K/N` → (K, N), with 0 ≤ K < N.
-fn parse_shard(text: &str) -> Result<(u64, u64), String> {
-    let bad = || format!("--shard {text}: expected K/N with K from 0 to N−1, e.g. 0/4");
+fn parse_shard(text: &str) -> Result<(u64, u64), SweepError> {
+    let bad = || SweepError::Shard(text.to_owned());
     let (k, n) = text.split_once('/').ok_or_else(bad)?;
     let k: u64 = k.trim().parse().map_err(|_| bad())?;
     let n: u64 = n.trim().parse().map_err(|_| bad())?;
@@ -128,10 +214,10 @@ fn parse_shard(text: &str) -> Result<(u64, u64), String> {
 /// Runs a sweep, or writes its Slurm job array.
 ///
 /// # Errors
-/// A one-line message naming what is wrong.
-pub fn sweep(args: &SweepArgs) -> Result<Outcome, String> {
+/// A [`SweepError`] naming what is wrong.
+pub fn sweep(args: &SweepArgs) -> Result<Outcome, SweepError> {
     let Some(scenario) = &args.scenario else {
-        return Err("name a SCENARIO to sweep (or `formica sweep merge|plot …`)".into());
+        return Err(SweepError::NoScenario);
     };
     let study = Study::new(scenario, &args.params, args.seeds, args.steps)?;
     if let Some(out) = &args.out {
@@ -139,14 +225,18 @@ pub fn sweep(args: &SweepArgs) -> Result<Outcome, String> {
         crate::output::refuse_clashes(&study.inputs(), &[("--out", out)])?;
     }
     if let Some(dir) = &args.slurm {
-        return slurm::write(&study, args, dir).map(|message| Outcome { message, status: 0 });
+        let message = slurm::write(&study, args, dir)?;
+        return Ok(Outcome {
+            message,
+            status: Status::Done,
+        });
     }
     let (k, n) = args.shard.as_deref().map_or(Ok((0, 1)), parse_shard)?;
     let order: Vec<u64> = (k..study.runs())
         .step_by(usize::try_from(n).unwrap_or(usize::MAX))
         .collect();
     let jobs = match args.jobs {
-        Some(0) => return Err("--jobs 0: at least one run at a time".into()),
+        Some(0) => return Err(SweepError::NoJobs),
         Some(j) => j,
         None => std::thread::available_parallelism().map_or(1, std::num::NonZero::get),
     };
@@ -169,8 +259,7 @@ pub fn sweep(args: &SweepArgs) -> Result<Outcome, String> {
         (None, _) => TableWriter::new(Box::new(std::io::stdout()), &study.header())?,
         (Some(path), Some(_)) => resume::appending(path)?,
         (Some(path), None) => {
-            let file = std::fs::File::create(path)
-                .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
+            let file = std::fs::File::create(path).map_err(|e| OutputError::write(path, e))?;
             TableWriter::new(Box::new(std::io::BufWriter::new(file)), &study.header())?
         }
     };
@@ -207,7 +296,7 @@ pub fn sweep(args: &SweepArgs) -> Result<Outcome, String> {
                 "interrupted: {rows} of {} rows{shard} are in {written_to}; {next}",
                 order.len()
             ),
-            status: 130,
+            status: Status::Interrupted,
         });
     }
     Ok(Outcome {
@@ -217,7 +306,7 @@ pub fn sweep(args: &SweepArgs) -> Result<Outcome, String> {
             jobs.clamp(1, todo.len().max(1)),
             study.id()
         ),
-        status: 0,
+        status: Status::Done,
     })
 }
 
@@ -225,7 +314,7 @@ pub fn sweep(args: &SweepArgs) -> Result<Outcome, String> {
 ///
 /// # Errors
 /// A table that cannot be read, or tables of different studies.
-pub fn merge(args: &MergeArgs) -> Result<Outcome, String> {
+pub fn merge(args: &MergeArgs) -> Result<Outcome, SweepError> {
     let inputs: Vec<&std::path::Path> = args.tables.iter().map(PathBuf::as_path).collect();
     crate::output::refuse_clashes(&inputs, &[("--out", &args.out)])?;
     let mut joined: Option<Table> = None;
@@ -235,21 +324,22 @@ pub fn merge(args: &MergeArgs) -> Result<Outcome, String> {
             None => joined = Some(table),
             Some(j) => {
                 if j.header != table.header {
-                    return Err(format!(
-                        "{}: its columns differ from {}'s: not the same study",
-                        path.display(),
-                        args.tables[0].display()
-                    ));
+                    return Err(SweepError::OtherColumns {
+                        path: path.clone(),
+                        first: args.tables[0].clone(),
+                    });
                 }
                 for row in table.rows.into_values() {
-                    j.insert(row)
-                        .map_err(|e| format!("{}: {e}", path.display()))?;
+                    j.insert(row).map_err(|fault| SweepError::MergeRow {
+                        path: path.clone(),
+                        fault,
+                    })?;
                 }
             }
         }
     }
     let Some(joined) = joined else {
-        return Err("name the tables to merge".into());
+        return Err(SweepError::NoTables);
     };
     let whole = crate::output::Output::create(&args.out)?;
     let mut out = TableWriter::new(
@@ -267,7 +357,7 @@ pub fn merge(args: &MergeArgs) -> Result<Outcome, String> {
                 "no rows in the tables: {} holds only the header",
                 args.out.display()
             ),
-            status: 1,
+            status: Status::RowsMissing,
         });
     };
     let (missing, which) = table::missing_runs(runs, &joined.rows);
@@ -279,12 +369,12 @@ pub fn merge(args: &MergeArgs) -> Result<Outcome, String> {
                 joined.rows.len(),
                 args.out.display()
             ),
-            status: 1,
+            status: Status::RowsMissing,
         });
     }
     Ok(Outcome {
         message: format!("all {runs} runs of study {study} in {}", args.out.display()),
-        status: 0,
+        status: Status::Done,
     })
 }
 
@@ -294,11 +384,11 @@ mod tests {
 
     #[test]
     fn shards_count_from_zero_below_n() {
-        assert_eq!(parse_shard("0/4"), Ok((0, 4)));
-        assert_eq!(parse_shard("3/4"), Ok((3, 4)));
+        assert_eq!(parse_shard("0/4").ok(), Some((0, 4)));
+        assert_eq!(parse_shard("3/4").ok(), Some((3, 4)));
         for bad in ["4/4", "1/0", "x/2", "2", "-1/3"] {
             assert!(
-                parse_shard(bad).is_err_and(|e| e.contains("K from 0 to N−1")),
+                parse_shard(bad).is_err_and(|e| e.to_string().contains("K from 0 to N−1")),
                 "{bad}"
             );
         }

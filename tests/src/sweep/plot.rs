@@ -10,8 +10,93 @@ use plotters::coord::ranged1d::SegmentValue;
 use plotters::prelude::*;
 use plotters::style::colors::colormaps::ViridisRGB;
 
-use super::table::Table;
-use crate::settings;
+use formica_core::scenario::{BitmapError, ScenarioError};
+
+use super::table::{Table, TableError};
+use crate::output::OutputError;
+use crate::settings::{self, SettingError};
+
+/// Why a heat map cannot be drawn.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// The table does not read.
+    #[error(transparent)]
+    Table(#[from] TableError),
+    /// An axis of more values than cells can show.
+    #[error("`{key}` takes more than {MAX_CELLS_PER_AXIS} values: too many cells to draw (is it a parameter of the study?)")]
+    TooManyValues {
+        /// The column.
+        key: String,
+    },
+    /// A column the table lacks.
+    #[error("the table has no column `{name}`; it has {}", .header.join(", "))]
+    NoColumn {
+        /// The column asked for.
+        name: String,
+        /// Those there are.
+        header: Vec<String>,
+    },
+    /// One column on both axes.
+    #[error("--x and --y name the same column")]
+    SameColumn,
+    /// A metric cell that is not a number.
+    #[error("`{metric}` is not a number (run {run}: `{value}`)")]
+    NotANumber {
+        /// The metric.
+        metric: String,
+        /// The row's run.
+        run: String,
+        /// The cell.
+        value: String,
+    },
+    /// A metric no row has.
+    #[error("no run of the table has a value of `{metric}`")]
+    NoValues {
+        /// The metric.
+        metric: String,
+    },
+    /// The scenario of `--mark` does not load.
+    #[error("--mark: {0}")]
+    MarkScenario(#[source] ScenarioError),
+    /// The scenario of `--mark` lacks a key of the axes.
+    #[error("--mark: {0}")]
+    MarkKey(#[source] SettingError),
+    /// The scenario's parameters (never for one that loaded).
+    #[error(transparent)]
+    Setting(#[from] SettingError),
+    /// A mark off the map.
+    #[error("--mark: ({x}, {y}) lies outside the study's {x_key} × {y_key}")]
+    Outside {
+        /// The mark's x value.
+        x: String,
+        /// Its y value.
+        y: String,
+        /// The x axis' key.
+        x_key: String,
+        /// The y axis' key.
+        y_key: String,
+    },
+    /// The font for the text did not register.
+    #[error("the bundled font did not load")]
+    Font,
+    /// plotters failed.
+    #[error("drawing the heat map: {0}")]
+    Draw(#[source] DrawError),
+    /// The picture does not encode.
+    #[error("{}: {source}", .path.display())]
+    Png {
+        /// The PNG.
+        path: PathBuf,
+        /// The encoder's words.
+        source: BitmapError,
+    },
+    /// The PNG cannot be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+}
+
+/// What plotters' drawing on a pixel buffer fails with.
+pub type DrawError = DrawingAreaErrorKind<<BitMapBackend<'static> as DrawingBackend>::ErrorType>;
 
 /// `formica sweep plot` options.
 #[derive(Debug, clap::Args)]
@@ -120,14 +205,14 @@ struct Axis {
 
 impl Axis {
     /// The index of `v`, a new one the first time.
-    fn index(&mut self, v: &str, key: &str) -> Result<usize, String> {
+    fn index(&mut self, v: &str, key: &str) -> Result<usize, PlotError> {
         if let Some(&i) = self.at.get(v) {
             return Ok(i);
         }
         if self.labels.len() == MAX_CELLS_PER_AXIS {
-            return Err(format!(
-                "`{key}` takes more than {MAX_CELLS_PER_AXIS} values: too many cells to draw (is it a parameter of the study?)"
-            ));
+            return Err(PlotError::TooManyValues {
+                key: key.to_owned(),
+            });
         }
         self.at.insert(v.to_owned(), self.labels.len());
         self.labels.push(v.to_owned());
@@ -147,18 +232,20 @@ impl HeatMap {
         y: &str,
         metric: &str,
         stat: Stat,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, PlotError> {
         let column = |name: &str| {
-            table.header.iter().position(|h| h == name).ok_or_else(|| {
-                format!(
-                    "the table has no column `{name}`; it has {}",
-                    table.header.join(", ")
-                )
-            })
+            table
+                .header
+                .iter()
+                .position(|h| h == name)
+                .ok_or_else(|| PlotError::NoColumn {
+                    name: name.to_owned(),
+                    header: table.header.clone(),
+                })
         };
         let (cx, cy, cm) = (column(x)?, column(y)?, column(metric)?);
         if cx == cy {
-            return Err("--x and --y name the same column".into());
+            return Err(PlotError::SameColumn);
         }
         let (mut xs, mut ys) = (Axis::default(), Axis::default());
         let mut sums: Vec<(usize, usize, f64)> = Vec::new();
@@ -167,13 +254,17 @@ impl HeatMap {
             if row[cm].is_empty() {
                 continue; // a point that did not run, or a metric it has not
             }
-            let v: f64 = row[cm].parse().map_err(|_| {
-                format!("`{metric}` is not a number (run {}: `{}`)", row[0], row[cm])
+            let v: f64 = row[cm].parse().map_err(|_| PlotError::NotANumber {
+                metric: metric.to_owned(),
+                run: row[0].clone(),
+                value: row[cm].clone(),
             })?;
             sums.push((i, j, v));
         }
         if sums.is_empty() {
-            return Err(format!("no run of the table has a value of `{metric}`"));
+            return Err(PlotError::NoValues {
+                metric: metric.to_owned(),
+            });
         }
         let (xs, ys) = (xs.labels, ys.labels);
         let mut runs = vec![vec![Vec::new(); xs.len()]; ys.len()];
@@ -309,7 +400,7 @@ fn value_label(v: f64) -> String {
 }
 
 /// Registers the font plotters draws text with (egui's Ubuntu Light, bundled).
-fn font() -> Result<(), String> {
+fn font() -> Result<(), PlotError> {
     static DONE: OnceLock<bool> = OnceLock::new();
     let ok = DONE.get_or_init(|| {
         plotters::style::register_font(
@@ -322,12 +413,12 @@ fn font() -> Result<(), String> {
     if *ok {
         Ok(())
     } else {
-        Err("the bundled font did not load".into())
+        Err(PlotError::Font)
     }
 }
 
 /// Where to mark, from `--mark`: two values, or a scenario's own two.
-fn mark_point(args: &PlotArgs) -> Result<Option<(String, String, String)>, String> {
+fn mark_point(args: &PlotArgs) -> Result<Option<(String, String, String)>, PlotError> {
     let Some(mark) = &args.mark else {
         return Ok(None);
     };
@@ -338,11 +429,11 @@ fn mark_point(args: &PlotArgs) -> Result<Option<(String, String, String)>, Strin
         }
     }
     let scenario = formica_core::scenario::Scenario::load(std::path::Path::new(mark))
-        .map_err(|e| format!("--mark: {e}"))?;
+        .map_err(PlotError::MarkScenario)?;
     let base = settings::parameters(&scenario.config)?;
     let value = |key: &str| {
-        let k = settings::Key::resolve(&base, key).map_err(|e| format!("--mark: {e}"))?;
-        Ok::<String, String>(super::axis::cell(k.value_in(&base)))
+        let k = settings::Key::resolve(&base, key).map_err(PlotError::MarkKey)?;
+        Ok::<String, PlotError>(super::axis::cell(k.value_in(&base)))
     };
     let label = args
         .mark_label
@@ -356,7 +447,7 @@ fn mark_point(args: &PlotArgs) -> Result<Option<(String, String, String)>, Strin
 /// # Errors
 /// A table or column that is not there, a mark that cannot be placed, or a
 /// PNG that cannot be written.
-pub fn plot(args: &PlotArgs) -> Result<String, String> {
+pub fn plot(args: &PlotArgs) -> Result<String, PlotError> {
     let mut inputs = vec![args.table.as_path()];
     if let Some(mark) = args.mark.as_deref().map(std::path::Path::new) {
         if mark.is_file() {
@@ -374,24 +465,29 @@ pub fn plot(args: &PlotArgs) -> Result<String, String> {
             match (px, py) {
                 (Some(px), Some(py)) => Some((px, py, label.clone())),
                 _ => {
-                    return Err(format!(
-                        "--mark: ({x}, {y}) lies outside the study's {} × {}",
-                        args.x, args.y
-                    ))
+                    return Err(PlotError::Outside {
+                        x: x.clone(),
+                        y: y.clone(),
+                        x_key: args.x.clone(),
+                        y_key: args.y.clone(),
+                    })
                 }
             }
         }
         None => None,
     };
     font()?;
-    let rgb =
-        draw(&map, args, marked.as_ref()).map_err(|e| format!("drawing the heat map: {e}"))?;
+    let rgb = draw(&map, args, marked.as_ref()).map_err(PlotError::Draw)?;
     let rgba: Vec<u8> = rgb
         .chunks_exact(3)
         .flat_map(|p| [p[0], p[1], p[2], 255])
         .collect();
-    let png = formica_core::scenario::encode_png(WIDTH, HEIGHT, rgba)
-        .map_err(|e| format!("{}: {e}", args.out.display()))?;
+    let png = formica_core::scenario::encode_png(WIDTH, HEIGHT, rgba).map_err(|source| {
+        PlotError::Png {
+            path: args.out.clone(),
+            source,
+        }
+    })?;
     crate::output::write(&args.out, &png)?;
     Ok(format!(
         "{} over {} × {} ({} × {} cells, up to {} runs each) → {}",
@@ -405,7 +501,7 @@ pub fn plot(args: &PlotArgs) -> Result<String, String> {
     ))
 }
 
-type DrawResult<T> = Result<T, Box<dyn std::error::Error>>;
+type DrawResult<T> = Result<T, DrawError>;
 
 fn draw(map: &HeatMap, args: &PlotArgs, mark: Option<&(f64, f64, String)>) -> DrawResult<Vec<u8>> {
     let mut buf = vec![255u8; (WIDTH * HEIGHT * 3) as usize];
@@ -658,7 +754,7 @@ mod tests {
             assert_eq!(t.insert(row.to_vec()), Ok(()));
         }
         let e = HeatMap::from_table(&t, "a", "run", "m", Stat::Mean).err();
-        assert!(e.is_some_and(|e| e.contains("more than 500 values")));
+        assert!(e.is_some_and(|e| e.to_string().contains("more than 500 values")));
     }
 
     #[test]
@@ -691,15 +787,18 @@ mod tests {
         assert_eq!(map.per_cell, 2);
         let least = HeatMap::from_table(&t, "a", "b", "m", Stat::Min).map(|m| m.cells);
         assert_eq!(
-            least,
-            Ok(vec![vec![Some(2.0), Some(1.0)], vec![None, None]])
+            least.ok(),
+            Some(vec![vec![Some(2.0), Some(1.0)], vec![None, None]])
         );
         let most = HeatMap::from_table(&t, "a", "b", "m", Stat::Max).map(|m| m.cells);
-        assert_eq!(most, Ok(vec![vec![Some(4.0), Some(1.0)], vec![None, None]]));
+        assert_eq!(
+            most.ok(),
+            Some(vec![vec![Some(4.0), Some(1.0)], vec![None, None]])
+        );
         assert!(HeatMap::from_table(&t, "a", "c", "m", Stat::Mean)
-            .is_err_and(|e| e.contains("no column `c`")));
+            .is_err_and(|e| e.to_string().contains("no column `c`")));
         assert!(HeatMap::from_table(&t, "run", "b", "m", Stat::Mean).is_ok());
         assert!(HeatMap::from_table(&t, "a", "b", "b", Stat::Mean)
-            .is_err_and(|e| e.contains("not a number")));
+            .is_err_and(|e| e.to_string().contains("not a number")));
     }
 }

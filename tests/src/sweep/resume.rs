@@ -6,10 +6,58 @@
 
 use std::fs::OpenOptions;
 use std::io::{Read, Seek, SeekFrom};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use super::study::Study;
-use super::table::{Table, TableWriter};
+use super::table::{Table, TableError, TableWriter};
+
+/// Why a table cannot be resumed.
+#[derive(Debug, thiserror::Error)]
+pub enum ResumeError {
+    /// The table does not read.
+    #[error(transparent)]
+    Table(#[from] TableError),
+    /// A table of other columns.
+    #[error("{}: its columns are not this study's: choose another --out, or run without --resume", .path.display())]
+    OtherColumns {
+        /// The table.
+        path: PathBuf,
+    },
+    /// A table of another study.
+    #[error("{}: holds rows of study {other}, not of this one ({this}): choose another --out", .path.display())]
+    OtherStudy {
+        /// The table.
+        path: PathBuf,
+        /// The study its rows are of.
+        other: String,
+        /// This study.
+        this: String,
+    },
+    /// The file cannot be read, cut or appended to.
+    #[error("{}: {source}", .path.display())]
+    Io {
+        /// The table.
+        path: PathBuf,
+        /// The system's words.
+        source: std::io::Error,
+    },
+    /// A file cannot be written.
+    #[error("{}: cannot write: {source}", .path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// The system's words.
+        source: std::io::Error,
+    },
+    /// The sorted table cannot be moved over the old.
+    #[error("{}: cannot replace: {source}", .path.display())]
+    Replace {
+        /// The table.
+        path: PathBuf,
+        /// The system's words.
+        source: std::io::Error,
+    },
+}
 
 /// The table at `path` when there is one, checked to be this study's. A
 /// last line cut short (the process killed while writing it) is cut off the
@@ -17,7 +65,7 @@ use super::table::{Table, TableWriter};
 ///
 /// # Errors
 /// A table that cannot be read, or one of another study.
-pub fn existing(study: &Study, path: &Path) -> Result<Option<Table>, String> {
+pub fn existing(study: &Study, path: &Path) -> Result<Option<Table>, ResumeError> {
     if !path.exists() {
         return Ok(None);
     }
@@ -26,25 +74,27 @@ pub fn existing(study: &Study, path: &Path) -> Result<Option<Table>, String> {
     }
     let table = Table::read(path)?;
     if table.header != study.header() {
-        return Err(format!(
-            "{}: its columns are not this study's: choose another --out, or run without --resume",
-            path.display()
-        ));
+        return Err(ResumeError::OtherColumns {
+            path: path.to_path_buf(),
+        });
     }
     if let Some(other) = table.study.as_deref().filter(|s| *s != study.id()) {
-        return Err(format!(
-            "{}: holds rows of study {other}, not of this one ({}): choose another --out",
-            path.display(),
-            study.id()
-        ));
+        return Err(ResumeError::OtherStudy {
+            path: path.to_path_buf(),
+            other: other.to_owned(),
+            this: study.id().to_owned(),
+        });
     }
     Ok(Some(table))
 }
 
 /// Cuts a last line without its newline off the file at `path`; `false`
 /// when nothing whole is left.
-fn cut_torn_end(path: &Path) -> Result<bool, String> {
-    let at = |e: std::io::Error| format!("{}: {e}", path.display());
+fn cut_torn_end(path: &Path) -> Result<bool, ResumeError> {
+    let at = |source| ResumeError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
     let mut file = OpenOptions::new()
         .read(true)
         .write(true)
@@ -78,11 +128,14 @@ fn cut_torn_end(path: &Path) -> Result<bool, String> {
 ///
 /// # Errors
 /// The file cannot be opened.
-pub fn appending(path: &Path) -> Result<TableWriter, String> {
+pub fn appending(path: &Path) -> Result<TableWriter, ResumeError> {
     let file = OpenOptions::new()
         .append(true)
         .open(path)
-        .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
+        .map_err(|source| ResumeError::Write {
+            path: path.to_path_buf(),
+            source,
+        })?;
     Ok(TableWriter::continuing(Box::new(std::io::BufWriter::new(
         file,
     ))))
@@ -93,17 +146,22 @@ pub fn appending(path: &Path) -> Result<TableWriter, String> {
 ///
 /// # Errors
 /// The table cannot be read or written.
-pub fn sort(path: &Path) -> Result<(), String> {
+pub fn sort(path: &Path) -> Result<(), ResumeError> {
     let table = Table::read(path)?;
     let mut beside = path.as_os_str().to_owned();
     beside.push(".sorting");
-    let beside = std::path::PathBuf::from(beside);
-    let file = std::fs::File::create(&beside)
-        .map_err(|e| format!("{}: cannot write: {e}", beside.display()))?;
+    let beside = PathBuf::from(beside);
+    let file = std::fs::File::create(&beside).map_err(|source| ResumeError::Write {
+        path: beside.clone(),
+        source,
+    })?;
     let mut out = TableWriter::new(Box::new(std::io::BufWriter::new(file)), &table.header)?;
     for row in table.rows.values() {
         out.row(row)?;
     }
     drop(out);
-    std::fs::rename(&beside, path).map_err(|e| format!("{}: cannot replace: {e}", path.display()))
+    std::fs::rename(&beside, path).map_err(|source| ResumeError::Replace {
+        path: path.to_path_buf(),
+        source,
+    })
 }

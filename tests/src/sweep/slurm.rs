@@ -3,10 +3,52 @@
 //! job that waits for them all. Nothing here talks to Slurm; the scripts do.
 
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use super::study::Study;
 use super::SweepArgs;
+use crate::output::OutputError;
+
+/// Why a study's job array cannot be written.
+#[derive(Debug, thiserror::Error)]
+pub enum SlurmError {
+    /// `--tasks 0`.
+    #[error("--tasks 0: a job array needs at least one task")]
+    NoTasks,
+    /// `--jobs 0`.
+    #[error("--jobs 0: a task needs at least one thread")]
+    NoJobs,
+    /// The folder cannot be made.
+    #[error("{}: cannot create: {source}", .dir.display())]
+    Create {
+        /// The folder.
+        dir: PathBuf,
+        /// The system's words.
+        source: std::io::Error,
+    },
+    /// A path that cannot be made absolute, or a script not made executable.
+    #[error("{}: {source}", .path.display())]
+    Path {
+        /// The path.
+        path: PathBuf,
+        /// The system's words.
+        source: std::io::Error,
+    },
+    /// A folder whose path an `#SBATCH` line cannot hold.
+    #[error("--slurm {}: `{character}` in the folder's path cannot be written in an #SBATCH line; choose a plain path", .dir.display())]
+    Unplain {
+        /// The folder, as given.
+        dir: PathBuf,
+        /// The first character it cannot hold.
+        character: char,
+    },
+    /// The running binary cannot be found (the scripts call it).
+    #[error("cannot find the formica binary: {0}")]
+    Binary(#[source] std::io::Error),
+    /// A script cannot be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+}
 
 /// Tasks of the array when `--tasks` does not say.
 const DEFAULT_TASKS: u64 = 16;
@@ -16,40 +58,45 @@ fn quoted(text: &str) -> String {
     format!("'{}'", text.replace('\'', r"'\''"))
 }
 
-fn absolute(path: &Path) -> Result<String, String> {
+fn absolute(path: &Path) -> Result<String, SlurmError> {
     std::fs::canonicalize(path)
         .map(|p| p.display().to_string())
-        .map_err(|e| format!("{}: {e}", path.display()))
+        .map_err(|source| SlurmError::Path {
+            path: path.to_path_buf(),
+            source,
+        })
 }
 
 /// Writes `sweep.sbatch`, `merge.sbatch` and `submit.sh` into `dir`.
 ///
 /// # Errors
 /// A file that cannot be written, or paths that cannot be made absolute.
-pub fn write(study: &Study, args: &SweepArgs, dir: &Path) -> Result<String, String> {
+pub fn write(study: &Study, args: &SweepArgs, dir: &Path) -> Result<String, SlurmError> {
     if args.tasks == Some(0) {
-        return Err("--tasks 0: a job array needs at least one task".into());
+        return Err(SlurmError::NoTasks);
     }
     if args.jobs == Some(0) {
-        return Err("--jobs 0: a task needs at least one thread".into());
+        return Err(SlurmError::NoJobs);
     }
     let tasks = args.tasks.unwrap_or(DEFAULT_TASKS).clamp(1, study.runs());
     let jobs = args.jobs.unwrap_or(1);
-    std::fs::create_dir_all(dir.join("logs"))
-        .map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
+    std::fs::create_dir_all(dir.join("logs")).map_err(|source| SlurmError::Create {
+        dir: dir.to_path_buf(),
+        source,
+    })?;
     let at = absolute(dir)?;
     // `#SBATCH` lines are not read by a shell: the folder must need no quoting there.
     if let Some(c) = at
         .chars()
         .find(|c| !(c.is_ascii_alphanumeric() || "/._-+,=@~:".contains(*c)))
     {
-        return Err(format!(
-            "--slurm {}: `{c}` in the folder's path cannot be written in an #SBATCH line; choose a plain path",
-            dir.display()
-        ));
+        return Err(SlurmError::Unplain {
+            dir: dir.to_path_buf(),
+            character: c,
+        });
     }
     let formica = std::env::current_exe()
-        .map_err(|e| format!("cannot find the formica binary: {e}"))
+        .map_err(SlurmError::Binary)
         .and_then(|p| absolute(&p))?;
     let scenario = absolute(args.scenario.as_deref().unwrap_or(Path::new("")))?;
     let mut sweep = format!("{} sweep {}", quoted(&formica), quoted(&scenario));
@@ -127,14 +174,18 @@ echo \"the table: \"{dir}/sweep.csv
 }
 
 #[cfg(unix)]
-fn executable(path: &Path) -> Result<(), String> {
+fn executable(path: &Path) -> Result<(), SlurmError> {
     use std::os::unix::fs::PermissionsExt;
-    std::fs::set_permissions(path, std::fs::Permissions::from_mode(0o755))
-        .map_err(|e| format!("{}: {e}", path.display()))
+    std::fs::set_permissions(path, std::fs::Permissions::from_mode(0o755)).map_err(|source| {
+        SlurmError::Path {
+            path: path.to_path_buf(),
+            source,
+        }
+    })
 }
 
 #[cfg(not(unix))]
-fn executable(_: &Path) -> Result<(), String> {
+fn executable(_: &Path) -> Result<(), SlurmError> {
     Ok(())
 }
 

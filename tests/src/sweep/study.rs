@@ -3,17 +3,88 @@
 //! every `--jobs` and `--shard`; the first axis varies slowest, the seeds
 //! fastest.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use formica_core::hash::Fnv1a64;
-use formica_core::limits::Limit;
-use formica_core::scenario::{self, Scenario};
+use formica_core::limits::{Exceeded, Limit};
+use formica_core::scenario::{self, BitmapError, Scenario, ScenarioError};
 use serde_json::Value;
 
-use super::axis::Axis;
-use super::table;
-use crate::settings::{self, Key};
+use super::axis::{Axis, ParamError};
+use super::table::{self, TableError};
+use crate::settings::{self, Key, SettingError};
+
+/// Why a study cannot be set up.
+#[derive(Debug, thiserror::Error)]
+pub enum StudyError {
+    /// More runs than a sweep may hold.
+    #[error("the grid: {0}")]
+    Grid(#[source] Exceeded),
+    /// The scenario does not load.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// A key of the scenario's own.
+    #[error(transparent)]
+    Setting(#[from] SettingError),
+    /// A `--param` refused.
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    /// One key on two axes.
+    #[error("--param {param}: `{key}` is swept twice")]
+    SweptTwice {
+        /// The second `--param`.
+        param: String,
+        /// Its key.
+        key: String,
+    },
+    /// Both `--steps` and a `steps` axis.
+    #[error("--steps and --param steps=… both choose the steps: give one of them")]
+    StepsTwice,
+    /// Both `--seeds` and a `seed` axis.
+    #[error("--seeds and --param seed=… both choose the seeds: give one of them")]
+    SeedsTwice,
+    /// `--seeds 0`.
+    #[error("--seeds 0: a study needs at least one seed")]
+    NoSeeds,
+    /// More seeds than a sweep may run.
+    #[error("--seeds: {0}")]
+    Seeds(#[source] Exceeded),
+    /// More steps than a run may take.
+    #[error("--steps: {0}")]
+    Steps(#[source] Exceeded),
+    /// An input that cannot be read for the study's fingerprint, in the core's words.
+    #[error("{}: {message}", .path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// Why a point of the grid has no metrics: it is not a valid scenario. The
+/// sweep writes it in the row's `error` cell and goes on.
+#[derive(Debug, thiserror::Error)]
+pub enum PointError {
+    /// The values do not fit together (d1 under d0, say).
+    #[error(transparent)]
+    Setting(#[from] SettingError),
+    /// The bitmap makes no world under the point's parameters.
+    #[error("{}: {source}", .path.display())]
+    World {
+        /// The bitmap.
+        path: PathBuf,
+        /// What is wrong.
+        source: BitmapError,
+    },
+    /// The world makes no simulation.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The metrics do not make cells (never for those a run produced).
+    #[error(transparent)]
+    Table(#[from] TableError),
+}
 
 /// The grid of a sweep over a scenario.
 #[derive(Debug)]
@@ -33,9 +104,6 @@ pub struct Study {
     id: String,
 }
 
-/// Why a run has no metrics: its point is not a valid scenario.
-pub type PointError = String;
-
 impl Study {
     /// The study of `path` over `params` (`KEY=SPEC` each), with `seeds`
     /// seeds counted up from the scenario's own, taking `steps` steps a run.
@@ -48,7 +116,7 @@ impl Study {
         params: &[String],
         seeds: Option<u64>,
         steps: Option<u64>,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, StudyError> {
         // The size of the grid first, from the specs alone: a refusal costs
         // nothing, however many values the axes would have.
         let seeds_count = seeds.unwrap_or(1);
@@ -57,37 +125,34 @@ impl Study {
             Limit::SweepRuns
                 .check(n)
                 .map(|()| n)
-                .map_err(|e| format!("the grid: {e}"))
+                .map_err(StudyError::Grid)
         })?;
-        let scenario = Scenario::load(path).map_err(|e| e.to_string())?;
+        let scenario = Scenario::load(path)?;
         let base = settings::parameters(&scenario.config)?;
         let mut axes = Vec::with_capacity(params.len() + 1);
         for p in params {
             let axis = Axis::parse(&base, p)?;
             if axes.iter().any(|a: &Axis| a.key.same_place(&axis.key)) {
-                return Err(format!("--param {p}: `{}` is swept twice", axis.key.name()));
+                return Err(StudyError::SweptTwice {
+                    param: p.clone(),
+                    key: axis.key.name().to_owned(),
+                });
             }
             axes.push(axis);
         }
         let seed_key = Key::resolve(&base, "seed")?;
         let seeded = axes.iter().any(|a| a.key.same_place(&seed_key));
         if steps.is_some() && axes.iter().any(|a| a.key.name() == "steps") {
-            return Err(
-                "--steps and --param steps=… both choose the steps: give one of them".into(),
-            );
+            return Err(StudyError::StepsTwice);
         }
         match (seeded, seeds) {
-            (true, Some(_)) => {
-                return Err(
-                    "--seeds and --param seed=… both choose the seeds: give one of them".into(),
-                )
-            }
-            (false, Some(0)) => return Err("--seeds 0: a study needs at least one seed".into()),
+            (true, Some(_)) => return Err(StudyError::SeedsTwice),
+            (false, Some(0)) => return Err(StudyError::NoSeeds),
             (false, seeds) => {
                 let first = scenario.config.seed;
                 Limit::SweepRuns
                     .check(seeds.unwrap_or(1))
-                    .map_err(|e| format!("--seeds: {e}"))?;
+                    .map_err(StudyError::Seeds)?;
                 let values = (0..seeds.unwrap_or(1))
                     .map(|k| Value::from(first.wrapping_add(k)))
                     .collect();
@@ -103,15 +168,13 @@ impl Study {
             Limit::SweepRuns
                 .check(n)
                 .map(|()| n)
-                .map_err(|e| format!("the grid: {e}"))
+                .map_err(StudyError::Grid)
         })?;
         if let Some(steps) = steps {
-            Limit::Steps
-                .check(steps)
-                .map_err(|e| format!("--steps: {e}"))?;
+            Limit::Steps.check(steps).map_err(StudyError::Steps)?;
         }
-        let bitmap = scenario::read_bitmap(&scenario.bitmap_path).map_err(|e| e.to_string())?;
-        let sim = scenario.simulation().map_err(|e| e.to_string())?;
+        let bitmap = scenario::read_bitmap(&scenario.bitmap_path)?;
+        let sim = scenario.simulation()?;
         let metrics = table::metric_names(&sim);
         let id = study_id(path, &scenario, &axes, steps)?;
         Ok(Self {
@@ -194,7 +257,7 @@ impl Study {
             Ok(None) => return None,
             Err(e) => {
                 row.extend(self.metrics.iter().map(|_| String::new()));
-                row.push(e);
+                row.push(e.to_string());
             }
         }
         Some(row)
@@ -213,8 +276,12 @@ impl Study {
             .collect();
         let config = settings::configure(&self.base, &settings)?;
         let (w, h, rgba) = &self.bitmap;
-        let world = scenario::world_from_image(*w, *h, rgba, &config)
-            .map_err(|e| format!("{}: {e}", self.scenario.bitmap_path.display()))?;
+        let world = scenario::world_from_image(*w, *h, rgba, &config).map_err(|source| {
+            PointError::World {
+                path: self.scenario.bitmap_path.clone(),
+                source,
+            }
+        })?;
         Ok(Scenario {
             path: self.scenario.path.clone(),
             config,
@@ -229,7 +296,7 @@ impl Study {
         stop: &AtomicBool,
     ) -> Result<Option<Vec<String>>, PointError> {
         let scenario = self.scenario_at(at)?;
-        let mut sim = scenario.simulation().map_err(|e| e.to_string())?;
+        let mut sim = scenario.simulation()?;
         let steps = self.steps.unwrap_or(u64::from(scenario.config.steps));
         let mut interrupted = |_: &formica_core::sim::Simulation| {
             if stop.load(Ordering::Relaxed) {
@@ -239,7 +306,7 @@ impl Study {
             }
         };
         match crate::runner::run_observed(&mut sim, steps, false, &mut interrupted) {
-            Ok(outcome) => table::metric_cells(&outcome.metrics).map(Some),
+            Ok(outcome) => Ok(table::metric_cells(&outcome.metrics).map(Some)?),
             Err(crate::runner::RunError::Observe(())) => Ok(None),
             Err(crate::runner::RunError::Step(never)) => match never {},
         }
@@ -252,9 +319,12 @@ fn study_id(
     scenario: &Scenario,
     axes: &[Axis],
     steps: Option<u64>,
-) -> Result<String, String> {
+) -> Result<String, StudyError> {
     let read = |p: &Path, limit: Limit| {
-        formica_core::capped::read(p, limit).map_err(|e| format!("{}: {e}", p.display()))
+        formica_core::capped::read(p, limit).map_err(|message| StudyError::Read {
+            path: p.to_path_buf(),
+            message,
+        })
     };
     let mut h = Fnv1a64::new();
     h.write(b"formica sweep 1\0");

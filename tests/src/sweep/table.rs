@@ -6,13 +6,104 @@
 use std::collections::BTreeMap;
 use std::fmt;
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
+use formica_core::limits::Exceeded;
 use formica_core::sim::Simulation;
 use serde::de::{Deserialize, Deserializer, MapAccess, Visitor};
 use serde_json::Value;
 
 use crate::metrics::{Metrics, MetricsRecorder};
+
+/// Why a table cannot be read or written.
+#[derive(Debug, thiserror::Error)]
+pub enum TableError {
+    /// The file cannot be opened for reading, in the core's words (too
+    /// large, not a file, the system's refusal).
+    #[error("{}: {message}", .path.display())]
+    Open {
+        /// The table.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// The file is not CSV as a sweep writes it.
+    #[error("{}: {source}", .path.display())]
+    Csv {
+        /// The table.
+        path: PathBuf,
+        /// The reader's words.
+        source: csv::Error,
+    },
+    /// A CSV file whose header is not a sweep's.
+    #[error("{}: is not a formica sweep table (its columns do not start run,runs,study)", .path.display())]
+    NotASweep {
+        /// The file.
+        path: PathBuf,
+    },
+    /// A row that does not belong.
+    #[error("{}: line {line}: {fault}", .path.display())]
+    Row {
+        /// The table.
+        path: PathBuf,
+        /// Its line in the file.
+        line: u64,
+        /// What is wrong with it.
+        #[source]
+        fault: RowError,
+    },
+    /// A row cannot be written.
+    #[error("cannot write the table: {0}")]
+    Write(#[source] csv::Error),
+    /// The metrics do not serialise (never for those a run produced).
+    #[error("the metrics: {0}")]
+    Metrics(#[source] serde_json::Error),
+}
+
+/// Why a row does not belong in a table.
+#[derive(Debug, PartialEq, Eq, thiserror::Error)]
+pub enum RowError {
+    /// Not as many cells as columns.
+    #[error("{cells} cells where the header has {columns}")]
+    Cells {
+        /// The row's cells.
+        cells: usize,
+        /// The header's columns.
+        columns: usize,
+    },
+    /// A `run` that is no number.
+    #[error("run `{0}` is not a number")]
+    Run(String),
+    /// A `runs` that is no number.
+    #[error("runs `{0}` is not a number")]
+    Runs(String),
+    /// A `runs` over what a sweep may run.
+    #[error("runs: {0}")]
+    Limit(#[source] Exceeded),
+    /// A run past its study's end.
+    #[error("run {run} of a study of {runs} runs")]
+    Beyond {
+        /// The row's run.
+        run: u64,
+        /// The study's runs.
+        runs: u64,
+    },
+    /// A row of another study.
+    #[error("a row of study {study} ({runs} runs) among rows of study {table_study} ({table_runs} runs)")]
+    OtherStudy {
+        /// The row's study.
+        study: String,
+        /// Its runs.
+        runs: u64,
+        /// The table's study.
+        table_study: String,
+        /// Its runs.
+        table_runs: u64,
+    },
+    /// One run with two different rows.
+    #[error("run {0} appears twice with different values")]
+    Twice(u64),
+}
 
 /// A JSON object's members in the order they were written.
 struct Ordered(Vec<(String, Value)>);
@@ -38,11 +129,11 @@ impl<'de> Deserialize<'de> for Ordered {
 }
 
 /// The metrics' members in the order `formica run --json` writes them.
-fn members(m: &Metrics) -> Result<Vec<(String, Value)>, String> {
-    let text = serde_json::to_string(m).map_err(|e| format!("the metrics: {e}"))?;
+fn members(m: &Metrics) -> Result<Vec<(String, Value)>, TableError> {
+    let text = serde_json::to_string(m).map_err(TableError::Metrics)?;
     serde_json::from_str::<Ordered>(&text)
         .map(|o| o.0)
-        .map_err(|e| format!("the metrics: {e}"))
+        .map_err(TableError::Metrics)
 }
 
 /// The metrics' names, as their columns are headed.
@@ -58,7 +149,7 @@ pub fn metric_names(sim: &Simulation) -> Vec<String> {
 ///
 /// # Errors
 /// Never for metrics a run produced (they are plain data).
-pub fn metric_cells(m: &Metrics) -> Result<Vec<String>, String> {
+pub fn metric_cells(m: &Metrics) -> Result<Vec<String>, TableError> {
     Ok(members(m)?
         .into_iter()
         .map(|(_, v)| match v {
@@ -88,35 +179,43 @@ impl Table {
     /// An unreadable file, a header that is not a sweep's, a row whose
     /// `run`, `runs` or `study` does not fit, or one run twice with two
     /// different rows.
-    pub fn read(path: &Path) -> Result<Self, String> {
-        let at = |e: String| format!("{}: {e}", path.display());
+    pub fn read(path: &Path) -> Result<Self, TableError> {
+        let csv_error = |source| TableError::Csv {
+            path: path.to_path_buf(),
+            source,
+        };
         let file = formica_core::capped::open(path, formica_core::limits::Limit::TableBytes)
-            .map_err(at)?;
+            .map_err(|message| TableError::Open {
+                path: path.to_path_buf(),
+                message,
+            })?;
         let mut reader = csv::ReaderBuilder::new()
             .has_headers(true)
             .from_reader(file);
         let header: Vec<String> = reader
             .headers()
-            .map_err(|e| at(e.to_string()))?
+            .map_err(csv_error)?
             .iter()
             .map(String::from)
             .collect();
         if header.get(..3) != Some(&["run".to_owned(), "runs".into(), "study".into()][..]) {
-            return Err(at(
-                "is not a formica sweep table (its columns do not start run,runs,study)".into(),
-            ));
+            return Err(TableError::NotASweep {
+                path: path.to_path_buf(),
+            });
         }
         let mut table = Self {
             header,
             ..Self::default()
         };
         for record in reader.records() {
-            let record = record.map_err(|e| at(e.to_string()))?;
+            let record = record.map_err(csv_error)?;
             let row: Vec<String> = record.iter().map(String::from).collect();
             let line = record.position().map_or(0, csv::Position::line);
-            table
-                .insert(row)
-                .map_err(|e| at(format!("line {line}: {e}")))?;
+            table.insert(row).map_err(|fault| TableError::Row {
+                path: path.to_path_buf(),
+                line,
+                fault,
+            })?;
         }
         Ok(table)
     }
@@ -125,32 +224,29 @@ impl Table {
     ///
     /// # Errors
     /// See [`Table::read`].
-    pub fn insert(&mut self, row: Vec<String>) -> Result<(), String> {
+    pub fn insert(&mut self, row: Vec<String>) -> Result<(), RowError> {
         if row.len() != self.header.len() {
-            return Err(format!(
-                "{} cells where the header has {}",
-                row.len(),
-                self.header.len()
-            ));
+            return Err(RowError::Cells {
+                cells: row.len(),
+                columns: self.header.len(),
+            });
         }
-        let run: u64 = row[0]
-            .parse()
-            .map_err(|_| format!("run `{}` is not a number", row[0]))?;
-        let runs: u64 = row[1]
-            .parse()
-            .map_err(|_| format!("runs `{}` is not a number", row[1]))?;
+        let run: u64 = row[0].parse().map_err(|_| RowError::Run(row[0].clone()))?;
+        let runs: u64 = row[1].parse().map_err(|_| RowError::Runs(row[1].clone()))?;
         formica_core::limits::Limit::SweepRuns
             .check(runs)
-            .map_err(|e| format!("runs: {e}"))?;
+            .map_err(RowError::Limit)?;
         if run >= runs {
-            return Err(format!("run {run} of a study of {runs} runs"));
+            return Err(RowError::Beyond { run, runs });
         }
         match (&self.study, self.runs) {
             (Some(study), Some(n)) if *study != row[2] || n != runs => {
-                return Err(format!(
-                    "a row of study {} ({runs} runs) among rows of study {study} ({n} runs)",
-                    row[2]
-                ))
+                return Err(RowError::OtherStudy {
+                    study: row[2].clone(),
+                    runs,
+                    table_study: study.clone(),
+                    table_runs: n,
+                })
             }
             _ => {
                 self.study = Some(row[2].clone());
@@ -159,7 +255,7 @@ impl Table {
         }
         if let Some(old) = self.rows.get(&run) {
             if *old != row {
-                return Err(format!("run {run} appears twice with different values"));
+                return Err(RowError::Twice(run));
             }
         }
         self.rows.insert(run, row);
@@ -178,7 +274,7 @@ impl TableWriter {
     ///
     /// # Errors
     /// The header cannot be written.
-    pub fn new(out: Box<dyn Write + Send>, header: &[String]) -> Result<Self, String> {
+    pub fn new(out: Box<dyn Write + Send>, header: &[String]) -> Result<Self, TableError> {
         let mut w = Self {
             csv: csv::WriterBuilder::new().from_writer(out),
         };
@@ -198,11 +294,11 @@ impl TableWriter {
     ///
     /// # Errors
     /// The output cannot be written.
-    pub fn row(&mut self, cells: &[String]) -> Result<(), String> {
+    pub fn row(&mut self, cells: &[String]) -> Result<(), TableError> {
         self.csv
             .write_record(cells)
             .and_then(|()| self.csv.flush().map_err(csv::Error::from))
-            .map_err(|e| format!("cannot write the table: {e}"))
+            .map_err(TableError::Write)
     }
 }
 
@@ -255,7 +351,12 @@ mod tests {
             Ok(()),
             "the same row twice is one row"
         );
-        let e = |t: &mut Table, r: &[&str]| t.insert(row(r)).err().unwrap_or_default();
+        let e = |t: &mut Table, r: &[&str]| {
+            t.insert(row(r))
+                .err()
+                .map(|e| e.to_string())
+                .unwrap_or_default()
+        };
         assert!(e(&mut t, &["0", "4", "aa", "2"]).contains("twice with different"));
         assert!(e(&mut t, &["1", "4", "bb", "1"]).contains("study bb"));
         assert!(e(&mut t, &["1", "5", "aa", "1"]).contains("5 runs"));
