@@ -14,7 +14,7 @@ run --robots 1000 --steps 50 --d1 10000 --sensors off
 run --robots 4096 --steps 10 --d1 10000 --sensors off
 run --robots 4096 --steps 3 --d1 10000 --sensors off --baseline
 run --robots 10000 --steps 5 --d1 10000 --sensors off
-run --robots 100000 --steps 1 --warmup 1 --d1 10000 --sensors off
+run --robots 40000 --steps 1 --warmup 1 --d1 10000 --sensors off
 run --robots 1000 --steps 100 --d1 5 --sensors off
 run --robots 10000 --steps 20 --d1 5 --sensors off
 run --robots 100000 --steps 10 --d1 5 --sensors off
