@@ -154,18 +154,14 @@ mod tests {
     use super::*;
     use crate::base::config::{HierarchyConfig, LinkParams, PotentialKind, RobotKind};
     use alloc::string::ToString;
-    use glam::DVec2;
 
     fn robots(groups: &[Option<u8>]) -> Vec<Placement> {
         groups
             .iter()
             .enumerate()
-            .map(|(i, &group)| Placement {
+            .map(|(i, &group)| {
                 #[expect(clippy::cast_precision_loss, reason = "a few robots")]
-                position: DVec2::new(i as f64, 0.0),
-                kind: RobotKind::Holonomic,
-                group,
-                pixel: (0, 0),
+                crate::world::fixtures::robot(i as f64, 0.0, RobotKind::Holonomic, group)
             })
             .collect()
     }

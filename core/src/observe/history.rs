@@ -226,8 +226,8 @@ impl History {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::base::config::{Config, RobotKind};
-    use crate::world::bitmap::{Placement, World};
+    use crate::base::config::Config;
+    use crate::world::bitmap::World;
     use crate::world::grid::ObstacleGrid;
     use glam::DVec2;
 
@@ -237,7 +237,7 @@ mod tests {
             DVec2::new(14.0, 10.0),
             DVec2::new(10.0, 5.0),
         ];
-        let world = World::open(200, 200, DVec2::new(10.0, 10.0), &robots);
+        let world = crate::world::fixtures::open(200, 200, DVec2::new(10.0, 10.0), &robots);
         Simulation::new(&Config::default(), world).expect("valid")
     }
 
@@ -287,15 +287,7 @@ mod tests {
     }
 
     fn with_robots(n: usize) -> Simulation {
-        #[expect(clippy::cast_precision_loss, reason = "a few robots")]
-        let robots = (0..n)
-            .map(|i| Placement {
-                position: DVec2::new(1.0 + 0.5 * (i % 30) as f64, 1.0 + 0.5 * (i / 30) as f64),
-                kind: RobotKind::Holonomic,
-                group: None,
-                pixel: (0, 0),
-            })
-            .collect();
+        let robots = crate::world::fixtures::lattice(n, 30, 0.5, DVec2::new(1.0, 1.0));
         let world = World {
             grid: ObstacleGrid::new(200, 200, 0.1),
             leader: DVec2::new(18.0, 18.0),
@@ -393,12 +385,7 @@ mod tests {
         for col in 0..200 {
             grid.set(col, 199 - 70, true);
         }
-        let at = |x: f64| Placement {
-            position: DVec2::new(x, 6.2),
-            kind: RobotKind::Holonomic,
-            group: None,
-            pixel: (0, 0),
-        };
+        let at = |x: f64| crate::world::fixtures::holonomic(DVec2::new(x, 6.2));
         let world = World {
             grid,
             leader: DVec2::new(10.0, 10.0),

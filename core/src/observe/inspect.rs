@@ -176,12 +176,7 @@ mod tests {
 
     /// A holonomic robot at (x, y), in `group` if any.
     fn at(x: f64, y: f64, group: Option<u8>) -> Placement {
-        Placement {
-            position: DVec2::new(x, y),
-            kind: RobotKind::Holonomic,
-            group,
-            pixel: (0, 0),
-        }
+        crate::world::fixtures::robot(x, y, RobotKind::Holonomic, group)
     }
 
     /// A world 20 m wide and `rows` pixels (of 0.1 m) tall with a wall at

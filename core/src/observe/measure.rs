@@ -57,7 +57,6 @@ pub fn robots_in_goal(sim: &Simulation) -> Option<usize> {
 mod tests {
     use super::*;
     use crate::base::config::{Config, GoalConfig};
-    use crate::world::bitmap::World;
 
     fn sim(virtual_leader: bool) -> Simulation {
         let robots = [
@@ -65,7 +64,7 @@ mod tests {
             DVec2::new(2.0, 2.0),
             DVec2::new(2.0, 4.0),
         ];
-        let world = World::open(100, 100, DVec2::new(5.0, 5.0), &robots);
+        let world = crate::world::fixtures::open(100, 100, DVec2::new(5.0, 5.0), &robots);
         let mut c = Config::default();
         c.leader.is_virtual = virtual_leader;
         Simulation::new(&c, world).expect("valid")
@@ -90,7 +89,7 @@ mod tests {
             DVec2::new(2.0, 2.0),
             DVec2::new(2.0, 4.0),
         ];
-        let world = World::open(100, 100, DVec2::new(5.0, 5.0), &robots);
+        let world = crate::world::fixtures::open(100, 100, DVec2::new(5.0, 5.0), &robots);
         let mut c = Config::default();
         c.goal = radius.map(|radius| GoalConfig {
             center: [2.0, 3.0],

@@ -350,12 +350,7 @@ mod tests {
             (2.0, 2.0, RobotKind::Holonomic),
             (8.0, 2.0, RobotKind::Differential),
         ]
-        .map(|(x, y, kind)| Placement {
-            position: DVec2::new(x, y),
-            kind,
-            group: None,
-            pixel: (0, 0),
-        })
+        .map(|(x, y, kind)| crate::world::fixtures::robot(x, y, kind, None))
         .to_vec();
         let world = World {
             grid,
@@ -378,12 +373,12 @@ mod tests {
             ..crate::base::config::HierarchyConfig::default()
         });
         let mut robots: Vec<Placement> = [(7.0, 5.0), (7.0, 8.0), (7.0, 6.5)]
-            .map(|(x, y)| Placement::holonomic(DVec2::new(x, y)))
+            .map(|(x, y)| crate::world::fixtures::holonomic(DVec2::new(x, y)))
             .to_vec();
         robots[2].group = Some(0);
         let world = World {
             robots,
-            ..World::open(100, 100, DVec2::new(5.0, 5.0), &[])
+            ..crate::world::fixtures::open(100, 100, DVec2::new(5.0, 5.0), &[])
         };
         let s = Simulation::new(&c, world).expect("valid");
         let mut v = View::default();
@@ -398,7 +393,7 @@ mod tests {
         assert_eq!(&v.link_state[3..], &[active]);
         // Moved on to 4.9 m apart (each still within reach of the leader or
         // of the other's place), the pair is out of range.
-        let far = World::open(
+        let far = crate::world::fixtures::open(
             100,
             100,
             DVec2::new(5.0, 5.0),
@@ -427,7 +422,7 @@ mod tests {
         let mut c = Config::default();
         c.tracking.break_links = true;
         let robots = [DVec2::new(8.0, 5.0), DVec2::new(8.6, 5.0)];
-        let mut world = World::open(100, 100, DVec2::new(2.0, 5.0), &robots);
+        let mut world = crate::world::fixtures::open(100, 100, DVec2::new(2.0, 5.0), &robots);
         for row in 0..100 {
             world.grid.set(90, row, true); // a wall at x = 9 m
         }
@@ -458,8 +453,11 @@ mod tests {
                 .collect();
             let mut c = Config::default();
             c.potential.vehicle.d0 = d0;
-            let s = Simulation::new(&c, World::open(500, 500, DVec2::splat(45.0), &robots))
-                .expect("valid");
+            let s = Simulation::new(
+                &c,
+                crate::world::fixtures::open(500, 500, DVec2::splat(45.0), &robots),
+            )
+            .expect("valid");
             let mut v = View::default();
             v.fill(&s);
             v

@@ -183,7 +183,10 @@ mod tests {
     use glam::DVec2;
 
     fn placed(points: &[DVec2]) -> alloc::vec::Vec<Placement> {
-        points.iter().map(|&p| Placement::holonomic(p)).collect()
+        points
+            .iter()
+            .map(|&p| crate::world::fixtures::holonomic(p))
+            .collect()
     }
 
     /// The pairs the neighbour grid examines: those whose cells of side

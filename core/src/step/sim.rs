@@ -723,7 +723,6 @@ impl Simulation {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::world::bitmap::Placement;
 
     fn walled(is_virtual: bool) -> Simulation {
         let mut c = Config::default();
@@ -737,12 +736,7 @@ mod tests {
             grid.set(120, row, true); // a wall at x = 12 m
         }
         c.leader.speed = 2.0;
-        let robots = alloc::vec![Placement {
-            position: DVec2::new(3.0, 5.0),
-            kind: c.robot.kind,
-            group: None,
-            pixel: (0, 0)
-        }];
+        let robots = alloc::vec![crate::world::fixtures::robot(3.0, 5.0, c.robot.kind, None)];
         Simulation::new(
             &c,
             World {
@@ -828,12 +822,7 @@ mod tests {
         }
         // Differential robots, turned by their heading, so that the ring is
         // not symmetric about the wall's normal.
-        let at = |x: f64| Placement {
-            position: DVec2::new(x, 5.0),
-            kind: RobotKind::Differential,
-            group: None,
-            pixel: (0, 0),
-        };
+        let at = |x: f64| crate::world::fixtures::robot(x, 5.0, RobotKind::Differential, None);
         let world = World {
             grid,
             leader: DVec2::new(8.0, 5.0),
@@ -1058,7 +1047,7 @@ mod tests {
             let robots: alloc::vec::Vec<DVec2> =
                 core::iter::once(DVec2::new(5.0, 5.0)).chain(b).collect();
             // Leader above the wall: both see it.
-            let mut world = World::open(200, 100, DVec2::new(10.0, 9.0), &robots);
+            let mut world = crate::world::fixtures::open(200, 100, DVec2::new(10.0, 9.0), &robots);
             for row in 30..70 {
                 world.grid.set(100, row, true); // a wall at x = 10 m, y = 3…7 m
             }
@@ -1208,15 +1197,7 @@ mod limit_tests {
 
     fn crowd(n: usize) -> World {
         let side = 600;
-        let robots = (0..n)
-            .map(|k| Placement {
-                #[expect(clippy::cast_precision_loss, reason = "test lattice")]
-                position: DVec2::new((k % side) as f64 * 0.4 + 0.2, (k / side) as f64 * 0.4 + 0.2),
-                kind: RobotKind::Holonomic,
-                group: None,
-                pixel: (0, 0),
-            })
-            .collect();
+        let robots = crate::world::fixtures::lattice(n, side, 0.4, DVec2::new(0.2, 0.2));
         World {
             grid: ObstacleGrid::new(2400, 2400, 0.1),
             leader: DVec2::splat(120.0),
@@ -1241,7 +1222,7 @@ mod limit_tests {
         let robots: Vec<DVec2> = (0..400)
             .map(|k: i32| DVec2::new(f64::from(k % 20) * 0.8 + 2.4, f64::from(k / 20) * 0.8 + 2.4))
             .collect();
-        let world = World::open(200, 200, DVec2::new(10.0, 10.0), &robots);
+        let world = crate::world::fixtures::open(200, 200, DVec2::new(10.0, 10.0), &robots);
         Simulation::new(&c, world).expect("a gathering swarm")
     }
 
@@ -1327,10 +1308,11 @@ mod limit_tests {
                 world.grid.set(335, row, true);
             }
         };
-        let mut world = World::open(400, 200, DVec2::new(2.0, 18.0), &robots);
+        let mut world = crate::world::fixtures::open(400, 200, DVec2::new(2.0, 18.0), &robots);
         wall(&mut world);
         let swarm = Simulation::new(&c, world).expect("valid");
-        let mut lone = World::open(400, 200, DVec2::new(2.0, 18.0), &robots[63..64]);
+        let mut lone =
+            crate::world::fixtures::open(400, 200, DVec2::new(2.0, 18.0), &robots[63..64]);
         wall(&mut lone);
         let lone = Simulation::new(&c, lone).expect("valid");
         let by_wall = swarm.robot(63).repulsion;
@@ -1425,7 +1407,7 @@ mod energy_tests {
             DVec2::new(10.0, 14.0),
             DVec2::new(13.0, 6.0),
         ];
-        let world = World::open(200, 200, DVec2::new(10.0, 10.0), &robots);
+        let world = crate::world::fixtures::open(200, 200, DVec2::new(10.0, 10.0), &robots);
         let mut sim = Simulation::new(&c, world).expect("valid");
         let t = sim.topology().clone();
         assert_eq!(t.target, [LEADER; 3], "the test's premise");

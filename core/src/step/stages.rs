@@ -558,7 +558,7 @@ mod tests {
 
     /// An open world of 20 m × 10 m, leader at (10, 5), robots at `robots`.
     fn open(c: &Config, robots: &[DVec2]) -> Simulation {
-        let world = World::open(200, 100, DVec2::new(10.0, 5.0), robots);
+        let world = crate::world::fixtures::open(200, 100, DVec2::new(10.0, 5.0), robots);
         Simulation::new(c, world).expect("valid")
     }
 
@@ -569,7 +569,7 @@ mod tests {
             groups: alloc::vec![alloc::string::String::from("#0080ff")],
             ..crate::base::config::HierarchyConfig::default()
         });
-        let mut world = World::open(200, 100, DVec2::new(10.0, 5.0), robots);
+        let mut world = crate::world::fixtures::open(200, 100, DVec2::new(10.0, 5.0), robots);
         for r in &mut world.robots[..members] {
             r.group = Some(0);
         }
@@ -582,7 +582,8 @@ mod tests {
     fn a_ray_reads_from_the_bodys_edge() {
         let mut c = Config::default();
         c.obstacles.sensor_angles_deg = alloc::vec![0.0];
-        let mut world = World::open(200, 100, DVec2::new(3.0, 5.0), &[DVec2::new(11.0, 5.0)]);
+        let mut world =
+            crate::world::fixtures::open(200, 100, DVec2::new(3.0, 5.0), &[DVec2::new(11.0, 5.0)]);
         for row in 0..100 {
             world.grid.set(120, row, true); // the wall's face at x = 12 m
         }
@@ -608,7 +609,8 @@ mod tests {
         let mut c = Config::default();
         c.obstacles.sensor_angles_deg = alloc::vec![0.0];
         // 88 rows: four whole tiles of 22 pixels, none cut by the bottom edge.
-        let mut world = World::open(200, 88, DVec2::new(10.0, 6.0), &[DVec2::new(0.5, 5.0)]);
+        let mut world =
+            crate::world::fixtures::open(200, 88, DVec2::new(10.0, 6.0), &[DVec2::new(0.5, 5.0)]);
         for row in 35..=39 {
             world.grid.set(45, row, true); // a post at x = 4.5 m around y = 5 m
         }

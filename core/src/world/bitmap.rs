@@ -588,33 +588,6 @@ fn blobs(width: u32, height: u32, classes: &[PixelClass]) -> Result<Vec<Blob>, W
 }
 
 #[cfg(test)]
-impl World {
-    /// For tests: an obstacle-free grid of `cols` × `rows` decimetre cells
-    /// with the leader at `leader` and a holonomic robot, in no group, at
-    /// each of `robots`.
-    pub(crate) fn open(cols: u32, rows: u32, leader: DVec2, robots: &[DVec2]) -> Self {
-        Self {
-            grid: ObstacleGrid::new(cols, rows, 0.1),
-            leader,
-            robots: robots.iter().map(|&p| Placement::holonomic(p)).collect(),
-        }
-    }
-}
-
-#[cfg(test)]
-impl Placement {
-    /// For tests: a holonomic robot at `position`, in no group.
-    pub(crate) fn holonomic(position: DVec2) -> Self {
-        Self {
-            position,
-            kind: RobotKind::Holonomic,
-            group: None,
-            pixel: (0, 0),
-        }
-    }
-}
-
-#[cfg(test)]
 mod tests {
     use super::*;
     use alloc::format;

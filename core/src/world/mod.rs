@@ -6,6 +6,8 @@
 pub mod arena;
 pub mod bitmap;
 pub mod cells;
+#[cfg(test)]
+pub(crate) mod fixtures;
 pub mod grid;
 pub mod inflate;
 pub mod navigation;

@@ -59,21 +59,13 @@ impl Trails {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::base::config::{Config, RobotKind};
-    use crate::world::bitmap::{Placement, World};
+    use crate::base::config::Config;
+    use crate::world::bitmap::World;
     use crate::world::grid::ObstacleGrid;
     use glam::DVec2;
 
     fn sim(robots: usize) -> Simulation {
-        #[expect(clippy::cast_precision_loss, reason = "a few hundred robots")]
-        let robots = (0..robots)
-            .map(|i| Placement {
-                position: DVec2::new(1.0 + 0.6 * (i % 40) as f64, 1.0 + 0.6 * (i / 40) as f64),
-                kind: RobotKind::Holonomic,
-                group: None,
-                pixel: (0, 0),
-            })
-            .collect();
+        let robots = crate::world::fixtures::lattice(robots, 40, 0.6, DVec2::new(1.0, 1.0));
         let world = World {
             grid: ObstacleGrid::new(400, 400, 0.1),
             leader: DVec2::new(30.0, 30.0),
