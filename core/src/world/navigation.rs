@@ -812,4 +812,145 @@ mod tests {
             "no way to go from the leader itself"
         );
     }
+
+    /// A grid of `cols` × `rows` cells of `mpp` metres with column `wall`
+    /// blocked top to bottom, and the field of a leader at `leader`, right of
+    /// the wall: every cell left of it is unreachable (∞), for a test to fill
+    /// by hand, and no point there sees the leader.
+    fn walled(
+        cols: u32,
+        rows: u32,
+        mpp: f64,
+        wall: u32,
+        leader: DVec2,
+    ) -> (InflatedGrid, Navigator) {
+        let mut g = ObstacleGrid::new(cols, rows, mpp);
+        for row in 0..rows {
+            g.set(wall, row, true);
+        }
+        let free = InflatedGrid::new(&g, 0.0).expect("a zero radius");
+        let nav = Navigator::new(&free, leader, usize::MAX, 0.5);
+        for row in 0..rows {
+            for col in 0..wall {
+                assert!(
+                    nav.at(col.into(), row.into()).is_infinite(),
+                    "the premise: ({col}, {row}) is cut off"
+                );
+            }
+        }
+        (free, nav)
+    }
+
+    /// The 6 × 3 grid of metre cells below, the wall in column 3 and the
+    /// leader at (5, 1.5) m, with the body at the centre (1.5, 1.5) m of cell
+    /// (1, 1), so that the bilinear patch is exactly its own cell (v00), the
+    /// one right (v10), the one above (v01, row 0) and the one above right
+    /// (v11), each weighted 1 or 0. `values` sets cells (col, row) by hand.
+    fn by_hand(values: &[((i64, i64), f64)]) -> (InflatedGrid, Navigator, DVec2, DVec2) {
+        let leader = DVec2::new(5.0, 1.5);
+        let (free, mut nav) = walled(6, 3, 1.0, 3, leader);
+        for &((col, row), v) in values {
+            let i = nav.index(col, row).expect("inside");
+            nav.dist[i] = v;
+        }
+        let q = DVec2::new(1.5, 1.5);
+        assert!(
+            !free.sees(q, leader),
+            "the premise: the wall hides the leader"
+        );
+        (free, nav, q, leader)
+    }
+
+    /// A gradient exactly 1e-9 long is too flat to follow: the pull falls
+    /// back to the lowest cell around (below, at 0) rather than going the
+    /// gradient's way (−x) at the patch's own value.
+    #[test]
+    fn a_gradient_of_exactly_the_threshold_falls_back_to_the_lowest_cell() {
+        // Columns 1 and 2 differ by exactly 1e-9 (doubling and the
+        // difference are exact), rows 0 and 1 not at all: the gradient is
+        // (1e-9, 0) per metre, its length sqrt((1e-9)²) = 1e-9 exactly.
+        let eps = 1e-9;
+        let (free, nav, q, leader) = by_hand(&[
+            ((1, 1), eps),
+            ((2, 1), 2.0 * eps),
+            ((1, 0), eps),
+            ((2, 0), 2.0 * eps),
+            ((1, 2), 0.0),
+        ]);
+        assert_eq!(math::length(DVec2::new(2.0 * eps - eps, 0.0)), 1e-9);
+        let p = nav.pull(&free, q, leader).expect("reachable");
+        // To the centre (1.5, 0.5) of the cell below: 1 m straight down.
+        assert_eq!(p.towards, DVec2::new(0.0, -1.0), "{p:?}");
+        assert_eq!(p.distance, 1.0, "{p:?}");
+    }
+
+    /// A patch whose four values are equal has a zero gradient, no direction
+    /// at all: the pull falls back to the lowest cell around (below, at 0.5)
+    /// and never divides by the zero length (a NaN direction).
+    #[test]
+    fn a_flat_patch_falls_back_to_the_lowest_cell_not_a_nan_direction() {
+        let (free, nav, q, leader) = by_hand(&[
+            ((1, 1), 1.0),
+            ((2, 1), 1.0),
+            ((1, 0), 1.0),
+            ((2, 0), 1.0),
+            ((1, 2), 0.5),
+        ]);
+        let p = nav.pull(&free, q, leader).expect("reachable");
+        // 0.5 at the cell below plus the metre to its centre.
+        assert_eq!(p.towards, DVec2::new(0.0, -1.0), "{p:?}");
+        assert_eq!(p.distance, 1.5, "{p:?}");
+    }
+
+    /// Of two equally low cells around, the fallback takes the first in its
+    /// scan (rows top to bottom, each left to right): of left and right the
+    /// left one. The cell above right is unreachable, so the patch is not
+    /// whole and the fallback decides.
+    #[test]
+    fn of_two_equally_low_cells_in_a_row_the_fallback_takes_the_left_one() {
+        let (free, nav, q, leader) = by_hand(&[((1, 1), 2.0), ((0, 1), 1.0), ((2, 1), 1.0)]);
+        let p = nav.pull(&free, q, leader).expect("reachable");
+        // To the centre (0.5, 1.5) of the left cell: 1 m, plus its value 1.
+        assert_eq!(p.towards, DVec2::new(-1.0, 0.0), "{p:?}");
+        assert_eq!(p.distance, 2.0, "{p:?}");
+    }
+
+    /// As above across rows: of the cells above and below, equally low, the
+    /// one above (the scan's first row). The cell right is unreachable, so
+    /// the patch is not whole.
+    #[test]
+    fn of_two_equally_low_cells_in_a_column_the_fallback_takes_the_upper_one() {
+        let (free, nav, q, leader) = by_hand(&[((1, 1), 2.0), ((1, 0), 1.0), ((1, 2), 1.0)]);
+        let p = nav.pull(&free, q, leader).expect("reachable");
+        // To the centre (1.5, 2.5) of the cell above: 1 m, plus its value 1.
+        assert_eq!(p.towards, DVec2::new(0.0, 1.0), "{p:?}");
+        assert_eq!(p.distance, 2.0, "{p:?}");
+    }
+
+    /// A body exactly 1e-9 m from the centre of the lowest cell is "at" it:
+    /// it heads straight for the leader, not along its 1e-9 m offset. On a
+    /// grid of 2 nm cells the offset is exact: the bottom-left cell's
+    /// centre is (1e-9, 1e-9) m (halving is exact) and the body sits at
+    /// (0, 1e-9) m, on that cell's left edge.
+    #[test]
+    fn exactly_the_threshold_from_the_lowest_cell_the_pull_heads_for_the_leader() {
+        let s = 2e-9;
+        // The centre of cell (6, 1) of eight rows: (6.5 s, 6.5 s) = (13, 13) nm.
+        let leader = DVec2::new(13e-9, 13e-9);
+        let (free, mut nav) = walled(8, 8, s, 2, leader);
+        let own = nav.index(0, 7).expect("inside");
+        nav.dist[own] = 5e-8;
+        assert_eq!(nav.centre(own), DVec2::new(1e-9, 1e-9));
+        let q = DVec2::new(0.0, 1e-9);
+        assert!(
+            !free.sees(q, leader),
+            "the premise: the wall hides the leader"
+        );
+        assert_eq!(math::length(nav.centre(own) - q), 1e-9);
+        let p = nav.pull(&free, q, leader).expect("its own cell");
+        // The leader is (13, 12) nm away: along (13, 12) / √313, not +x.
+        let want = DVec2::new(13.0, 12.0) / 313.0_f64.sqrt();
+        assert!((p.towards - want).length() < 1e-9, "{p:?}");
+        assert!((p.distance - (5e-8 + 1e-9)).abs() < 1e-20, "{p:?}");
+    }
 }
