@@ -81,8 +81,8 @@ pub const MAX_GROWN_RADIUS_PX: u64 = 32;
 /// every linked pair's line of sight is cast through the grown grid, across
 /// up to √2·d1 / `meters_per_pixel` cells (and never more than the bitmap's
 /// width plus height), so the bound is on pairs × cells a cast, not on pairs
-/// alone — 10⁷ pairs of a long reach were minutes a step. Version III's sight
-/// is for formations, not swarms.
+/// alone — 10⁷ pairs each crossing thousands of cells are 10¹⁰ cell visits
+/// a step. Version III's sight is for formations, not swarms.
 pub const MAX_SIGHT_CELLS: u64 = 50_000_000;
 
 /// Most runs one parameter sweep may hold (the product of its axes and
