@@ -3,8 +3,12 @@
 //! and every row names a file and functions that exist.
 
 use std::collections::BTreeSet;
+mod common;
+
 use std::fs;
 use std::path::{Path, PathBuf};
+
+use common::sources;
 
 /// How the core names the thesis' items, as they open a citation.
 const KINDS: [(&str, &str); 5] = [
@@ -114,18 +118,6 @@ fn index(architecture: &str) -> Vec<Row> {
         });
     }
     rows
-}
-
-fn sources(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
-    for entry in fs::read_dir(dir)? {
-        let path = entry?.path();
-        if path.is_dir() {
-            sources(&path, out)?;
-        } else if path.extension().is_some_and(|e| e == "rs") {
-            out.push(path);
-        }
-    }
-    Ok(())
 }
 
 fn core_dir() -> PathBuf {

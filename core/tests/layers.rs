@@ -2,8 +2,12 @@
 //! with a layer's name, and no module names a layer above its own. The
 //! layers, bottom to top, are those `lib.rs` declares.
 
+mod common;
+
 use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
+
+use common::sources;
 
 /// The layers, bottom to top. A module may name its own layer and those
 /// before it.
@@ -65,18 +69,6 @@ fn breaches(source: &str, own: usize) -> Vec<Breach> {
         }
     }
     found
-}
-
-fn sources(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
-    for entry in fs::read_dir(dir)? {
-        let path = entry?.path();
-        if path.is_dir() {
-            sources(&path, out)?;
-        } else if path.extension().is_some_and(|e| e == "rs") {
-            out.push(path);
-        }
-    }
-    Ok(())
 }
 
 #[test]

@@ -207,20 +207,7 @@ mod tests {
     /// field of random obstacles, painted and erased after the map was built.
     #[test]
     fn clear_tiles_mean_every_ray_misses() {
-        let mut grid = ObstacleGrid::new(600, 400, 0.1);
-        let mut rng = crate::base::rng::Rng::new(4);
-        for _ in 0..8 {
-            #[expect(
-                clippy::cast_possible_truncation,
-                clippy::cast_sign_loss,
-                reason = "test pixels"
-            )]
-            let (c, r) = (
-                rng.uniform(0.0, 300.0) as u32,
-                rng.uniform(0.0, 200.0) as u32,
-            );
-            grid.set(c, r, true);
-        }
+        let mut grid = crate::world::fixtures::scattered(600, 400, 8, 4);
         let ring = SensorRing {
             bearings: (0..16)
                 .map(|k| math::radians(22.5 * f64::from(k)))

@@ -58,6 +58,26 @@ pub(crate) fn open(cols: u32, rows: u32, leader: DVec2, robots: &[DVec2]) -> Wor
     )
 }
 
+/// A `cols` × `rows` grid of decimetre pixels with `count` obstacle pixels
+/// drawn by the seeded generator from its top-left quarter (`seed` picks them).
+pub(crate) fn scattered(cols: u32, rows: u32, count: usize, seed: u64) -> ObstacleGrid {
+    let mut grid = ObstacleGrid::new(cols, rows, 0.1);
+    let mut rng = crate::base::rng::Rng::new(seed);
+    for _ in 0..count {
+        #[expect(
+            clippy::cast_possible_truncation,
+            clippy::cast_sign_loss,
+            reason = "test pixels within the grid"
+        )]
+        let (c, r) = (
+            rng.uniform(0.0, f64::from(cols / 2)) as u32,
+            rng.uniform(0.0, f64::from(rows / 2)) as u32,
+        );
+        grid.set(c, r, true);
+    }
+    grid
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

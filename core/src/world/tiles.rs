@@ -181,20 +181,7 @@ mod tests {
     /// tiles built afresh from the painted grid.
     #[test]
     fn painted_tiles_equal_fresh_ones() {
-        let mut grid = ObstacleGrid::new(600, 400, 0.1);
-        let mut rng = crate::base::rng::Rng::new(4);
-        for _ in 0..8 {
-            #[expect(
-                clippy::cast_possible_truncation,
-                clippy::cast_sign_loss,
-                reason = "test pixels"
-            )]
-            let (c, r) = (
-                rng.uniform(0.0, 300.0) as u32,
-                rng.uniform(0.0, 200.0) as u32,
-            );
-            grid.set(c, r, true);
-        }
+        let mut grid = crate::world::fixtures::scattered(600, 400, 8, 4);
         let reach = 4.25;
         let mut tiles = ObstacleTiles::new(&grid, reach);
         let before = tiles.clone();
