@@ -12,4 +12,27 @@
         1500,
         "8f21d4360c014874",
     ),
+    ("test5.toml", "[controller]\nkind = \"flocking\"\n", 1500, "6a9c6a2e8a125549"),
+    (
+        "test5.toml",
+        "[controller]\nkind = \"rigidity\"\nshape = \"circle\"\n",
+        1500,
+        "a5132ff708f702e9",
+    ),
+    (
+        "test6.toml",
+        "[controller]\nkind = \"rigidity\"\nshape = \"wedge\"\n[safety]\nfilter = \"orca\"\n",
+        1500,
+        "80730ad3a5c18ded",
+    ),
+    (
+        "test5.toml",
+        concat!(
+            "[controller]\nkind = \"script\"\nsource = \"\"\"\n",
+            include_str!("controls-law.rhai"),
+            "\"\"\"\n[safety]\nfilter = \"cbf\"\n"
+        ),
+        1500,
+        "2c26bf76206d00b5",
+    ),
 ]
