@@ -3,11 +3,12 @@
 //! are on — warmed up, then timed step by step and stage by stage.
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use formica_core::controls::{ControllerKind, SafetyFilter};
 use formica_core::error::BuildError;
+use formica_core::scenario::{self, ScenarioError};
 use formica_core::sim::Simulation;
 use formica_core::step::Stage;
 use formica_core::swarm;
@@ -24,6 +25,9 @@ pub enum BenchError {
     /// A link range that is no positive number.
     #[error("--d1 must be a positive number of metres, got {0}")]
     D1(f64),
+    /// The `--script` file cannot be read.
+    #[error(transparent)]
+    Script(#[from] ScenarioError),
     /// A swarm the core refuses (too many robots, say).
     #[error(transparent)]
     Build(#[from] BuildError),
@@ -68,6 +72,9 @@ pub struct BenchArgs {
     /// The safety filter over the law.
     #[arg(long, value_enum, default_value_t = SafetyFilter::None)]
     pub filter: SafetyFilter,
+    /// The Rhai law of `--controller script` (for instance worlds/laws/follow.rhai).
+    #[arg(long)]
+    pub script: Option<PathBuf>,
     /// Write the report as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -109,8 +116,9 @@ pub struct BenchReport {
     pub ns_per_robot_step: f64,
     /// Ordered pairs per second over the whole step: N(N−1)·steps / time.
     pub pairs_per_s: f64,
-    /// Ordered pairs per second of the pair-force stage alone.
-    pub pair_stage_pairs_per_s: f64,
+    /// Ordered pairs per second of the pair-force stage alone; `None` when
+    /// the stage did not run (every controller but the thesis' kernel law).
+    pub pair_stage_pairs_per_s: Option<f64>,
     /// Seconds per step of each stage, in order.
     pub stage_s: Vec<(&'static str, f64)>,
     /// Peak resident memory of the process, bytes (Linux; `None` elsewhere).
@@ -148,6 +156,12 @@ pub fn bench(args: &BenchArgs) -> Result<BenchReport, BenchError> {
     let mut config = swarm::config(args.d1, sensors);
     config.controller.kind = args.controller;
     config.safety.filter = args.filter;
+    if let Some(script) = &args.script {
+        config.controller.script = Some(script.to_string_lossy().into_owned());
+        // `read_script` takes a path relative to a scenario file's folder;
+        // a bare file name has the empty folder, so the path stays as given.
+        scenario::read_script(&mut config, Path::new("bench"))?;
+    }
     let mut sim = Simulation::new(&config, world)?;
     if args.baseline {
         sim.set_backend(formica_core::pairs::Backend::Baseline);
@@ -195,7 +209,7 @@ pub fn bench(args: &BenchArgs) -> Result<BenchReport, BenchError> {
         steps_per_s: steps / elapsed,
         ns_per_robot_step: elapsed * 1e9 / (steps * n.max(1.0)),
         pairs_per_s: ordered_pairs / elapsed,
-        pair_stage_pairs_per_s: ordered_pairs / pair_s,
+        pair_stage_pairs_per_s: (pair_s > 0.0).then(|| ordered_pairs / pair_s),
         stage_s: Stage::ALL
             .iter()
             .map(|s| (s.name(), stage_s[*s as usize] / steps))
@@ -209,7 +223,7 @@ impl BenchReport {
     #[must_use]
     pub fn summary(&self) -> String {
         let mut out = format!(
-            "bench: {} robots, {} steps, d1 {} m, sensors {}, controller {:?}, filter {:?}, {} on {}\n  {:.2} steps/s, {:.1} ns per robot-step, {:.3e} pairs/s (pair stage alone {:.3e})\n  stages (ms/step):",
+            "bench: {} robots, {} steps, d1 {} m, sensors {}, controller {:?}, filter {:?}, {} on {}\n  {:.2} steps/s, {:.1} ns per robot-step, {:.3e} pairs/s ({})\n  stages (ms/step):",
             self.robots,
             self.steps,
             self.d1,
@@ -221,7 +235,10 @@ impl BenchReport {
             self.steps_per_s,
             self.ns_per_robot_step,
             self.pairs_per_s,
-            self.pair_stage_pairs_per_s
+            self.pair_stage_pairs_per_s.map_or_else(
+                || "the pair stage did not run".to_owned(),
+                |p| format!("pair stage alone {p:.3e}")
+            )
         );
         for (name, s) in &self.stage_s {
             let _ = write!(out, " {name} {:.3}", s * 1e3);

@@ -439,6 +439,46 @@ fn bench_reports_its_swarm_in_json() {
             Some(formica_core::step::Stage::ALL.len())
         );
     }
+    // A script law is timed from its file; without one it cannot be built.
+    let law = common::world_path("laws/follow.rhai");
+    let out = formica(&[
+        "bench",
+        "--robots",
+        "50",
+        "--steps",
+        "2",
+        "--controller",
+        "script",
+        "--script",
+        law.to_str().unwrap(),
+        "--filter",
+        "cbf",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(
+        (&report["controller"], &report["filter"]),
+        (&"script".into(), &"cbf".into())
+    );
+    let out = formica(&["bench", "--robots", "50", "--controller", "script"]);
+    assert_bad_input(&out, "controller.kind", "script");
+    let out = formica(&[
+        "bench",
+        "--robots",
+        "50",
+        "--controller",
+        "script",
+        "--script",
+        "/definitely/not/here.rhai",
+    ]);
+    assert_bad_input(&out, "controller.script", "/definitely/not/here.rhai");
     let out = formica(&[
         "bench",
         "--robots",
