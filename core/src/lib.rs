@@ -43,7 +43,7 @@ pub use base::{config, controls, error, hash, limits, math, rng};
 pub use exchange::{capped, scenario};
 pub use exchange::{session, share};
 pub use model::{body, control, formation, leader, potential, safety, sensors, tracklog};
-pub use observe::{field, history, inspect, measure, render, view};
+pub use observe::{clearance, field, history, inspect, measure, metrics, render, view};
 pub use step::{comms, control as controller, pairs, params, readout, scratch, sim, state};
 pub use world::{bitmap, cells, grid, inflate, navigation, swarm, tiles};
 

@@ -4,15 +4,17 @@
 
 pub mod arena;
 pub mod bench;
-pub mod clearance;
 pub mod cli;
 pub mod csv;
 pub mod figure;
 pub mod gif;
-pub mod metrics;
 pub mod output;
 pub mod runner;
 pub mod serve;
 pub mod settings;
 pub mod sweep;
 pub mod terminal;
+
+// The metrics live in the core, where the page checks a lesson's challenges
+// live from the same numbers `formica run --json` writes.
+pub use formica_core::{clearance, metrics};

@@ -3,9 +3,11 @@
 //! the renderer behind the `Painter` trait. It imports every layer below it
 //! and nothing above.
 
+pub mod clearance;
 pub mod field;
 pub mod history;
 pub mod inspect;
 pub mod measure;
+pub mod metrics;
 pub mod render;
 pub mod view;

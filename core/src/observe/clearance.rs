@@ -3,8 +3,12 @@
 //! grid (Felzenszwalb & Huttenlocher) bounds the answer, and only robots that
 //! could beat the current minimum get an exact pixel-by-pixel check.
 
-use formica_core::grid::ObstacleGrid;
-use formica_core::DVec2;
+use alloc::vec;
+use alloc::vec::Vec;
+
+use crate::base::math;
+use crate::grid::ObstacleGrid;
+use crate::DVec2;
 
 /// Squared distances, in pixels², from each pixel centre to the nearest
 /// obstacle pixel centre, counting the ring of pixels outside the bitmap.
@@ -122,7 +126,7 @@ impl DistanceField {
             reason = "the value is not negative here; the value fits the narrower type here"
         )]
         let i = r as usize * self.width + c as usize;
-        self.squared[i].sqrt()
+        math::sqrt(self.squared[i])
     }
 }
 
@@ -151,11 +155,11 @@ impl ClearanceMeter {
         let between_centres = self.field.pixels(col, row) * s;
         // The point is within √2/2 px of its pixel centre and the obstacle square
         // reaches √2/2 px beyond its own centre: a safe lower bound.
-        let lower = between_centres - std::f64::consts::SQRT_2 * s - radius;
+        let lower = between_centres - core::f64::consts::SQRT_2 * s - radius;
         if lower >= self.min {
             return;
         }
-        let search = between_centres + std::f64::consts::SQRT_2 * s;
+        let search = between_centres + core::f64::consts::SQRT_2 * s;
         let exact = grid.nearest_obstacle(center, search).unwrap_or(search);
         self.min = self.min.min(exact - radius);
     }

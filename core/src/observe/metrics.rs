@@ -1,14 +1,19 @@
-//! The numbers a run is judged by, accumulated step by step and written as the
-//! metrics JSON of `formica run --json`.
+//! The numbers a run is judged by, accumulated step by step: the metrics JSON
+//! of `formica run --json` (and so every sweep and arena row), and what the
+//! page checks a lesson's challenges against while it runs.
 
-use std::collections::BTreeSet;
+use alloc::collections::BTreeSet;
+use alloc::format;
+use alloc::string::String;
+use alloc::vec::Vec;
 
-use formica_core::cells::CellList;
-use formica_core::measure;
-use formica_core::sim::Simulation;
 use serde::Serialize;
 
-use crate::clearance::ClearanceMeter;
+use crate::base::math;
+use crate::cells::CellList;
+use crate::measure;
+use crate::observe::clearance::ClearanceMeter;
+use crate::sim::Simulation;
 
 /// The metrics JSON.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -95,7 +100,7 @@ pub struct MetricsRecorder {
     deviations: Vec<(f64, usize)>,
     effort: f64,
     path: f64,
-    centres: Vec<formica_core::DVec2>,
+    centres: Vec<crate::DVec2>,
     time_to_goal: Option<f64>,
     links: LinkWatch,
 }
@@ -220,7 +225,7 @@ impl MetricsRecorder {
     fn observe_tracking(&mut self, sim: &Simulation) {
         let leader = sim.leader().position;
         let trap = sim.config().trap.clone();
-        let inside = |p: formica_core::DVec2| {
+        let inside = |p: crate::DVec2| {
             trap.as_ref().is_some_and(|t| {
                 p.x >= t.min[0] && p.x <= t.max[0] && p.y >= t.min[1] && p.y <= t.max[1]
             })
@@ -232,14 +237,14 @@ impl MetricsRecorder {
             if let Some(&(was_leader, was_inside)) = self.last.get(i) {
                 if state.0
                     && !was_leader
-                    && sim.topology().target[i] == formica_core::formation::LEADER
+                    && sim.topology().target[i] == crate::formation::LEADER
                 {
                     let d = leader - q;
                     let len = d.length();
                     let blocked = len > 0.0 && sim.grid().raycast(q, d / len, len).hit;
                     if blocked {
                         self.blind_returns += 1;
-                        if r.repulsion == formica_core::DVec2::ZERO {
+                        if r.repulsion == crate::DVec2::ZERO {
                             self.blind_without_repulsion += 1;
                         }
                     }
@@ -260,7 +265,7 @@ impl MetricsRecorder {
         let (sum, count) = tail
             .iter()
             .fold((0.0, 0), |(s, c), &(ds, dc)| (s + ds, c + dc));
-        (count > 0).then(|| (sum / count_f64(count)).sqrt())
+        (count > 0).then(|| math::sqrt(sum / count_f64(count)))
     }
 
     /// The metrics at the end of the run.
@@ -286,7 +291,7 @@ impl MetricsRecorder {
                 .map(|e| format!("step {} was not taken: {e}", sim.step_count() + 1)),
             tracking_at_end: sim
                 .robots()
-                .filter(formica_core::sim::Robot::is_tracking)
+                .filter(crate::sim::Robot::is_tracking)
                 .count(),
             blind_returns_to_leader: self.blind_returns,
             blind_returns_without_repulsion: self.blind_without_repulsion,
