@@ -208,3 +208,38 @@ fn the_time_to_goal_is_when_the_last_follower_arrives() {
     assert!(first.is_some(), "the test's premise: both arrive");
     assert_eq!(recorder.finish(&sim, 0).time_to_goal_s, first);
 }
+
+/// `Metrics::number`, what a lesson's challenge compares, names every numeric
+/// metric of the JSON and gives the JSON's value for each — so a metric added
+/// to the JSON and forgotten there fails here.
+#[test]
+fn every_numeric_metric_is_named_for_the_challenges() {
+    let mut sim = crowd(40, 30.0, 4);
+    let mut recorder = MetricsRecorder::new(&sim);
+    for _ in 0..20 {
+        sim.step();
+        recorder.observe(&sim);
+    }
+    let metrics = recorder.finish(&sim, 7);
+    let json = serde_json::to_value(&metrics).expect("plain data");
+    let fields = json.as_object().expect("a table");
+    let mut numeric = Vec::new();
+    for (key, value) in fields {
+        if matches!(key.as_str(), "scenario" | "trajectory_hash" | "halted") {
+            assert!(metrics.number(key).is_none(), "{key} is no number");
+            continue;
+        }
+        assert!(value.is_number() || value.is_null(), "{key}: {value}");
+        assert_eq!(
+            metrics.number(key),
+            Some(value.as_f64()),
+            "{key} reads as in the JSON"
+        );
+        numeric.push(key.as_str());
+    }
+    let mut named = formica_headless::metrics::Metrics::NUMBERS.to_vec();
+    named.sort_unstable();
+    numeric.sort_unstable();
+    assert_eq!(named, numeric);
+    assert_eq!(metrics.number("no_such_metric"), None);
+}

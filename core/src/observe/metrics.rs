@@ -83,6 +83,74 @@ pub struct Metrics {
     pub safety_infeasible: u64,
 }
 
+/// A count as a number of a challenge's comparison.
+#[expect(clippy::cast_precision_loss, reason = "counts stay far below 2^52")]
+fn count(n: impl Into<u64>) -> f64 {
+    n.into() as f64
+}
+
+impl Metrics {
+    /// The names of the numeric metrics, as a lesson's challenge compares
+    /// them (`reached_goal >= 4`): every field but the scenario's name, the
+    /// hash and the reason for a halt.
+    pub const NUMBERS: &'static [&'static str] = &[
+        "steps",
+        "time_s",
+        "robots",
+        "reached_goal",
+        "robot_collisions",
+        "obstacle_collisions",
+        "min_separation_m",
+        "min_obstacle_clearance_m",
+        "final_energy",
+        "faults",
+        "tracking_at_end",
+        "blind_returns_to_leader",
+        "blind_returns_without_repulsion",
+        "trap_entries",
+        "formation_error_m",
+        "control_effort",
+        "path_length_m",
+        "time_to_goal_s",
+        "links_broken",
+        "safety_interventions",
+        "safety_infeasible",
+    ];
+
+    /// The numeric metric `name`: `None` for a name not in [`Self::NUMBERS`],
+    /// `Some(None)` for one with no value in this run (no goal, say).
+    #[must_use]
+    pub fn number(&self, name: &str) -> Option<Option<f64>> {
+        let n = |x: usize| Some(count(x as u64));
+        Some(match name {
+            "steps" => Some(count(self.steps)),
+            "time_s" => Some(self.time_s),
+            "robots" => n(self.robots),
+            "reached_goal" => self.reached_goal.and_then(n),
+            "robot_collisions" => n(self.robot_collisions),
+            "obstacle_collisions" => n(self.obstacle_collisions),
+            "min_separation_m" => self.min_separation_m,
+            "min_obstacle_clearance_m" => self.min_obstacle_clearance_m,
+            "final_energy" => Some(self.final_energy),
+            "faults" => Some(count(self.faults)),
+            "tracking_at_end" => n(self.tracking_at_end),
+            "blind_returns_to_leader" => Some(count(self.blind_returns_to_leader)),
+            "blind_returns_without_repulsion" => {
+                Some(count(self.blind_returns_without_repulsion))
+            }
+            "trap_entries" => self.trap_entries.map(count),
+            "formation_error_m" => self.formation_error_m,
+            "control_effort" => Some(self.control_effort),
+            "path_length_m" => Some(self.path_length_m),
+            "time_to_goal_s" => self.time_to_goal_s,
+            "links_broken" => Some(count(self.links_broken)),
+            "safety_interventions" => Some(count(self.safety_interventions)),
+            "safety_infeasible" => Some(count(self.safety_infeasible)),
+            _ => return None,
+        })
+    }
+}
+
 /// Accumulates metrics over a run.
 #[derive(Clone, Debug)]
 pub struct MetricsRecorder {
