@@ -40,7 +40,7 @@ pub mod world;
 // reads better than its layer's path. The crate itself names the layer.
 pub use base::{config, controls, error, hash, limits, math, rng};
 #[cfg(feature = "std")]
-pub use exchange::{capped, scenario};
+pub use exchange::{capped, lesson, scenario};
 pub use exchange::{session, share};
 pub use model::{body, control, formation, leader, potential, safety, sensors, tracklog};
 pub use observe::{clearance, field, history, inspect, measure, metrics, render, view};

@@ -8,4 +8,6 @@ pub mod share;
 #[cfg(feature = "std")]
 pub mod capped;
 #[cfg(feature = "std")]
+pub mod lesson;
+#[cfg(feature = "std")]
 pub mod scenario;

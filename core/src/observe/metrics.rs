@@ -135,9 +135,7 @@ impl Metrics {
             "faults" => Some(count(self.faults)),
             "tracking_at_end" => n(self.tracking_at_end),
             "blind_returns_to_leader" => Some(count(self.blind_returns_to_leader)),
-            "blind_returns_without_repulsion" => {
-                Some(count(self.blind_returns_without_repulsion))
-            }
+            "blind_returns_without_repulsion" => Some(count(self.blind_returns_without_repulsion)),
             "trap_entries" => self.trap_entries.map(count),
             "formation_error_m" => self.formation_error_m,
             "control_effort" => Some(self.control_effort),
@@ -303,10 +301,7 @@ impl MetricsRecorder {
             let q = r.body.control_point();
             let state = (r.cap.is_leader(), inside(q));
             if let Some(&(was_leader, was_inside)) = self.last.get(i) {
-                if state.0
-                    && !was_leader
-                    && sim.topology().target[i] == crate::formation::LEADER
-                {
+                if state.0 && !was_leader && sim.topology().target[i] == crate::formation::LEADER {
                     let d = leader - q;
                     let len = d.length();
                     let blocked = len > 0.0 && sim.grid().raycast(q, d / len, len).hit;
@@ -357,10 +352,7 @@ impl MetricsRecorder {
             halted: sim
                 .halted()
                 .map(|e| format!("step {} was not taken: {e}", sim.step_count() + 1)),
-            tracking_at_end: sim
-                .robots()
-                .filter(crate::sim::Robot::is_tracking)
-                .count(),
+            tracking_at_end: sim.robots().filter(crate::sim::Robot::is_tracking).count(),
             blind_returns_to_leader: self.blind_returns,
             blind_returns_without_repulsion: self.blind_without_repulsion,
             trap_entries: sim.config().trap.as_ref().map(|_| self.trap_entries),
