@@ -68,10 +68,9 @@ pub struct Lesson {
 #[derive(Clone, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Source {
-    /// A scenario file, relative to the lesson's folder.
+    /// A scenario file, relative to the lesson's folder (the page opens a
+    /// scenario of `worlds/` as the preset of its name).
     Scenario(String),
-    /// One of the page's presets by name (`test11`).
-    Preset(String),
     /// A share link (its `#…` or `?s=…` part, or the whole address).
     Link(String),
 }
@@ -282,7 +281,6 @@ impl Challenge {
 struct Header {
     title: String,
     scenario: Option<String>,
-    preset: Option<String>,
     link: Option<String>,
     #[serde(default)]
     figures: Vec<String>,
@@ -492,14 +490,13 @@ impl Lesson {
     pub fn parse(text: &str) -> Result<Self, LessonError> {
         let ((header_text, header_line), (body, body_line)) = split(text)?;
         let header: Header = read_header(header_text, header_line)?;
-        let world = match (header.scenario, header.preset, header.link) {
-            (Some(s), None, None) => Source::Scenario(s),
-            (None, Some(p), None) => Source::Preset(p),
-            (None, None, Some(l)) => Source::Link(l),
+        let world = match (header.scenario, header.link) {
+            (Some(s), None) => Source::Scenario(s),
+            (None, Some(l)) => Source::Link(l),
             _ => {
                 return Err(LessonError::at(
                     header_line,
-                    "a lesson names its world once: `scenario = \"…toml\"`, `preset = \"…\"` or `link = \"…\"`",
+                    "a lesson names its world once: `scenario = \"…toml\"` or `link = \"…\"`",
                 ))
             }
         };
@@ -826,9 +823,9 @@ Go.
             assert_eq!(e.line, line, "{e}");
             assert!(e.message.contains(says), "{e} should say {says}");
         }
-        let two_worlds = GOOD.replace("figures", "preset = \"test11\"\nfigures");
+        let two_worlds = GOOD.replace("figures", "link = \"#s=x\"\nfigures");
         assert!(error(&two_worlds).message.contains("names its world once"));
-        let no_steps = "+++\ntitle = \"x\"\npreset = \"test1\"\n+++\n# x {#info}\n";
+        let no_steps = "+++\ntitle = \"x\"\nscenario = \"a.toml\"\n+++\n# x {#info}\n";
         assert!(error(no_steps).message.contains("at least one step"));
         let loose = GOOD.replace("# What it is {#info}", "Loose words.\n# What it is {#info}");
         assert!(error(&loose).message.contains("before the first section"));
@@ -851,7 +848,7 @@ Go.
             .expect_err("extra");
         assert_eq!(extra.line, Some(11), "{extra}");
         let header = lesson
-            .translated(&pt.replace("title", "preset = \"x\"\ntitle"))
+            .translated(&pt.replace("title", "scenario = \"x\"\ntitle"))
             .expect_err("header");
         assert!(header.message.contains("unknown field"), "{header}");
     }
