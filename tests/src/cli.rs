@@ -49,6 +49,9 @@ pub enum CliError {
     /// `formica arena` and its report.
     #[error(transparent)]
     Arena(#[from] ArenaError),
+    /// `formica lesson`.
+    #[error(transparent)]
+    Lesson(ScenarioError),
 }
 
 impl CliError {
@@ -62,7 +65,12 @@ impl CliError {
     pub fn exit_code(&self) -> u8 {
         match self {
             Self::Usage(e) => u8::try_from(e.exit_code()).unwrap_or(2),
-            Self::Run(_) | Self::Serve(_) | Self::Bench(_) | Self::Sweep(_) | Self::Arena(_) => 2,
+            Self::Run(_)
+            | Self::Serve(_)
+            | Self::Bench(_)
+            | Self::Sweep(_)
+            | Self::Arena(_)
+            | Self::Lesson(_) => 2,
         }
     }
 }
@@ -196,6 +204,8 @@ pub enum Command {
     /// Run every scenario × controller × safety filter × seed and score them
     /// (`formica arena report` scores a table already written).
     Arena(crate::arena::ArenaCommand),
+    /// Lessons: `formica lesson check FILE…` checks lesson files.
+    Lesson(crate::lesson::LessonCommand),
 }
 
 /// `formica serve` options.
@@ -328,6 +338,10 @@ pub fn execute() -> Result<u8, CliError> {
             eprintln!("{}", escape(&outcome.message));
             return Ok(outcome.status.exit_code());
         }
+        Command::Lesson(args) => print!(
+            "{}",
+            escape_but_newlines(&crate::lesson::command(&args).map_err(CliError::Lesson)?)
+        ),
     }
     Ok(0)
 }

@@ -8,6 +8,7 @@ pub mod cli;
 pub mod csv;
 pub mod figure;
 pub mod gif;
+pub mod lesson;
 pub mod output;
 pub mod runner;
 pub mod serve;

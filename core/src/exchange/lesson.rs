@@ -21,6 +21,37 @@ use serde::{Deserialize, Serialize};
 
 use crate::metrics::Metrics;
 
+/// The page's sections a step may show (`controls`), by the names its
+/// embeds take (`?controls=run,overlays`).
+pub const SECTIONS: &[&str] = &[
+    "run",
+    "controls",
+    "tools",
+    "overlays",
+    "share",
+    "params",
+    "plots",
+    "inspector",
+    "view",
+    "compare",
+];
+
+/// The overlays a step may draw, by the names links and embeds take.
+pub const OVERLAYS: &[&str] = &[
+    "links",
+    "rays",
+    "repulsion",
+    "trails",
+    "tracklog",
+    "potential",
+    "forces",
+    "scale",
+];
+
+/// The languages a lesson's words come in besides English: `ID.pt.md`
+/// beside `ID.md` holds its Portuguese.
+pub const LANGUAGES: &[&str] = &["pt"];
+
 /// Why a lesson file is refused: what is wrong, at its line of the file
 /// when it has one.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -118,11 +149,22 @@ pub struct Condition {
     /// How it is compared.
     pub op: Op,
     /// With what.
-    pub value: f64,
+    pub value: Operand,
     /// The condition as written, for the student to read.
     pub text: String,
     /// Its line in the file.
     pub line: usize,
+}
+
+/// What a condition compares its quantity with.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum Operand {
+    /// A number.
+    Number(f64),
+    /// A word, for a parameter that holds one (`tracking.mode == v2`), with
+    /// `==` or `!=` only.
+    Word(String),
 }
 
 /// What a condition compares.
@@ -131,8 +173,8 @@ pub struct Condition {
 pub enum Quantity {
     /// A metric of the run, by name.
     Metric(String),
-    /// A parameter, by dotted key (a number, or a word compared by its
-    /// position among the key's choices is not offered: numbers only).
+    /// A parameter, by dotted key: a number, or a word compared with `==`
+    /// or `!=`.
     Param(String),
 }
 
@@ -228,16 +270,26 @@ impl Condition {
                 ),
             ));
         };
-        let value = number
-            .parse::<f64>()
-            .ok()
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| {
-                LessonError::at(
+        let value = match number.parse::<f64>() {
+            Ok(v) if v.is_finite() => Operand::Number(v),
+            _ if matches!(quantity, Quantity::Param(_))
+                && matches!(op, Op::Equal | Op::NotEqual)
+                && is_word(number) =>
+            {
+                Operand::Word(number.to_string())
+            }
+            _ => {
+                let takes = if matches!(quantity, Quantity::Param(_)) {
+                    "which is no number (a word goes with == or != alone)"
+                } else {
+                    "which is no number"
+                };
+                return Err(LessonError::at(
                     line,
-                    format!("the condition “{text}” compares `{name}` with “{number}”, which is no number"),
-                )
-            })?;
+                    format!("the condition “{text}” compares `{name}` with “{number}”, {takes}"),
+                ));
+            }
+        };
         Ok(Self {
             quantity,
             op,
@@ -253,17 +305,25 @@ impl Condition {
     /// does not hold.
     #[must_use]
     pub fn holds(&self, metrics: &Metrics, params: &serde_json::Value) -> bool {
-        let now = match &self.quantity {
-            Quantity::Metric(name) => metrics.number(name).flatten(),
-            Quantity::Param(key) => key
-                .split('.')
-                .try_fold(params, |at, part| match at {
-                    serde_json::Value::Array(items) => items.get(part.parse::<usize>().ok()?),
-                    other => other.get(part),
-                })
-                .and_then(serde_json::Value::as_f64),
+        let param = |key: &str| {
+            key.split('.').try_fold(params, |at, part| match at {
+                serde_json::Value::Array(items) => items.get(part.parse::<usize>().ok()?),
+                other => other.get(part),
+            })
         };
-        now.is_some_and(|x| self.op.holds(x, self.value))
+        match (&self.quantity, &self.value) {
+            (Quantity::Metric(name), Operand::Number(v)) => metrics
+                .number(name)
+                .flatten()
+                .is_some_and(|x| self.op.holds(x, *v)),
+            (Quantity::Param(key), Operand::Number(v)) => param(key)
+                .and_then(serde_json::Value::as_f64)
+                .is_some_and(|x| self.op.holds(x, *v)),
+            (Quantity::Param(key), Operand::Word(w)) => param(key)
+                .and_then(serde_json::Value::as_str)
+                .is_some_and(|x| (x == w) == (self.op == Op::Equal)),
+            (Quantity::Metric(_), Operand::Word(_)) => false,
+        }
     }
 }
 
@@ -445,6 +505,14 @@ fn sections(body: &str, first_line: usize) -> Result<BTreeMap<String, Section>, 
     Ok(out)
 }
 
+/// Whether `text` is a word a parameter may hold: letters, digits, `_` and `-`.
+fn is_word(text: &str) -> bool {
+    !text.is_empty()
+        && text
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+}
+
 /// Whether `id` is an id: a letter, then letters, digits and `-`.
 fn is_id(id: &str) -> bool {
     id.chars().next().is_some_and(|c| c.is_ascii_alphabetic())
@@ -470,13 +538,111 @@ fn flatten(table: toml::Table, prefix: &str, out: &mut BTreeMap<String, serde_js
     }
 }
 
-/// The line of `key = …` inside the header, for errors about a value that
-/// carries no span of its own; the step's line when not found.
-fn find_line(header: &str, first_line: usize, needle: &str, fallback: usize) -> usize {
-    header
-        .lines()
-        .position(|l| l.contains(needle))
-        .map_or(fallback, |n| n + first_line)
+/// Whether `line` sets `name` as a TOML key: `name =`, `"name" =`, or
+/// `….name =` in a dotted or inline key, not a word inside a value.
+fn sets_key(line: &str, name: &str) -> bool {
+    line.match_indices(name).any(|(at, _)| {
+        let before = line[..at].chars().next_back();
+        let after = line[at + name.len()..].trim_start_matches('"').trim_start();
+        !before.is_some_and(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+            && after.starts_with('=')
+            && !after.starts_with("==")
+    })
+}
+
+/// Reads the header's steps and challenges, each id claimed once.
+struct HeaderReader<'a> {
+    /// The whole file.
+    file: &'a str,
+    /// The header's text.
+    header: &'a str,
+    /// The header's first line in the file.
+    first_line: usize,
+    /// Every id claimed so far, with its line.
+    ids: BTreeMap<String, usize>,
+}
+
+impl HeaderReader<'_> {
+    /// The file's line of a span of the header.
+    fn line(&self, span: core::ops::Range<usize>) -> usize {
+        line_of(self.header, span.start) + self.first_line - 1
+    }
+
+    /// Claims a step's or challenge's id: an id, and not used before.
+    fn claim(&mut self, id: &toml::Spanned<String>) -> Result<(String, usize), LessonError> {
+        let line = self.line(id.span());
+        let name = id.get_ref().clone();
+        if !is_id(&name) || name == "info" || name.ends_with("-hint") || name.ends_with("-done") {
+            return Err(LessonError::at(
+                line,
+                format!("`{name}` is no id of a step or challenge: use letters, digits and `-`, starting with a letter (not `info`, nor ending in `-hint` or `-done`)"),
+            ));
+        }
+        if let Some(first) = self.ids.insert(name.clone(), line) {
+            return Err(LessonError::at(
+                line,
+                format!("the id `{name}` is used twice (first on line {first})"),
+            ));
+        }
+        Ok((name, line))
+    }
+
+    /// A challenge, its conditions read.
+    fn challenge(&mut self, challenge: &ChallengeHeader) -> Result<Challenge, LessonError> {
+        let (id, line) = self.claim(&challenge.id)?;
+        if challenge.require.is_empty() {
+            return Err(LessonError::at(
+                line,
+                format!("the challenge `{id}` requires nothing: give it `require = [\"metric >= number\", …]`"),
+            ));
+        }
+        let require = challenge
+            .require
+            .iter()
+            .map(|c| Condition::parse(c.get_ref(), self.line(c.span())))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Challenge { id, require, line })
+    }
+
+    /// A step, its names of sections and overlays checked.
+    fn step(&mut self, step: StepHeader) -> Result<Step, LessonError> {
+        let (id, line) = self.claim(&step.id)?;
+        let challenges = step
+            .challenge
+            .into_iter()
+            .map(|c| self.challenge(&c))
+            .collect::<Result<Vec<_>, _>>()?;
+        for (field, names, known) in [
+            ("controls", &step.controls, SECTIONS),
+            ("overlays", &step.overlays, OVERLAYS),
+        ] {
+            if let Some(bad) = names
+                .iter()
+                .flatten()
+                .find(|n| !known.contains(&n.as_str()))
+            {
+                return Err(LessonError::at(
+                    Lesson::line_of_key(self.file, field, line),
+                    format!(
+                        "the step `{id}` {field}: `{bad}` is none of {}",
+                        known.join(", ")
+                    ),
+                ));
+            }
+        }
+        let mut set = BTreeMap::new();
+        flatten(step.set, "", &mut set);
+        Ok(Step {
+            id,
+            controls: step.controls,
+            lock: step.lock,
+            set,
+            overlays: step.overlays,
+            inspect: step.inspect,
+            challenges,
+            line,
+        })
+    }
 }
 
 impl Lesson {
@@ -500,64 +666,17 @@ impl Lesson {
                 ))
             }
         };
-        let mut ids: BTreeMap<String, usize> = BTreeMap::new();
-        let mut claim = |id: &toml::Spanned<String>| -> Result<(String, usize), LessonError> {
-            let line = line_of(header_text, id.span().start) + header_line - 1;
-            let name = id.get_ref().clone();
-            if !is_id(&name) || name == "info" || name.ends_with("-hint") || name.ends_with("-done")
-            {
-                return Err(LessonError::at(
-                    line,
-                    format!("`{name}` is no id of a step or challenge: use letters, digits and `-`, starting with a letter (not `info`, nor ending in `-hint` or `-done`)"),
-                ));
-            }
-            if let Some(first) = ids.insert(name.clone(), line) {
-                return Err(LessonError::at(
-                    line,
-                    format!("the id `{name}` is used twice (first on line {first})"),
-                ));
-            }
-            Ok((name, line))
+        let mut reader = HeaderReader {
+            file: text,
+            header: header_text,
+            first_line: header_line,
+            ids: BTreeMap::new(),
         };
-        let mut steps = Vec::new();
-        for step in header.step {
-            let (id, line) = claim(&step.id)?;
-            let mut challenges = Vec::new();
-            for challenge in step.challenge {
-                let (cid, cline) = claim(&challenge.id)?;
-                if challenge.require.is_empty() {
-                    return Err(LessonError::at(
-                        cline,
-                        format!("the challenge `{cid}` requires nothing: give it `require = [\"metric >= number\", …]`"),
-                    ));
-                }
-                let require = challenge
-                    .require
-                    .iter()
-                    .map(|c| {
-                        let at = line_of(header_text, c.span().start) + header_line - 1;
-                        Condition::parse(c.get_ref(), at)
-                    })
-                    .collect::<Result<Vec<_>, _>>()?;
-                challenges.push(Challenge {
-                    id: cid,
-                    require,
-                    line: cline,
-                });
-            }
-            let mut set = BTreeMap::new();
-            flatten(step.set, "", &mut set);
-            steps.push(Step {
-                id,
-                controls: step.controls,
-                lock: step.lock,
-                set,
-                overlays: step.overlays,
-                inspect: step.inspect,
-                challenges,
-                line,
-            });
-        }
+        let steps = header
+            .step
+            .into_iter()
+            .map(|step| reader.step(step))
+            .collect::<Result<Vec<_>, _>>()?;
         if steps.is_empty() {
             return Err(LessonError::at(
                 header_line,
@@ -655,17 +774,19 @@ impl Lesson {
         })
     }
 
-    /// The line in `text` (this lesson's file) where `key` is set in the step
-    /// at `step_line` or later: for a host's errors about a `set` or `lock`.
+    /// The line in `text` (this lesson's file) where `key` — a field of a
+    /// step such as `lock`, or a dotted key of its `set` — is given, in the
+    /// step at `step_line` or after: for a host's errors about it. The TOML
+    /// reader keeps no place for a table's keys, so the line is found by the
+    /// key's last part; the step's own line when it is not found.
     #[must_use]
     pub fn line_of_key(text: &str, key: &str, step_line: usize) -> usize {
-        let after: String = text
-            .lines()
-            .skip(step_line.saturating_sub(1))
-            .collect::<Vec<_>>()
-            .join("\n");
         let last = key.rsplit('.').next().unwrap_or(key);
-        find_line(&after, step_line, last, step_line)
+        text.lines()
+            .enumerate()
+            .skip(step_line.saturating_sub(1))
+            .find(|(_, l)| sets_key(l, last))
+            .map_or(step_line, |(n, _)| n + 1)
     }
 }
 
@@ -756,8 +877,8 @@ Go.
             Quantity::Param("tracking.version".into())
         );
         assert_eq!(
-            (fail.require[1].op, fail.require[1].value),
-            (Op::Less, 30.0)
+            (fail.require[1].op, &fail.require[1].value),
+            (Op::Less, &Operand::Number(30.0))
         );
         let info = &lesson.sections["info"];
         assert_eq!(
@@ -823,6 +944,12 @@ Go.
             assert_eq!(e.line, line, "{e}");
             assert!(e.message.contains(says), "{e} should say {says}");
         }
+        let e = error(&GOOD.replace("\"overlays\"]", "\"overlay\"]"));
+        assert_eq!(e.line, Some(8), "{e}");
+        assert!(
+            e.message.contains("`overlay` is none of run, controls"),
+            "{e}"
+        );
         let two_worlds = GOOD.replace("figures", "link = \"#s=x\"\nfigures");
         assert!(error(&two_worlds).message.contains("names its world once"));
         let no_steps = "+++\ntitle = \"x\"\nscenario = \"a.toml\"\n+++\n# x {#info}\n";
@@ -881,8 +1008,7 @@ Go.
             safety_interventions: 0,
             safety_infeasible: 0,
         };
-        let params =
-            serde_json::json!({ "tracking": { "version": 2 }, "goal": { "center": [3.0, 4.0] } });
+        let params = serde_json::json!({ "tracking": { "version": 2, "mode": "v2" }, "goal": { "center": [3.0, 4.0] } });
         let holds = |text: &str| {
             Condition::parse(text, 1)
                 .expect("reads")
@@ -894,6 +1020,15 @@ Go.
         assert!(!holds("time_to_goal_s < 1e9"), "no value yet: not met");
         assert!(holds("tracking.version == 2") && holds("goal.center.1 >= 4"));
         assert!(!holds("tracking.nothing == 2"), "no such key: not met");
+        assert!(holds("tracking.mode == v2") && !holds("tracking.mode != v2"));
+        assert!(!holds("tracking.mode == v3") && holds("tracking.mode != v3"));
+        for (text, says) in [
+            ("tracking.mode >= v2", "a word goes with == or != alone"),
+            ("links_broken == none", "which is no number"),
+        ] {
+            let e = Condition::parse(text, 3).expect_err("refused");
+            assert!(e.message.contains(says) && e.line == Some(3), "{e}");
+        }
         let c = Challenge {
             id: "c".into(),
             require: vec![

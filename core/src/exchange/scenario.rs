@@ -78,7 +78,9 @@ impl fmt::Display for ScenarioError {
 impl std::error::Error for ScenarioError {}
 
 impl ScenarioError {
-    fn file(file: &Path, message: impl Into<String>) -> Self {
+    /// An error about the file as a whole (no line, no key).
+    #[must_use]
+    pub fn file(file: &Path, message: impl Into<String>) -> Self {
         Self {
             file: file.to_path_buf(),
             line: None,
