@@ -141,7 +141,7 @@ pub struct Challenge {
     pub line: usize,
 }
 
-/// One comparison of a challenge: `reached_goal >= 4`, `tracking.version == 3`.
+/// One comparison of a challenge: `reached_goal >= 4`, `tracking.mode == v3`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Condition {
     /// A metric's name ([`Metrics::NUMBERS`]) or a dotted parameter key.
@@ -324,6 +324,52 @@ impl Condition {
                 .is_some_and(|x| (x == w) == (self.op == Op::Equal)),
             (Quantity::Metric(_), Operand::Word(_)) => false,
         }
+    }
+}
+
+impl Step {
+    /// The parameters this step starts from: `base` (the lesson world's)
+    /// with the step's `set` over them, checked as a scenario's are. Each
+    /// step starts from `base`, not from where the last step ended, so a
+    /// step's reset is always the same start.
+    ///
+    /// # Errors
+    /// A key `base` does not have, or a value it cannot hold, named.
+    pub fn config(
+        &self,
+        base: &crate::config::Config,
+    ) -> Result<crate::config::Config, LessonError> {
+        let wrong = |key: &str, why: String| {
+            LessonError::at(
+                self.line,
+                format!("the step `{}` sets `{key}`: {why}", self.id),
+            )
+        };
+        let mut params = serde_json::to_value(base).map_err(|e| wrong("", e.to_string()))?;
+        for (key, value) in &self.set {
+            let mut at = &mut params;
+            for part in key.split('.') {
+                at = match at {
+                    serde_json::Value::Object(map) if map.contains_key(part) => &mut map[part],
+                    serde_json::Value::Array(items) => match part
+                        .parse::<usize>()
+                        .ok()
+                        .and_then(|i| items.get_mut(i))
+                    {
+                        Some(item) => item,
+                        None => {
+                            return Err(wrong(key, format!("`{part}` is no element of its list")))
+                        }
+                    },
+                    _ => return Err(wrong(key, format!("the scenario has no `{part}` there"))),
+                };
+            }
+            *at = value.clone();
+        }
+        let config: crate::config::Config =
+            serde_json::from_value(params).map_err(|e| wrong("", e.to_string()))?;
+        config.validate().map_err(|e| wrong(&e.key, e.message))?;
+        Ok(config)
     }
 }
 
@@ -519,8 +565,8 @@ fn is_id(id: &str) -> bool {
         && id.chars().all(|c| c.is_ascii_alphanumeric() || c == '-')
 }
 
-/// `table` flattened to dotted keys (`{ tracking = { version = 3 } }` and
-/// `{ "tracking.version" = 3 }` both give `tracking.version`).
+/// `table` flattened to dotted keys (`{ tracking = { mode = "v2" } }` and
+/// `{ "tracking.mode" = "v2" }` both give `tracking.mode`).
 fn flatten(table: toml::Table, prefix: &str, out: &mut BTreeMap<String, serde_json::Value>) {
     for (key, value) in table {
         let key = if prefix.is_empty() {
@@ -804,7 +850,7 @@ figures = ["5.13"]
 id = "watch"
 controls = ["run", "overlays"]
 lock = ["tracking.version"]
-set = { tracking = { version = 2 }, "potential.leader.xi" = 2.5 }
+set = { tracking = { mode = "v2" }, "potential.leader.xi" = 2.5 }
 inspect = 1
 
 [[step.challenge]]
@@ -856,8 +902,8 @@ Go.
         let watch = &lesson.steps[0];
         assert_eq!(watch.line, 7);
         assert_eq!(
-            watch.set.get("tracking.version"),
-            Some(&serde_json::json!(2))
+            watch.set.get("tracking.mode"),
+            Some(&serde_json::json!("v2"))
         );
         assert_eq!(
             watch.set.get("potential.leader.xi"),
@@ -956,6 +1002,27 @@ Go.
         assert!(error(no_steps).message.contains("at least one step"));
         let loose = GOOD.replace("# What it is {#info}", "Loose words.\n# What it is {#info}");
         assert!(error(&loose).message.contains("before the first section"));
+    }
+
+    #[test]
+    fn a_step_sets_its_parameters_over_the_worlds() {
+        let lesson = Lesson::parse(GOOD).expect("reads");
+        let base = crate::config::Config::default();
+        let config = lesson.steps[0].config(&base).expect("sets");
+        assert_eq!(config.tracking.mode, crate::config::TrackingMode::V2);
+        assert_eq!(config.potential.leader.xi, 2.5);
+        assert_eq!(lesson.steps[1].config(&base).expect("nothing set"), base);
+        let bad =
+            Lesson::parse(&GOOD.replace("mode = \"v2\" }", "mood = \"v2\" }")).expect("reads");
+        let e = bad.steps[0].config(&base).expect_err("no such key");
+        assert!(
+            e.message.contains("`tracking.mood`") && e.line == Some(7),
+            "{e}"
+        );
+        let bad =
+            Lesson::parse(&GOOD.replace("mode = \"v2\" }", "mode = \"v7\" }")).expect("reads");
+        let e = bad.steps[0].config(&base).expect_err("no such mode");
+        assert!(e.message.contains("v7"), "{e}");
     }
 
     #[test]
