@@ -16,8 +16,9 @@ export class Driver {
     this.target = null;
     this.keys = new Set();
     this.active = false; // whether any input drove the leader last frame
-    // Keys drive from anywhere on the page except while typing in a field.
-    const typing = (e) => e.target instanceof HTMLElement && e.target.closest('input, select, textarea');
+    // Keys drive from anywhere on the page except while typing in a field,
+    // or in a widget that uses the arrow keys itself (`data-own-keys`: the shape editor).
+    const typing = (e) => e.target instanceof Element && e.target.closest('input, select, textarea, [data-own-keys]');
     window.addEventListener('keydown', (e) => {
       if (KEYS[e.code] && !typing(e)) { this.keys.add(e.code); e.preventDefault(); }
     });

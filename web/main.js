@@ -5,6 +5,8 @@
 import init, { Formica, Tool, presets, defaultParams, paramChoices, lastPanic } from './pkg/formica_wasm.js';
 import { Driver } from './input.js';
 import { buildParams } from './params.js';
+import { scriptEditor, withExampleLaw } from './script_editor.js';
+import { shapeEditor } from './shape_editor.js';
 import { showInspection } from './inspector.js';
 import { download, fitPlots, Recorder } from './plots.js';
 import { DEFAULT_OVERLAYS, parseOverlays, overlayNames } from './overlays.js';
@@ -145,10 +147,24 @@ function adopt(handle, label) {
   keepGood(performance.now());
 }
 
+// The Controller group's two editors of their own (script_editor.js,
+// shape_editor.js), made again with the panel; the loop tells them what the
+// run does (a law that failed, the robot count).
+const makeLawEditor = scriptEditor((text) => Formica.checkLaw(text));
+const makeShapeEditor = shapeEditor(() => page.sim);
+let lawEditor = null;
+let shapeView = null;
+
 function rebuildParams() {
   const current = page.sim.params();
   const controls = Object.fromEntries(CONTROL_TABLES.map((t) => [t, $('controls')]));
-  const refresh = buildParams($('params'), current, page.choices, () => page.sim.params(), (params) => {
+  const editors = {
+    'controller.source': (ctx) => { lawEditor = makeLawEditor(ctx); return lawEditor; },
+    'controller.shape': (ctx) => { shapeView = makeShapeEditor(ctx); return shapeView; },
+  };
+  const refresh = buildParams($('params'), current, page.choices, () => page.sim.params(), (asked) => {
+    // Choosing the script law without a law to run runs the example law.
+    const params = withExampleLaw(asked);
     page.sim.setParams(params);
     if (page.other) {
       // The second run takes every edit but keeps its own tracking mode,
@@ -163,7 +179,7 @@ function rebuildParams() {
     leftLink(); // the run is no longer the link's
     remeasure();
     syncPanel();
-  }, controls);
+  }, { elsewhere: controls, editors });
   panelBuilt(refresh, current);
   showPresetMenu($('preset').value);
 }
@@ -204,8 +220,27 @@ function loadPreset(name) {
   if (unknown) showError(`There is no preset called “${name}”; showing ${p.title} instead.`);
 }
 
+/**
+ * Stops the play loop when the run has stopped stepping — a control law that
+ * failed on a robot, or a step over a bound — and says why; the script
+ * editor shows a law's failure at its line. True when it has stopped.
+ */
+function stopIfHalted() {
+  const halt = page.sim.halted();
+  lawEditor?.showHalt(halt);
+  if (!halt) return false;
+  pause();
+  const where = halt.line != null ? ` at line ${halt.line}${halt.column != null ? `, column ${halt.column}` : ''}` : '';
+  notice(halt.robot != null
+    ? `The control law failed on robot ${halt.robot + 1}${where}: ${halt.message}. The run stopped: fix the law in the Controller group and apply it, or go back to step 0.`
+    : `The run stopped: ${halt.message}.`);
+  return true;
+}
+
 function readouts() {
   syncPanel();
+  lawEditor?.showHalt(page.sim.halted());
+  shapeView?.tick();
   $('r-time').textContent = `${page.sim.time().toFixed(2)} s`;
   $('r-step').textContent = String(page.sim.steps());
   measuredReadouts();
@@ -385,6 +420,7 @@ function advance(now) {
       }
       stepTimed((performance.now() - t0) / n);
       if (end > 0 && page.sim.steps() >= end) replayFinished(end);
+      stopIfHalted();
       keepGood(now);
     }
     render(now);
@@ -509,12 +545,12 @@ function setPlaying(on) {
 }
 $('play').onclick = () => setPlaying(!page.playing);
 window.addEventListener('keydown', (e) => {
-  const typing = e.target instanceof HTMLElement && e.target.closest('input, select, textarea, button');
+  const typing = e.target instanceof Element && e.target.closest('input, select, textarea, button, [data-own-keys]');
   if (e.code === 'Space' && !typing) { e.preventDefault(); setPlaying(!page.playing); }
 });
 $('step').onclick = () => {
   pause();
-  try { both((h) => h.step(1)); } catch (e) { showError(e); }
+  try { both((h) => h.step(1)); stopIfHalted(); } catch (e) { showError(e); }
   render();
 };
 // Two ways back to step 0. Replay from the start: the start world and
@@ -733,6 +769,14 @@ async function boot() {
   if (unknownOverlays.length) problems.unshift(`unknown overlay ${unknownOverlays.map((n) => `“${n}”`).join(', ')}`);
   if (problems.length) notice(`Ignored: ${problems.join('; ')}.`);
   window.addEventListener('resize', () => { fitCanvas(); render(); });
+  // The panel widens while the script editor shows (style.css): the world refits.
+  let stageWidth = $('stage').clientWidth;
+  new ResizeObserver(() => {
+    if ($('stage').clientWidth === stageWidth) return;
+    stageWidth = $('stage').clientWidth;
+    fitCanvas();
+    render();
+  }).observe($('stage'));
   requestAnimationFrame(frame);
   if (query.get('autoplay') === '1') setPlaying(true);
   readouts();

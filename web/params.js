@@ -2,7 +2,9 @@
 // built from the parameter object the core hands out — so the page, the TOML
 // files and the share links can never disagree. An edit changes one key of the
 // core's current parameters (never a copy kept here), and a refused value is
-// explained next to its own field; every other field keeps working.
+// explained next to its own field; every other field keeps working. A key may
+// have an editor of its own instead of a field (the script law's text, the
+// rigidity law's shape), given the same way to commit an edit.
 
 const pathOf = (key) => key.split('.');
 
@@ -22,20 +24,30 @@ function with_(obj, key, value) {
 /** The text a field shows for a value. */
 const shown = (value) => (typeof value === 'string' ? value : typeof value === 'number' ? String(value) : JSON.stringify(value));
 
+/** The core's refusal in words: it names the key first ("key `robot.radius`: …"). */
+const inWords = (e) => (e.message ?? String(e)).replace(/^key `([^`]*)`: /, '$1 ');
+
 /**
  * Builds the form for `params` into `form`. `current()` returns the core's
  * parameters now; `apply(params)` hands it a whole new set and throws the
  * core's error when it refuses them. Returns `refresh(params, clear)`, which
  * shows new core parameters in every field the user is not in the middle of
  * fixing — or, with `clear`, in every field, with every error cleared.
+ *
  * `elsewhere` maps a top-level table's name to the element its fieldset goes
  * in instead of `form` (the page's Controller group holds `controller`,
- * `safety` and `comms`).
+ * `safety` and `comms`); the tables nested in those are folded into a
+ * `<details>`, closed, so the group stays short. `editors` maps a key to a
+ * function that makes its editor instead of a field: it is called with
+ * `{ key, value, params, commit }` (`params` all of them, now), where `commit(value)` applies the key's new value
+ * and returns null, or the core's refusal in words; it returns `{ element,
+ * show(value, params, clear) }`, and `show` is called on every refresh.
  */
-export function buildParams(form, params, choices, current, apply, elsewhere = {}) {
+export function buildParams(form, params, choices, current, apply, { elsewhere = {}, editors = {} } = {}) {
   form.replaceChildren();
   for (const place of Object.values(elsewhere)) place.replaceChildren();
   const fields = new Map(); // key → { input, note, kind }
+  const custom = new Map(); // key → an editor of its own
 
   const report = (key, message) => {
     const { input, note } = fields.get(key);
@@ -59,17 +71,20 @@ export function buildParams(form, params, choices, current, apply, elsewhere = {
     try { return { value: JSON.parse(text) }; } catch { return { error: 'is not valid JSON text (a list [..] or a table {..})' }; }
   };
 
+  /** Applies `value` to `key`: null, or why the core refused it. */
+  const commit = (key, value) => {
+    try {
+      apply(with_(current(), key, value));
+      return null;
+    } catch (e) {
+      return inWords(e);
+    }
+  };
+
   const edit = (key, kind, input) => {
     const parsed = parse(kind, input);
     if (parsed.error) { report(key, `${key} ${parsed.error}`); return; }
-    try {
-      apply(with_(current(), key, parsed.value));
-      report(key, null);
-    } catch (e) {
-      // The core names the key first ("key `robot.radius`: …"): say it in words.
-      const text = (e.message ?? String(e)).replace(/^key `([^`]*)`: /, '$1 ');
-      report(key, text);
-    }
+    report(key, commit(key, parsed.value));
   };
 
   const field = (key, value, parent) => {
@@ -115,25 +130,51 @@ export function buildParams(form, params, choices, current, apply, elsewhere = {
     fields.set(key, { input, note, kind });
   };
 
-  const walk = (obj, path, parent) => {
+  // A table nested in one of the tables placed elsewhere: folded, closed, its
+  // name and how many settings it holds on the summary (a <details> keeps
+  // every field in the tab order once opened, and its summary is a button).
+  const folded = (key, count) => {
+    const box = document.createElement('details');
+    box.className = 'folded';
+    box.dataset.table = key;
+    const summary = document.createElement('summary');
+    const more = document.createElement('span');
+    more.className = 'muted';
+    more.textContent = ` · ${count} settings`;
+    summary.append(key, more);
+    box.append(summary);
+    return box;
+  };
+
+  const walk = (obj, path, parent, placed) => {
     for (const [k, v] of Object.entries(obj)) {
       const key = [...path, k].join('.');
       // The bitmap's file name means nothing here: the world is on the canvas.
       if (key === 'world') continue;
-      if (v && typeof v === 'object' && !Array.isArray(v) && !choices[key]) {
-        const set = document.createElement('fieldset');
-        const legend = document.createElement('legend');
-        legend.textContent = key;
-        set.append(legend);
-        walk(v, [...path, k], set);
+      if (editors[key]) {
+        const editor = editors[key]({ key, value: v, params, commit: (value) => commit(key, value) });
+        parent.append(editor.element);
+        custom.set(key, editor);
+      } else if (v && typeof v === 'object' && !Array.isArray(v) && !choices[key]) {
         // A top-level table may have its own place on the page (the Controller group).
-        (path.length === 0 && elsewhere[k] ? elsewhere[k] : parent).append(set);
+        const own = path.length === 0 && elsewhere[k];
+        let set;
+        if (placed && path.length > 0) {
+          set = folded(key, Object.keys(v).length);
+        } else {
+          set = document.createElement('fieldset');
+          const legend = document.createElement('legend');
+          legend.textContent = key;
+          set.append(legend);
+        }
+        walk(v, [...path, k], set, placed || Boolean(own));
+        (own || parent).append(set);
       } else {
         field(key, v, parent);
       }
     }
   };
-  walk(params, [], form);
+  walk(params, [], form, false);
 
   // `clear` (after a reset) shows the core's value in every field and drops
   // every refused value and its note: the reset decided what is in force.
@@ -146,5 +187,6 @@ export function buildParams(form, params, choices, current, apply, elsewhere = {
       if (kind === 'boolean') input.checked = Boolean(value);
       else input.value = shown(value);
     }
+    for (const [key, editor] of custom) editor.show(get(now, key), now, clear);
   };
 }

@@ -5,6 +5,7 @@
 
 mod bench;
 mod draw;
+mod editors;
 mod look;
 mod plots;
 mod presets;
