@@ -76,10 +76,14 @@ export default {
 
   async 'a controller that cannot be built is refused beside its menu and the page runs on'() {
     const page = await open('/?preset=test5');
-    // A script law with no law to run.
-    await setField(page, 'controller.kind', 'script');
+    // The rigidity law with a shape of one slot for 22 robots. (A script law
+    // with no text to run is no longer refused: the page gives it the
+    // example law, editors.mjs.)
+    await setField(page, 'controller.shape', '[[-3, 0]]');
+    assert.deepEqual((await core(page)).controller.shape, [[-3, 0]], 'a shape the potential law does not use');
+    await setField(page, 'controller.kind', 'rigidity');
     const kind = await fieldState(page, 'controller.kind');
-    assert.ok(kind.invalid && /controller\.kind/.test(kind.error) && /needs its text/.test(kind.error), JSON.stringify(kind));
+    assert.ok(kind.invalid && /controller\.shape/.test(kind.error) && /1 slots for 22 robots/.test(kind.error), JSON.stringify(kind));
     assert.equal((await core(page)).controller.kind, 'potential', 'the law in force stays');
     assert.ok(await page.isHidden('#error'), 'said beside the menu, not in the page-wide box');
     await page.click('#play');

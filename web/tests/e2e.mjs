@@ -22,5 +22,6 @@ import teaching from './teaching.mjs';
 import hostile from './hostile.mjs';
 import trust from './trust.mjs';
 import controllers from './controllers.mjs';
+import editors from './editors.mjs';
 
-await run([presets, drive, draw, paint, files, params, share, embed, scale, access, phone, teaching, hostile, trust, controllers]);
+await run([presets, drive, draw, paint, files, params, share, embed, scale, access, phone, teaching, hostile, trust, controllers, editors]);
