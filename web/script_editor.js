@@ -260,7 +260,7 @@ export function scriptEditor(checkLaw) {
         if (e.shiftKey) outdent(); else type(INDENT);
         return;
       }
-      if (e.key === 'Enter' && !e.shiftKey && !e.altKey) {
+      if (e.key === 'Enter' && !e.shiftKey && !e.altKey && !e.isComposing) {
         // A new line keeps the indent of the one it breaks.
         e.preventDefault();
         const start = text.value.lastIndexOf('\n', text.selectionStart - 1) + 1;

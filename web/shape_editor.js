@@ -315,6 +315,8 @@ export function shapeEditor(sim) {
       shape = s;
       menu.value = typeof s === 'string' && NAMES.includes(s) ? s : '';
       json.value = typeof s === 'string' ? s : JSON.stringify(s);
+      // Hidden, it resolves nothing: a swarm's shape costs a graph of 10 000 robots.
+      if (root.hidden) { robots = -1; return; }
       const why = resolve(s);
       error.textContent = why ?? '';
       error.hidden = !why;
@@ -402,11 +404,12 @@ export function shapeEditor(sim) {
       element: root,
       /** Shows the shape in force unless a refused edit is on show, or a slot is in the user's hands; `clear` drops those. */
       show(now, params, clear = false) {
+        const shown = !root.hidden;
         root.hidden = params.controller.kind !== 'rigidity';
         if (clear) say(null);
-        if (!clear && (refused || drag || pendingKey)) return;
+        if (!clear && shown && (refused || drag || pendingKey)) return;
         // The spacing or d0 may have changed what a name resolves to: always resolve again.
-        showShape(now, JSON.stringify(now) !== JSON.stringify(shape));
+        showShape(now, !shown || JSON.stringify(now) !== JSON.stringify(shape));
       },
       /** Resolves the shape again when the robot count changed (bodies placed or removed). */
       tick() {

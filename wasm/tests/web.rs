@@ -286,3 +286,115 @@ fn the_simd128_pair_kernel_gives_the_portable_bits() {
         assert_eq!(swarm_run(n, Backend::Simd128, 40), portable, "{n} robots");
     }
 }
+
+/// A value the page gets from the handle, as JSON (`null` as `Value::Null`).
+fn json(value: &wasm_bindgen::JsValue) -> serde_json::Value {
+    let text: String = js_sys::JSON::stringify(value).expect("json").into();
+    serde_json::from_str(&text).expect("json text")
+}
+
+/// `f`'s parameters with `change` made to their `[controller]` table, applied.
+fn set_controller(f: &mut Formica, change: impl FnOnce(&mut serde_json::Value)) {
+    let mut params = json(&f.params().expect("params"));
+    change(&mut params["controller"]);
+    let text = serde_json::to_string(&params).expect("json");
+    if let Err(e) = f.set_params(&js_sys::JSON::parse(&text).expect("json")) {
+        let e: js_sys::Error = wasm_bindgen::JsValue::from(e).into();
+        panic!("refused: {}", String::from(e.message()));
+    }
+}
+
+#[wasm_bindgen_test]
+fn a_law_that_does_not_compile_is_said_at_its_line_and_one_that_fails_halts_the_run() {
+    assert_eq!(
+        json(
+            &Formica::check_law("fn control(me, neighbours, leader) { [0.0, 0.0] }")
+                .expect("checks")
+        ),
+        serde_json::Value::Null
+    );
+    let e = json(
+        &Formica::check_law(
+            "fn control(me, neighbours, leader) {\n  let a = 1;\n  let b = a * ;\n}",
+        )
+        .expect("checks"),
+    );
+    assert_eq!(e["line"], 3, "{e}");
+    assert!(
+        e["column"].as_u64().is_some() && e["robot"].is_null(),
+        "{e}"
+    );
+    let e = json(&Formica::check_law("fn steer(me) { [0.0, 0.0] }").expect("checks"));
+    assert!(
+        e["message"].as_str().is_some_and(|m| m.contains("control")),
+        "{e}"
+    );
+
+    let mut f = Formica::from_preset("test1").expect("preset");
+    assert_eq!(json(&f.halted().expect("halted")), serde_json::Value::Null);
+    let endless = "fn control(me, neighbours, leader) {\n  let x = 0;\n  loop {}\n}";
+    set_controller(&mut f, |c| {
+        c["kind"] = "script".into();
+        c["source"] = endless.into();
+    });
+    f.step(3).expect("steps");
+    let halt = json(&f.halted().expect("halted"));
+    assert_eq!(
+        (halt["robot"].clone(), halt["line"].clone()),
+        (0.into(), 3.into()),
+        "{halt}"
+    );
+    assert!(
+        halt["message"]
+            .as_str()
+            .is_some_and(|m| m.contains("operations")),
+        "{halt}"
+    );
+    assert_eq!(
+        f.steps(),
+        1.0,
+        "the run stopped after the step the law failed in"
+    );
+    // A change of parameters clears it.
+    set_controller(&mut f, |c| {
+        c["source"] = "fn control(me, neighbours, leader) { [0.0, 0.0] }".into();
+    });
+    assert_eq!(json(&f.halted().expect("halted")), serde_json::Value::Null);
+    f.step(2).expect("steps");
+    assert_eq!(f.steps(), 3.0);
+}
+
+#[wasm_bindgen_test]
+fn a_shape_resolves_to_the_cores_slots_for_this_runs_robots() {
+    let f = Formica::from_preset("test5").expect("preset");
+    assert_eq!(f.robot_count(), 22);
+    // test5: no spacing given, so the vehicle potential's d0 of 5 m.
+    let got = json(&f.shape_slots(&"wedge".into()).expect("a shape"));
+    let want = formica_core::control::shape::named_slots(
+        formica_core::controls::NamedShape::Wedge,
+        22,
+        5.0,
+    );
+    let slots = got["slots"].as_array().expect("slots");
+    assert_eq!(slots.len(), 22);
+    for (s, w) in slots.iter().zip(&want) {
+        assert_eq!((s[0].as_f64(), s[1].as_f64()), (Some(w.x), Some(w.y)));
+    }
+    let edges = got["edges"].as_array().expect("edges");
+    assert!(
+        !edges.is_empty() && edges.len() <= 3 * 23,
+        "{}",
+        edges.len()
+    );
+    for e in edges {
+        let (a, b) = (e[0].as_u64().expect("a"), e[1].as_u64().expect("b"));
+        assert!(a <= 22 && b <= 22 && a != b, "{e}");
+    }
+    let two = js_sys::JSON::parse("[[-1, 0], [-2, 0]]").expect("json");
+    let e: js_sys::Error =
+        wasm_bindgen::JsValue::from(f.shape_slots(&two).expect_err("refused")).into();
+    assert!(String::from(e.message()).contains("2 slots for 22 robots"));
+    let e: js_sys::Error =
+        wasm_bindgen::JsValue::from(f.shape_slots(&"star".into()).expect_err("refused")).into();
+    assert!(String::from(e.message()).contains("a shape's name"));
+}

@@ -361,6 +361,7 @@ export default {
 
   async 'the controller group folds its nested tables, and their fields are reachable and labelled'() {
     const page = await open('/?preset=test5');
+    await page.locator('section[aria-label=Controller]').screenshot({ path: join(shots, 'controller-group.png') });
     for (const table of ['controller.flocking', 'controller.rigidity']) {
       const box = `#controls details[data-table="${table}"]`;
       assert.equal(await page.$eval(box, (d) => d.open), false, `${table} folded`);
@@ -385,6 +386,5 @@ export default {
     await page.fill('[data-key="controller.flocking.c1_gamma"]', '1.5');
     await page.dispatchEvent('[data-key="controller.flocking.c1_gamma"]', 'change');
     assert.equal((await core(page)).controller.flocking.c1_gamma, 1.5);
-    await page.locator('section[aria-label=Controller]').screenshot({ path: join(shots, 'controller-group.png') });
   },
 };
