@@ -6,6 +6,7 @@
 mod bench;
 mod draw;
 mod editors;
+mod lessons;
 mod look;
 mod plots;
 mod presets;
@@ -24,6 +25,7 @@ use wasm_bindgen::prelude::*;
 use web_sys::HtmlCanvasElement;
 
 pub use bench::SwarmBench;
+pub use lessons::{lesson_words, lessons};
 pub use presets::PresetInfo;
 pub use tools::{Overlay, Tool};
 
@@ -171,6 +173,9 @@ pub struct Formica {
     /// The world hash, once worked out (a Swarm's world is 2.6 million
     /// pixels); cleared whenever the world may have changed.
     world_hash_now: std::cell::Cell<Option<u64>>,
+    /// The lesson step being played, if one is: its challenges checked
+    /// after every step.
+    lesson: Option<lessons::LessonRun>,
 }
 
 #[wasm_bindgen]
@@ -188,6 +193,7 @@ impl Formica {
             energy_now: std::cell::Cell::new(None),
             separation_now: None,
             world_hash_now: std::cell::Cell::new(None),
+            lesson: None,
         };
         f.refresh();
         f
@@ -402,6 +408,13 @@ impl Formica {
     pub fn step(&mut self, n: u32) -> Result<(), JsError> {
         let revision = self.session.world_revision();
         let mut result = Ok(());
+        // A lesson's challenges may compare parameters: the page changes them
+        // between calls (a replayed link's change is seen from the next call).
+        let params = if self.lesson.is_some() {
+            serde_json::to_value(self.session.config()).unwrap_or_default()
+        } else {
+            serde_json::Value::Null
+        };
         for _ in 0..n {
             if let Err(e) = self.session.step() {
                 result = Err(js_err(e));
@@ -409,6 +422,9 @@ impl Formica {
             }
             self.trails.record(self.session.sim());
             self.history.observe(self.session.sim());
+            if let Some(run) = &mut self.lesson {
+                run.observe(self.session.sim(), &params);
+            }
         }
         if self.session.world_revision() != revision {
             // A replayed stroke changed the world: draw it, sample the fields again.

@@ -398,3 +398,39 @@ fn a_shape_resolves_to_the_cores_slots_for_this_runs_robots() {
         wasm_bindgen::JsValue::from(f.shape_slots(&"star".into()).expect_err("refused")).into();
     assert!(String::from(e.message()).contains("a shape's name"));
 }
+
+/// A lesson's step starts with its settings, and its challenges are met in
+/// the browser when `formica lesson play` meets them natively (Blind: the
+/// blind return at 7.05 s, no `no-blind` without a change).
+#[wasm_bindgen_test]
+fn a_lesson_step_starts_with_its_settings_and_meets_its_challenges_as_natively() {
+    let trapped = Formica::from_lesson("u-trap", 0).expect("builds");
+    let params: serde_json::Value =
+        serde_wasm_bindgen::from_value(trapped.params().expect("params")).expect("JSON");
+    assert_eq!(params["tracking"]["mode"], "off", "the step's `set`");
+    let mut blind = Formica::from_lesson("u-trap", 2).expect("builds");
+    assert!(blind.step(1000).is_ok());
+    let status: serde_json::Value =
+        serde_wasm_bindgen::from_value(blind.lesson_status().expect("status")).expect("JSON");
+    assert_eq!(status[0]["id"], "see-blind");
+    let at = status[0]["met_at_s"].as_f64().expect("met");
+    assert!((at - 7.05).abs() < 0.006, "met at {at} s");
+    assert!(status[1]["met_at_s"].is_null(), "{status}");
+    assert!(Formica::from_lesson("u-trap", 3).is_err());
+    assert!(Formica::from_lesson("no-such-lesson", 0).is_err());
+    let words: serde_json::Value =
+        serde_wasm_bindgen::from_value(formica_wasm::lesson_words("u-trap", "pt").expect("words"))
+            .expect("JSON");
+    assert!(
+        words["title"]
+            .as_str()
+            .is_some_and(|t| t.starts_with("A armadilha")),
+        "{words}"
+    );
+    assert!(
+        words["sections"]["out"]["html"]
+            .as_str()
+            .is_some_and(|h| h.contains("<strong>um</strong>")),
+        "{words}"
+    );
+}
