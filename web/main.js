@@ -10,6 +10,7 @@ import { shapeEditor } from './shape_editor.js';
 import { showInspection } from './inspector.js';
 import { download, fitPlots, Recorder } from './plots.js';
 import { DEFAULT_OVERLAYS, parseOverlays, overlayNames } from './overlays.js';
+import { startLesson, lessonLanguage } from './lesson.js';
 import {
   page, moduleLoaded, adoptRun, dropRuns, beginCompare, endCompare, play, pause, changeSpeed, frameBegins,
   stepsThisFrame, viewsMoved, viewsBuilt, openedLink, leftLink, showOverlays, panelBuilt, panelSynced, goodKept,
@@ -154,6 +155,8 @@ const makeLawEditor = scriptEditor((text) => Formica.checkLaw(text));
 const makeShapeEditor = shapeEditor(() => page.sim);
 let lawEditor = null;
 let shapeView = null;
+// The lesson being played (`?lesson=`), if one is (lesson.js).
+let lesson = null;
 
 function rebuildParams() {
   const current = page.sim.params();
@@ -182,6 +185,7 @@ function rebuildParams() {
   }, { elsewhere: controls, editors });
   panelBuilt(refresh, current);
   showPresetMenu($('preset').value);
+  lesson?.lock();
 }
 
 /**
@@ -239,6 +243,7 @@ function stopIfHalted() {
 
 function readouts() {
   syncPanel();
+  lesson?.refresh();
   lawEditor?.showHalt(page.sim.halted());
   shapeView?.tick();
   $('r-time').textContent = `${page.sim.time().toFixed(2)} s`;
@@ -711,6 +716,28 @@ function embedControls() {
   return unknown;
 }
 
+/** Shows only the sections in `names` (every one for `null`): a lesson's step. */
+function showSections(names) {
+  for (const name of SECTIONS) {
+    for (const el of document.querySelectorAll(`[data-section=${name}]`)) el.classList.toggle('off', names !== null && !names.includes(name));
+  }
+}
+
+/** Opens the lesson `?lesson=` names, at `&step=` (from 1). */
+function openLesson(id) {
+  const step = Number.parseInt(query.get('step') ?? '1', 10);
+  try {
+    lesson = startLesson($('lesson'), id, Number.isInteger(step) ? step - 1 : 0, lessonLanguage(query), {
+      adopt, setOverlays, showSections, announce,
+      select: (i) => { page.sim.select(i); render(); },
+      pause: () => { if (page.playing) setPlaying(false); },
+      sim: () => page.sim,
+      link: () => page.sim.shareLink(),
+    });
+    showPresetMenu(CUSTOM);
+  } catch (e) { showError(`This lesson cannot be opened: ${e.message ?? e}`); }
+}
+
 /** Robot `n` (1-based, as links and the panel count) selected, if it exists. */
 function inspectRobot(n, problems) {
   const i = Number(n) - 1;
@@ -768,6 +795,8 @@ async function boot() {
   if (embed) problems.push(...embedControls().map((c) => `controls=${c} is not a section`));
   if (unknownOverlays.length) problems.unshift(`unknown overlay ${unknownOverlays.map((n) => `“${n}”`).join(', ')}`);
   if (problems.length) notice(`Ignored: ${problems.join('; ')}.`);
+  const lessonId = query.get('lesson');
+  if (lessonId !== null) openLesson(lessonId);
   window.addEventListener('resize', () => { fitCanvas(); render(); });
   // The panel widens while the script editor shows (style.css): the world refits.
   let stageWidth = $('stage').clientWidth;
@@ -784,7 +813,7 @@ async function boot() {
   window.formica = {
     get sim() { return page.sim; }, views: stateViews, get playing() { return page.playing; }, set playing(p) { if (p) play(); else pause(); },
     get overlays() { return page.overlays; }, get other() { return page.other; },
-    get lastGood() { return page.lastGood; },
+    get lastGood() { return page.lastGood; }, get lesson() { return lesson; },
   };
 }
 

@@ -147,7 +147,10 @@ pub fn lesson_words(id: &str, lang: &str) -> Result<JsValue, JsError> {
             })
             .collect(),
     };
-    serde_wasm_bindgen::to_value(&shown).map_err(js_err)
+    // Plain objects, not `Map`s: the page reads `sections[id]`.
+    shown
+        .serialize(&serde_wasm_bindgen::Serializer::json_compatible())
+        .map_err(js_err)
 }
 
 /// A step of a lesson being played: its challenges, the metrics from the

@@ -23,5 +23,6 @@ import hostile from './hostile.mjs';
 import trust from './trust.mjs';
 import controllers from './controllers.mjs';
 import editors from './editors.mjs';
+import lessons from './lessons.mjs';
 
-await run([presets, drive, draw, paint, files, params, share, embed, scale, access, phone, teaching, hostile, trust, controllers, editors]);
+await run([presets, drive, draw, paint, files, params, share, embed, scale, access, phone, teaching, hostile, trust, controllers, editors, lessons]);
