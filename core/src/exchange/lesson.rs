@@ -19,7 +19,7 @@ use core::fmt;
 
 use serde::{Deserialize, Serialize};
 
-use crate::metrics::Metrics;
+use crate::observe::metrics::Metrics;
 
 /// The page's sections a step may show (`controls`), by the names its
 /// embeds take (`?controls=run,overlays`).
@@ -337,8 +337,8 @@ impl Step {
     /// A key `base` does not have, or a value it cannot hold, named.
     pub fn config(
         &self,
-        base: &crate::config::Config,
-    ) -> Result<crate::config::Config, LessonError> {
+        base: &crate::base::config::Config,
+    ) -> Result<crate::base::config::Config, LessonError> {
         let wrong = |key: &str, why: String| {
             LessonError::at(
                 self.line,
@@ -366,7 +366,7 @@ impl Step {
             }
             *at = value.clone();
         }
-        let config: crate::config::Config =
+        let config: crate::base::config::Config =
             serde_json::from_value(params).map_err(|e| wrong("", e.to_string()))?;
         config.validate().map_err(|e| wrong(&e.key, e.message))?;
         Ok(config)
@@ -1007,9 +1007,9 @@ Go.
     #[test]
     fn a_step_sets_its_parameters_over_the_worlds() {
         let lesson = Lesson::parse(GOOD).expect("reads");
-        let base = crate::config::Config::default();
+        let base = crate::base::config::Config::default();
         let config = lesson.steps[0].config(&base).expect("sets");
-        assert_eq!(config.tracking.mode, crate::config::TrackingMode::V2);
+        assert_eq!(config.tracking.mode, crate::base::config::TrackingMode::V2);
         assert_eq!(config.potential.leader.xi, 2.5);
         assert_eq!(lesson.steps[1].config(&base).expect("nothing set"), base);
         let bad =

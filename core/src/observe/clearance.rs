@@ -7,7 +7,7 @@ use alloc::vec;
 use alloc::vec::Vec;
 
 use crate::base::math;
-use crate::grid::ObstacleGrid;
+use crate::world::grid::ObstacleGrid;
 use crate::DVec2;
 
 /// Squared distances, in pixels², from each pixel centre to the nearest

@@ -10,10 +10,10 @@ use alloc::vec::Vec;
 use serde::Serialize;
 
 use crate::base::math;
-use crate::cells::CellList;
-use crate::measure;
 use crate::observe::clearance::ClearanceMeter;
-use crate::sim::Simulation;
+use crate::observe::measure;
+use crate::step::sim::Simulation;
+use crate::world::cells::CellList;
 
 /// The metrics JSON.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -301,7 +301,10 @@ impl MetricsRecorder {
             let q = r.body.control_point();
             let state = (r.cap.is_leader(), inside(q));
             if let Some(&(was_leader, was_inside)) = self.last.get(i) {
-                if state.0 && !was_leader && sim.topology().target[i] == crate::formation::LEADER {
+                if state.0
+                    && !was_leader
+                    && sim.topology().target[i] == crate::model::formation::LEADER
+                {
                     let d = leader - q;
                     let len = d.length();
                     let blocked = len > 0.0 && sim.grid().raycast(q, d / len, len).hit;
@@ -352,7 +355,10 @@ impl MetricsRecorder {
             halted: sim
                 .halted()
                 .map(|e| format!("step {} was not taken: {e}", sim.step_count() + 1)),
-            tracking_at_end: sim.robots().filter(crate::sim::Robot::is_tracking).count(),
+            tracking_at_end: sim
+                .robots()
+                .filter(crate::step::sim::Robot::is_tracking)
+                .count(),
             blind_returns_to_leader: self.blind_returns,
             blind_returns_without_repulsion: self.blind_without_repulsion,
             trap_entries: sim.config().trap.as_ref().map(|_| self.trap_entries),
