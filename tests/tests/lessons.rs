@@ -61,8 +61,13 @@ fn every_lesson_checks_and_has_every_language() {
 
 /// Plays `step` of `lesson` with `changes`; the ids of the challenges met.
 fn met(lesson: &str, step: &str, changes: &[&str]) -> Vec<String> {
+    met_in(lesson, step, changes, None)
+}
+
+/// [`met`] within `steps` steps (`None`: the scenario's own).
+fn met_in(lesson: &str, step: &str, changes: &[&str], steps: Option<u64>) -> Vec<String> {
     let changes: Vec<String> = changes.iter().map(|&c| c.to_owned()).collect();
-    play(&lessons_dir().join(lesson), step, &changes, None)
+    play(&lessons_dir().join(lesson), step, &changes, steps)
         .unwrap_or_else(|e| panic!("{e}"))
         .into_iter()
         .filter(|m| m.at_s.is_some())
@@ -79,6 +84,143 @@ fn the_u_trap_is_met_by_the_right_changes_only() {
     assert_eq!(met(l, "escape", &["tracking.mode=v3"]), ["out", "cleanly"]);
     assert_eq!(met(l, "blind", &[]), ["see-blind"]);
     assert_eq!(met(l, "blind", &["tracking.mode=v3"]), ["no-blind"]);
+}
+
+/// Every challenge of these lessons is decided within 30 s of simulated
+/// time (3000 steps at their 10 ms); a little more, so that a condition
+/// "time_s >= 30" is sure to be reached.
+const HALF_MINUTE: Option<u64> = Some(3100);
+
+#[test]
+fn the_potentials_are_met_by_the_right_changes_only() {
+    let l = "potentials.md";
+    let m = |step, changes: &[&str]| met_in(l, step, changes, HALF_MINUTE);
+    assert_eq!(m("settle", &[]), ["rest"]);
+    assert!(m("stiffness", &[]).is_empty(), "the thesis' ξ is neither");
+    assert_eq!(m("stiffness", &["potential.vehicle.xi=0.3"]), ["quick"]);
+    assert_eq!(
+        m(
+            "stiffness",
+            &["potential.leader.xi=0.2", "potential.vehicle.xi=0.2"]
+        ),
+        ["quick"]
+    );
+    assert!(
+        m("stiffness", &["potential.leader.xi=1"]).is_empty(),
+        "the leader's links are not the ones out of shape"
+    );
+    assert_eq!(
+        m(
+            "stiffness",
+            &["potential.leader.xi=0.05", "potential.vehicle.xi=0.05"]
+        ),
+        ["sluggish"]
+    );
+    assert!(
+        m("shapes", &[]).is_empty(),
+        "a spring with ξ = 0.1 is too soft"
+    );
+    assert_eq!(
+        m(
+            "shapes",
+            &["potential.leader.xi=1.2", "potential.vehicle.xi=2.1"]
+        ),
+        ["spring"]
+    );
+    assert_eq!(m("shapes", &["potential.kind=constant"]), ["crawl"]);
+    assert!(m("shapes", &["potential.kind=log"]).is_empty());
+}
+
+#[test]
+fn the_energy_is_met_by_the_right_changes_only() {
+    let l = "energy.md";
+    let m = |step, changes: &[&str]| met_in(l, step, changes, HALF_MINUTE);
+    assert_eq!(m("frictionless", &[]), ["kept", "close-call"]);
+    assert!(m("damping", &[]).is_empty(), "κ = 0 never loses energy");
+    assert_eq!(m("damping", &["robot.kappa=0.5"]), ["calm", "fastest"]);
+    assert_eq!(
+        m("damping", &["robot.kappa=2"]),
+        ["calm"],
+        "the thesis' κ is slower"
+    );
+    assert_eq!(
+        m("damping", &["robot.kappa=0.1"]),
+        Vec::<String>::new(),
+        "too little"
+    );
+}
+
+#[test]
+fn the_hierarchy_is_met_by_the_right_changes_only() {
+    let l = "hierarchy.md";
+    let m = |step, changes: &[&str]| met_in(l, step, changes, HALF_MINUTE);
+    assert_eq!(m("levels", &[]), ["graze"]);
+    assert!(m("care", &[]).is_empty());
+    assert_eq!(m("care", &["robot.kappa=3"]), ["no-touch"]);
+    assert_eq!(m("care", &["potential.vehicle.d0=3"]), ["no-touch"]);
+    assert!(m("care", &["hierarchy.vehicle.xi=2"]).is_empty());
+    assert_eq!(m("ghosts", &[]), ["overlap"]);
+    assert_eq!(m("ghosts", &["hierarchy.vehicle.d0=16"]), ["apart"]);
+    assert_eq!(
+        m("ghosts", &["hierarchy.leader.d0=20"]),
+        ["overlap"],
+        "the distance to the operator does not part the groups"
+    );
+}
+
+#[test]
+fn the_differential_robots_are_met_by_the_right_changes_only() {
+    let l = "differential.md";
+    let m = |step, changes: &[&str]| met_in(l, step, changes, HALF_MINUTE);
+    assert_eq!(m("follow", &[]), ["together"]);
+    assert!(m("point", &[]).is_empty(), "α = 1 is calm");
+    assert_eq!(m("point", &["robot.hp_alpha=0.1"]), ["spin-out"]);
+    assert!(m("point", &["robot.hp_alpha=0.3"]).is_empty());
+    assert!(m("tame", &[]).is_empty());
+    assert_eq!(m("tame", &["robot.v_max=2"]), ["calm"]);
+    assert!(
+        m("tame", &["robot.kappa=5"]).is_empty(),
+        "dissipation alone"
+    );
+}
+
+#[test]
+fn the_controllers_are_met_by_the_right_changes_only() {
+    let l = "controllers.md";
+    let m = |step, changes: &[&str]| met_in(l, step, changes, HALF_MINUTE);
+    assert_eq!(m("swarm", &[]), ["touch"]);
+    assert!(m("filters", &[]).is_empty());
+    assert_eq!(
+        m("filters", &["safety.filter=cbf"]),
+        ["safe", "light-touch"]
+    );
+    assert_eq!(m("filters", &["safety.filter=orca"]), ["safe"]);
+    assert!(m("laws", &[]).is_empty());
+    assert_eq!(m("laws", &["controller.kind=flocking"]), ["lattice"]);
+    assert!(m("laws", &["controller.kind=rigidity"]).is_empty());
+    assert_eq!(
+        m("laws", &["controller.kind=rigidity", "safety.filter=cbf"]),
+        ["rigid-safe"]
+    );
+}
+
+#[test]
+fn the_track_log_cycle_is_met_by_the_right_changes_only() {
+    let l = "tracklog.md";
+    // The cycle's second return comes at about 54 s, the goal at 50 s.
+    let m = |step, changes: &[&str]| met_in(l, step, changes, Some(6000));
+    assert_eq!(m("cycle", &[]), ["trigger", "back-again"]);
+    assert!(
+        m("escape", &[]).is_empty(),
+        "Version II stays in the chamber"
+    );
+    assert_eq!(m("escape", &["tracking.mode=off"]), ["no-track"]);
+    assert!(
+        m("escape", &["tracking.mode=v1"]).is_empty(),
+        "Version I gets out with blind returns"
+    );
+    assert_eq!(m("escape", &["tracking.mode=v3"]), ["out-clean"]);
+    assert_eq!(m("escape", &["tracking.mode=navigation"]), ["out-clean"]);
 }
 
 /// A lesson `text` written beside the worlds, checked by the binary.
