@@ -253,6 +253,15 @@ pub fn check(file: &Path) -> Result<Checked, ScenarioError> {
     })
 }
 
+/// `n` and `noun`, plural unless one.
+fn counted(n: usize, noun: &str) -> String {
+    if n == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{n} {noun}s")
+    }
+}
+
 /// Runs `formica lesson`, returning what it prints.
 ///
 /// # Errors
@@ -271,11 +280,12 @@ pub fn command(args: &LessonCommand) -> Result<String, ScenarioError> {
                 };
                 let _ = writeln!(
                     out,
-                    "{}: “{}”: {} steps, {challenges} challenges, {} followers, {words}",
+                    "{}: “{}”: {}, {}, {}, {words}",
                     file.display(),
                     checked.lesson.title,
-                    checked.lesson.steps.len(),
-                    checked.start.robots,
+                    counted(checked.lesson.steps.len(), "step"),
+                    counted(challenges, "challenge"),
+                    counted(checked.start.robots, "follower"),
                 );
             }
             Ok(out)

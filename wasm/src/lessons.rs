@@ -34,7 +34,15 @@ macro_rules! lesson {
 }
 
 /// Every lesson, in the order of the thesis.
-const LESSONS: &[Built] = &[lesson!("u-trap")];
+const LESSONS: &[Built] = &[
+    lesson!("potentials"),
+    lesson!("energy"),
+    lesson!("hierarchy"),
+    lesson!("differential"),
+    lesson!("u-trap"),
+    lesson!("tracklog"),
+    lesson!("controllers"),
+];
 
 /// The lesson `id` in `lang` (`en`, or a translation's; another language
 /// gives the English).
@@ -287,5 +295,20 @@ mod tests {
             }
         }
         assert!(read("no-such", "en").is_err());
+    }
+
+    #[test]
+    fn every_lesson_of_the_folder_is_built_in() {
+        let folder = concat!(env!("CARGO_MANIFEST_DIR"), "/../lessons");
+        let mut on_disk: Vec<String> = std::fs::read_dir(folder)
+            .expect("lessons/")
+            .filter_map(|e| e.ok()?.file_name().into_string().ok())
+            .filter_map(|n| n.strip_suffix(".md").map(str::to_owned))
+            .filter(|stem| !stem.contains('.') && stem != "README")
+            .collect();
+        on_disk.sort();
+        let mut built: Vec<String> = LESSONS.iter().map(|l| l.id.to_owned()).collect();
+        built.sort();
+        assert_eq!(built, on_disk, "add each lesson of lessons/ to LESSONS");
     }
 }

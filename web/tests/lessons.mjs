@@ -79,7 +79,7 @@ export default {
   async 'a lesson that does not exist is said, and the page runs on'() {
     const page = await open('/?lesson=no-such-lesson');
     await page.waitForSelector('#error:not([hidden])');
-    assert.match(await page.textContent('#error'), /no lesson `no-such-lesson`: there are u-trap/);
+    assert.match(await page.textContent('#error'), /no lesson `no-such-lesson`: there are potentials, .*u-trap/);
     assert.equal(await page.isHidden('#lesson'), true);
     await page.evaluate(() => window.formica.sim.step(5));
     assert.equal(await page.evaluate(() => window.formica.sim.steps()), 5);
