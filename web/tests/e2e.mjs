@@ -24,5 +24,6 @@ import trust from './trust.mjs';
 import controllers from './controllers.mjs';
 import editors from './editors.mjs';
 import lessons from './lessons.mjs';
+import axe from './axe.mjs';
 
-await run([presets, drive, draw, paint, files, params, share, embed, scale, access, phone, teaching, hostile, trust, controllers, editors, lessons]);
+await run([presets, drive, draw, paint, files, params, share, embed, scale, access, phone, teaching, hostile, trust, controllers, editors, lessons, axe]);
