@@ -11,6 +11,7 @@ import { showInspection } from './inspector.js';
 import { download, fitPlots, Recorder } from './plots.js';
 import { DEFAULT_OVERLAYS, parseOverlays, overlayNames } from './overlays.js';
 import { startLesson, lessonLanguage } from './lesson.js';
+import { describeFormation } from './describe.js';
 import {
   page, moduleLoaded, adoptRun, dropRuns, beginCompare, endCompare, play, pause, changeSpeed, frameBegins,
   stepsThisFrame, viewsMoved, viewsBuilt, openedLink, leftLink, showOverlays, panelBuilt, panelSynced, goodKept,
@@ -549,6 +550,10 @@ function setPlaying(on) {
   readouts();
 }
 $('play').onclick = () => setPlaying(!page.playing);
+$('describe').onclick = () => {
+  const lang = document.documentElement.lang === 'pt' ? 'pt' : 'en';
+  $('description').textContent = describeFormation(page.sim, stateViews().center, lang);
+};
 window.addEventListener('keydown', (e) => {
   const typing = e.target instanceof Element && e.target.closest('input, select, textarea, button, [data-own-keys]');
   if (e.code === 'Space' && !typing) { e.preventDefault(); setPlaying(!page.playing); }
@@ -807,7 +812,11 @@ async function boot() {
     render();
   }).observe($('stage'));
   requestAnimationFrame(frame);
-  if (query.get('autoplay') === '1') setPlaying(true);
+  if (query.get('autoplay') === '1') {
+    // A system that asks for reduced motion gets a still page until Play.
+    if (matchMedia('(prefers-reduced-motion: reduce)').matches) notice('Autoplay is off because your system asks for reduced motion: press Play to start.');
+    else setPlaying(true);
+  }
   readouts();
   // For tests and the curious: the handle and its typed-array views.
   window.formica = {

@@ -50,9 +50,13 @@ async function visit(ctx, path, init) {
   return page;
 }
 
-/** A fresh 1400 × 900 desktop page at `path`, with the handle ready; `init` runs before the page's scripts. */
-export async function open(path, init) {
-  return visit(await context({ viewport: { width: 1400, height: 900 } }), path, init);
+/**
+ * A fresh 1400 × 900 desktop page at `path`, with the handle ready; `init`
+ * runs before the page's scripts; `options` are the browser context's
+ * (`{ reducedMotion: 'reduce' }`, say).
+ */
+export async function open(path, init, options = {}) {
+  return visit(await context({ viewport: { width: 1400, height: 900 }, ...options }), path, init);
 }
 
 /** A page on a 390 × 844 touch phone, with a CDP session (`page.cdp`) for raw touch events. */
