@@ -25,5 +25,6 @@ import controllers from './controllers.mjs';
 import editors from './editors.mjs';
 import lessons from './lessons.mjs';
 import axe from './axe.mjs';
+import teacher from './teacher.mjs';
 
-await run([presets, drive, draw, paint, files, params, share, embed, scale, access, phone, teaching, hostile, trust, controllers, editors, lessons, axe]);
+await run([presets, drive, draw, paint, files, params, share, embed, scale, access, phone, teaching, hostile, trust, controllers, editors, lessons, axe, teacher]);

@@ -1,0 +1,16 @@
+// End-to-end tests of what a teacher meets first (issue 23, point 8): each
+// fixed defect of the page as a teacher or a student found it, pinned so it
+// stays fixed. Run by e2e.mjs over harness.mjs.
+
+import assert from 'node:assert/strict';
+import { open, PATIENCE } from './harness.mjs';
+
+export default {
+  async 'an embed that shows the inspector shows its facts'() {
+    const page = await open('/?embed=1&controls=run,inspector&preset=test11&inspect=1');
+    await page.evaluate(() => window.formica.sim.step(20));
+    await page.waitForFunction(() => document.querySelectorAll('#inspect-facts dt').length > 0, null, PATIENCE);
+    assert.equal(await page.isVisible('#inspect-facts'), true, 'the facts show');
+    assert.equal(await page.isVisible('.run .readouts'), false, 'the run readouts stay hidden in an embed');
+  },
+};
