@@ -550,6 +550,11 @@ function setPlaying(on) {
   readouts();
 }
 $('play').onclick = () => setPlaying(!page.playing);
+$('fullscreen').onclick = () => {
+  if (document.fullscreenElement) document.exitFullscreen();
+  else $('stage').requestFullscreen?.().catch((e) => notice(`Full screen is not available here: ${e.message ?? e}`));
+};
+document.addEventListener('fullscreenchange', () => { fitCanvas(); render(); });
 $('describe').onclick = () => {
   const lang = document.documentElement.lang === 'pt' ? 'pt' : 'en';
   $('description').textContent = describeFormation(page.sim, stateViews().center, lang);
