@@ -1,0 +1,120 @@
+//! Every key of the scenario has help (`formica_core::help`), and no help
+//! names a key the scenario lacks: a new key without a sentence, or a renamed
+//! one whose old sentence stays behind, fails here.
+
+use std::collections::BTreeSet;
+use std::path::Path;
+
+use formica_core::config::Config;
+use formica_core::help::{help, keys};
+use formica_core::scenario::parse_config;
+use serde_json::Value;
+
+/// A scenario that sets every optional table and value, so their keys
+/// appear in the JSON (an absent option serialises as one `null` leaf).
+const EVERYTHING: &str = r##"
+world = "w.png"
+[potential]
+bump_a_fraction = 0.8
+[goal]
+center = [10.0, 5.0]
+radius = 2.0
+[trap]
+min = [1.0, 1.0]
+max = [2.0, 2.0]
+[hierarchy]
+groups = ["#ff00ff"]
+[controller]
+spacing_m = 3.0
+script = "law.rhai"
+source = "fn control(me, neighbours, leader) { [0.0, 0.0] }"
+[controller.flocking]
+d = 5.0
+[comms]
+range_m = 10.0
+burst = 2.0
+"##;
+
+/// The dotted keys of the leaves under `value`: a list is one leaf (its
+/// items have no keys of their own), a table is walked.
+fn leaves(value: &Value, path: &str, out: &mut BTreeSet<String>) {
+    match value {
+        Value::Object(map) => {
+            for (k, v) in map {
+                let key = if path.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{path}.{k}")
+                };
+                leaves(v, &key, out);
+            }
+        }
+        _ => {
+            out.insert(path.to_owned());
+        }
+    }
+}
+
+/// The schema's leaf keys: those of the defaults and of [`EVERYTHING`], less
+/// the optional tables that are `null` by default (their keys are in the
+/// full one, and a table has no help of its own).
+fn schema_keys() -> BTreeSet<String> {
+    let full = parse_config(EVERYTHING, Path::new("everything.toml")).expect("a valid scenario");
+    let mut found = BTreeSet::new();
+    for config in [Config::default(), full] {
+        leaves(
+            &serde_json::to_value(config).expect("serialises"),
+            "",
+            &mut found,
+        );
+    }
+    let tables: Vec<String> = found
+        .iter()
+        .filter(|k| found.iter().any(|o| o.starts_with(&format!("{k}."))))
+        .cloned()
+        .collect();
+    for t in tables {
+        found.remove(&t);
+    }
+    found
+}
+
+#[test]
+fn the_full_scenario_sets_every_option() {
+    let keys = schema_keys();
+    for key in [
+        "goal.center",
+        "trap.max",
+        "hierarchy.leader.d0",
+        "comms.burst",
+    ] {
+        assert!(keys.contains(key), "{key} missing from {keys:?}");
+    }
+    assert!(!keys.contains("goal") && !keys.contains("hierarchy"));
+}
+
+#[test]
+fn every_key_has_help() {
+    let missing: Vec<_> = schema_keys()
+        .into_iter()
+        .filter(|k| help(k).is_none_or(|h| h.text.trim().is_empty()))
+        .collect();
+    assert!(missing.is_empty(), "keys without help: {missing:?}");
+}
+
+#[test]
+fn no_help_names_a_missing_key() {
+    let schema = schema_keys();
+    let stale: Vec<_> = keys().filter(|k| !schema.contains(*k)).collect();
+    assert!(
+        stale.is_empty(),
+        "help for keys the scenario lacks: {stale:?}"
+    );
+}
+
+#[test]
+fn a_sample_key_reads_its_unit_and_sentence() {
+    let h = help("robot.radius").expect("robot.radius has help");
+    assert_eq!(h.unit, "m");
+    assert!(h.text.contains("radius") || h.text.contains("Radius"));
+}
