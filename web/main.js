@@ -2,7 +2,7 @@
 // and the share format live in Rust; this file only routes input and output,
 // and the page's own state lives in state.js, changed through its transitions.
 
-import init, { Formica, Tool, presets, defaultParams, paramChoices, lastPanic } from './pkg/formica_wasm.js';
+import init, { Formica, Tool, presets, defaultParams, paramChoices, paramHelp, lastPanic } from './pkg/formica_wasm.js';
 import { Driver } from './input.js';
 import { buildParams } from './params.js';
 import { scriptEditor, withExampleLaw } from './script_editor.js';
@@ -183,7 +183,7 @@ function rebuildParams() {
     leftLink(); // the run is no longer the link's
     remeasure();
     syncPanel();
-  }, { elsewhere: controls, editors });
+  }, { elsewhere: controls, editors, help: page.help });
   panelBuilt(refresh, current);
   showPresetMenu($('preset').value);
   lesson?.lock();
@@ -757,7 +757,7 @@ function inspectRobot(n, problems) {
 }
 
 async function boot() {
-  moduleLoaded(await init(), paramChoices());
+  moduleLoaded(await init(), paramChoices(), paramHelp());
   for (const m of page.choices['tracking.mode'] ?? []) $('compare-mode').add(new Option(m, m));
   $('compare-mode').value = 'navigation';
   for (const k of page.choices['controller.kind'] ?? []) $('compare-controller').add(new Option(k, k));

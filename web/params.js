@@ -42,8 +42,10 @@ const inWords = (e) => (e.message ?? String(e)).replace(/^key `([^`]*)`: /, '$1 
  * `{ key, value, params, commit }` (`params` all of them, now), where `commit(value)` applies the key's new value
  * and returns null, or the core's refusal in words; it returns `{ element,
  * show(value, params, clear) }`, and `show` is called on every refresh.
+ * `help` maps a key to `{ unit, text }` (the core's `paramHelp()`): the unit
+ * follows the field's name, and the sentence describes the input.
  */
-export function buildParams(form, params, choices, current, apply, { elsewhere = {}, editors = {} } = {}) {
+export function buildParams(form, params, choices, current, apply, { elsewhere = {}, editors = {}, help = {} } = {}) {
   form.replaceChildren();
   for (const place of Object.values(elsewhere)) place.replaceChildren();
   const fields = new Map(); // key → { input, note, kind }
@@ -87,10 +89,28 @@ export function buildParams(form, params, choices, current, apply, { elsewhere =
     report(key, commit(key, parsed.value));
   };
 
+  /** The sentence of help of `key` as an element to describe an input by, or null. */
+  const helpLine = (key) => {
+    const text = help[key]?.text;
+    if (!text) return null;
+    const line = document.createElement('span');
+    line.className = 'field-help';
+    line.id = `help-${key.replaceAll('.', '-')}`;
+    line.textContent = text;
+    return line;
+  };
+
   const field = (key, value, parent) => {
     const label = document.createElement('label');
     const name = document.createElement('span');
     name.textContent = pathOf(key).at(-1);
+    const about = help[key];
+    if (about?.unit) {
+      const unit = document.createElement('span');
+      unit.className = 'unit';
+      unit.textContent = ` (${about.unit})`;
+      name.append(unit);
+    }
     let input;
     let kind;
     if (choices[key]) {
@@ -124,9 +144,20 @@ export function buildParams(form, params, choices, current, apply, { elsewhere =
     note.className = 'field-error';
     note.id = `error-${key.replaceAll('.', '-')}`;
     note.hidden = true;
-    input.setAttribute('aria-describedby', note.id);
     label.append(name, input, note);
     parent.append(label);
+    // The sentence of help sits after the label, not in it, so it describes
+    // the input without becoming part of its name; the stylesheet shows it
+    // only while the field has focus (sixty sentences would double the
+    // panel's length), and the label's title shows it to a pointer.
+    const described = [note.id];
+    const line = helpLine(key);
+    if (line) {
+      label.title = line.textContent;
+      parent.append(line);
+      described.push(line.id);
+    }
+    input.setAttribute('aria-describedby', described.join(' '));
     fields.set(key, { input, note, kind });
   };
 
@@ -155,6 +186,17 @@ export function buildParams(form, params, choices, current, apply, { elsewhere =
         const editor = editors[key]({ key, value: v, params, commit: (value) => commit(key, value) });
         parent.append(editor.element);
         custom.set(key, editor);
+        // An editor is no one-line field: its sentence heads it, always shown,
+        // and describes its inputs of the key after their own descriptions.
+        const line = helpLine(key);
+        if (line) {
+          line.classList.add('shown');
+          editor.element.prepend(line);
+          for (const input of editor.element.querySelectorAll(`[data-key="${key}"]`)) {
+            const own = input.getAttribute('aria-describedby');
+            input.setAttribute('aria-describedby', own ? `${own} ${line.id}` : line.id);
+          }
+        }
       } else if (v && typeof v === 'object' && !Array.isArray(v) && !choices[key]) {
         // A top-level table may have its own place on the page (the Controller group).
         const own = path.length === 0 && elsewhere[k];

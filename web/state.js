@@ -35,6 +35,7 @@ const s = {
   overlays: DEFAULT_OVERLAYS,
   // The parameter panel.
   choices: {},         // the keys with a few names, and the names
+  help: {},            // each key's unit and sentence of help
   leaderSpeed: 1,      // m/s, the [leader] speed in force (keys and the stick drive at it)
   refreshPanel: () => {},
   panelShows: '',      // the parameters the panel shows, as JSON text
@@ -73,7 +74,7 @@ const smooth = (old, now) => (old === 0 ? now : 0.9 * old + 0.1 * now);
 // The run.
 
 /** The module is loaded: its exports and the panel's menus of names. */
-export function moduleLoaded(wasm, choices) { s.wasm = wasm; s.choices = choices; }
+export function moduleLoaded(wasm, choices, help) { s.wasm = wasm; s.choices = choices; s.help = help; }
 
 /** A new run replaces the old (freed), from a clean clock and fresh measurements. */
 export function adoptRun(handle) {

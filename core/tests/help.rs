@@ -55,9 +55,9 @@ fn leaves(value: &Value, path: &str, out: &mut BTreeSet<String>) {
     }
 }
 
-/// The schema's leaf keys: those of the defaults and of [`EVERYTHING`], less
-/// the optional tables that are `null` by default (their keys are in the
-/// full one, and a table has no help of its own).
+/// The schema's leaf keys: those of the defaults, where an absent optional
+/// table (`goal`, `trap`, `hierarchy`) is one `null` leaf an editor fills in,
+/// and those of [`EVERYTHING`], where each such table holds its own keys.
 fn schema_keys() -> BTreeSet<String> {
     let full = parse_config(EVERYTHING, Path::new("everything.toml")).expect("a valid scenario");
     let mut found = BTreeSet::new();
@@ -67,14 +67,6 @@ fn schema_keys() -> BTreeSet<String> {
             "",
             &mut found,
         );
-    }
-    let tables: Vec<String> = found
-        .iter()
-        .filter(|k| found.iter().any(|o| o.starts_with(&format!("{k}."))))
-        .cloned()
-        .collect();
-    for t in tables {
-        found.remove(&t);
     }
     found
 }
@@ -90,7 +82,10 @@ fn the_full_scenario_sets_every_option() {
     ] {
         assert!(keys.contains(key), "{key} missing from {keys:?}");
     }
-    assert!(!keys.contains("goal") && !keys.contains("hierarchy"));
+    assert!(
+        keys.contains("goal") && keys.contains("hierarchy"),
+        "absent by default"
+    );
 }
 
 #[test]

@@ -6,6 +6,7 @@
 mod bench;
 mod draw;
 mod editors;
+mod help;
 mod lessons;
 mod look;
 mod plots;
@@ -25,6 +26,7 @@ use wasm_bindgen::prelude::*;
 use web_sys::HtmlCanvasElement;
 
 pub use bench::SwarmBench;
+pub use help::param_help;
 pub use lessons::{lesson_words, lessons};
 pub use presets::PresetInfo;
 pub use tools::{Overlay, Tool};

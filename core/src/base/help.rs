@@ -63,7 +63,7 @@ const TABLE: &[(&str, &str, &str)] = &[
     ("tracking.log_spacing", "m", "Distance the leader travels between two samples of its track log."),
     ("tracking.xi_max1", "", "Clearance threshold ξ_max of eq. 3.5, from −1 to 1 (Version I; Version II rolling up)."),
     ("tracking.xi_max2", "", "Clearance threshold ξ_max of eq. 3.5, from −1 to 1, used by Version II rolling back."),
-    ("tracking.break_links", "", "Drop the link to a robot that has no clearance, so it cannot drag others into walls."),
+    ("tracking.break_links", "", "Drop the link to a teammate without clearance, so robots stuck behind a wall do not hold the others back (sec. 3.3.2)."),
     ("tracking.track_xi_scale", "", "While following the track, the leader link's ξ is multiplied by this (and its d0 set to 0)."),
     ("tracking.v3_margin", "m", "Version III: extra width the sight line back to the leader needs before a robot returns to it."),
     ("tracking.v3_min_repulsion", "N", "Version III: wall pushes weaker than this are ignored when judging clearance."),
@@ -71,12 +71,15 @@ const TABLE: &[(&str, &str, &str)] = &[
     ("tracking.nav_cells_per_step", "", "Navigation: grid cells the path field settles each step; more is faster to update but slower to step."),
     // [noise]
     ("noise.force", "N", "Range [min, max] of the random push on each axis; [0, 0] is none, [c, c] a steady wind."),
-    // [goal], [trap]
+    // [goal], [trap], [hierarchy]: absent by default, when a scenario's
+    // editor shows each as one value to fill in, so the table has help too.
+    ("goal", "m", "Target circle { center, radius } for the reached_goal metric; empty: none."),
     ("goal.center", "m", "Centre [x, y] of the target circle the reached_goal metric checks."),
     ("goal.radius", "m", "Radius of the target circle the reached_goal metric checks."),
+    ("trap", "m", "Trap rectangle { min, max } whose entries are counted; empty: none."),
     ("trap.min", "m", "Lower-left corner [x, y] of the trap rectangle whose entries are counted."),
     ("trap.max", "m", "Upper-right corner [x, y] of the trap rectangle whose entries are counted."),
-    // [hierarchy]
+    ("hierarchy", "", "Groups of robots in extra colours, each with a leader of its own (Test 6); empty: one formation."),
     ("hierarchy.groups", "", "One #rrggbb colour per group of robots; each group's first robot leads it (Test 6)."),
     ("hierarchy.leader.xi", "", "Strength ξ of the link from a group's leader to the main leader."),
     ("hierarchy.leader.d0", "m", "Distance a group's leader tries to keep from the main leader."),
@@ -86,7 +89,7 @@ const TABLE: &[(&str, &str, &str)] = &[
     ("hierarchy.vehicle.d1", "m", "Range of the link between two groups' leaders."),
     // [controller]
     ("controller.kind", "", "The robots' control law: the thesis' potentials, flocking, a rigid shape, or your own script."),
-    ("controller.shape", "m", "Rigidity: a named shape (wedge, line, …) or one [x, y] slot per robot in the leader's frame."),
+    ("controller.shape", "", "Rigidity: a named shape (wedge, line, …) or one [x, y] slot per robot, in metres, in the leader's frame."),
     ("controller.spacing_m", "m", "Rigidity: spacing of a named shape; empty: the robot–robot d0."),
     ("controller.script", "", "Script: the Rhai file holding the control law."),
     ("controller.source", "", "Script: the text of the control law, written in Rhai."),
@@ -121,7 +124,8 @@ const TABLE: &[(&str, &str, &str)] = &[
 ];
 
 /// The help of dotted `key`, or `None` for a key the schema does not have
-/// (or a table, such as `robot`, which is not a value of its own).
+/// (or a table that is always there, such as `robot`, which is not a value
+/// of its own; an optional table, absent by default, has help).
 #[must_use]
 pub fn help(key: &str) -> Option<Help> {
     TABLE

@@ -1,0 +1,40 @@
+//! The scenario keys' units and sentences of help (`formica_core::help`) for
+//! the page's Parameters panel, handed out whole once at start-up.
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+use wasm_bindgen::prelude::*;
+
+use crate::js_err;
+
+/// One key's help as the page reads it.
+#[derive(Serialize)]
+struct Entry {
+    unit: &'static str,
+    text: &'static str,
+}
+
+/// Every key's help: `{ "robot.radius": { unit: "m", text: "…" }, … }`.
+///
+/// # Errors
+/// Never in practice.
+#[wasm_bindgen(js_name = paramHelp)]
+pub fn param_help() -> Result<JsValue, JsError> {
+    let map: BTreeMap<&str, Entry> = formica_core::help::keys()
+        .filter_map(|k| {
+            formica_core::help::help(k).map(|h| {
+                (
+                    k,
+                    Entry {
+                        unit: h.unit,
+                        text: h.text,
+                    },
+                )
+            })
+        })
+        .collect();
+    // A plain object (not a JS Map), so the page can index it by key.
+    map.serialize(&serde_wasm_bindgen::Serializer::json_compatible())
+        .map_err(js_err)
+}
