@@ -3,6 +3,7 @@
 //! one whose old sentence stays behind, fails here.
 
 use std::collections::BTreeSet;
+use std::error::Error;
 use std::path::Path;
 
 use formica_core::config::Config;
@@ -58,22 +59,18 @@ fn leaves(value: &Value, path: &str, out: &mut BTreeSet<String>) {
 /// The schema's leaf keys: those of the defaults, where an absent optional
 /// table (`goal`, `trap`, `hierarchy`) is one `null` leaf an editor fills in,
 /// and those of [`EVERYTHING`], where each such table holds its own keys.
-fn schema_keys() -> BTreeSet<String> {
-    let full = parse_config(EVERYTHING, Path::new("everything.toml")).expect("a valid scenario");
+fn schema_keys() -> Result<BTreeSet<String>, Box<dyn Error>> {
+    let full = parse_config(EVERYTHING, Path::new("everything.toml"))?;
     let mut found = BTreeSet::new();
     for config in [Config::default(), full] {
-        leaves(
-            &serde_json::to_value(config).expect("serialises"),
-            "",
-            &mut found,
-        );
+        leaves(&serde_json::to_value(config)?, "", &mut found);
     }
-    found
+    Ok(found)
 }
 
 #[test]
-fn the_full_scenario_sets_every_option() {
-    let keys = schema_keys();
+fn the_full_scenario_sets_every_option() -> Result<(), Box<dyn Error>> {
+    let keys = schema_keys()?;
     for key in [
         "goal.center",
         "trap.max",
@@ -86,25 +83,28 @@ fn the_full_scenario_sets_every_option() {
         keys.contains("goal") && keys.contains("hierarchy"),
         "absent by default"
     );
+    Ok(())
 }
 
 #[test]
-fn every_key_has_help() {
-    let missing: Vec<_> = schema_keys()
+fn every_key_has_help() -> Result<(), Box<dyn Error>> {
+    let missing: Vec<_> = schema_keys()?
         .into_iter()
         .filter(|k| help(k).is_none_or(|h| h.text.trim().is_empty()))
         .collect();
     assert!(missing.is_empty(), "keys without help: {missing:?}");
+    Ok(())
 }
 
 #[test]
-fn no_help_names_a_missing_key() {
-    let schema = schema_keys();
+fn no_help_names_a_missing_key() -> Result<(), Box<dyn Error>> {
+    let schema = schema_keys()?;
     let stale: Vec<_> = keys().filter(|k| !schema.contains(*k)).collect();
     assert!(
         stale.is_empty(),
         "help for keys the scenario lacks: {stale:?}"
     );
+    Ok(())
 }
 
 #[test]
