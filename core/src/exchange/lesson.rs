@@ -19,6 +19,7 @@ use core::fmt;
 
 use serde::{Deserialize, Serialize};
 
+use crate::exchange::scenario::line_of;
 use crate::observe::metrics::Metrics;
 
 /// The page's sections a step may show (`controls`), by the names its
@@ -421,16 +422,6 @@ struct ChallengeHeader {
 #[serde(deny_unknown_fields)]
 struct TranslationHeader {
     title: String,
-}
-
-/// The 1-based line of byte `offset` in `text`.
-fn line_of(text: &str, offset: usize) -> usize {
-    text.as_bytes()
-        .iter()
-        .take(offset)
-        .filter(|&&b| b == b'\n')
-        .count()
-        + 1
 }
 
 /// A part of a lesson file and the line of the file it starts on.
