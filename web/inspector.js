@@ -37,6 +37,7 @@ export function showInspection(box, info) {
     ['clearance (eq. 3.5)', info.repulsionFelt
       ? `cone ±${fmt(info.coneHalfAngleDeg, 0)}° around the repulsion (ξ_max1 = ${info.xiMax}); the leader is ${info.leaderClear ? 'inside: “clear”, whatever lies between' : 'outside: not clear'}`
       : 'no repulsion felt: every direction counts as clear'],
+    ['arrow scale', `${fmt(info.arrowPx, 0)} px = ${info.arrowNewtons} N`],
     ['sensor readings', info.readings.map(([d, hit]) => (hit ? `${fmt(d, 2)} m` : '–')).join(' · ')],
   ];
   const dl = box.querySelector('#inspect-facts');

@@ -78,7 +78,7 @@ export function startLesson(box, id, first, lang, page) {
   const open = (i) => {
     index = i;
     page.pause();
-    page.adopt(Formica.fromLesson(id, index), `${say.lesson} · ${words.title}`);
+    page.adopt(Formica.fromLesson(id, index), `${say.lesson} · ${words.title}`, '');
     const step = steps[index];
     page.showSections(step.controls ?? null);
     if (step.overlays) page.setOverlays(parseOverlays(step.overlays.join(',')).bits);

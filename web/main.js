@@ -120,9 +120,35 @@ function toWorld(event) {
 const driver = new Driver(toWorld);
 
 /** Sizes the canvas to the world's aspect, as large as the stage and the window allow. */
+/**
+ * In an embed, the height the plots get (CSS pixels) so that they share the
+ * frame with the world: a third of it, within what their panels need.
+ * Elsewhere, their own height.
+ */
+function embedPlotsHeight() {
+  return embed ? Math.min(380, Math.max(240, window.innerHeight / 3)) : Infinity;
+}
+
+/**
+ * The height the world may take: the window less the header — in an
+ * embed, less every other part it shows (they stack under the world), so
+ * that a frame of 900 × 900 shows the world, its controls and its plots
+ * without scrolling.
+ */
+function worldRoom() {
+  if (!embed) return window.innerHeight - 110;
+  const shown = (el) => el.offsetParent !== null || el.getClientRects().length > 0;
+  let others = 0;
+  for (const section of document.querySelectorAll('#panel > section')) if (shown(section)) others += section.offsetHeight + 8;
+  const plots = $('plots-box');
+  // The plots' box: its title row and padding, and the height drawPlots gives its canvas.
+  if (shown(plots)) others += plots.offsetHeight - $('plots').offsetHeight + embedPlotsHeight() + 10;
+  return Math.max(240, window.innerHeight - 16 - others);
+}
+
 function fitCanvas() {
   const ratio = page.sim.worldHeight() / page.sim.worldWidth();
-  const room = embed ? window.innerHeight - 60 : window.innerHeight - 110;
+  const room = worldRoom();
   // On a phone the stage box dissolves into the column (display: contents): then the column's width counts.
   const avail = $('stage').clientWidth || document.querySelector('main').clientWidth - 16;
   // Comparing: two worlds side by side on a wide screen, one above the other on a narrow one.
@@ -136,14 +162,30 @@ function fitCanvas() {
   }
 }
 
-/** Makes `handle` the page's run, shown under `label`; a comparison in progress ends. */
-function adopt(handle, label) {
+/** Shows what the scenario is about (its world file's opening comment), or nothing. */
+function showAbout(text) {
+  const paragraphs = (text ?? '').split('\n\n').filter(Boolean).map((words) => {
+    const p = document.createElement('p');
+    p.textContent = words;
+    return p;
+  });
+  $('about-text').replaceChildren(...paragraphs);
+  $('about').hidden = paragraphs.length === 0;
+}
+
+/**
+ * Makes `handle` the page's run, shown under `label` and explained by
+ * `about` ('' for a world of the user's own; left out, the same world as
+ * before: a rebuilt or compared run); a comparison in progress ends.
+ */
+function adopt(handle, label, about) {
   // The comparison ends first: closing it refits the canvas to the old run's world.
   stopCompare();
   adoptRun(handle);
   fitCanvas();
   rebuildParams();
   $('figure').textContent = label ?? '';
+  if (about !== undefined) showAbout(about);
   $('error').hidden = true;
   render();
   keepGood(performance.now());
@@ -219,7 +261,7 @@ function loadPreset(name) {
   const unknown = !p;
   if (unknown) p = presets().find((q) => q.name === DEFAULT_PRESET);
   try {
-    adopt(Formica.fromPreset(p.name), `${p.figure} · ${p.title}`);
+    adopt(Formica.fromPreset(p.name), `${p.figure} · ${p.title}`, p.about);
     showPresetMenu(p.name);
   } catch (e) { showError(e); }
   if (unknown) showError(`There is no preset called “${name}”; showing ${p.title} instead.`);
@@ -341,7 +383,7 @@ function measuredReadouts() {
 function drawPlots() {
   const plots = $('plots');
   if (plots.offsetParent === null) return;
-  fitPlots(plots);
+  fitPlots(plots, embedPlotsHeight());
   try { page.sim.drawPlots(plots); } catch (e) { showError(e); }
 }
 
@@ -527,7 +569,7 @@ $('zoom-fit').onclick = () => { both((h) => h.resetView()); render(); };
 async function loadFile(file) {
   try {
     // A new world starts from the thesis defaults, as a bare bitmap does in `formica run`.
-    adopt(Formica.fromBitmap(new Uint8Array(await file.arrayBuffer())), file.name);
+    adopt(Formica.fromBitmap(new Uint8Array(await file.arrayBuffer())), file.name, '');
     showPresetMenu(CUSTOM);
     announce(`Loaded ${file.name} with the thesis defaults.`);
   } catch (e) { showError(`${file.name}: ${e.message ?? e}`); }
@@ -769,7 +811,7 @@ async function boot() {
   loadPreset(query.get('preset') ?? DEFAULT_PRESET);
   if (hash) {
     try {
-      adopt(Formica.fromLink(hash), 'shared link: press Play to replay the recorded drive');
+      adopt(Formica.fromLink(hash), 'shared link: press Play to replay the recorded drive', '');
       showPresetMenu(CUSTOM);
       const h = fragment.get('h');
       const w = fragment.get('w');
@@ -805,6 +847,8 @@ async function boot() {
   if (embed) problems.push(...embedControls().map((c) => `controls=${c} is not a section`));
   if (unknownOverlays.length) problems.unshift(`unknown overlay ${unknownOverlays.map((n) => `“${n}”`).join(', ')}`);
   if (problems.length) notice(`Ignored: ${problems.join('; ')}.`);
+  // An embed's world shares the frame with the sections it shows, known only now.
+  if (embed) { fitCanvas(); render(); }
   const lessonId = query.get('lesson');
   if (lessonId !== null) openLesson(lessonId);
   window.addEventListener('resize', () => { fitCanvas(); render(); });

@@ -11,10 +11,20 @@ export function download(blob, name) {
   setTimeout(() => URL.revokeObjectURL(a.href), 1000);
 }
 
-/** Sizes the plot canvas to its box, in device pixels. */
-export function fitPlots(canvas) {
+/** The plots' height at `width` CSS pixels: four panels in a column when narrow, two by two when wide. */
+export function plotsHeight(width) {
+  return width < 560 ? 4 * 170 : 2 * 190;
+}
+
+/**
+ * Sizes the plot canvas to its box, in device pixels, at most `maxHeight`
+ * CSS pixels tall (an embed shares its frame with the world) but never
+ * under 110 px a panel.
+ */
+export function fitPlots(canvas, maxHeight = Infinity) {
   const width = Math.max(240, Math.round(canvas.parentElement.clientWidth));
-  const height = width < 560 ? 4 * 170 : 2 * 190;
+  const panels = width < 560 ? 4 : 2;
+  const height = Math.round(Math.max(panels * 110, Math.min(plotsHeight(width), maxHeight)));
   const ratio = window.devicePixelRatio || 1;
   canvas.style.width = `${width}px`;
   canvas.style.height = `${height}px`;

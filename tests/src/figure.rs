@@ -285,6 +285,7 @@ pub fn frame(sim: &Simulation, trails: &[Vec<[f32; 2]>], z: f64, layers: u32) ->
         inspection: None,
         field: None,
         drag_target: None,
+        ui_scale: 1.0,
     };
     scene::draw(&mut painter, &scene);
     let mut out = Vec::with_capacity(painter.pixmap.data().len());

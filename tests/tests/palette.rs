@@ -55,8 +55,20 @@ fn every_legend_swatch_takes_the_palette_colour_of_its_name() {
             CSS_NAMED.iter().any(|(n, _)| *n == name),
             "data-colour=\"{name}\" is not a palette name"
         );
-        let rule = format!(".legend [data-colour={name}] {{ background: var(--{name}); }}");
-        assert!(css.contains(&rule), "web/style.css lacks `{rule}`");
+        // A dot or bar fills with it; a ring draws its border, a ramp its
+        // gradient — in every case a rule for this swatch uses its variable.
+        let selector = format!("[data-colour={name}]");
+        let variable = format!("var(--{name})");
+        let ruled = css.lines().any(|line| {
+            line.starts_with(".legend ")
+                && line
+                    .split_once('{')
+                    .is_some_and(|(sel, body)| sel.contains(&selector) && body.contains(&variable))
+        });
+        assert!(
+            ruled,
+            "web/style.css has no `.legend …{selector} {{ … {variable} … }}` rule"
+        );
     }
 }
 

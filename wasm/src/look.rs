@@ -45,6 +45,11 @@ pub struct Look {
     /// Changes whenever the world does (obstacles painted, a restart).
     world: u64,
     drag_target: Option<DVec2>,
+    /// A body's radius on screen at the last draw, pixels: the inspector's
+    /// arrow scale depends on it.
+    radius_px: f64,
+    /// Canvas pixels per CSS pixel at the last draw.
+    ui_scale: f64,
     /// For minimum-separation searches.
     pub cells: CellList,
 }
@@ -53,6 +58,11 @@ impl Look {
     /// The world changed (painted, restarted): fields are stale.
     pub fn world_changed(&mut self) {
         self.world += 1;
+    }
+
+    /// The inspected follower, if one is.
+    pub fn inspected(&self) -> Option<usize> {
+        self.selected
     }
 
     /// Forgets a selection the world no longer has.
@@ -138,6 +148,9 @@ struct InspectionJs {
     cone_half_angle_deg: f64,
     leader_clear: bool,
     readings: Vec<(f64, bool)>,
+    /// An arrow of `arrow_px` pixels on the world is `arrow_newtons`.
+    arrow_newtons: f64,
+    arrow_px: f64,
 }
 
 fn hex(c: Rgba) -> String {
@@ -247,6 +260,7 @@ impl Formica {
             formica_core::config::RobotKind::Holonomic => "holonomic",
             formica_core::config::RobotKind::Differential => "differential",
         };
+        let arrows = scene::ArrowScale::of(&i, self.look.radius_px, self.look.ui_scale);
         let out = InspectionJs {
             robot: i.robot,
             kind,
@@ -283,6 +297,8 @@ impl Formica {
             cone_half_angle_deg: i.clearance.map_or(180.0, |c| c.half_angle.to_degrees()),
             leader_clear: i.clearance.is_none_or(|c| c.leader_clear),
             readings: i.readings.iter().map(|r| (r.distance, r.hit)).collect(),
+            arrow_newtons: arrows.newtons,
+            arrow_px: arrows.px,
         };
         out.serialize(&serde_wasm_bindgen::Serializer::json_compatible())
             .map_err(js_err)
@@ -346,6 +362,14 @@ impl Formica {
             self.look.field_for(sim, &camera);
         }
         let look = &mut self.look;
+        look.radius_px = f64::from(self.view.radius) * camera.scale;
+        // The canvas's own density, not the window's: 1 before it is laid out.
+        let css_width = f64::from(canvas.client_width());
+        look.ui_scale = if css_width > 0.0 {
+            size.0 / css_width
+        } else {
+            1.0
+        };
         let scene = Scene {
             view: &self.view,
             camera,
@@ -360,6 +384,7 @@ impl Formica {
                 None
             },
             drag_target: look.drag_target,
+            ui_scale: look.ui_scale,
         };
         let mut painter = CanvasPainter {
             ctx,

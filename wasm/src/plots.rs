@@ -55,6 +55,8 @@ struct Series {
     colour: RGBColor,
     points: Vec<(f64, f64)>,
     width: u32,
+    /// Whether the panel's legend names it.
+    labelled: bool,
 }
 
 impl Series {
@@ -64,6 +66,7 @@ impl Series {
             colour,
             points: points.into_iter().filter(|p| p.1.is_finite()).collect(),
             width,
+            labelled: true,
         }
     }
 }
@@ -87,11 +90,19 @@ fn y_range(series: &[Series], floor_at_zero: bool) -> core::ops::Range<f64> {
     if floor_at_zero && lo >= 0.0 {
         lo = 0.0;
     }
-    let pad = ((hi - lo) * 0.08).max(1e-9 + hi.abs() * 1e-6);
+    // A flat line (no robot tracking, a formation at rest) gets a span its
+    // tick labels can tell apart — not "0.0 0.0 0.0" over a billionth.
+    let flat = hi - lo <= 1e-6 * hi.abs().max(lo.abs()).max(1.0);
+    let pad = if flat {
+        (0.1 * hi.abs()).max(0.5)
+    } else {
+        (hi - lo) * 0.08
+    };
     (lo - if floor_at_zero && lo == 0.0 { 0.0 } else { pad })..(hi + pad)
 }
 
-/// One plot: its title, lines, whether its y axis starts at zero, whether it has a legend.
+/// One plot: its title, lines, whether its y axis starts at zero, whether it
+/// has a legend (of its labelled lines).
 struct Panel {
     title: &'static str,
     series: Vec<Series>,
@@ -107,7 +118,7 @@ fn plot(area: &Area, panel: &Panel, x: core::ops::Range<f64>) -> Result<(), Plot
     let mut chart = ChartBuilder::on(area)
         .margin(6)
         .caption(panel.title, (FONT, 13))
-        .x_label_area_size(20)
+        .x_label_area_size(32)
         .y_label_area_size(46)
         .build_cartesian_2d(x, y_range(&panel.series, panel.from_zero))
         .map_err(err)?;
@@ -115,6 +126,8 @@ fn plot(area: &Area, panel: &Panel, x: core::ops::Range<f64>) -> Result<(), Plot
         .configure_mesh()
         .x_labels(5)
         .y_labels(4)
+        .x_desc("time, s")
+        .axis_desc_style((FONT, 10))
         .label_style((FONT, 10))
         .light_line_style(rgb(style::plot::GRID))
         .draw()
@@ -124,7 +137,7 @@ fn plot(area: &Area, panel: &Panel, x: core::ops::Range<f64>) -> Result<(), Plot
         let drawn = chart
             .draw_series(LineSeries::new(s.points.iter().copied(), style))
             .map_err(err)?;
-        if panel.legend {
+        if panel.legend && s.labelled {
             let c = s.colour;
             drawn.label(s.label.clone()).legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 14, y)], c.stroke_width(2))
@@ -173,9 +186,14 @@ fn energy_panel(h: &History) -> Panel {
     }
 }
 
+/// A legend names every robot's line up to this many robots; beyond, only
+/// the inspected robot's (drawn bold).
+const NAMED_ROBOTS: usize = 8;
+
 /// Each robot's distance to the leader, or the smallest, mean and largest
-/// beyond the history's per-robot limit.
-fn distance_panel(h: &History) -> Panel {
+/// beyond the history's per-robot limit. `inspected`: the robot the
+/// inspector shows, whose line is bold and always named.
+fn distance_panel(h: &History, inspected: Option<usize>) -> Panel {
     let n = h.robots();
     let per_robot = h.robot_distances(0).next().is_some();
     let series = if per_robot {
@@ -190,12 +208,19 @@ fn distance_panel(h: &History) -> Panel {
                     .zip(h.robot_distances(i))
                     .map(|(s, d)| (s.time, f64::from(d)))
                     .collect();
-                Series::of(
-                    &format!("robot {}", i + 1),
+                let chosen = inspected == Some(i);
+                let mut line = Series::of(
+                    &if chosen {
+                        format!("robot {} (inspected)", i + 1)
+                    } else {
+                        format!("robot {}", i + 1)
+                    },
                     RGBColor(rgb.0, rgb.1, rgb.2),
-                    1,
+                    if chosen { 3 } else { 1 },
                     points,
-                )
+                );
+                line.labelled = chosen || n <= NAMED_ROBOTS;
+                line
             })
             .collect()
     } else {
@@ -220,11 +245,16 @@ fn distance_panel(h: &History) -> Panel {
             ),
         ]
     };
+    let legend = series.iter().any(|s| s.labelled);
     Panel {
-        title: "distance to the leader, m",
+        title: if per_robot && n > NAMED_ROBOTS {
+            "distance to the leader, m (a line per robot)"
+        } else {
+            "distance to the leader, m"
+        },
         series,
         from_zero: true,
-        legend: !per_robot,
+        legend,
     }
 }
 
@@ -238,7 +268,31 @@ fn single(title: &'static str, colour: RGBColor, points: Vec<(f64, f64)>) -> Pan
     }
 }
 
-fn draw_all(root: &Area, h: &History) -> Result<(), PlotError> {
+/// A panel's title over the words saying its data is still to come: a run
+/// of under two samples has no time axis to draw.
+fn waiting(area: &Area, title: &'static str) -> Result<(), PlotError> {
+    let err = |source| PlotError::Panel { title, source };
+    let inner = area.titled(title, (FONT, 13)).map_err(err)?;
+    let (w, h) = inner.dim_in_pixel();
+    let ink = rgb(style::INK);
+    let style = TextStyle::from((FONT, 13).into_font()).color(&ink).pos(
+        plotters::style::text_anchor::Pos::new(
+            plotters::style::text_anchor::HPos::Center,
+            plotters::style::text_anchor::VPos::Center,
+        ),
+    );
+    #[expect(
+        clippy::cast_possible_wrap,
+        reason = "a canvas is far under 2^31 pixels"
+    )]
+    let centre = ((w / 2) as i32, (h / 2) as i32);
+    inner.draw(&Text::new(WAITING, centre, style)).map_err(err)
+}
+
+/// What an empty panel says.
+const WAITING: &str = "no data yet: press ▶ Play or Step";
+
+fn draw_all(root: &Area, h: &History, inspected: Option<usize>) -> Result<(), PlotError> {
     root.fill(&rgb(style::PAPER)).map_err(PlotError::Canvas)?;
     let samples = h.samples();
     let t0 = samples.first().map_or(0.0, |s| s.time);
@@ -256,7 +310,7 @@ fn draw_all(root: &Area, h: &History) -> Result<(), PlotError> {
             rgb(style::plot::SEPARATION),
             over_time(h, |s| s.min_separation),
         ),
-        distance_panel(h),
+        distance_panel(h, inspected),
         single(
             "robots tracking the log",
             rgb(style::plot::TRACKING),
@@ -264,7 +318,11 @@ fn draw_all(root: &Area, h: &History) -> Result<(), PlotError> {
         ),
     ];
     for (area, panel) in areas.iter().zip(&panels) {
-        plot(area, panel, t0..t1)?;
+        if samples.len() < 2 {
+            waiting(area, panel.title)?;
+        } else {
+            plot(area, panel, t0..t1)?;
+        }
     }
     root.present().map_err(PlotError::Canvas)
 }
@@ -279,7 +337,12 @@ impl Formica {
     pub fn draw_plots(&self, canvas: HtmlCanvasElement) -> Result<(), JsError> {
         let backend = CanvasBackend::with_canvas_object(canvas)
             .ok_or_else(|| JsError::new("the plot canvas has no 2D context"))?;
-        draw_all(&backend.into_drawing_area(), &self.history).map_err(crate::js_err)
+        draw_all(
+            &backend.into_drawing_area(),
+            &self.history,
+            self.look.inspected(),
+        )
+        .map_err(crate::js_err)
     }
 
     /// The plotted history as CSV (see `formica_core::history::History::csv`).

@@ -4,13 +4,15 @@
 
 use wasm_bindgen::prelude::*;
 
-/// What the page is told of a preset: its name, title and figure.
+/// What the page is told of a preset: its name, title, figure and the
+/// explanation its world file opens with.
 #[wasm_bindgen]
 #[derive(Clone, Debug)]
 pub struct PresetInfo {
     name: &'static str,
     title: &'static str,
     figure: &'static str,
+    toml: &'static str,
 }
 
 #[wasm_bindgen]
@@ -35,6 +37,38 @@ impl PresetInfo {
     pub fn figure(&self) -> String {
         self.figure.into()
     }
+
+    /// What the scenario shows and why its values are what they are: the
+    /// comment its world file opens with, as plain text, paragraphs apart
+    /// by a blank line.
+    #[wasm_bindgen(getter)]
+    #[must_use]
+    pub fn about(&self) -> String {
+        about(self.toml)
+    }
+}
+
+/// The comment lines `toml` opens with, unwrapped: lines joined by a space,
+/// an empty comment line a paragraph break.
+fn about(toml: &str) -> String {
+    let mut text = String::new();
+    for line in toml.lines() {
+        let Some(words) = line.trim_start().strip_prefix('#') else {
+            break;
+        };
+        let words = words.trim();
+        if words.is_empty() {
+            if !text.is_empty() && !text.ends_with("\n\n") {
+                text.push_str("\n\n");
+            }
+        } else {
+            if !(text.is_empty() || text.ends_with('\n')) {
+                text.push(' ');
+            }
+            text.push_str(words);
+        }
+    }
+    text.trim_end().to_owned()
 }
 
 impl PresetInfo {
@@ -45,6 +79,7 @@ impl PresetInfo {
             name: p.name,
             title: p.title,
             figure: p.figure,
+            toml: p.toml,
         }
     }
 }
@@ -234,7 +269,7 @@ pub fn find(name: &str) -> Option<&'static Preset> {
 
 #[cfg(test)]
 mod tests {
-    use super::PRESETS;
+    use super::{about, PresetInfo, PRESETS};
     use formica_core::scenario::{decode_bitmap, parse_config, world_from_image};
 
     /// Every preset's TOML names the bitmap embedded with it, and builds.
@@ -249,6 +284,26 @@ mod tests {
             let (w, h, rgba) =
                 decode_bitmap(p.bitmap).unwrap_or_else(|e| panic!("{}: {e}", p.name));
             world_from_image(w, h, &rgba, &c).unwrap_or_else(|e| panic!("{}: {e}", p.name));
+        }
+    }
+
+    #[test]
+    fn a_world_file_s_opening_comment_is_its_explanation() {
+        let toml =
+            "# Test 9: two lines\n#   of one paragraph.\n#\n# A second.\nname = \"x\"\n# not this";
+        assert_eq!(
+            about(toml),
+            "Test 9: two lines of one paragraph.\n\nA second."
+        );
+        assert_eq!(about("name = \"x\"\n# late"), "");
+        // Every preset explains itself in at least a sentence.
+        for p in PRESETS {
+            let text = PresetInfo::of(p).about();
+            assert!(
+                text.len() > 40 && text.contains(' '),
+                "{}: {text:?}",
+                p.name
+            );
         }
     }
 }

@@ -87,6 +87,11 @@ pub struct Scene<'a> {
     pub field: Option<&'a FieldLayer>,
     /// Where the operator drags the leader to.
     pub drag_target: Option<DVec2>,
+    /// Surface pixels per CSS pixel (the page's device pixel ratio; 1 for
+    /// an image): the scale bar's words and the inspector's arrows are
+    /// sized in CSS pixels, so a phone's dense canvas draws them as large
+    /// as a desktop's.
+    pub ui_scale: f64,
 }
 
 /// The goal circle of `config` (centre, radius in metres), for [`Scene::goal`].
@@ -113,8 +118,67 @@ pub const MIN_BODY_PX: f64 = 2.0;
 /// Below this radius in pixels a body is a filled square: an outline would
 /// cover it, and squares are far cheaper than arcs.
 pub const SMALL_BODY_PX: f64 = 3.0;
-/// Pixels of arrow per f_max of force in the inspector.
-pub const ARROW_PX_PER_FMAX: f64 = 70.0;
+/// The inspector's arrow for a round force is at least this long, pixels.
+pub const ARROW_PX: f64 = 70.0;
+
+/// The inspector's force scale: an arrow `px` pixels long is `newtons`.
+///
+/// `newtons` is the round 1, 2 or 5 × 10^k N at or above the largest term,
+/// so the longest arrow is 40–100 % of `px` and the scale changes in steps
+/// (a readable legend, no flicker); `px` grows with the body so that the
+/// longest arrow always reaches past the disc when zoomed in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArrowScale {
+    /// Force of an arrow `px` long, N.
+    pub newtons: f64,
+    /// Its length, pixels.
+    pub px: f64,
+}
+
+impl ArrowScale {
+    /// The scale for `i` drawn with bodies `radius_px` surface pixels in
+    /// radius, `ui` surface pixels a CSS pixel ([`Scene::ui_scale`]).
+    #[must_use]
+    pub fn of(i: &Inspection, radius_px: f64, ui: f64) -> Self {
+        let ui = usable_ui_scale(ui);
+        let largest = [
+            i.attraction,
+            i.links_total,
+            i.repulsion,
+            i.dissipation,
+            i.noise,
+            i.total,
+            i.clamped,
+        ]
+        .iter()
+        .map(|f| f.length())
+        .filter(|l| l.is_finite())
+        .fold(0.0, f64::max);
+        Self {
+            newtons: round_up_125(largest),
+            px: (ARROW_PX * ui).max(2.5 * radius_px + 30.0 * ui),
+        }
+    }
+
+    /// Pixels per newton.
+    #[must_use]
+    pub fn px_per_newton(&self) -> f64 {
+        self.px / self.newtons
+    }
+}
+
+/// The smallest 1, 2 or 5 × 10^k at or above `x` (1 for nothing to show).
+fn round_up_125(x: f64) -> f64 {
+    if !(x.is_finite() && x > 0.0) {
+        return 1.0;
+    }
+    let unit = crate::base::math::pow(10.0, crate::base::math::floor(crate::base::math::log10(x)));
+    [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * unit)
+        .find(|&v| v >= x * (1.0 - 1e-12))
+        .unwrap_or(10.0 * unit)
+}
 
 /// Draws `scene` on `p`.
 pub fn draw(p: &mut dyn Painter, scene: &Scene<'_>) {
@@ -171,7 +235,7 @@ pub fn draw(p: &mut dyn Painter, scene: &Scene<'_>) {
     }
     draw_bodies(p, cam, view, radius_px, scene.groups);
     if let Some(i) = scene.inspection {
-        draw_inspection(p, cam, i, radius_px);
+        draw_inspection(p, cam, i, radius_px, ui_scale(scene));
     }
     if let Some(t) = scene.drag_target {
         let c = cam.to_px(t);
@@ -188,7 +252,22 @@ pub fn draw(p: &mut dyn Painter, scene: &Scene<'_>) {
         p.stroke(&Stroke::solid(style::SELECTION, 2.0));
     }
     if on(layer::SCALE_BAR) {
-        draw_scale_bar(p, cam);
+        draw_scale_bar(p, cam, ui_scale(scene));
+    }
+}
+
+/// The scene's [`Scene::ui_scale`], made usable.
+fn ui_scale(scene: &Scene<'_>) -> f64 {
+    usable_ui_scale(scene.ui_scale)
+}
+
+/// A surface's pixels per CSS pixel within reason; 1 where `ui` is no
+/// usable number (a canvas not yet laid out).
+fn usable_ui_scale(ui: f64) -> f64 {
+    if ui.is_finite() && ui > 0.0 {
+        ui.clamp(0.25, 8.0)
+    } else {
+        1.0
     }
 }
 
@@ -486,7 +565,7 @@ fn draw_bodies(p: &mut dyn Painter, cam: &Camera, view: &View, r: f64, groups: &
 /// The clearance cone's radius on screen, pixels (less on a small surface).
 const CONE_PX: f64 = 110.0;
 
-fn draw_inspection(p: &mut dyn Painter, cam: &Camera, i: &Inspection, radius_px: f64) {
+fn draw_inspection(p: &mut dyn Painter, cam: &Camera, i: &Inspection, radius_px: f64, ui: f64) {
     let cone_px = CONE_PX.min(0.2 * cam.width.min(cam.height));
     let q = cam.to_px(i.control);
     let c = cam.to_px(i.center);
@@ -541,11 +620,15 @@ fn draw_inspection(p: &mut dyn Painter, cam: &Camera, i: &Inspection, radius_px:
     p.begin_path();
     p.circle(ap.x, ap.y, 6.0);
     p.stroke(&Stroke::solid(style::ATTRACTION, 3.0));
-    // Forces as arrows from the control point, all on one scale.
-    let scale = ARROW_PX_PER_FMAX / i.f_max.max(1e-9);
+    // Forces as arrows from the control point, all on one round scale,
+    // drawn over the body on a paper-coloured halo so that they read over
+    // the disc and the links under it.
+    let arrows = ArrowScale::of(i, radius_px, ui);
+    let scale = arrows.px_per_newton();
+    // A single link may pull harder than every term's sum: cut it short.
+    let cap = 1.5 * arrows.px;
     let shown = |f: DVec2| {
         let v = px_vector(f) * scale;
-        let cap = 3.0 * ARROW_PX_PER_FMAX;
         if v.length() > cap {
             v * (cap / v.length())
         } else {
@@ -566,6 +649,11 @@ fn draw_inspection(p: &mut dyn Painter, cam: &Camera, i: &Inspection, radius_px:
         (i.total, style::force::TOTAL, 2.0),
         (i.clamped, style::force::CLAMPED, 3.5),
     ];
+    p.begin_path();
+    for (f, _, _) in terms {
+        arrow(p, q, shown(f));
+    }
+    p.stroke(&Stroke::solid(style::PAPER.with_alpha(0.85), 6.0));
     for (f, colour, width) in terms {
         p.begin_path();
         arrow(p, q, shown(f));
@@ -597,18 +685,18 @@ pub fn scale_bar_metres(scale: f64, px: f64) -> f64 {
     unit
 }
 
-fn draw_scale_bar(p: &mut dyn Painter, cam: &Camera) {
-    let metres = scale_bar_metres(cam.scale, 140.0);
+fn draw_scale_bar(p: &mut dyn Painter, cam: &Camera, ui: f64) {
+    let metres = scale_bar_metres(cam.scale, 140.0 * ui);
     let len = metres * cam.scale;
-    let (x, y) = (12.0, cam.height - 12.0);
+    let (x, y) = (12.0 * ui, cam.height - 12.0 * ui);
     p.begin_path();
-    p.rect(x - 4.0, y - 24.0, len + 8.0, 30.0);
+    p.rect(x - 4.0 * ui, y - 24.0 * ui, len + 8.0 * ui, 30.0 * ui);
     p.fill(style::LABEL_BACKDROP);
     p.begin_path();
     segment(p, DVec2::new(x, y), DVec2::new(x + len, y));
-    segment(p, DVec2::new(x, y - 5.0), DVec2::new(x, y));
-    segment(p, DVec2::new(x + len, y - 5.0), DVec2::new(x + len, y));
-    p.stroke(&Stroke::solid(style::SCALE, 2.0));
+    segment(p, DVec2::new(x, y - 5.0 * ui), DVec2::new(x, y));
+    segment(p, DVec2::new(x + len, y - 5.0 * ui), DVec2::new(x + len, y));
+    p.stroke(&Stroke::solid(style::SCALE, 2.0 * ui));
     let label = if metres >= 1.0 {
         alloc::format!("{metres} m")
     } else {
@@ -616,9 +704,9 @@ fn draw_scale_bar(p: &mut dyn Painter, cam: &Camera) {
     };
     p.text(
         x + len / 2.0,
-        y - 8.0,
+        y - 8.0 * ui,
         &label,
-        12.0,
+        12.0 * ui,
         style::SCALE,
         Align::Centre,
     );
@@ -829,6 +917,7 @@ mod tests {
             inspection: None,
             field: None,
             drag_target: None,
+            ui_scale: 1.0,
         }
     }
 
@@ -1368,6 +1457,23 @@ mod tests {
         assert_eq!(label(&s), "1 m");
         s.camera.scale = 200.0;
         assert_eq!(label(&s), "50 cm");
+        // Two surface pixels a CSS pixel (a phone): words and bar twice as
+        // large, in the corner twice as far in — 28 m fit in 280 px, so 20 m.
+        s.camera.scale = 10.0;
+        s.ui_scale = 2.0;
+        let ops = drawn(&s);
+        assert!(ops.contains(&Op::Rect(16.0, 368.0, 216.0, 60.0)), "{ops:?}");
+        assert_eq!(
+            ops.last(),
+            Some(&Op::Text(
+                124.0,
+                400.0,
+                "20 m".into(),
+                24.0,
+                style::SCALE,
+                Align::Centre
+            ))
+        );
     }
 
     fn inspection() -> Inspection {
@@ -1417,7 +1523,13 @@ mod tests {
     /// The inspector's drawing of `i` over an empty view, and the clearance
     /// cone's arc (the points between its apex and its close) apart.
     fn inspected(i: &Inspection) -> (Vec<Op>, Vec<(f64, f64)>) {
-        let v = view(&[]);
+        inspected_with_radius(i, 0.625)
+    }
+
+    /// [`inspected`] with bodies `radius` metres in radius (10 px a metre).
+    fn inspected_with_radius(i: &Inspection, radius: f32) -> (Vec<Op>, Vec<(f64, f64)>) {
+        let mut v = view(&[]);
+        v.radius = radius;
         let mut s = scene(&v, 0);
         s.inspection = Some(i);
         let mut ops = drawn(&s);
@@ -1443,8 +1555,9 @@ mod tests {
         let (ops, arc) = inspected(&inspection());
         let (c, q0) = ((220.0, 220.0), (225.0, 220.0));
         let solid = |colour, width| Op::Stroke(Stroke::solid(colour, width));
-        // Forces at 35 px a newton (70 px per f_max = 2 N), heads a quarter
-        // of the shaft up to 9 px.
+        // Forces at 7 px a newton: the largest term, the dissipation's
+        // 10 N, is a round 10 N drawn 70 px long. Heads a quarter of the
+        // shaft, up to 9 px.
         let expected = [
             frame(),
             vec![Op::Begin],
@@ -1472,34 +1585,47 @@ mod tests {
                 solid(style::ATTRACTION, 3.0),
                 Op::Begin,
             ],
-            arrow_ops(q0, (225.0, 150.0), [(229.5, 159.0), (220.5, 159.0)]),
+            arrow_ops(q0, (225.0, 206.0), [(226.75, 209.5), (223.25, 209.5)]),
             vec![solid(Rgba([30, 60, 220, 115]), 1.0), Op::Begin],
-            arrow_ops(q0, (295.0, 220.0), [(286.0, 224.5), (286.0, 215.5)]),
-            vec![solid(style::force::ATTRACTION, 2.5), Op::Begin],
-            arrow_ops(q0, (225.0, 255.0), [(220.625, 246.25), (229.375, 246.25)]),
-            vec![solid(style::force::LINKS, 2.5), Op::Begin],
-            arrow_ops(q0, (190.0, 220.0), [(198.75, 215.625), (198.75, 224.375)]),
-            vec![solid(style::force::REPULSION, 2.5), Op::Begin],
-            // 350 px, cut to three f_max (210 px).
-            arrow_ops(q0, (435.0, 220.0), [(426.0, 224.5), (426.0, 215.5)]),
-            vec![solid(style::force::DISSIPATION, 2.5), Op::Begin],
-            // The noise is under half a pixel: no arrow.
-            vec![solid(style::force::NOISE, 2.0), Op::Begin],
-            arrow_ops(q0, (225.0, 185.0), [(229.375, 193.75), (220.625, 193.75)]),
-            vec![solid(style::force::TOTAL, 2.0), Op::Begin],
-            arrow_ops(
-                q0,
-                (242.5, 220.0),
-                [(238.125, 222.1875), (238.125, 217.8125)],
-            ),
-            vec![
-                solid(style::force::CLAMPED, 3.5),
-                Op::Begin,
-                Op::Circle(220.0, 220.0, 11.25),
-                solid(style::SELECTION, 2.5),
-            ],
         ]
         .concat();
+        // The terms: first all on a paper halo, then each in its colour.
+        let terms = [
+            arrow_ops(q0, (239.0, 220.0), [(235.5, 221.75), (235.5, 218.25)]),
+            arrow_ops(q0, (225.0, 227.0), [(224.125, 225.25), (225.875, 225.25)]),
+            arrow_ops(q0, (218.0, 220.0), [(219.75, 219.125), (219.75, 220.875)]),
+            arrow_ops(q0, (295.0, 220.0), [(286.0, 224.5), (286.0, 215.5)]),
+            // The noise is under half a pixel: no arrow.
+            vec![],
+            arrow_ops(q0, (225.0, 213.0), [(225.875, 214.75), (224.125, 214.75)]),
+            arrow_ops(
+                q0,
+                (228.5, 220.0),
+                [(227.625, 220.4375), (227.625, 219.5625)],
+            ),
+        ];
+        let colours = [
+            solid(style::force::ATTRACTION, 2.5),
+            solid(style::force::LINKS, 2.5),
+            solid(style::force::REPULSION, 2.5),
+            solid(style::force::DISSIPATION, 2.5),
+            solid(style::force::NOISE, 2.0),
+            solid(style::force::TOTAL, 2.0),
+            solid(style::force::CLAMPED, 3.5),
+        ];
+        let mut expected = expected;
+        expected.extend(terms.concat());
+        expected.extend([solid(style::PAPER.with_alpha(0.85), 6.0)]);
+        for (arrow, colour) in terms.into_iter().zip(colours) {
+            expected.push(Op::Begin);
+            expected.extend(arrow);
+            expected.push(colour);
+        }
+        expected.extend([
+            Op::Begin,
+            Op::Circle(220.0, 220.0, 11.25),
+            solid(style::SELECTION, 2.5),
+        ]);
         assert_eq!(ops, expected);
         // The cone: 33 points 88 px out (a fifth of the 440 px height, under
         // 110), from straight up the screen through the axis to straight down.
@@ -1510,6 +1636,70 @@ mod tests {
         for &(x, y) in &arc {
             assert!((crate::base::math::hypot(x - 225.0, y - 220.0) - 88.0).abs() < 1e-5);
         }
+    }
+
+    #[test]
+    fn the_arrow_scale_is_round_readable_and_clears_the_body() {
+        let mut i = inspection();
+        // The largest term is the 10 N dissipation: 70 px for 10 N.
+        let at = |i: &Inspection, r| ArrowScale::of(i, r, 1.0);
+        assert_eq!(
+            at(&i, 6.25),
+            ArrowScale {
+                newtons: 10.0,
+                px: 70.0
+            }
+        );
+        // Round up in 1, 2, 5 steps: the longest arrow is 40-100 % of px.
+        for (largest, round) in [
+            (0.3, 0.5),
+            (1.2, 2.0),
+            (2.0, 2.0),
+            (4.99, 5.0),
+            (5.01, 10.0),
+            (0.011, 0.02),
+        ] {
+            i.dissipation = DVec2::new(largest, 0.0);
+            i.attraction = DVec2::ZERO;
+            i.links_total = DVec2::ZERO;
+            i.repulsion = DVec2::ZERO;
+            i.total = DVec2::ZERO;
+            i.clamped = DVec2::ZERO;
+            let s = at(&i, 6.25);
+            assert!(
+                (s.newtons - round).abs() < 1e-12,
+                "{largest} N rounds to {}",
+                s.newtons
+            );
+            let longest = largest * s.px_per_newton();
+            assert!(
+                (28.0..=70.0 + 1e-9).contains(&longest),
+                "{largest} N: {longest} px"
+            );
+        }
+        // Forces of a hundredth of f_max are as long as forces of f_max: the
+        // scale follows the forces, and the panel says what it is.
+        i.dissipation = DVec2::new(0.02, 0.0);
+        assert!(0.02 * at(&i, 6.25).px_per_newton() >= 28.0);
+        // Zoomed in on a 40 px body, the longest arrow still reaches past it.
+        for r in [20.0, 40.0, 120.0] {
+            let s = at(&i, r);
+            assert!(0.4 * s.px > r + 10.0, "{r} px body, {} px arrow", s.px);
+        }
+        // A phone's canvas of two surface pixels a CSS pixel: twice as long.
+        assert_eq!(ArrowScale::of(&i, 6.25, 2.0).px, 140.0);
+        // Nothing to show: a newton, not a division by zero.
+        let zero = Inspection {
+            attraction: DVec2::ZERO,
+            links_total: DVec2::ZERO,
+            repulsion: DVec2::ZERO,
+            dissipation: DVec2::ZERO,
+            noise: DVec2::ZERO,
+            total: DVec2::ZERO,
+            clamped: DVec2::ZERO,
+            ..inspection()
+        };
+        assert_eq!(at(&zero, 6.25).newtons, 1.0);
     }
 
     #[test]
@@ -1528,11 +1718,11 @@ mod tests {
         i.clearance = None;
         let (ops, arc) = inspected(&i);
         assert!(arc.is_empty() && !ops.contains(&Op::Close));
-        // An arrow of exactly half a pixel is not drawn either: 1 px a newton.
-        i.f_max = 70.0;
-        i.noise = DVec2::new(0.5, 0.0);
+        // An arrow of exactly half a pixel is not drawn either: bodies of
+        // 20 px make the round 10 N 80 px long, 8 px a newton.
+        i.noise = DVec2::new(0.0625, 0.0);
         let noise = Op::Stroke(Stroke::solid(style::force::NOISE, 2.0));
-        let ops = inspected(&i).0;
+        let ops = inspected_with_radius(&i, 2.0).0;
         let at = ops
             .iter()
             .position(|o| *o == noise)

@@ -136,7 +136,7 @@ pub const LABEL_BACKDROP: Rgba = Rgba([255, 255, 255, 200]);
 
 /// The palette entries the page's stylesheet uses, by their CSS names: the
 /// legend's swatches take these, through [`css_variables`].
-pub const CSS_NAMED: [(&str, Rgba); 10] = [
+pub const CSS_NAMED: [(&str, Rgba); 17] = [
     ("paper", PAPER),
     ("ink", INK),
     ("leader", LEADER),
@@ -147,6 +147,13 @@ pub const CSS_NAMED: [(&str, Rgba); 10] = [
     ("link-leader", LINK_LEADER),
     ("link-level2", LINK_LEVEL2),
     ("comms", COMMS),
+    ("goal", GOAL),
+    ("track-log", TRACK_LOG),
+    ("field-0", FIELD_STOPS[0]),
+    ("field-1", FIELD_STOPS[1]),
+    ("field-2", FIELD_STOPS[2]),
+    ("field-3", FIELD_STOPS[3]),
+    ("field-4", FIELD_STOPS[4]),
 ];
 
 /// The CSS custom properties of [`CSS_NAMED`], one per line in a `:root`
@@ -229,18 +236,21 @@ pub fn link_alpha(n: usize) -> f64 {
     (0.8 * crate::base::math::sqrt(60.0 / n.max(1) as f64)).clamp(0.2, 0.8)
 }
 
+/// The field colour map's five stops, low to high, close to the viridis map
+/// (the page's legend draws its scale from them).
+pub const FIELD_STOPS: [Rgba; 5] = [
+    Rgba::rgb(68, 1, 84),
+    Rgba::rgb(59, 82, 139),
+    Rgba::rgb(33, 145, 140),
+    Rgba::rgb(94, 201, 98),
+    Rgba::rgb(253, 231, 37),
+];
+
 /// The field colour map at `t` in [0, 1]: dark blue (low potential) through
 /// teal and green to yellow (high), perceptually ordered and readable in grey.
 #[must_use]
 pub fn field_colour(t: f64) -> Rgba {
-    // Five stops, close to the viridis map.
-    const STOPS: [[f64; 3]; 5] = [
-        [68.0, 1.0, 84.0],
-        [59.0, 82.0, 139.0],
-        [33.0, 145.0, 140.0],
-        [94.0, 201.0, 98.0],
-        [253.0, 231.0, 37.0],
-    ];
+    let stop = |k: usize, ch: usize| f64::from(FIELD_STOPS[k].0[ch]);
     let t = if t.is_finite() {
         t.clamp(0.0, 1.0)
     } else {
@@ -257,7 +267,7 @@ pub fn field_colour(t: f64) -> Rgba {
     let f = x - k as f64;
     let mut c = [0u8; 4];
     for (ch, out) in c.iter_mut().take(3).enumerate() {
-        let v = STOPS[k][ch] + (STOPS[k + 1][ch] - STOPS[k][ch]) * f;
+        let v = stop(k, ch) + (stop(k + 1, ch) - stop(k, ch)) * f;
         #[expect(
             clippy::cast_possible_truncation,
             clippy::cast_sign_loss,
@@ -350,7 +360,9 @@ mod tests {
             ),
             "{css}"
         );
-        assert!(css.ends_with("  --comms: #eb6e00;\n}"), "{css}");
+        // Translucent colours carry their alpha; the field's scale ends in yellow.
+        assert!(css.contains("  --goal: #14aa28cc;\n"), "{css}");
+        assert!(css.ends_with("  --field-4: #fde725;\n}"), "{css}");
         assert_eq!(css.lines().count(), CSS_NAMED.len() + 2);
     }
 }
