@@ -3,7 +3,42 @@
 // stays fixed. Run by e2e.mjs over harness.mjs.
 
 import assert from 'node:assert/strict';
-import { open, phone, setField, PATIENCE } from './harness.mjs';
+import { readFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { open, phone, setField, bodies, root, PATIENCE } from './harness.mjs';
+
+/** The opening comment of a world file, its lines joined: what the file says the scenario is. */
+function opening(name) {
+  const lines = readFileSync(join(root, 'worlds', `${name}.toml`), 'utf8').split('\n');
+  const comment = [];
+  for (const line of lines) {
+    if (!line.startsWith('#')) break;
+    comment.push(line.replace(/^#\s*/, ''));
+  }
+  return comment.join(' ').trim();
+}
+
+/**
+ * Records every text drawn on the canvas `id` (the words, their font) into
+ * `window.drawnTexts[id]`: what plotters and the renderer write, read back.
+ */
+function recordTexts() {
+  window.drawnTexts = {};
+  const fill = CanvasRenderingContext2D.prototype.fillText;
+  CanvasRenderingContext2D.prototype.fillText = function (text, ...rest) {
+    const id = this.canvas.id || '?';
+    (window.drawnTexts[id] ??= []).push({ text: String(text), font: this.font });
+    if (window.drawnTexts[id].length > 4000) window.drawnTexts[id].splice(0, 2000);
+    return fill.call(this, text, ...rest);
+  };
+}
+
+/** The texts drawn on canvas `id` since the last call (which forgets them). */
+const drawnSince = (page, id) => page.evaluate((id) => {
+  const texts = window.drawnTexts[id] ?? [];
+  window.drawnTexts[id] = [];
+  return texts;
+}, id);
 
 export default {
   async 'every parameter field shows its unit and has a sentence of help'() {
@@ -78,5 +113,137 @@ export default {
     await page.evaluate(() => window.formica.sim.step(3));
     await page.click('#fullscreen');
     await page.waitForFunction(() => document.fullscreenElement === null, null, PATIENCE);
+  },
+
+  async 'each scenario says what it is, from its world file'() {
+    const page = await open('/?preset=test11');
+    assert.equal(await page.isVisible('#about'), true, 'the explanation is offered');
+    assert.equal(await page.isVisible('#about-text'), false, 'folded until asked for');
+    await page.click('#about summary');
+    const said = (await page.textContent('#about-text')).replace(/\s+/g, ' ').trim();
+    assert.equal(said, opening('test11'), 'the whole opening comment of worlds/test11.toml');
+    assert.match(said, /U trap/);
+    // Another scenario, another explanation.
+    await page.selectOption('#preset', 'bottle-1');
+    await page.waitForFunction(() => /cycle/.test(document.getElementById('about-text').textContent), null, PATIENCE);
+    assert.equal((await page.textContent('#about-text')).replace(/\s+/g, ' ').trim(), opening('bottle-1'));
+    // A world of one's own has no file to explain it.
+    await page.setInputFiles('#upload', join(root, 'worlds', 'free-5.png'));
+    await page.waitForFunction(() => document.getElementById('about').hidden, null, PATIENCE);
+  },
+
+  async 'the legend shows the goal, the track log, the field scale and what the plots plot'() {
+    const page = await open('/?preset=test11');
+    const look = await page.evaluate(() => {
+      const css = (sel) => { const el = document.querySelector(sel); return el && { shown: el.offsetParent !== null, style: getComputedStyle(el) }; };
+      const goal = css('.legend [data-colour=goal]');
+      const log = css('.legend [data-colour=track-log]');
+      const ramp = css('.legend [data-colour=field-0]');
+      return {
+        goal: goal && { shown: goal.shown, border: goal.style.borderTopColor, dash: goal.style.borderTopStyle },
+        log: log && { shown: log.shown, image: log.style.backgroundImage },
+        ramp: ramp && { shown: ramp.shown, image: ramp.style.backgroundImage },
+        words: document.querySelector('.legend').textContent,
+      };
+    });
+    // The renderer's colours (core style.rs): the goal's green at 80 %, the log's red, viridis' ends.
+    assert.deepEqual(look.goal, { shown: true, border: 'rgba(20, 170, 40, 0.8)', dash: 'dashed' });
+    assert.ok(look.log.shown && look.log.image.includes('rgba(220, 20, 20, 0.9'), look.log.image);
+    assert.ok(look.ramp.shown && look.ramp.image.startsWith('linear-gradient'), look.ramp.image);
+    assert.ok(look.ramp.image.includes('rgb(68, 1, 84)') && look.ramp.image.includes('rgb(253, 231, 37)'), look.ramp.image);
+    assert.match(look.words, /goal/);
+    assert.match(look.words, /potential field: low → high/);
+    assert.match(look.words, /time in seconds/);
+    assert.match(look.words, /one line per robot/);
+  },
+
+  async 'the plots wait for data, then show a time axis and name each robot\'s line'() {
+    const page = await open('/?preset=test11', recordTexts);
+    // Step 0: no time has passed, so no axes of "0.0 0.0 0.0" — words instead.
+    await page.waitForFunction(() => (window.drawnTexts.plots ?? []).some((t) => t.text.startsWith('no data yet')), null, PATIENCE);
+    const empty = await drawnSince(page, 'plots');
+    assert.ok(!empty.some((t) => /^-?\d+(\.\d+)?$/.test(t.text)), `no tick labels at step 0: ${empty.map((t) => t.text)}`);
+    await page.evaluate(() => window.formica.sim.step(300));
+    await page.waitForFunction(() => (window.drawnTexts.plots ?? []).some((t) => t.text === 'time, s'), null, PATIENCE);
+    const texts = (await drawnSince(page, 'plots')).map((t) => t.text);
+    assert.equal(texts.filter((t) => t === 'time, s').length % 4, 0, 'every panel has its time axis');
+    const robots = (await bodies(page)).length - 1;
+    for (let i = 1; i <= robots; i++) assert.ok(texts.includes(`robot ${i}`), `robot ${i}'s line is named: ${texts}`);
+    // The flat "robots tracking the log" (none yet) has a span its ticks tell apart.
+    const ticks = new Set(texts.filter((t) => /^-?\d+(\.\d+)?$/.test(t)));
+    assert.ok(ticks.size >= 8, `distinct tick labels: ${[...ticks]}`);
+    // The inspected robot's line is bold and says so.
+    await page.evaluate(() => window.formica.sim.select(1));
+    await page.waitForFunction(() => (window.drawnTexts.plots ?? []).some((t) => t.text === 'robot 2 (inspected)'), null, PATIENCE);
+    // 45 robots: too many to name; the inspected one still is.
+    const crowd = await open('/?preset=test1-45&inspect=3', recordTexts);
+    await crowd.evaluate(() => window.formica.sim.step(50));
+    await crowd.waitForFunction(() => (window.drawnTexts.plots ?? []).some((t) => t.text === 'robot 3 (inspected)'), null, PATIENCE);
+    const many = (await drawnSince(crowd, 'plots')).map((t) => t.text);
+    assert.ok(many.includes('distance to the leader, m (a line per robot)'), many.join(' | '));
+    assert.ok(!many.includes('robot 1'), 'the others are not named one by one');
+  },
+
+  async 'the inspector\'s arrows are readable and reach past the body when zoomed'() {
+    const page = await open('/?preset=test11&inspect=1');
+    await page.evaluate(() => window.formica.sim.step(150));
+    await page.waitForFunction(() => window.formica.sim.inspection()?.arrowPx > 0, null, PATIENCE);
+    const longest = (i) => Math.max(...i.terms.map((t) => t.magnitude)) * i.arrowPx / i.arrowNewtons;
+    const at1 = await page.evaluate(() => window.formica.sim.inspection());
+    // Forces of a few newtons against f_max = 40 N were 3-10 px; now the longest is 28-70 px.
+    assert.ok(longest(at1) >= 28 && longest(at1) <= at1.arrowPx + 1e-9, `longest arrow ${longest(at1)} px`);
+    assert.ok([1, 2, 5].includes(at1.arrowNewtons / 10 ** Math.floor(Math.log10(at1.arrowNewtons))), `a round scale: ${at1.arrowNewtons} N`);
+    await page.waitForFunction(() => [...document.querySelectorAll('#inspect-facts dt')].some((dt) => dt.textContent === 'arrow scale'), null, PATIENCE);
+    // Zoomed ×8 on the robot: its disc is large; the longest arrow still reaches past it.
+    // ?inspect= counts from 1: robot 1, the first after the leader.
+    const robot = (await bodies(page))[1];
+    const zoomed = await page.evaluate(([x, y]) => {
+      const s = window.formica.sim;
+      const [px, py] = s.toCanvas(x, y);
+      for (let k = 0; k < 3; k++) s.zoomAt(px, py, 2);
+      const [ex] = s.toCanvas(x + s.params().robot.radius, y);
+      return { radiusPx: ex - s.toCanvas(x, y)[0] };
+    }, robot);
+    await page.waitForFunction((r) => window.formica.sim.inspection().arrowPx > 2.5 * r, zoomed.radiusPx, PATIENCE);
+    const at8 = await page.evaluate(() => window.formica.sim.inspection());
+    assert.ok(longest(at8) > zoomed.radiusPx + 10, `longest ${longest(at8)} px beyond a ${zoomed.radiusPx} px disc`);
+  },
+
+  async 'a 900 × 900 embed shows its world, run controls and plots without scrolling'() {
+    for (const controls of ['run,plots', 'plots', 'run,overlays,plots']) {
+      const page = await open(`/?embed=1&controls=${controls}&preset=test11&inspect=1`, undefined, { viewport: { width: 900, height: 900 } });
+      await page.evaluate(() => window.formica.sim.step(100));
+      await page.waitForFunction(() => document.getElementById('plots').height > 0, null, PATIENCE);
+      const m = await page.evaluate(() => ({
+        scroll: document.documentElement.scrollHeight,
+        plots: document.getElementById('plots-box').getBoundingClientRect().bottom,
+        world: document.getElementById('world').getBoundingClientRect().height,
+        play: document.getElementById('play').getBoundingClientRect().bottom,
+      }));
+      assert.ok(m.scroll <= 900 + 1, `${controls}: the page is ${m.scroll} px tall`);
+      assert.ok(m.plots <= 900 && m.play <= 900, `${controls}: plots end at ${m.plots}, Play at ${m.play}`);
+      assert.ok(m.world >= 240, `${controls}: the world keeps ${m.world} px`);
+    }
+  },
+
+  async 'on a phone the plots follow the run controls and the scale bar reads at 12 px'() {
+    const page = await phone('/?preset=test11');
+    await page.addInitScript(recordTexts);
+    await page.reload();
+    await page.waitForFunction(() => window.formica?.sim, null, PATIENCE);
+    const m = await page.evaluate(() => {
+      const box = (sel) => document.querySelector(sel).getBoundingClientRect();
+      return { run: box('#panel .run').bottom, plots: box('#plots-box').top, params: box('#panel .params').top, zoom: box('#zoom-in').width };
+    });
+    assert.ok(m.plots > m.run && m.plots - m.run < 40, `plots right after the run controls: run ends ${m.run}, plots start ${m.plots}`);
+    assert.ok(m.params > m.plots, 'the parameters come after the plots');
+    assert.ok(m.zoom >= 44, `zoom buttons ${m.zoom} px wide`);
+    await page.waitForFunction(() => (window.drawnTexts.world ?? []).some((t) => / c?m$/.test(t.text)), null, PATIENCE);
+    const { font, ratio } = await page.evaluate(() => {
+      const c = document.getElementById('world');
+      return { font: window.drawnTexts.world.findLast((t) => / c?m$/.test(t.text)).font, ratio: c.width / c.clientWidth };
+    });
+    const px = Number(font.match(/(\d+(\.\d+)?)px/)[1]);
+    assert.ok(px / ratio >= 11.5, `the scale bar's words are ${px} canvas px, ${(px / ratio).toFixed(1)} CSS px`);
   },
 };
