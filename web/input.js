@@ -2,7 +2,8 @@
 // stick — into one velocity command for the leader. The leader is driven,
 // never teleported: the core still applies its dynamics and obstacle repulsion.
 
-const KEYS = {
+/** Arrow keys (and WASD) as directions in the world, +y up; keycursor.js moves its cursor by them too. */
+export const KEYS = {
   ArrowUp: [0, 1], KeyW: [0, 1], ArrowDown: [0, -1], KeyS: [0, -1],
   ArrowLeft: [-1, 0], KeyA: [-1, 0], ArrowRight: [1, 0], KeyD: [1, 0],
 };
@@ -11,7 +12,8 @@ const DEADZONE = 0.15;
 const DRAG_GAIN = 1.5;
 
 export class Driver {
-  constructor(toWorld) {
+  /** `toWorld` maps a pointer event to metres; `drives(event)` says whether a key press drives (main.js: not on the world while another tool has the keys). */
+  constructor(toWorld, drives = () => true) {
     this.toWorld = toWorld;
     this.target = null;
     this.keys = new Set();
@@ -20,7 +22,7 @@ export class Driver {
     // or in a widget that uses the arrow keys itself (`data-own-keys`: the shape editor).
     const typing = (e) => e.target instanceof Element && e.target.closest('input, select, textarea, [data-own-keys]');
     window.addEventListener('keydown', (e) => {
-      if (KEYS[e.code] && !typing(e)) { this.keys.add(e.code); e.preventDefault(); }
+      if (KEYS[e.code] && !typing(e) && drives(e)) { this.keys.add(e.code); e.preventDefault(); }
     });
     window.addEventListener('keyup', (e) => { this.keys.delete(e.code); });
     window.addEventListener('blur', () => this.keys.clear());

@@ -4,6 +4,7 @@
 
 import init, { Formica, Tool, presets, defaultParams, paramChoices, paramHelp, lastPanic } from './pkg/formica_wasm.js';
 import { Driver } from './input.js';
+import { KeyCursor, ARROWS } from './keycursor.js';
 import { buildParams } from './params.js';
 import { scriptEditor, withExampleLaw } from './script_editor.js';
 import { shapeEditor } from './shape_editor.js';
@@ -117,9 +118,11 @@ function toWorld(event) {
   const [px, py] = canvasPx(event);
   return Array.from(page.sim.toWorld(px, py));
 }
-const driver = new Driver(toWorld);
+// The arrow keys drive the leader, except on the focused world while
+// another tool is chosen: there they move that tool's keyboard cursor.
+const driver = new Driver(toWorld, (e) => !(e.target === canvas && toolName() !== 'drive'));
+const keyCursor = new KeyCursor();
 
-/** Sizes the canvas to the world's aspect, as large as the stage and the window allow. */
 /**
  * In an embed, the height the plots get (CSS pixels) so that they share the
  * frame with the world: a third of it, within what their panels need.
@@ -146,6 +149,7 @@ function worldRoom() {
   return Math.max(240, window.innerHeight - 16 - others);
 }
 
+/** Sizes the canvas to the world's aspect, as large as the stage and the window allow. */
 function fitCanvas() {
   const ratio = page.sim.worldHeight() / page.sim.worldWidth();
   const room = worldRoom();
@@ -435,7 +439,8 @@ function frame(now) {
 function advance(now) {
   // Simulated time owed is capped a frame; the frame rate is counted uncapped.
   const elapsed = frameBegins(now);
-  if (driver.target) page.sim.setDragTarget(driver.target[0], driver.target[1]); else page.sim.clearDragTarget();
+  const marker = driver.target ?? keyCursor.at;
+  if (marker) page.sim.setDragTarget(marker[0], marker[1]); else page.sim.clearDragTarget();
   if (page.playing) {
     const v = stateViews();
     const cmd = driver.command([v.center[0], v.center[1]], page.leaderSpeed);
@@ -485,6 +490,10 @@ const toolName = () => document.querySelector('input[name=tool]:checked').value;
 const brush = () => Number($('brush').value);
 function paintAt(e) {
   const [x, y] = toWorld(e);
+  paintAtWorld(x, y);
+}
+/** Uses the chosen painting or placing tool at world point (x, y). */
+function paintAtWorld(x, y) {
   const name = toolName();
   try {
     both((h) => h.paint(TOOLS[name], x, y, brush()));
@@ -504,10 +513,68 @@ function notice(text) {
 }
 function select(e) {
   const [x, y] = toWorld(e);
+  selectAtWorld(x, y);
+}
+/** Selects the robot at world point (x, y) for the inspector, and says which. */
+function selectAtWorld(x, y) {
   const i = page.sim.selectAt(x, y);
+  announceSelection(i);
+}
+function announceSelection(i) {
   announce(i >= 0 ? `Robot ${i + 1} selected: its forces are drawn on the world and listed in the inspector.` : 'No robot there: selection cleared.');
   readouts();
 }
+
+// The canvas tools from the keyboard (keycursor.js): on the focused world,
+// with a tool other than Drive, the arrow keys move a cursor (Shift: farther)
+// and Enter uses the tool there; the Pan tool's arrows pan; [ and ] step the
+// inspector through the robots with any tool; Escape hides the cursor.
+const PAN_KEY_PX = 40;
+canvas.addEventListener('keydown', (e) => {
+  const name = toolName();
+  if (e.key === '[' || e.key === ']') {
+    e.preventDefault();
+    const n = page.sim.robotCount();
+    if (n === 0) return;
+    const now = page.sim.selected();
+    const next = now < 0 ? (e.key === ']' ? 0 : n - 1) : (now + (e.key === ']' ? 1 : n - 1)) % n;
+    page.sim.select(next);
+    announceSelection(page.sim.selected());
+    render();
+    return;
+  }
+  if (name === 'drive') return;
+  const dir = ARROWS[e.code];
+  if (dir && !e.altKey && !e.ctrlKey && !e.metaKey) {
+    e.preventDefault();
+    if (name === 'pan') {
+      both((h) => h.panBy(-dir[0] * PAN_KEY_PX, dir[1] * PAN_KEY_PX));
+    } else {
+      const first = keyCursor.at === null;
+      const v = stateViews();
+      const [x, y] = keyCursor.move(dir, e.shiftKey, [v.center[0], v.center[1]], page.sim.worldWidth(), page.sim.worldHeight());
+      if (first) announce(`Cursor at ${x.toFixed(1)}, ${y.toFixed(1)} m: the arrow keys move it, Enter uses the ${name} tool there, Escape hides it.`);
+      page.sim.setDragTarget(x, y);
+    }
+    render();
+    return;
+  }
+  if (e.key === 'Enter' && keyCursor.at && name !== 'pan') {
+    e.preventDefault();
+    const [x, y] = keyCursor.at;
+    if (name === 'inspect') selectAtWorld(x, y);
+    else {
+      paintAtWorld(x, y);
+      announce(`${name} tool used at ${x.toFixed(1)}, ${y.toFixed(1)} m.`);
+    }
+    render();
+    return;
+  }
+  if (e.key === 'Escape' && keyCursor.at) { keyCursor.hide(); render(); }
+});
+canvas.addEventListener('blur', () => { keyCursor.hide(); });
+for (const radio of document.querySelectorAll('input[name=tool]')) radio.addEventListener('change', () => keyCursor.hide());
+
 canvas.addEventListener('pointerdown', (e) => {
   canvas.focus();
   canvas.setPointerCapture(e.pointerId);

@@ -246,4 +246,64 @@ export default {
     const px = Number(font.match(/(\d+(\.\d+)?)px/)[1]);
     assert.ok(px / ratio >= 11.5, `the scale bar's words are ${px} canvas px, ${(px / ratio).toFixed(1)} CSS px`);
   },
+
+  async 'every canvas tool works from the keyboard'() {
+    const page = await open('/?preset=test11');
+    const state = () => page.evaluate(() => ({
+      world: document.getElementById('r-world').textContent,
+      robots: window.formica.sim.robotCount(),
+      leader: [...window.formica.views().center.slice(0, 2)],
+      selected: window.formica.sim.selected(),
+      origin: [...window.formica.sim.toCanvas(0, 0)],
+    }));
+    const before = await state();
+    // The tool is chosen from the keyboard: the radio group's arrows.
+    await page.focus('input[name=tool][value=drive]');
+    await page.keyboard.press('ArrowRight');
+    assert.equal(await page.inputValue('input[name=tool]:checked'), 'obstacle');
+    await page.focus('#world');
+    for (let k = 0; k < 3; k++) await page.keyboard.press('ArrowUp');
+    await page.keyboard.press('Shift+ArrowRight');
+    await page.keyboard.press('Enter');
+    await page.waitForFunction((w) => document.getElementById('r-world').textContent !== w, before.world, PATIENCE);
+    const painted = await state();
+    assert.deepEqual(painted.leader, before.leader, 'the arrows moved the cursor, not the leader');
+    assert.match(await page.textContent('#status'), /obstacle tool used at/);
+    // Place a robot.
+    await page.check('input[name=tool][value=robot]');
+    await page.focus('#world');
+    for (let k = 0; k < 6; k++) await page.keyboard.press('Shift+ArrowDown');
+    await page.keyboard.press('Enter');
+    await page.waitForFunction((n) => window.formica.sim.robotCount() === n + 1, before.robots, PATIENCE);
+    // [ and ] step the inspector through the robots, round the end.
+    await page.keyboard.press(']');
+    assert.equal((await state()).selected, 0);
+    await page.keyboard.press(']');
+    assert.equal((await state()).selected, 1);
+    await page.keyboard.press('[');
+    await page.keyboard.press('[');
+    assert.equal((await state()).selected, before.robots, 'from the first back to the last');
+    assert.equal(await page.isVisible('#inspector'), true);
+    // The Pan tool's arrows pan the view (zoomed in: the whole world does not pan).
+    await page.click('#zoom-in');
+    await page.click('#zoom-in');
+    const zoomed = await state();
+    await page.check('input[name=tool][value=pan]');
+    await page.focus('#world');
+    await page.keyboard.press('ArrowLeft');
+    const panned = await state();
+    assert.ok(panned.origin[0] > zoomed.origin[0], `the view panned: ${zoomed.origin} → ${panned.origin}`);
+    // Back to Drive: the arrows drive the leader again.
+    await page.check('input[name=tool][value=drive]');
+    await page.focus('#world');
+    await page.evaluate(() => { window.formica.playing = true; });
+    await page.keyboard.down('ArrowRight');
+    try {
+      await page.waitForFunction((x) => window.formica.views().center[0] > x + 0.5, before.leader[0], PATIENCE);
+    } finally { await page.keyboard.up('ArrowRight'); }
+    // A robot placed at step 0 once broke the plots' per-robot history (an
+    // internal error the page recovered from): none now.
+    assert.equal(await page.isVisible('#error'), false, await page.textContent('#error-text'));
+    assert.deepEqual(page.errors, []);
+  },
 };

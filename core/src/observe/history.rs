@@ -102,7 +102,7 @@ impl History {
             0
         };
         let series = if i < n { self.samples.len() } else { 0 };
-        (0..series).map(move |k| self.distances[k * n + i])
+        (0..series).map_while(move |k| self.distances.get(k * n + i).copied())
     }
 
     /// Robots of the run (for [`Self::robot_distances`]).
@@ -116,8 +116,10 @@ impl History {
     pub fn observe(&mut self, sim: &Simulation) {
         let step = sim.step_count();
         if let Some(last) = self.samples.last() {
-            if last.time > sim.time() {
-                // A rewound or restarted run starts a new history.
+            if last.time > sim.time() || sim.robot_count() != self.robots {
+                // A rewound or restarted run starts a new history — and so
+                // does a world edited at the same moment (a robot placed at
+                // step 0): the per-robot series are one column per robot.
                 self.clear();
             } else if last.time == sim.time() || step % self.every != 0 {
                 return;
@@ -135,7 +137,7 @@ impl History {
         let leader = sim.leader().position;
         let (mut lo, mut sum, mut hi) = (f64::INFINITY, 0.0, 0.0f64);
         let mut tracking = 0u32;
-        let per_robot = n <= PER_ROBOT_UP_TO && n == self.robots;
+        let per_robot = n <= PER_ROBOT_UP_TO;
         for i in 0..n {
             let r = sim.robot(i);
             let d = crate::base::math::length(r.body.control_point() - leader);
@@ -239,6 +241,32 @@ mod tests {
         ];
         let world = crate::world::fixtures::open(200, 200, DVec2::new(10.0, 10.0), &robots);
         Simulation::new(&Config::default(), world).expect("valid")
+    }
+
+    #[test]
+    fn a_robot_added_at_the_same_moment_starts_a_new_history() {
+        let mut h = History::new(1);
+        h.observe(&sim());
+        // The same moment (step 0), one robot more: a world edited before Play.
+        let robots = [
+            DVec2::new(6.0, 10.0),
+            DVec2::new(14.0, 10.0),
+            DVec2::new(10.0, 5.0),
+            DVec2::new(10.0, 15.0),
+        ];
+        let world = crate::world::fixtures::open(200, 200, DVec2::new(10.0, 10.0), &robots);
+        let mut s = Simulation::new(&Config::default(), world).expect("valid");
+        h.observe(&s);
+        for _ in 0..3 {
+            s.step();
+            h.observe(&s);
+        }
+        assert_eq!(h.robots(), 4);
+        assert_eq!(h.samples().len(), 4, "steps 0 to 3 of the edited world");
+        for i in 0..4 {
+            assert_eq!(h.robot_distances(i).count(), 4, "robot {i}");
+        }
+        assert!((h.robot_distances(3).next().unwrap_or(0.0) - 5.0).abs() < 1e-6);
     }
 
     #[test]
