@@ -780,7 +780,9 @@ $('copy-link').onclick = async () => {
   // The hashes say how the link's replay must end, so they are given only
   // when the link ends here (mid-replay it records inputs further on).
   const checks = page.sim.atRecordingEnd() ? `&h=${page.sim.hash()}&w=${page.sim.worldHash()}` : '';
-  const url = `${location.origin}${location.pathname}${embed ? '?embed=1' : ''}#s=${page.sim.shareLink()}${checks}&o=${overlayNames(page.overlays)}${inspected}${compared}`;
+  // A checkpoint: the link opens where the run is now, replayed to here.
+  const at = $('link-at').checked && page.sim.steps() > 0 ? `&at=${page.sim.steps()}` : '';
+  const url = `${location.origin}${location.pathname}${embed ? '?embed=1' : ''}#s=${page.sim.shareLink()}${checks}&o=${overlayNames(page.overlays)}${inspected}${compared}${at}`;
   $('link').value = url;
   history.replaceState(null, '', url);
   try {
@@ -791,6 +793,35 @@ $('copy-link').onclick = async () => {
     announce('Link ready in the box below: copy it from there.');
   }
 };
+
+// A checkpoint (`&at=N` in a link): the run replayed to step N on opening,
+// a chunk of steps a task so that the page stays alive and shows it going.
+const AT_MOST_STEPS = 10_000_000;
+const FAST_FORWARD_CHUNK = 500;
+function checkpointStep(text, problems) {
+  const n = Number(text);
+  if (!Number.isInteger(n) || n < 0 || n > AT_MOST_STEPS) {
+    problems.push(`at=${text} is not a step number (0 to ${AT_MOST_STEPS})`);
+    return null;
+  }
+  return n;
+}
+async function fastForward(target) {
+  pause();
+  notice(`Going to step ${target}, where the link was saved…`);
+  while (page.sim.steps() < target) {
+    const from = page.sim.steps();
+    try { both((h) => h.step(Math.min(FAST_FORWARD_CHUNK, target - from))); } catch (e) { showError(e); return; }
+    if (page.sim.steps() === from) break; // a halted run steps no further
+    render();
+    await new Promise((ok) => { setTimeout(ok, 0); });
+  }
+  stopIfHalted();
+  viewsMoved();
+  remeasure();
+  render();
+  notice(`At step ${page.sim.steps()} (${page.sim.time().toFixed(1)} s), where the link was saved: ▶ Play goes on from here.`);
+}
 
 // Compare: the run so far restarted twice from its start — as it was, and
 // under another tracking mode — stepped and driven together.
@@ -902,6 +933,8 @@ async function boot() {
       $('compare-filter').value = filter;
     } catch (e) { problems.push(`compare: ${e.message ?? e}`); }
   }
+  const atText = hash ? fragment.get('at') : null;
+  const at = atText === null ? null : checkpointStep(atText, problems);
   const shownOverlays = fragment.get('o') ?? query.get('overlays');
   if (shownOverlays === null) setOverlays(DEFAULT_OVERLAYS);
   else {
@@ -916,6 +949,7 @@ async function boot() {
   if (problems.length) notice(`Ignored: ${problems.join('; ')}.`);
   // An embed's world shares the frame with the sections it shows, known only now.
   if (embed) { fitCanvas(); render(); }
+  if (at !== null && at > 0) fastForward(at);
   const lessonId = query.get('lesson');
   if (lessonId !== null) openLesson(lessonId);
   window.addEventListener('resize', () => { fitCanvas(); render(); });

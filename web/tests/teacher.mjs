@@ -306,4 +306,27 @@ export default {
     assert.equal(await page.isVisible('#error'), false, await page.textContent('#error-text'));
     assert.deepEqual(page.errors, []);
   },
+
+  async 'a link can be a checkpoint that opens at its moment'() {
+    const page = await open('/?preset=test11');
+    await page.evaluate(() => window.formica.sim.step(700));
+    const saved = await page.evaluate(() => ({ hash: window.formica.sim.hash(), steps: window.formica.sim.steps() }));
+    await page.check('#link-at');
+    await page.click('#copy-link');
+    const link = await page.inputValue('#link');
+    assert.match(link, /&at=700(&|$)/);
+    const again = await open(link.slice(link.indexOf('/', 8)));
+    await again.waitForFunction((n) => window.formica.sim.steps() === n, saved.steps, PATIENCE);
+    assert.equal(await again.evaluate(() => window.formica.sim.hash()), saved.hash, 'the very state it was saved at');
+    await again.waitForFunction(() => /At step 700/.test(document.getElementById('notice').textContent), null, PATIENCE);
+    assert.equal(await again.evaluate(() => window.formica.playing), false, 'paused there, for the teacher to go on');
+    // Without the box ticked, the link opens at step 0 as before.
+    await page.uncheck('#link-at');
+    await page.click('#copy-link');
+    assert.doesNotMatch(await page.inputValue('#link'), /&at=/);
+    // A checkpoint that is no step number is said, and the link still opens.
+    const bad = await open(`${link.slice(link.indexOf('/', 8)).replace('&at=700', '&at=seven')}`);
+    await bad.waitForFunction(() => /at=seven is not a step number/.test(document.getElementById('notice').textContent), null, PATIENCE);
+    assert.equal(await bad.evaluate(() => window.formica.sim.steps()), 0);
+  },
 };
