@@ -329,4 +329,22 @@ export default {
     await bad.waitForFunction(() => /at=seven is not a step number/.test(document.getElementById('notice').textContent), null, PATIENCE);
     assert.equal(await bad.evaluate(() => window.formica.sim.steps()), 0);
   },
+
+  async 'a lesson on a phone and in an embed: its words under the world, nothing overflows'() {
+    for (const path of ['/?lesson=u-trap', '/?lesson=u-trap&embed=1']) {
+      const page = await phone(path);
+      await page.waitForFunction(() => document.querySelector('#lesson h2, #lesson h3') !== null, null, PATIENCE);
+      const m = await page.evaluate(() => {
+        const box = (sel) => document.querySelector(sel)?.getBoundingClientRect();
+        return {
+          width: document.documentElement.scrollWidth,
+          world: box('#world'), lesson: box('#lesson'), run: box('#panel .run'),
+        };
+      });
+      assert.ok(m.width <= 390, `${path}: page ${m.width} px wide`);
+      assert.ok(m.lesson.top >= m.world.bottom, `${path}: the words under the world (${m.lesson.top} ≥ ${m.world.bottom})`);
+      assert.ok(m.lesson.left >= 0 && m.lesson.right <= 390, `${path}: the words inside the screen`);
+      assert.ok(m.run.top < m.lesson.top, `${path}: Play before the long words`);
+    }
+  },
 };
