@@ -2,7 +2,9 @@
 // colours (the arrows on the world use the same), its sensor readings and
 // the clearance test of eq. 3.5 — numbers from the core, shown as text.
 
-const fmt = (v, digits = 3) => (Number.isFinite(v) ? v.toFixed(digits) : '—');
+import { t, named, number, mark } from './i18n.js';
+
+const fmt = (v, digits = 3) => (Number.isFinite(v) ? number(v, digits) : '—');
 
 /** Fills `box` from the core's inspection object (or clears it for null). */
 export function showInspection(box, info) {
@@ -11,14 +13,14 @@ export function showInspection(box, info) {
     return;
   }
   box.hidden = false;
-  const rows = info.terms.map((t) => {
+  const rows = info.terms.map((term) => {
     const tr = document.createElement('tr');
     const swatch = document.createElement('i');
     swatch.className = 'swatch';
-    swatch.style.background = t.colour;
+    swatch.style.background = term.colour;
     const name = document.createElement('td');
-    name.append(swatch, t.name);
-    const cells = [name, ...[t.magnitude, t.x, t.y].map((v) => {
+    name.append(swatch, named('term', term.name));
+    const cells = [name, ...[term.magnitude, term.x, term.y].map((v) => {
       const td = document.createElement('td');
       td.textContent = fmt(v);
       return td;
@@ -28,16 +30,16 @@ export function showInspection(box, info) {
   });
   box.querySelector('#inspect-terms').replaceChildren(...rows);
   const facts = [
-    ['robot', `#${info.robot + 1} (${info.kind})`],
-    ['follows', info.tracking ? 'a point on the leader\'s track log' : 'the leader itself'],
-    ['distance to the leader', `${fmt(info.leaderDistance, 2)} m`],
-    ['speed', `${fmt(info.speed, 2)} m/s`],
-    ['vehicle links pulling', `${info.links}${info.droppedLinks ? `, ${info.droppedLinks} dropped for lack of clearance` : ''}`],
-    ['total force', info.clamped ? `above f_max = ${fmt(info.fMax, 2)} N: clamped` : `within f_max = ${fmt(info.fMax, 2)} N`],
-    ['clearance (eq. 3.5)', info.repulsionFelt
-      ? `cone ±${fmt(info.coneHalfAngleDeg, 0)}° around the repulsion (ξ_max1 = ${info.xiMax}); the leader is ${info.leaderClear ? 'inside: “clear”, whatever lies between' : 'outside: not clear'}`
-      : 'no repulsion felt: every direction counts as clear'],
-    ['sensor readings', info.readings.map(([d, hit]) => (hit ? `${fmt(d, 2)} m` : '–')).join(' · ')],
+    [t('inspector.robot'), t('inspector.robotIs', { n: info.robot + 1, kind: named('choice', info.kind) })],
+    [t('inspector.follows'), info.tracking ? t('inspector.followsLog') : t('inspector.followsLeader')],
+    [t('inspector.distance'), `${fmt(info.leaderDistance, 2)} m`],
+    [t('inspector.speed'), `${fmt(info.speed, 2)} m/s`],
+    [t('inspector.links'), `${info.links}${info.droppedLinks ? t('inspector.dropped', { n: info.droppedLinks }) : ''}`],
+    [t('inspector.total'), info.clamped ? t('inspector.clamped', { f: fmt(info.fMax, 2) }) : t('inspector.within', { f: fmt(info.fMax, 2) })],
+    [t('inspector.clearance'), info.repulsionFelt
+      ? t('inspector.cone', { angle: fmt(info.coneHalfAngleDeg, 0), xi: mark(String(info.xiMax)), where: info.leaderClear ? t('inspector.inside') : t('inspector.outside') })
+      : t('inspector.noRepulsion')],
+    [t('inspector.readings'), info.readings.map(([d, hit]) => (hit ? `${fmt(d, 2)} m` : '–')).join(' · ')],
   ];
   const dl = box.querySelector('#inspect-facts');
   dl.replaceChildren(...facts.flatMap(([k, v]) => {

@@ -9,30 +9,9 @@
 
 import { Formica, lessonWords } from './pkg/formica_wasm.js';
 import { parseOverlays } from './overlays.js';
+import { t, number } from './i18n.js';
 
 const PROGRESS_KEY = 'formica-lesson-progress';
-
-// The player's own words (the lesson's come from its file).
-const WORDS = {
-  en: {
-    lesson: 'Lesson', step: (i, n) => `Step ${i} of ${n}`, previous: '← Previous step', next: 'Next step →',
-    reset: '⟲ Reset this step', about: 'About this lesson', hint: 'Hint', done: 'Done', notYet: 'Not yet',
-    metAt: (t) => `done at ${t} s`, challenge: 'Challenge', export: 'Export progress', locked: 'Locked by the lesson',
-    announceMet: (title) => `Challenge done: ${title}.`, figures: (f) => `Thesis figures ${f}`,
-  },
-  pt: {
-    lesson: 'Lição', step: (i, n) => `Passo ${i} de ${n}`, previous: '← Passo anterior', next: 'Passo seguinte →',
-    reset: '⟲ Recomeçar este passo', about: 'Sobre esta lição', hint: 'Dica', done: 'Feito', notYet: 'Ainda não',
-    metAt: (t) => `feito aos ${t} s`, challenge: 'Desafio', export: 'Exportar o progresso', locked: 'Bloqueado pela lição',
-    announceMet: (title) => `Desafio feito: ${title}.`, figures: (f) => `Figuras da tese ${f}`,
-  },
-};
-
-/** The language a lesson is shown in: `?lang=`, else the browser's; pt or en. */
-export function lessonLanguage(query) {
-  const asked = (query.get('lang') ?? navigator.language ?? 'en').toLowerCase();
-  return asked.startsWith('pt') ? 'pt' : 'en';
-}
 
 /** Every challenge met so far in this browser: { lesson: { challenge: { at, link } } }. */
 function progress() {
@@ -69,8 +48,8 @@ const rendered = (html, className) => {
  */
 export function startLesson(box, id, first, lang, page) {
   const words = lessonWords(id, lang);
-  const say = WORDS[words.lang] ?? WORDS.en;
-  document.documentElement.lang = words.lang;
+  // A lesson not written in the page's language is shown in English, and says so to a screen reader.
+  box.lang = words.lang;
   const steps = words.steps;
   let index = Math.min(Math.max(0, first), steps.length - 1);
   const shownMet = new Set();
@@ -78,7 +57,7 @@ export function startLesson(box, id, first, lang, page) {
   const open = (i) => {
     index = i;
     page.pause();
-    page.adopt(Formica.fromLesson(id, index), `${say.lesson} · ${words.title}`);
+    page.adopt(Formica.fromLesson(id, index), `${t('player.lesson')} · ${words.title}`);
     const step = steps[index];
     page.showSections(step.controls ?? null);
     if (step.overlays) page.setOverlays(parseOverlays(step.overlays.join(',')).bits);
@@ -92,7 +71,7 @@ export function startLesson(box, id, first, lang, page) {
     for (const key of steps[index].lock) {
       for (const input of document.querySelectorAll(`[data-key="${key}"]`)) {
         input.disabled = true;
-        input.title = say.locked;
+        input.title = t('player.locked');
         input.closest('label')?.classList.add('locked');
       }
     }
@@ -104,11 +83,11 @@ export function startLesson(box, id, first, lang, page) {
     const done = words.sections[`${c.id}-done`];
     const item = el('li', { className: 'challenge', id: `challenge-${c.id}` });
     item.dataset.met = 'false';
-    const state = el('span', { className: 'challenge-state', textContent: say.notYet });
+    const state = el('span', { className: 'challenge-state', textContent: t('player.notYet') });
     item.append(el('h4', {}, el('span', { className: 'challenge-mark', ariaHidden: 'true', textContent: '○' }), ` ${section.title} `, state));
     item.append(rendered(section.html, 'words'));
     if (hint) {
-      const details = el('details', { className: 'hint' }, el('summary', { textContent: say.hint }));
+      const details = el('details', { className: 'hint' }, el('summary', { textContent: t('player.hint') }));
       details.append(rendered(hint.html, 'words'));
       item.append(details);
     }
@@ -125,25 +104,25 @@ export function startLesson(box, id, first, lang, page) {
     const section = words.sections[step.id];
     box.replaceChildren();
     box.append(el('h2', { textContent: words.title }));
-    if (words.figures.length) box.append(el('p', { className: 'muted', textContent: say.figures(words.figures.join(', ')) }));
+    if (words.figures.length) box.append(el('p', { className: 'muted', textContent: t('player.figures', { figures: words.figures.join(', ') }) }));
     if (words.sections.info) {
-      const about = el('details', { className: 'lesson-info' }, el('summary', { textContent: say.about }));
+      const about = el('details', { className: 'lesson-info' }, el('summary', { textContent: t('player.about') }));
       about.append(rendered(words.sections.info.html, 'words'));
       box.append(about);
     }
-    const nav = el('nav', { className: 'lesson-steps', ariaLabel: say.lesson });
-    const prev = el('button', { type: 'button', id: 'lesson-prev', textContent: say.previous, disabled: index === 0 });
-    const next = el('button', { type: 'button', id: 'lesson-next', textContent: say.next, disabled: index === steps.length - 1 });
-    const reset = el('button', { type: 'button', id: 'lesson-reset', textContent: say.reset });
+    const nav = el('nav', { className: 'lesson-steps', ariaLabel: t('player.lesson') });
+    const prev = el('button', { type: 'button', id: 'lesson-prev', textContent: t('player.previous'), disabled: index === 0 });
+    const next = el('button', { type: 'button', id: 'lesson-next', textContent: t('player.next'), disabled: index === steps.length - 1 });
+    const reset = el('button', { type: 'button', id: 'lesson-reset', textContent: t('player.reset') });
     prev.onclick = () => open(index - 1);
     next.onclick = () => open(index + 1);
     reset.onclick = () => open(index);
-    nav.append(el('span', { id: 'lesson-step', textContent: say.step(index + 1, steps.length) }), prev, next, reset);
+    nav.append(el('span', { id: 'lesson-step', textContent: t('player.step', { i: index + 1, n: steps.length }) }), prev, next, reset);
     box.append(nav);
     box.append(el('h3', { id: 'lesson-step-title', textContent: section.title }));
     box.append(rendered(section.html, 'words'));
-    box.append(el('ol', { className: 'challenges', ariaLabel: say.challenge }, ...step.challenges.map(challengeBox)));
-    const exportButton = el('button', { type: 'button', id: 'lesson-export', textContent: say.export });
+    box.append(el('ol', { className: 'challenges', ariaLabel: t('player.challenge') }, ...step.challenges.map(challengeBox)));
+    const exportButton = el('button', { type: 'button', id: 'lesson-export', textContent: t('player.export') });
     exportButton.onclick = exportProgress;
     box.append(exportButton);
     box.hidden = false;
@@ -160,13 +139,13 @@ export function startLesson(box, id, first, lang, page) {
       item.dataset.met = String(met);
       item.classList.toggle('met', met);
       item.querySelector('.challenge-mark').textContent = met ? '✓' : '○';
-      item.querySelector('.challenge-state').textContent = met ? `${say.done} · ${say.metAt(at.toFixed(1))}` : say.notYet;
+      item.querySelector('.challenge-state').textContent = met ? `${t('player.done')} · ${t('player.metAt', { t: number(at, 1) })}` : t('player.notYet');
       const shows = item.querySelector('.challenge-done');
       if (shows) shows.hidden = !met;
       if (met && !shownMet.has(cid)) {
         shownMet.add(cid);
         remember(id, cid, page.link());
-        page.announce(say.announceMet(words.sections[cid].title));
+        page.announce(t('player.announceMet', { title: words.sections[cid].title }));
       }
     }
   };

@@ -10,7 +10,8 @@ import { shapeEditor } from './shape_editor.js';
 import { showInspection } from './inspector.js';
 import { download, fitPlots, Recorder } from './plots.js';
 import { DEFAULT_OVERLAYS, parseOverlays, overlayNames } from './overlays.js';
-import { startLesson, lessonLanguage } from './lesson.js';
+import { startLesson } from './lesson.js';
+import { t, named, number, precise, language, applyTo } from './i18n.js';
 import { describeFormation } from './describe.js';
 import {
   page, moduleLoaded, adoptRun, dropRuns, beginCompare, endCompare, play, pause, changeSpeed, frameBegins,
@@ -23,6 +24,8 @@ const $ = (id) => document.getElementById(id);
 const canvas = $('world');
 const ctx = canvas.getContext('2d');
 const query = new URLSearchParams(location.search);
+// The page in its language (i18n.js) before anything else shows.
+applyTo(document);
 const embed = query.get('embed') === '1';
 if (embed) document.body.classList.add('embed');
 
@@ -41,7 +44,7 @@ const canvasB = $('world-b');
 const ctxB = canvasB.getContext('2d');
 /** Calls `f` on the main run and, while comparing, on the second. */
 const both = (f) => { f(page.sim); if (page.other) f(page.other); };
-const fpsText = () => (page.fps === null ? '…' : page.fps < 10 ? page.fps.toFixed(1) : String(Math.round(page.fps)));
+const fpsText = () => (page.fps === null ? '…' : page.fps < 10 ? number(page.fps, 1) : String(Math.round(page.fps)));
 
 function showError(e) {
   const text = e instanceof Error ? e.message : String(e);
@@ -78,11 +81,11 @@ function recover(e) {
     const fresh = Formica.fromLink(good.link);
     fresh.step(good.steps);
     adopt(fresh, good.label);
-    $('error-text').textContent = `Formica hit an internal error (${why}); the run was rebuilt from step ${good.steps}, a moment before it. Please report it.`;
+    $('error-text').textContent = t('error.rebuilt', { why, step: good.steps });
     $('error').hidden = false;
-    announce('The simulation was rebuilt after an internal error.');
+    announce(t('status.rebuiltSaid'));
   } catch (again) {
-    $('error-text').textContent = `Formica hit an internal error (${why}) and could not rebuild the run (${again.message ?? again}): reload the page.`;
+    $('error-text').textContent = t('error.lost', { why, again: again.message ?? again });
   } finally {
     recoveryEnds();
   }
@@ -208,6 +211,11 @@ const DEFAULT_PRESET = 'test11';
 // The scenario menu's entry for a world that is no preset: an upload or a link.
 const CUSTOM = 'custom';
 
+/** A preset's menu title in the page's language (the core's English for a preset the catalogue lacks). */
+const presetTitle = (p) => t(`preset.${p.name}`, {}, p.title);
+/** A preset's figure: the thesis' numbering as it is, or the catalogue's "beyond the thesis". */
+const presetFigure = (p) => (p.figure === 'beyond the thesis' ? t('preset.beyond') : p.figure);
+
 /** Shows `name` in the scenario menu; only a preset has parameters to reset to. */
 function showPresetMenu(name) {
   $('preset').value = name;
@@ -219,10 +227,10 @@ function loadPreset(name) {
   const unknown = !p;
   if (unknown) p = presets().find((q) => q.name === DEFAULT_PRESET);
   try {
-    adopt(Formica.fromPreset(p.name), `${p.figure} · ${p.title}`);
+    adopt(Formica.fromPreset(p.name), `${presetFigure(p)} · ${presetTitle(p)}`);
     showPresetMenu(p.name);
   } catch (e) { showError(e); }
-  if (unknown) showError(`There is no preset called “${name}”; showing ${p.title} instead.`);
+  if (unknown) showError(t('preset.unknown', { name, title: presetTitle(p) }));
 }
 
 /**
@@ -235,10 +243,11 @@ function stopIfHalted() {
   lawEditor?.showHalt(halt);
   if (!halt) return false;
   pause();
-  const where = halt.line != null ? ` at line ${halt.line}${halt.column != null ? `, column ${halt.column}` : ''}` : '';
+  const where = halt.line != null ? `${t('halt.line', { line: halt.line })}${halt.column != null ? t('halt.column', { column: halt.column }) : ''}` : '';
+  // The law's own message is the core's, in English.
   notice(halt.robot != null
-    ? `The control law failed on robot ${halt.robot + 1}${where}: ${halt.message}. The run stopped: fix the law in the Controller group and apply it, or go back to step 0.`
-    : `The run stopped: ${halt.message}.`);
+    ? t('halt.robot', { n: halt.robot + 1, where, why: halt.message })
+    : t('halt.run', { why: halt.message }));
   return true;
 }
 
@@ -247,7 +256,7 @@ function readouts() {
   lesson?.refresh();
   lawEditor?.showHalt(page.sim.halted());
   shapeView?.tick();
-  $('r-time').textContent = `${page.sim.time().toFixed(2)} s`;
+  $('r-time').textContent = `${number(page.sim.time(), 2)} s`;
   $('r-step').textContent = String(page.sim.steps());
   measuredReadouts();
   $('r-track').textContent = String(page.sim.trackingCount());
@@ -257,12 +266,12 @@ function readouts() {
   $('r-world').textContent = page.sim.worldHash();
   $('replay-note').hidden = !page.sim.replayingDrive();
   $('resume-route').hidden = !(page.sim.hasRoute() && !page.sim.onRoute());
-  $('play').textContent = page.playing ? '❚❚ Pause' : '▶ Play';
-  $('zoom-level').textContent = `×${page.sim.zoom().toFixed(page.sim.zoom() < 10 ? 1 : 0)}`;
+  $('play').textContent = page.playing ? t('run.pause') : t('run.play');
+  $('zoom-level').textContent = `×${number(page.sim.zoom(), page.sim.zoom() < 10 ? 1 : 0)}`;
   if (page.other) {
-    const says = (h) => `${h.trackingMode()} · ${h.inGoal()} in the goal · ${h.trackingCount()} tracking · ${controlsOf(h)}`;
+    const says = (h) => t('compare.run', { mode: named('choice', h.trackingMode()), goal: h.inGoal(), tracking: h.trackingCount(), controls: controlsOf(h) });
     $('label-a').textContent = `A: ${says(page.sim)}`;
-    $('label-b').textContent = `B: ${says(page.other)} · ${page.other.time().toFixed(1)} s`;
+    $('label-b').textContent = `B: ${says(page.other)} · ${number(page.other.time(), 1)} s`;
   }
   try { showInspection($('inspector'), page.sim.inspection()); } catch (e) { showError(e); }
   drawPlots();
@@ -271,7 +280,7 @@ function readouts() {
 /** A run's controller and safety filter, as the compare labels name them. */
 function controlsOf(h) {
   const p = h.params();
-  return p.safety.filter === 'none' ? p.controller.kind : `${p.controller.kind} + ${p.safety.filter}`;
+  return p.safety.filter === 'none' ? named('choice', p.controller.kind) : `${named('choice', p.controller.kind)} + ${named('choice', p.safety.filter)}`;
 }
 
 /**
@@ -281,9 +290,9 @@ function controlsOf(h) {
  */
 function safetyText(h) {
   const filter = h.params().safety.filter;
-  if (filter === 'none') return 'off';
+  if (filter === 'none') return t('safety.off');
   const [interventions, infeasible] = h.safetyCounts();
-  return `${filter}: ${interventions} interventions · ${infeasible} infeasible · min separation ${$('r-sep').dataset.value ?? '—'}`;
+  return t('safety.counts', { filter: named('choice', filter), interventions, infeasible, sep: $('r-sep').dataset.value ?? '—' });
 }
 
 // The comms overlay, drawn over the core's picture: a thin line from each
@@ -328,11 +337,11 @@ function measuredReadouts() {
   const step = page.sim.steps();
   if (stateViews().center.length / 2 <= SCALE_BODIES || t - page.measuredAt >= SCALE_READOUT_MS) {
     measured(t, step);
-    $('r-energy').dataset.value = page.sim.energy().toPrecision(5);
+    $('r-energy').dataset.value = precise(page.sim.energy(), 5);
     const sep = page.sim.minSeparation();
-    $('r-sep').dataset.value = Number.isFinite(sep) ? `${sep.toFixed(2)} m` : '—';
+    $('r-sep').dataset.value = Number.isFinite(sep) ? `${number(sep, 2)} m` : '—';
   }
-  const of = page.measuredStep === step ? '' : ` (at step ${page.measuredStep})`;
+  const of = page.measuredStep === step ? '' : t('readout.atStep', { step: page.measuredStep });
   $('r-energy').textContent = $('r-energy').dataset.value + of;
   $('r-sep').textContent = $('r-sep').dataset.value + of;
 }
@@ -358,7 +367,7 @@ function render(now) {
   if (now === undefined || now - page.shownAt > 250) {
     readoutsShown(now);
     readouts();
-    $('perf').textContent = `step ${page.stepMs.toFixed(2)} ms · draw ${page.drawMs.toFixed(1)} ms · ${fpsText()} fps`;
+    $('perf').textContent = t('readout.perf', { step: number(page.stepMs, 2), draw: number(page.drawMs, 1), fps: fpsText() });
   }
 }
 
@@ -371,16 +380,16 @@ function replayFinished(end) {
 
 /** What a replay that ended at step `end` says about itself against the link's hashes. */
 function verdict(end, hash, world, check) {
-  if (!check || check.end !== end) return `Replay finished at step ${end}; trajectory hash ${hash}, world hash ${world}.`;
+  if (!check || check.end !== end) return t('replay.done', { end, hash, world });
   const trajectory = hash === check.hash;
-  const says = (what, mine, theirs) => (mine === theirs ? `the ${what} hash ${mine} matches the link's` : `the ${what} hash ${mine} differs from the link's ${theirs}`);
+  const says = (what, mine, theirs) => t(mine === theirs ? 'replay.matches' : 'replay.differs', { what: t(`replay.${what}`), mine, theirs });
   if (check.world === null) {
-    return `Replay finished at step ${end}: ${says('trajectory', hash, check.hash)}; the link carries no world hash, so its world (${world} now) was not checked.`;
+    return t('replay.noWorld', { end, trajectory: says('trajectory', hash, check.hash), world });
   }
   if (trajectory && world === check.world) {
-    return `Replay finished at step ${end}: the trajectory hash ${hash} and the world hash ${world} match the link's.`;
+    return t('replay.same', { end, hash, world });
   }
-  return `Replay finished at step ${end}, not as the link recorded it: ${says('trajectory', hash, check.hash)}, and ${says('world', world, check.world)}.`;
+  return t('replay.notSame', { end, trajectory: says('trajectory', hash, check.hash), world: says('world', world, check.world) });
 }
 
 function frame(now) {
@@ -402,7 +411,7 @@ function advance(now) {
     if (cmd && page.sim.replayingDrive()) {
       both((h) => h.takeOver());
       leftLink();
-      announce('You took over the drive; the rest of the recorded drive is dropped (recorded strokes and parameter changes still come at their times).');
+      announce(t('status.tookOver'));
     }
     if (!page.sim.replayingDrive()) {
       if (cmd) {
@@ -450,7 +459,7 @@ function paintAt(e) {
     remeasure();
     if (RESTARTS.has(name)) {
       pause();
-      notice('Placing or removing a body restarted the run from the edited world (step 0).');
+      notice(t('status.restarted'));
     }
   } catch (err) { showError(err); }
 }
@@ -463,7 +472,7 @@ function notice(text) {
 function select(e) {
   const [x, y] = toWorld(e);
   const i = page.sim.selectAt(x, y);
-  announce(i >= 0 ? `Robot ${i + 1} selected: its forces are drawn on the world and listed in the inspector.` : 'No robot there: selection cleared.');
+  announce(i >= 0 ? t('status.selected', { n: i + 1 }) : t('status.unselected'));
   readouts();
 }
 canvas.addEventListener('pointerdown', (e) => {
@@ -529,7 +538,7 @@ async function loadFile(file) {
     // A new world starts from the thesis defaults, as a bare bitmap does in `formica run`.
     adopt(Formica.fromBitmap(new Uint8Array(await file.arrayBuffer())), file.name);
     showPresetMenu(CUSTOM);
-    announce(`Loaded ${file.name} with the thesis defaults.`);
+    announce(t('status.loaded', { file: file.name }));
   } catch (e) { showError(`${file.name}: ${e.message ?? e}`); }
 }
 $('upload-button').onclick = () => $('upload').click();
@@ -546,18 +555,17 @@ $('download').onclick = () => {
 /** Plays or pauses, and says so. */
 function setPlaying(on) {
   if (on) play(); else pause();
-  announce(on ? 'Playing.' : 'Paused.');
+  announce(on ? t('status.playing') : t('status.paused'));
   readouts();
 }
 $('play').onclick = () => setPlaying(!page.playing);
 $('fullscreen').onclick = () => {
   if (document.fullscreenElement) document.exitFullscreen();
-  else $('stage').requestFullscreen?.().catch((e) => notice(`Full screen is not available here: ${e.message ?? e}`));
+  else $('stage').requestFullscreen?.().catch((e) => notice(t('status.fullscreen', { why: e.message ?? e })));
 };
 document.addEventListener('fullscreenchange', () => { fitCanvas(); render(); });
 $('describe').onclick = () => {
-  const lang = document.documentElement.lang === 'pt' ? 'pt' : 'en';
-  $('description').textContent = describeFormation(page.sim, stateViews().center, lang);
+  $('description').textContent = describeFormation(page.sim, stateViews().center);
 };
 window.addEventListener('keydown', (e) => {
   const typing = e.target instanceof Element && e.target.closest('input, select, textarea, button, [data-own-keys]');
@@ -578,9 +586,7 @@ $('reset').onclick = () => {
   remeasure();
   syncPanel(true);
   render();
-  announce(page.sim.replaying()
-    ? 'Back to step 0 with the recording armed: the drive, strokes and parameter changes replay at their times; a drag, a key or the stick takes over the drive.'
-    : 'Back to step 0; there is no recording to replay.');
+  announce(page.sim.replaying() ? t('status.rewound') : t('status.rewoundBare'));
 };
 $('start-over').onclick = () => {
   try { both((h) => h.startOver()); } catch (e) { showError(e); }
@@ -589,11 +595,11 @@ $('start-over').onclick = () => {
   remeasure();
   syncPanel(true);
   render();
-  announce('Started over at step 0 in the world as it is now, under the parameters in force, with nothing recorded.');
+  announce(t('status.startedOver'));
 };
 /** A drive just took the leader off its scripted route: say so, and how to go back. */
 function leftRoute() {
-  notice('The leader left its route and follows you now; Resume route takes it back to where it left the route.');
+  notice(t('status.leftRoute'));
   $('resume-route').hidden = false;
 }
 $('resume-route').onclick = () => {
@@ -604,11 +610,11 @@ $('resume-route').onclick = () => {
     // No stop command is owed to a drag that ended before.
     driver.active = false;
     readouts();
-    announce('The leader resumes its route, heading for the waypoint it was heading for when it left it.');
+    announce(t('status.resumed'));
   } catch (e) { showError(e); }
 };
 $('speed').onchange = (e) => { changeSpeed(Number(e.target.value)); };
-$('brush').oninput = () => { $('brush-size').textContent = `${brush().toFixed(1)} m`; };
+$('brush').oninput = () => { $('brush-size').textContent = `${number(brush(), 1)} m`; };
 /** Shows `bits` in the overlay checkboxes and draws with them. */
 function setOverlays(bits) {
   showOverlays(bits);
@@ -633,13 +639,13 @@ $('record').onclick = async () => {
   try {
     if (!recorder.recording) {
       recorder.start();
-      $('record').textContent = '■ Stop recording';
-      announce('Recording the world as WebM.');
+      $('record').textContent = t('plots.stop');
+      announce(t('status.recording'));
     } else {
       const blob = await recorder.stop();
-      $('record').textContent = '● Record WebM';
+      $('record').textContent = t('plots.record');
       download(blob, `${page.sim.name() || 'world'}.webm`);
-      announce(`Recording saved (${Math.round(blob.size / 1024)} KB).`);
+      announce(t('status.recorded', { kb: Math.round(blob.size / 1024) }));
     }
   } catch (e) { showError(e); }
 };
@@ -649,11 +655,11 @@ $('preset-params').onclick = () => {
     leftLink();
     remeasure();
     syncPanel(true);
-    announce('The preset\'s parameters are back in force.');
+    announce(t('status.presetParams'));
   } catch (e) { showError(e); }
 };
 $('defaults').onclick = () => {
-  try { page.sim.setParams(defaultParams()); remeasure(); rebuildParams(); $('error').hidden = true; announce('Thesis defaults in force.'); } catch (e) { showError(e); }
+  try { page.sim.setParams(defaultParams()); remeasure(); rebuildParams(); $('error').hidden = true; announce(t('status.defaults')); } catch (e) { showError(e); }
 };
 $('preset').onchange = (e) => {
   if (e.target.value === CUSTOM) return;
@@ -676,10 +682,10 @@ $('copy-link').onclick = async () => {
   history.replaceState(null, '', url);
   try {
     await navigator.clipboard.writeText(url);
-    announce('Link copied to the clipboard.');
+    announce(t('share.copied'));
   } catch {
     $('link').select();
-    announce('Link ready in the box below: copy it from there.');
+    announce(t('share.ready'));
   }
 };
 
@@ -696,23 +702,23 @@ function startCompare(mode, kind = '', filter = '') {
   beginCompare(b);
   $('compare-box').hidden = false;
   $('label-a').hidden = false;
-  $('compare').textContent = 'Stop comparing';
+  $('compare').textContent = t('compare.stop');
   fitCanvas();
   readouts();
   render();
-  announce(`Comparing from the start: A under ${page.sim.trackingMode()} · ${controlsOf(page.sim)}, B under ${mode} · ${controlsOf(b)}. Play replays the drive so far in both; then both follow you.`);
+  announce(t('compare.started', { a: `${named('choice', page.sim.trackingMode())} · ${controlsOf(page.sim)}`, b: `${named('choice', mode)} · ${controlsOf(b)}` }));
 }
 function stopCompare() {
   if (!page.other) return;
   endCompare();
   $('compare-box').hidden = true;
   $('label-a').hidden = true;
-  $('compare').textContent = 'Compare side by side';
+  $('compare').textContent = t('compare.start');
   fitCanvas();
 }
 $('compare').onclick = () => {
   try {
-    if (page.other) { stopCompare(); render(); announce('Comparison closed.'); } else startCompare($('compare-mode').value, $('compare-controller').value, $('compare-filter').value);
+    if (page.other) { stopCompare(); render(); announce(t('compare.closed')); } else startCompare($('compare-mode').value, $('compare-controller').value, $('compare-filter').value);
   } catch (e) { showError(e); }
 };
 
@@ -737,7 +743,7 @@ function showSections(names) {
 function openLesson(id) {
   const step = Number.parseInt(query.get('step') ?? '1', 10);
   try {
-    lesson = startLesson($('lesson'), id, Number.isInteger(step) ? step - 1 : 0, lessonLanguage(query), {
+    lesson = startLesson($('lesson'), id, Number.isInteger(step) ? step - 1 : 0, language(), {
       adopt, setOverlays, showSections, announce,
       select: (i) => { page.sim.select(i); render(); },
       pause: () => { if (page.playing) setPlaying(false); },
@@ -745,37 +751,37 @@ function openLesson(id) {
       link: () => page.sim.shareLink(),
     });
     showPresetMenu(CUSTOM);
-  } catch (e) { showError(`This lesson cannot be opened: ${e.message ?? e}`); }
+  } catch (e) { showError(t('error.lesson', { why: e.message ?? e })); }
 }
 
 /** Robot `n` (1-based, as links and the panel count) selected, if it exists. */
 function inspectRobot(n, problems) {
   const i = Number(n) - 1;
-  if (!Number.isInteger(i) || i < 0) { problems.push(`inspect=${n} is not a robot number`); return; }
+  if (!Number.isInteger(i) || i < 0) { problems.push(t('ignored.notRobot', { n })); return; }
   page.sim.select(i);
-  if (page.sim.selected() !== i) problems.push(`there is no robot ${n} to inspect`);
+  if (page.sim.selected() !== i) problems.push(t('ignored.noRobot', { n }));
 }
 
 async function boot() {
   moduleLoaded(await init(), paramChoices(), paramHelp());
-  for (const m of page.choices['tracking.mode'] ?? []) $('compare-mode').add(new Option(m, m));
+  for (const m of page.choices['tracking.mode'] ?? []) $('compare-mode').add(new Option(named('choice', m), m));
   $('compare-mode').value = 'navigation';
-  for (const k of page.choices['controller.kind'] ?? []) $('compare-controller').add(new Option(k, k));
-  for (const f of page.choices['safety.filter'] ?? []) $('compare-filter').add(new Option(f, f));
-  for (const p of presets()) $('preset').add(new Option(`${p.title} (${p.figure})`, p.name));
-  $('preset').add(new Option('Custom world (an upload or a link)', CUSTOM));
+  for (const k of page.choices['controller.kind'] ?? []) $('compare-controller').add(new Option(named('choice', k), k));
+  for (const f of page.choices['safety.filter'] ?? []) $('compare-filter').add(new Option(named('choice', f), f));
+  for (const p of presets()) $('preset').add(new Option(`${presetTitle(p)} (${presetFigure(p)})`, p.name));
+  $('preset').add(new Option(t('preset.custom'), CUSTOM));
   const fragment = new URLSearchParams(location.hash.slice(1));
   const hash = fragment.get('s') ?? '';
   loadPreset(query.get('preset') ?? DEFAULT_PRESET);
   if (hash) {
     try {
-      adopt(Formica.fromLink(hash), 'shared link: press Play to replay the recorded drive');
+      adopt(Formica.fromLink(hash), t('replay.sharedLabel'));
       showPresetMenu(CUSTOM);
       const h = fragment.get('h');
       const w = fragment.get('w');
       const hex = (x) => Boolean(x) && /^[0-9a-f]{16}$/.test(x);
       if (hex(h)) openedLink(Object.freeze({ hash: h, world: hex(w) ? w : null, end: page.sim.replayEnd() }));
-    } catch (e) { showError(`This link cannot be opened: ${e.message ?? e}`); }
+    } catch (e) { showError(t('error.link', { why: e.message ?? e })); }
   }
   // What to show: the link's own choice, then the page address's, else the
   // defaults. What cannot be shown is said, and the rest of the page works:
@@ -791,7 +797,7 @@ async function boot() {
       $('compare-mode').value = cmp;
       $('compare-controller').value = kind;
       $('compare-filter').value = filter;
-    } catch (e) { problems.push(`compare: ${e.message ?? e}`); }
+    } catch (e) { problems.push(t('ignored.compare', { why: e.message ?? e })); }
   }
   const shownOverlays = fragment.get('o') ?? query.get('overlays');
   if (shownOverlays === null) setOverlays(DEFAULT_OVERLAYS);
@@ -802,9 +808,9 @@ async function boot() {
   }
   const inspect = fragment.get('i') ?? query.get('inspect');
   if (inspect !== null) inspectRobot(inspect, problems);
-  if (embed) problems.push(...embedControls().map((c) => `controls=${c} is not a section`));
-  if (unknownOverlays.length) problems.unshift(`unknown overlay ${unknownOverlays.map((n) => `“${n}”`).join(', ')}`);
-  if (problems.length) notice(`Ignored: ${problems.join('; ')}.`);
+  if (embed) problems.push(...embedControls().map((c) => t('ignored.section', { name: c })));
+  if (unknownOverlays.length) problems.unshift(t('ignored.overlay', { names: unknownOverlays.map((n) => `“${n}”`).join(', ') }));
+  if (problems.length) notice(t('ignored.all', { problems: problems.join('; ') }));
   const lessonId = query.get('lesson');
   if (lessonId !== null) openLesson(lessonId);
   window.addEventListener('resize', () => { fitCanvas(); render(); });
@@ -819,7 +825,7 @@ async function boot() {
   requestAnimationFrame(frame);
   if (query.get('autoplay') === '1') {
     // A system that asks for reduced motion gets a still page until Play.
-    if (matchMedia('(prefers-reduced-motion: reduce)').matches) notice('Autoplay is off because your system asks for reduced motion: press Play to start.');
+    if (matchMedia('(prefers-reduced-motion: reduce)').matches) notice(t('status.reducedMotion'));
     else setPlaying(true);
   }
   readouts();

@@ -6,6 +6,8 @@
 // have an editor of its own instead of a field (the script law's text, the
 // rigidity law's shape), given the same way to commit an edit.
 
+import { t, named } from './i18n.js';
+
 const pathOf = (key) => key.split('.');
 
 /** The value at dotted `key` of `obj`. */
@@ -66,11 +68,11 @@ export function buildParams(form, params, choices, current, apply, { elsewhere =
     const text = input.value.trim();
     if (kind === 'number') {
       const x = Number(text);
-      if (text === '' || Number.isNaN(x)) return { error: `is not a number: “${input.value}”` };
-      if (!Number.isFinite(x)) return { error: `is too large to be a number: “${input.value}”` };
+      if (text === '' || Number.isNaN(x)) return { error: t('params.notNumber', { text: input.value }) };
+      if (!Number.isFinite(x)) return { error: t('params.tooLarge', { text: input.value }) };
       return { value: x };
     }
-    try { return { value: JSON.parse(text) }; } catch { return { error: 'is not valid JSON text (a list [..] or a table {..})' }; }
+    try { return { value: JSON.parse(text) }; } catch { return { error: t('params.notJson') }; }
   };
 
   /** Applies `value` to `key`: null, or why the core refused it. */
@@ -116,7 +118,7 @@ export function buildParams(form, params, choices, current, apply, { elsewhere =
     if (choices[key]) {
       kind = 'choice';
       input = document.createElement('select');
-      for (const c of choices[key]) input.add(new Option(c, c, false, c === value));
+      for (const c of choices[key]) input.add(new Option(named('choice', c), c, false, c === value));
     } else if (typeof value === 'boolean') {
       kind = 'boolean';
       input = document.createElement('input');
@@ -171,7 +173,7 @@ export function buildParams(form, params, choices, current, apply, { elsewhere =
     const summary = document.createElement('summary');
     const more = document.createElement('span');
     more.className = 'muted';
-    more.textContent = ` · ${count} settings`;
+    more.textContent = t('params.settings', { n: count });
     summary.append(key, more);
     box.append(summary);
     return box;

@@ -2,6 +2,8 @@
 // the world, exported as CSV or PNG, and a WebM recording of the world canvas
 // for slides (canvas.captureStream + MediaRecorder).
 
+import { t } from './i18n.js';
+
 /** Saves `blob` as a download called `name`. */
 export function download(blob, name) {
   const a = document.createElement('a');
@@ -37,7 +39,7 @@ export class Recorder {
   start() {
     const stream = this.canvas.captureStream(30);
     const type = ['video/webm;codecs=vp9', 'video/webm;codecs=vp8', 'video/webm'].find((t) => MediaRecorder.isTypeSupported(t));
-    if (!type) throw new Error('this browser cannot record WebM');
+    if (!type) throw new Error(t('plots.noWebm'));
     this.chunks = [];
     this.recorder = new MediaRecorder(stream, { mimeType: type, videoBitsPerSecond: 4_000_000 });
     this.recorder.ondataavailable = (e) => { if (e.data.size) this.chunks.push(e.data); };

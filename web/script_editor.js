@@ -6,6 +6,8 @@
 // The core compiles and runs the law (core/src/model/control/script.rs); this
 // file only edits text and shows what the core says about it.
 
+import { t } from './i18n.js';
+
 /** Spaces a Tab inserts: the example's indent. */
 const INDENT = '    ';
 // Rows of text the box shows before it scrolls (it can be dragged taller).
@@ -106,7 +108,7 @@ export function scriptEditor(checkLaw) {
 
     const label = make('label', 'law-label');
     label.htmlFor = `${id}-text`;
-    label.append('The law, in Rhai: ', make('code', '', 'fn control(me, neighbours, leader)'), ' returns the force [fx, fy] in N');
+    label.append(t('law.label'), make('code', '', 'fn control(me, neighbours, leader)'), t('law.returns'));
 
     // The numbers sit in a layer of their own, out of the flow, so the box
     // is as tall as the text area whatever the count; it scrolls with the text.
@@ -133,14 +135,14 @@ export function scriptEditor(checkLaw) {
 
     const hint = make('p', 'muted law-hint');
     hint.id = `${id}-hint`;
-    hint.append('Tab indents · ', make('kbd', '', 'Esc'), ' then ', make('kbd', '', 'Tab'), ' leaves the box · ',
-      make('kbd', '', 'Ctrl'), '+', make('kbd', '', 'Enter'), ' (', make('kbd', '', '⌘'), '+', make('kbd', '', 'Enter'), ') applies.');
+    hint.append(t('law.hintTab'), make('kbd', '', 'Esc'), t('law.hintThen'), make('kbd', '', 'Tab'), t('law.hintLeaves'),
+      make('kbd', '', 'Ctrl'), '+', make('kbd', '', 'Enter'), ' (', make('kbd', '', '⌘'), '+', make('kbd', '', 'Enter'), t('law.hintApplies'));
 
-    const applyButton = make('button', 'law-apply', 'Apply');
+    const applyButton = make('button', 'law-apply', t('law.apply'));
     applyButton.type = 'button';
-    const exampleButton = make('button', '', 'Load the example');
+    const exampleButton = make('button', '', t('law.example'));
     exampleButton.type = 'button';
-    exampleButton.title = 'Puts the example law in the box (Apply runs it)';
+    exampleButton.title = t('law.exampleTitle');
     const state = make('span', 'law-state muted');
     const actions = make('div', 'law-actions');
     actions.append(applyButton, exampleButton, state);
@@ -184,8 +186,8 @@ export function scriptEditor(checkLaw) {
     }
 
     function showState() {
-      state.textContent = problem?.halt ? 'Stopped: the law failed.'
-        : edited() ? 'Edited: Apply to run it.' : 'The robots run this law.';
+      state.textContent = problem?.halt ? t('law.stopped')
+        : edited() ? t('law.edited') : t('law.running');
       root.classList.toggle('edited', edited());
     }
 
@@ -195,9 +197,10 @@ export function scriptEditor(checkLaw) {
       text.classList.toggle('invalid', Boolean(p));
       text.setAttribute('aria-invalid', p ? 'true' : 'false');
       if (p) {
-        const who = p.robot != null ? `robot ${p.robot + 1}: ` : '';
-        const where = p.line != null ? `line ${p.line}${p.column != null ? `, column ${p.column}` : ''}: ` : '';
-        error.textContent = `${p.halt ? 'The law failed while running — ' : ''}${who}${where}${p.message}`;
+        const who = p.robot != null ? t('law.robot', { n: p.robot + 1 }) : '';
+        const where = p.line != null ? `${t('law.line', { line: p.line })}${p.column != null ? t('halt.column', { column: p.column }) : ''}: ` : '';
+        // The message is the Rhai compiler's or the core's, in English.
+        error.textContent = `${p.halt ? t('law.failed') : ''}${who}${where}${p.message}`;
       }
       error.hidden = !p;
       paintGutter();

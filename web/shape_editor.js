@@ -8,6 +8,8 @@
 // simulation. What a name resolves to, the graph and every refusal come from
 // the core (the handle's `shapeSlots`, model::control::shape).
 
+import { t, mark } from './i18n.js';
+
 const SVG = 'http://www.w3.org/2000/svg';
 // The drawing's size in its own units, about its size in CSS pixels in the
 // panel: the frame above, a strip below for the compass and the scale bar.
@@ -46,7 +48,7 @@ function make(tag, className, text) {
 // Rounded to the grid, and to a micrometre so that no binary fraction shows.
 const round = (v, q) => Number((Math.round(v / q) * q).toFixed(6));
 /** Metres as the labels show them: to the centimetre, no "-0". */
-const metres = (v) => `${(Math.abs(v) < 0.005 ? 0 : v).toFixed(2).replace(/\.?0+$/, '')} m`;
+const metres = (v) => `${mark((Math.abs(v) < 0.005 ? 0 : v).toFixed(2).replace(/\.?0+$/, ''))} m`;
 
 /** The largest nice scale at most `s` (drawing units per metre). */
 function niceScale(s) {
@@ -63,10 +65,10 @@ function barLength(s) {
 
 /** Where a robot's slot is, in words: "3 m behind and 1.5 m left of the leader". */
 function described([x, y]) {
-  const along = Math.abs(x) < 0.005 ? '' : `${metres(Math.abs(x))} ${x > 0 ? 'ahead' : 'behind'}`;
-  const side = Math.abs(y) < 0.005 ? '' : `${metres(Math.abs(y))} ${y > 0 ? 'left' : 'right'}`;
-  const both = [along, side].filter(Boolean).join(' and ');
-  return both ? `${both} of the leader` : 'on the leader';
+  const along = Math.abs(x) < 0.005 ? '' : t(x > 0 ? 'shape.isAhead' : 'shape.isBehind', { d: metres(Math.abs(x)) });
+  const side = Math.abs(y) < 0.005 ? '' : t(y > 0 ? 'shape.isLeft' : 'shape.isRight', { d: metres(Math.abs(y)) });
+  const both = [along, side].filter(Boolean).join(t('shape.and'));
+  return both ? t('shape.ofLeader', { where: both }) : t('shape.onLeader');
 }
 
 /**
@@ -85,18 +87,17 @@ export function shapeEditor(sim) {
     const menuLabel = make('label', 'shape-menu');
     const menu = document.createElement('select');
     menu.id = `${id}-name`;
-    menu.add(new Option('your own slots', ''));
-    for (const n of NAMES) menu.add(new Option(n, n));
-    menuLabel.append(make('span', '', 'shape'), menu);
+    menu.add(new Option(t('shape.own'), ''));
+    for (const n of NAMES) menu.add(new Option(t(`shape.${n}`), n));
+    menuLabel.append(make('span', '', t('shape.name')), menu);
 
     const hint = make('p', 'muted shape-hint');
     hint.id = `${id}-hint`;
-    hint.textContent = `Drag a slot, or Tab to it and move it with the arrow keys (${ARROW_M} m; with Shift ${FINE_M} m). `
-      + 'Lines: the distances the law holds between robots (red: to the leader).';
+    hint.textContent = t('shape.hint', { arrow: mark(String(ARROW_M)), fine: mark(String(FINE_M)) });
 
     const drawing = svg('svg', {
       viewBox: `0 0 ${W} ${H + STRIP}`, class: 'shape-view', role: 'group', 'data-own-keys': '',
-      'aria-label': 'The shape in the leader\'s frame: the leader at the origin, ahead up, left to the left',
+      'aria-label': t('shape.view'),
       'aria-describedby': hint.id,
     });
     const grid = svg('g', { class: 'shape-grid' });
@@ -108,15 +109,15 @@ export function shapeEditor(sim) {
     const compass = svg('g', { class: 'shape-compass', transform: `translate(10 ${H + 18})` });
     compass.append(
       svg('path', { d: 'M4,0 V-11 M1,-8 L4,-12 L7,-8 M98,-5 H86 M89,-8 L85,-5 L89,-2', class: 'shape-arrows' }),
-      Object.assign(svg('text', { x: 11, y: 0 }), { textContent: 'x: ahead' }),
-      Object.assign(svg('text', { x: 102, y: 0 }), { textContent: 'y: left' }),
+      Object.assign(svg('text', { x: 11, y: 0 }), { textContent: t('shape.ahead') }),
+      Object.assign(svg('text', { x: 102, y: 0 }), { textContent: t('shape.left') }),
     );
     const strip = svg('path', { d: `M0,${H} H${W}`, class: 'shape-strip' });
     const bar = svg('g', { class: 'shape-bar' });
     const barLine = svg('path', {});
     const barText = svg('text', { 'text-anchor': 'end' });
     bar.append(barLine, barText);
-    const leaderText = Object.assign(svg('text', { class: 'shape-leader-name', x: 12, y: 4 }), { textContent: 'leader' });
+    const leaderText = Object.assign(svg('text', { class: 'shape-leader-name', x: 12, y: 4 }), { textContent: t('shape.leader') });
     drawing.append(grid, edgesLayer, leader, leaderText, slotsLayer, strip, compass, bar);
 
     const note = make('p', 'muted shape-note');
@@ -135,7 +136,7 @@ export function shapeEditor(sim) {
     json.setAttribute('aria-describedby', error.id);
     const jsonLabel = make('label', '');
     jsonLabel.append(make('span', '', 'controller.shape'), json);
-    advanced.append(make('summary', '', 'the shape as text (a name, or JSON [[x, y], …])'), jsonLabel);
+    advanced.append(make('summary', '', t('shape.asText')), jsonLabel);
 
     root.append(menuLabel, drawing, error, note, hint, advanced);
 
@@ -223,7 +224,7 @@ export function shapeEditor(sim) {
       handles = [];
       const interactive = slots.length <= MAX_HANDLES;
       note.hidden = interactive;
-      note.textContent = interactive ? '' : `${slots.length} robots are too many to move one by one here: choose a named shape, or give the slots as text below.`;
+      note.textContent = interactive ? '' : t('shape.tooMany', { n: slots.length });
       for (let i = 0; i < slots.length; i++) {
         const g = svg('g', { class: 'shape-slot', 'data-index': i });
         if (interactive) {
@@ -269,7 +270,7 @@ export function shapeEditor(sim) {
         g.dataset.x = String(p[0]);
         g.dataset.y = String(p[1]);
         g.classList.toggle('invalid', i === bad);
-        if (g.hasAttribute('role')) g.setAttribute('aria-label', `Robot ${i + 1}'s slot: ${described(p)}`);
+        if (g.hasAttribute('role')) g.setAttribute('aria-label', t('shape.slot', { n: i + 1, where: described(p) }));
       });
     }
 
