@@ -31,7 +31,8 @@ const contexts = [];
 
 /** A browser context of the test, closed after it, with the generous deadline for every wait. */
 async function context(options) {
-  const made = await browser.newContext({ acceptDownloads: true, ...options });
+  // English unless a test asks for another locale: the page speaks the browser's language.
+  const made = await browser.newContext({ acceptDownloads: true, locale: 'en-GB', ...options });
   // Every wait of the page's (a selector, a condition) gets the same generous deadline.
   made.setDefaultTimeout(PATIENCE.timeout);
   contexts.push(made);

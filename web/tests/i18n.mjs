@@ -1,0 +1,99 @@
+// End-to-end tests of the page's languages (i18n.js): `?lang=pt` shows the
+// whole page in Portuguese — no visible text, title or aria-label left as its
+// English where the Portuguese differs — with `<html lang>` set and the
+// readouts' decimal comma; a lesson in Portuguese throughout; a browser whose
+// language is Portuguese gets Portuguese without asking, and `?lang=en`
+// English. The static checks of the catalogue (catalogue.mjs) run with them.
+// Run by e2e.mjs over harness.mjs.
+
+import assert from 'node:assert/strict';
+import { open } from './harness.mjs';
+import catalogue from './catalogue.mjs';
+
+/**
+ * What the page shows in English where its language has other words: every
+ * visible text node, and every title and aria-label, equal to an English
+ * catalogue text whose Portuguese differs. The Parameters' key names (the
+ * scenario file's own names, `robot`, `radius`) are no words to translate.
+ */
+const english = (page) => page.evaluate(async () => {
+  const { CATALOGUES } = await import('/i18n.js');
+  const { en, pt } = CATALOGUES;
+  const squash = (s) => s.replace(/\s+/g, ' ').trim();
+  const words = new Set(Object.keys(en).filter((k) => squash(en[k]) !== squash(pt[k]) && /\p{L}{2}/u.test(en[k])).map((k) => squash(en[k])));
+  const keyName = (e) => e.closest('#params, #controls') && e.matches('legend, summary, label > span:first-child, summary > *');
+  const found = [];
+  const walker = document.createTreeWalker(document.body, NodeFilter.SHOW_TEXT);
+  for (let node = walker.nextNode(); node; node = walker.nextNode()) {
+    const e = node.parentElement;
+    const text = squash(node.textContent);
+    if (!text || !e.checkVisibility() || keyName(e)) continue;
+    if (words.has(text)) found.push(`text “${text}” in <${e.tagName.toLowerCase()}${e.id ? `#${e.id}` : ''}>`);
+  }
+  for (const e of document.querySelectorAll('[title], [aria-label]')) {
+    for (const a of ['title', 'aria-label']) {
+      const value = e.getAttribute(a);
+      if (value && words.has(squash(value))) found.push(`${a} “${value}” of <${e.tagName.toLowerCase()}${e.id ? `#${e.id}` : ''}>`);
+    }
+  }
+  for (const o of document.querySelectorAll('option')) if (words.has(squash(o.textContent))) found.push(`option “${o.textContent}”`);
+  return found;
+});
+
+export default {
+  ...catalogue,
+
+  async 'i18n: ?lang=pt shows the whole page in Portuguese, with the decimal comma'() {
+    const page = await open('/?lang=pt');
+    assert.equal(await page.getAttribute('html', 'lang'), 'pt');
+    assert.equal(await page.title(), 'Formica — formações de robôs mantidas por campos de potencial');
+    assert.equal(await page.textContent('#play'), '▶ Reproduzir');
+    // A robot inspected and the script law's editor shown: their words too.
+    await page.evaluate(() => { window.formica.sim.select(0); });
+    await page.click('#step');
+    await page.waitForFunction(() => /^\d+,\d+ s$/.test(document.getElementById('r-time').textContent));
+    assert.match(await page.textContent('#r-energy'), /^[\d.e+-]*,\d+|^—$/, 'energy with a comma');
+    assert.match(await page.textContent('#zoom-level'), /^×\d+(,\d)?$/);
+    await page.evaluate(() => { const b = document.getElementById('brush'); b.value = '1.5'; b.dispatchEvent(new Event('input')); });
+    assert.equal(await page.textContent('#brush-size'), '1,5 m');
+    await page.waitForSelector('#inspector:not([hidden])');
+    assert.match(await page.textContent('#inspect-facts'), /distância ao líder\d+,\d\d m/);
+    await page.click('#describe');
+    assert.match(await page.textContent('#description'), /robôs e o líder/);
+    assert.deepEqual(await english(page), [], 'English left on the Portuguese page');
+    // Every menu name the core hands out has its Portuguese, and every preset its title.
+    const missing = await page.evaluate(async () => {
+      const { CATALOGUES: { pt } } = await import('/i18n.js');
+      const { presets, paramChoices } = await import('/pkg/formica_wasm.js');
+      const names = Object.values(paramChoices()).flat().map((c) => `choice.${c}`);
+      return [...names, ...presets().map((p) => `preset.${p.name}`)].filter((k) => !Object.hasOwn(pt, k));
+    });
+    assert.deepEqual(missing, [], 'keys the core names that Portuguese lacks');
+    assert.deepEqual(page.errors, []);
+  },
+
+  async 'i18n: a lesson in Portuguese is Portuguese throughout'() {
+    const page = await open('/?lesson=u-trap&lang=pt');
+    assert.equal(await page.getAttribute('html', 'lang'), 'pt');
+    assert.equal(await page.textContent('#lesson-step'), 'Passo 1 de 3');
+    assert.match(await page.textContent('#lesson h2'), /^A armadilha em U/);
+    for (let step = 1; step <= 3; step++) {
+      assert.deepEqual(await english(page), [], `English left on step ${step} of the Portuguese lesson`);
+      if (step < 3) await page.click('#lesson-next');
+    }
+    assert.deepEqual(page.errors, []);
+  },
+
+  async 'i18n: a Portuguese browser gets Portuguese, and ?lang=en English'() {
+    const pt = await open('/', undefined, { locale: 'pt-PT' });
+    assert.equal(await pt.getAttribute('html', 'lang'), 'pt');
+    assert.equal(await pt.textContent('#step'), 'Passo');
+    assert.equal(await pt.getAttribute('#zoom-in', 'aria-label'), 'Ampliar');
+    const en = await open('/?lang=en', undefined, { locale: 'pt-PT' });
+    assert.equal(await en.getAttribute('html', 'lang'), 'en');
+    assert.equal(await en.textContent('#step'), 'Step');
+    assert.equal(await en.textContent('#r-safety'), 'off');
+    const plain = await open('/');
+    assert.equal(await plain.getAttribute('html', 'lang'), 'en', 'the harness browser speaks English');
+  },
+};
