@@ -1,13 +1,14 @@
 //! Every key of the scenario has help (`formica_core::help`), and no help
 //! names a key the scenario lacks: a new key without a sentence, or a renamed
-//! one whose old sentence stays behind, fails here.
+//! one whose old sentence stays behind, fails here — in English and in
+//! Portuguese alike.
 
 use std::collections::BTreeSet;
 use std::error::Error;
 use std::path::Path;
 
 use formica_core::config::Config;
-use formica_core::help::{help, keys};
+use formica_core::help::{help, help_in, keys, keys_in, Lang};
 use formica_core::scenario::parse_config;
 use serde_json::Value;
 
@@ -103,6 +104,42 @@ fn no_help_names_a_missing_key() -> Result<(), Box<dyn Error>> {
     assert!(
         stale.is_empty(),
         "help for keys the scenario lacks: {stale:?}"
+    );
+    Ok(())
+}
+
+#[test]
+fn every_key_has_help_in_portuguese() -> Result<(), Box<dyn Error>> {
+    let mut missing = Vec::new();
+    let mut untranslated = Vec::new();
+    for key in schema_keys()? {
+        match (help(&key), help_in(&key, Lang::Pt)) {
+            (Some(en), Some(pt)) if !pt.text.trim().is_empty() => {
+                if pt.text == en.text {
+                    untranslated.push(key);
+                }
+            }
+            _ => missing.push(key),
+        }
+    }
+    assert!(
+        missing.is_empty(),
+        "keys without Portuguese help: {missing:?}"
+    );
+    assert!(
+        untranslated.is_empty(),
+        "Portuguese help that is the English: {untranslated:?}"
+    );
+    Ok(())
+}
+
+#[test]
+fn no_portuguese_help_names_a_missing_key() -> Result<(), Box<dyn Error>> {
+    let schema = schema_keys()?;
+    let stale: Vec<_> = keys_in(Lang::Pt).filter(|k| !schema.contains(*k)).collect();
+    assert!(
+        stale.is_empty(),
+        "Portuguese help for keys the scenario lacks: {stale:?}"
     );
     Ok(())
 }

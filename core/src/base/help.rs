@@ -3,6 +3,11 @@
 //! key means. The table lives beside the schema, in the core, so the page,
 //! the command line and the docs read the same words; `core/tests/help.rs`
 //! fails when a key has none or an entry names a key that no longer exists.
+//! Each sentence is in English here and in European Portuguese in `help/pt.rs`
+//! (the page speaks either); the units are symbols, the same in both but for
+//! the two words among them.
+
+mod pt;
 
 /// What a key means: its unit and a sentence about it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -134,6 +139,66 @@ pub fn help(key: &str) -> Option<Help> {
         .map(|&(_, unit, text)| Help { unit, text })
 }
 
+/// A language the help is written in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Lang {
+    /// English, the table above.
+    En,
+    /// European Portuguese, `help/pt.rs`.
+    Pt,
+}
+
+impl Lang {
+    /// The language of a code such as `pt`, `pt-PT` or `en`; English for any
+    /// other, as the page falls back.
+    #[must_use]
+    pub fn from_code(code: &str) -> Self {
+        if code.to_ascii_lowercase().starts_with("pt") {
+            Self::Pt
+        } else {
+            Self::En
+        }
+    }
+}
+
+/// A unit as `lang` writes it: the symbols are the same, the words are not.
+fn unit_in(unit: &'static str, lang: Lang) -> &'static str {
+    match (lang, unit) {
+        (Lang::Pt, "steps") => "passos",
+        (Lang::Pt, "deg") => "graus",
+        _ => unit,
+    }
+}
+
+/// The help of dotted `key` in `lang`, or `None` as [`help`] (or for a key
+/// whose sentence that language lacks, which `core/tests/help.rs` forbids).
+#[must_use]
+pub fn help_in(key: &str, lang: Lang) -> Option<Help> {
+    let english = help(key)?;
+    match lang {
+        Lang::En => Some(english),
+        Lang::Pt => pt::TABLE
+            .iter()
+            .find(|(k, _)| *k == key)
+            .map(|&(_, text)| Help {
+                unit: unit_in(english.unit, lang),
+                text,
+            }),
+    }
+}
+
+/// Every key with a sentence in `lang`, in the schema's order.
+pub fn keys_in(lang: Lang) -> impl Iterator<Item = &'static str> {
+    // One of the two tables, the other empty: one iterator type for both.
+    let (en, pt): (&[(&str, &str, &str)], &[(&str, &str)]) = match lang {
+        Lang::En => (TABLE, &[]),
+        Lang::Pt => (&[], pt::TABLE),
+    };
+    en.iter()
+        .map(|(k, _, _)| *k)
+        .chain(pt.iter().map(|(k, _)| *k))
+}
+
 /// Every key with help, in the schema's order: what editors list, and what
 /// the tests compare with the schema's keys.
 pub fn keys() -> impl Iterator<Item = &'static str> {
@@ -158,6 +223,25 @@ mod tests {
             // Under ~25 words, so a field's help fits a line or two.
             assert!(text.split_whitespace().count() <= 25, "{key}: {text}");
         }
+    }
+
+    #[test]
+    fn the_portuguese_has_no_key_twice_and_every_sentence_ends() {
+        for (i, (key, text)) in pt::TABLE.iter().enumerate() {
+            assert!(
+                pt::TABLE[..i].iter().all(|(k, _)| k != key),
+                "{key} has two Portuguese entries"
+            );
+            assert!(text.ends_with('.'), "{key}: {text}");
+            // Portuguese runs a few words longer than English.
+            assert!(text.split_whitespace().count() <= 30, "{key}: {text}");
+        }
+        assert_eq!(
+            help_in("comms.burst", Lang::Pt).map(|h| h.unit),
+            Some("passos")
+        );
+        assert_eq!(Lang::from_code("pt-PT"), Lang::Pt);
+        assert_eq!(Lang::from_code("fr"), Lang::En);
     }
 
     #[test]
