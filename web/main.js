@@ -346,12 +346,16 @@ function measuredReadouts() {
   $('r-sep').textContent = $('r-sep').dataset.value + of;
 }
 
+// The plots' titles and legends in the page's language (the core draws them).
+const PLOT_WORDS = Object.fromEntries(['energy', 'total', 'kinetic', 'potential', 'largest', 'mean', 'smallest', 'distance', 'separation', 'tracking']
+  .map((w) => [w, t(`plot.${w}`)]).concat([['robot', t('plot.robot', { n: '{n}' })]]));
+
 /** The live plots, when their panel shows. */
 function drawPlots() {
   const plots = $('plots');
   if (plots.offsetParent === null) return;
   fitPlots(plots);
-  try { page.sim.drawPlots(plots); } catch (e) { showError(e); }
+  try { page.sim.drawPlots(plots, PLOT_WORDS); } catch (e) { showError(e); }
 }
 
 function render(now) {
@@ -763,7 +767,7 @@ function inspectRobot(n, problems) {
 }
 
 async function boot() {
-  moduleLoaded(await init(), paramChoices(), paramHelp());
+  moduleLoaded(await init(), paramChoices(), paramHelp(language()));
   for (const m of page.choices['tracking.mode'] ?? []) $('compare-mode').add(new Option(named('choice', m), m));
   $('compare-mode').value = 'navigation';
   for (const k of page.choices['controller.kind'] ?? []) $('compare-controller').add(new Option(named('choice', k), k));

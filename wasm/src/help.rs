@@ -1,5 +1,6 @@
 //! The scenario keys' units and sentences of help (`formica_core::help`) for
-//! the page's Parameters panel, handed out whole once at start-up.
+//! the page's Parameters panel, handed out whole once at start-up in the
+//! page's language.
 
 use std::collections::BTreeMap;
 
@@ -15,15 +16,17 @@ struct Entry {
     text: &'static str,
 }
 
-/// Every key's help: `{ "robot.radius": { unit: "m", text: "…" }, … }`.
+/// Every key's help in `lang` (`en`, `pt`; none or another: English):
+/// `{ "robot.radius": { unit: "m", text: "…" }, … }`.
 ///
 /// # Errors
 /// Never in practice.
 #[wasm_bindgen(js_name = paramHelp)]
-pub fn param_help() -> Result<JsValue, JsError> {
+pub fn param_help(lang: Option<String>) -> Result<JsValue, JsError> {
+    let lang = formica_core::help::Lang::from_code(lang.as_deref().unwrap_or("en"));
     let map: BTreeMap<&str, Entry> = formica_core::help::keys()
         .filter_map(|k| {
-            formica_core::help::help(k).map(|h| {
+            formica_core::help::help_in(k, lang).map(|h| {
                 (
                     k,
                     Entry {

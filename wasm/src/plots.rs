@@ -2,6 +2,8 @@
 //! energy (total, kinetic, potential — the Lyapunov function of sec. 2.3),
 //! minimum separation, each robot's distance to the leader, and robots
 //! tracking the log, over simulated time. The same history exports as CSV.
+//! The titles and legends are in the page's language: it hands them over
+//! from its catalogue (web/i18n), English when it does not.
 
 use formica_core::history::{History, Sample};
 use formica_core::render::style::{self, Rgba};
@@ -34,7 +36,7 @@ enum PlotError {
     #[error("cannot draw the {title} plot: {source}")]
     Panel {
         /// The plot's title.
-        title: &'static str,
+        title: String,
         /// plotters' words.
         source: DrawError,
     },
@@ -91,9 +93,45 @@ fn y_range(series: &[Series], floor_at_zero: bool) -> core::ops::Range<f64> {
     (lo - if floor_at_zero && lo == 0.0 { 0.0 } else { pad })..(hi + pad)
 }
 
+/// The plots' words: titles, legends, and `robot {n}` for a robot's line.
+#[derive(serde::Deserialize)]
+#[serde(default)]
+struct Words {
+    energy: String,
+    total: String,
+    kinetic: String,
+    potential: String,
+    robot: String,
+    largest: String,
+    mean: String,
+    smallest: String,
+    distance: String,
+    separation: String,
+    tracking: String,
+}
+
+impl Default for Words {
+    fn default() -> Self {
+        let w = |s: &str| s.to_owned();
+        Self {
+            energy: w("energy (Lyapunov function)"),
+            total: w("total"),
+            kinetic: w("kinetic"),
+            potential: w("potential"),
+            robot: w("robot {n}"),
+            largest: w("largest"),
+            mean: w("mean"),
+            smallest: w("smallest"),
+            distance: w("distance to the leader, m"),
+            separation: w("minimum separation, m"),
+            tracking: w("robots tracking the log"),
+        }
+    }
+}
+
 /// One plot: its title, lines, whether its y axis starts at zero, whether it has a legend.
 struct Panel {
-    title: &'static str,
+    title: String,
     series: Vec<Series>,
     from_zero: bool,
     legend: bool,
@@ -101,12 +139,12 @@ struct Panel {
 
 fn plot(area: &Area, panel: &Panel, x: core::ops::Range<f64>) -> Result<(), PlotError> {
     let err = |source| PlotError::Panel {
-        title: panel.title,
+        title: panel.title.clone(),
         source,
     };
     let mut chart = ChartBuilder::on(area)
         .margin(6)
-        .caption(panel.title, (FONT, 13))
+        .caption(&panel.title, (FONT, 13))
         .x_label_area_size(20)
         .y_label_area_size(46)
         .build_cartesian_2d(x, y_range(&panel.series, panel.from_zero))
@@ -145,24 +183,24 @@ fn plot(area: &Area, panel: &Panel, x: core::ops::Range<f64>) -> Result<(), Plot
 }
 
 /// The total energy and its kinetic and potential parts.
-fn energy_panel(h: &History) -> Panel {
+fn energy_panel(h: &History, words: &Words) -> Panel {
     Panel {
-        title: "energy (Lyapunov function)",
+        title: words.energy.clone(),
         series: vec![
             Series::of(
-                "total",
+                &words.total,
                 rgb(style::plot::MAIN),
                 2,
                 over_time(h, Sample::energy),
             ),
             Series::of(
-                "kinetic",
+                &words.kinetic,
                 rgb(style::plot::HIGH),
                 1,
                 over_time(h, |s| s.kinetic),
             ),
             Series::of(
-                "potential",
+                &words.potential,
                 rgb(style::plot::LOW),
                 1,
                 over_time(h, |s| s.potential),
@@ -175,7 +213,7 @@ fn energy_panel(h: &History) -> Panel {
 
 /// Each robot's distance to the leader, or the smallest, mean and largest
 /// beyond the history's per-robot limit.
-fn distance_panel(h: &History) -> Panel {
+fn distance_panel(h: &History, words: &Words) -> Panel {
     let n = h.robots();
     let per_robot = h.robot_distances(0).next().is_some();
     let series = if per_robot {
@@ -191,7 +229,7 @@ fn distance_panel(h: &History) -> Panel {
                     .map(|(s, d)| (s.time, f64::from(d)))
                     .collect();
                 Series::of(
-                    &format!("robot {}", i + 1),
+                    &words.robot.replace("{n}", &(i + 1).to_string()),
                     RGBColor(rgb.0, rgb.1, rgb.2),
                     1,
                     points,
@@ -201,19 +239,19 @@ fn distance_panel(h: &History) -> Panel {
     } else {
         vec![
             Series::of(
-                "largest",
+                &words.largest,
                 rgb(style::plot::HIGH),
                 1,
                 over_time(h, |s| s.leader_distance[2]),
             ),
             Series::of(
-                "mean",
+                &words.mean,
                 rgb(style::plot::MAIN),
                 2,
                 over_time(h, |s| s.leader_distance[1]),
             ),
             Series::of(
-                "smallest",
+                &words.smallest,
                 rgb(style::plot::LOW),
                 1,
                 over_time(h, |s| s.leader_distance[0]),
@@ -221,7 +259,7 @@ fn distance_panel(h: &History) -> Panel {
         ]
     };
     Panel {
-        title: "distance to the leader, m",
+        title: words.distance.clone(),
         series,
         from_zero: true,
         legend: !per_robot,
@@ -229,16 +267,16 @@ fn distance_panel(h: &History) -> Panel {
 }
 
 /// A panel of one series from zero, without a legend.
-fn single(title: &'static str, colour: RGBColor, points: Vec<(f64, f64)>) -> Panel {
+fn single(title: &str, colour: RGBColor, points: Vec<(f64, f64)>) -> Panel {
     Panel {
-        title,
+        title: title.to_owned(),
         series: vec![Series::of(title, colour, 2, points)],
         from_zero: true,
         legend: false,
     }
 }
 
-fn draw_all(root: &Area, h: &History) -> Result<(), PlotError> {
+fn draw_all(root: &Area, h: &History, words: &Words) -> Result<(), PlotError> {
     root.fill(&rgb(style::PAPER)).map_err(PlotError::Canvas)?;
     let samples = h.samples();
     let t0 = samples.first().map_or(0.0, |s| s.time);
@@ -250,15 +288,15 @@ fn draw_all(root: &Area, h: &History) -> Result<(), PlotError> {
         root.split_evenly((4, 1))
     };
     let panels = [
-        energy_panel(h),
+        energy_panel(h, words),
         single(
-            "minimum separation, m",
+            &words.separation,
             rgb(style::plot::SEPARATION),
             over_time(h, |s| s.min_separation),
         ),
-        distance_panel(h),
+        distance_panel(h, words),
         single(
-            "robots tracking the log",
+            &words.tracking,
             rgb(style::plot::TRACKING),
             over_time(h, |s| f64::from(s.tracking)),
         ),
@@ -271,15 +309,24 @@ fn draw_all(root: &Area, h: &History) -> Result<(), PlotError> {
 
 #[wasm_bindgen]
 impl Formica {
-    /// Draws the live plots on `canvas`, at its pixel size.
+    /// Draws the live plots on `canvas`, at its pixel size, with `words`
+    /// (`{ energy, total, kinetic, potential, robot: "robot {n}", largest,
+    /// mean, smallest, distance, separation, tracking }`, each optional;
+    /// none: English) for their titles and legends.
     ///
     /// # Errors
-    /// When the canvas has no 2D context or plotters fails, in words.
+    /// When the canvas has no 2D context, `words` is no such object, or
+    /// plotters fails, in words.
     #[wasm_bindgen(js_name = drawPlots)]
-    pub fn draw_plots(&self, canvas: HtmlCanvasElement) -> Result<(), JsError> {
+    pub fn draw_plots(&self, canvas: HtmlCanvasElement, words: JsValue) -> Result<(), JsError> {
+        let words: Words = if words.is_undefined() || words.is_null() {
+            Words::default()
+        } else {
+            serde_wasm_bindgen::from_value(words).map_err(crate::js_err)?
+        };
         let backend = CanvasBackend::with_canvas_object(canvas)
             .ok_or_else(|| JsError::new("the plot canvas has no 2D context"))?;
-        draw_all(&backend.into_drawing_area(), &self.history).map_err(crate::js_err)
+        draw_all(&backend.into_drawing_area(), &self.history, &words).map_err(crate::js_err)
     }
 
     /// The plotted history as CSV (see `formica_core::history::History::csv`).

@@ -44,6 +44,18 @@ export default {
   'plots.stop': '■ Stop recording',
   'plots.canvas': 'Energy, minimum separation, distance to the leader and robots tracking the log over time',
   'plots.noWebm': 'this browser cannot record WebM',
+  // The plots' titles and legends, drawn by the core (wasm/src/plots.rs).
+  'plot.energy': 'energy (Lyapunov function)',
+  'plot.total': 'total',
+  'plot.kinetic': 'kinetic',
+  'plot.potential': 'potential',
+  'plot.robot': 'robot {n}',
+  'plot.largest': 'largest',
+  'plot.mean': 'mean',
+  'plot.smallest': 'smallest',
+  'plot.distance': 'distance to the leader, m',
+  'plot.separation': 'minimum separation, m',
+  'plot.tracking': 'robots tracking the log',
   // The run control.
   'lesson.label': 'Lesson',
   'run.label': 'Run control',

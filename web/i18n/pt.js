@@ -42,6 +42,18 @@ export default {
   'plots.stop': '■ Parar a gravação',
   'plots.canvas': 'Energia, separação mínima, distância ao líder e robôs que seguem o registo ao longo do tempo',
   'plots.noWebm': 'este navegador não consegue gravar WebM',
+  // The plots' titles and legends, drawn by the core (wasm/src/plots.rs).
+  'plot.energy': 'energia (função de Lyapunov)',
+  'plot.total': 'total',
+  'plot.kinetic': 'cinética',
+  'plot.potential': 'potencial',
+  'plot.robot': 'robô {n}',
+  'plot.largest': 'maior',
+  'plot.mean': 'média',
+  'plot.smallest': 'menor',
+  'plot.distance': 'distância ao líder, m',
+  'plot.separation': 'separação mínima, m',
+  'plot.tracking': 'robôs a seguir o registo',
   // The run control.
   'lesson.label': 'Lição',
   'run.label': 'Controlo da simulação',

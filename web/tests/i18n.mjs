@@ -69,6 +69,14 @@ export default {
       return [...names, ...presets().map((p) => `preset.${p.name}`)].filter((k) => !Object.hasOwn(pt, k));
     });
     assert.deepEqual(missing, [], 'keys the core names that Portuguese lacks');
+    // The parameters' help comes from the core in Portuguese, its units' words too.
+    assert.equal(await page.textContent('#help-robot-radius'), 'Raio R do corpo redondo de cada robô.');
+    const units = await page.evaluate(async () => {
+      const { paramHelp } = await import('/pkg/formica_wasm.js');
+      const [en, pt] = [paramHelp('en'), paramHelp('pt')];
+      return { keys: Object.keys(en).length === Object.keys(pt).length, same: Object.keys(en).filter((k) => en[k].text === pt[k]?.text), burst: pt['comms.burst'].unit };
+    });
+    assert.deepEqual(units, { keys: true, same: [], burst: 'passos' });
     assert.deepEqual(page.errors, []);
   },
 
