@@ -22,6 +22,10 @@ struct Entry {
 /// # Errors
 /// Never in practice.
 #[wasm_bindgen(js_name = paramHelp)]
+#[expect(
+    clippy::needless_pass_by_value,
+    reason = "wasm-bindgen takes an optional string only owned"
+)]
 pub fn param_help(lang: Option<String>) -> Result<JsValue, JsError> {
     let lang = formica_core::help::Lang::from_code(lang.as_deref().unwrap_or("en"));
     let map: BTreeMap<&str, Entry> = formica_core::help::keys()

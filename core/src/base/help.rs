@@ -19,10 +19,13 @@ pub struct Help {
     pub text: &'static str,
 }
 
+/// One key's help: `(key, unit, sentence)`.
+type Entry = (&'static str, &'static str, &'static str);
+
 /// `(key, unit, sentence)`, in the schema's order. A slice rather than a map:
 /// it is a constant, and a hundred string comparisons cost nothing next to
 /// building an editor.
-const TABLE: &[(&str, &str, &str)] = &[
+const TABLE: &[Entry] = &[
     ("name", "", "The scenario's name, shown in summaries and metrics."),
     ("world", "", "The bitmap file of the world, relative to the scenario file."),
     ("meters_per_pixel", "m", "Width of one bitmap pixel in the world; it sets the arena's size."),
@@ -190,7 +193,7 @@ pub fn help_in(key: &str, lang: Lang) -> Option<Help> {
 /// Every key with a sentence in `lang`, in the schema's order.
 pub fn keys_in(lang: Lang) -> impl Iterator<Item = &'static str> {
     // One of the two tables, the other empty: one iterator type for both.
-    let (en, pt): (&[(&str, &str, &str)], &[(&str, &str)]) = match lang {
+    let (en, pt): (&[Entry], &[(&str, &str)]) = match lang {
         Lang::En => (TABLE, &[]),
         Lang::Pt => (&[], pt::TABLE),
     };
