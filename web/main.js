@@ -164,7 +164,7 @@ let lesson = null;
 
 function rebuildParams() {
   const current = page.sim.params();
-  const controls = Object.fromEntries(CONTROL_TABLES.map((t) => [t, $('controls')]));
+  const controls = Object.fromEntries(CONTROL_TABLES.map((table) => [table, $('controls')]));
   const editors = {
     'controller.source': (ctx) => { lawEditor = makeLawEditor(ctx); return lawEditor; },
     'controller.shape': (ctx) => { shapeView = makeShapeEditor(ctx); return shapeView; },
@@ -333,10 +333,10 @@ function drawComms(h, context) {
 const SCALE_BODIES = 1000;
 const SCALE_READOUT_MS = 1000;
 function measuredReadouts() {
-  const t = performance.now();
+  const now = performance.now();
   const step = page.sim.steps();
-  if (stateViews().center.length / 2 <= SCALE_BODIES || t - page.measuredAt >= SCALE_READOUT_MS) {
-    measured(t, step);
+  if (stateViews().center.length / 2 <= SCALE_BODIES || now - page.measuredAt >= SCALE_READOUT_MS) {
+    measured(now, step);
     $('r-energy').dataset.value = precise(page.sim.energy(), 5);
     const sep = page.sim.minSeparation();
     $('r-sep').dataset.value = Number.isFinite(sep) ? `${number(sep, 2)} m` : '—';

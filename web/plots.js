@@ -38,7 +38,7 @@ export class Recorder {
 
   start() {
     const stream = this.canvas.captureStream(30);
-    const type = ['video/webm;codecs=vp9', 'video/webm;codecs=vp8', 'video/webm'].find((t) => MediaRecorder.isTypeSupported(t));
+    const type = ['video/webm;codecs=vp9', 'video/webm;codecs=vp8', 'video/webm'].find((kind) => MediaRecorder.isTypeSupported(kind));
     if (!type) throw new Error(t('plots.noWebm'));
     this.chunks = [];
     this.recorder = new MediaRecorder(stream, { mimeType: type, videoBitsPerSecond: 4_000_000 });

@@ -394,9 +394,9 @@ export function shapeEditor(sim) {
 
     menu.onchange = () => { if (menu.value) apply(menu.value); else apply(asList()); };
     json.onchange = () => {
-      const t = json.value.trim();
+      const text = json.value.trim();
       let s;
-      try { s = JSON.parse(t); } catch { s = t; }
+      try { s = JSON.parse(text); } catch { s = text; }
       apply(s);
     };
 

@@ -82,6 +82,19 @@ const tests = {
     assert.deepEqual(unknown, [], 'keys named in web/*.js that the catalogue lacks');
   },
 
+  'i18n catalogue: no script that imports t names anything else t'() {
+    // A local `t` hides the catalogue's: the page's words fail only when that line runs.
+    const shadowed = [];
+    for (const file of readdirSync(web).filter((f) => f.endsWith('.js') && f !== 'i18n.js')) {
+      const text = readFileSync(join(web, file), 'utf8');
+      if (!/import \{[^}]*\bt\b[^}]*\} from '\.\/i18n\.js'/.test(text)) continue;
+      for (const [n, line] of text.split('\n').entries()) {
+        if (/\b(const|let|var|function)\s+t\b|[(,]\s*t\s*[,)]\s*=>|\bt\s*=>/.test(line)) shadowed.push(`${file}:${n + 1}: ${line.trim()}`);
+      }
+    }
+    assert.deepEqual(shadowed, [], 'a local t in a script that uses the catalogue');
+  },
+
   'i18n catalogue: every word of index.html is marked, and its English is the catalogue\'s'() {
     const { texts, elements } = parseHtml(readFileSync(join(web, 'index.html'), 'utf8'));
     const problems = [];
