@@ -2,6 +2,8 @@
 //! energy (total, kinetic, potential — the Lyapunov function of sec. 2.3),
 //! minimum separation, each robot's distance to the leader, and robots
 //! tracking the log, over simulated time. The same history exports as CSV.
+//! The titles and legends are in the page's language: it hands them over
+//! from its catalogue (web/i18n), English when it does not.
 
 use formica_core::history::{History, Sample};
 use formica_core::render::style::{self, Rgba};
@@ -34,7 +36,7 @@ enum PlotError {
     #[error("cannot draw the {title} plot: {source}")]
     Panel {
         /// The plot's title.
-        title: &'static str,
+        title: String,
         /// plotters' words.
         source: DrawError,
     },
@@ -101,23 +103,72 @@ fn y_range(series: &[Series], floor_at_zero: bool) -> core::ops::Range<f64> {
     (lo - if floor_at_zero && lo == 0.0 { 0.0 } else { pad })..(hi + pad)
 }
 
+/// The plots' words: titles, legends, and `robot {n}` for a robot's line.
+#[derive(serde::Deserialize)]
+#[serde(default)]
+struct Words {
+    energy: String,
+    total: String,
+    kinetic: String,
+    potential: String,
+    robot: String,
+    inspected: String,
+    largest: String,
+    mean: String,
+    smallest: String,
+    distance: String,
+    distance_per_robot: String,
+    separation: String,
+    tracking: String,
+    time: String,
+    waiting: String,
+}
+
+impl Default for Words {
+    fn default() -> Self {
+        let w = |s: &str| s.to_owned();
+        Self {
+            energy: w("energy (Lyapunov function)"),
+            total: w("total"),
+            kinetic: w("kinetic"),
+            potential: w("potential"),
+            robot: w("robot {n}"),
+            inspected: w("robot {n} (inspected)"),
+            largest: w("largest"),
+            mean: w("mean"),
+            smallest: w("smallest"),
+            distance: w("distance to the leader, m"),
+            distance_per_robot: w("distance to the leader, m (a line per robot)"),
+            separation: w("minimum separation, m"),
+            tracking: w("robots tracking the log"),
+            time: w("time, s"),
+            waiting: w("no data yet: press ▶ Play or Step"),
+        }
+    }
+}
+
 /// One plot: its title, lines, whether its y axis starts at zero, whether it
 /// has a legend (of its labelled lines).
 struct Panel {
-    title: &'static str,
+    title: String,
     series: Vec<Series>,
     from_zero: bool,
     legend: bool,
 }
 
-fn plot(area: &Area, panel: &Panel, x: core::ops::Range<f64>) -> Result<(), PlotError> {
+fn plot(
+    area: &Area,
+    panel: &Panel,
+    x: core::ops::Range<f64>,
+    words: &Words,
+) -> Result<(), PlotError> {
     let err = |source| PlotError::Panel {
-        title: panel.title,
+        title: panel.title.clone(),
         source,
     };
     let mut chart = ChartBuilder::on(area)
         .margin(6)
-        .caption(panel.title, (FONT, 13))
+        .caption(&panel.title, (FONT, 13))
         .x_label_area_size(32)
         .y_label_area_size(46)
         .build_cartesian_2d(x, y_range(&panel.series, panel.from_zero))
@@ -126,7 +177,7 @@ fn plot(area: &Area, panel: &Panel, x: core::ops::Range<f64>) -> Result<(), Plot
         .configure_mesh()
         .x_labels(5)
         .y_labels(4)
-        .x_desc("time, s")
+        .x_desc(&words.time)
         .axis_desc_style((FONT, 10))
         .label_style((FONT, 10))
         .light_line_style(rgb(style::plot::GRID))
@@ -158,24 +209,24 @@ fn plot(area: &Area, panel: &Panel, x: core::ops::Range<f64>) -> Result<(), Plot
 }
 
 /// The total energy and its kinetic and potential parts.
-fn energy_panel(h: &History) -> Panel {
+fn energy_panel(h: &History, words: &Words) -> Panel {
     Panel {
-        title: "energy (Lyapunov function)",
+        title: words.energy.clone(),
         series: vec![
             Series::of(
-                "total",
+                &words.total,
                 rgb(style::plot::MAIN),
                 2,
                 over_time(h, Sample::energy),
             ),
             Series::of(
-                "kinetic",
+                &words.kinetic,
                 rgb(style::plot::HIGH),
                 1,
                 over_time(h, |s| s.kinetic),
             ),
             Series::of(
-                "potential",
+                &words.potential,
                 rgb(style::plot::LOW),
                 1,
                 over_time(h, |s| s.potential),
@@ -193,7 +244,7 @@ const NAMED_ROBOTS: usize = 8;
 /// Each robot's distance to the leader, or the smallest, mean and largest
 /// beyond the history's per-robot limit. `inspected`: the robot the
 /// inspector shows, whose line is bold and always named.
-fn distance_panel(h: &History, inspected: Option<usize>) -> Panel {
+fn distance_panel(h: &History, words: &Words, inspected: Option<usize>) -> Panel {
     let n = h.robots();
     let per_robot = h.robot_distances(0).next().is_some();
     let series = if per_robot {
@@ -209,12 +260,9 @@ fn distance_panel(h: &History, inspected: Option<usize>) -> Panel {
                     .map(|(s, d)| (s.time, f64::from(d)))
                     .collect();
                 let chosen = inspected == Some(i);
+                let name = if chosen { &words.inspected } else { &words.robot };
                 let mut line = Series::of(
-                    &if chosen {
-                        format!("robot {} (inspected)", i + 1)
-                    } else {
-                        format!("robot {}", i + 1)
-                    },
+                    &name.replace("{n}", &(i + 1).to_string()),
                     RGBColor(rgb.0, rgb.1, rgb.2),
                     if chosen { 3 } else { 1 },
                     points,
@@ -226,19 +274,19 @@ fn distance_panel(h: &History, inspected: Option<usize>) -> Panel {
     } else {
         vec![
             Series::of(
-                "largest",
+                &words.largest,
                 rgb(style::plot::HIGH),
                 1,
                 over_time(h, |s| s.leader_distance[2]),
             ),
             Series::of(
-                "mean",
+                &words.mean,
                 rgb(style::plot::MAIN),
                 2,
                 over_time(h, |s| s.leader_distance[1]),
             ),
             Series::of(
-                "smallest",
+                &words.smallest,
                 rgb(style::plot::LOW),
                 1,
                 over_time(h, |s| s.leader_distance[0]),
@@ -248,9 +296,9 @@ fn distance_panel(h: &History, inspected: Option<usize>) -> Panel {
     let legend = series.iter().any(|s| s.labelled);
     Panel {
         title: if per_robot && n > NAMED_ROBOTS {
-            "distance to the leader, m (a line per robot)"
+            words.distance_per_robot.clone()
         } else {
-            "distance to the leader, m"
+            words.distance.clone()
         },
         series,
         from_zero: true,
@@ -259,9 +307,9 @@ fn distance_panel(h: &History, inspected: Option<usize>) -> Panel {
 }
 
 /// A panel of one series from zero, without a legend.
-fn single(title: &'static str, colour: RGBColor, points: Vec<(f64, f64)>) -> Panel {
+fn single(title: &str, colour: RGBColor, points: Vec<(f64, f64)>) -> Panel {
     Panel {
-        title,
+        title: title.to_owned(),
         series: vec![Series::of(title, colour, 2, points)],
         from_zero: true,
         legend: false,
@@ -270,29 +318,33 @@ fn single(title: &'static str, colour: RGBColor, points: Vec<(f64, f64)>) -> Pan
 
 /// A panel's title over the words saying its data is still to come: a run
 /// of under two samples has no time axis to draw.
-fn waiting(area: &Area, title: &'static str) -> Result<(), PlotError> {
-    let err = |source| PlotError::Panel { title, source };
+fn waiting(area: &Area, title: &str, words: &Words) -> Result<(), PlotError> {
+    let err = |source| PlotError::Panel {
+        title: title.to_owned(),
+        source,
+    };
     let inner = area.titled(title, (FONT, 13)).map_err(err)?;
     let (w, h) = inner.dim_in_pixel();
     let ink = rgb(style::INK);
-    let style = TextStyle::from((FONT, 13).into_font()).color(&ink).pos(
-        plotters::style::text_anchor::Pos::new(
+    let style = TextStyle::from((FONT, 13).into_font())
+        .color(&ink)
+        .pos(plotters::style::text_anchor::Pos::new(
             plotters::style::text_anchor::HPos::Center,
             plotters::style::text_anchor::VPos::Center,
-        ),
-    );
-    #[expect(
-        clippy::cast_possible_wrap,
-        reason = "a canvas is far under 2^31 pixels"
-    )]
+        ));
+    #[expect(clippy::cast_possible_wrap, reason = "a canvas is far under 2^31 pixels")]
     let centre = ((w / 2) as i32, (h / 2) as i32);
-    inner.draw(&Text::new(WAITING, centre, style)).map_err(err)
+    inner
+        .draw(&Text::new(words.waiting.as_str(), centre, style))
+        .map_err(err)
 }
 
-/// What an empty panel says.
-const WAITING: &str = "no data yet: press ▶ Play or Step";
-
-fn draw_all(root: &Area, h: &History, inspected: Option<usize>) -> Result<(), PlotError> {
+fn draw_all(
+    root: &Area,
+    h: &History,
+    words: &Words,
+    inspected: Option<usize>,
+) -> Result<(), PlotError> {
     root.fill(&rgb(style::PAPER)).map_err(PlotError::Canvas)?;
     let samples = h.samples();
     let t0 = samples.first().map_or(0.0, |s| s.time);
@@ -304,24 +356,24 @@ fn draw_all(root: &Area, h: &History, inspected: Option<usize>) -> Result<(), Pl
         root.split_evenly((4, 1))
     };
     let panels = [
-        energy_panel(h),
+        energy_panel(h, words),
         single(
-            "minimum separation, m",
+            &words.separation,
             rgb(style::plot::SEPARATION),
             over_time(h, |s| s.min_separation),
         ),
-        distance_panel(h, inspected),
+        distance_panel(h, words, inspected),
         single(
-            "robots tracking the log",
+            &words.tracking,
             rgb(style::plot::TRACKING),
             over_time(h, |s| f64::from(s.tracking)),
         ),
     ];
     for (area, panel) in areas.iter().zip(&panels) {
         if samples.len() < 2 {
-            waiting(area, panel.title)?;
+            waiting(area, &panel.title, words)?;
         } else {
-            plot(area, panel, t0..t1)?;
+            plot(area, panel, t0..t1, words)?;
         }
     }
     root.present().map_err(PlotError::Canvas)
@@ -329,17 +381,28 @@ fn draw_all(root: &Area, h: &History, inspected: Option<usize>) -> Result<(), Pl
 
 #[wasm_bindgen]
 impl Formica {
-    /// Draws the live plots on `canvas`, at its pixel size.
+    /// Draws the live plots on `canvas`, at its pixel size, with `words`
+    /// (`{ energy, total, kinetic, potential, robot: "robot {n}",
+    /// inspected: "robot {n} (inspected)", largest, mean, smallest,
+    /// distance, distance_per_robot, separation, tracking, time, waiting }`,
+    /// each optional; none: English) for their titles, axes and legends.
     ///
     /// # Errors
-    /// When the canvas has no 2D context or plotters fails, in words.
+    /// When the canvas has no 2D context, `words` is no such object, or
+    /// plotters fails, in words.
     #[wasm_bindgen(js_name = drawPlots)]
-    pub fn draw_plots(&self, canvas: HtmlCanvasElement) -> Result<(), JsError> {
+    pub fn draw_plots(&self, canvas: HtmlCanvasElement, words: JsValue) -> Result<(), JsError> {
+        let words: Words = if words.is_undefined() || words.is_null() {
+            Words::default()
+        } else {
+            serde_wasm_bindgen::from_value(words).map_err(crate::js_err)?
+        };
         let backend = CanvasBackend::with_canvas_object(canvas)
             .ok_or_else(|| JsError::new("the plot canvas has no 2D context"))?;
         draw_all(
             &backend.into_drawing_area(),
             &self.history,
+            &words,
             self.look.inspected(),
         )
         .map_err(crate::js_err)

@@ -268,7 +268,7 @@ export default {
     await page.waitForFunction((w) => document.getElementById('r-world').textContent !== w, before.world, PATIENCE);
     const painted = await state();
     assert.deepEqual(painted.leader, before.leader, 'the arrows moved the cursor, not the leader');
-    assert.match(await page.textContent('#status'), /obstacle tool used at/);
+    assert.match(await page.textContent("#status"), /obstacle tool used at/i);
     // Place a robot.
     await page.check('input[name=tool][value=robot]');
     await page.focus('#world');
