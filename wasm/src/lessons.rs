@@ -1,12 +1,16 @@
 //! The lessons of `lessons/`, built into the module so that a lesson opens
-//! with no server and offline, and the lesson player's side of a run: a
-//! step's start (its world with the step's settings over it), the run's
-//! metrics kept from that start, and its challenges checked after every step
-//! as `formica lesson play` checks them.
+//! with no server and offline; the lessons a teacher hands the page as text
+//! (a dropped `.md` file, the lesson `formica lesson --html` embeds),
+//! registered beside them; and the lesson player's side of a run: a step's
+//! start (its world with the step's settings over it), the run's metrics
+//! kept from that start, and its challenges checked after every step as
+//! `formica lesson play` checks them.
 
+use std::cell::RefCell;
 use std::collections::BTreeMap;
 
-use formica_core::lesson::{Lesson, Source};
+use formica_core::config::Config;
+use formica_core::lesson::{Lesson, Source, LANGUAGES};
 use formica_core::metrics::MetricsRecorder;
 use formica_core::scenario;
 use formica_core::session::Session;
@@ -44,19 +48,197 @@ const LESSONS: &[Built] = &[
     lesson!("controllers"),
 ];
 
+/// A lesson's files as text: its own (English) and each translation's.
+#[derive(Clone)]
+pub(crate) struct Files {
+    /// The lesson file.
+    pub(crate) text: String,
+    /// `(language, text)` of each translation.
+    pub(crate) translations: Vec<(String, String)>,
+}
+
+thread_local! {
+    /// The lessons registered by [`register_lesson`], by id. The module runs
+    /// on the page's one thread, so a thread-local is the whole registry.
+    static REGISTERED: RefCell<Vec<(String, Files)>> = const { RefCell::new(Vec::new()) };
+}
+
+/// The files of the lesson `id`: built in, or registered.
+pub(crate) fn files(id: &str) -> Result<Files, String> {
+    if let Some(built) = LESSONS.iter().find(|l| l.id == id) {
+        return Ok(Files {
+            text: built.text.to_owned(),
+            translations: built
+                .translations
+                .iter()
+                .map(|&(l, t)| (l.to_owned(), t.to_owned()))
+                .collect(),
+        });
+    }
+    REGISTERED
+        .with(|r| {
+            r.borrow()
+                .iter()
+                .find(|(known, _)| known == id)
+                .map(|(_, f)| f.clone())
+        })
+        .ok_or_else(|| {
+            let ids: Vec<_> = LESSONS.iter().map(|l| l.id).collect();
+            format!("no lesson `{id}`: there are {}", ids.join(", "))
+        })
+}
+
 /// The lesson `id` in `lang` (`en`, or a translation's; another language
-/// gives the English).
-fn read(id: &str, lang: &str) -> Result<Lesson, String> {
-    let built = LESSONS.iter().find(|l| l.id == id).ok_or_else(|| {
-        let ids: Vec<_> = LESSONS.iter().map(|l| l.id).collect();
-        format!("no lesson `{id}`: there are {}", ids.join(", "))
-    })?;
-    let lesson = Lesson::parse(built.text).map_err(|e| format!("lesson `{id}`: {e}"))?;
-    match built.translations.iter().find(|(l, _)| *l == lang) {
-        Some((_, words)) => lesson
+/// gives the English), and the language it is in.
+fn read_in(id: &str, lang: &str) -> Result<(Lesson, &'static str), String> {
+    let files = files(id)?;
+    let lesson = Lesson::parse(&files.text).map_err(|e| format!("lesson `{id}`: {e}"))?;
+    let found = LANGUAGES.iter().find(|&&l| {
+        l == lang && files.translations.iter().any(|(t, _)| t == l)
+    });
+    match (found, files.translations.iter().find(|(l, _)| l == lang)) {
+        (Some(&lang), Some((_, words))) => lesson
             .translated(words)
+            .map(|l| (l, lang))
             .map_err(|e| format!("lesson `{id}` in {lang}: {e}")),
-        None => Ok(lesson),
+        _ => Ok((lesson, "en")),
+    }
+}
+
+/// The lesson `id` in `lang` (see [`read_in`]).
+fn read(id: &str, lang: &str) -> Result<Lesson, String> {
+    read_in(id, lang).map(|(lesson, _)| lesson)
+}
+
+/// The id a registered lesson gets: `file-` and a digest of its text, so
+/// the same file gets the same id on every page (its progress is kept under
+/// it) and cannot take a built-in lesson's.
+fn registered_id(text: &str) -> String {
+    let mut h = formica_core::hash::Fnv1a64::new();
+    h.write(text.as_bytes());
+    format!("file-{:012x}", h.finish() & 0xffff_ffff_ffff)
+}
+
+/// Registers a lesson given as text (its file), with its translations,
+/// checked as a lesson file is: each step's settings, its world and its
+/// translations. Returns its id, which [`Formica::from_lesson`] and
+/// [`lesson_words`] take.
+pub(crate) fn register(text: &str, translations: Vec<(String, String)>) -> Result<String, String> {
+    let lesson = Lesson::parse(text).map_err(|e| format!("the lesson file: {e}"))?;
+    for (lang, words) in &translations {
+        if !LANGUAGES.contains(&lang.as_str()) {
+            return Err(format!(
+                "a translation into `{lang}`: lessons come in {}",
+                LANGUAGES.join(", ")
+            ));
+        }
+        lesson
+            .translated(words)
+            .map_err(|e| format!("the lesson's translation into {lang}: {e}"))?;
+    }
+    let world = LessonWorld::of(&lesson, "the lesson file").map_err(|e| e.message)?;
+    for step in &lesson.steps {
+        step.config(world.base())
+            .map_err(|e| format!("the lesson file: {e}"))?;
+    }
+    let id = registered_id(text);
+    let files = Files {
+        text: text.to_owned(),
+        translations,
+    };
+    REGISTERED.with(|r| {
+        let mut r = r.borrow_mut();
+        r.retain(|(known, _)| *known != id);
+        r.push((id.clone(), files));
+    });
+    Ok(id)
+}
+
+/// Registers a lesson given as text — a teacher's file — beside the built-in
+/// ones: `translations` is `{ pt: text }` (or `undefined`). Returns the id
+/// `Formica.fromLesson` and `lessonWords` take.
+///
+/// # Errors
+/// A lesson file that does not read or check (named with its line), a
+/// translation that does not match it, or a world the page cannot open.
+#[wasm_bindgen(js_name = registerLesson)]
+pub fn register_lesson(text: &str, translations: JsValue) -> Result<String, JsError> {
+    let translations: BTreeMap<String, String> =
+        if translations.is_undefined() || translations.is_null() {
+            BTreeMap::new()
+        } else {
+            serde_wasm_bindgen::from_value(translations)
+                .map_err(|e| JsError::new(&format!("the translations: {e}")))?
+        };
+    register(text, translations.into_iter().collect()).map_err(|e| JsError::new(&e))
+}
+
+/// Why a lesson's world does not open, in the page's words.
+pub(crate) struct WorldError {
+    pub(crate) message: String,
+}
+
+/// A lesson's world before a step's settings: a preset of the page (its
+/// parameters and its bitmap, classified under the step's parameters) or a
+/// share link's contents.
+pub(crate) enum LessonWorld {
+    /// A scenario of `worlds/` the page has as a preset.
+    Preset {
+        base: Config,
+        bitmap: &'static [u8],
+    },
+    /// A share link.
+    Link(formica_core::share::Shared),
+}
+
+impl LessonWorld {
+    /// The world of `lesson` (`what` names it in errors).
+    pub(crate) fn of(lesson: &Lesson, what: &str) -> Result<Self, WorldError> {
+        let wrong = |e: String| WorldError {
+            message: format!("{what}: {e}"),
+        };
+        match &lesson.world {
+            Source::Scenario(path) => {
+                let name = std::path::Path::new(path)
+                    .file_stem()
+                    .and_then(|s| s.to_str())
+                    .unwrap_or("");
+                let p = presets::find(name).ok_or_else(|| {
+                    wrong(format!("its scenario {path} is no preset of the page: give the world as a share link (`link = \"…\"`) instead"))
+                })?;
+                let base = scenario::parse_config(p.toml, std::path::Path::new(path))
+                    .map_err(|e| wrong(e.to_string()))?;
+                Ok(Self::Preset {
+                    base,
+                    bitmap: p.bitmap,
+                })
+            }
+            Source::Link(link) => formica_core::share::decode(link)
+                .map(Self::Link)
+                .map_err(|e| wrong(format!("its link: {e}"))),
+        }
+    }
+
+    /// The parameters before any step's settings.
+    pub(crate) fn base(&self) -> &Config {
+        match self {
+            Self::Preset { base, .. } => base,
+            Self::Link(shared) => &shared.config,
+        }
+    }
+
+    /// A session of this world under `config` (a step's parameters).
+    fn session(self, config: Config) -> Result<Session, JsError> {
+        match self {
+            Self::Preset { bitmap, .. } => {
+                let map = class_map(bitmap, &config)?;
+                Session::new(config, map).map_err(js_err)
+            }
+            Self::Link(mut shared) => {
+                shared.config = config;
+                Session::from_shared(shared).map_err(js_err)
+            }
+        }
     }
 }
 
@@ -126,15 +308,7 @@ pub fn lessons(lang: &str) -> Result<JsValue, JsError> {
 /// No lesson of that id.
 #[wasm_bindgen(js_name = lessonWords)]
 pub fn lesson_words(id: &str, lang: &str) -> Result<JsValue, JsError> {
-    let lesson = read(id, lang).map_err(|e| JsError::new(&e))?;
-    let lang = if LESSONS
-        .iter()
-        .any(|l| l.id == id && l.translations.iter().any(|(t, _)| *t == lang))
-    {
-        lang
-    } else {
-        "en"
-    };
+    let (lesson, lang) = read_in(id, lang).map_err(|e| JsError::new(&e))?;
     let shown = Shown {
         id,
         lang,
@@ -164,7 +338,10 @@ pub fn lesson_words(id: &str, lang: &str) -> Result<JsValue, JsError> {
 /// A step of a lesson being played: its challenges, the metrics from the
 /// step's start, and when each challenge was first met.
 pub(crate) struct LessonRun {
-    step: formica_core::lesson::Step,
+    /// The lesson's id.
+    pub(crate) id: String,
+    /// The step played.
+    pub(crate) step: formica_core::lesson::Step,
     recorder: MetricsRecorder,
     met: Vec<Option<f64>>,
 }
@@ -216,31 +393,13 @@ impl Formica {
                 ))
             })?
             .clone();
-        let session = match &lesson.world {
-            Source::Scenario(path) => {
-                let name = std::path::Path::new(path)
-                    .file_stem()
-                    .and_then(|s| s.to_str())
-                    .unwrap_or("");
-                let p = presets::find(name).ok_or_else(|| {
-                    JsError::new(&format!(
-                        "lesson `{id}`: its scenario {path} is no preset of the page"
-                    ))
-                })?;
-                let base =
-                    scenario::parse_config(p.toml, std::path::Path::new(path)).map_err(js_err)?;
-                let config = step.config(&base).map_err(js_err)?;
-                let map = class_map(p.bitmap, &config)?;
-                Session::new(config, map).map_err(js_err)?
-            }
-            Source::Link(link) => {
-                let mut shared = formica_core::share::decode(link).map_err(js_err)?;
-                shared.config = step.config(&shared.config).map_err(js_err)?;
-                Session::from_shared(shared).map_err(js_err)?
-            }
-        };
+        let world = LessonWorld::of(&lesson, &format!("lesson `{id}`"))
+            .map_err(|e| JsError::new(&e.message))?;
+        let config = step.config(world.base()).map_err(js_err)?;
+        let session = world.session(config)?;
         let mut f = Self::from_session(session);
         f.lesson = Some(LessonRun {
+            id: id.to_owned(),
             met: vec![None; step.challenges.len()],
             recorder: MetricsRecorder::new(f.session.sim()),
             step,
@@ -310,5 +469,28 @@ mod tests {
         let mut built: Vec<String> = LESSONS.iter().map(|l| l.id.to_owned()).collect();
         built.sort();
         assert_eq!(built, on_disk, "add each lesson of lessons/ to LESSONS");
+        let ids: Vec<&str> = LESSONS.iter().map(|l| l.id).collect();
+        assert_eq!(ids, formica_core::lesson::BUILT_IN, "the core's list, in order");
+    }
+
+    #[test]
+    fn a_lesson_given_as_text_is_registered_and_read() {
+        let text = files("u-trap").expect("built in").text;
+        let pt = files("u-trap").expect("built in").translations;
+        let id = register(&text, pt.clone()).expect("registers");
+        assert!(id.starts_with("file-"), "{id}");
+        assert_eq!(register(&text, pt).expect("again"), id, "the same file, the same id");
+        let (lesson, lang) = read_in(&id, "pt").expect("reads");
+        assert_eq!(lang, "pt");
+        assert!(lesson.title.starts_with("A armadilha"), "{}", lesson.title);
+        assert_eq!(read_in(&id, "de").expect("reads").1, "en");
+        let broken = register(&text.replace("id = \"escape\"", "id = \"trapped\""), Vec::new())
+            .expect_err("refused");
+        assert!(broken.contains("line "), "{broken}");
+        let elsewhere = register(&text.replace("test11.toml", "mine.toml"), Vec::new())
+            .expect_err("refused");
+        assert!(elsewhere.contains("no preset of the page"), "{elsewhere}");
+        let wrong = register(&text, vec![("de".into(), text.clone())]).expect_err("refused");
+        assert!(wrong.contains("`de`"), "{wrong}");
     }
 }

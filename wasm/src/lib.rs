@@ -3,6 +3,7 @@
 //! draws it on a canvas, exposes its state as typed-array views over wasm
 //! memory, and turns it into a share link and back. No model logic lives here.
 
+mod authoring;
 mod bench;
 mod draw;
 mod editors;
@@ -27,7 +28,7 @@ use web_sys::HtmlCanvasElement;
 
 pub use bench::SwarmBench;
 pub use help::param_help;
-pub use lessons::{lesson_words, lessons};
+pub use lessons::{lesson_words, lessons, register_lesson};
 pub use presets::PresetInfo;
 pub use tools::{Overlay, Tool};
 

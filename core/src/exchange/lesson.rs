@@ -49,6 +49,19 @@ pub const OVERLAYS: &[&str] = &[
     "scale",
 ];
 
+/// The lessons of `lessons/` built into the page's module, by id, in the
+/// thesis' order: what `?lesson=ID` and `formica lesson ID --html` take
+/// (the module's own list is held to this one by its tests).
+pub const BUILT_IN: &[&str] = &[
+    "potentials",
+    "energy",
+    "hierarchy",
+    "differential",
+    "u-trap",
+    "tracklog",
+    "controllers",
+];
+
 /// The languages a lesson's words come in besides English: `ID.pt.md`
 /// beside `ID.md` holds its Portuguese.
 pub const LANGUAGES: &[&str] = &["pt"];
