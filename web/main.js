@@ -2,7 +2,7 @@
 // and the share format live in Rust; this file only routes input and output,
 // and the page's own state lives in state.js, changed through its transitions.
 
-import init, { Formica, Tool, presets, defaultParams, paramChoices, paramHelp, lastPanic } from './pkg/formica_wasm.js';
+import init, { Formica, Tool, presets, defaultParams, paramChoices, paramHelp, lastPanic, registerLesson } from './pkg/formica_wasm.js';
 import { Driver } from './input.js';
 import { buildParams } from './params.js';
 import { scriptEditor, withExampleLaw } from './script_editor.js';
@@ -12,6 +12,7 @@ import { download, fitPlots, Recorder } from './plots.js';
 import { DEFAULT_OVERLAYS, parseOverlays, overlayNames } from './overlays.js';
 import { startLesson, lessonLanguage } from './lesson.js';
 import { describeFormation } from './describe.js';
+import { saveLessonStep, registerLessonFiles } from './authoring.js';
 import {
   page, moduleLoaded, adoptRun, dropRuns, beginCompare, endCompare, play, pause, changeSpeed, frameBegins,
   stepsThisFrame, viewsMoved, viewsBuilt, openedLink, leftLink, showOverlays, panelBuilt, panelSynced, goodKept,
@@ -523,8 +524,10 @@ $('zoom-in').onclick = () => zoomCentre(1.5);
 $('zoom-out').onclick = () => zoomCentre(1 / 1.5);
 $('zoom-fit').onclick = () => { both((h) => h.resetView()); render(); };
 
-// Files: upload by picker or drag-and-drop; download the world as PNG.
-async function loadFile(file) {
+// Files: upload by picker or drag-and-drop; download the world as PNG. A
+// dropped .md is a lesson file (with its translations, if dropped with it).
+async function loadFile(file, all = [file]) {
+  if (file.name.toLowerCase().endsWith('.md')) { openLessonFiles(all); return; }
   try {
     // A new world starts from the thesis defaults, as a bare bitmap does in `formica run`.
     adopt(Formica.fromBitmap(new Uint8Array(await file.arrayBuffer())), file.name);
@@ -535,7 +538,7 @@ async function loadFile(file) {
 $('upload-button').onclick = () => $('upload').click();
 $('upload').onchange = (e) => { if (e.target.files[0]) loadFile(e.target.files[0]); e.target.value = ''; };
 canvas.addEventListener('dragover', (e) => e.preventDefault());
-canvas.addEventListener('drop', (e) => { e.preventDefault(); const f = e.dataTransfer.files[0]; if (f) loadFile(f); });
+canvas.addEventListener('drop', (e) => { e.preventDefault(); const f = e.dataTransfer.files[0]; if (f) loadFile(f, e.dataTransfer.files); });
 $('download').onclick = () => {
   try {
     download(new Blob([page.sim.worldPng()], { type: 'image/png' }), `${page.sim.name() || 'world'}.png`);
@@ -733,7 +736,7 @@ function showSections(names) {
   }
 }
 
-/** Opens the lesson `?lesson=` names, at `&step=` (from 1). */
+/** Opens the lesson `id` (built in, or registered), at `&step=` (from 1). */
 function openLesson(id) {
   const step = Number.parseInt(query.get('step') ?? '1', 10);
   try {
@@ -748,6 +751,51 @@ function openLesson(id) {
   } catch (e) { showError(`This lesson cannot be opened: ${e.message ?? e}`); }
 }
 
+/** Registers a teacher's lesson file (and its translations) and plays it from its first step. */
+async function openLessonFiles(files) {
+  try {
+    const id = await registerLessonFiles(files);
+    query.delete('step');
+    openLesson(id);
+  } catch (e) { showError(`This lesson file cannot be opened: ${e.message ?? e}`); }
+}
+$('open-lesson').onclick = () => $('open-lesson-file').click();
+$('open-lesson-file').onchange = (e) => { if (e.target.files.length) openLessonFiles([...e.target.files]); e.target.value = ''; };
+$('save-lesson').onclick = () => {
+  try {
+    saveLessonStep({
+      sim: () => page.sim, overlays: () => page.overlays, sections: SECTIONS, inLesson: () => lesson !== null,
+      announce, showError,
+    });
+  } catch (e) { showError(e); }
+};
+
+/**
+ * The lesson the page itself carries — the one file `formica lesson --html`
+ * writes: the id of a built-in lesson, or a teacher's lesson registered from
+ * its text. `null` for the served page.
+ */
+function carriedLesson() {
+  const block = document.getElementById('formica-lesson');
+  if (!block) return null;
+  const carried = JSON.parse(block.textContent);
+  return carried.text ? registerLesson(carried.text, carried.translations ?? {}) : carried.id;
+}
+
+/**
+ * What the module is loaded from: its bytes when the page carries them as
+ * base64 (the offline file, opened from file:, where nothing can be
+ * fetched), else the glue's own address beside it.
+ */
+function moduleSource() {
+  const block = document.getElementById('formica-wasm');
+  if (!block) return undefined;
+  const text = atob(block.textContent.trim());
+  const bytes = new Uint8Array(text.length);
+  for (let i = 0; i < text.length; i++) bytes[i] = text.charCodeAt(i);
+  return { module_or_path: bytes };
+}
+
 /** Robot `n` (1-based, as links and the panel count) selected, if it exists. */
 function inspectRobot(n, problems) {
   const i = Number(n) - 1;
@@ -757,7 +805,7 @@ function inspectRobot(n, problems) {
 }
 
 async function boot() {
-  moduleLoaded(await init(), paramChoices(), paramHelp());
+  moduleLoaded(await init(moduleSource()), paramChoices(), paramHelp());
   for (const m of page.choices['tracking.mode'] ?? []) $('compare-mode').add(new Option(m, m));
   $('compare-mode').value = 'navigation';
   for (const k of page.choices['controller.kind'] ?? []) $('compare-controller').add(new Option(k, k));
@@ -805,7 +853,10 @@ async function boot() {
   if (embed) problems.push(...embedControls().map((c) => `controls=${c} is not a section`));
   if (unknownOverlays.length) problems.unshift(`unknown overlay ${unknownOverlays.map((n) => `“${n}”`).join(', ')}`);
   if (problems.length) notice(`Ignored: ${problems.join('; ')}.`);
-  const lessonId = query.get('lesson');
+  let lessonId = query.get('lesson');
+  if (lessonId === null) {
+    try { lessonId = carriedLesson(); } catch (e) { showError(`The lesson of this page cannot be opened: ${e.message ?? e}`); }
+  }
   if (lessonId !== null) openLesson(lessonId);
   window.addEventListener('resize', () => { fitCanvas(); render(); });
   // The panel widens while the script editor shows (style.css): the world refits.

@@ -52,6 +52,9 @@ pub enum CliError {
     /// `formica lesson`.
     #[error(transparent)]
     Lesson(ScenarioError),
+    /// `formica lesson ID --html`.
+    #[error(transparent)]
+    Offline(#[from] crate::offline::OfflineError),
 }
 
 impl CliError {
@@ -70,7 +73,8 @@ impl CliError {
             | Self::Bench(_)
             | Self::Sweep(_)
             | Self::Arena(_)
-            | Self::Lesson(_) => 2,
+            | Self::Lesson(_)
+            | Self::Offline(_) => 2,
         }
     }
 }
@@ -204,7 +208,8 @@ pub enum Command {
     /// Run every scenario × controller × safety filter × seed and score them
     /// (`formica arena report` scores a table already written).
     Arena(crate::arena::ArenaCommand),
-    /// Lessons: `formica lesson check FILE…` checks lesson files.
+    /// Lessons: `formica lesson check FILE…` checks lesson files, `play`
+    /// tries a step, `formica lesson ID --html OUT.html` writes one as a page.
     Lesson(crate::lesson::LessonCommand),
 }
 
@@ -338,10 +343,19 @@ pub fn execute() -> Result<u8, CliError> {
             eprintln!("{}", escape(&outcome.message));
             return Ok(outcome.status.exit_code());
         }
-        Command::Lesson(args) => print!(
-            "{}",
-            escape_but_newlines(&crate::lesson::command(&args).map_err(CliError::Lesson)?)
-        ),
+        Command::Lesson(args) => {
+            let said = match (&args.action, &args.lesson, &args.html) {
+                (Some(action), _, _) => crate::lesson::command(action).map_err(CliError::Lesson)?,
+                (None, Some(lesson), Some(html)) => crate::offline::command(lesson, html, &args.web)?,
+                // clap asks for ID and --html when there is no subcommand.
+                _ => {
+                    return Err(CliError::Usage(clap::Error::new(
+                        clap::error::ErrorKind::MissingRequiredArgument,
+                    )))
+                }
+            };
+            print!("{}", escape_but_newlines(&said));
+        }
     }
     Ok(0)
 }

@@ -19,12 +19,25 @@ use formica_core::share::Shared;
 
 use crate::settings::{self, Key, KeyType};
 
-/// `formica lesson` and its helpers.
+/// `formica lesson` and its helpers; `formica lesson ID --html OUT.html`
+/// writes a lesson as one page (the [`crate::offline`] module).
 #[derive(Debug, clap::Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
 pub struct LessonCommand {
     /// What to do.
     #[command(subcommand)]
-    pub action: LessonAction,
+    pub action: Option<LessonAction>,
+    /// A built-in lesson's id (u-trap, potentials, …) or a lesson file
+    /// (ID.md, its ID.pt.md beside it), to write with --html.
+    #[arg(value_name = "ID", required = true, requires = "html")]
+    pub lesson: Option<String>,
+    /// Write the lesson as one self-contained HTML file here: the page, its
+    /// module and the lesson, to open from file:// with no network.
+    #[arg(long, value_name = "OUT.html")]
+    pub html: Option<PathBuf>,
+    /// The page's folder, with its built module in pkg/ (default: web).
+    #[arg(long, value_name = "DIR", default_value = "web")]
+    pub web: PathBuf,
 }
 
 /// What `formica lesson` does.
@@ -266,8 +279,8 @@ fn counted(n: usize, noun: &str) -> String {
 ///
 /// # Errors
 /// The first lesson refused, named with its file and line.
-pub fn command(args: &LessonCommand) -> Result<String, ScenarioError> {
-    match &args.action {
+pub fn command(action: &LessonAction) -> Result<String, ScenarioError> {
+    match action {
         LessonAction::Check { files } => {
             let mut out = String::new();
             for file in files {

@@ -9,6 +9,7 @@ pub mod csv;
 pub mod figure;
 pub mod gif;
 pub mod lesson;
+pub mod offline;
 pub mod output;
 pub mod runner;
 pub mod serve;

@@ -26,5 +26,7 @@ import editors from './editors.mjs';
 import lessons from './lessons.mjs';
 import axe from './axe.mjs';
 import teacher from './teacher.mjs';
+import offline from './offline.mjs';
+import authoring from './authoring.mjs';
 
-await run([presets, drive, draw, paint, files, params, share, embed, scale, access, phone, teaching, hostile, trust, controllers, editors, lessons, axe, teacher]);
+await run([presets, drive, draw, paint, files, params, share, embed, scale, access, phone, teaching, hostile, trust, controllers, editors, lessons, axe, teacher, offline, authoring]);

@@ -30,7 +30,7 @@ let browser;
 const contexts = [];
 
 /** A browser context of the test, closed after it, with the generous deadline for every wait. */
-async function context(options) {
+export async function context(options) {
   const made = await browser.newContext({ acceptDownloads: true, ...options });
   // Every wait of the page's (a selector, a condition) gets the same generous deadline.
   made.setDefaultTimeout(PATIENCE.timeout);
