@@ -346,7 +346,9 @@ pub fn execute() -> Result<u8, CliError> {
         Command::Lesson(args) => {
             let said = match (&args.action, &args.lesson, &args.html) {
                 (Some(action), _, _) => crate::lesson::command(action).map_err(CliError::Lesson)?,
-                (None, Some(lesson), Some(html)) => crate::offline::command(lesson, html, &args.web)?,
+                (None, Some(lesson), Some(html)) => {
+                    crate::offline::command(lesson, html, &args.web)?
+                }
                 // clap asks for ID and --html when there is no subcommand.
                 _ => {
                     return Err(CliError::Usage(clap::Error::new(

@@ -170,7 +170,13 @@ fn with_link(text: &str, lesson: &Lesson, link: &str) -> Result<String, String> 
     for (n, l) in text.split_inclusive('\n').enumerate() {
         if n + 1 == line && l.trim_start().starts_with("scenario") {
             let _ = write!(out, "link = \"{link}\"");
-            out.push_str(if l.ends_with("\r\n") { "\r\n" } else if l.ends_with('\n') { "\n" } else { "" });
+            out.push_str(if l.ends_with("\r\n") {
+                "\r\n"
+            } else if l.ends_with('\n') {
+                "\n"
+            } else {
+                ""
+            });
             replaced = true;
         } else {
             out.push_str(l);
@@ -259,7 +265,9 @@ fn relative_imports(source: &str) -> Vec<(usize, usize)> {
         let before = source[..at].trim_end();
         let keyword = before.ends_with("from")
             || before.ends_with("import")
-            || before.strip_suffix('(').is_some_and(|b| b.trim_end().ends_with("import"));
+            || before
+                .strip_suffix('(')
+                .is_some_and(|b| b.trim_end().ends_with("import"));
         if keyword && !rest[..len].contains('\n') {
             out.push((at + 1, at + 1 + len));
         }
@@ -340,7 +348,10 @@ fn loader(entries: &[String]) -> String {
 fn page_style_hashes(html: &str) -> Vec<String> {
     tags(html, "meta")
         .into_iter()
-        .filter(|(_, _, t)| attribute(t, "http-equiv").is_some_and(|v| v.eq_ignore_ascii_case("Content-Security-Policy")))
+        .filter(|(_, _, t)| {
+            attribute(t, "http-equiv")
+                .is_some_and(|v| v.eq_ignore_ascii_case("Content-Security-Policy"))
+        })
         .filter_map(|(_, _, t)| attribute(t, "content"))
         .flat_map(|policy| {
             policy
@@ -377,7 +388,9 @@ pub fn page(web: &Path, lesson: &Carried) -> Result<String, OfflineError> {
             continue;
         }
         if attribute(tag, "rel") != Some("stylesheet") {
-            return Err(bad(format!("a <link> to {href}, which one file cannot carry")));
+            return Err(bad(format!(
+                "a <link> to {href}, which one file cannot carry"
+            )));
         }
         let css = String::from_utf8(read_page_file(web, href)?)
             .map_err(|_| OfflineError::Page(web.join(href), "is not UTF-8 text".into()))?;
@@ -400,18 +413,23 @@ pub fn page(web: &Path, lesson: &Carried) -> Result<String, OfflineError> {
             continue;
         };
         if attribute(tag, "type") != Some("module") {
-            return Err(bad(format!("a classic <script> of {src}: the page's scripts are modules")));
+            return Err(bad(format!(
+                "a classic <script> of {src}: the page's scripts are modules"
+            )));
         }
         let close = index[end..]
             .find("</script>")
             .map(|i| end + i + "</script>".len())
             .ok_or_else(|| bad(format!("the <script> of {src} is not closed")))?;
-        let name = normalised(Path::new(src)).ok_or_else(|| bad(format!("{src} is outside the page's folder")))?;
+        let name = normalised(Path::new(src))
+            .ok_or_else(|| bad(format!("{src} is outside the page's folder")))?;
         entries.push(name);
         edits.push((start, close, String::new()));
     }
     if entries.is_empty() {
-        return Err(bad("no <script type=\"module\" src=…>: no page to carry".into()));
+        return Err(bad(
+            "no <script type=\"module\" src=…>: no page to carry".into()
+        ));
     }
     let modules = modules(web, &entries)?;
     let imports: std::collections::BTreeMap<String, String> = modules
@@ -439,7 +457,9 @@ pub fn page(web: &Path, lesson: &Carried) -> Result<String, OfflineError> {
         styles.join(" ")
     );
     for (start, end, tag) in tags(&index, "meta") {
-        if attribute(tag, "http-equiv").is_some_and(|v| v.eq_ignore_ascii_case("Content-Security-Policy")) {
+        if attribute(tag, "http-equiv")
+            .is_some_and(|v| v.eq_ignore_ascii_case("Content-Security-Policy"))
+        {
             edits.push((start, end, String::new()));
         }
     }
@@ -447,7 +467,9 @@ pub fn page(web: &Path, lesson: &Carried) -> Result<String, OfflineError> {
         .find("<head>")
         .map(|i| i + "<head>".len())
         .ok_or_else(|| bad("no <head>".into()))?;
-    let body_end = index.rfind("</body>").ok_or_else(|| bad("no </body>".into()))?;
+    let body_end = index
+        .rfind("</body>")
+        .ok_or_else(|| bad("no </body>".into()))?;
     let wasm = read_page_file(web, MODULE)?;
     let lesson_json = script_json(lesson);
     // The policy first: it must be in force before any script of the head.
@@ -476,7 +498,9 @@ pub fn page(web: &Path, lesson: &Carried) -> Result<String, OfflineError> {
     }
     out.push_str(&index[last..]);
     if let Some(left) = relative_address(&out) {
-        return Err(bad(format!("it refers to {left}, which one file cannot carry")));
+        return Err(bad(format!(
+            "it refers to {left}, which one file cannot carry"
+        )));
     }
     Ok(out)
 }
@@ -490,7 +514,8 @@ pub fn relative_address(html: &str) -> Option<String> {
         html.match_indices(needle).find_map(|(at, _)| {
             let value = &html[at + needle.len()..];
             let value = &value[..value.find('"').unwrap_or(value.len())];
-            let fine = value.starts_with("data:") || value.starts_with("blob:") || value.starts_with('#');
+            let fine =
+                value.starts_with("data:") || value.starts_with("blob:") || value.starts_with('#');
             (!fine).then(|| value.to_owned())
         })
     })
@@ -515,19 +540,79 @@ pub fn command(which: &str, out: &Path, web: &Path) -> Result<String, OfflineErr
 /// hashed once a command, so the plain loop is enough.
 fn sha256(data: &[u8]) -> [u8; 32] {
     const K: [u32; 64] = [
-        0x428a_2f98, 0x7137_4491, 0xb5c0_fbcf, 0xe9b5_dba5, 0x3956_c25b, 0x59f1_11f1, 0x923f_82a4,
-        0xab1c_5ed5, 0xd807_aa98, 0x1283_5b01, 0x2431_85be, 0x550c_7dc3, 0x72be_5d74, 0x80de_b1fe,
-        0x9bdc_06a7, 0xc19b_f174, 0xe49b_69c1, 0xefbe_4786, 0x0fc1_9dc6, 0x240c_a1cc, 0x2de9_2c6f,
-        0x4a74_84aa, 0x5cb0_a9dc, 0x76f9_88da, 0x983e_5152, 0xa831_c66d, 0xb003_27c8, 0xbf59_7fc7,
-        0xc6e0_0bf3, 0xd5a7_9147, 0x06ca_6351, 0x1429_2967, 0x27b7_0a85, 0x2e1b_2138, 0x4d2c_6dfc,
-        0x5338_0d13, 0x650a_7354, 0x766a_0abb, 0x81c2_c92e, 0x9272_2c85, 0xa2bf_e8a1, 0xa81a_664b,
-        0xc24b_8b70, 0xc76c_51a3, 0xd192_e819, 0xd699_0624, 0xf40e_3585, 0x106a_a070, 0x19a4_c116,
-        0x1e37_6c08, 0x2748_774c, 0x34b0_bcb5, 0x391c_0cb3, 0x4ed8_aa4a, 0x5b9c_ca4f, 0x682e_6ff3,
-        0x748f_82ee, 0x78a5_636f, 0x84c8_7814, 0x8cc7_0208, 0x90be_fffa, 0xa450_6ceb, 0xbef9_a3f7,
+        0x428a_2f98,
+        0x7137_4491,
+        0xb5c0_fbcf,
+        0xe9b5_dba5,
+        0x3956_c25b,
+        0x59f1_11f1,
+        0x923f_82a4,
+        0xab1c_5ed5,
+        0xd807_aa98,
+        0x1283_5b01,
+        0x2431_85be,
+        0x550c_7dc3,
+        0x72be_5d74,
+        0x80de_b1fe,
+        0x9bdc_06a7,
+        0xc19b_f174,
+        0xe49b_69c1,
+        0xefbe_4786,
+        0x0fc1_9dc6,
+        0x240c_a1cc,
+        0x2de9_2c6f,
+        0x4a74_84aa,
+        0x5cb0_a9dc,
+        0x76f9_88da,
+        0x983e_5152,
+        0xa831_c66d,
+        0xb003_27c8,
+        0xbf59_7fc7,
+        0xc6e0_0bf3,
+        0xd5a7_9147,
+        0x06ca_6351,
+        0x1429_2967,
+        0x27b7_0a85,
+        0x2e1b_2138,
+        0x4d2c_6dfc,
+        0x5338_0d13,
+        0x650a_7354,
+        0x766a_0abb,
+        0x81c2_c92e,
+        0x9272_2c85,
+        0xa2bf_e8a1,
+        0xa81a_664b,
+        0xc24b_8b70,
+        0xc76c_51a3,
+        0xd192_e819,
+        0xd699_0624,
+        0xf40e_3585,
+        0x106a_a070,
+        0x19a4_c116,
+        0x1e37_6c08,
+        0x2748_774c,
+        0x34b0_bcb5,
+        0x391c_0cb3,
+        0x4ed8_aa4a,
+        0x5b9c_ca4f,
+        0x682e_6ff3,
+        0x748f_82ee,
+        0x78a5_636f,
+        0x84c8_7814,
+        0x8cc7_0208,
+        0x90be_fffa,
+        0xa450_6ceb,
+        0xbef9_a3f7,
         0xc671_78f2,
     ];
     let mut h: [u32; 8] = [
-        0x6a09_e667, 0xbb67_ae85, 0x3c6e_f372, 0xa54f_f53a, 0x510e_527f, 0x9b05_688c, 0x1f83_d9ab,
+        0x6a09_e667,
+        0xbb67_ae85,
+        0x3c6e_f372,
+        0xa54f_f53a,
+        0x510e_527f,
+        0x9b05_688c,
+        0x1f83_d9ab,
         0x5be0_cd19,
     ];
     let mut message = data.to_vec();
@@ -607,14 +692,26 @@ mod tests {
     #[test]
     fn relative_imports_are_found_and_nothing_else() {
         let src = "import init, { a } from './pkg/x.js';\nimport './side.js';\nexport { b } from \"../up.js\";\nconst m = import('./lazy.js');\nconst s = './not-an-import.js';\nimport { c } from 'bare';\n";
-        let found: Vec<&str> = relative_imports(src).into_iter().map(|(s, e)| &src[s..e]).collect();
+        let found: Vec<&str> = relative_imports(src)
+            .into_iter()
+            .map(|(s, e)| &src[s..e])
+            .collect();
         assert_eq!(found, ["./pkg/x.js", "./side.js", "../up.js", "./lazy.js"]);
     }
 
     #[test]
     fn only_data_blob_and_fragment_addresses_are_carried() {
-        assert_eq!(relative_address("<link rel=\"icon\" href=\"data:,\"><a href=\"#x\">"), None);
-        assert_eq!(relative_address("<img src=\"a.png\">").as_deref(), Some("a.png"));
-        assert_eq!(relative_address("<a href=\"https://x\">").as_deref(), Some("https://x"));
+        assert_eq!(
+            relative_address("<link rel=\"icon\" href=\"data:,\"><a href=\"#x\">"),
+            None
+        );
+        assert_eq!(
+            relative_address("<img src=\"a.png\">").as_deref(),
+            Some("a.png")
+        );
+        assert_eq!(
+            relative_address("<a href=\"https://x\">").as_deref(),
+            Some("https://x")
+        );
     }
 }

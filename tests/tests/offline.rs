@@ -69,9 +69,14 @@ fn assert_self_contained(html: &str) {
     for remote in ["src=\"http", "href=\"http", "@import", "url(http"] {
         assert!(!html.contains(remote), "{remote}");
     }
-    let map: serde_json::Value = serde_json::from_str(block(html, "formica-modules")).expect("the import map");
+    let map: serde_json::Value =
+        serde_json::from_str(block(html, "formica-modules")).expect("the import map");
     let imports = map["imports"].as_object().expect("imports");
-    for name in ["formica/main.js", "formica/lesson.js", "formica/pkg/formica_wasm.js"] {
+    for name in [
+        "formica/main.js",
+        "formica/lesson.js",
+        "formica/pkg/formica_wasm.js",
+    ] {
         assert!(imports.contains_key(name), "{name} in {imports:?}");
     }
     for (name, url) in imports {
@@ -83,7 +88,10 @@ fn assert_self_contained(html: &str) {
             .decode(source)
             .expect("base64");
         let source = String::from_utf8(source).expect("text");
-        assert!(!source.contains("from './"), "{name} still imports relatively");
+        assert!(
+            !source.contains("from './"),
+            "{name} still imports relatively"
+        );
     }
     let policy = html
         .split("http-equiv=\"Content-Security-Policy\" content=\"")
@@ -97,7 +105,10 @@ fn assert_self_contained(html: &str) {
         1,
         "the page's own policy is replaced"
     );
-    assert!(!html.contains("<link rel=\"stylesheet\""), "the stylesheet is inlined");
+    assert!(
+        !html.contains("<link rel=\"stylesheet\""),
+        "the stylesheet is inlined"
+    );
     assert!(!block(html, "formica-wasm").is_empty());
 }
 
@@ -117,10 +128,15 @@ fn a_built_in_lesson_is_written_as_one_file() {
     assert!(said.contains("the lesson `u-trap`"), "{said}");
     let html = read(&out);
     assert_self_contained(&html);
-    let lesson: serde_json::Value = serde_json::from_str(block(&html, "formica-lesson")).expect("json");
+    let lesson: serde_json::Value =
+        serde_json::from_str(block(&html, "formica-lesson")).expect("json");
     assert_eq!(lesson, serde_json::json!({ "id": "u-trap" }));
     let files: Vec<_> = std::fs::read_dir(&dir).expect("dir").collect();
-    assert_eq!(files.len(), 2, "the page and the web folder, nothing beside");
+    assert_eq!(
+        files.len(),
+        2,
+        "the page and the web folder, nothing beside"
+    );
 }
 
 #[test]
@@ -148,13 +164,22 @@ fn a_teachers_lesson_file_is_written_with_its_world_as_a_link() {
     assert!(said.contains("“Mine: </script> The U trap"), "{said}");
     let html = read(&out);
     assert_self_contained(&html);
-    let carried: serde_json::Value = serde_json::from_str(block(&html, "formica-lesson")).expect("json");
+    let carried: serde_json::Value =
+        serde_json::from_str(block(&html, "formica-lesson")).expect("json");
     let text = carried["text"].as_str().expect("its text");
-    assert!(text.contains("\nlink = \"") && !text.contains("scenario ="), "{text}");
+    assert!(
+        text.contains("\nlink = \"") && !text.contains("scenario ="),
+        "{text}"
+    );
     let read_back = formica_core::lesson::Lesson::parse(text).expect("reads");
     let original = formica_core::lesson::Lesson::parse(&lesson).expect("reads");
-    assert_eq!(read_back.steps, original.steps, "the same steps, lines and all");
-    assert!(carried["translations"]["pt"].as_str().is_some_and(|t| t.contains("{#info}")));
+    assert_eq!(
+        read_back.steps, original.steps,
+        "the same steps, lines and all"
+    );
+    assert!(carried["translations"]["pt"]
+        .as_str()
+        .is_some_and(|t| t.contains("{#info}")));
     // The block is not ended by the words' own `</script>`.
     assert!(!block(&html, "formica-lesson").contains("</script"));
 }
@@ -174,8 +199,14 @@ fn a_lesson_that_does_not_exist_is_refused() {
             web.to_str().expect("utf-8"),
         ])
     };
-    assert_refused(&args("no-such"), "no lesson `no-such`: the built-in lessons are potentials");
-    assert_refused(&args("nowhere/no-such.md"), "no lesson `nowhere/no-such.md`");
+    assert_refused(
+        &args("no-such"),
+        "no lesson `no-such`: the built-in lessons are potentials",
+    );
+    assert_refused(
+        &args("nowhere/no-such.md"),
+        "no lesson `nowhere/no-such.md`",
+    );
     assert!(!out.exists());
 }
 
@@ -185,7 +216,10 @@ fn a_broken_lesson_file_is_refused_at_its_line() {
     let web = web_dir(&dir, true);
     let lesson = std::fs::read_to_string(repo().join("lessons/u-trap.md"))
         .expect("u-trap")
-        .replace("\"reached_goal >= 4\", \"tracking.mode != off\"", "\"reached >= 4\"");
+        .replace(
+            "\"reached_goal >= 4\", \"tracking.mode != off\"",
+            "\"reached >= 4\"",
+        );
     std::fs::write(dir.join("broken.md"), lesson).expect("written");
     let out = formica(&[
         "lesson",
@@ -228,5 +262,9 @@ fn lesson_keeps_its_subcommands_and_asks_for_html() {
     assert!(checked.contains("3 steps"), "{checked}");
     let out = formica(&["lesson", "u-trap"]);
     assert_eq!(out.status.code(), Some(2));
-    assert!(common::stderr(&out).contains("--html"), "{}", common::stderr(&out));
+    assert!(
+        common::stderr(&out).contains("--html"),
+        "{}",
+        common::stderr(&out)
+    );
 }

@@ -10,7 +10,7 @@ use std::fmt::Write as _;
 
 use formica_core::config::Config;
 use formica_core::lesson::{Lesson, OVERLAYS, SECTIONS};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use wasm_bindgen::prelude::*;
 
@@ -173,7 +173,11 @@ fn step_block(draft: &StepDraft, step: &str, challenge: &str) -> Result<String, 
         "id = {}   # its words are the section {{#{step}}} below",
         toml_string(step)
     );
-    let _ = writeln!(out, "# The page's sections shown: any of {}.", SECTIONS.join(", "));
+    let _ = writeln!(
+        out,
+        "# The page's sections shown: any of {}.",
+        SECTIONS.join(", ")
+    );
     let _ = writeln!(out, "controls = {}", toml_list(&draft.controls));
     let _ = writeln!(out, "# The overlays drawn: any of {}.", OVERLAYS.join(", "));
     let _ = writeln!(out, "overlays = {}", toml_list(&draft.overlays));
@@ -181,10 +185,16 @@ fn step_block(draft: &StepDraft, step: &str, challenge: &str) -> Result<String, 
     let _ = writeln!(out, "lock = {}", toml_list(&draft.lock));
     match draft.inspect {
         Some(i) => {
-            let _ = writeln!(out, "inspect = {i}   # the follower the inspector opens on, from 0");
+            let _ = writeln!(
+                out,
+                "inspect = {i}   # the follower the inspector opens on, from 0"
+            );
         }
         None => {
-            let _ = writeln!(out, "# inspect = 0   # the follower the inspector opens on, from 0");
+            let _ = writeln!(
+                out,
+                "# inspect = 0   # the follower the inspector opens on, from 0"
+            );
         }
     }
     let _ = writeln!(
@@ -264,7 +274,10 @@ pub(crate) fn new_lesson(
         "# The world as painted when this was saved, as a share link. Or name a\n# scenario file instead: scenario = \"../worlds/NAME.toml\"."
     );
     let _ = writeln!(out, "link = {}", toml_string(link));
-    let _ = writeln!(out, "# figures = [\"5.18\"]   # the thesis' figures it follows");
+    let _ = writeln!(
+        out,
+        "# figures = [\"5.18\"]   # the thesis' figures it follows"
+    );
     out.push('\n');
     out.push_str(&step_block(draft, step, challenge)?);
     out.push_str("+++\n\n# About this lesson {#info}\n\nWhat it is, how it works, things to notice and things to try.\n\n");
@@ -340,7 +353,8 @@ impl Formica {
         };
         let files = files(&run.id)?;
         let lesson = Lesson::parse(&files.text).map_err(|e| format!("lesson `{}`: {e}", run.id))?;
-        let world = LessonWorld::of(&lesson, &format!("lesson `{}`", run.id)).map_err(|e| e.message)?;
+        let world =
+            LessonWorld::of(&lesson, &format!("lesson `{}`", run.id)).map_err(|e| e.message)?;
         Ok((world.base().clone(), Some(files.text)))
     }
 
@@ -370,7 +384,9 @@ impl Formica {
             .as_ref()
             .map(|run| run.step.lock.clone())
             .unwrap_or_default();
-        serde_wasm_bindgen::to_value(&serde_json::json!({ "changed": changed, "locked": locked }))
+        // Plain objects and arrays, not `Map`s: the page reads `.changed`.
+        serde_json::json!({ "changed": changed, "locked": locked })
+            .serialize(&serde_wasm_bindgen::Serializer::json_compatible())
             .map_err(js_err)
     }
 
@@ -474,8 +490,14 @@ mod tests {
         let step = &lesson.steps[0];
         assert_eq!(step.inspect, Some(1));
         assert_eq!(step.lock, ["goal.radius"]);
-        assert_eq!(step.overlays.as_deref(), Some(&["links".to_owned(), "tracklog".to_owned()][..]));
-        assert_eq!(step.set.get("potential.leader.xi"), Some(&serde_json::json!(2.5)));
+        assert_eq!(
+            step.overlays.as_deref(),
+            Some(&["links".to_owned(), "tracklog".to_owned()][..])
+        );
+        assert_eq!(
+            step.set.get("potential.leader.xi"),
+            Some(&serde_json::json!(2.5))
+        );
         let config = step.config(&base()).expect("starts");
         assert_eq!(config.tracking.mode, formica_core::config::TrackingMode::V3);
         assert!(lesson.sections.contains_key("my-challenge-hint"));
@@ -495,7 +517,10 @@ mod tests {
         // Saved twice, the ids move on.
         let again = with_step(&made, &draft(), &base()).expect("made");
         let lesson = Lesson::parse(&again).expect("reads");
-        assert_eq!(lesson.steps.last().map(|s| s.id.as_str()), Some("my-step-2"));
+        assert_eq!(
+            lesson.steps.last().map(|s| s.id.as_str()),
+            Some("my-step-2")
+        );
     }
 
     #[test]

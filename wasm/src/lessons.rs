@@ -93,9 +93,9 @@ pub(crate) fn files(id: &str) -> Result<Files, String> {
 fn read_in(id: &str, lang: &str) -> Result<(Lesson, &'static str), String> {
     let files = files(id)?;
     let lesson = Lesson::parse(&files.text).map_err(|e| format!("lesson `{id}`: {e}"))?;
-    let found = LANGUAGES.iter().find(|&&l| {
-        l == lang && files.translations.iter().any(|(t, _)| t == l)
-    });
+    let found = LANGUAGES
+        .iter()
+        .find(|&&l| l == lang && files.translations.iter().any(|(t, _)| t == l));
     match (found, files.translations.iter().find(|(l, _)| l == lang)) {
         (Some(&lang), Some((_, words))) => lesson
             .translated(words)
@@ -183,10 +183,7 @@ pub(crate) struct WorldError {
 /// share link's contents.
 pub(crate) enum LessonWorld {
     /// A scenario of `worlds/` the page has as a preset.
-    Preset {
-        base: Config,
-        bitmap: &'static [u8],
-    },
+    Preset { base: Config, bitmap: &'static [u8] },
     /// A share link.
     Link(formica_core::share::Shared),
 }
@@ -470,7 +467,11 @@ mod tests {
         built.sort();
         assert_eq!(built, on_disk, "add each lesson of lessons/ to LESSONS");
         let ids: Vec<&str> = LESSONS.iter().map(|l| l.id).collect();
-        assert_eq!(ids, formica_core::lesson::BUILT_IN, "the core's list, in order");
+        assert_eq!(
+            ids,
+            formica_core::lesson::BUILT_IN,
+            "the core's list, in order"
+        );
     }
 
     #[test]
@@ -479,16 +480,23 @@ mod tests {
         let pt = files("u-trap").expect("built in").translations;
         let id = register(&text, pt.clone()).expect("registers");
         assert!(id.starts_with("file-"), "{id}");
-        assert_eq!(register(&text, pt).expect("again"), id, "the same file, the same id");
+        assert_eq!(
+            register(&text, pt).expect("again"),
+            id,
+            "the same file, the same id"
+        );
         let (lesson, lang) = read_in(&id, "pt").expect("reads");
         assert_eq!(lang, "pt");
         assert!(lesson.title.starts_with("A armadilha"), "{}", lesson.title);
         assert_eq!(read_in(&id, "de").expect("reads").1, "en");
-        let broken = register(&text.replace("id = \"escape\"", "id = \"trapped\""), Vec::new())
-            .expect_err("refused");
+        let broken = register(
+            &text.replace("id = \"escape\"", "id = \"trapped\""),
+            Vec::new(),
+        )
+        .expect_err("refused");
         assert!(broken.contains("line "), "{broken}");
-        let elsewhere = register(&text.replace("test11.toml", "mine.toml"), Vec::new())
-            .expect_err("refused");
+        let elsewhere =
+            register(&text.replace("test11.toml", "mine.toml"), Vec::new()).expect_err("refused");
         assert!(elsewhere.contains("no preset of the page"), "{elsewhere}");
         let wrong = register(&text, vec![("de".into(), text.clone())]).expect_err("refused");
         assert!(wrong.contains("`de`"), "{wrong}");
