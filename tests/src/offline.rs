@@ -365,22 +365,16 @@ fn page_style_hashes(html: &str) -> Vec<String> {
         .collect()
 }
 
-/// The one-file page of the web folder `web`, carrying `lesson`.
-///
-/// # Errors
-/// A file of the page that cannot be read, no built module, or a page that
-/// has something this cannot carry (a relative address it does not know).
-pub fn page(web: &Path, lesson: &Carried) -> Result<String, OfflineError> {
-    if !web.join(GLUE).is_file() || !web.join(MODULE).is_file() {
-        return Err(OfflineError::NoModule(web.join("pkg")));
-    }
-    let index = String::from_utf8(read_page_file(web, "index.html")?)
-        .map_err(|_| OfflineError::Page(web.join("index.html"), "is not UTF-8 text".into()))?;
+/// A replacement of the bytes `start..end` of the page by a text.
+type Edit = (usize, usize, String);
+
+/// The page's stylesheets inlined: the edits of `index` that replace each
+/// `<link rel="stylesheet">` by a `<style>`, and the hash of each.
+fn inline_styles(web: &Path, index: &str) -> Result<(Vec<Edit>, Vec<String>), OfflineError> {
     let bad = |why: String| OfflineError::Page(web.join("index.html"), why);
-    let mut edits: Vec<(usize, usize, String)> = Vec::new();
+    let mut edits = Vec::new();
     let mut style_hashes = Vec::new();
-    let mut entries = Vec::new();
-    for (start, end, tag) in tags(&index, "link") {
+    for (start, end, tag) in tags(index, "link") {
         let Some(href) = attribute(tag, "href") else {
             continue;
         };
@@ -408,7 +402,16 @@ pub fn page(web: &Path, lesson: &Carried) -> Result<String, OfflineError> {
         style_hashes.push(hash_source(&css));
         edits.push((start, end, format!("<style>{css}</style>")));
     }
-    for (start, end, tag) in tags(&index, "script") {
+    Ok((edits, style_hashes))
+}
+
+/// The page's module scripts taken out: the edits of `index` that remove
+/// each, and its module's path (the loader starts them instead).
+fn entry_scripts(web: &Path, index: &str) -> Result<(Vec<Edit>, Vec<String>), OfflineError> {
+    let bad = |why: String| OfflineError::Page(web.join("index.html"), why);
+    let mut edits = Vec::new();
+    let mut entries = Vec::new();
+    for (start, end, tag) in tags(index, "script") {
         let Some(src) = attribute(tag, "src") else {
             continue;
         };
@@ -426,6 +429,24 @@ pub fn page(web: &Path, lesson: &Carried) -> Result<String, OfflineError> {
         entries.push(name);
         edits.push((start, close, String::new()));
     }
+    Ok((edits, entries))
+}
+
+/// The one-file page of the web folder `web`, carrying `lesson`.
+///
+/// # Errors
+/// A file of the page that cannot be read, no built module, or a page that
+/// has something this cannot carry (a relative address it does not know).
+pub fn page(web: &Path, lesson: &Carried) -> Result<String, OfflineError> {
+    if !web.join(GLUE).is_file() || !web.join(MODULE).is_file() {
+        return Err(OfflineError::NoModule(web.join("pkg")));
+    }
+    let index = String::from_utf8(read_page_file(web, "index.html")?)
+        .map_err(|_| OfflineError::Page(web.join("index.html"), "is not UTF-8 text".into()))?;
+    let bad = |why: String| OfflineError::Page(web.join("index.html"), why);
+    let (mut edits, style_hashes) = inline_styles(web, &index)?;
+    let (scripts, entries) = entry_scripts(web, &index)?;
+    edits.extend(scripts);
     if entries.is_empty() {
         return Err(bad(
             "no <script type=\"module\" src=…>: no page to carry".into()
@@ -636,14 +657,14 @@ fn sha256(data: &[u8]) -> [u8; 32] {
                 .wrapping_add(s1);
         }
         let [mut a, mut b, mut c, mut d, mut e, mut f, mut g, mut hh] = h;
-        for i in 0..64 {
+        for (k, wi) in K.iter().zip(w) {
             let s1 = e.rotate_right(6) ^ e.rotate_right(11) ^ e.rotate_right(25);
             let ch = (e & f) ^ (!e & g);
             let t1 = hh
                 .wrapping_add(s1)
                 .wrapping_add(ch)
-                .wrapping_add(K[i])
-                .wrapping_add(w[i]);
+                .wrapping_add(*k)
+                .wrapping_add(wi);
             let s0 = a.rotate_right(2) ^ a.rotate_right(13) ^ a.rotate_right(22);
             let maj = (a & b) ^ (a & c) ^ (b & c);
             let t2 = s0.wrapping_add(maj);
