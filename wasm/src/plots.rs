@@ -260,7 +260,11 @@ fn distance_panel(h: &History, words: &Words, inspected: Option<usize>) -> Panel
                     .map(|(s, d)| (s.time, f64::from(d)))
                     .collect();
                 let chosen = inspected == Some(i);
-                let name = if chosen { &words.inspected } else { &words.robot };
+                let name = if chosen {
+                    &words.inspected
+                } else {
+                    &words.robot
+                };
                 let mut line = Series::of(
                     &name.replace("{n}", &(i + 1).to_string()),
                     RGBColor(rgb.0, rgb.1, rgb.2),
@@ -326,13 +330,16 @@ fn waiting(area: &Area, title: &str, words: &Words) -> Result<(), PlotError> {
     let inner = area.titled(title, (FONT, 13)).map_err(err)?;
     let (w, h) = inner.dim_in_pixel();
     let ink = rgb(style::INK);
-    let style = TextStyle::from((FONT, 13).into_font())
-        .color(&ink)
-        .pos(plotters::style::text_anchor::Pos::new(
+    let style = TextStyle::from((FONT, 13).into_font()).color(&ink).pos(
+        plotters::style::text_anchor::Pos::new(
             plotters::style::text_anchor::HPos::Center,
             plotters::style::text_anchor::VPos::Center,
-        ));
-    #[expect(clippy::cast_possible_wrap, reason = "a canvas is far under 2^31 pixels")]
+        ),
+    );
+    #[expect(
+        clippy::cast_possible_wrap,
+        reason = "a canvas is far under 2^31 pixels"
+    )]
     let centre = ((w / 2) as i32, (h / 2) as i32);
     inner
         .draw(&Text::new(words.waiting.as_str(), centre, style))

@@ -27,5 +27,7 @@ import lessons from './lessons.mjs';
 import axe from './axe.mjs';
 import teacher from './teacher.mjs';
 import i18n from './i18n.mjs';
+import offline from './offline.mjs';
+import authoring from './authoring.mjs';
 
-await run([presets, drive, draw, paint, files, params, share, embed, scale, access, phone, teaching, hostile, trust, controllers, editors, lessons, axe, teacher, i18n]);
+await run([presets, drive, draw, paint, files, params, share, embed, scale, access, phone, teaching, hostile, trust, controllers, editors, lessons, axe, teacher, i18n, offline, authoring]);

@@ -30,7 +30,7 @@ let browser;
 const contexts = [];
 
 /** A browser context of the test, closed after it, with the generous deadline for every wait. */
-async function context(options) {
+export async function context(options) {
   // English unless a test asks for another locale: the page speaks the browser's language.
   const made = await browser.newContext({ acceptDownloads: true, locale: 'en-GB', ...options });
   // Every wait of the page's (a selector, a condition) gets the same generous deadline.
