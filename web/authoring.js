@@ -56,7 +56,7 @@ export function saveLessonStep(page) {
         lock,
       });
       download(new Blob([text], { type: 'text/markdown' }), FILE_NAME);
-      page.announce(t('authoring.save')d);
+      page.announce(t('authoring.saved'));
     } catch (e) { page.showError(e); }
     close();
   };
