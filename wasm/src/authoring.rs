@@ -40,7 +40,7 @@ pub(crate) struct StepDraft {
 
 /// The parameters of `now` that differ from `base`, by dotted key: a table
 /// is compared key by key, anything else (a list too) whole.
-pub(crate) fn changes(base: &Value, now: &Value) -> (Vec<(String, Value)>, Vec<String>) {
+pub(crate) fn changes(base: &Value, now: &Value) -> Changes {
     fn walk(
         base: Option<&Value>,
         now: &Value,
@@ -142,7 +142,8 @@ fn toml_list(words: &[String]) -> String {
 
 /// The first of `stem`, `stem-2`, `stem-3`, … that `taken` does not hold.
 fn fresh_id(stem: &str, taken: &[String]) -> String {
-    (1..)
+    // Among taken.len() + 1 candidates one is free.
+    (1..=taken.len() + 1)
         .map(|n| {
             if n == 1 {
                 stem.to_owned()
@@ -359,13 +360,17 @@ impl Formica {
     }
 
     /// The parameters changed now from where a saved step would start.
-    fn draft_changes(&self) -> Result<(Vec<(String, Value)>, Vec<String>), String> {
+    fn draft_changes(&self) -> Result<Changes, String> {
         let (base, _) = self.draft_base()?;
         let base = serde_json::to_value(&base).map_err(|e| e.to_string())?;
         let now = serde_json::to_value(self.session.config()).map_err(|e| e.to_string())?;
         Ok(changes(&base, &now))
     }
 }
+
+/// The parameters a saved step sets (dotted key and value), and the optional
+/// ones it leaves empty (set to nothing now).
+type Changes = (Vec<(String, Value)>, Vec<String>);
 
 #[wasm_bindgen]
 impl Formica {
@@ -414,27 +419,26 @@ impl Formica {
             lock: view.lock,
             inspect: usize::try_from(self.selected()).ok(),
         };
-        let made = match lesson {
-            Some(text) => with_step(&text, &draft, &base),
-            None => {
-                // The world as painted now, at step 0 under the run's start
-                // parameters, with nothing recorded: the drive is the
-                // student's to make.
-                let shared = formica_core::share::Shared {
-                    steps: u64::from(base.steps),
-                    config: base.clone(),
-                    map: self.session.map().clone(),
-                    events: Vec::new(),
-                };
-                let link = formica_core::share::encode(&shared);
-                let name = &self.session.config().name;
-                let title = if name.is_empty() {
-                    "My lesson".to_owned()
-                } else {
-                    format!("My lesson on {name}")
-                };
-                new_lesson(&title, &link, &draft, &base)
-            }
+        let made = if let Some(text) = lesson {
+            with_step(&text, &draft, &base)
+        } else {
+            // The world as painted now, at step 0 under the run's start
+            // parameters, with nothing recorded: the drive is the
+            // student's to make.
+            let shared = formica_core::share::Shared {
+                steps: u64::from(base.steps),
+                config: base.clone(),
+                map: self.session.map().clone(),
+                events: Vec::new(),
+            };
+            let link = formica_core::share::encode(&shared);
+            let name = &self.session.config().name;
+            let title = if name.is_empty() {
+                "My lesson".to_owned()
+            } else {
+                format!("My lesson on {name}")
+            };
+            new_lesson(&title, &link, &draft, &base)
         };
         made.map_err(|e| JsError::new(&e))
     }
