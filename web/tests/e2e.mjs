@@ -29,5 +29,6 @@ import teacher from './teacher.mjs';
 import i18n from './i18n.mjs';
 import offline from './offline.mjs';
 import authoring from './authoring.mjs';
+import courses from './courses.mjs';
 
-await run([presets, drive, draw, paint, files, params, share, embed, scale, access, phone, teaching, hostile, trust, controllers, editors, lessons, axe, teacher, i18n, offline, authoring]);
+await run([presets, drive, draw, paint, files, params, share, embed, scale, access, phone, teaching, hostile, trust, controllers, editors, lessons, axe, teacher, i18n, offline, authoring, courses]);
