@@ -22,21 +22,13 @@ fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
-/// A web folder in `dir`: the page's index.html, style.css and modules,
-/// and, when `module`, a stand-in glue and wasm module in pkg/.
+/// A web folder in `dir`: the page's index.html, style.css and modules
+/// (its folders of modules too, as web/i18n/; not pkg/ or tests/), and, when
+/// `module`, a stand-in glue and wasm module in pkg/.
 fn web_dir(dir: &Path, module: bool) -> PathBuf {
     let web = dir.join("web");
     std::fs::create_dir_all(web.join("pkg")).expect("pkg/");
-    for entry in std::fs::read_dir(repo().join("web")).expect("web/") {
-        let path = entry.expect("an entry").path();
-        let keep = path
-            .extension()
-            .is_some_and(|e| e == "js" || e == "html" || e == "css");
-        if keep {
-            let name = path.file_name().expect("a name");
-            std::fs::copy(&path, web.join(name)).expect("copied");
-        }
-    }
+    copy_page(&repo().join("web"), &web);
     if module {
         std::fs::write(
             web.join("pkg/formica_wasm.js"),
@@ -46,6 +38,25 @@ fn web_dir(dir: &Path, module: bool) -> PathBuf {
         std::fs::write(web.join("pkg/formica_wasm_bg.wasm"), b"\0asm\x01\0\0\0").expect("module");
     }
     web
+}
+
+/// The page's files of `from` (and of its folders but pkg/ and tests/) into `to`.
+fn copy_page(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).expect("a folder");
+    for entry in std::fs::read_dir(from).expect("web/") {
+        let path = entry.expect("an entry").path();
+        let name = path.file_name().expect("a name");
+        if path.is_dir() {
+            if name != "pkg" && name != "tests" {
+                copy_page(&path, &to.join(name));
+            }
+        } else if path
+            .extension()
+            .is_some_and(|e| e == "js" || e == "html" || e == "css")
+        {
+            std::fs::copy(&path, to.join(name)).expect("copied");
+        }
+    }
 }
 
 fn scratch(name: &str) -> PathBuf {
