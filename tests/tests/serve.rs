@@ -219,7 +219,12 @@ fn the_pages_own_folder_is_served_without_its_tests() {
     let server = start(&web(), limits());
     let page = get(server.address, "/");
     assert_eq!(page.status, 200);
-    assert!(page.text().contains("<title>Formica"), "{}", page.text());
+    assert!(
+        page.text()
+            .contains(">Formica — robot formations held by potential fields</title>"),
+        "{}",
+        page.text()
+    );
     assert_eq!(get(server.address, "/main.js").status, 200);
     for path in [
         "/tests/e2e.mjs",
