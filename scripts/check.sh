@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The project's one test command, the same on a laptop and in CI: formatting,
 # lints, docs, the no_std build of the core, every Rust test, the wasm tests in
-# headless Chromium, a sweep on a real one-node Slurm, and the page's
-# end-to-end tests.
+# headless Chromium, a class soak on a real class server, a sweep on a real
+# one-node Slurm, and the page's end-to-end tests.
 # Needs rustup, cargo and Node.js with npm; installs the targets, wasm-pack,
 # Chromium and ChromeDriver, Slurm and munge (as root), the nightly toolchain
 # and cargo-fuzz (to build the fuzz targets) and the test's npm package when
@@ -46,6 +46,9 @@ scripts/check-kernel-asm.sh "$target_dir/release/formica"
 "$target_dir/release/formica" bench --robots 20000 --steps 2 --warmup 1 --d1 5
 "$target_dir/release/formica" bench --robots 2000 --steps 2 --warmup 1 --d1 10000 --sensors off
 "$target_dir/release/formica" bench --robots 1000 --steps 1 --warmup 0 --d1 10000 --sensors off --baseline
+
+section "a class of 40 simulated students on a real class server (scripts/class-soak.sh)"
+FORMICA="$target_dir/release/formica" scripts/class-soak.sh
 
 section "formica sweep on a real one-node Slurm (scripts/slurm-local.sh; needs root)"
 FORMICA="$target_dir/release/formica" scripts/slurm-test.sh

@@ -2,7 +2,7 @@
 // and the share format live in Rust; this file only routes input and output,
 // and the page's own state lives in state.js, changed through its transitions.
 
-import init, { Formica, Tool, presets, defaultParams, paramChoices, paramHelp, lastPanic, registerLesson } from './pkg/formica_wasm.js';
+import init, { Formica, Tool, presets, defaultParams, paramChoices, paramHelp, lastPanic, registerLesson, setLanguage } from './pkg/formica_wasm.js';
 import { Driver } from './input.js';
 import { KeyCursor, ARROWS } from './keycursor.js';
 import { buildParams } from './params.js';
@@ -395,7 +395,9 @@ function measuredReadouts() {
 
 // The plots' titles and legends in the page's language (the core draws them).
 const PLOT_WORDS = Object.fromEntries(['energy', 'total', 'kinetic', 'potential', 'largest', 'mean', 'smallest', 'distance', 'distance_per_robot', 'separation', 'tracking', 'time', 'waiting']
-  .map((w) => [w, t(`plot.${w}`)]).concat([['robot', t('plot.robot', { n: '{n}' })], ['inspected', t('plot.inspected', { n: '{n}' })]]));
+  .map((w) => [w, t(`plot.${w}`)]).concat([['robot', t('plot.robot', { n: '{n}' })], ['inspected', t('plot.inspected', { n: '{n}' })],
+    // The axes' numbers take the language's decimal mark.
+    ['decimal', number(1.5, 1).replace(/\d/g, '')]]));
 
 /** The live plots, when their panel shows. */
 function drawPlots() {
@@ -957,7 +959,10 @@ function inspectRobot(n, problems) {
 }
 
 async function boot() {
-  moduleLoaded(await init(moduleSource()), paramChoices(), paramHelp(language()));
+  const wasm = await init(moduleSource());
+  // The module's own messages (a link, a parameter, a paint refused) in the page's language.
+  setLanguage(language());
+  moduleLoaded(wasm, paramChoices(), paramHelp(language()));
   for (const m of page.choices['tracking.mode'] ?? []) $('compare-mode').add(new Option(named('choice', m), m));
   $('compare-mode').value = 'navigation';
   for (const k of page.choices['controller.kind'] ?? []) $('compare-controller').add(new Option(named('choice', k), k));
@@ -1035,7 +1040,7 @@ async function boot() {
   window.formica = {
     get sim() { return page.sim; }, views: stateViews, get playing() { return page.playing; }, set playing(p) { if (p) play(); else pause(); },
     get overlays() { return page.overlays; }, get other() { return page.other; },
-    get lastGood() { return page.lastGood; }, get lesson() { return lesson; },
+    get lastGood() { return page.lastGood; }, get lesson() { return lesson; }, plotWords: PLOT_WORDS,
   };
 }
 

@@ -38,7 +38,7 @@ pub mod world;
 
 // Every module at the root as well, for users: `formica_core::config::Config`
 // reads better than its layer's path. The crate itself names the layer.
-pub use base::{config, controls, error, hash, help, limits, math, rng};
+pub use base::{config, controls, error, hash, help, lang, limits, math, rng};
 #[cfg(feature = "std")]
 pub use exchange::{capped, lesson, scenario};
 pub use exchange::{session, share};

@@ -55,6 +55,9 @@ pub enum CliError {
     /// `formica lesson ID --html`.
     #[error(transparent)]
     Offline(#[from] crate::offline::OfflineError),
+    /// `formica class-load`.
+    #[error(transparent)]
+    ClassLoad(#[from] crate::class::load::LoadError),
 }
 
 impl CliError {
@@ -74,7 +77,8 @@ impl CliError {
             | Self::Sweep(_)
             | Self::Arena(_)
             | Self::Lesson(_)
-            | Self::Offline(_) => 2,
+            | Self::Offline(_)
+            | Self::ClassLoad(_) => 2,
         }
     }
 }
@@ -211,6 +215,10 @@ pub enum Command {
     /// Lessons: `formica lesson check FILE…` checks lesson files, `play`
     /// tries a step, `formica lesson ID --html OUT.html` writes one as a page.
     Lesson(crate::lesson::LessonCommand),
+    /// Simulated students against a class server (`formica serve --class`):
+    /// they join, drive, drop and come back; the report counts desyncs and
+    /// times inputs from sent to confirmed.
+    ClassLoad(crate::class::load::LoadArgs),
 }
 
 /// `formica serve` options.
@@ -232,9 +240,41 @@ pub struct ServeArgs {
     /// Seconds a connection may go with nothing sent or received.
     #[arg(long, value_name = "SECS", default_value = "30", value_parser = seconds)]
     pub stall_timeout: Duration,
+    /// Also serve classes: rooms where each student's browser steers a
+    /// body of one shared world, in lockstep (the WebSocket at /class/ws).
+    #[arg(long)]
+    pub class: bool,
+    /// Where the class's rooms are kept, so a restart brings them back
+    /// (with --class; without it, rooms live in memory only).
+    #[arg(long, value_name = "DIR", requires = "class")]
+    pub rooms: Option<PathBuf>,
+    /// Rooms open at once (with --class).
+    #[arg(long, value_name = "N", default_value = "64", value_parser = clap::value_parser!(u32).range(1..=4096))]
+    pub max_rooms: u32,
+    /// Clients in one room: students, teacher and projectors (with --class).
+    #[arg(long, value_name = "N", default_value = "250", value_parser = clap::value_parser!(u32).range(1..=10000))]
+    pub max_room_clients: u32,
+    /// Class WebSockets open at once, over every room (with --class).
+    #[arg(long, value_name = "N", default_value = "900", value_parser = clap::value_parser!(u32).range(1..=100000))]
+    pub max_sockets: u32,
+    /// Seconds a class client may send nothing before it is closed (with --class).
+    #[arg(long, value_name = "SECS", default_value = "60", value_parser = seconds)]
+    pub idle_timeout: Duration,
 }
 
 impl ServeArgs {
+    /// The class's bounds as the options set them.
+    #[must_use]
+    pub fn bounds(&self) -> crate::class::Bounds {
+        crate::class::Bounds {
+            max_rooms: self.max_rooms as usize,
+            max_clients: self.max_room_clients as usize,
+            max_sockets: self.max_sockets as usize,
+            idle: self.idle_timeout,
+            ..crate::class::Bounds::default()
+        }
+    }
+
     /// The server's limits as the options set them.
     #[must_use]
     pub fn limits(&self) -> crate::serve::Limits {
@@ -330,6 +370,13 @@ pub fn main() -> ExitCode {
 pub fn execute() -> Result<u8, CliError> {
     match Cli::try_parse()?.command {
         Command::Run(args) => print!("{}", escape_but_newlines(&run(&args)?)),
+        Command::Serve(args) if args.class => crate::serve::serve_class(
+            &args.dir,
+            &args.address,
+            args.limits(),
+            args.bounds(),
+            args.rooms.clone(),
+        )?,
         Command::Serve(args) => crate::serve::serve(&args.dir, &args.address, args.limits())?,
         Command::Bench(args) => print!("{}", escape_but_newlines(&bench(&args)?)),
         Command::Sweep(args) => {
@@ -342,6 +389,13 @@ pub fn execute() -> Result<u8, CliError> {
             let outcome = crate::arena::command(&args)?;
             eprintln!("{}", escape(&outcome.message));
             return Ok(outcome.status.exit_code());
+        }
+        Command::ClassLoad(args) => {
+            let report = crate::class::load::class_load(&args)?;
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&report).unwrap_or_default()
+            );
         }
         Command::Lesson(args) => {
             let said = match (&args.action, &args.lesson, &args.html) {

@@ -7,13 +7,12 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use formica_core::bitmap::{ClassMap, Palette};
 use formica_core::config::Config;
 use formica_core::lesson::Step;
 use formica_core::lesson::{Lesson, LessonError, Operand, Quantity, Source, LANGUAGES};
 use formica_core::limits::Limit;
 use formica_core::metrics::MetricsRecorder;
-use formica_core::scenario::{Scenario, ScenarioError};
+use formica_core::scenario::ScenarioError;
 use formica_core::session::Session;
 use formica_core::share::Shared;
 
@@ -135,17 +134,10 @@ fn world_of(file: &Path, text: &str, lesson: &Lesson) -> Result<Start, ScenarioE
         Source::Scenario(path) => {
             let full = file.parent().unwrap_or(Path::new(".")).join(path);
             let bad = |e: ScenarioError| at(file, line("scenario"), format!("its scenario: {e}"));
-            let scenario = Scenario::load(&full).map_err(bad)?;
-            let (w, h, rgba) =
-                formica_core::scenario::read_bitmap(&scenario.bitmap_path).map_err(bad)?;
-            let palette = Palette::new(scenario.config.group_colours());
-            let map = ClassMap::from_rgba(w, h, &rgba, &palette)
-                .map_err(|e| bad(ScenarioError::file(&scenario.bitmap_path, e.to_string())))?;
+            let shared = formica_core::scenario::load_shared(&full).map_err(bad)?;
             Shared {
-                steps: u64::from(scenario.config.steps),
-                config: scenario.config,
-                map,
-                events: Vec::new(),
+                steps: u64::from(shared.config.steps),
+                ..shared
             }
         }
         Source::Link(link) => formica_core::share::decode(link)

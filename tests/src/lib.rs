@@ -4,6 +4,7 @@
 
 pub mod arena;
 pub mod bench;
+pub mod class;
 pub mod cli;
 pub mod csv;
 pub mod figure;

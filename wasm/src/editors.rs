@@ -63,6 +63,13 @@ fn vertex(peer: Peer) -> usize {
     }
 }
 
+/// What `shapeSlots` says of a value that is no shape.
+const NOT_A_SHAPE: formica_core::lang::Phrase = formica_core::lang::Phrase {
+    en: "controller.shape must be a shape's name (wedge, line, column, circle, grid) \
+         or a list of [x, y] slots in metres",
+    pt: "controller.shape tem de ser o nome de uma forma (wedge, line, column, circle, grid) \
+         ou uma lista de posições [x, y] em metros",
+};
 #[wasm_bindgen]
 impl Formica {
     /// Compiles a script law's text as the core would run it: `null` when it
@@ -93,7 +100,7 @@ impl Formica {
             Some(Halt::Law { robot, error }) => to_js(&LawErrorJs::of(Some(*robot), error)),
             Some(halt @ Halt::Limit(_)) => to_js(&LawErrorJs {
                 robot: None,
-                message: &halt.to_string(),
+                message: &formica_core::lang::Explain::explain(halt, crate::words::lang()),
                 line: None,
                 column: None,
             }),
@@ -121,14 +128,10 @@ impl Formica {
     pub fn shape_slots(&self, shape: &JsValue) -> Result<JsValue, JsError> {
         // Through JSON text, as `setParams` reads its parameters.
         let text: String = js_sys::JSON::stringify(shape)
-            .map_err(|_| JsError::new("a shape must be a name or a list of [x, y]"))?
+            .map_err(|_| JsError::new(NOT_A_SHAPE.get(crate::words::lang())))?
             .into();
-        let shape: Shape = serde_json::from_str(&text).map_err(|_| {
-            JsError::new(
-                "controller.shape must be a shape's name (wedge, line, column, circle, grid) \
-                 or a list of [x, y] slots in metres",
-            )
-        })?;
+        let shape: Shape = serde_json::from_str(&text)
+            .map_err(|_| JsError::new(NOT_A_SHAPE.get(crate::words::lang())))?;
         let config = self.session.config();
         let mut controller = config.controller.clone();
         controller.shape = shape;
@@ -137,7 +140,7 @@ impl Formica {
             self.session.sim().robot_count(),
             config.potential.vehicle.d0,
         )
-        .map_err(js_err)?;
+        .map_err(crate::said)?;
         let formation = law.formation();
         to_js(&ShapeJs {
             slots: formation.slots().iter().map(|p| [p.x, p.y]).collect(),

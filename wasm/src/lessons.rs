@@ -84,7 +84,11 @@ pub(crate) fn files(id: &str) -> Result<Files, String> {
         })
         .ok_or_else(|| {
             let ids: Vec<_> = LESSONS.iter().map(|l| l.id).collect();
-            format!("no lesson `{id}`: there are {}", ids.join(", "))
+            let ids = ids.join(", ");
+            match crate::words::lang() {
+                formica_core::lang::Lang::En => format!("no lesson `{id}`: there are {ids}"),
+                formica_core::lang::Lang::Pt => format!("não há a lição `{id}`: há {ids}"),
+            }
         })
 }
 
@@ -229,11 +233,11 @@ impl LessonWorld {
         match self {
             Self::Preset { bitmap, .. } => {
                 let map = class_map(bitmap, &config)?;
-                Session::new(config, map).map_err(js_err)
+                Session::new(config, map).map_err(crate::said)
             }
             Self::Link(mut shared) => {
                 shared.config = config;
-                Session::from_shared(shared).map_err(js_err)
+                Session::from_shared(shared).map_err(crate::said)
             }
         }
     }

@@ -13,10 +13,12 @@ mod look;
 mod plots;
 mod presets;
 mod tools;
+mod words;
 
 use formica_core::bitmap::{ClassMap, Palette};
 use formica_core::config::Config;
 use formica_core::history::History;
+use formica_core::lang::Explain as _;
 use formica_core::render::trails::Trails;
 use formica_core::scenario;
 use formica_core::session::Session;
@@ -31,6 +33,8 @@ pub use help::param_help;
 pub use lessons::{lesson_words, lessons, register_lesson};
 pub use presets::PresetInfo;
 pub use tools::{Overlay, Tool};
+pub use words::set_language;
+use words::{lang, pick, said};
 
 /// The message of the last panic, kept for the page: after a panic the
 /// module traps, and what JavaScript sees then is only "unreachable" or a
@@ -66,8 +70,23 @@ pub fn last_panic() -> Option<String> {
     LAST_PANIC.lock().ok().and_then(|mut last| last.take())
 }
 
+/// A library's error (serde's, the encoder's) as a JavaScript error, in
+/// its own words; the core's go through [`said`], in the page's language.
 fn js_err(e: impl core::fmt::Display) -> JsError {
     JsError::new(&e.to_string())
+}
+
+/// The error that no `what` is called `name`.
+fn no_such(what: &str, name: &str) -> JsError {
+    JsError::new(&match lang() {
+        formica_core::lang::Lang::En => format!("no {what} called `{name}`"),
+        formica_core::lang::Lang::Pt => format!("não há {what} chamado `{name}`"),
+    })
+}
+
+/// The error that no preset is called `name`.
+fn no_preset(name: &str) -> JsError {
+    no_such(pick("preset", "cenário predefinido"), name)
 }
 
 /// A serde_json message about a parameter's type, in the page's words: no
@@ -149,8 +168,8 @@ fn palette(config: &Config) -> Palette {
 }
 
 fn class_map(bitmap: &[u8], config: &Config) -> Result<ClassMap, JsError> {
-    let (w, h, rgba) = scenario::decode_bitmap(bitmap).map_err(js_err)?;
-    ClassMap::from_rgba(w, h, &rgba, &palette(config)).map_err(js_err)
+    let (w, h, rgba) = scenario::decode_bitmap(bitmap).map_err(said)?;
+    ClassMap::from_rgba(w, h, &rgba, &palette(config)).map_err(said)
 }
 
 /// The simulation behind the page.
@@ -223,8 +242,7 @@ impl Formica {
     /// An unknown name.
     #[wasm_bindgen(js_name = fromPreset)]
     pub fn from_preset(name: &str) -> Result<Formica, JsError> {
-        let p = presets::find(name)
-            .ok_or_else(|| JsError::new(&format!("no preset called `{name}`")))?;
+        let p = presets::find(name).ok_or_else(|| no_preset(name))?;
         Self::from_scenario(p.toml, p.bitmap)
     }
 
@@ -237,9 +255,7 @@ impl Formica {
         let config =
             scenario::parse_config(toml, std::path::Path::new("scenario.toml")).map_err(js_err)?;
         let map = class_map(bitmap, &config)?;
-        Ok(Self::from_session(
-            Session::new(config, map).map_err(js_err)?,
-        ))
+        Ok(Self::from_session(Session::new(config, map).map_err(said)?))
     }
 
     /// A share link's scenario (the whole URL, its fragment, or the payload).
@@ -248,9 +264,9 @@ impl Formica {
     /// A corrupt or foreign link.
     #[wasm_bindgen(js_name = fromLink)]
     pub fn from_link(link: &str) -> Result<Formica, JsError> {
-        let shared = formica_core::share::decode(link).map_err(js_err)?;
+        let shared = formica_core::share::decode(link).map_err(said)?;
         Ok(Self::from_session(
-            Session::from_shared(shared).map_err(js_err)?,
+            Session::from_shared(shared).map_err(said)?,
         ))
     }
 
@@ -263,10 +279,10 @@ impl Formica {
     pub fn compare_from(link: &str, mode: &str) -> Result<Formica, JsError> {
         let mode: formica_core::config::TrackingMode =
             serde_json::from_value(serde_json::Value::String(mode.into()))
-                .map_err(|_| JsError::new(&format!("no tracking mode called `{mode}`")))?;
-        let shared = formica_core::share::decode(link).map_err(js_err)?;
+                .map_err(|_| no_such(pick("tracking mode", "modo de seguimento"), mode))?;
+        let shared = formica_core::share::decode(link).map_err(said)?;
         Ok(Self::from_session(
-            Session::from_shared(shared.with_tracking(mode)).map_err(js_err)?,
+            Session::from_shared(shared.with_tracking(mode)).map_err(said)?,
         ))
     }
 
@@ -287,15 +303,18 @@ impl Formica {
     ) -> Result<Formica, JsError> {
         fn named<T: serde::de::DeserializeOwned>(what: &str, name: &str) -> Result<T, JsError> {
             serde_json::from_value(serde_json::Value::String(name.into()))
-                .map_err(|_| JsError::new(&format!("no {what} called `{name}`")))
+                .map_err(|_| no_such(what, name))
         }
-        let mode: formica_core::config::TrackingMode = named("tracking mode", mode)?;
-        let kind: formica_core::controls::ControllerKind = named("controller", kind)?;
-        let filter: formica_core::controls::SafetyFilter = named("safety filter", filter)?;
-        let shared = formica_core::share::decode(link).map_err(js_err)?;
+        let mode: formica_core::config::TrackingMode =
+            named(pick("tracking mode", "modo de seguimento"), mode)?;
+        let kind: formica_core::controls::ControllerKind =
+            named(pick("controller", "controlador"), kind)?;
+        let filter: formica_core::controls::SafetyFilter =
+            named(pick("safety filter", "filtro de segurança"), filter)?;
+        let shared = formica_core::share::decode(link).map_err(said)?;
         Ok(Self::from_session(
             Session::from_shared(shared.with_tracking(mode).with_controls(kind, filter))
-                .map_err(js_err)?,
+                .map_err(said)?,
         ))
     }
 
@@ -377,9 +396,7 @@ impl Formica {
     pub fn from_bitmap(bitmap: &[u8]) -> Result<Formica, JsError> {
         let config = Config::default();
         let map = class_map(bitmap, &config)?;
-        Ok(Self::from_session(
-            Session::new(config, map).map_err(js_err)?,
-        ))
+        Ok(Self::from_session(Session::new(config, map).map_err(said)?))
     }
 
     /// Cuts the replayed recording here: the user takes over the drive.
@@ -396,7 +413,7 @@ impl Formica {
     pub fn load_bitmap(&mut self, bitmap: &[u8]) -> Result<(), JsError> {
         let config = self.session.config().clone();
         let map = class_map(bitmap, &config)?;
-        self.session.restart(config, map).map_err(js_err)?;
+        self.session.restart(config, map).map_err(said)?;
         self.trails.clear();
         self.obstacles_stale = true;
         self.refresh();
@@ -420,7 +437,7 @@ impl Formica {
         };
         for _ in 0..n {
             if let Err(e) = self.session.step() {
-                result = Err(js_err(e));
+                result = Err(said(e));
                 break;
             }
             self.trails.record(self.session.sim());
@@ -462,17 +479,23 @@ impl Formica {
         // Through JSON text rather than serde-wasm-bindgen's deserializer, which
         // skips unknown keys: a misspelt key must be an error here as in TOML.
         let text: String = js_sys::JSON::stringify(params)
-            .map_err(|_| JsError::new("parameters must be a plain object"))?
+            .map_err(|_| {
+                JsError::new(pick(
+                    "parameters must be a plain object",
+                    "os parâmetros têm de ser um objeto simples",
+                ))
+            })?
             .into();
         let mut de = serde_json::Deserializer::from_str(&text);
         let config: Config = serde_path_to_error::deserialize(&mut de).map_err(|e| {
             let key = e.path().to_string();
-            JsError::new(&format!(
-                "key `{key}`: {}",
-                in_words(&e.into_inner().to_string())
-            ))
+            let why = in_words(&e.into_inner().to_string());
+            JsError::new(&match lang() {
+                formica_core::lang::Lang::En => format!("key `{key}`: {why}"),
+                formica_core::lang::Lang::Pt => format!("chave `{key}`: {why}"),
+            })
         })?;
-        self.session.set_config(config).map_err(js_err)?;
+        self.session.set_config(config).map_err(said)?;
         if self.session.sim().step_count() == 0 {
             // A world-shaping change restarted the run.
             self.trails.clear();
@@ -490,13 +513,16 @@ impl Formica {
     /// The drive tool (it does not paint), or an edit that would leave no
     /// valid world, in words (nothing changes then).
     pub fn paint(&mut self, tool: Tool, x: f64, y: f64, radius: f64) -> Result<(), JsError> {
-        let brush = tool
-            .brush()
-            .ok_or_else(|| JsError::new("the Drive tool drives the leader; it does not paint"))?;
+        let brush = tool.brush().ok_or_else(|| {
+            JsError::new(pick(
+                "the Drive tool drives the leader; it does not paint",
+                "a ferramenta Conduzir conduz o líder; não pinta",
+            ))
+        })?;
         let restarts = !matches!(tool, Tool::Obstacle | Tool::Erase);
         self.session
             .paint_at(brush, DVec2::new(x, y), radius)
-            .map_err(|e| JsError::new(&capitalised(&e.to_string())))?;
+            .map_err(|e| JsError::new(&capitalised(&e.explain(lang()))))?;
         if restarts {
             self.trails.clear();
             self.look.deselect_missing(self.session.sim());
@@ -541,7 +567,7 @@ impl Formica {
     /// # Errors
     /// Never in practice (the start built once); the run stays as it was then.
     pub fn rewind(&mut self) -> Result<(), JsError> {
-        self.session.rewind().map_err(js_err)?;
+        self.session.rewind().map_err(said)?;
         self.restarted();
         Ok(())
     }
@@ -554,7 +580,7 @@ impl Formica {
     /// the run stays as it was then.
     #[wasm_bindgen(js_name = startOver)]
     pub fn start_over(&mut self) -> Result<(), JsError> {
-        self.session.start_over().map_err(js_err)?;
+        self.session.start_over().map_err(said)?;
         self.restarted();
         Ok(())
     }
@@ -637,8 +663,7 @@ impl Formica {
     /// An unknown name.
     #[wasm_bindgen(js_name = presetParams)]
     pub fn preset_params(name: &str) -> Result<JsValue, JsError> {
-        let p = presets::find(name)
-            .ok_or_else(|| JsError::new(&format!("no preset called `{name}`")))?;
+        let p = presets::find(name).ok_or_else(|| no_preset(name))?;
         let config = scenario::parse_config(p.toml, std::path::Path::new("scenario.toml"))
             .map_err(js_err)?;
         to_js(&config)

@@ -7,6 +7,8 @@
 
 use formica_core::history::{History, Sample};
 use formica_core::render::style::{self, Rgba};
+use plotters::coord::ranged1d::ValueFormatter;
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters_canvas::CanvasBackend;
@@ -122,6 +124,8 @@ struct Words {
     tracking: String,
     time: String,
     waiting: String,
+    /// The decimal mark of the axes' numbers (`.` or `,`).
+    decimal: String,
 }
 
 impl Default for Words {
@@ -143,6 +147,7 @@ impl Default for Words {
             tracking: w("robots tracking the log"),
             time: w("time, s"),
             waiting: w("no data yet: press ▶ Play or Step"),
+            decimal: w("."),
         }
     }
 }
@@ -154,6 +159,16 @@ struct Panel {
     series: Vec<Series>,
     from_zero: bool,
     legend: bool,
+}
+
+/// An axis' number as plotters writes it, with `decimal` for its point.
+fn tick_text(v: f64, decimal: &str) -> String {
+    let text = <RangedCoordf64 as ValueFormatter<f64>>::format(&v);
+    if decimal == "." {
+        text
+    } else {
+        text.replace('.', decimal)
+    }
 }
 
 fn plot(
@@ -173,10 +188,13 @@ fn plot(
         .y_label_area_size(46)
         .build_cartesian_2d(x, y_range(&panel.series, panel.from_zero))
         .map_err(err)?;
+    let tick = |v: &f64| tick_text(*v, &words.decimal);
     chart
         .configure_mesh()
         .x_labels(5)
         .y_labels(4)
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
         .x_desc(&words.time)
         .axis_desc_style((FONT, 10))
         .label_style((FONT, 10))
@@ -427,5 +445,19 @@ impl Formica {
     #[must_use]
     pub fn history_length(&self) -> usize {
         self.history.samples().len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tick_text;
+
+    #[test]
+    fn an_axis_number_takes_the_page_s_decimal_mark() {
+        assert_eq!(tick_text(2.5, "."), "2.5");
+        assert_eq!(tick_text(2.5, ","), "2,5");
+        assert_eq!(tick_text(-0.25, ","), "-0,25");
+        // Whole numbers keep plotters' one decimal.
+        assert_eq!(tick_text(10.0, ","), "10,0");
     }
 }

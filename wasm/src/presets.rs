@@ -2,6 +2,7 @@
 //! offer them with no server behind it: file, title, the figure each
 //! reproduces, the TOML and its bitmap.
 
+use formica_core::lang::Lang;
 use wasm_bindgen::prelude::*;
 
 /// What the page is told of a preset: its name, title, figure and the
@@ -38,14 +39,43 @@ impl PresetInfo {
         self.figure.into()
     }
 
-    /// What the scenario shows and why its values are what they are: the
-    /// comment its world file opens with, as plain text, paragraphs apart
-    /// by a blank line.
+    /// What the scenario shows and why its values are what they are, in
+    /// the page's language: the comment its world file opens with, or its
+    /// translation in `worlds/i18n/`, as plain text, paragraphs apart by a
+    /// blank line.
     #[wasm_bindgen(getter)]
     #[must_use]
     pub fn about(&self) -> String {
-        about(self.toml)
+        self.about_in(crate::words::lang())
     }
+}
+
+impl PresetInfo {
+    /// [`PresetInfo::about`] in `lang` (the English where a translation
+    /// lacks it, which the tests forbid).
+    #[must_use]
+    pub fn about_in(&self, lang: Lang) -> String {
+        match lang {
+            Lang::En => about(self.toml),
+            Lang::Pt => translated(PORTUGUESE, self.name).unwrap_or_else(|| about(self.toml)),
+        }
+    }
+}
+
+/// The scenarios' explanations in Portuguese.
+const PORTUGUESE: &str = include_str!("../../worlds/i18n/pt.toml");
+
+/// The explanations of a translation file: `[about]`, a text per preset name.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Translations {
+    about: std::collections::BTreeMap<String, String>,
+}
+
+/// Preset `name`'s explanation in the translation file `toml`, trimmed.
+fn translated(toml: &str, name: &str) -> Option<String> {
+    let file: Translations = toml::from_str(toml).ok()?;
+    file.about.get(name).map(|text| text.trim().to_owned())
 }
 
 /// The comment lines `toml` opens with, unwrapped: lines joined by a space,
@@ -269,7 +299,8 @@ pub fn find(name: &str) -> Option<&'static Preset> {
 
 #[cfg(test)]
 mod tests {
-    use super::{about, PresetInfo, PRESETS};
+    use super::{about, PresetInfo, Translations, PORTUGUESE, PRESETS};
+    use formica_core::lang::Lang;
     use formica_core::scenario::{decode_bitmap, parse_config, world_from_image};
 
     /// Every preset's TOML names the bitmap embedded with it, and builds.
@@ -302,6 +333,35 @@ mod tests {
             assert!(
                 text.len() > 40 && text.contains(' '),
                 "{}: {text:?}",
+                p.name
+            );
+        }
+    }
+
+    /// Every preset explains itself in Portuguese too, in as many
+    /// paragraphs as in English, and the translation names no other world.
+    #[test]
+    fn every_preset_is_explained_in_portuguese_paragraph_for_paragraph() {
+        let file: Translations = toml::from_str(PORTUGUESE).unwrap_or_else(|e| panic!("{e}"));
+        for name in file.about.keys() {
+            assert!(
+                PRESETS.iter().any(|p| p.name == name),
+                "worlds/i18n/pt.toml explains `{name}`, which is no preset"
+            );
+        }
+        for p in PRESETS {
+            let info = PresetInfo::of(p);
+            let (en, pt) = (info.about_in(Lang::En), info.about_in(Lang::Pt));
+            assert!(
+                file.about.contains_key(p.name),
+                "{}: no Portuguese explanation in worlds/i18n/pt.toml",
+                p.name
+            );
+            assert_ne!(en, pt, "{}: the Portuguese is the English", p.name);
+            assert_eq!(
+                en.split("\n\n").count(),
+                pt.split("\n\n").count(),
+                "{}: paragraphs differ",
                 p.name
             );
         }

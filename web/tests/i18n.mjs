@@ -3,11 +3,15 @@
 // English where the Portuguese differs — with `<html lang>` set and the
 // readouts' decimal comma; a lesson in Portuguese throughout; a browser whose
 // language is Portuguese gets Portuguese without asking, and `?lang=en`
-// English. The static checks of the catalogue (catalogue.mjs) run with them.
+// English; each scenario's explanation and the core's refusals (a link, a
+// parameter, a painted world) in Portuguese too, plots' numbers with a comma.
+// The static checks of the catalogue (catalogue.mjs) run with them.
 // Run by e2e.mjs over harness.mjs.
 
 import assert from 'node:assert/strict';
-import { open } from './harness.mjs';
+import { readFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { open, setField, fieldState, root, PATIENCE } from './harness.mjs';
 import catalogue from './catalogue.mjs';
 
 /**
@@ -90,6 +94,73 @@ export default {
       if (step < 3) await page.click('#lesson-next');
     }
     assert.deepEqual(page.errors, []);
+  },
+
+  async 'i18n: every scenario explains itself in Portuguese, and the core refuses in Portuguese'() {
+    const page = await open('/?lang=pt&preset=test11');
+    // Every preset's explanation, in each language the module is set to.
+    const abouts = await page.evaluate(async () => {
+      const { presets, setLanguage } = await import('/pkg/formica_wasm.js');
+      setLanguage('en');
+      const en = presets().map((p) => [p.name, p.about]);
+      setLanguage('pt');
+      const pt = Object.fromEntries(presets().map((p) => [p.name, p.about]));
+      return en.map(([name, text]) => ({ name, en: text, pt: pt[name] }));
+    });
+    assert.ok(abouts.length >= 20, `${abouts.length} presets`);
+    for (const { name, en, pt } of abouts) {
+      assert.ok(pt.length > 40 && pt !== en, `${name}: ${pt}`);
+      assert.doesNotMatch(pt, /\b(the|with|and|robots)\b/, `${name} reads as English: ${pt}`);
+    }
+    await page.click('#about summary');
+    const shown = (await page.textContent('#about-text')).replace(/\s+/g, ' ').trim();
+    assert.equal(shown, abouts.find((a) => a.name === 'test11').pt.replace(/\s+/g, ' '));
+    // A parameter out of its domain, refused beside its field.
+    await setField(page, 'robot.radius', '-1');
+    const radius = await fieldState(page, 'robot.radius');
+    assert.match(radius.error, /robot\.radius.*tem de ser um número finito acima de 0, mas é -1/, radius.error);
+    assert.deepEqual(page.errors, []);
+    // A link whose parameters or world the core refuses.
+    const bad = (name) => readFileSync(join(root, 'tests/hostile/bad', name), 'utf8').trim();
+    for (const [link, says] of [
+      ['mpp-1e305.link', /meters_per_pixel.*tem de estar em/],
+      ['name-newline.link', /caracteres de controlo/],
+      ['v3-sight-5000.link', /linha de vista.*MAX_SIGHT_CELLS/],
+      ['not-base64.link', /não é texto base64url válido/],
+    ]) {
+      const refused = await open(`/?lang=pt#s=${bad(link)}`);
+      await refused.waitForSelector('#error:not([hidden])', PATIENCE);
+      const text = await refused.textContent('#error-text');
+      assert.match(text, says, `${link}: ${text}`);
+      assert.doesNotMatch(text, /\b(must|got|the|link|cannot)\b/, `${link} in English: ${text}`);
+    }
+    // Removing the leader with the robots' eraser: the world needs its leader.
+    const removed = await page.evaluate(async () => {
+      const { Tool } = await import('/pkg/formica_wasm.js');
+      const [x, y] = window.formica.views().center;
+      try { window.formica.sim.paint(Tool.Remove, x, y, 0.3); return 'removed'; } catch (e) { return e.message; }
+    });
+    assert.match(removed, /^O mundo precisa do seu líder/, removed);
+  },
+
+  async 'i18n: the plots' numbers take the decimal comma'() {
+    const page = await open('/?lang=pt&preset=test1');
+    await page.evaluate(() => window.formica.sim.step(200));
+    // The words the page hands the core's plots carry the language's mark,
+    // and the mark is what the axes are drawn with: the same plots with a
+    // point differ, and drawn twice alike do not.
+    const drawn = await page.evaluate(() => {
+      const { sim, plotWords } = window.formica;
+      const canvas = document.createElement('canvas');
+      [canvas.width, canvas.height] = [480, 640];
+      const pixels = (words) => {
+        sim.drawPlots(canvas, words);
+        return Array.from(canvas.getContext('2d').getImageData(0, 0, canvas.width, canvas.height).data).join();
+      };
+      const comma = pixels(plotWords);
+      return { mark: plotWords.decimal, again: pixels(plotWords) === comma, point: pixels({ ...plotWords, decimal: '.' }) === comma };
+    });
+    assert.deepEqual(drawn, { mark: ',', again: true, point: false });
   },
 
   async 'i18n: a Portuguese browser gets Portuguese, and ?lang=en English'() {

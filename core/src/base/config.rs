@@ -8,6 +8,7 @@ use alloc::vec;
 use alloc::vec::Vec;
 use serde::{Deserialize, Serialize};
 
+use crate::base::lang::{Explain, Lang, Phrase};
 use crate::base::limits::Limit;
 
 /// Smallest `meters_per_pixel`: a micrometre a pixel, a micro-robot's arena.
@@ -428,42 +429,142 @@ pub fn choices() -> [(&'static str, &'static [&'static str]); 5] {
 pub struct ConfigError {
     /// Dotted key, e.g. `robot.radius`.
     pub key: String,
-    /// What is wrong with it.
+    /// What is wrong with it, in English.
     pub message: String,
+    /// The same in European Portuguese.
+    pub pt: String,
+}
+
+impl ConfigError {
+    /// The error on `key`, said in English (`en`) and Portuguese (`pt`).
+    #[must_use]
+    pub fn new(key: impl Into<String>, en: String, pt: String) -> Self {
+        Self {
+            key: key.into(),
+            message: en,
+            pt,
+        }
+    }
+
+    /// The error on `key` that `value` is outside `domain` ("must be
+    /// `domain`, got `value`").
+    #[must_use]
+    pub fn outside(key: impl Into<String>, value: f64, domain: Phrase) -> Self {
+        Self::new(
+            key,
+            format!("must be {}, got {value}", domain.en),
+            format!("tem de ser {}, mas é {}", domain.pt, Lang::Pt.number(value)),
+        )
+    }
+
+    /// The error on `key` that its count is over `limit`.
+    #[must_use]
+    pub fn exceeded(key: impl Into<String>, e: &crate::base::limits::Exceeded) -> Self {
+        Self::new(key, e.explain(Lang::En), e.explain(Lang::Pt))
+    }
 }
 
 impl core::fmt::Display for ConfigError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        write!(f, "key `{}`: {}", self.key, self.message)
+        f.write_str(&self.explain(Lang::En))
     }
 }
 
+impl Explain for ConfigError {
+    fn explain(&self, lang: Lang) -> String {
+        match lang {
+            Lang::En => format!("key `{}`: {}", self.key, self.message),
+            Lang::Pt => format!("chave `{}`: {}", self.key, self.pt),
+        }
+    }
+}
+
+/// The domains values are checked against, in both languages.
+pub mod domain {
+    use crate::base::lang::Phrase;
+
+    /// `x > 0`, finite.
+    pub const POSITIVE: Phrase = Phrase {
+        en: "a finite number above 0",
+        pt: "um número finito acima de 0",
+    };
+    /// `x ≥ 0`, finite.
+    pub const NON_NEGATIVE: Phrase = Phrase {
+        en: "a finite number ≥ 0",
+        pt: "um número finito ≥ 0",
+    };
+    /// Any finite number.
+    pub const FINITE: Phrase = Phrase {
+        en: "finite",
+        pt: "finito",
+    };
+    /// A repulsion range (at least [`super::MIN_D_L`]).
+    pub const REPULSION_RANGE: Phrase = Phrase {
+        en: "a finite number of at least 0.001 m (the closest reading the sensors take)",
+        pt: "um número finito de pelo menos 0,001 m (a leitura mais próxima que os sensores fazem)",
+    };
+    /// `(0, 1)`.
+    pub const OPEN_UNIT: Phrase = Phrase {
+        en: "in (0, 1)",
+        pt: "um valor em (0, 1)",
+    };
+    /// `(0, 1]`.
+    pub const HALF_OPEN_UNIT: Phrase = Phrase {
+        en: "in (0, 1]",
+        pt: "um valor em (0, 1]",
+    };
+    /// `[0, 1]`.
+    pub const CLOSED_UNIT: Phrase = Phrase {
+        en: "in [0, 1]",
+        pt: "um valor em [0, 1]",
+    };
+    /// `[-1, 1]`.
+    pub const SIGNED_UNIT: Phrase = Phrase {
+        en: "in [-1, 1]",
+        pt: "um valor em [-1, 1]",
+    };
+    /// An integer count of at least one.
+    pub const AT_LEAST_ONE: Phrase = Phrase {
+        en: "at least 1",
+        pt: "pelo menos 1",
+    };
+    /// Every domain above, for the tests that read them.
+    pub const ALL: [Phrase; 9] = [
+        POSITIVE,
+        NON_NEGATIVE,
+        FINITE,
+        REPULSION_RANGE,
+        OPEN_UNIT,
+        HALF_OPEN_UNIT,
+        CLOSED_UNIT,
+        SIGNED_UNIT,
+        AT_LEAST_ONE,
+    ];
+}
+
 /// `Ok` when `ok`, else an error on `key` saying the value must be `domain`.
-fn check(key: &str, value: f64, ok: bool, domain: &str) -> Result<(), ConfigError> {
+pub(crate) fn check(key: &str, value: f64, ok: bool, domain: Phrase) -> Result<(), ConfigError> {
     if ok {
         Ok(())
     } else {
-        Err(ConfigError {
-            key: key.into(),
-            message: format!("must be {domain}, got {value}"),
-        })
+        Err(ConfigError::outside(key, value, domain))
     }
 }
 
 /// `Ok` when `count` is within `limit`, else an error on `key` naming the limit.
 fn within(key: &str, limit: Limit, count: usize) -> Result<(), ConfigError> {
-    limit.check_count(count).map_err(|e| ConfigError {
-        key: key.into(),
-        message: format!("{e}"),
-    })
+    limit
+        .check_count(count)
+        .map_err(|e| ConfigError::exceeded(key, &e))
 }
 
-fn positive(key: &str, value: f64) -> Result<(), ConfigError> {
+/// `Ok` when `value` is finite and above 0.
+pub(crate) fn positive(key: &str, value: f64) -> Result<(), ConfigError> {
     check(
         key,
         value,
         value.is_finite() && value > 0.0,
-        "a finite number above 0",
+        domain::POSITIVE,
     )
 }
 
@@ -473,21 +574,31 @@ fn repulsion_range(key: &str, value: f64) -> Result<(), ConfigError> {
         key,
         value,
         value.is_finite() && value >= MIN_D_L,
-        "a finite number of at least 0.001 m (the closest reading the sensors take)",
+        domain::REPULSION_RANGE,
     )
 }
 
-fn non_negative(key: &str, value: f64) -> Result<(), ConfigError> {
+/// `Ok` when `value` is finite and at least 0.
+pub(crate) fn non_negative(key: &str, value: f64) -> Result<(), ConfigError> {
     check(
         key,
         value,
         value.is_finite() && value >= 0.0,
-        "a finite number ≥ 0",
+        domain::NON_NEGATIVE,
     )
 }
 
 fn finite(key: &str, value: f64) -> Result<(), ConfigError> {
-    check(key, value, value.is_finite(), "finite")
+    check(key, value, value.is_finite(), domain::FINITE)
+}
+
+/// The error on `key` that a count is 0.
+pub(crate) fn at_least_one(key: &str) -> ConfigError {
+    ConfigError::new(
+        key,
+        format!("must be {}", domain::AT_LEAST_ONE.en),
+        format!("tem de ser {}", domain::AT_LEAST_ONE.pt),
+    )
 }
 
 fn link(key: &str, p: &LinkParams, kind: PotentialKind) -> Result<(), ConfigError> {
@@ -499,10 +610,15 @@ fn link(key: &str, p: &LinkParams, kind: PotentialKind) -> Result<(), ConfigErro
     }
     positive(&format!("{key}.d1"), p.d1)?;
     if p.d1 <= p.d0 {
-        return Err(ConfigError {
-            key: format!("{key}.d1"),
-            message: format!("must be above d0 = {}, got {}", p.d0, p.d1),
-        });
+        return Err(ConfigError::new(
+            format!("{key}.d1"),
+            format!("must be above d0 = {}, got {}", p.d0, p.d1),
+            format!(
+                "tem de ser maior do que d0 = {}, mas é {}",
+                Lang::Pt.number(p.d0),
+                Lang::Pt.number(p.d1)
+            ),
+        ));
     }
     Ok(())
 }
@@ -513,9 +629,12 @@ fn link(key: &str, p: &LinkParams, kind: PotentialKind) -> Result<(), ConfigErro
 /// When the text is not a `#` followed by six hex digits (an error on
 /// `hierarchy.groups`, where colours are named).
 pub fn parse_hex_color(text: &str) -> Result<[u8; 3], ConfigError> {
-    let bad = || ConfigError {
-        key: "hierarchy.groups".into(),
-        message: format!("`{text}` is not a colour of the form #rrggbb"),
+    let bad = || {
+        ConfigError::new(
+            "hierarchy.groups",
+            format!("`{text}` is not a colour of the form #rrggbb"),
+            format!("`{text}` não é uma cor da forma #rrggbb"),
+        )
     };
     let digits = text.strip_prefix('#').unwrap_or(text);
     if digits.len() != 6 || !digits.chars().all(|c| c.is_ascii_hexdigit()) {
@@ -558,24 +677,31 @@ impl Config {
         if pixels.is_finite() && pixels <= Limit::GrownRadiusPixels.max_f64() {
             return Ok(());
         }
-        Err(ConfigError {
-            key: if self.tracking.mode == TrackingMode::V3 && self.tracking.v3_margin > r {
-                "tracking.v3_margin".into()
+        let shown = if pixels < 1e6 {
+            format!("{pixels:.1}")
+        } else {
+            format!("{pixels:.3e}")
+        };
+        let (max, name) = (
+            Limit::GrownRadiusPixels.max(),
+            Limit::GrownRadiusPixels.name(),
+        );
+        Err(ConfigError::new(
+            if self.tracking.mode == TrackingMode::V3 && self.tracking.v3_margin > r {
+                "tracking.v3_margin"
             } else {
-                "robot.radius".into()
+                "robot.radius"
             },
-            message: format!(
-                "{keys} is {} pixels, over the limit of {} ({}): the obstacle \
-                 grid is grown by this radius; use a coarser meters_per_pixel or a smaller body",
-                if pixels < 1e6 {
-                    format!("{pixels:.1}")
-                } else {
-                    format!("{pixels:.3e}")
-                },
-                Limit::GrownRadiusPixels.max(),
-                Limit::GrownRadiusPixels.name()
+            format!(
+                "{keys} is {shown} pixels, over the limit of {max} ({name}): the obstacle \
+                 grid is grown by this radius; use a coarser meters_per_pixel or a smaller body"
             ),
-        })
+            format!(
+                "`{keys}` é {} píxeis, acima do limite de {max} ({name}): a grelha de \
+                 obstáculos é alargada por este raio; use um meters_per_pixel maior ou um corpo menor",
+                Lang::Pt.decimal(shown.clone())
+            ),
+        ))
     }
 
     /// Checks every parameter against its domain.
@@ -589,33 +715,41 @@ impl Config {
     pub fn validate(&self) -> Result<(), ConfigError> {
         within("name", Limit::NameChars, self.name.chars().count())?;
         if let Some((at, c)) = self.name.chars().enumerate().find(|(_, c)| c.is_control()) {
-            return Err(ConfigError {
-                key: "name".into(),
-                message: format!(
-                    "must not hold control characters: U+{:04X} at character {}",
-                    u32::from(c),
-                    at + 1
-                ),
-            });
+            let (code, at) = (u32::from(c), at + 1);
+            return Err(ConfigError::new(
+                "name",
+                format!("must not hold control characters: U+{code:04X} at character {at}"),
+                format!("não pode conter caracteres de controlo: U+{code:04X} no carácter {at}"),
+            ));
         }
         within("steps", Limit::Steps, self.steps as usize)?;
         positive("meters_per_pixel", self.meters_per_pixel)?;
         if !(MIN_METERS_PER_PIXEL..=MAX_METERS_PER_PIXEL).contains(&self.meters_per_pixel) {
-            return Err(ConfigError {
-                key: "meters_per_pixel".into(),
-                message: format!(
+            let got = format!("{:e}", self.meters_per_pixel);
+            return Err(ConfigError::new(
+                "meters_per_pixel",
+                format!(
                     "must be in [{MIN_METERS_PER_PIXEL:e}, {MAX_METERS_PER_PIXEL}] m \
-                     (a micrometre to a kilometre a pixel), got {:e}",
-                    self.meters_per_pixel
+                     (a micrometre to a kilometre a pixel), got {got}"
                 ),
-            });
+                format!(
+                    "tem de estar em [{}; {MAX_METERS_PER_PIXEL}] m \
+                     (de um micrómetro a um quilómetro por píxel), mas é {}",
+                    Lang::Pt.decimal(format!("{MIN_METERS_PER_PIXEL:e}")),
+                    Lang::Pt.decimal(got.clone())
+                ),
+            ));
         }
         positive("dt", self.dt)?;
         if self.dt > 1.0 {
-            return Err(ConfigError {
-                key: "dt".into(),
-                message: format!("must be at most 1 s, got {}", self.dt),
-            });
+            return Err(ConfigError::new(
+                "dt",
+                format!("must be at most 1 s, got {}", self.dt),
+                format!(
+                    "tem de ser no máximo 1 s, mas é {}",
+                    Lang::Pt.number(self.dt)
+                ),
+            ));
         }
         let r = &self.robot;
         positive("robot.radius", r.radius)?;
@@ -623,10 +757,11 @@ impl Config {
         positive("robot.inertia", r.inertia)?;
         positive("robot.hp_alpha", r.hp_alpha)?;
         if r.hp_alpha > 1.0 {
-            return Err(ConfigError {
-                key: "robot.hp_alpha".into(),
-                message: format!("must be in (0, 1], got {}", r.hp_alpha),
-            });
+            return Err(ConfigError::outside(
+                "robot.hp_alpha",
+                r.hp_alpha,
+                domain::HALF_OPEN_UNIT,
+            ));
         }
         positive("robot.f_max", r.f_max)?;
         positive("robot.v_max", r.v_max)?;
@@ -637,10 +772,11 @@ impl Config {
         link("potential.vehicle", &p.vehicle, p.kind)?;
         if let Some(a) = p.bump_a_fraction {
             if !(a.is_finite() && a > 0.0 && a < 1.0) {
-                return Err(ConfigError {
-                    key: "potential.bump_a_fraction".into(),
-                    message: format!("must be in (0, 1), got {a}"),
-                });
+                return Err(ConfigError::outside(
+                    "potential.bump_a_fraction",
+                    a,
+                    domain::OPEN_UNIT,
+                ));
             }
         }
         let o = &self.obstacles;
@@ -668,10 +804,7 @@ impl Config {
         }
         let t = &self.tracking;
         if t.log_len == 0 {
-            return Err(ConfigError {
-                key: "tracking.log_len".into(),
-                message: "must be at least 1".into(),
-            });
+            return Err(at_least_one("tracking.log_len"));
         }
         within("tracking.log_len", Limit::LogLen, t.log_len as usize)?;
         positive("tracking.log_spacing", t.log_spacing)?;
@@ -680,42 +813,48 @@ impl Config {
             ("tracking.xi_max2", t.xi_max2),
         ] {
             if !(-1.0..=1.0).contains(&xi) {
-                return Err(ConfigError {
-                    key: key.into(),
-                    message: format!("must be in [-1, 1], got {xi}"),
-                });
+                return Err(ConfigError::outside(key, xi, domain::SIGNED_UNIT));
             }
         }
         positive("tracking.track_xi_scale", t.track_xi_scale)?;
         non_negative("tracking.v3_margin", t.v3_margin)?;
         if t.v3_margin > o.sensor_range {
-            return Err(ConfigError {
-                key: "tracking.v3_margin".into(),
-                message: format!(
+            return Err(ConfigError::new(
+                "tracking.v3_margin",
+                format!(
                     "must be at most obstacles.sensor_range ({} m), got {} m: the margin \
                      widens the corridor a robot must find clear, and it cannot judge \
                      clear space beyond what its sensors reach",
                     o.sensor_range, t.v3_margin
                 ),
-            });
+                format!(
+                    "tem de ser no máximo obstacles.sensor_range ({} m), mas é {} m: a margem \
+                     alarga o corredor que um robô tem de encontrar livre, e ele não consegue \
+                     avaliar o espaço livre para lá do alcance dos sensores",
+                    Lang::Pt.number(o.sensor_range),
+                    Lang::Pt.number(t.v3_margin)
+                ),
+            ));
         }
         self.grown_radius_within_bound()?;
         non_negative("tracking.v3_min_repulsion", t.v3_min_repulsion)?;
         positive("tracking.nav_replan_m", t.nav_replan_m)?;
         if t.nav_cells_per_step == 0 {
-            return Err(ConfigError {
-                key: "tracking.nav_cells_per_step".into(),
-                message: "must be at least 1".into(),
-            });
+            return Err(at_least_one("tracking.nav_cells_per_step"));
         }
         let [lo, hi] = self.noise.force;
         finite("noise.force", lo)?;
         finite("noise.force", hi)?;
         if lo > hi {
-            return Err(ConfigError {
-                key: "noise.force".into(),
-                message: format!("min {lo} is above max {hi}"),
-            });
+            return Err(ConfigError::new(
+                "noise.force",
+                format!("min {lo} is above max {hi}"),
+                format!(
+                    "o mínimo {} é maior do que o máximo {}",
+                    Lang::Pt.number(lo),
+                    Lang::Pt.number(hi)
+                ),
+            ));
         }
         if let Some(g) = &self.goal {
             finite("goal.center", g.center[0])?;
@@ -727,19 +866,25 @@ impl Config {
                 finite("trap", *v)?;
             }
             if t.min[0] >= t.max[0] || t.min[1] >= t.max[1] {
-                return Err(ConfigError {
-                    key: "trap".into(),
-                    message: format!("min {:?} must lie below and left of max {:?}", t.min, t.max),
-                });
+                return Err(ConfigError::new(
+                    "trap",
+                    format!("min {:?} must lie below and left of max {:?}", t.min, t.max),
+                    format!(
+                        "o mínimo {} tem de ficar abaixo e à esquerda do máximo {}",
+                        Lang::Pt.decimal(format!("{:?}", t.min)).replace(", ", "; "),
+                        Lang::Pt.decimal(format!("{:?}", t.max)).replace(", ", "; ")
+                    ),
+                ));
             }
         }
         if let Some(h) = &self.hierarchy {
             within("hierarchy.groups", Limit::Groups, h.groups.len())?;
             if h.groups.is_empty() {
-                return Err(ConfigError {
-                    key: "hierarchy.groups".into(),
-                    message: "names no group colour".into(),
-                });
+                return Err(ConfigError::new(
+                    "hierarchy.groups",
+                    "names no group colour".into(),
+                    "não indica nenhuma cor de grupo".into(),
+                ));
             }
             for g in &h.groups {
                 parse_hex_color(g)?;

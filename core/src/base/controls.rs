@@ -9,7 +9,8 @@ use alloc::string::String;
 use alloc::vec::Vec;
 use serde::{Deserialize, Serialize};
 
-use crate::base::config::ConfigError;
+use crate::base::config::{self, domain, ConfigError};
+use crate::base::lang::Lang;
 
 /// The control law of the followers.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -269,16 +270,14 @@ impl CommsConfig {
     pub fn validate(&self) -> Result<(), ConfigError> {
         if let Some(r) = self.range_m {
             if !(r.is_finite() && r > 0.0) {
-                return Err(error(
-                    "comms.range_m",
-                    format!("must be a finite number above 0, got {r}"),
-                ));
+                return Err(ConfigError::outside("comms.range_m", r, domain::POSITIVE));
             }
         }
         if !(0.0..=1.0).contains(&self.loss) {
-            return Err(error(
+            return Err(ConfigError::outside(
                 "comms.loss",
-                format!("must be in [0, 1], got {}", self.loss),
+                self.loss,
+                domain::CLOSED_UNIT,
             ));
         }
         if let Some(b) = self.burst {
@@ -287,18 +286,24 @@ impl CommsConfig {
             let p = self.loss;
             let least = if p < 1.0 { p / (1.0 - p) } else { 1.0 };
             if !(b.is_finite() && b >= 1.0 && b >= least) {
-                return Err(error(
+                return Err(ConfigError::new(
                     "comms.burst",
                     format!(
                         "must be a finite number of at least 1 step and at least \
                          loss / (1 − loss) = {least} for this loss, got {b}"
+                    ),
+                    format!(
+                        "tem de ser um número finito de pelo menos 1 passo e pelo menos \
+                         loss / (1 − loss) = {} para esta perda, mas é {}",
+                        Lang::Pt.number(least),
+                        Lang::Pt.number(b)
                     ),
                 ));
             }
         }
         crate::base::limits::Limit::LatencySteps
             .check(u64::from(self.latency_steps))
-            .map_err(|e| error("comms.latency_steps", format!("{e}")))?;
+            .map_err(|e| ConfigError::exceeded("comms.latency_steps", &e))?;
         Ok(())
     }
 }
@@ -309,25 +314,16 @@ impl SafetyConfig {
     /// # Errors
     /// The first key out of its domain.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        for (key, v) in [("safety.margin_m", self.margin_m)] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(error(key, format!("must be a finite number ≥ 0, got {v}")));
-            }
-        }
+        config::non_negative("safety.margin_m", self.margin_m)?;
         if self.max_neighbors == 0 {
-            return Err(error("safety.max_neighbors", "must be at least 1".into()));
+            return Err(config::at_least_one("safety.max_neighbors"));
         }
         for (key, v) in [
             ("safety.tau_s", self.tau_s),
             ("safety.gamma", self.gamma),
             ("safety.neighbor_dist_m", self.neighbor_dist_m),
         ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(error(
-                    key,
-                    format!("must be a finite number above 0, got {v}"),
-                ));
-            }
+            config::positive(key, v)?;
         }
         Ok(())
     }
@@ -340,26 +336,18 @@ impl ControllerConfig {
     /// The first key out of its domain.
     pub fn validate(&self) -> Result<(), ConfigError> {
         if let Some(s) = self.spacing_m {
-            if !(s.is_finite() && s > 0.0) {
-                return Err(error(
-                    "controller.spacing_m",
-                    format!("must be a finite number above 0, got {s}"),
-                ));
-            }
+            config::positive("controller.spacing_m", s)?;
         }
         if let Shape::Slots(slots) = &self.shape {
             for (k, [x, y]) in slots.iter().enumerate() {
                 if !(x.is_finite() && y.is_finite()) {
-                    return Err(error(
-                        "controller.shape",
-                        format!("slot {} is [{x}, {y}]: not finite", k + 1),
-                    ));
+                    return Err(slot_not_finite(k + 1, *x, *y));
                 }
             }
         }
         let f = &self.flocking;
         if let Some(d) = f.d {
-            positive_or("controller.flocking.d", d)?;
+            config::positive("controller.flocking.d", d)?;
         }
         for (key, v) in [
             ("controller.flocking.epsilon", f.epsilon),
@@ -367,27 +355,34 @@ impl ControllerConfig {
             ("controller.flocking.b", f.b),
             ("controller.flocking.d_beta_ratio", f.d_beta_ratio),
         ] {
-            positive_or(key, v)?;
+            config::positive(key, v)?;
         }
         if !(f.r_ratio.is_finite() && f.r_ratio > 1.0) {
-            return Err(error(
+            return Err(ConfigError::new(
                 "controller.flocking.r_ratio",
                 format!("must be above 1 (r > d), got {}", f.r_ratio),
+                format!(
+                    "tem de ser maior do que 1 (r > d), mas é {}",
+                    Lang::Pt.number(f.r_ratio)
+                ),
             ));
         }
         if f.a > f.b {
-            return Err(error(
+            return Err(ConfigError::new(
                 "controller.flocking.a",
                 format!("must be at most b = {}, got {}", f.b, f.a),
+                format!(
+                    "tem de ser no máximo b = {}, mas é {}",
+                    Lang::Pt.number(f.b),
+                    Lang::Pt.number(f.a)
+                ),
             ));
         }
         for (key, h) in [
             ("controller.flocking.h_alpha", f.h_alpha),
             ("controller.flocking.h_beta", f.h_beta),
         ] {
-            if !(h > 0.0 && h < 1.0) {
-                return Err(error(key, format!("must be in (0, 1), got {h}")));
-            }
+            config::check(key, h, h > 0.0 && h < 1.0, domain::OPEN_UNIT)?;
         }
         for (key, v) in [
             ("controller.flocking.c1_alpha", f.c1_alpha),
@@ -399,28 +394,22 @@ impl ControllerConfig {
             ("controller.rigidity.gain", self.rigidity.gain),
             ("controller.rigidity.damping", self.rigidity.damping),
         ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(error(key, format!("must be a finite number ≥ 0, got {v}")));
-            }
+            config::non_negative(key, v)?;
         }
         Ok(())
     }
 }
 
-fn positive_or(key: &str, v: f64) -> Result<(), ConfigError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(error(
-            key,
-            format!("must be a finite number above 0, got {v}"),
-        ))
-    }
-}
-
-fn error(key: &str, message: String) -> ConfigError {
-    ConfigError {
-        key: key.into(),
-        message,
-    }
+/// The error on `controller.shape` that slot `k` (1-based) is not finite.
+#[must_use]
+pub fn slot_not_finite(k: usize, x: f64, y: f64) -> ConfigError {
+    ConfigError::new(
+        "controller.shape",
+        format!("slot {k} is [{x}, {y}]: not finite"),
+        format!(
+            "a posição {k} é [{}; {}]: não é finita",
+            Lang::Pt.number(x),
+            Lang::Pt.number(y)
+        ),
+    )
 }

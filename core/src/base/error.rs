@@ -1,8 +1,10 @@
 //! Typed errors of building a simulation: each names what is wrong and by how much.
 
+use alloc::format;
 use alloc::string::String;
 
 use crate::base::config::ConfigError;
+use crate::base::lang::{Explain, Lang};
 
 /// Why a formation's links cannot be built from the robots painted.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -16,12 +18,18 @@ pub enum FormationError {
 
 impl core::fmt::Display for FormationError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            Self::EmptyGroup { colour } => {
-                write!(
-                    f,
-                    "hierarchy group {colour} has no robot painted in its colour"
-                )
+        f.write_str(&self.explain(Lang::En))
+    }
+}
+
+impl Explain for FormationError {
+    fn explain(&self, lang: Lang) -> String {
+        match (self, lang) {
+            (Self::EmptyGroup { colour }, Lang::En) => {
+                format!("hierarchy group {colour} has no robot painted in its colour")
+            }
+            (Self::EmptyGroup { colour }, Lang::Pt) => {
+                format!("o grupo da hierarquia {colour} não tem nenhum robô pintado na sua cor")
             }
         }
     }
@@ -40,10 +48,19 @@ pub enum BuildError {
 
 impl core::fmt::Display for BuildError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(&self.explain(Lang::En))
+    }
+}
+
+impl Explain for BuildError {
+    fn explain(&self, lang: Lang) -> String {
         match self {
-            Self::Config(e) => e.fmt(f),
-            Self::Formation(e) => e.fmt(f),
-            Self::Limit(e) => write!(f, "the world has {e}"),
+            Self::Config(e) => e.explain(lang),
+            Self::Formation(e) => e.explain(lang),
+            Self::Limit(e) => match lang {
+                Lang::En => format!("the world has {}", e.explain(lang)),
+                Lang::Pt => format!("o mundo tem {}", e.explain(lang)),
+            },
         }
     }
 }
@@ -72,10 +89,11 @@ mod tests {
             BuildError::Formation(group.clone()).to_string(),
             group.to_string()
         );
-        let config = ConfigError {
-            key: "robot.radius".into(),
-            message: "must be positive".into(),
-        };
+        let config = ConfigError::new(
+            "robot.radius",
+            "must be positive".into(),
+            "tem de ser positivo".into(),
+        );
         assert_eq!(
             BuildError::Config(config).to_string(),
             "key `robot.radius`: must be positive"

@@ -142,27 +142,7 @@ pub fn help(key: &str) -> Option<Help> {
         .map(|&(_, unit, text)| Help { unit, text })
 }
 
-/// A language the help is written in.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Lang {
-    /// English, the table above.
-    En,
-    /// European Portuguese, `help/pt.rs`.
-    Pt,
-}
-
-impl Lang {
-    /// The language of a code such as `pt`, `pt-PT` or `en`; English for any
-    /// other, as the page falls back.
-    #[must_use]
-    pub fn from_code(code: &str) -> Self {
-        if code.to_ascii_lowercase().starts_with("pt") {
-            Self::Pt
-        } else {
-            Self::En
-        }
-    }
-}
+pub use super::lang::Lang;
 
 /// A unit as `lang` writes it: the symbols are the same, the words are not.
 fn unit_in(unit: &'static str, lang: Lang) -> &'static str {

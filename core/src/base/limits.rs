@@ -4,6 +4,10 @@
 //! bound is refused with an [`Exceeded`] error that names the bound and the
 //! value. worlds/README.md lists them for users.
 
+use crate::base::lang::{Explain, Lang};
+use alloc::format;
+use alloc::string::String;
+
 /// Largest bitmap side, pixels.
 pub const MAX_SIDE: u32 = 4096;
 
@@ -243,29 +247,68 @@ impl Limit {
     /// What is counted, in words.
     #[must_use]
     pub const fn what(self) -> &'static str {
-        match self {
-            Self::BitmapSide => "pixels along a bitmap side",
-            Self::BitmapFileBytes => "bytes in a bitmap file",
-            Self::DecodedBytes => "bytes to decode a bitmap",
-            Self::ScenarioFileBytes => "bytes in a scenario file",
-            Self::Robots => "robots",
-            Self::PairsPerStep => "robot pairs in reach of each other",
-            Self::LinkBytes => "characters in a share link",
-            Self::LinkBodyBytes => "bytes in a share link's inflated data",
-            Self::Steps => "steps",
-            Self::Events => "recorded inputs in a share link",
-            Self::Waypoints => "waypoints in the leader's path",
-            Self::Sensors => "range sensors",
-            Self::LogLen => "track log samples",
-            Self::Groups => "hierarchy groups",
-            Self::NameChars => "characters in a scenario name",
-            Self::SweepRuns => "runs in a sweep",
-            Self::TableBytes => "bytes in a sweep table",
-            Self::GrownRadiusPixels => "pixels of radius to grow the obstacle grid by",
-            Self::SightCells => "grid cells to cast through for line of sight each step",
-            Self::HeardPerStep => "neighbours heard in a step",
-            Self::LatencySteps => "steps of communication latency",
-        }
+        self.what_in(Lang::En)
+    }
+
+    /// What is counted, in `lang`'s words.
+    #[must_use]
+    pub const fn what_in(self, lang: Lang) -> &'static str {
+        let (en, pt) = match self {
+            Self::BitmapSide => ("pixels along a bitmap side", "píxeis num lado do bitmap"),
+            Self::BitmapFileBytes => ("bytes in a bitmap file", "bytes num ficheiro de bitmap"),
+            Self::DecodedBytes => (
+                "bytes to decode a bitmap",
+                "bytes para descodificar um bitmap",
+            ),
+            Self::ScenarioFileBytes => {
+                ("bytes in a scenario file", "bytes num ficheiro de cenário")
+            }
+            Self::Robots => ("robots", "robôs"),
+            Self::PairsPerStep => (
+                "robot pairs in reach of each other",
+                "pares de robôs ao alcance um do outro",
+            ),
+            Self::LinkBytes => (
+                "characters in a share link",
+                "caracteres numa ligação de partilha",
+            ),
+            Self::LinkBodyBytes => (
+                "bytes in a share link's inflated data",
+                "bytes nos dados descomprimidos de uma ligação de partilha",
+            ),
+            Self::Steps => ("steps", "passos"),
+            Self::Events => (
+                "recorded inputs in a share link",
+                "ações gravadas numa ligação de partilha",
+            ),
+            Self::Waypoints => (
+                "waypoints in the leader's path",
+                "pontos de passagem no caminho do líder",
+            ),
+            Self::Sensors => ("range sensors", "sensores de distância"),
+            Self::LogLen => ("track log samples", "amostras do registo do rasto"),
+            Self::Groups => ("hierarchy groups", "grupos da hierarquia"),
+            Self::NameChars => (
+                "characters in a scenario name",
+                "caracteres no nome de um cenário",
+            ),
+            Self::SweepRuns => ("runs in a sweep", "execuções num varrimento"),
+            Self::TableBytes => ("bytes in a sweep table", "bytes numa tabela de varrimento"),
+            Self::GrownRadiusPixels => (
+                "pixels of radius to grow the obstacle grid by",
+                "píxeis de raio com que alargar a grelha de obstáculos",
+            ),
+            Self::SightCells => (
+                "grid cells to cast through for line of sight each step",
+                "células da grelha a percorrer por passo para a linha de vista",
+            ),
+            Self::HeardPerStep => ("neighbours heard in a step", "vizinhos ouvidos num passo"),
+            Self::LatencySteps => (
+                "steps of communication latency",
+                "passos de latência da comunicação",
+            ),
+        };
+        lang.pick(en, pt)
     }
 
     /// `Ok` when `value` is within the bound, else the error naming it.
@@ -300,14 +343,22 @@ pub struct Exceeded {
 
 impl core::fmt::Display for Exceeded {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        write!(
-            f,
-            "{} {}, over the limit of {} ({})",
+        f.write_str(&self.explain(Lang::En))
+    }
+}
+
+impl Explain for Exceeded {
+    fn explain(&self, lang: Lang) -> String {
+        let (value, what, max, name) = (
             self.value,
-            self.limit.what(),
+            self.limit.what_in(lang),
             self.limit.max(),
-            self.limit.name()
-        )
+            self.limit.name(),
+        );
+        match lang {
+            Lang::En => format!("{value} {what}, over the limit of {max} ({name})"),
+            Lang::Pt => format!("{value} {what}, acima do limite de {max} ({name})"),
+        }
     }
 }
 

@@ -1,14 +1,16 @@
 //! The base layer: what every other layer speaks — deterministic numbers
 //! (`math`, `rng`, `hash`), the scenario's schema (`config`, with its
 //! control tables in `controls`, and a unit and a sentence for each key in
-//! `help`), the bounds on every input (`limits`) and the typed build errors
-//! (`error`). It imports nothing of the crate's.
+//! `help`), the languages messages are written in (`lang`), the bounds on
+//! every input (`limits`) and the typed build errors (`error`). It imports
+//! nothing of the crate's.
 
 pub mod config;
 pub mod controls;
 pub mod error;
 pub mod hash;
 pub mod help;
+pub mod lang;
 pub mod limits;
 pub mod math;
 pub mod rng;

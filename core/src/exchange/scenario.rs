@@ -9,6 +9,7 @@ use std::string::{String, ToString};
 use std::vec::Vec;
 
 use crate::base::config::{Config, ConfigError};
+use crate::base::lang::{Explain, Lang};
 use crate::base::limits::{Exceeded, Limit};
 use crate::step::sim::{BuildError, Simulation};
 use crate::world::bitmap::{self, Palette, World, WorldError};
@@ -34,14 +35,30 @@ pub enum BitmapError {
 
 impl fmt::Display for BitmapError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.explain(Lang::En))
+    }
+}
+
+impl Explain for BitmapError {
+    fn explain(&self, lang: Lang) -> String {
+        let pt = lang == Lang::Pt;
         match self {
-            Self::NotAnImage => f.write_str("not a PNG or BMP image"),
-            Self::Format(name) => write!(f, "is a {name} image; only PNG and BMP are read"),
-            Self::Broken(e) => write!(f, "broken image: {e}"),
-            Self::Limit(e) => write!(f, "image too large: {e}"),
-            Self::World(e) => e.fmt(f),
-            Self::Config(e) => e.fmt(f),
-            Self::Encode(e) => write!(f, "cannot encode the PNG: {e}"),
+            Self::NotAnImage => lang
+                .pick("not a PNG or BMP image", "não é uma imagem PNG nem BMP")
+                .into(),
+            Self::Format(name) if pt => {
+                format!("é uma imagem {name}; só se leem imagens PNG e BMP")
+            }
+            Self::Format(name) => format!("is a {name} image; only PNG and BMP are read"),
+            // The decoder's and the encoder's words, in English either way.
+            Self::Broken(e) if pt => format!("imagem danificada: {e}"),
+            Self::Broken(e) => format!("broken image: {e}"),
+            Self::Limit(e) if pt => format!("imagem demasiado grande: {}", e.explain(lang)),
+            Self::Limit(e) => format!("image too large: {e}"),
+            Self::World(e) => e.explain(lang),
+            Self::Config(e) => e.explain(lang),
+            Self::Encode(e) if pt => format!("não é possível codificar o PNG: {e}"),
+            Self::Encode(e) => format!("cannot encode the PNG: {e}"),
         }
     }
 }
@@ -272,6 +289,26 @@ pub fn read_script(config: &mut Config, scenario: &Path) -> Result<(), ScenarioE
 pub fn load_world(path: &Path, config: &Config) -> Result<World, ScenarioError> {
     let (w, h, rgba) = read_bitmap(path)?;
     world_from_image(w, h, &rgba, config).map_err(|e| ScenarioError::file(path, e.to_string()))
+}
+
+/// The scenario file at `path` as a share link's contents: its parameters,
+/// its bitmap read as a class map, nothing recorded — what a room, a lesson
+/// or a link starts from.
+///
+/// # Errors
+/// The scenario's or its bitmap's, naming the file.
+pub fn load_shared(path: &Path) -> Result<crate::exchange::share::Shared, ScenarioError> {
+    let scenario = Scenario::load(path)?;
+    let (w, h, rgba) = read_bitmap(&scenario.bitmap_path)?;
+    let palette = Palette::new(scenario.config.group_colours());
+    let map = bitmap::ClassMap::from_rgba(w, h, &rgba, &palette)
+        .map_err(|e| ScenarioError::file(&scenario.bitmap_path, e.to_string()))?;
+    Ok(crate::exchange::share::Shared {
+        config: scenario.config,
+        map,
+        steps: 0,
+        events: Vec::new(),
+    })
 }
 
 /// Reads and decodes the bitmap at `path` into (width, height, RGBA8), within

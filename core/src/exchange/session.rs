@@ -2,12 +2,15 @@
 //! input since — drives, parameter changes, painted obstacles — so the run can
 //! be shared as a link and replayed bit for bit, in the browser or natively.
 
+use alloc::format;
+use alloc::string::String;
 use alloc::vec::Vec;
 use glam::DVec2;
 
 use crate::base::config::{Config, ConfigError};
 use crate::base::error::BuildError;
 use crate::base::hash::Fnv1a64;
+use crate::base::lang::{Explain, Lang};
 use crate::base::limits::{Exceeded, Limit};
 use crate::exchange::share::{Event, Shared};
 use crate::step::sim::Simulation;
@@ -28,6 +31,14 @@ pub enum SessionError {
     NonFiniteBrush,
     /// An edit that removes the leader.
     RemovesLeader,
+    /// An input scheduled for a step the run has passed, or before an
+    /// input already scheduled ([`Session::schedule`]).
+    Late {
+        /// The step it was stamped with.
+        step: u64,
+        /// The earliest step it could have had.
+        earliest: u64,
+    },
     /// A recorded input that cannot be replayed.
     Replay {
         /// Its place in the recording (0-based).
@@ -56,35 +67,72 @@ pub enum ReplayError {
 
 impl core::fmt::Display for ReplayError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            Self::Config(e) => e.fmt(f),
-            Self::ShapesWorld { key } => {
-                write!(f, "it changes `{key}`, which only a restart can change")
+        f.write_str(&self.explain(Lang::En))
+    }
+}
+
+impl Explain for ReplayError {
+    fn explain(&self, lang: Lang) -> String {
+        match (self, lang) {
+            (Self::Config(e), _) => e.explain(lang),
+            (Self::Build(e), _) => e.explain(lang),
+            (Self::ShapesWorld { key }, Lang::En) => {
+                format!("it changes `{key}`, which only a restart can change")
             }
-            Self::Build(e) => e.fmt(f),
+            (Self::ShapesWorld { key }, Lang::Pt) => {
+                format!("muda `{key}`, que só um recomeço pode mudar")
+            }
         }
     }
 }
 
 impl core::fmt::Display for SessionError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(&self.explain(Lang::En))
+    }
+}
+
+impl Explain for SessionError {
+    fn explain(&self, lang: Lang) -> String {
         match self {
-            Self::Config(e) => e.fmt(f),
-            Self::World(e) => e.fmt(f),
-            Self::Build(e) => e.fmt(f),
-            Self::Limit(e) => e.fmt(f),
-            Self::NonFiniteBrush => f.write_str("a brush needs a finite point and radius"),
-            Self::RemovesLeader => f.write_str(
-                "the world needs its leader: move it with the leader tool instead of removing it",
-            ),
+            Self::Config(e) => e.explain(lang),
+            Self::World(e) => e.explain(lang),
+            Self::Build(e) => e.explain(lang),
+            Self::Limit(e) => e.explain(lang),
+            Self::NonFiniteBrush => lang
+                .pick(
+                    "a brush needs a finite point and radius",
+                    "um pincel precisa de um ponto e de um raio finitos",
+                )
+                .into(),
+            Self::RemovesLeader => lang
+                .pick(
+                    "the world needs its leader: move it with the leader tool instead of removing it",
+                    "o mundo precisa do seu líder: mova-o com a ferramenta do líder em vez de o apagar",
+                )
+                .into(),
+            Self::Late { step, earliest } => match lang {
+                Lang::En => format!(
+                    "an input for step {step} comes too late: the earliest it can apply is step {earliest}"
+                ),
+                Lang::Pt => format!(
+                    "uma ação para o passo {step} chega tarde demais: o mais cedo que pode aplicar-se é o passo {earliest}"
+                ),
+            },
             Self::Replay {
                 event,
                 step,
                 reason,
-            } => write!(
-                f,
-                "recorded input {event} (before step {step}) cannot be replayed: {reason}"
-            ),
+            } => match lang {
+                Lang::En => format!(
+                    "recorded input {event} (before step {step}) cannot be replayed: {}",
+                    reason.explain(lang)
+                ),
+                Lang::Pt => format!(
+                    "a ação gravada {event} (antes do passo {step}) não pode ser reproduzida: {}",
+                    reason.explain(lang)
+                ),
+            },
         }
     }
 }
@@ -156,7 +204,8 @@ fn build(config: &Config, map: &ClassMap) -> Result<Simulation, SessionError> {
 
 /// The first parameter of `b` that changes what the bitmap means relative to
 /// `a` (the scale, the robots' kind and radius, the hierarchy's groups).
-fn world_shaping_change(a: &Config, b: &Config) -> Option<&'static str> {
+#[must_use]
+pub fn world_shaping_change(a: &Config, b: &Config) -> Option<&'static str> {
     if a.meters_per_pixel != b.meters_per_pixel {
         Some("meters_per_pixel")
     } else if a.robot.kind != b.robot.kind {
@@ -368,6 +417,11 @@ impl Session {
                 }
             }
             Event::Route => self.sim.resume_route(),
+            Event::Steer { robot, vx, vy } => {
+                let v = DVec2::new(f64::from(*vx), f64::from(*vy));
+                self.sim.steer(*robot as usize, Some(v));
+            }
+            Event::Release { robot } => self.sim.steer(*robot as usize, None),
         }
     }
 
@@ -403,6 +457,76 @@ impl Session {
         if !same {
             self.record_input(Event::Drive { vx, vy });
         }
+    }
+
+    /// Has a person steer follower `robot` (0-based) at velocity `v` (m/s),
+    /// rounded and recorded as [`Session::drive`] records the leader's.
+    #[expect(
+        clippy::cast_possible_truncation,
+        reason = "the value fits the narrower type here"
+    )]
+    pub fn steer(&mut self, robot: u32, v: DVec2) {
+        let round = |x: f64| (crate::base::math::floor(x * 128.0 + 0.5) / 128.0) as f32;
+        let (vx, vy) = (round(v.x), round(v.y));
+        if !(vx.is_finite() && vy.is_finite()) {
+            return;
+        }
+        let last = self.recorded.iter().rev().find_map(|(_, e)| match e {
+            Event::Steer { robot: r, vx, vy } if *r == robot => Some(Some((*vx, *vy))),
+            Event::Release { robot: r } if *r == robot => Some(None),
+            _ => None,
+        });
+        if last != Some(Some((vx, vy))) {
+            self.record_input(Event::Steer { robot, vx, vy });
+        }
+    }
+
+    /// Hands follower `robot` back to its control law, and records that.
+    pub fn release(&mut self, robot: u32) {
+        self.record_input(Event::Release { robot });
+    }
+
+    /// Schedules `event` to apply before step `step` is taken (when the run
+    /// reaches step `step`): how a lockstep client applies the inputs a class
+    /// server ordered and stamped. A parameter change is checked now, as a
+    /// link's are when it is opened.
+    ///
+    /// # Errors
+    /// [`SessionError::Late`] for a step the run has passed or one before an
+    /// input already scheduled; the parameter change's own error; nothing
+    /// is scheduled then.
+    pub fn schedule(&mut self, step: u64, event: Event) -> Result<(), SessionError> {
+        let earliest = self
+            .sim
+            .step_count()
+            .max(self.pending.last().map_or(0, |(at, _)| *at));
+        if step < earliest {
+            return Err(SessionError::Late { step, earliest });
+        }
+        Limit::Events
+            .check_count(self.recorded.len() + self.pending.len() + 1)
+            .map_err(SessionError::Limit)?;
+        if let Event::Config(c) = &event {
+            c.validate().map_err(SessionError::Config)?;
+            let config = self
+                .pending
+                .iter()
+                .rev()
+                .find_map(|(_, e)| match e {
+                    Event::Config(c) => Some(&**c),
+                    _ => None,
+                })
+                .unwrap_or(&self.config);
+            if let Some(key) = world_shaping_change(config, c) {
+                return Err(SessionError::Replay {
+                    event: self.pending.len(),
+                    step,
+                    reason: ReplayError::ShapesWorld { key },
+                });
+            }
+        }
+        self.pending.push((step, event));
+        Ok(())
     }
 
     /// Sends the leader back to its scripted route (`[leader] path`), to the
@@ -1188,6 +1312,160 @@ mod tests {
             }),
             Some("meters_per_pixel"),
             "the first in the documented order"
+        );
+    }
+
+    /// The class's lockstep in one test: inputs recorded live by one
+    /// session and the same inputs scheduled ahead on another (as a client
+    /// gets them from the server) give the same trajectory, bit for bit, at
+    /// every step — steering included.
+    #[test]
+    fn inputs_scheduled_ahead_replay_what_was_recorded_live() {
+        let mut live = Session::new(Config::default(), map()).expect("valid");
+        for step in 0..400u32 {
+            match step {
+                20 => live.drive(DVec2::new(1.0, 0.5)),
+                50 => live.steer(1, DVec2::new(0.0, 1.5)),
+                120 => live.steer(1, DVec2::new(-1.0, 0.0)),
+                200 => live.release(1),
+                250 => {
+                    let mut c = live.config().clone();
+                    c.potential.vehicle.xi *= 2.0;
+                    live.set_config(c).expect("valid");
+                }
+                _ => {}
+            }
+            live.step().expect("steps");
+        }
+        let recorded = live.shared().events;
+        assert_eq!(recorded.len(), 5);
+        let mut client = Session::new(Config::default(), map()).expect("valid");
+        let mut hashes = (Vec::new(), Vec::new());
+        // The client learns each input only a little before its step.
+        let mut next = 0;
+        for step in 0..400u64 {
+            while next < recorded.len() && recorded[next].0 <= step + 3 {
+                client
+                    .schedule(recorded[next].0, recorded[next].1.clone())
+                    .expect("in time");
+                next += 1;
+            }
+            client.step().expect("steps");
+            hashes.0.push(client.hash());
+        }
+        let mut fresh = Session::from_shared(Shared {
+            config: Config::default(),
+            map: map(),
+            steps: 400,
+            events: recorded.clone(),
+        })
+        .expect("valid");
+        for _ in 0..400 {
+            fresh.step().expect("steps");
+            hashes.1.push(fresh.hash());
+        }
+        assert_eq!(hashes.0, hashes.1);
+        assert_eq!(client.shared().events, recorded);
+    }
+
+    #[test]
+    fn an_input_for_a_step_passed_is_refused_and_nothing_is_scheduled() {
+        let mut s = Session::new(Config::default(), map()).expect("valid");
+        s.run_steps(10).expect("steps");
+        let late = s.schedule(9, Event::Route).expect_err("late");
+        assert_eq!(
+            late,
+            SessionError::Late {
+                step: 9,
+                earliest: 10
+            }
+        );
+        assert!(late.explain(Lang::Pt).contains("tarde demais"));
+        s.schedule(15, Event::Route).expect("ahead");
+        assert_eq!(
+            s.schedule(12, Event::Route),
+            Err(SessionError::Late {
+                step: 12,
+                earliest: 15
+            }),
+            "before an input already scheduled"
+        );
+        let mut bad = s.config().clone();
+        bad.dt = -1.0;
+        assert!(matches!(
+            s.schedule(20, Event::Config(alloc::boxed::Box::new(bad))),
+            Err(SessionError::Config(_))
+        ));
+        assert_eq!(s.replay_len(), 1);
+    }
+
+    /// A steered robot goes where it is sent, not where its link pulls it,
+    /// and its link takes it back once it is released.
+    #[test]
+    fn a_steered_robot_follows_its_command_and_its_law_once_released() {
+        let mut s = Session::new(Config::default(), map()).expect("valid");
+        s.run_steps(600).expect("settles");
+        let at = |s: &Session| s.sim().robot(0).body.control_point();
+        let leader = s.sim().leader().position;
+        let start = at(&s);
+        s.steer(0, DVec2::new(0.0, -1.0));
+        s.run_steps(300).expect("steps");
+        let sent = at(&s);
+        assert!(
+            sent.y < start.y - 2.0,
+            "steered down 3 s at 1 m/s: {start} → {sent}"
+        );
+        assert!(s.sim().robot(0).body.control_velocity().y < -0.8);
+        assert_eq!(s.sim().steered(), &[(0, DVec2::new(0.0, -1.0))]);
+        s.release(0);
+        s.run_steps(1500).expect("steps");
+        assert!(s.sim().steered().is_empty());
+        let back = at(&s);
+        assert!(
+            (back - start).length() < (sent - start).length() - 1.0,
+            "its links pull it back to its place in the formation: {start} → {sent} → {back}"
+        );
+        assert_eq!(s.sim().leader().position, leader, "the leader held still");
+        // A command that is not finite steers nothing; a robot that does
+        // not exist is left alone.
+        s.steer(0, DVec2::new(f64::NAN, 0.0));
+        s.steer(99, DVec2::ONE);
+        s.run_steps(1).expect("steps");
+        assert!(s.sim().steered().is_empty());
+    }
+
+    #[test]
+    fn a_link_carries_steering_and_is_version_4_only_then() {
+        let mut s = Session::new(Config::default(), map()).expect("valid");
+        s.run_steps(5).expect("steps");
+        let plain = crate::exchange::share::encode(&s.shared());
+        s.steer(2, DVec2::new(0.25, -0.5));
+        s.run_steps(5).expect("steps");
+        s.release(2);
+        s.run_steps(5).expect("steps");
+        let steered = crate::exchange::share::encode(&s.shared());
+        let version = |link: &str| {
+            use base64::Engine as _;
+            base64::engine::general_purpose::URL_SAFE_NO_PAD
+                .decode(link)
+                .expect("base64url")[0]
+        };
+        assert_eq!(version(&plain), 1);
+        assert_eq!(version(&steered), 4);
+        let back = crate::exchange::share::decode(&steered).expect("reads");
+        assert_eq!(
+            back.events,
+            alloc::vec![
+                (
+                    5,
+                    Event::Steer {
+                        robot: 2,
+                        vx: 0.25,
+                        vy: -0.5
+                    }
+                ),
+                (10, Event::Release { robot: 2 }),
+            ]
         );
     }
 }

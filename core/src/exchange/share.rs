@@ -19,26 +19,33 @@
 //! version 1 — and every older link opens here. A script law travels as
 //! its text (`controller.source`), never as the path it was read from.
 
+use alloc::format;
 use alloc::string::String;
 use alloc::vec::Vec;
 use base64::Engine as _;
 
 use crate::base::config::{Config, ConfigError};
+use crate::base::lang::{Explain, Lang};
 use crate::base::limits::{Exceeded, Limit};
 use crate::world::bitmap::{ClassMap, WorldError};
 
 /// The newest format version, the highest this build reads (it reads every
 /// version from 1 up).
-pub const VERSION: u8 = 3;
+pub const VERSION: u8 = 4;
 /// The first version with [`Event::Route`]; a link without one is written as version 1.
 const ROUTE_VERSION: u8 = 2;
 /// The first version whose parameters may hold the control tables.
 const CONTROLS_VERSION: u8 = 3;
+/// The first version with [`Event::Steer`] and [`Event::Release`].
+const STEER_VERSION: u8 = 4;
 /// The body's magic.
 const MAGIC: &[u8; 3] = b"FMC";
 
-/// One recorded input, applied before the step it is stamped with.
-#[derive(Clone, Debug, PartialEq)]
+/// One recorded input, applied before the step it is stamped with. As JSON
+/// (the class's messages) it is an object tagged by `kind`: `{"kind":
+/// "drive", "vx": 1.0, "vy": 0.0}`, a parameter change's keys beside its tag.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Event {
     /// A leader velocity command, m/s (stored as `f32`, so replay is exact).
     Drive {
@@ -64,6 +71,21 @@ pub enum Event {
     /// for the waypoint it was heading for when a drive took it off the route
     /// (from version 2 of the format).
     Route,
+    /// A person steers follower `robot` (0-based) at this velocity, m/s, in
+    /// place of its law (from version 4; stored as `f32`, as drives are).
+    Steer {
+        /// The follower.
+        robot: u32,
+        /// x component.
+        vx: f32,
+        /// y component.
+        vy: f32,
+    },
+    /// Follower `robot` goes back to its control law (from version 4).
+    Release {
+        /// The follower.
+        robot: u32,
+    },
 }
 
 /// Everything a link carries.
@@ -127,7 +149,9 @@ pub enum ShareError {
     Version(u8),
     /// The deflated body is corrupt or too large.
     Compression,
-    /// The body ends early or has bytes of the wrong kind.
+    /// The body is not a Formica scenario's (its first bytes are not ours).
+    Foreign,
+    /// The body ends early or has bytes of the wrong kind (the field read).
     Corrupt(&'static str),
     /// The parameters inside are not JSON of the schema (serde's words).
     Parameters(String),
@@ -141,18 +165,55 @@ pub enum ShareError {
 
 impl core::fmt::Display for ShareError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(&self.explain(Lang::En))
+    }
+}
+
+impl Explain for ShareError {
+    fn explain(&self, lang: Lang) -> String {
+        let pt = lang == Lang::Pt;
         match self {
-            Self::Encoding => f.write_str("the link is not valid base64url text"),
-            Self::Version(v) => write!(
-                f,
+            Self::Encoding => lang
+                .pick(
+                    "the link is not valid base64url text",
+                    "a ligação não é texto base64url válido",
+                )
+                .into(),
+            Self::Version(v) if pt => format!(
+                "a ligação tem a versão de formato {v}; este Formica lê as versões 1 a {VERSION}"
+            ),
+            Self::Version(v) => format!(
                 "the link has format version {v}; this Formica reads versions 1 to {VERSION}"
             ),
-            Self::Compression => f.write_str("the link's data is corrupt (it does not inflate)"),
-            Self::Corrupt(what) => write!(f, "the link's data is corrupt: {what}"),
-            Self::Parameters(e) => write!(f, "the link's parameters are invalid: {e}"),
-            Self::Config(e) => write!(f, "the link's parameters are invalid: {e}"),
-            Self::Limit(e) => write!(f, "the link is too large: {e}"),
-            Self::World(e) => write!(f, "the link's world is invalid: {e}"),
+            Self::Compression => lang
+                .pick(
+                    "the link's data is corrupt (it does not inflate)",
+                    "os dados da ligação estão corrompidos (não se descomprimem)",
+                )
+                .into(),
+            Self::Foreign => lang
+                .pick(
+                    "the link's data is not a Formica scenario",
+                    "os dados da ligação não são um cenário do Formica",
+                )
+                .into(),
+            // `what` names a field of the format, kept as written.
+            Self::Corrupt(what) if pt => {
+                format!("os dados da ligação estão corrompidos (no campo `{what}`)")
+            }
+            Self::Corrupt(what) => format!("the link's data is corrupt: {what}"),
+            // serde's words, in English either way.
+            Self::Parameters(e) if pt => format!("os parâmetros da ligação são inválidos: {e}"),
+            Self::Parameters(e) => format!("the link's parameters are invalid: {e}"),
+            Self::Config(e) if pt => format!(
+                "os parâmetros da ligação são inválidos: {}",
+                e.explain(lang)
+            ),
+            Self::Config(e) => format!("the link's parameters are invalid: {e}"),
+            Self::Limit(e) if pt => format!("a ligação é demasiado grande: {}", e.explain(lang)),
+            Self::Limit(e) => format!("the link is too large: {e}"),
+            Self::World(e) if pt => format!("o mundo da ligação é inválido: {}", e.explain(lang)),
+            Self::World(e) => format!("the link's world is invalid: {e}"),
         }
     }
 }
@@ -281,6 +342,16 @@ pub fn encode(shared: &Shared) -> String {
                 body.push(*class);
             }
             Event::Route => body.push(3),
+            Event::Steer { robot, vx, vy } => {
+                body.push(4);
+                put_varint(&mut body, u64::from(*robot));
+                put_f32(&mut body, *vx);
+                put_f32(&mut body, *vy);
+            }
+            Event::Release { robot } => {
+                body.push(5);
+                put_varint(&mut body, u64::from(*robot));
+            }
         }
     }
     let controls = has_controls(&shared.config)
@@ -288,7 +359,13 @@ pub fn encode(shared: &Shared) -> String {
             .events
             .iter()
             .any(|(_, e)| matches!(e, Event::Config(c) if has_controls(c)));
-    let version = if controls {
+    let steers = shared
+        .events
+        .iter()
+        .any(|(_, e)| matches!(e, Event::Steer { .. } | Event::Release { .. }));
+    let version = if steers {
+        STEER_VERSION
+    } else if controls {
         CONTROLS_VERSION
     } else if shared.events.iter().any(|(_, e)| *e == Event::Route) {
         ROUTE_VERSION
@@ -331,6 +408,11 @@ impl Reader<'_> {
 
     fn len(&mut self, what: &'static str) -> Result<usize, ShareError> {
         usize::try_from(self.varint(what)?).map_err(|_| ShareError::Corrupt(what))
+    }
+
+    /// A follower's index: a varint that fits `u32`.
+    fn robot(&mut self, what: &'static str) -> Result<u32, ShareError> {
+        u32::try_from(self.varint(what)?).map_err(|_| ShareError::Corrupt(what))
     }
 
     fn f32(&mut self, what: &'static str) -> Result<f32, ShareError> {
@@ -381,7 +463,7 @@ pub fn decode(text: &str) -> Result<Shared, ShareError> {
         at: 0,
     };
     if r.take(3, "magic")? != MAGIC {
-        return Err(ShareError::Corrupt("not a Formica scenario"));
+        return Err(ShareError::Foreign);
     }
     let config = r.config("parameters")?;
     let width = u32::try_from(r.varint("width")?).map_err(|_| ShareError::Corrupt("width"))?;
@@ -420,6 +502,14 @@ pub fn decode(text: &str) -> Result<Shared, ShareError> {
                 class: r.take(1, "paint")?[0],
             },
             3 if version >= ROUTE_VERSION => Event::Route,
+            4 if version >= STEER_VERSION => Event::Steer {
+                robot: r.robot("steer")?,
+                vx: r.f32("steer")?,
+                vy: r.f32("steer")?,
+            },
+            5 if version >= STEER_VERSION => Event::Release {
+                robot: r.robot("release")?,
+            },
             _ => return Err(ShareError::Corrupt("unknown event")),
         };
         events.push((step, event));
@@ -566,7 +656,7 @@ mod tests {
         );
         assert_eq!(
             words(ShareError::Version(9)),
-            "the link has format version 9; this Formica reads versions 1 to 3"
+            "the link has format version 9; this Formica reads versions 1 to 4"
         );
         assert_eq!(
             words(ShareError::Compression),

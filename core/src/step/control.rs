@@ -139,20 +139,24 @@ fn script(config: &Config) -> Result<Controller, ConfigError> {
     {
         let Some(source) = config.controller.source.as_deref() else {
             // Named on the kind: a script law was chosen without a law to run.
-            return Err(ConfigError {
-                key: "controller.kind".into(),
-                message: "the script law needs its text: set controller.script to a \
-                          Rhai file, or controller.source to the law itself"
+            return Err(ConfigError::new(
+                "controller.kind",
+                "the script law needs its text: set controller.script to a \
+                 Rhai file, or controller.source to the law itself"
                     .into(),
-            });
+                "a lei em script precisa do seu texto: indique em controller.script um \
+                 ficheiro Rhai, ou em controller.source a própria lei"
+                    .into(),
+            ));
         };
-        let law = ScriptLaw::compile(source).map_err(|e| ConfigError {
-            key: if config.controller.script.is_some() {
-                "controller.script".into()
+        let law = ScriptLaw::compile(source).map_err(|e| {
+            let key = if config.controller.script.is_some() {
+                "controller.script"
             } else {
-                "controller.source".into()
-            },
-            message: alloc::format!("{e}"),
+                "controller.source"
+            };
+            // Rhai's own words, in English in either language.
+            ConfigError::new(key, alloc::format!("{e}"), alloc::format!("{e}"))
         })?;
         let reach = config.comms.range_m.unwrap_or(config.potential.vehicle.d1);
         Ok(Controller::Script(Box::new(law), reach))
@@ -160,11 +164,12 @@ fn script(config: &Config) -> Result<Controller, ConfigError> {
     #[cfg(not(feature = "script"))]
     {
         let _ = config;
-        Err(ConfigError {
-            key: "controller.kind".into(),
-            message: "this build of Formica has no script support (the core's `script` feature)"
+        Err(ConfigError::new(
+            "controller.kind",
+            "this build of Formica has no script support (the core's `script` feature)".into(),
+            "esta versão do Formica não suporta scripts (a funcionalidade `script` do núcleo)"
                 .into(),
-        })
+        ))
     }
 }
 

@@ -184,14 +184,20 @@ impl Params {
             crate::base::limits::Limit::SightCells
                 .check((n * n.saturating_sub(1) / 2).saturating_mul(cells))
                 .map_err(|e| {
-                    BuildError::Config(crate::base::config::ConfigError {
-                        key: "tracking.break_links".into(),
-                        message: alloc::format!(
+                    BuildError::Config(crate::base::config::ConfigError::new(
+                        "tracking.break_links",
+                        alloc::format!(
                             "with tracking.mode = \"v3\" every linked pair's line of sight is \
                              cast each step, up to {cells} cells each: {n} robots make {e}; \
                              turn link breaking off, shorten d1 or use another mode for a swarm"
                         ),
-                    })
+                        alloc::format!(
+                            "com tracking.mode = \"v3\" a linha de vista de cada par ligado é \
+                             traçada a cada passo, até {cells} células cada: {n} robôs fazem {}; \
+                             desligue a quebra de ligações, encurte d1 ou use outro modo para um enxame",
+                            crate::base::lang::Explain::explain(&e, crate::base::lang::Lang::Pt)
+                        ),
+                    ))
                 })?;
         }
         crate::base::limits::Limit::PairsPerStep

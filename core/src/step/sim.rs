@@ -116,6 +116,7 @@ impl Simulation {
             halted: None,
             comms: crate::step::comms::Comms::default(),
             safety: crate::step::state::SafetyCounts::default(),
+            steered: Vec::new(),
         };
         let arena =
             Arena::new(world.grid, params.sensor_reach(), config).map_err(BuildError::Limit)?;
@@ -477,6 +478,33 @@ impl Simulation {
         });
     }
 
+    /// Has a person steer robot `i` (0-based among the followers) at
+    /// velocity `v` (m/s), in place of its control law, or hands it back to
+    /// its law with `None` (and for a `v` that is not finite). A robot that
+    /// does not exist is left alone.
+    pub fn steer(&mut self, i: usize, v: Option<DVec2>) {
+        if i >= self.state.robots.len() {
+            return;
+        }
+        let steered = &mut self.state.steered;
+        let at = steered.partition_point(|(r, _)| *r < i);
+        let here = steered.get(at).is_some_and(|(r, _)| *r == i);
+        match (v.filter(|v| v.is_finite()), here) {
+            (Some(v), true) => steered[at].1 = v,
+            (Some(v), false) => steered.insert(at, (i, v)),
+            (None, true) => {
+                steered.remove(at);
+            }
+            (None, false) => {}
+        }
+    }
+
+    /// The robots a person steers now, with their commanded velocities.
+    #[must_use]
+    pub fn steered(&self) -> &[(usize, DVec2)] {
+        &self.state.steered
+    }
+
     /// Replaces the leader's drive.
     pub fn set_drive(&mut self, drive: Drive) {
         self.state.leader.set_drive(drive);
@@ -561,6 +589,8 @@ impl Simulation {
             control::control(&ctx, s, scratch);
             done(Stage::Control);
         }
+        stages::steer(&ctx, s, scratch);
+        done(Stage::Steer);
         control::safety(&ctx, s, scratch);
         done(Stage::Safety);
         stages::integrate(&ctx, s, scratch);

@@ -1,7 +1,7 @@
 //! The step as named stages, run in order by [`crate::step::sim::Simulation::step`]:
 //! leader, track log, navigation field, sense, choose attraction points,
-//! judge links, base forces, pair forces, integrate, and the new state's
-//! control points. Each is a function over flat arrays
+//! judge links, base forces, pair forces, the robots a person steers,
+//! integrate, and the new state's control points. Each is a function over flat arrays
 //! that reads the parameters, the state and what earlier stages left in the
 //! scratch buffers, and writes only its own outputs.
 //!
@@ -49,6 +49,8 @@ pub enum Stage {
     PairForces,
     /// [`crate::step::control::control`].
     Control,
+    /// [`steer`].
+    Steer,
     /// [`crate::step::control::safety`].
     Safety,
     /// [`integrate`].
@@ -59,7 +61,7 @@ pub enum Stage {
 
 impl Stage {
     /// Every stage, in order.
-    pub const ALL: [Self; 13] = [
+    pub const ALL: [Self; 14] = [
         Self::Hear,
         Self::Leader,
         Self::TrackLog,
@@ -70,6 +72,7 @@ impl Stage {
         Self::BaseForces,
         Self::PairForces,
         Self::Control,
+        Self::Steer,
         Self::Safety,
         Self::Integrate,
         Self::ControlPoints,
@@ -89,6 +92,7 @@ impl Stage {
             Self::BaseForces => "base_forces",
             Self::PairForces => "pair_forces",
             Self::Control => "control",
+            Self::Steer => "steer",
             Self::Safety => "safety",
             Self::Integrate => "integrate",
             Self::ControlPoints => "control_points",
@@ -527,6 +531,23 @@ pub fn drops_unseen(
             i < lanes.len() && !f.sees(qi, qj, false)
         }
         _ => false,
+    }
+}
+
+/// The robots a person steers (a class's students, each at a group's head):
+/// each one's force becomes the first-order tracking of its commanded
+/// velocity, at the leader's gain (`leader.response`, eq. of the leader's
+/// own drive with the robot's mass), plus its obstacle repulsion — its law's
+/// pull is set aside, its sensors still keep it off the walls, and the
+/// safety filter after this stage still guards it as any law's output.
+pub fn steer(ctx: &StepContext, s: &State, scratch: &mut Scratch) {
+    let p = ctx.params;
+    let (mass, gain) = (p.config.robot.mass, p.config.leader.response);
+    let r = &mut scratch.readout;
+    for &(i, v) in &s.steered {
+        let q_dot = DVec2::new(r.qvx[i], r.qvy[i]);
+        let f = mass * gain * (v - q_dot) + DVec2::new(r.rep_x[i], r.rep_y[i]);
+        (r.fx[i], r.fy[i]) = (f.x, f.y);
     }
 }
 

@@ -7,6 +7,7 @@ use alloc::vec::Vec;
 use glam::DVec2;
 
 use crate::base::config::RobotKind;
+use crate::base::lang::{Explain, Lang};
 use crate::base::rng::Rng;
 use crate::model::body::{Body, DiffState};
 use crate::model::leader::Leader;
@@ -130,6 +131,10 @@ pub struct State {
     pub comms: crate::step::comms::Comms,
     /// What the safety filter did over the run.
     pub safety: SafetyCounts,
+    /// The robots a person steers, with the velocity each is commanded
+    /// (m/s), in robot order: [`crate::step::stages::steer`] gives them a
+    /// force that tracks it in place of their law's.
+    pub steered: Vec<(usize, DVec2)>,
 }
 
 /// What the safety filter did over a run, in robot-steps.
@@ -159,10 +164,20 @@ pub enum Halt {
 
 impl core::fmt::Display for Halt {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            Self::Limit(e) => write!(f, "{e}"),
-            Self::Law { robot, error } => {
-                write!(f, "the control law failed on robot {}: {error}", robot + 1)
+        f.write_str(&self.explain(Lang::En))
+    }
+}
+
+impl Explain for Halt {
+    fn explain(&self, lang: Lang) -> alloc::string::String {
+        match (self, lang) {
+            (Self::Limit(e), _) => e.explain(lang),
+            // The law's error is Rhai's words, in English either way.
+            (Self::Law { robot, error }, Lang::En) => {
+                alloc::format!("the control law failed on robot {}: {error}", robot + 1)
+            }
+            (Self::Law { robot, error }, Lang::Pt) => {
+                alloc::format!("a lei de controlo falhou no robô {}: {error}", robot + 1)
             }
         }
     }

@@ -3,11 +3,14 @@
 //! the nearest class colour within a threshold; a blob of touching pixels of
 //! one class is one robot, placed at the blob's centroid.
 
+use alloc::format;
+use alloc::string::String;
 use alloc::vec;
 use alloc::vec::Vec;
 use glam::DVec2;
 
 use crate::base::config::RobotKind;
+use crate::base::lang::{Explain, Lang};
 use crate::base::math;
 use crate::world::grid::ObstacleGrid;
 
@@ -93,35 +96,63 @@ pub enum WorldError {
 
 impl core::fmt::Display for WorldError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            Self::BadSize { width, height } => {
-                write!(
-                    f,
-                    "bitmap is {width}×{height} pixels; each side must be 1..={MAX_SIDE} (MAX_SIDE)"
-                )
-            }
-            Self::Limit(e) => write!(
-                f,
-                "the bitmap paints more {} than the limit of {} ({})",
-                e.limit.what(),
-                e.limit.max(),
-                e.limit.name()
+        f.write_str(&self.explain(Lang::En))
+    }
+}
+
+impl Explain for WorldError {
+    fn explain(&self, lang: Lang) -> String {
+        match (self, lang) {
+            (Self::BadSize { width, height }, Lang::En) => format!(
+                "bitmap is {width}×{height} pixels; each side must be 1..={MAX_SIDE} (MAX_SIDE)"
             ),
-            Self::BadBuffer => write!(f, "pixel buffer does not match the bitmap size"),
-            Self::NoLeader => write!(f, "no leader: paint one red pixel (255, 0, 0)"),
-            Self::SeveralLeaders { pixels: [a, b] } => write!(
-                f,
+            (Self::BadSize { width, height }, Lang::Pt) => format!(
+                "o bitmap tem {width}×{height} píxeis; cada lado tem de ter de 1 a {MAX_SIDE} (MAX_SIDE)"
+            ),
+            (Self::Limit(e), _) => {
+                let (what, max, name) = (e.limit.what_in(lang), e.limit.max(), e.limit.name());
+                match lang {
+                    Lang::En => {
+                        format!("the bitmap paints more {what} than the limit of {max} ({name})")
+                    }
+                    Lang::Pt => {
+                        format!("o bitmap pinta mais {what} do que o limite de {max} ({name})")
+                    }
+                }
+            }
+            (Self::BadBuffer, Lang::En) => "pixel buffer does not match the bitmap size".into(),
+            (Self::BadBuffer, Lang::Pt) => {
+                "os píxeis recebidos não correspondem ao tamanho do bitmap".into()
+            }
+            (Self::NoLeader, Lang::En) => "no leader: paint one red pixel (255, 0, 0)".into(),
+            (Self::NoLeader, Lang::Pt) => {
+                "não há líder: pinte um píxel vermelho (255, 0, 0)".into()
+            }
+            (Self::SeveralLeaders { pixels: [a, b] }, Lang::En) => format!(
                 "more than one leader: red blobs at pixel ({}, {}) and ({}, {}); keep one",
                 a.0, a.1, b.0, b.1
             ),
-            Self::RobotInObstacle { pixel, at_cm } => {
+            (Self::SeveralLeaders { pixels: [a, b] }, Lang::Pt) => format!(
+                "mais do que um líder: manchas vermelhas no píxel ({}, {}) e ({}, {}); deixe uma",
+                a.0, a.1, b.0, b.1
+            ),
+            (Self::RobotInObstacle { pixel, at_cm }, _) => {
                 #[expect(clippy::cast_precision_loss, reason = "centimetres of a bounded world")]
                 let (x, y) = (at_cm.0 as f64 / 100.0, at_cm.1 as f64 / 100.0);
-                write!(
-                    f,
-                    "the robot at ({x:.2} m, {y:.2} m) — pixel ({}, {}) of the bitmap — is inside an obstacle",
-                    pixel.0, pixel.1
-                )
+                let (x, y) = (
+                    lang.decimal(format!("{x:.2}")),
+                    lang.decimal(format!("{y:.2}")),
+                );
+                match lang {
+                    Lang::En => format!(
+                        "the robot at ({x} m, {y} m) — pixel ({}, {}) of the bitmap — is inside an obstacle",
+                        pixel.0, pixel.1
+                    ),
+                    Lang::Pt => format!(
+                        "o robô em ({x} m; {y} m) — píxel ({}, {}) do bitmap — está dentro de um obstáculo",
+                        pixel.0, pixel.1
+                    ),
+                }
             }
         }
     }

@@ -42,8 +42,8 @@ use std::sync::Arc;
 pub use body::Body;
 pub use config::Limits;
 pub use files::{StaticFiles, CHUNK_BYTES};
-pub use headers::{mime, CSP, PAGE_CSP};
-pub use server::{Connections, Handler, Server};
+pub use headers::{mime, secure, CSP, PAGE_CSP};
+pub use server::{Connections, Handler, Peer, Server};
 
 /// Threads for blocking file work (opening, reading, resolving paths): tokio
 /// would start up to 512 for a thousand downloads at once; a few keep the
@@ -84,6 +84,45 @@ pub fn serve(root: &Path, address: &str, limits: Limits) -> Result<(), ServeErro
         root: root.to_path_buf(),
         source,
     })?;
+    run(root, address, limits, |_| Arc::new(files))
+}
+
+/// [`serve`], and the class's rooms beside the page ([`crate::class`]),
+/// kept in `rooms` if given; the rooms already there come back.
+///
+/// # Errors
+/// When `root` is not a folder or the address cannot be bound.
+pub fn serve_class(
+    root: &Path,
+    address: &str,
+    limits: Limits,
+    bounds: crate::class::Bounds,
+    rooms: Option<PathBuf>,
+) -> Result<(), ServeError> {
+    let files = StaticFiles::new(root).map_err(|source| ServeError::NotAFolder {
+        root: root.to_path_buf(),
+        source,
+    })?;
+    run(root, address, limits, move |bound| {
+        let (class, problems) = crate::class::server::Class::new(files, bounds, rooms);
+        for p in problems {
+            eprintln!("formica serve: {}", crate::terminal::escape(&p));
+        }
+        println!(
+            "Classes: {} room(s) back; students join at http://{bound}/?class=CODE",
+            class.rooms()
+        );
+        Arc::new(class)
+    })
+}
+
+/// Runs the server with the handler `make` builds once the address is bound.
+fn run<H: Handler>(
+    root: &Path,
+    address: &str,
+    limits: Limits,
+    make: impl FnOnce(&str) -> Arc<H>,
+) -> Result<(), ServeError> {
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .enable_all()
         .max_blocking_threads(FILE_THREADS)
@@ -104,7 +143,8 @@ pub fn serve(root: &Path, address: &str, limits: Limits) -> Result<(), ServeErro
             "Formica is served at http://{bound}/ (folder {}); Ctrl-C stops it",
             crate::terminal::escape(&root.display().to_string())
         );
-        server.run(Arc::new(files), ctrl_c()).await;
+        let handler = make(&bound);
+        server.run(handler, ctrl_c()).await;
         Ok::<(), ServeError>(())
     })?;
     // A read stuck on a slow disk must not hold the exit.

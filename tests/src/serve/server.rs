@@ -69,6 +69,10 @@ impl Drop for Open {
     }
 }
 
+/// The address a request came from, in its extensions.
+#[derive(Clone, Copy, Debug)]
+pub struct Peer(pub SocketAddr);
+
 /// After an accept error that is not one connection's (out of file
 /// descriptors, say), wait this long before accepting again rather than spin.
 const ACCEPT_BACKOFF: Duration = Duration::from_millis(50);
@@ -135,7 +139,7 @@ impl Server {
                 biased;
                 () = &mut shutdown => break,
                 accepted = listener.accept() => match accepted {
-                    Ok((stream, _)) => stream,
+                    Ok(accepted) => accepted,
                     Err(e) => {
                         if !one_connections(&e) {
                             tokio::time::sleep(ACCEPT_BACKOFF).await;
@@ -176,25 +180,29 @@ fn one_connections(e: &io::Error) -> bool {
 /// whole under `stall_timeout`, ended gracefully when `stop` fires. Its
 /// permit and its place in the count are held for as long as it lives.
 async fn connection<H: Handler>(
-    stream: TcpStream,
+    stream: (TcpStream, SocketAddr),
     handler: Arc<H>,
     limits: Limits,
     stop: CancellationToken,
     _held: (OwnedSemaphorePermit, Open),
 ) {
+    let (stream, peer) = stream;
     // Small answers (a 304, an error) go out at once, not after Nagle's wait.
     let _ = stream.set_nodelay(true);
     let activity = Activity::new();
     let io = TokioIo::new(Watched::new(stream, Arc::clone(&activity)));
-    let service = service_fn(move |request| {
+    let service = service_fn(move |mut request: Request<Incoming>| {
         let handler = Arc::clone(&handler);
+        request.extensions_mut().insert(Peer(peer));
         async move { Ok::<_, Infallible>(handler.handle(request).await) }
     });
     let conn = http1::Builder::new()
         .timer(TokioTimer::new())
         .header_read_timeout(limits.header_timeout)
         .max_buf_size(limits.max_head_bytes.max(8 * 1024))
-        .serve_connection(io, service);
+        .serve_connection(io, service)
+        // A WebSocket (the class's) takes the connection over from HTTP.
+        .with_upgrades();
     tokio::pin!(conn);
     let mut stopping = false;
     loop {

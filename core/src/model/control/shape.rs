@@ -49,8 +49,10 @@ use alloc::vec;
 use alloc::vec::Vec;
 use glam::DVec2;
 
-use crate::base::config::ConfigError;
+use crate::base::config::{self, ConfigError};
+use crate::base::controls::slot_not_finite;
 use crate::base::controls::{NamedShape, Shape};
+use crate::base::lang::Lang;
 use crate::base::math;
 
 /// A triangle whose sine of the angle at the new vertex is below this is
@@ -179,13 +181,6 @@ pub fn named_slots(shape: NamedShape, n: usize, spacing: f64) -> Vec<DVec2> {
         .collect()
 }
 
-fn error(key: &str, message: alloc::string::String) -> ConfigError {
-    ConfigError {
-        key: key.into(),
-        message,
-    }
-}
-
 impl Formation {
     /// The formation of `shape` for `robots` robots, a named shape spaced
     /// `spacing` metres (`controller.spacing_m`, or the vehicle potential's
@@ -199,21 +194,17 @@ impl Formation {
     pub fn new(shape: &Shape, robots: usize, spacing: f64) -> Result<Self, ConfigError> {
         match shape {
             Shape::Named(name) => {
-                if !(spacing.is_finite() && spacing > 0.0) {
-                    return Err(error(
-                        "controller.spacing_m",
-                        format!("must be a finite number above 0, got {spacing}"),
-                    ));
-                }
+                config::positive("controller.spacing_m", spacing)?;
                 Self::from_slots(named_slots(*name, robots, spacing))
             }
             Shape::Slots(slots) => {
                 if slots.len() != robots {
-                    return Err(error(
+                    let n = slots.len();
+                    return Err(ConfigError::new(
                         "controller.shape",
+                        format!("has {n} slots for {robots} robots: it needs one slot per robot"),
                         format!(
-                            "has {} slots for {robots} robots: it needs one slot per robot",
-                            slots.len()
+                            "tem {n} posições para {robots} robôs: precisa de uma posição por robô"
                         ),
                     ));
                 }
@@ -384,19 +375,15 @@ impl Formation {
 
 /// Every point finite and no two the same.
 fn check_points(points: &[DVec2]) -> Result<(), ConfigError> {
-    let name = |v: usize| {
-        if v == 0 {
-            alloc::string::String::from("the leader")
-        } else {
-            format!("slot {v}")
-        }
+    let name = |v: usize, lang: Lang| match (v, lang) {
+        (0, Lang::En) => alloc::string::String::from("the leader"),
+        (0, Lang::Pt) => alloc::string::String::from("o líder"),
+        (_, Lang::En) => format!("slot {v}"),
+        (_, Lang::Pt) => format!("a posição {v}"),
     };
     for (v, p) in points.iter().enumerate().skip(1) {
         if !p.is_finite() {
-            return Err(error(
-                "controller.shape",
-                format!("slot {v} is [{}, {}]: not finite", p.x, p.y),
-            ));
+            return Err(slot_not_finite(v, p.x, p.y));
         }
     }
     let mut sorted: Vec<usize> = (0..points.len()).collect();
@@ -410,13 +397,18 @@ fn check_points(points: &[DVec2]) -> Result<(), ConfigError> {
     for w in sorted.windows(2) {
         let (i, j) = (w[0].min(w[1]), w[0].max(w[1]));
         if points[i] == points[j] {
-            return Err(error(
+            let (x, y) = (points[j].x, points[j].y);
+            return Err(ConfigError::new(
                 "controller.shape",
                 format!(
-                    "slot {j} is at [{}, {}], where {} is: each robot needs a place of its own",
-                    points[j].x,
-                    points[j].y,
-                    name(i)
+                    "slot {j} is at [{x}, {y}], where {} is: each robot needs a place of its own",
+                    name(i, Lang::En)
+                ),
+                format!(
+                    "a posição {j} está em [{}; {}], onde está {}: cada robô precisa do seu lugar",
+                    Lang::Pt.number(x),
+                    Lang::Pt.number(y),
+                    name(i, Lang::Pt)
                 ),
             ));
         }
