@@ -1453,6 +1453,9 @@ mod tests {
         assert_eq!(version(&plain), 1);
         assert_eq!(version(&steered), 4);
         let back = crate::exchange::share::decode(&steered).expect("reads");
+        // The quick encoding is another deflate stream of the same link.
+        let quick = crate::exchange::share::encode_quick(&s.shared());
+        assert_eq!(crate::exchange::share::decode(&quick), Ok(back.clone()));
         assert_eq!(
             back.events,
             alloc::vec![

@@ -304,9 +304,22 @@ mod erased {
     }
 }
 
-/// Encodes `shared` as link text (no `#`).
+/// Encodes `shared` as link text (no `#`), compressed as small as deflate
+/// makes it.
 #[must_use]
 pub fn encode(shared: &Shared) -> String {
+    encode_at(shared, 9)
+}
+
+/// [`encode`] at deflate's fastest level: for links made often and read at
+/// once (a class room's welcome of every joining client), where a room's
+/// long recording must not hold its clock up. Any link reads the same.
+#[must_use]
+pub fn encode_quick(shared: &Shared) -> String {
+    encode_at(shared, 1)
+}
+
+fn encode_at(shared: &Shared, level: u8) -> String {
     let mut body = Vec::new();
     body.extend_from_slice(MAGIC);
     put_bytes(&mut body, &config_json(&shared.config));
@@ -373,7 +386,7 @@ pub fn encode(shared: &Shared) -> String {
         1
     };
     let mut bytes = alloc::vec![version];
-    bytes.extend_from_slice(&miniz_oxide::deflate::compress_to_vec(&body, 9));
+    bytes.extend_from_slice(&miniz_oxide::deflate::compress_to_vec(&body, level));
     base64::engine::general_purpose::URL_SAFE_NO_PAD.encode(bytes)
 }
 

@@ -20,6 +20,9 @@ use super::client::Follower;
 use super::protocol::{Down, Role, Up};
 use super::server::SOCKET_PATH;
 
+/// Steps a student takes before it lets the others run.
+const CATCH_UP_SLICE: u64 = 200;
+
 /// `formica class-load` options.
 #[derive(Clone, Debug, clap::Args)]
 pub struct LoadArgs {
@@ -447,7 +450,14 @@ impl Student {
                     if follower.receive(&down).is_err() {
                         return Ended::Lost;
                     }
-                    for report in follower.catch_up(u64::MAX) {
+                    // A welcome replays the room from its start: in slices,
+                    // so the other students' tasks on this thread go on.
+                    let mut reports = follower.catch_up(CATCH_UP_SLICE);
+                    while follower.step() < follower.upto() {
+                        tokio::task::yield_now().await;
+                        reports.extend(follower.catch_up(CATCH_UP_SLICE));
+                    }
+                    for report in reports {
                         if let Up::Hash { step, hash } = &report {
                             let index = self.index;
                             add(tally, |t| {

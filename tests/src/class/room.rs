@@ -564,7 +564,7 @@ impl Room {
     /// The room from its start to the confirmed step, as a share link.
     #[must_use]
     pub fn link(&self) -> String {
-        share::encode(&self.session.shared())
+        share::encode_quick(&self.session.shared())
     }
 
     /// The seats as the teacher sees them.

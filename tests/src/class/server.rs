@@ -36,12 +36,15 @@ use crate::serve::{Body, Handler, StaticFiles};
 /// The path of the class's WebSocket.
 pub const SOCKET_PATH: &str = "/class/ws";
 
-/// Time between the room clock's ticks: 20 a second.
-const TICK: Duration = Duration::from_millis(50);
+/// Time between the room clock's ticks: about 33 a second. An input waits
+/// for the next tick, so this is the floor of a class's latency (15 ms on
+/// average, 30 at most); shorter ticks would cost every client more
+/// messages for little.
+const TICK: Duration = Duration::from_millis(30);
 
-/// Steps a tick: at the thesis' `dt` of 0.01 s, 5 steps each 50 ms is
+/// Steps a tick: at the thesis' `dt` of 0.01 s, 3 steps each 30 ms is
 /// real time.
-const STEPS_PER_TICK: u64 = 5;
+const STEPS_PER_TICK: u64 = 3;
 
 /// Time a new connection has to say which room it is for.
 const FIRST_MESSAGE: Duration = Duration::from_secs(10);
@@ -662,7 +665,7 @@ async fn run_room(
                             continue;
                         }
                         let joined = join(&mut room, role, token.as_deref(), name);
-                        let (seat, token) = match joined {
+                        let (role, seat, token) = match joined {
                             Ok(j) => j,
                             Err(refused) => { let _ = reply.send(Err(refused)); continue; }
                         };
@@ -698,28 +701,37 @@ async fn run_room(
     }
 }
 
-/// A client joining `room` as `role`: its seat and the token to give it,
-/// or why not and whether that was a guess (a token given that is wrong).
+/// What a joining client is admitted as: its role, its seat, the token to
+/// give it.
+type Admitted = (Role, Option<u32>, Option<String>);
+
+/// A client joining `room` as `role`: the role it gets, its seat and the
+/// token to give it, or why not and whether that was a guess (a token given
+/// that is wrong). A student who finds every seat taken watches, as a
+/// projector does, rather than being turned away.
 fn join(
     room: &mut Room,
     role: Role,
     token: Option<&str>,
     name: Option<String>,
-) -> Result<(Option<u32>, Option<String>), (String, bool)> {
+) -> Result<Admitted, (String, bool)> {
     match role {
         Role::Teacher => {
             if room.is_teacher(token) {
                 // The creator learns the token here; a teacher back knows it.
-                Ok((None, token.map(str::to_owned)))
+                Ok((role, None, token.map(str::to_owned)))
             } else {
                 Err(("that is not this room's teacher token".into(), true))
             }
         }
+        Role::Student if token.is_none() && room.seats().iter().all(|s| s.token.is_some()) => {
+            Ok((Role::Observer, None, None))
+        }
         Role::Student => room
             .join_student(token, name)
-            .map(|(seat, token)| (Some(seat), Some(token)))
+            .map(|(seat, token)| (role, Some(seat), Some(token)))
             .map_err(|Refused(why)| (why, token.is_some())),
-        Role::Observer => Ok((None, None)),
+        Role::Observer => Ok((role, None, None)),
     }
 }
 
