@@ -132,7 +132,7 @@ export default {
       await refused.waitForSelector('#error:not([hidden])', PATIENCE);
       const text = await refused.textContent('#error-text');
       assert.match(text, says, `${link}: ${text}`);
-      assert.doesNotMatch(text, /\b(must|got|the|link|cannot)\b/, `${link} in English: ${text}`);
+      assert.doesNotMatch(text, /\b(must|got|the|cannot|invalid)\b/, `${link} in English: ${text}`);
     }
     // Removing the leader with the robots' eraser: the world needs its leader.
     const removed = await page.evaluate(async () => {
@@ -143,7 +143,7 @@ export default {
     assert.match(removed, /^O mundo precisa do seu líder/, removed);
   },
 
-  async 'i18n: the plots' numbers take the decimal comma'() {
+  async 'i18n: the plot axes take the decimal comma'() {
     const page = await open('/?lang=pt&preset=test1');
     await page.evaluate(() => window.formica.sim.step(200));
     // The words the page hands the core's plots carry the language's mark,

@@ -2,8 +2,8 @@
 //! opens the room from its welcome, schedules each tick's inputs at their
 //! steps, steps only as far as the room has confirmed, and says its hash at
 //! every report step. `formica class-load`'s simulated students run it, and
-//! so do the tests of the room; the page runs the same rules in JavaScript
-//! over the wasm module.
+//! so do the tests of the room; a browser client keeps the same rules
+//! (docs/class.md).
 
 use formica_core::session::Session;
 use formica_core::share;

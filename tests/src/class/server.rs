@@ -614,9 +614,23 @@ impl Bucket {
 
 /// One client as its room knows it.
 struct Client {
-    out: mpsc::Sender<Out>,
+    /// Its queue of messages; `None` once it fell behind: dropping the
+    /// sender ends its connection, whose task then says it is gone, and
+    /// the room lets its seat go as for any client that leaves.
+    out: Option<mpsc::Sender<Out>>,
     role: Role,
     seat: Option<u32>,
+}
+
+impl Client {
+    /// Queues `out`; a client whose queue is full is cut off.
+    fn send(&mut self, out: Out) {
+        if let Some(queue) = &self.out {
+            if queue.try_send(out).is_err() {
+                self.out = None;
+            }
+        }
+    }
 }
 
 /// A room's task: its clock, its clients, its disk.
@@ -676,7 +690,7 @@ async fn run_room(
                         next_client += 1;
                         let welcome = json(&room.welcome(role, seat, token));
                         if out.try_send(Out::Text(welcome)).is_err() { continue; }
-                        clients.insert(client, Client { out, role, seat });
+                        clients.insert(client, Client { out: Some(out), role, seat });
                         let _ = reply.send(Ok(Joined { client, role }));
                     }
                     Command::Message { client, up } => {
@@ -738,12 +752,14 @@ fn join(
 /// Sends `text` to every client `to` picks; a client whose queue is full
 /// is closed (it reads too slowly for the room).
 fn broadcast(clients: &mut BTreeMap<u64, Client>, text: &Arc<str>, to: impl Fn(&Client) -> bool) {
-    clients.retain(|_, c| !to(c) || c.out.try_send(Out::Text(Arc::clone(text))).is_ok());
+    for c in clients.values_mut().filter(|c| to(c)) {
+        c.send(Out::Text(Arc::clone(text)));
+    }
 }
 
-fn send(clients: &BTreeMap<u64, Client>, client: u64, down: &Down) {
-    if let Some(c) = clients.get(&client) {
-        let _ = c.out.try_send(Out::Text(json(down)));
+fn send(clients: &mut BTreeMap<u64, Client>, client: u64, down: &Down) {
+    if let Some(c) = clients.get_mut(&client) {
+        c.send(Out::Text(json(down)));
     }
 }
 
@@ -799,10 +815,8 @@ fn teach(
             Ok(())
         }
         Up::Kick { seat } => {
-            for c in clients.values().filter(|c| c.seat == Some(*seat)) {
-                let _ = c
-                    .out
-                    .try_send(Out::Close("the teacher took you out of the room".into()));
+            for c in clients.values_mut().filter(|c| c.seat == Some(*seat)) {
+                c.send(Out::Close("the teacher took you out of the room".into()));
             }
             room.free(*seat);
             if let Some(f) = files {
