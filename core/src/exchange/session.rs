@@ -186,6 +186,18 @@ pub struct Session {
 }
 
 /// Whether `e` drives the leader (a velocity command or a return to its route).
+/// A velocity component as inputs record it: rounded to 1/128 m/s, as
+/// `f32` — a drag repeats one command for many frames, so recordings stay
+/// short, and every replay applies the same bits.
+#[must_use]
+#[expect(
+    clippy::cast_possible_truncation,
+    reason = "a velocity, far within f32"
+)]
+pub fn quantised(x: f64) -> f32 {
+    (crate::base::math::floor(x * 128.0 + 0.5) / 128.0) as f32
+}
+
 fn is_drive(e: &Event) -> bool {
     matches!(e, Event::Drive { .. } | Event::Route)
 }
@@ -441,13 +453,8 @@ impl Session {
     /// Drives the leader with a velocity command (m/s), rounded to 1/128 m/s
     /// and recorded as `f32`: a drag then repeats the same command for many
     /// frames, so links stay short, and the replayed value is the same bits.
-    #[expect(
-        clippy::cast_possible_truncation,
-        reason = "the value fits the narrower type here"
-    )]
     pub fn drive(&mut self, v: DVec2) {
-        let round = |x: f64| (crate::base::math::floor(x * 128.0 + 0.5) / 128.0) as f32;
-        let (vx, vy) = (round(v.x), round(v.y));
+        let (vx, vy) = (quantised(v.x), quantised(v.y));
         if !(vx.is_finite() && vy.is_finite()) {
             return;
         }
@@ -461,13 +468,8 @@ impl Session {
 
     /// Has a person steer follower `robot` (0-based) at velocity `v` (m/s),
     /// rounded and recorded as [`Session::drive`] records the leader's.
-    #[expect(
-        clippy::cast_possible_truncation,
-        reason = "the value fits the narrower type here"
-    )]
     pub fn steer(&mut self, robot: u32, v: DVec2) {
-        let round = |x: f64| (crate::base::math::floor(x * 128.0 + 0.5) / 128.0) as f32;
-        let (vx, vy) = (round(v.x), round(v.y));
+        let (vx, vy) = (quantised(v.x), quantised(v.y));
         if !(vx.is_finite() && vy.is_finite()) {
             return;
         }

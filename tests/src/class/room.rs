@@ -15,7 +15,7 @@ use std::collections::VecDeque;
 use formica_core::config::Config;
 use formica_core::formation::LinkClass;
 use formica_core::lang::{Explain, Lang};
-use formica_core::session::{world_shaping_change, Session};
+use formica_core::session::{quantised, world_shaping_change, Session};
 use formica_core::share::{self, Event, Shared};
 
 use super::protocol::{Down, Role, SeatView, Stamped, Target, Up};
@@ -101,15 +101,6 @@ fn seats_of(session: &Session) -> Vec<Seat> {
     std::iter::once(seat(Target::Leader))
         .chain(heads.chain(rest).map(|robot| seat(Target::Robot { robot })))
         .collect()
-}
-
-/// `x` rounded to 1/128 m/s as `f32`, as the page's drives are.
-#[expect(
-    clippy::cast_possible_truncation,
-    reason = "a velocity bounded by MAX_DRIVE"
-)]
-fn quantised(x: f64) -> f32 {
-    ((x * 128.0).round() / 128.0) as f32
 }
 
 impl Room {
