@@ -2,7 +2,7 @@
 // else the browser's; English or Portuguese), the catalogue of its words
 // (i18n/en.js, i18n/pt.js), the markup that names a word by key
 // (`data-i18n` for an element's text, `data-i18n-title`,
-// `data-i18n-aria-label`, `data-i18n-placeholder` for attributes), and
+// `data-i18n-aria-label`, `data-i18n-placeholder`, `data-i18n-alt` for attributes), and
 // numbers written with the language's decimal mark. Messages from the Rust
 // core (a refused parameter, a lesson that does not exist) stay in English:
 // the page translates its own words around them.
@@ -14,7 +14,7 @@ import pt from './i18n/pt.js';
 export const CATALOGUES = { en, pt };
 
 /** The attributes `applyTo` fills, each from `data-i18n-<attribute>`. */
-export const ATTRIBUTES = ['title', 'aria-label', 'placeholder'];
+export const ATTRIBUTES = ['title', 'aria-label', 'placeholder', 'alt'];
 
 /** The language of `query` (`?lang=`), else of the browser's `browser` language: pt or en. */
 export function pickLanguage(query, browser) {

@@ -15,6 +15,7 @@ import { startLesson } from './lesson.js';
 import { t, named, number, precise, language, applyTo } from './i18n.js';
 import { describeFormation } from './describe.js';
 import { saveLessonStep, registerLessonFiles } from './authoring.js';
+import { ClassView, classAddress, typedCode } from './class_view.js';
 import {
   page, moduleLoaded, adoptRun, dropRuns, beginCompare, endCompare, play, pause, changeSpeed, frameBegins,
   stepsThisFrame, viewsMoved, viewsBuilt, openedLink, leftLink, showOverlays, panelBuilt, panelSynced, goodKept,
@@ -38,7 +39,7 @@ const TOOLS = {
 };
 const RESTARTS = new Set(['leader', 'robot', 'differential', 'remove']);
 // Sections an embed may show (`controls=run,plots`); an embed shows the run controls alone by default.
-const SECTIONS = ['run', 'controls', 'tools', 'overlays', 'share', 'params', 'plots', 'inspector', 'view', 'compare'];
+const SECTIONS = ['run', 'controls', 'tools', 'overlays', 'share', 'params', 'plots', 'inspector', 'view', 'compare', 'class'];
 // The tables of the parameters that the Controller group shows, not the Parameters panel.
 const CONTROL_TABLES = ['controller', 'safety', 'comms'];
 
@@ -143,6 +144,7 @@ function embedPlotsHeight() {
  * without scrolling.
  */
 function worldRoom() {
+  if (document.body.classList.contains('class-student')) return window.innerHeight - (canvas.getBoundingClientRect().top + window.scrollY) - 12;
   if (!embed) return window.innerHeight - 110;
   const shown = (el) => el.offsetParent !== null || el.getClientRects().length > 0;
   let others = 0;
@@ -162,11 +164,14 @@ function fitCanvas() {
   // Comparing: two worlds side by side on a wide screen, one above the other on a narrow one.
   const side = page.other && avail >= 700;
   const cssWidth = Math.max(240, Math.min(side ? (avail - 12) / 2 : avail, room / ratio));
-  const width = Math.min(2000, Math.round(cssWidth * (window.devicePixelRatio || 1)));
+  // A student's world is one big touch area: the whole screen under the
+  // class bar, the world fitted inside it.
+  const shape = document.body.classList.contains('class-student') ? Math.max(240, room) / Math.max(240, avail) : ratio;
+  const width = Math.min(2000, Math.round((shape === ratio ? cssWidth : avail) * (window.devicePixelRatio || 1)));
   for (const c of [canvas, canvasB]) {
-    c.style.width = `${cssWidth}px`;
+    c.style.width = `${shape === ratio ? cssWidth : avail}px`;
     c.width = width;
-    c.height = Math.round(width * ratio);
+    c.height = Math.round(width * shape);
   }
 }
 
@@ -208,6 +213,40 @@ let lawEditor = null;
 let shapeView = null;
 // The lesson being played (`?lesson=`), if one is (lesson.js).
 let lesson = null;
+// The class this page is in (class_view.js), or null.
+let room = null;
+
+/** The page in a class: the room's runs become the page's, and its drive the room's. */
+function classView() {
+  return new ClassView({
+    open: (link, label) => {
+      adopt(Formica.fromLink(link), label, '');
+      showPresetMenu(CUSTOM);
+      return page.sim;
+    },
+    sim: () => page.sim,
+    notice,
+    showError,
+    refit: () => { fitCanvas(); render(); },
+    resetPanel: () => syncPanel(true),
+  });
+}
+$('class-start').onclick = () => {
+  if (room?.active()) return;
+  try {
+    // The room starts from the world as it is now, with nothing recorded:
+    // the teacher's drive so far is not the class's.
+    page.sim.startOver();
+    pause();
+    room = classView();
+    room.create(page.sim.shareLink());
+  } catch (e) { showError(e); }
+};
+$('class-join').onclick = () => {
+  const typed = typedCode($('class-code-input').value);
+  if (typed.why) showError(typed.why); else location.assign(classAddress(typed.code, 'student'));
+};
+$('class-code-input').addEventListener('keydown', (e) => { if (e.key === 'Enter') $('class-join').click(); });
 
 function rebuildParams() {
   const current = page.sim.params();
@@ -219,6 +258,8 @@ function rebuildParams() {
   const refresh = buildParams($('params'), current, page.choices, () => page.sim.params(), (asked) => {
     // Choosing the script law without a law to run runs the example law.
     const params = withExampleLaw(asked);
+    // In a class the room applies every change, at a step it stamps.
+    if (room?.active()) { room.client.params(params); return; }
     page.sim.setParams(params);
     if (page.other) {
       // The second run takes every edit but keeps its own tracking mode,
@@ -310,6 +351,7 @@ function readouts() {
   $('r-safety').textContent = safetyText(page.sim);
   $('comms-note').hidden = !$('show-comms').checked || page.sim.heardLines(1).length > 0;
   $('r-hash').textContent = page.sim.hash();
+  room?.showClock();
   $('r-world').textContent = page.sim.worldHash();
   $('replay-note').hidden = !page.sim.replayingDrive();
   $('resume-route').hidden = !(page.sim.hasRoute() && !page.sim.onRoute());
@@ -413,6 +455,7 @@ function render(now) {
     page.sim.draw(ctx, page.overlays);
     if (page.other) page.other.draw(ctxB, page.overlays);
     if ($('show-comms').checked) { drawComms(page.sim, ctx); if (page.other) drawComms(page.other, ctxB); }
+    room?.ring(ctx, stateViews());
   } catch (e) { showError(e); }
   drawTimed(performance.now() - t0);
   // Readouts and the overlay four times a second: they are for reading, and
@@ -453,6 +496,7 @@ function frame(now) {
 
 /** One frame's work: drive, step as the clock allows, draw. */
 function advance(now) {
+  if (room?.active()) { followRoom(now); return; }
   // Simulated time owed is capped a frame; the frame rate is counted uncapped.
   const elapsed = frameBegins(now);
   const marker = driver.target ?? keyCursor.at;
@@ -499,6 +543,33 @@ function advance(now) {
   }
 }
 
+/**
+ * One frame in a class: the page's drive goes to the room (never to the run
+ * itself: the room stamps it with the step every client applies it at), and
+ * the run steps as far as the room has confirmed.
+ */
+function followRoom(now) {
+  frameBegins(now);
+  const marker = driver.target ?? keyCursor.at;
+  if (marker) page.sim.setDragTarget(marker[0], marker[1]); else page.sim.clearDragTarget();
+  const own = room.client.ownBody();
+  if (own !== null && room.client.drives()) {
+    const v = stateViews();
+    room.client.drive(driver.command([v.center[2 * own], v.center[2 * own + 1]], page.leaderSpeed), now);
+  }
+  const t0 = performance.now();
+  const n = room.client.catchUp();
+  if (n > 0) stepTimed((performance.now() - t0) / n);
+  render(now);
+}
+
+/** True, with a notice, when the page is in a class: the room runs the world, not this page. */
+function classLocked() {
+  if (!room?.active()) return false;
+  notice(t('class.locked'));
+  return true;
+}
+
 // Pointer: drive, paint, inspect or pan, by tool; two fingers pinch to zoom
 // and pan; the wheel zooms about the pointer. Pointer Events cover mouse,
 // touch and pen.
@@ -511,6 +582,11 @@ function paintAt(e) {
 /** Uses the chosen painting or placing tool at world point (x, y). */
 function paintAtWorld(x, y) {
   const name = toolName();
+  if (room?.active()) {
+    if (name === 'obstacle' || name === 'erase') room.client.paint(x, y, brush(), name === 'obstacle');
+    else notice(t('class.paintOnly'));
+    return;
+  }
   try {
     both((h) => h.paint(TOOLS[name], x, y, brush()));
     viewsMoved();
@@ -653,6 +729,7 @@ $('zoom-fit').onclick = () => { both((h) => h.resetView()); render(); };
 // Files: upload by picker or drag-and-drop; download the world as PNG. A
 // dropped .md is a lesson file (with its translations, if dropped with it).
 async function loadFile(file, all = [file]) {
+  if (classLocked()) return;
   if (file.name.toLowerCase().endsWith('.md')) { openLessonFiles(all); return; }
   try {
     // A new world starts from the thesis defaults, as a bare bitmap does in `formica run`.
@@ -674,6 +751,11 @@ $('download').onclick = () => {
 // Run control.
 /** Plays or pauses, and says so. */
 function setPlaying(on) {
+  if (room?.active()) {
+    // The teacher's Play and Pause are the room's; nobody else's are anything.
+    if (room.client.role === 'teacher') room.client.setPaused(!room.client.paused);
+    return;
+  }
   if (on) play(); else pause();
   announce(on ? t('status.playing') : t('status.paused'));
   readouts();
@@ -692,6 +774,7 @@ window.addEventListener('keydown', (e) => {
   if (e.code === 'Space' && !typing) { e.preventDefault(); setPlaying(!page.playing); }
 });
 $('step').onclick = () => {
+  if (classLocked()) return;
   pause();
   try { both((h) => h.step(1)); stopIfHalted(); } catch (e) { showError(e); }
   render();
@@ -701,6 +784,7 @@ $('step').onclick = () => {
 // changes come back at their times). Start over: the world as it is now,
 // every stroke in it, under the parameters in force, with nothing recorded.
 $('reset').onclick = () => {
+  if (classLocked()) return;
   try { both((h) => h.rewind()); } catch (e) { showError(e); }
   viewsMoved();
   remeasure();
@@ -709,6 +793,7 @@ $('reset').onclick = () => {
   announce(page.sim.replaying() ? t('status.rewound') : t('status.rewoundBare'));
 };
 $('start-over').onclick = () => {
+  if (classLocked()) return;
   try { both((h) => h.startOver()); } catch (e) { showError(e); }
   leftLink(); // the run is no longer the link's
   viewsMoved();
@@ -723,6 +808,7 @@ function leftRoute() {
   $('resume-route').hidden = false;
 }
 $('resume-route').onclick = () => {
+  if (classLocked()) return;
   try {
     // Resuming is a drive of its own: during a replay it takes the drive over.
     if (page.sim.replayingDrive()) { both((h) => h.takeOver()); leftLink(); }
@@ -771,6 +857,7 @@ $('record').onclick = async () => {
 };
 $('preset-params').onclick = () => {
   try {
+    if (room?.active()) { room.client.params(Formica.presetParams($('preset').value)); return; }
     page.sim.setParams(Formica.presetParams($('preset').value));
     leftLink();
     remeasure();
@@ -779,10 +866,11 @@ $('preset-params').onclick = () => {
   } catch (e) { showError(e); }
 };
 $('defaults').onclick = () => {
+  if (room?.active()) { room.client.params(defaultParams()); return; }
   try { page.sim.setParams(defaultParams()); remeasure(); rebuildParams(); $('error').hidden = true; announce(t('status.defaults')); } catch (e) { showError(e); }
 };
 $('preset').onchange = (e) => {
-  if (e.target.value === CUSTOM) return;
+  if (e.target.value === CUSTOM || classLocked()) return;
   pause();
   history.replaceState(null, '', `?preset=${e.target.value}${embed ? '&embed=1' : ''}`);
   loadPreset(e.target.value);
@@ -843,6 +931,7 @@ async function fastForward(target) {
 // Compare: the run so far restarted twice from its start — as it was, and
 // under another tracking mode — stepped and driven together.
 function startCompare(mode, kind = '', filter = '') {
+  if (classLocked()) return;
   const link = page.sim.shareLink();
   const mine = page.sim.params();
   // An empty controller or filter: the first run's.
@@ -892,6 +981,7 @@ function showSections(names) {
 
 /** Opens the lesson `id` (built in, or registered), at `&step=` (from 1). */
 function openLesson(id) {
+  if (classLocked()) return;
   const step = Number.parseInt(query.get('step') ?? '1', 10);
   try {
     lesson = startLesson($('lesson'), id, Number.isInteger(step) ? step - 1 : 0, language(), {
@@ -1020,6 +1110,13 @@ async function boot() {
     try { lessonId = carriedLesson(); } catch (e) { showError(t('error.carriedLesson', { why: e.message ?? e })); }
   }
   if (lessonId !== null) openLesson(lessonId);
+  const classCode = query.get('class');
+  if (classCode !== null) {
+    const typed = typedCode(classCode);
+    const role = ['teacher', 'observer'].includes(query.get('role')) ? query.get('role') : 'student';
+    if (typed.why) showError(typed.why);
+    else { room = classView(); room.join(typed.code, role, query.get('name')); }
+  }
   window.addEventListener('resize', () => { fitCanvas(); render(); });
   // The panel widens while the script editor shows (style.css): the world refits.
   let stageWidth = $('stage').clientWidth;
@@ -1041,6 +1138,7 @@ async function boot() {
     get sim() { return page.sim; }, views: stateViews, get playing() { return page.playing; }, set playing(p) { if (p) play(); else pause(); },
     get overlays() { return page.overlays; }, get other() { return page.other; },
     get lastGood() { return page.lastGood; }, get lesson() { return lesson; }, plotWords: PLOT_WORDS,
+    get room() { return room?.client ?? null; },
   };
 }
 

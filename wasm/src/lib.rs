@@ -462,6 +462,44 @@ impl Formica {
         self.session.drive(DVec2::new(vx, vy));
     }
 
+    /// Schedules an input a class server ordered: `input` is a share link's
+    /// event as JSON, tagged by `kind` (docs/class.md), applied before step
+    /// `step` is taken. A lockstep client schedules every tick's inputs so
+    /// and steps only to the step the room confirmed.
+    ///
+    /// # Errors
+    /// A step that is no whole number, an input that is no event, or one
+    /// that comes too late (a step this run has passed), in words.
+    pub fn schedule(&mut self, step: f64, input: &str) -> Result<(), JsError> {
+        if !(step.is_finite() && step >= 0.0 && step.fract() == 0.0 && step < 9.0e15) {
+            return Err(JsError::new(&match lang() {
+                formica_core::lang::Lang::En => {
+                    format!("an input's step must be a whole number of steps, not {step}")
+                }
+                formica_core::lang::Lang::Pt => {
+                    format!(
+                        "o passo de uma entrada tem de ser um número inteiro de passos, não {step}"
+                    )
+                }
+            }));
+        }
+        let event: formica_core::share::Event = serde_json::from_str(input).map_err(|e| {
+            JsError::new(&match lang() {
+                formica_core::lang::Lang::En => format!("a class input is no event: {e}"),
+                formica_core::lang::Lang::Pt => {
+                    format!("uma entrada da turma não é um evento: {e}")
+                }
+            })
+        })?;
+        #[expect(
+            clippy::cast_possible_truncation,
+            clippy::cast_sign_loss,
+            reason = "checked above: a whole number from 0 below 2^53"
+        )]
+        let step = step as u64;
+        self.session.schedule(step, event).map_err(said)
+    }
+
     /// Every parameter in force, as a plain object.
     ///
     /// # Errors

@@ -434,3 +434,65 @@ fn a_lesson_step_starts_with_its_settings_and_meets_its_challenges_as_natively()
         "{words}"
     );
 }
+
+/// A class client's inputs: one scheduled at a step is the same input given
+/// when the run is at that step; a late, fractional or foreign input is
+/// refused and nothing is scheduled.
+#[wasm_bindgen_test]
+fn a_scheduled_class_input_applies_at_its_step_and_bad_ones_are_refused() {
+    let mut live = Formica::from_preset("test6").expect("preset");
+    assert!(live.step(30).is_ok(), "steps");
+    live.drive(1.0, 0.5);
+    assert!(live.step(70).is_ok(), "steps");
+
+    let mut lockstep = Formica::from_preset("test6").expect("preset");
+    let drive = r#"{"kind":"drive","vx":1.0,"vy":0.5}"#;
+    assert!(lockstep.schedule(30.0, drive).is_ok(), "a drive at step 30");
+    assert!(lockstep.step(100).is_ok(), "steps");
+    assert_eq!(
+        lockstep.hash(),
+        live.hash(),
+        "the same drive at the same step"
+    );
+
+    let steer = r#"{"kind":"steer","robot":3,"vx":-0.5,"vy":0.25}"#;
+    // A steer and a drive at one step, and the steered robot let go later.
+    let steered_run = || {
+        let mut f = Formica::from_preset("test6").expect("preset");
+        assert!(f.schedule(10.0, steer).is_ok(), "a steer");
+        assert!(
+            f.schedule(10.0, drive).is_ok(),
+            "a second input at one step"
+        );
+        let release = r#"{"kind":"release","robot":3}"#;
+        assert!(f.schedule(60.0, release).is_ok(), "a release");
+        f
+    };
+    let mut steered = steered_run();
+    assert!(steered.step(100).is_ok(), "steps");
+    assert_ne!(
+        steered.hash(),
+        live.hash(),
+        "a steered robot moved otherwise"
+    );
+
+    assert!(steered.schedule(50.0, drive).is_err(), "a step passed");
+    assert!(steered.schedule(150.5, drive).is_err(), "half a step");
+    assert!(steered.schedule(-1.0, drive).is_err(), "a negative step");
+    assert!(steered.schedule(f64::NAN, drive).is_err(), "no number");
+    assert!(
+        steered.schedule(150.0, r#"{"kind":"teleport"}"#).is_err(),
+        "no such event"
+    );
+    assert!(steered.schedule(150.0, "not json").is_err(), "no JSON");
+    let before = steered.hash();
+    assert!(steered.step(100).is_ok(), "steps");
+    let mut unscheduled = steered_run();
+    assert!(unscheduled.step(200).is_ok(), "steps");
+    assert_ne!(before, steered.hash());
+    assert_eq!(
+        unscheduled.hash(),
+        steered.hash(),
+        "the refused inputs changed nothing"
+    );
+}

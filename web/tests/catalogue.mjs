@@ -21,7 +21,7 @@ const CATALOGUES = { en, pt };
 // name, file formats, the inspector's symbols, the readouts' first values.
 const ALLOWED = new Set(['Formica', 'CSV', 'PNG', '|F|', 'x', 'y', '0.0 s', '1.0 m']);
 // The attributes a person reads (i18n.js's ATTRIBUTES).
-const READ = ['title', 'aria-label', 'placeholder'];
+const READ = ['title', 'aria-label', 'placeholder', 'alt'];
 const VOID = new Set(['meta', 'link', 'input', 'br', 'img', 'hr', 'source', 'col', 'wbr']);
 
 const letters = (text) => /\p{L}/u.test(text);

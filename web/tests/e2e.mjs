@@ -30,5 +30,6 @@ import i18n from './i18n.mjs';
 import offline from './offline.mjs';
 import authoring from './authoring.mjs';
 import courses from './courses.mjs';
+import classes from './class.mjs';
 
-await run([presets, drive, draw, paint, files, params, share, embed, scale, access, phone, teaching, hostile, trust, controllers, editors, lessons, axe, teacher, i18n, offline, authoring, courses]);
+await run([presets, drive, draw, paint, files, params, share, embed, scale, access, phone, teaching, hostile, trust, controllers, editors, lessons, axe, teacher, i18n, offline, authoring, courses, classes]);

@@ -150,10 +150,10 @@ export const fieldState = (page, key) => page.evaluate((key) => {
 /** The core's parameters in force. */
 export const core = (page) => page.evaluate(() => window.formica.sim.params());
 
-/** Starts `formica serve` on a random local port and resolves once it listens. */
+/** Starts `formica serve --class` (the page and its class rooms, in memory) on a random local port and resolves once it listens. */
 async function serve() {
   const port = 8000 + Math.floor(Math.random() * 900) + 50;
-  const server = spawn(formica, ['serve', join(root, 'web'), '--address', `127.0.0.1:${port}`], { stdio: ['ignore', 'pipe', 'inherit'] });
+  const server = spawn(formica, ['serve', join(root, 'web'), '--class', '--address', `127.0.0.1:${port}`], { stdio: ['ignore', 'pipe', 'inherit'] });
   await new Promise((ok, fail) => {
     server.stdout.once('data', ok);
     server.once('exit', (code) => fail(new Error(`formica serve exited with ${code}`)));

@@ -146,6 +146,9 @@ pub struct SeatView {
     pub target: Target,
     /// The student's name, if one holds it.
     pub name: Option<String>,
+    /// Whether a student holds it (its token works), connected or not.
+    #[serde(default)]
+    pub taken: bool,
     /// Whether its student is connected now.
     pub connected: bool,
     /// The student's last measured round trip, milliseconds.

@@ -570,6 +570,7 @@ impl Room {
                     seat: u32::try_from(i).unwrap_or(u32::MAX),
                     target: s.target,
                     name: s.name.clone(),
+                    taken: s.token.is_some(),
                     connected: s.connected,
                     latency_ms: s.latency_ms,
                     in_sync: s.in_sync,
