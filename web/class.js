@@ -309,6 +309,7 @@ export class ClassClient {
   restart() { this.send({ t: 'reset' }); }
   free(seat) { this.send({ t: 'free', seat }); }
   kick(seat) { this.send({ t: 'kick', seat }); }
+  close() { this.send({ t: 'close' }); }
   params(params) { this.send({ t: 'params', params }); }
   paint(x, y, radius, obstacle) { this.send({ t: 'paint', x, y, radius, obstacle }); }
 

@@ -53,6 +53,7 @@ export class ClassView {
     $('class-pause').onclick = () => this.client.setPaused(!this.client.paused);
     $('class-reset').onclick = () => this.client.restart();
     $('class-leave').onclick = () => this.leave();
+    $('class-end').onclick = () => { this.client.close(); this.leave(); };
     // The bar's words wrap on a phone: the world takes what is left under it.
     let barHeight = 0;
     new ResizeObserver(() => {
@@ -108,6 +109,7 @@ export class ClassView {
       this.page.showError(c.why ? t('class.closedWhy', { why: c.why }) : t('class.noServer'));
     }
     this.shownState = c.state;
+    if (c.role === 'observer' && c.code && !$('class-bar-qr').getAttribute('src')) $('class-bar-qr').src = `/class/${c.code}/qr.svg`;
     const teaching = c.role === 'teacher' && c.code !== null && c.state !== 'closed';
     $('class-before').hidden = teaching;
     $('class-teach').hidden = !teaching;

@@ -559,7 +559,11 @@ function followRoom(now) {
   }
   const t0 = performance.now();
   const n = room.client.catchUp();
-  if (n > 0) stepTimed((performance.now() - t0) / n);
+  if (n > 0) {
+    stepTimed((performance.now() - t0) / n);
+    // A run that halts (a law that failed, a bound) halts on every page alike: say why.
+    stopIfHalted();
+  }
   render(now);
 }
 

@@ -260,6 +260,10 @@ pub struct ServeArgs {
     /// Seconds a class client may send nothing before it is closed (with --class).
     #[arg(long, value_name = "SECS", default_value = "60", value_parser = seconds)]
     pub idle_timeout: Duration,
+    /// Seconds a room may go with nobody in it before it is closed and its
+    /// files removed (with --class; 43200: twelve hours).
+    #[arg(long, value_name = "SECS", default_value = "43200", value_parser = seconds)]
+    pub room_expiry: Duration,
 }
 
 impl ServeArgs {
@@ -271,6 +275,7 @@ impl ServeArgs {
             max_clients: self.max_room_clients as usize,
             max_sockets: self.max_sockets as usize,
             idle: self.idle_timeout,
+            room_expiry: self.room_expiry,
             ..crate::class::Bounds::default()
         }
     }

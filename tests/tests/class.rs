@@ -541,3 +541,92 @@ async fn silent_client(server: &Server, code: &str, quiet: Duration) -> String {
     let _ = tokio::time::timeout(Duration::from_secs(5), s.read_to_end(&mut got)).await;
     String::from_utf8_lossy(&got).into_owned()
 }
+
+/// Waits up to 10 s for `gone` to hold.
+async fn until(gone: impl Fn() -> bool) -> bool {
+    for _ in 0..100 {
+        if gone() {
+            return true;
+        }
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    gone()
+}
+
+/// A join of room `code` that the server turns away: why.
+async fn turned_away(server: &Server, code: &str) -> Option<String> {
+    let mut ws = connect(&server.socket()).await;
+    say(
+        &mut ws,
+        &Up::Join {
+            room: code.into(),
+            role: Role::Observer,
+            token: None,
+            name: None,
+        },
+    )
+    .await;
+    bye(&mut ws).await
+}
+
+/// A class ends when its teacher ends it, or when nobody has been in it for
+/// `--room-expiry`: every client is told why and closed, the room's folder
+/// is removed, and its code lets nobody in; a student cannot end a class.
+#[test]
+fn a_class_its_teacher_ends_or_nobody_is_in_closes_and_leaves_no_files() {
+    let rooms = tempfile::tempdir().expect("a folder");
+    let server = Server::with(rooms.path(), 0, &["--room-expiry", "2"]);
+    runtime().block_on(async {
+        let (mut teacher, code, _) = room(&server).await;
+        let (mut ana, _, _) = student(&server, &code, None).await;
+        assert!(rooms.path().join(&code).is_dir(), "the room is on disk");
+        say(&mut ana, &Up::Close).await;
+        let refused = next_where(&mut ana, |d| match d {
+            Down::Refused { why } => Some(why),
+            _ => None,
+        })
+        .await;
+        assert_eq!(
+            refused.as_deref(),
+            Some("only the room's teacher may do that")
+        );
+        say(&mut teacher, &Up::Close).await;
+        assert_eq!(
+            bye(&mut ana).await.as_deref(),
+            Some("the teacher ended the class")
+        );
+        assert_eq!(
+            bye(&mut teacher).await.as_deref(),
+            Some("the teacher ended the class")
+        );
+        let folder = rooms.path().join(&code);
+        assert!(
+            until(|| !folder.exists()).await,
+            "the room's folder is removed"
+        );
+        assert_eq!(
+            turned_away(&server, &code).await,
+            Some(format!("no room {code} on this server"))
+        );
+
+        // A room everyone left expires; one with somebody in it does not.
+        let (teacher, quiet, _) = room(&server).await;
+        let (mut kept_teacher, kept, _) = room(&server).await;
+        drop(teacher);
+        let folder = rooms.path().join(&quiet);
+        assert!(until(|| !folder.exists()).await, "the empty room expired");
+        assert_eq!(
+            turned_away(&server, &quiet).await,
+            Some(format!("no room {quiet} on this server"))
+        );
+        // The teacher of the other room is still in it, answering pings.
+        say(&mut kept_teacher, &Up::Ping { id: 1 }).await;
+        let pong = next_where(&mut kept_teacher, |d| match d {
+            Down::Pong { id } => Some(id),
+            _ => None,
+        })
+        .await;
+        assert_eq!(pong, Some(1));
+        assert!(rooms.path().join(&kept).is_dir(), "the room in use stays");
+    });
+}

@@ -422,4 +422,7 @@ export default {
   'class.locked': 'In a class the room runs the world: leave the class first.',
   'class.paintOnly': 'In a class the teacher paints obstacles and free space only.',
   'class.started': 'Class started: room {code}. Students open the address under the QR code.',
+  'class.end': 'End the class for everyone',
+  'class.endTitle': 'Every student\'s page is closed and the room is gone',
+  'class.leaveTitle': 'This page leaves; the room runs on without it',
 };

@@ -420,4 +420,7 @@ export default {
   'class.locked': 'Numa turma é a sala que conduz o mundo: saia primeiro da turma.',
   'class.paintOnly': 'Numa turma o professor pinta apenas obstáculos e espaço livre.',
   'class.started': 'Turma começada: sala {code}. Os alunos abrem o endereço debaixo do código QR.',
+  'class.end': 'Terminar a turma para todos',
+  'class.endTitle': 'A página de cada aluno é fechada e a sala desaparece',
+  'class.leaveTitle': 'Esta página sai; a sala continua sem ela',
 };

@@ -169,7 +169,7 @@ export default {
     for (const p of pages) assert.deepEqual(p.errors ?? [], [], 'no uncaught error');
   },
 
-  async 'class: a code that is no code is said, and a student cannot act as the teacher'() {
+  async 'class: a code that is no code is said, a student cannot act as the teacher, and the teacher ends the class'() {
     const lost = await open('/?class=12-34');
     await lost.waitForSelector('#error:not([hidden])');
     assert.match(await lost.locator('#error-text').textContent(), /“12-34” is no room code/);
@@ -189,5 +189,11 @@ export default {
     assert.equal(await teacher.evaluate(() => window.formica.room.paused), false, 'the room still runs');
     // A student's page offers nothing that changes the world by itself.
     assert.equal(await ana.evaluate(() => document.getElementById('panel').offsetParent), null);
+    // The teacher ends the class: the student's page says so and stays closed.
+    await teacher.click('#class-end');
+    await ana.waitForFunction(() => window.formica.room.state === 'closed', null, PATIENCE);
+    assert.match(await ana.locator('#error-text').textContent(), /the teacher ended the class/);
+    assert.equal(await ana.locator('#class-conn').textContent(), 'not in the room');
+    assert.equal(await teacher.locator('#class-before').isVisible(), true, "the teacher's page offers a new class");
   },
 };

@@ -51,6 +51,9 @@ pub struct Bounds {
     /// WebSockets open at once, over every room (each holds a socket: the
     /// system's usual 1 024 open files bound them anyway).
     pub max_sockets: usize,
+    /// A room nobody is in for this long is closed, its files removed: a
+    /// long-running server does not fill up with last week's classes.
+    pub room_expiry: Duration,
 }
 
 impl Default for Bounds {
@@ -68,6 +71,7 @@ impl Default for Bounds {
             idle: Duration::from_secs(60),
             send_queue: 256,
             max_sockets: 900,
+            room_expiry: Duration::from_secs(12 * 3600),
         }
     }
 }

@@ -93,6 +93,9 @@ pub enum Up {
         /// The seat.
         seat: u32,
     },
+    /// The teacher: the class is over. Every client is closed, and the
+    /// room is gone, its files on disk too.
+    Close,
     /// The client's trajectory hash (hex) on reaching step `step`.
     Hash {
         /// The step.

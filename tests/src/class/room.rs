@@ -303,7 +303,8 @@ impl Room {
             | Up::Pause { .. }
             | Up::Reset
             | Up::Free { .. }
-            | Up::Kick { .. } => Err(Refused("only the room's teacher may do that".into())),
+            | Up::Kick { .. }
+            | Up::Close => Err(Refused("only the room's teacher may do that".into())),
             Up::Create { .. } | Up::Join { .. } | Up::Hash { .. } | Up::Ping { .. } => Ok(()),
         }
     }
@@ -371,6 +372,7 @@ impl Room {
             }
             Up::Reset
             | Up::Kick { .. }
+            | Up::Close
             | Up::Create { .. }
             | Up::Join { .. }
             | Up::Hash { .. }
@@ -417,8 +419,14 @@ impl Room {
             }
         }
         for _ in 0..self.steps_per_tick {
-            // A halted run (a bound) stays where it is on every client alike.
+            let before = self.session.sim().step_count();
             let _ = self.session.step();
+            if self.session.sim().step_count() == before {
+                // A halted run (a bound) stays where it is on every client
+                // alike, so the clock stops there too: no client is left
+                // behind a step it can never take. A reset starts it again.
+                break;
+            }
             self.upto += 1;
             self.keep_hash();
         }
@@ -850,6 +858,41 @@ mod tests {
 
     /// A room saved tick by tick comes back at its last saved step, with the
     /// same trajectory and the same seats.
+    /// A run that halts (here a law that fails) stops the room's clock
+    /// where it stopped, so no client waits behind a step nobody can take;
+    /// a client from the welcome stands at that step; a reset runs again.
+    #[test]
+    fn a_halted_room_s_clock_stops_where_its_run_stopped() {
+        let mut room = room("test1");
+        let _ = room.tick();
+        let mut params = serde_json::to_value(room.session.config()).expect("json");
+        params["controller"]["kind"] = "script".into();
+        params["controller"]["source"] =
+            "fn control(me, neighbours, leader) { throw \"stop\"; }".into();
+        room.from_teacher(&Up::Params { params }).expect("a law");
+        for _ in 0..4 {
+            let _ = room.tick();
+        }
+        assert!(room.session.sim().halted().is_some(), "the law failed");
+        let halted_at = room.upto();
+        assert_eq!(halted_at, room.session.sim().step_count());
+        assert!(
+            halted_at < 10,
+            "the clock stopped with the law's first step, not at {halted_at}"
+        );
+        let _ = room.tick();
+        assert_eq!(room.upto(), halted_at, "the clock stays");
+        let mut client = Follower::new();
+        client
+            .receive(&room.welcome(Role::Observer, None, None))
+            .expect("welcomed");
+        let _ = client.catch_up(1000);
+        assert_eq!(client.step(), halted_at);
+        room.reset().expect("starts over");
+        let _ = room.tick();
+        assert_eq!(room.upto(), 5, "the room's scenario runs again");
+    }
+
     #[test]
     fn a_restored_room_stands_where_its_saved_ticks_end() {
         let mut room = room("test6");

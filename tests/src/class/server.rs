@@ -169,7 +169,16 @@ impl Class {
         if let Ok(mut rooms) = self.rooms.lock() {
             rooms.insert(code, RoomHandle { commands });
         }
-        tokio::spawn(run_room(room, files, rx, self.bounds));
+        // A room that ends (closed by its teacher, or expired) leaves the list.
+        let class = Arc::downgrade(self);
+        let ended = move |code: &str| {
+            if let Some(class) = class.upgrade() {
+                if let Ok(mut rooms) = class.rooms.lock() {
+                    rooms.remove(code);
+                }
+            }
+        };
+        tokio::spawn(run_room(room, files, rx, self.bounds, ended));
     }
 
     /// Whether `address` may try to join: it has failed fewer than
@@ -633,15 +642,39 @@ impl Client {
     }
 }
 
-/// A room's task: its clock, its clients, its disk.
+/// A room's task: its clock, its clients, its disk, until its teacher
+/// closes it or nobody has been in it for [`Bounds::room_expiry`]; then
+/// every client is closed with the reason, its files are removed and
+/// `ended` takes it off the server's list.
 async fn run_room(
-    mut room: Room,
+    room: Room,
     mut files: Option<RoomFiles>,
+    commands: mpsc::Receiver<Command>,
+    bounds: Bounds,
+    ended: impl FnOnce(&str) + Send + 'static,
+) {
+    let code = room.code().to_owned();
+    let mut clients = BTreeMap::new();
+    let why = follow_room(room, &mut files, commands, bounds, &mut clients).await;
+    ended(&code);
+    for c in clients.values_mut() {
+        c.send(Out::Close(why.into()));
+    }
+    if let Some(f) = files {
+        let _ = f.remove();
+    }
+}
+
+/// A room's clock, clients and disk, until it ends: why it ended.
+async fn follow_room(
+    mut room: Room,
+    files: &mut Option<RoomFiles>,
     mut commands: mpsc::Receiver<Command>,
     bounds: Bounds,
-) {
-    let mut clients: BTreeMap<u64, Client> = BTreeMap::new();
+    clients: &mut BTreeMap<u64, Client>,
+) -> &'static str {
     let mut next_client = 0u64;
+    let mut empty_since = Instant::now();
     let mut ticks = tokio::time::interval(TICK);
     ticks.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
     let mut seconds = tokio::time::interval(Duration::from_secs(1));
@@ -650,16 +683,21 @@ async fn run_room(
         tokio::select! {
             _ = ticks.tick() => {
                 let Some(down) = room.tick() else { continue };
-                if let (Some(f), Down::Tick { upto, inputs }) = (&mut files, &down) {
+                if let (Some(f), Down::Tick { upto, inputs }) = (&mut *files, &down) {
                     if !inputs.is_empty() {
                         let _ = f.append(&TickRecord { upto: *upto, inputs: inputs.clone() });
                         logged_this_second = true;
                     }
                 }
-                broadcast(&mut clients, &json(&down), |_| true);
+                broadcast(clients, &json(&down), |_| true);
             }
             _ = seconds.tick() => {
-                if let Some(f) = &mut files {
+                if !clients.is_empty() {
+                    empty_since = Instant::now();
+                } else if empty_since.elapsed() >= bounds.room_expiry {
+                    return "nobody has been in this room for a long time: it is closed";
+                }
+                if let Some(f) = files {
                     if !logged_this_second {
                         let _ = f.append(&TickRecord { upto: room.upto(), inputs: Vec::new() });
                     }
@@ -667,10 +705,10 @@ async fn run_room(
                 }
                 logged_this_second = false;
                 let seats = json(&room.seat_views());
-                broadcast(&mut clients, &seats, |c| c.role == Role::Teacher);
+                broadcast(clients, &seats, |c| c.role == Role::Teacher);
             }
             command = commands.recv() => {
-                let Some(command) = command else { return };
+                let Some(command) = command else { return "the server is stopping" };
                 match command {
                     Command::Join { role, token, name, out, reply } => {
                         if clients.len() >= bounds.max_clients {
@@ -684,7 +722,7 @@ async fn run_room(
                             Err(refused) => { let _ = reply.send(Err(refused)); continue; }
                         };
                         if role == Role::Student {
-                            if let Some(f) = &files { let _ = f.save_meta(&room.meta()); }
+                            if let Some(f) = files { let _ = f.save_meta(&room.meta()); }
                         }
                         let client = next_client;
                         next_client += 1;
@@ -693,8 +731,11 @@ async fn run_room(
                         clients.insert(client, Client { out: Some(out), role, seat });
                         let _ = reply.send(Ok(Joined { client, role }));
                     }
+                    Command::Message { client, up: Up::Close } if clients.get(&client).is_some_and(|c| c.role == Role::Teacher) => {
+                        return "the teacher ended the class";
+                    }
                     Command::Message { client, up } => {
-                        message(&mut room, &mut files, &mut clients, client, &up);
+                        message(&mut room, files, clients, client, &up);
                     }
                     Command::Latency { client, ms } => {
                         if let Some(seat) = clients.get(&client).and_then(|c| c.seat) {
