@@ -16,7 +16,7 @@ const TAGS = ['wcag2a', 'wcag2aa', 'wcag21a', 'wcag21aa', 'wcag22aa'];
 const PLACES = ['/', '/?embed=1&controls=run,overlays,inspector,plots', '/?lesson=u-trap&step=2'];
 
 /** The serious and critical violations on `page`, each with where it is. */
-async function violations(page) {
+export async function violations(page) {
   const report = await new AxeBuilder({ page }).withTags(TAGS).analyze();
   return report.violations
     .filter((v) => v.impact === 'serious' || v.impact === 'critical')

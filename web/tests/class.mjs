@@ -7,6 +7,7 @@
 import { join } from 'node:path';
 import assert from 'node:assert/strict';
 import { open, phone, context, base, shots, PATIENCE } from './harness.mjs';
+import { violations } from './axe.mjs';
 
 /** What the class bar of `page` shows, and what its client knows. */
 const shown = (page) => page.evaluate(() => {
@@ -152,6 +153,9 @@ export default {
       const row = document.querySelector(`#class-seats tr[data-seat="${s}"]`);
       return row && row.cells[3].textContent === 'yes' && row.cells[5].textContent === 'yes';
     }), seats, PATIENCE);
+    // Both faces of a class pass the same audit as the page.
+    assert.deepEqual(await violations(teacher), [], "the teacher's page");
+    assert.deepEqual(await violations(mia), [], "the student's phone");
     await teacher.screenshot({ path: join(shots, 'class-teacher.png') });
     await mia.screenshot({ path: join(shots, 'class-phone.png') });
 
