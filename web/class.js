@@ -126,7 +126,9 @@ export class ClassClient {
     ws.onmessage = (event) => {
       let down;
       try { down = JSON.parse(event.data); } catch { return; }
-      if (down.t === 'bye') { bye = down.why; return; }
+      // A goodbye to come back from (the page fell behind, went quiet, the
+      // server is stopping) is a dropped connection; any other is final.
+      if (down.t === 'bye') { if (!down.retry) bye = down.why; else this.why = down.why; return; }
       this.receive(down);
     };
     ws.onclose = () => {

@@ -9,6 +9,9 @@ import { ClassClient, SOCKET_PATH, FAR_BEHIND, normaliseCode } from './class.js'
 import { t, number } from './i18n.js';
 
 const $ = (id) => document.getElementById(id);
+// The bar is written at every tick: an unchanged text is left alone, so its
+// live region says a change once, not thirty times a second.
+const setText = (id, text) => { if ($(id).textContent !== text) $(id).textContent = text; };
 
 /** The room code as people read it: two groups of four. */
 export const spaced = (code) => `${code.slice(0, 4)}-${code.slice(4)}`;
@@ -85,6 +88,8 @@ export class ClassView {
     $('class-bar').hidden = true;
     $('class-before').hidden = false;
     $('class-teach').hidden = true;
+    $('class-seats').replaceChildren();
+    this.rows = new Map();
     history.replaceState(null, '', location.pathname + (new URLSearchParams(location.search).get('lang') ? `?lang=${new URLSearchParams(location.search).get('lang')}` : ''));
     this.page.refit();
   }
@@ -98,11 +103,11 @@ export class ClassView {
       history.replaceState(null, '', classAddress(c.code, c.role));
       if (c.role === 'teacher') this.page.notice(t('class.started', { code: spaced(c.code) }));
     }
-    $('class-room').textContent = c.code ? t('class.room', { code: spaced(c.code) }) : '';
-    $('class-you').textContent = c.role === 'teacher' ? t('class.youTeach')
+    setText('class-room', c.code ? t('class.room', { code: spaced(c.code) }) : '');
+    setText('class-you', c.role === 'teacher' ? t('class.youTeach')
       : c.role === 'observer' ? t('class.youWatch')
         : c.seat === null ? (c.state === 'connected' ? t('class.youWait') : '')
-          : c.target?.kind === 'robot' ? t('class.youRobot', { n: c.target.robot + 1 }) : t('class.youLeader');
+          : c.target?.kind === 'robot' ? t('class.youRobot', { n: c.target.robot + 1 }) : t('class.youLeader'));
     this.showState();
     $('class-rejoin').hidden = c.state !== 'closed' || c.role === 'teacher' || !c.code;
     if (c.state === 'closed' && this.shownState !== 'closed') {
@@ -114,64 +119,76 @@ export class ClassView {
     $('class-before').hidden = teaching;
     $('class-teach').hidden = !teaching;
     if (teaching) {
-      $('class-code').textContent = spaced(c.code);
+      setText('class-code', spaced(c.code));
       const qr = `/class/${c.code}/qr.svg`;
       if ($('class-qr').getAttribute('src') !== qr) $('class-qr').src = qr;
       const join = classAddress(c.code, 'student');
       $('class-join-link').value = join;
       $('class-projector').href = classAddress(c.code, 'observer');
-      $('class-pause').textContent = c.paused ? t('class.resume') : t('class.pause');
+      setText('class-pause', c.paused ? t('class.resume') : t('class.pause'));
     }
   }
 
-  /** The connection's state in words, with the clock's when it matters. */
+  /** The connection's state in words, with the clock's when it matters (a live region: no number that changes every frame). */
   showState() {
     const c = this.client;
     const behind = c.behind();
-    $('class-conn').textContent = c.state !== 'connected' ? t(`class.state.${c.state}`)
-      : behind > FAR_BEHIND ? t('class.state.behind', { n: behind })
-        : c.paused ? t('class.state.paused') : t('class.state.connected');
+    setText('class-conn', c.state !== 'connected' ? t(`class.state.${c.state}`)
+      : behind > FAR_BEHIND ? t('class.state.behind')
+        : c.paused ? t('class.state.paused') : t('class.state.connected'));
     $('class-conn').dataset.state = c.state;
   }
 
   /** Four times a second: the step and hash this page is at. */
   showClock() {
     const sim = this.page.sim();
-    $('class-step').textContent = String(sim.steps());
-    $('class-hash').textContent = sim.hash();
+    setText('class-step', String(sim.steps()));
+    setText('class-hash', sim.hash());
     this.showState();
   }
 
-  /** The teacher's table of seats. */
+  /** The teacher's table of seats, changed in place: a focused Free or Kick button keeps its focus. */
   seats(list, desyncs) {
     const body = $('class-seats');
-    const rows = list.map((s) => {
-      const tr = document.createElement('tr');
-      const cell = (text) => { const td = document.createElement('td'); td.textContent = text; tr.append(td); return td; };
-      cell(String(s.seat + 1));
-      cell(drives(s.target));
-      cell(s.name ?? '');
-      cell(s.connected ? t('class.yes') : t('class.no'));
-      cell(s.latency_ms == null ? '—' : `${number(s.latency_ms, 0)} ms`);
-      cell(s.in_sync == null ? '—' : s.in_sync ? t('class.yes') : t('class.no')).dataset.sync = String(s.in_sync);
-      const actions = cell('');
-      if (s.taken) {
-        for (const [word, title, act] of [['class.free', 'class.freeTitle', () => this.client.free(s.seat)], ['class.kick', 'class.kickTitle', () => this.client.kick(s.seat)]]) {
-          const b = document.createElement('button');
-          b.type = 'button';
-          b.textContent = t(word);
-          b.title = t(title);
-          b.onclick = act;
-          actions.append(b);
+    this.rows ??= new Map();
+    const change = (td, text) => { if (td.textContent !== text) td.textContent = text; };
+    for (const s of list) {
+      let row = this.rows.get(s.seat);
+      if (!row) {
+        const tr = document.createElement('tr');
+        tr.dataset.seat = String(s.seat);
+        const cells = Array.from({ length: 7 }, () => tr.appendChild(document.createElement('td')));
+        row = { tr, cells, taken: null };
+        this.rows.set(s.seat, row);
+        body.append(tr);
+      }
+      const [seat, target, name, here, latency, sync, actions] = row.cells;
+      change(seat, String(s.seat + 1));
+      change(target, drives(s.target));
+      change(name, s.name ?? '');
+      change(here, s.connected ? t('class.yes') : t('class.no'));
+      change(latency, s.latency_ms == null ? '—' : `${number(s.latency_ms, 0)} ms`);
+      change(sync, s.in_sync == null ? '—' : s.in_sync ? t('class.yes') : t('class.no'));
+      sync.dataset.sync = String(s.in_sync);
+      if (row.taken !== s.taken) {
+        row.taken = s.taken;
+        actions.replaceChildren();
+        if (s.taken) {
+          for (const [word, title, act] of [['class.free', 'class.freeTitle', () => this.client.free(s.seat)], ['class.kick', 'class.kickTitle', () => this.client.kick(s.seat)]]) {
+            const b = document.createElement('button');
+            b.type = 'button';
+            b.textContent = t(word);
+            b.title = t(title);
+            b.setAttribute('aria-label', `${t(word)}: ${t('class.seat')} ${s.seat + 1}`);
+            b.onclick = act;
+            actions.append(b);
+          }
         }
       }
-      tr.dataset.seat = String(s.seat);
-      return tr;
-    });
-    body.replaceChildren(...rows);
+    }
     const taken = list.filter((s) => s.taken).length;
     const here = list.filter((s) => s.connected).length;
-    $('class-summary').textContent = t('class.summary', { taken, seats: list.length, here, desyncs });
+    change($('class-summary'), t('class.summary', { taken, seats: list.length, here, desyncs }));
   }
 
   /** A ring around the body this page drives, on the world's canvas. */

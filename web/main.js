@@ -16,6 +16,7 @@ import { t, named, number, precise, language, applyTo } from './i18n.js';
 import { describeFormation } from './describe.js';
 import { saveLessonStep, registerLessonFiles } from './authoring.js';
 import { ClassView, classAddress, typedCode } from './class_view.js';
+import { FAR_BEHIND } from './class.js';
 import {
   page, moduleLoaded, adoptRun, dropRuns, beginCompare, endCompare, play, pause, changeSpeed, frameBegins,
   stepsThisFrame, viewsMoved, viewsBuilt, openedLink, leftLink, showOverlays, panelBuilt, panelSynced, goodKept,
@@ -564,7 +565,9 @@ function followRoom(now) {
     // A run that halts (a law that failed, a bound) halts on every page alike: say why.
     stopIfHalted();
   }
-  render(now);
+  // Far behind the room (a join, a reload), the frame's time goes to
+  // catching up: the world is drawn four times a second until then.
+  if (room.client.behind() <= FAR_BEHIND || now - page.shownAt > 250) render(now);
 }
 
 /** True, with a notice, when the page is in a class: the room runs the world, not this page. */

@@ -119,8 +119,13 @@ async fn next_where<T>(ws: &mut Socket, pick: impl Fn(Down) -> Option<T>) -> Opt
 
 /// Why the server said goodbye, within 10 s.
 async fn bye(ws: &mut Socket) -> Option<String> {
+    goodbye(ws).await.map(|(why, _)| why)
+}
+
+/// The server's goodbye within 10 s: why, and whether to come back.
+async fn goodbye(ws: &mut Socket) -> Option<(String, bool)> {
     next_where(ws, |d| match d {
-        Down::Bye { why } => Some(why),
+        Down::Bye { why, retry } => Some((why, retry)),
         _ => None,
     })
     .await
@@ -459,6 +464,10 @@ fn rooms_clients_sockets_idle_time_and_failed_joins_are_bounded() {
         drop(a);
         let said = silent_client(&server, &code, Duration::from_secs(4)).await;
         assert!(said.contains("nothing heard"), "{said}");
+        assert!(
+            said.contains(r#""retry":true"#),
+            "a quiet client comes back: {said}"
+        );
         // Twelve sockets at most: the thirteenth is refused its upgrade.
         let mut open = Vec::new();
         let mut refused = false;
@@ -591,14 +600,9 @@ fn a_class_its_teacher_ends_or_nobody_is_in_closes_and_leaves_no_files() {
             Some("only the room's teacher may do that")
         );
         say(&mut teacher, &Up::Close).await;
-        assert_eq!(
-            bye(&mut ana).await.as_deref(),
-            Some("the teacher ended the class")
-        );
-        assert_eq!(
-            bye(&mut teacher).await.as_deref(),
-            Some("the teacher ended the class")
-        );
+        let over = Some(("the teacher ended the class".to_owned(), false));
+        assert_eq!(goodbye(&mut ana).await, over, "and nobody comes back");
+        assert_eq!(goodbye(&mut teacher).await, over);
         let folder = rooms.path().join(&code);
         assert!(
             until(|| !folder.exists()).await,

@@ -404,7 +404,7 @@ export default {
   'class.state.reconnecting': 'reconnecting…',
   'class.state.closed': 'not in the room',
   'class.state.paused': 'paused by the teacher',
-  'class.state.behind': 'catching up: {n} steps behind',
+  'class.state.behind': 'catching up with the room…',
   'class.closedWhy': 'The class server closed the connection: {why}',
   'class.refused': 'The class server refused that: {why}',
   'class.failed': 'This page cannot follow the room: {why}',

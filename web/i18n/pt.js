@@ -402,7 +402,7 @@ export default {
   'class.state.reconnecting': 'a ligar de novo…',
   'class.state.closed': 'fora da sala',
   'class.state.paused': 'pausada pelo professor',
-  'class.state.behind': 'a recuperar: {n} passos atrás',
+  'class.state.behind': 'a alcançar a sala…',
   'class.closedWhy': 'O servidor da turma fechou a ligação: {why}',
   'class.refused': 'O servidor da turma recusou isso: {why}',
   'class.failed': 'Esta página não consegue acompanhar a sala: {why}',

@@ -25,7 +25,8 @@ const shown = (page) => page.evaluate(() => {
 
 /** A student's page on a desktop window, joined to room `code` under `name`. */
 async function student(code, name) {
-  const ctx = await context({ viewport: { width: 900, height: 700 } });
+  // Small windows: four pages draw at once on the test machine.
+  const ctx = await context({ viewport: { width: 640, height: 480 } });
   const page = await ctx.newPage();
   page.errors = [];
   page.on('pageerror', (e) => page.errors.push(e.message));

@@ -289,7 +289,7 @@ async fn create(url: &str, link: &str) -> Result<(String, String, Socket), LoadE
             Some(Down::Welcome { room, token, .. }) => {
                 return Ok((room, token.unwrap_or_default(), ws));
             }
-            Some(Down::Bye { why }) => return Err(LoadError::Create(why)),
+            Some(Down::Bye { why, .. }) => return Err(LoadError::Create(why)),
             _ => {}
         }
     }

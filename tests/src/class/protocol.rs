@@ -230,5 +230,10 @@ pub enum Down {
     Bye {
         /// Why, in words.
         why: String,
+        /// Whether the client should come back by itself (it fell behind,
+        /// went quiet, or the server is stopping) rather than stay out (it
+        /// was refused, kicked, or the class is over).
+        #[serde(default)]
+        retry: bool,
     },
 }

@@ -58,8 +58,9 @@ const PING_EVERY: Duration = Duration::from_secs(2);
 enum Out {
     /// A message, already written as JSON (one text for every client).
     Text(Arc<str>),
-    /// The connection is closed by the room, and why.
-    Close(String),
+    /// The connection is closed by the room: why, and whether the client
+    /// should come back by itself.
+    Close(String, bool),
 }
 
 /// What a room task is asked.
@@ -113,7 +114,12 @@ pub struct Class {
 
 /// Why a message was refused before any room saw it.
 fn bye(why: impl Into<String>) -> Message {
-    let down = Down::Bye { why: why.into() };
+    farewell_message(why.into(), false)
+}
+
+/// The goodbye that says why, and whether to come back.
+fn farewell_message(why: String, retry: bool) -> Message {
+    let down = Down::Bye { why, retry };
     Message::text(serde_json::to_string(&down).unwrap_or_default())
 }
 
@@ -410,21 +416,22 @@ impl Class {
                 client: joined.client,
             })
             .await;
-        if let Some(why) = why {
-            let _ = ws.send(bye(why)).await;
+        if let Some((why, retry)) = why {
+            let _ = ws.send(farewell_message(why, retry)).await;
         }
         farewell(ws).await;
     }
 
     /// A joined client's frames both ways, until one side ends it: the
-    /// reason to give the client, if it is the server that ends it.
+    /// reason to give the client, if it is the server that ends it, and
+    /// whether the client should come back by itself.
     async fn follow<S>(
         &self,
         ws: &mut WebSocketStream<S>,
         room: &RoomHandle,
         joined: Joined,
         outgoing: &mut mpsc::Receiver<Out>,
-    ) -> Option<String>
+    ) -> Option<(String, bool)>
     where
         S: tokio::io::AsyncRead + tokio::io::AsyncWrite + Unpin,
     {
@@ -452,21 +459,21 @@ impl Class {
                             continue;
                         }
                         Some(Ok(Message::Ping(_) | Message::Frame(_))) => continue,
-                        Some(Ok(Message::Binary(_))) => return Some("text frames only".into()),
+                        Some(Ok(Message::Binary(_))) => return Some(("text frames only".into(), false)),
                         Some(Err(tokio_tungstenite::tungstenite::Error::Capacity(_))) => {
-                            return Some("message too large".into());
+                            return Some(("message too large".into(), false));
                         }
                         Some(Ok(Message::Close(_)) | Err(_)) | None => return None,
                     };
                     if text.len() > limit {
-                        return Some(format!("message too large: {} bytes, at most {limit}", text.len()));
+                        return Some((format!("message too large: {} bytes, at most {limit}", text.len()), false));
                     }
                     if !bucket.take() {
-                        return Some("too many messages: slow down".into());
+                        return Some(("too many messages: slow down".into(), false));
                     }
                     let up: Up = match serde_json::from_str(&text) {
                         Ok(up) => up,
-                        Err(e) => return Some(format!("not a message: {e}")),
+                        Err(e) => return Some((format!("not a message: {e}"), false)),
                     };
                     if let Up::Ping { id } = up {
                         let pong = serde_json::to_string(&Down::Pong { id }).unwrap_or_default();
@@ -478,7 +485,7 @@ impl Class {
                     // The room's queue full means the room is behind: this
                     // client's input is the one that waits, never the room.
                     if room.commands.send(Command::Message { client: joined.client, up }).await.is_err() {
-                        return Some("the room closed".into());
+                        return Some(("the room closed".into(), false));
                     }
                 }
                 out = outgoing.recv() => match out {
@@ -487,8 +494,9 @@ impl Class {
                             return None;
                         }
                     }
-                    Some(Out::Close(why)) => return Some(why),
-                    None => return Some("the connection could not keep up with the room".into()),
+                    Some(Out::Close(why, retry)) => return Some((why, retry)),
+                    // Not the client's fault: it comes back, with its seat.
+                    None => return Some(("the connection could not keep up with the room".into(), true)),
                 },
                 _ = pings.tick() => {
                     pinged = Some(Instant::now());
@@ -496,7 +504,7 @@ impl Class {
                         return None;
                     }
                 }
-                () = idle => return Some("nothing heard for too long".into()),
+                () = idle => return Some(("nothing heard for too long".into(), true)),
             }
         }
     }
@@ -645,7 +653,7 @@ impl Client {
 /// A room's task: its clock, its clients, its disk, until its teacher
 /// closes it or nobody has been in it for [`Bounds::room_expiry`]; then
 /// every client is closed with the reason, its files are removed and
-/// `ended` takes it off the server's list.
+/// `ended` takes it off the server's list. A server that stops keeps it.
 async fn run_room(
     room: Room,
     mut files: Option<RoomFiles>,
@@ -655,14 +663,32 @@ async fn run_room(
 ) {
     let code = room.code().to_owned();
     let mut clients = BTreeMap::new();
-    let why = follow_room(room, &mut files, commands, bounds, &mut clients).await;
-    ended(&code);
-    for c in clients.values_mut() {
-        c.send(Out::Close(why.into()));
+    match follow_room(room, &mut files, commands, bounds, &mut clients).await {
+        Ending::Gone(why) => {
+            ended(&code);
+            for c in clients.values_mut() {
+                c.send(Out::Close(why.into(), false));
+            }
+            if let Some(f) = files {
+                let _ = f.remove();
+            }
+        }
+        Ending::Stopping => {
+            // The room stays on disk for the server's next start; its
+            // clients come back to it then.
+            for c in clients.values_mut() {
+                c.send(Out::Close("the server is stopping".into(), true));
+            }
+        }
     }
-    if let Some(f) = files {
-        let _ = f.remove();
-    }
+}
+
+/// How a room's task ended.
+enum Ending {
+    /// The room is gone (its teacher ended it, or it expired), and why.
+    Gone(&'static str),
+    /// The server is stopping: the room is kept.
+    Stopping,
 }
 
 /// A room's clock, clients and disk, until it ends: why it ended.
@@ -672,7 +698,7 @@ async fn follow_room(
     mut commands: mpsc::Receiver<Command>,
     bounds: Bounds,
     clients: &mut BTreeMap<u64, Client>,
-) -> &'static str {
+) -> Ending {
     let mut next_client = 0u64;
     let mut empty_since = Instant::now();
     let mut ticks = tokio::time::interval(TICK);
@@ -695,7 +721,7 @@ async fn follow_room(
                 if !clients.is_empty() {
                     empty_since = Instant::now();
                 } else if empty_since.elapsed() >= bounds.room_expiry {
-                    return "nobody has been in this room for a long time: it is closed";
+                    return Ending::Gone("nobody has been in this room for a long time: it is closed");
                 }
                 if let Some(f) = files {
                     if !logged_this_second {
@@ -708,7 +734,7 @@ async fn follow_room(
                 broadcast(clients, &seats, |c| c.role == Role::Teacher);
             }
             command = commands.recv() => {
-                let Some(command) = command else { return "the server is stopping" };
+                let Some(command) = command else { return Ending::Stopping };
                 match command {
                     Command::Join { role, token, name, out, reply } => {
                         if clients.len() >= bounds.max_clients {
@@ -732,7 +758,7 @@ async fn follow_room(
                         let _ = reply.send(Ok(Joined { client, role }));
                     }
                     Command::Message { client, up: Up::Close } if clients.get(&client).is_some_and(|c| c.role == Role::Teacher) => {
-                        return "the teacher ended the class";
+                        return Ending::Gone("the teacher ended the class");
                     }
                     Command::Message { client, up } => {
                         message(&mut room, files, clients, client, &up);
@@ -857,7 +883,10 @@ fn teach(
         }
         Up::Kick { seat } => {
             for c in clients.values_mut().filter(|c| c.seat == Some(*seat)) {
-                c.send(Out::Close("the teacher took you out of the room".into()));
+                c.send(Out::Close(
+                    "the teacher took you out of the room".into(),
+                    false,
+                ));
             }
             room.free(*seat);
             if let Some(f) = files {
