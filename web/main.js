@@ -1015,7 +1015,8 @@ $('open-lesson-file').onchange = (e) => { if (e.target.files.length) openLessonF
 $('save-lesson').onclick = () => {
   try {
     saveLessonStep({
-      sim: () => page.sim, overlays: () => page.overlays, sections: SECTIONS, inLesson: () => lesson !== null,
+      // A lesson names the sections it shows; a class is no lesson's section.
+      sim: () => page.sim, overlays: () => page.overlays, sections: SECTIONS.filter((name) => name !== 'class'), inLesson: () => lesson !== null,
       announce, showError,
     });
   } catch (e) { showError(e); }

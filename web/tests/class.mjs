@@ -99,7 +99,7 @@ async function pausedAndEqual(teacher, pages, label) {
 
 export default {
   async 'class: a teacher and three students (one on a phone) drive one room and every page shows the same hash at the same step'() {
-    const teacher = await open('/?preset=test6');
+    const teacher = await open('/?preset=test6', undefined, { viewport: { width: 1100, height: 800 } });
     await teacher.click('#class-start');
     await teacher.waitForFunction(() => window.formica.room?.state === 'connected', null, PATIENCE);
     const code = await teacher.evaluate(() => window.formica.room.code);

@@ -61,7 +61,8 @@ export default {
     // The panel shows it at its next readout.
     await page.waitForFunction((name) => document.querySelector('[name=name]').value === name, name, PATIENCE);
     assert.equal(await page.inputValue('[name=name]'), name, 'the panel shows the name literally');
-    assert.equal(await page.locator('img').count(), 0, 'no element was made of it');
+    // The page's own images (the class's QR codes) have ids; the name made none.
+    assert.equal(await page.locator('img:not([id])').count(), 0, 'no element was made of it');
     assert.equal(dialogs, 0);
     assert.deepEqual(await page.evaluate(() => window.cspViolations), []);
   },
