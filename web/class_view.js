@@ -90,7 +90,8 @@ export class ClassView {
     $('class-teach').hidden = true;
     $('class-seats').replaceChildren();
     this.rows = new Map();
-    history.replaceState(null, '', location.pathname + (new URLSearchParams(location.search).get('lang') ? `?lang=${new URLSearchParams(location.search).get('lang')}` : ''));
+    const lang = new URLSearchParams(location.search).get('lang');
+    history.replaceState(null, '', location.pathname + (lang ? `?lang=${encodeURIComponent(lang)}` : ''));
     this.page.refit();
   }
 
