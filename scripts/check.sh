@@ -37,7 +37,9 @@ section "Rust tests"
 cargo test --workspace --locked
 
 section "wasm tests in headless Chromium"
-(cd wasm && wasm-pack test --headless --chrome)
+# The runner gives the whole suite 20 s by default, and a busy machine needs
+# more: the limit is a hang guard, not a speed check.
+(cd wasm && WASM_BINDGEN_TEST_TIMEOUT=600 wasm-pack test --headless --chrome)
 
 section "benchmark smoke runs (a few steps; timings are reported, never judged)"
 cargo build --release --locked -p formica-headless --bin formica

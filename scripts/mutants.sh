@@ -158,7 +158,7 @@ for k, m in enumerate(listed):
     print(path + "\t" + m["name"])
 PY
     wasm_build() { cargo build -q --tests --target wasm32-unknown-unknown -p formica-wasm > /dev/null 2>&1; }
-    wasm_test() { (cd wasm && timeout 600 wasm-pack test --headless --chrome > /dev/null 2>&1); }
+    wasm_test() { (cd wasm && WASM_BINDGEN_TEST_TIMEOUT=600 timeout 600 wasm-pack test --headless --chrome > /dev/null 2>&1); }
     if ! wasm_build || ! wasm_test; then
       echo "mutants.sh: the wasm tests fail without a mutant; fix them first" >&2
       exit 1
