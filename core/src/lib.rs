@@ -41,7 +41,7 @@ pub mod world;
 pub use base::{config, controls, error, hash, help, lang, limits, math, rng};
 #[cfg(feature = "std")]
 pub use exchange::{capped, lesson, scenario};
-pub use exchange::{session, share};
+pub use exchange::{session, share, snapshot};
 pub use model::{body, control, formation, leader, potential, safety, sensors, tracklog};
 pub use observe::{clearance, field, history, inspect, measure, metrics, render, view};
 pub use step::{comms, control as controller, pairs, params, readout, scratch, sim, state};

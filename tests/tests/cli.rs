@@ -512,6 +512,7 @@ fn a_link_over_the_robot_limit_is_refused_with_its_count() {
     let shared = formica_core::share::Shared {
         config: formica_core::config::Config::default(),
         map,
+        resume: None,
         steps: 1,
         events: Vec::new(),
     };

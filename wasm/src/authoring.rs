@@ -429,6 +429,7 @@ impl Formica {
                 steps: u64::from(base.steps),
                 config: base.clone(),
                 map: self.session.map().clone(),
+                resume: None,
                 events: Vec::new(),
             };
             let link = formica_core::share::encode(&shared);
@@ -478,6 +479,7 @@ mod tests {
     #[test]
     fn a_new_lesson_reads_back_with_its_step() {
         let link = formica_core::share::encode(&formica_core::share::Shared {
+            resume: None,
             steps: 100,
             config: base(),
             map: {

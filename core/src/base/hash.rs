@@ -21,6 +21,14 @@ impl Fnv1a64 {
         Self(Self::OFFSET)
     }
 
+    /// A hasher that goes on from `digest`, what [`Self::finish`] gave:
+    /// FNV's whole state is its digest, so a run resumed from a snapshot
+    /// hashes on to the same number as the run that never stopped.
+    #[must_use]
+    pub fn resumed(digest: u64) -> Self {
+        Self(digest)
+    }
+
     /// Feeds bytes.
     pub fn write(&mut self, bytes: &[u8]) {
         for &b in bytes {

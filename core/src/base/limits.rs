@@ -105,7 +105,7 @@ pub const MAX_LATENCY_STEPS: u64 = 1000;
 pub const MAX_SWEEP_RUNS: u64 = 1_000_000;
 
 /// One of the bounds above.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum Limit {
     /// [`MAX_SIDE`].
     BitmapSide,
@@ -333,7 +333,7 @@ impl Limit {
 }
 
 /// A value over one of the bounds.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Exceeded {
     /// The bound.
     pub limit: Limit,

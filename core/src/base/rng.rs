@@ -2,7 +2,7 @@
 //! fast and identical on every target (no platform entropy, no floats in its state).
 
 /// A deterministic 64-bit generator (SplitMix64, Steele, Lea & Flood 2014).
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Rng {
     state: u64,
 }

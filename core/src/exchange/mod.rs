@@ -4,6 +4,7 @@
 
 pub mod session;
 pub mod share;
+pub mod snapshot;
 
 #[cfg(feature = "std")]
 pub mod capped;

@@ -306,6 +306,7 @@ pub fn load_shared(path: &Path) -> Result<crate::exchange::share::Shared, Scenar
     Ok(crate::exchange::share::Shared {
         config: scenario.config,
         map,
+        resume: None,
         steps: 0,
         events: Vec::new(),
     })

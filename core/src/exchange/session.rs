@@ -13,7 +13,9 @@ use crate::base::hash::Fnv1a64;
 use crate::base::lang::{Explain, Lang};
 use crate::base::limits::{Exceeded, Limit};
 use crate::exchange::share::{Event, Shared};
+use crate::exchange::snapshot::Snapshot;
 use crate::step::sim::Simulation;
+use crate::step::state::Misfit;
 use crate::world::bitmap::{ClassMap, PixelClass, WorldError};
 
 /// Why a session cannot start, take an input or replay one.
@@ -39,6 +41,8 @@ pub enum SessionError {
         /// The earliest step it could have had.
         earliest: u64,
     },
+    /// A snapshot that does not fit the world and parameters it came with.
+    Snapshot(crate::step::state::Misfit),
     /// A recorded input that cannot be replayed.
     Replay {
         /// Its place in the recording (0-based).
@@ -63,6 +67,11 @@ pub enum ReplayError {
     },
     /// Its parameters do not fit the world.
     Build(BuildError),
+    /// It is stamped before the step the recording's snapshot starts at.
+    BeforeSnapshot {
+        /// The snapshot's step.
+        start: u64,
+    },
 }
 
 impl core::fmt::Display for ReplayError {
@@ -82,6 +91,12 @@ impl Explain for ReplayError {
             (Self::ShapesWorld { key }, Lang::Pt) => {
                 format!("muda `{key}`, que só um recomeço pode mudar")
             }
+            (Self::BeforeSnapshot { start }, Lang::En) => {
+                format!("it comes before step {start}, where the recording starts")
+            }
+            (Self::BeforeSnapshot { start }, Lang::Pt) => {
+                format!("vem antes do passo {start}, onde a gravação começa")
+            }
         }
     }
 }
@@ -99,6 +114,7 @@ impl Explain for SessionError {
             Self::World(e) => e.explain(lang),
             Self::Build(e) => e.explain(lang),
             Self::Limit(e) => e.explain(lang),
+            Self::Snapshot(e) => e.explain(lang),
             Self::NonFiniteBrush => lang
                 .pick(
                     "a brush needs a finite point and radius",
@@ -172,6 +188,9 @@ pub enum Brush {
 pub struct Session {
     start_config: Config,
     start_map: ClassMap,
+    /// The run the recording starts from, when it starts past step 0 (a
+    /// link of version 5): a rewind goes back to it, not to step 0.
+    start_resume: Option<alloc::boxed::Box<Snapshot>>,
     config: Config,
     map: ClassMap,
     sim: Simulation,
@@ -241,6 +260,7 @@ impl Session {
         Ok(Self {
             start_config: config.clone(),
             start_map: map.clone(),
+            start_resume: None,
             config,
             map,
             sim,
@@ -269,7 +289,23 @@ impl Session {
         Limit::Events
             .check_count(shared.events.len())
             .map_err(SessionError::Limit)?;
-        let mut s = Self::new(shared.config, shared.map)?;
+        let mut s = Self::resumed(shared.config, shared.map, shared.resume)?;
+        let start = s.sim.step_count();
+        if start > shared.steps {
+            return Err(SessionError::Snapshot(Misfit::PastEnd));
+        }
+        if let Some((event, (step, _))) = shared
+            .events
+            .iter()
+            .enumerate()
+            .find(|(_, (step, _))| *step < start)
+        {
+            return Err(SessionError::Replay {
+                event,
+                step: *step,
+                reason: ReplayError::BeforeSnapshot { start },
+            });
+        }
         let mut config = &s.config;
         for (event, (step, e)) in shared.events.iter().enumerate() {
             let Event::Config(c) = e else { continue };
@@ -292,6 +328,43 @@ impl Session {
         // What the link painted before its first step is its world at step 0.
         s.apply_due()?;
         Ok(s)
+    }
+
+    /// A session of `map` under `config` with nothing recorded, at step 0
+    /// or, given a snapshot of a run of them, at the snapshot's step with
+    /// its trajectory digest.
+    fn resumed(
+        config: Config,
+        map: ClassMap,
+        resume: Option<alloc::boxed::Box<Snapshot>>,
+    ) -> Result<Self, SessionError> {
+        let mut s = Self::new(config, map)?;
+        if let Some(snapshot) = resume {
+            s.sim
+                .resume(snapshot.state.clone())
+                .map_err(SessionError::Snapshot)?;
+            s.hash = Fnv1a64::resumed(snapshot.digest);
+            s.start_resume = Some(snapshot);
+        }
+        Ok(s)
+    }
+
+    /// The session now as share-link contents that start here: the world
+    /// and parameters in force, a snapshot of the run at this step, and
+    /// only the inputs still to come. Opened, it goes on exactly as this
+    /// session does, without replaying the past (a class's late joiner).
+    #[must_use]
+    pub fn snapshot(&self) -> Shared {
+        Shared {
+            config: self.config.clone(),
+            map: self.map.clone(),
+            resume: Some(alloc::boxed::Box::new(Snapshot {
+                state: self.sim.state().clone(),
+                digest: self.hash.finish(),
+            })),
+            steps: self.end_step(),
+            events: self.pending[self.next_pending..].to_vec(),
+        }
     }
 
     /// The simulation.
@@ -669,7 +742,11 @@ impl Session {
     /// the session is left as it was.
     pub fn rewind(&mut self) -> Result<(), SessionError> {
         let end = self.end_step();
-        let mut fresh = Self::new(self.start_config.clone(), self.start_map.clone())?;
+        let mut fresh = Self::resumed(
+            self.start_config.clone(),
+            self.start_map.clone(),
+            self.start_resume.clone(),
+        )?;
         let mut events = self.recorded.clone();
         events.extend(self.pending[self.next_pending..].iter().cloned());
         fresh.pending = events;
@@ -765,6 +842,7 @@ impl Session {
         Shared {
             config: self.start_config.clone(),
             map: self.start_map.clone(),
+            resume: self.start_resume.clone(),
             steps: self.end_step(),
             events,
         }
@@ -1358,6 +1436,7 @@ mod tests {
         let mut fresh = Session::from_shared(Shared {
             config: Config::default(),
             map: map(),
+            resume: None,
             steps: 400,
             events: recorded.clone(),
         })

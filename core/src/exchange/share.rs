@@ -2,7 +2,7 @@
 //! the recorded inputs — in one URL-safe string. Layout, before compression:
 //!
 //! ```text
-//! "FMC"  config-json  width height codes[width·height]  steps  events
+//! "FMC"  config-json  width height codes[width·height]  [snapshot]  steps  events
 //! ```
 //!
 //! with unsigned LEB128 varints for lengths and counts, little-endian `f32`s,
@@ -18,6 +18,11 @@
 //! and without other controls still opens in a Formica that reads only
 //! version 1 — and every older link opens here. A script law travels as
 //! its text (`controller.source`), never as the path it was read from.
+//! Version 5 starts from a [`Snapshot`] (its length, then its bytes, after
+//! the world's codes): the run goes on from the snapshot's step in the world
+//! and parameters the link holds, which are those in force at that step,
+//! and the events are the inputs from that step on. A link with no
+//! snapshot is never written as version 5.
 
 use alloc::format;
 use alloc::string::String;
@@ -27,17 +32,20 @@ use base64::Engine as _;
 use crate::base::config::{Config, ConfigError};
 use crate::base::lang::{Explain, Lang};
 use crate::base::limits::{Exceeded, Limit};
+use crate::exchange::snapshot::{self, Snapshot};
 use crate::world::bitmap::{ClassMap, WorldError};
 
 /// The newest format version, the highest this build reads (it reads every
 /// version from 1 up).
-pub const VERSION: u8 = 4;
+pub const VERSION: u8 = 5;
 /// The first version with [`Event::Route`]; a link without one is written as version 1.
 const ROUTE_VERSION: u8 = 2;
 /// The first version whose parameters may hold the control tables.
 const CONTROLS_VERSION: u8 = 3;
 /// The first version with [`Event::Steer`] and [`Event::Release`].
 const STEER_VERSION: u8 = 4;
+/// The first version that may start from a snapshot.
+const SNAPSHOT_VERSION: u8 = 5;
 /// The body's magic.
 const MAGIC: &[u8; 3] = b"FMC";
 
@@ -95,7 +103,11 @@ pub struct Shared {
     pub config: Config,
     /// The world at the start.
     pub map: ClassMap,
-    /// Steps recorded.
+    /// The run the link starts from, when it starts past step 0 (version 5):
+    /// `config` and `map` are then those in force at its step.
+    pub resume: Option<alloc::boxed::Box<Snapshot>>,
+    /// Steps recorded (the step the recording ends at, counted from step 0
+    /// of the run, not from the snapshot).
     pub steps: u64,
     /// Inputs, stamped with the step before which they apply, in order.
     pub events: Vec<(u64, Event)>,
@@ -326,6 +338,9 @@ fn encode_at(shared: &Shared, level: u8) -> String {
     put_varint(&mut body, u64::from(shared.map.width()));
     put_varint(&mut body, u64::from(shared.map.height()));
     body.extend_from_slice(&shared.map.codes());
+    if let Some(resume) = &shared.resume {
+        put_bytes(&mut body, &snapshot::to_bytes(resume));
+    }
     put_varint(&mut body, shared.steps);
     put_varint(&mut body, shared.events.len() as u64);
     let mut last = 0;
@@ -376,7 +391,9 @@ fn encode_at(shared: &Shared, level: u8) -> String {
         .events
         .iter()
         .any(|(_, e)| matches!(e, Event::Steer { .. } | Event::Release { .. }));
-    let version = if steers {
+    let version = if shared.resume.is_some() {
+        SNAPSHOT_VERSION
+    } else if steers {
         STEER_VERSION
     } else if controls {
         CONTROLS_VERSION
@@ -492,6 +509,14 @@ pub fn decode(text: &str) -> Result<Shared, ShareError> {
     }
     let codes = r.take(n, "world pixels")?;
     let map = ClassMap::from_codes(width, height, codes).map_err(ShareError::World)?;
+    let resume = if version >= SNAPSHOT_VERSION {
+        let n = r.len("snapshot")?;
+        let bytes = r.take(n, "snapshot")?;
+        let s = snapshot::from_bytes(bytes).map_err(|_| ShareError::Corrupt("snapshot"))?;
+        Some(alloc::boxed::Box::new(s))
+    } else {
+        None
+    };
     let steps = r.varint("steps")?;
     Limit::Steps.check(steps)?;
     let count = r.len("event count")?;
@@ -533,6 +558,7 @@ pub fn decode(text: &str) -> Result<Shared, ShareError> {
     Ok(Shared {
         config,
         map,
+        resume,
         steps,
         events,
     })
@@ -584,6 +610,7 @@ mod tests {
         Shared {
             config,
             map,
+            resume: None,
             steps: 500,
             events: alloc::vec![
                 (0, Event::Drive { vx: 0.5, vy: -0.25 }),
@@ -669,7 +696,7 @@ mod tests {
         );
         assert_eq!(
             words(ShareError::Version(9)),
-            "the link has format version 9; this Formica reads versions 1 to 4"
+            "the link has format version 9; this Formica reads versions 1 to 5"
         );
         assert_eq!(
             words(ShareError::Compression),
@@ -749,6 +776,7 @@ mod tests {
         let shared = Shared {
             config: config.clone(),
             map,
+            resume: None,
             steps: 300,
             events: alloc::vec![
                 (5, Event::Drive { vx: 1.5, vy: -2.0 }),
@@ -942,5 +970,48 @@ mod tests {
             "a change to the tables later counts"
         );
         assert_eq!(decode(&encode(&filtered)), Ok(filtered));
+    }
+
+    /// A link that starts from a snapshot is version 5 and reads back the
+    /// same, snapshot and all; its snapshot cut to nonsense is named.
+    #[test]
+    fn a_snapshot_link_is_version_5_and_reads_back_whole() {
+        let mut session = crate::exchange::session::Session::from_shared(sample()).expect("opens");
+        session.run_steps(200).expect("steps");
+        let snap = session.snapshot();
+        let text = encode(&snap);
+        let bytes = base64::engine::general_purpose::URL_SAFE_NO_PAD
+            .decode(&text)
+            .expect("base64url");
+        assert_eq!(bytes[0], 5);
+        let back = decode(&text).expect("opens");
+        assert_eq!(back, snap);
+        assert_eq!(back.resume.as_ref().map(|r| r.state.step), Some(200));
+        // The same link with the snapshot's bytes cut in half.
+        let mut body = miniz_oxide::inflate::decompress_to_vec(&bytes[1..]).expect("inflates");
+        let config = config_json(&snap.config);
+        let at = 3 + varint_len(config.len() as u64) + config.len();
+        let at =
+            at + varint_len(u64::from(snap.map.width())) + varint_len(u64::from(snap.map.height()));
+        let at = at + snap.map.codes().len();
+        let mut r = Reader { bytes: &body, at };
+        let n = r.len("snapshot").expect("a length");
+        let cut = n / 2;
+        let mut short = Vec::new();
+        put_varint(&mut short, cut as u64);
+        short.extend_from_slice(&body[r.at..r.at + cut]);
+        short.extend_from_slice(&body[r.at + n..]);
+        body.truncate(at);
+        body.extend_from_slice(&short);
+        let mut link = alloc::vec![5u8];
+        link.extend_from_slice(&miniz_oxide::deflate::compress_to_vec(&body, 6));
+        let text = base64::engine::general_purpose::URL_SAFE_NO_PAD.encode(link);
+        assert_eq!(decode(&text), Err(ShareError::Corrupt("snapshot")));
+    }
+
+    fn varint_len(v: u64) -> usize {
+        let mut out = Vec::new();
+        put_varint(&mut out, v);
+        out.len()
     }
 }

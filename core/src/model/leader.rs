@@ -11,7 +11,7 @@ use crate::base::math;
 pub const WAYPOINT_TOLERANCE: f64 = 0.3;
 
 /// What drives the leader.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Drive {
     /// Stand still (velocity command zero).
     Hold,
@@ -42,7 +42,7 @@ impl Drive {
 }
 
 /// The leader's state.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Leader {
     /// Position, metres.
     pub position: DVec2,

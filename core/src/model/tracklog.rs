@@ -8,7 +8,7 @@ use glam::DVec2;
 use crate::base::math;
 
 /// Where a follower is attracted to: the leader itself, or a logged sample.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum Cap {
     /// The leader's current position (Q_LOG's head).
     Leader,
@@ -26,7 +26,7 @@ impl Cap {
 }
 
 /// The last `capacity` leader positions, one every `spacing` metres travelled, newest first.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TrackLog {
     samples: VecDeque<(u64, DVec2)>,
     capacity: usize,
@@ -57,6 +57,22 @@ impl TrackLog {
             spacing,
             next_seq: 0,
         }
+    }
+
+    /// Whether this log, read from a snapshot, is one `fresh` (built for
+    /// the same parameters) could have become: the same capacity and
+    /// spacing, no more samples than fit, numbered one after another
+    /// newest first (the attraction points find samples by those numbers).
+    #[must_use]
+    pub fn fits(&self, fresh: &Self) -> bool {
+        self.capacity == fresh.capacity
+            && self.spacing.to_bits() == fresh.spacing.to_bits()
+            && self.samples.len() <= self.capacity
+            && self
+                .samples
+                .iter()
+                .enumerate()
+                .all(|(k, &(seq, _))| seq.checked_add(k as u64 + 1) == Some(self.next_seq))
     }
 
     /// Changes capacity and spacing, keeping the newest samples that fit.

@@ -17,7 +17,7 @@ use crate::model::control::Heard;
 use crate::world::cells::CellList;
 
 /// Every robot's control point and velocity at one step.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 struct Frame {
     q: Vec<DVec2>,
     v: Vec<DVec2>,
@@ -25,7 +25,7 @@ struct Frame {
 
 /// What the model keeps from step to step: the frames latency needs and the
 /// links in their losing state.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Comms {
     /// The last `latency` frames, as a ring whose oldest is at `oldest`.
     frames: Vec<Frame>,
@@ -107,6 +107,27 @@ impl Comms {
             bad: Vec::new(),
             bad_start: alloc::vec![0; q.len() + 1],
         }
+    }
+
+    /// Whether this memory, read from a snapshot, is one `fresh` (built for
+    /// the same robots and latency) could have become: a frame per step of
+    /// latency with a point per robot, the ring's head inside it, and the
+    /// losing links as rows per robot of senders that exist.
+    #[must_use]
+    pub fn fits(&self, fresh: &Self) -> bool {
+        let n = fresh.robots();
+        let rows_ok = self.bad_start.len() == n + 1
+            && self.bad_start.first() == Some(&0)
+            && self.bad_start.windows(2).all(|w| w[0] <= w[1])
+            && self
+                .bad_start
+                .last()
+                .is_some_and(|&e| e as usize == self.bad.len());
+        self.frames.len() == fresh.frames.len()
+            && self.frames.iter().all(|f| f.q.len() == n && f.v.len() == n)
+            && (self.oldest < self.frames.len() || (self.frames.is_empty() && self.oldest == 0))
+            && rows_ok
+            && self.bad.iter().all(|&j| (j as usize) < n)
     }
 
     /// The robots this model was built for.

@@ -23,7 +23,7 @@ use crate::step::params::Params;
 use crate::step::readout::{PairLinks, Readout};
 use crate::step::scratch::Scratch;
 use crate::step::stages::{self, Stage};
-use crate::step::state::{Halt, Robots, State};
+use crate::step::state::{Halt, Misfit, Robots, State};
 use crate::world::arena::Arena;
 use crate::world::bitmap::{Placement, World};
 use crate::world::grid::ObstacleGrid;
@@ -170,6 +170,24 @@ impl Simulation {
         let r = &self.scratch.readout;
         let q: Vec<DVec2> = (0..n).map(|i| DVec2::new(r.qx[i], r.qy[i])).collect();
         self.state.comms = crate::step::comms::Comms::new(latency, &q);
+    }
+
+    /// Goes on from `state`, a snapshot of a run of this world under these
+    /// parameters: the bodies, the track log, the random stream, the
+    /// navigation wavefront and the radio's memory become the snapshot's,
+    /// and the next step is the one the snapshot's run took next.
+    ///
+    /// # Errors
+    /// A state that does not fit this world ([`State::fits`]); nothing
+    /// changes then.
+    pub fn resume(&mut self, mut state: State) -> Result<(), Misfit> {
+        if let (Some(nav), Some(free)) = (&mut state.navigator, self.arena.free()) {
+            nav.rebuild(&free.body);
+        }
+        state.fits(&self.state)?;
+        self.state = state;
+        self.refresh();
+        Ok(())
     }
 
     /// The free space of Version III and navigation, if the mode uses it.

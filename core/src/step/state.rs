@@ -14,7 +14,7 @@ use crate::model::leader::Leader;
 use crate::model::tracklog::{Cap, TrackLog};
 
 /// Every follower, one array per quantity, indexed by robot.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Robots {
     /// Locomotion.
     pub kind: Vec<RobotKind>,
@@ -49,6 +49,28 @@ impl Robots {
     #[must_use]
     pub fn is_empty(&self) -> bool {
         self.kind.is_empty()
+    }
+
+    /// Whether these robots, read from a snapshot, are `fresh`'s (the
+    /// world's, as built): the same count, kinds and groups, every quantity
+    /// one entry per robot.
+    #[must_use]
+    pub fn fits(&self, fresh: &Self) -> bool {
+        let n = fresh.len();
+        self.kind == fresh.kind
+            && self.group == fresh.group
+            && [
+                &self.x,
+                &self.y,
+                &self.vx,
+                &self.vy,
+                &self.theta,
+                &self.v,
+                &self.omega,
+            ]
+            .iter()
+            .all(|q| q.len() == n)
+            && self.cap.len() == n
     }
 
     /// Adds a robot at rest.
@@ -105,7 +127,7 @@ impl Robots {
 }
 
 /// Everything that evolves.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct State {
     /// The operator's leader.
     pub leader: Leader,
@@ -137,8 +159,115 @@ pub struct State {
     pub steered: Vec<(usize, DVec2)>,
 }
 
+impl State {
+    /// Whether this state, read from a snapshot, can go on in the world
+    /// and under the parameters `fresh` was built from (a state at step 0
+    /// of them): the world's robots, a track log, navigation field and
+    /// radio memory of the same shape, steered robots that exist. A state
+    /// that fits cannot make a step index out of its arrays; its numbers
+    /// are the snapshot's own, as a run's are (a non-finite one is a
+    /// fault the step already puts right).
+    ///
+    /// # Errors
+    /// What does not fit, in words.
+    pub fn fits(&self, fresh: &Self) -> Result<(), Misfit> {
+        if !self.robots.fits(&fresh.robots) {
+            return Err(Misfit::Robots);
+        }
+        if !self.track.fits(&fresh.track) {
+            return Err(Misfit::TrackLog);
+        }
+        let navigator = match (&self.navigator, &fresh.navigator) {
+            (Some(a), Some(b)) => a.fits(b),
+            (a, b) => a.is_none() && b.is_none(),
+        };
+        if !navigator {
+            return Err(Misfit::Navigation);
+        }
+        if !self.comms.fits(&fresh.comms) {
+            return Err(Misfit::Comms);
+        }
+        let n = self.robots.len();
+        if !self.steered.windows(2).all(|w| w[0].0 < w[1].0)
+            || self.steered.iter().any(|&(i, v)| i >= n || !v.is_finite())
+        {
+            return Err(Misfit::Steered);
+        }
+        if let crate::model::leader::Drive::Path { waypoints, next } = &self.leader.drive {
+            if *next > waypoints.len() {
+                return Err(Misfit::Route);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// What of a snapshot's state does not fit the world it was opened in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Misfit {
+    /// Another count, kind or group of robots, or a quantity not one per robot.
+    Robots,
+    /// A track log of another capacity or spacing, or samples out of order.
+    TrackLog,
+    /// A navigation field of another grid or tuning, or none where one runs.
+    Navigation,
+    /// The communication model's frames or losing links of another shape.
+    Comms,
+    /// A steered robot that does not exist, twice, or with no finite velocity.
+    Steered,
+    /// A route's next waypoint past its end.
+    Route,
+    /// A snapshot past the step its recording ends at.
+    PastEnd,
+}
+
+impl core::fmt::Display for Misfit {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(&self.explain(Lang::En))
+    }
+}
+
+impl Explain for Misfit {
+    fn explain(&self, lang: Lang) -> alloc::string::String {
+        let (en, pt) = match self {
+            Self::Robots => (
+                "its robots are not the world's",
+                "os seus robôs não são os do mundo",
+            ),
+            Self::TrackLog => (
+                "its leader's track log is not one these parameters keep",
+                "o registo do percurso do líder não é um que estes parâmetros guardem",
+            ),
+            Self::Navigation => (
+                "its navigation field is not one of this world and these parameters",
+                "o seu campo de navegação não é deste mundo e destes parâmetros",
+            ),
+            Self::Comms => (
+                "its communication model's memory is not one of these robots and this latency",
+                "a memória do modelo de comunicação não é destes robôs e desta latência",
+            ),
+            Self::Steered => (
+                "it steers a robot that is not there",
+                "conduz um robô que não existe",
+            ),
+            Self::Route => (
+                "its leader heads past the end of its route",
+                "o seu líder segue para lá do fim do seu percurso",
+            ),
+            Self::PastEnd => (
+                "its step is past the end of the recording",
+                "o seu passo está para lá do fim da gravação",
+            ),
+        };
+        match lang {
+            Lang::En => alloc::format!("the snapshot does not fit its world: {en}"),
+            Lang::Pt => alloc::format!("o instantâneo não cabe no seu mundo: {pt}"),
+        }
+    }
+}
+
 /// What the safety filter did over a run, in robot-steps.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct SafetyCounts {
     /// Robot-steps whose force the filter changed.
     pub interventions: u64,
@@ -148,7 +277,7 @@ pub struct SafetyCounts {
 }
 
 /// Why a run stopped.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Halt {
     /// A bound: the step was not taken.
     Limit(crate::base::limits::Exceeded),

@@ -24,19 +24,27 @@ struct Wave {
     dist: Vec<f64>,
     /// (distance bits, cell): positive `f64`s order as their bits do.
     heap: BinaryHeap<Reverse<(u64, u32)>>,
+    /// Cells it settled so far.
+    settled: u64,
 }
 
 impl PartialEq for Wave {
     fn eq(&self, other: &Self) -> bool {
         // The same pushes and pops leave the same heap layout.
         self.source == other.source
+            && self.settled == other.settled
             && self.dist == other.dist
             && self.heap.as_slice() == other.heap.as_slice()
     }
 }
 
-/// The geodesic field and its wavefront.
-#[derive(Clone, Debug, PartialEq)]
+/// The geodesic field and its wavefront. In a snapshot a field or a
+/// wavefront computed on the grid as it is now is written as what makes it
+/// again — its source, and how many cells a wavefront settled — since a
+/// field is megabytes on a large world; one the world changed under is
+/// written whole ([`Navigator::rebuild`] makes the rest again).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(into = "Saved", from = "Saved")]
 pub struct Navigator {
     cols: u32,
     rows: u32,
@@ -47,6 +55,8 @@ pub struct Navigator {
     wave: Option<Wave>,
     /// The world changed since the field's wavefront began.
     stale: bool,
+    /// The field was computed whole on the grid as it is now.
+    current: bool,
     /// Cells settled per step by a running wavefront.
     pub budget: usize,
     /// How far the leader moves before a new wavefront starts, metres.
@@ -76,6 +86,90 @@ const NEIGHBOURS: [(i32, i32); 8] = [
     (-1, -1),
 ];
 
+/// A [`Navigator`] as a snapshot holds it: a field or wavefront the grid
+/// makes again is left out (empty).
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Saved {
+    cols: u32,
+    rows: u32,
+    mpp: f64,
+    source: DVec2,
+    /// Empty when `current`.
+    dist: Vec<f64>,
+    wave: Option<SavedWave>,
+    stale: bool,
+    current: bool,
+    budget: usize,
+    replan_m: f64,
+    settled: u64,
+}
+
+/// A wavefront as a snapshot holds it: cells and heap empty unless the
+/// world changed under it.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct SavedWave {
+    source: DVec2,
+    settled: u64,
+    dist: Vec<f64>,
+    heap: Vec<(u64, u32)>,
+}
+
+impl From<Navigator> for Saved {
+    fn from(n: Navigator) -> Self {
+        let stale = n.stale;
+        Self {
+            cols: n.cols,
+            rows: n.rows,
+            mpp: n.mpp,
+            source: n.source,
+            dist: if n.current { Vec::new() } else { n.dist },
+            wave: n.wave.map(|w| {
+                let whole = stale;
+                SavedWave {
+                    source: w.source,
+                    settled: w.settled,
+                    dist: if whole { w.dist } else { Vec::new() },
+                    heap: if whole {
+                        w.heap.into_vec().into_iter().map(|Reverse(e)| e).collect()
+                    } else {
+                        Vec::new()
+                    },
+                }
+            }),
+            stale,
+            current: n.current,
+            budget: n.budget,
+            replan_m: n.replan_m,
+            settled: n.settled,
+        }
+    }
+}
+
+impl From<Saved> for Navigator {
+    fn from(s: Saved) -> Self {
+        Self {
+            cols: s.cols,
+            rows: s.rows,
+            mpp: s.mpp,
+            dist: s.dist,
+            source: s.source,
+            wave: s.wave.map(|w| Wave {
+                source: w.source,
+                dist: w.dist,
+                // The heap's layout as it was: a valid heap read in order
+                // is rebuilt without a move.
+                heap: BinaryHeap::from(w.heap.into_iter().map(Reverse).collect::<Vec<_>>()),
+                settled: w.settled,
+            }),
+            stale: s.stale,
+            current: s.current,
+            budget: s.budget,
+            replan_m: s.replan_m,
+            settled: s.settled,
+        }
+    }
+}
+
 impl Navigator {
     /// A complete field to `leader` over `free`.
     #[must_use]
@@ -90,6 +184,7 @@ impl Navigator {
             source: leader,
             wave: None,
             stale: false,
+            current: false,
             budget,
             replan_m,
             settled: 0,
@@ -97,6 +192,77 @@ impl Navigator {
         nav.start(free, leader);
         nav.advance(free, usize::MAX);
         nav
+    }
+
+    /// Whether this field, read from a snapshot, is one `fresh` (built for
+    /// the same world and parameters) could have become: the same grid and
+    /// tuning, a distance per cell, and a wavefront whose cells are the grid's.
+    #[must_use]
+    pub fn fits(&self, fresh: &Self) -> bool {
+        let cells = fresh.dist.len();
+        (self.cols, self.rows, self.mpp.to_bits()) == (fresh.cols, fresh.rows, fresh.mpp.to_bits())
+            && (self.budget, self.replan_m.to_bits()) == (fresh.budget, fresh.replan_m.to_bits())
+            && self.dist.len() == cells
+            && self.wave.as_ref().is_none_or(|w| {
+                w.dist.len() == cells && w.heap.iter().all(|Reverse((_, i))| (*i as usize) < cells)
+            })
+    }
+
+    /// Makes again what a snapshot left out (see [`Navigator`]): the
+    /// field, and the wavefront up to the cells it had settled, by the same
+    /// pops and pushes on `free` — the grid they were computed on, so the
+    /// same bits. What was written whole stays as read; the run's count of
+    /// settled cells is the snapshot's.
+    pub fn rebuild(&mut self, free: &InflatedGrid) {
+        let cells = self.cols as usize * self.rows as usize;
+        if cells != free.grid.width() as usize * free.grid.height() as usize {
+            return;
+        }
+        let settled = self.settled;
+        if self.dist.is_empty() && self.current {
+            let mut whole = self.sibling(cells);
+            whole.start(free, self.source);
+            whole.advance(free, usize::MAX);
+            self.dist = whole.dist;
+        }
+        if let Some(w) = &self.wave {
+            if w.dist.is_empty() && !self.stale {
+                let mut part = self.sibling(cells);
+                part.start(free, w.source);
+                let done = usize::try_from(w.settled).unwrap_or(usize::MAX);
+                part.advance(free, done);
+                // A wavefront settles at most every cell once: one that
+                // claims more is not this grid's (`fits` says so).
+                self.wave = part.wave.filter(|p| p.settled == w.settled);
+            }
+        }
+        self.settled = settled;
+    }
+
+    /// A navigator of this one's grid with an empty field, to compute in.
+    fn sibling(&self, cells: usize) -> Self {
+        Self {
+            dist: alloc::vec![f64::INFINITY; cells],
+            wave: None,
+            ..self.clone_shape()
+        }
+    }
+
+    /// This navigator's grid and tuning, without its field or wavefront.
+    fn clone_shape(&self) -> Self {
+        Self {
+            cols: self.cols,
+            rows: self.rows,
+            mpp: self.mpp,
+            dist: Vec::new(),
+            source: self.source,
+            wave: None,
+            stale: false,
+            current: false,
+            budget: self.budget,
+            replan_m: self.replan_m,
+            settled: 0,
+        }
     }
 
     /// The leader the current field leads to.
@@ -114,6 +280,7 @@ impl Navigator {
     /// The obstacles changed: the next step starts a new wavefront.
     pub fn world_changed(&mut self) {
         self.stale = true;
+        self.current = false;
     }
 
     fn index(&self, col: i64, row: i64) -> Option<usize> {
@@ -149,6 +316,7 @@ impl Navigator {
             source: leader,
             dist: alloc::vec![f64::INFINITY; self.dist.len()],
             heap: BinaryHeap::new(),
+            settled: 0,
         };
         let (col, row) = g.pixel_at(leader);
         #[expect(clippy::cast_possible_truncation, reason = "a search of a few cells")]
@@ -193,6 +361,9 @@ impl Navigator {
                 self.dist = core::mem::take(&mut wave.dist);
                 self.source = wave.source;
                 self.wave = None;
+                // A wavefront the world did not change under is the field
+                // of the grid as it is.
+                self.current = !self.stale;
                 return;
             };
             let d = f64::from_bits(bits);
@@ -202,6 +373,7 @@ impl Navigator {
             }
             done += 1;
             self.settled += 1;
+            wave.settled += 1;
             #[expect(clippy::cast_possible_wrap, reason = "cell indices are small")]
             let (c, r) = (
                 (i % self.cols as usize) as i64,

@@ -121,7 +121,7 @@ pub struct Goal {
 }
 
 /// Why a law could not give a force: a script's error, where it happened.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct LawError {
     /// What went wrong.
     pub message: String,
