@@ -515,9 +515,9 @@ impl Room {
         share::encode(&self.start)
     }
 
-    /// A room as the store saved it: its scenario, its seats, and every
-    /// tick that reached the disk replayed, so it stands at the last
-    /// confirmed step saved.
+    /// A room as the store saved it: its scenario, its seats, its snapshot
+    /// if it has one, and every tick past it that reached the disk
+    /// replayed, so it stands at the last confirmed step saved.
     ///
     /// # Errors
     /// A scenario that does not open, seats that are not this world's, or
@@ -545,7 +545,17 @@ impl Room {
             seat.name.clone_from(&record.name);
         }
         room.paused = meta.paused;
-        for tick in &saved.ticks {
+        if let Some(link) = &saved.snapshot {
+            let shared = share::decode(link).map_err(|e| Refused(e.to_string()))?;
+            room.session = Session::from_shared(shared).map_err(|e| Refused(e.to_string()))?;
+            room.upto = room.session.sim().step_count();
+            room.hashes.clear();
+            room.keep_hash();
+        }
+        // Ticks the snapshot holds (a kill between writing it and emptying
+        // the log) are skipped.
+        let from = room.upto;
+        for tick in saved.ticks.iter().filter(|t| t.upto > from) {
             for stamped in &tick.inputs {
                 room.session
                     .schedule(stamped.step, stamped.input.clone())
@@ -560,10 +570,22 @@ impl Room {
         Ok(room)
     }
 
-    /// The room from its start to the confirmed step, as a share link.
+    /// The room at its confirmed step, as a share link that starts there
+    /// (a snapshot: a joining client does not replay the room's past), or
+    /// `None` when it is over the links' length limit (a navigation field
+    /// the world changed under is written whole, for a few steps).
+    #[must_use]
+    pub fn snapshot_link(&self) -> Option<String> {
+        let link = share::encode_quick(&self.session.snapshot());
+        (link.len() <= formica_core::limits::MAX_LINK_BYTES).then_some(link)
+    }
+
+    /// What a joining client opens: the room's snapshot, or the room from
+    /// its start to the confirmed step when no snapshot fits a link.
     #[must_use]
     pub fn link(&self) -> String {
-        share::encode_quick(&self.session.shared())
+        self.snapshot_link()
+            .unwrap_or_else(|| share::encode_quick(&self.session.shared()))
     }
 
     /// The seats as the teacher sees them.
@@ -627,6 +649,7 @@ mod tests {
                 .expect("opens");
         }
         let mut late = Follower::new();
+        let mut late_from = 0;
         let mut reports = 0;
         for tick in 0..120u32 {
             let t = f64::from(tick) / 10.0;
@@ -668,6 +691,12 @@ mod tests {
             if tick == 70 {
                 late.receive(&room.welcome(Role::Observer, None, None))
                     .expect("opens");
+                late_from = room.upto();
+                assert_eq!(
+                    late.step(),
+                    late_from,
+                    "a late joiner starts at the room's step"
+                );
             } else if tick > 70 {
                 late.receive(&down).expect("in time");
             }
@@ -689,7 +718,13 @@ mod tests {
             assert_eq!(c.step(), 600);
             assert_eq!(c.session().map(Session::hash), Some(room.session().hash()));
         }
-        assert_eq!(reports, 2 * 6 + 6, "each client reports once a second");
+        // The late joiner reports the report steps after its welcome's.
+        let late_reports = 6 - late_from / HASH_EVERY;
+        assert_eq!(
+            reports,
+            2 * 6 + late_reports,
+            "each client reports once a second"
+        );
         assert_eq!(room.desyncs(), 0);
     }
 
@@ -915,6 +950,7 @@ mod tests {
         let saved = Saved {
             meta: room.meta(),
             start: room.start_link(),
+            snapshot: None,
             ticks,
         };
         let back = Room::restore(&saved).expect("restores");
@@ -925,5 +961,56 @@ mod tests {
         let mut wrong = saved;
         wrong.meta.seats.pop();
         assert!(Room::restore(&wrong).is_err());
+    }
+
+    /// A room saved as a snapshot and the ticks after it comes back where
+    /// the room stands, with its hash; ticks the snapshot already holds are
+    /// skipped; a client welcomed by the snapshot starts at its step.
+    #[test]
+    fn a_room_restored_from_its_snapshot_and_later_ticks_is_the_room() {
+        let mut room = room("test6");
+        let (a, _) = room.join_student(None, None).expect("a seat");
+        let mut ticks = Vec::new();
+        let mut snapshot = None;
+        for k in 0..60u32 {
+            room.from_student(
+                a,
+                &Up::Drive {
+                    vx: f64::from(k % 5) * 0.3,
+                    vy: 0.2,
+                    seq: None,
+                },
+            )
+            .expect("drives");
+            if let Some(Down::Tick { upto, inputs }) = room.tick() {
+                ticks.push(crate::class::store::TickRecord { upto, inputs });
+            }
+            if k == 30 {
+                snapshot = room.snapshot_link();
+            }
+        }
+        let saved = Saved {
+            meta: room.meta(),
+            start: room.start_link(),
+            snapshot,
+            // Every tick, those the snapshot holds too.
+            ticks,
+        };
+        let back = Room::restore(&saved).expect("restores");
+        assert_eq!(back.upto(), room.upto());
+        assert_eq!(back.session().hash(), room.session().hash());
+        let mut client = Follower::new();
+        client
+            .receive(&room.welcome(Role::Observer, None, None))
+            .expect("opens");
+        assert_eq!(
+            client.step(),
+            room.upto(),
+            "the welcome starts at the room's step"
+        );
+        assert_eq!(
+            client.session().map(Session::hash),
+            Some(room.session().hash())
+        );
     }
 }

@@ -46,6 +46,12 @@ const TICK: Duration = Duration::from_millis(30);
 /// real time.
 const STEPS_PER_TICK: u64 = 3;
 
+/// Seconds between a room's snapshots on disk: each replaces the log of
+/// ticks before it, so the log a restart replays is at most this long, and
+/// writing one (a share link, kilobytes for a class's world) costs the
+/// clock little.
+const SNAPSHOT_EVERY_S: u32 = 10;
+
 /// Time a new connection has to say which room it is for.
 const FIRST_MESSAGE: Duration = Duration::from_secs(10);
 
@@ -705,6 +711,7 @@ async fn follow_room(
     ticks.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Delay);
     let mut seconds = tokio::time::interval(Duration::from_secs(1));
     let mut logged_this_second = false;
+    let mut seconds_since_snapshot = 0u32;
     loop {
         tokio::select! {
             _ = ticks.tick() => {
@@ -724,10 +731,19 @@ async fn follow_room(
                     return Ending::Gone("nobody has been in this room for a long time: it is closed");
                 }
                 if let Some(f) = files {
-                    if !logged_this_second {
-                        let _ = f.append(&TickRecord { upto: room.upto(), inputs: Vec::new() });
+                    seconds_since_snapshot += 1;
+                    let snapshot = (seconds_since_snapshot >= SNAPSHOT_EVERY_S)
+                        .then(|| room.snapshot_link())
+                        .flatten();
+                    if let Some(link) = snapshot {
+                        seconds_since_snapshot = 0;
+                        let _ = f.save_snapshot(&link);
+                    } else {
+                        if !logged_this_second {
+                            let _ = f.append(&TickRecord { upto: room.upto(), inputs: Vec::new() });
+                        }
+                        let _ = f.sync();
                     }
-                    let _ = f.sync();
                 }
                 logged_this_second = false;
                 let seats = json(&room.seat_views());

@@ -1,10 +1,14 @@
 //! Rooms on disk, so a server restart keeps them: per room a folder with
 //! `room.json` (its code, tokens, seats and clock settings), `start.link`
-//! (its scenario) and `ticks.jsonl` (one line per tick that carried inputs,
-//! and one a second without: the confirmed step and the inputs stamped in
-//! it). The log is appended as the room runs and synced to disk once a
-//! second, so a kill loses at most the last second of the room; a line cut
-//! short by the kill is ignored on the way back.
+//! (its scenario), `snapshot.link` (the room at a recent step, a share link
+//! of version 5) and `ticks.jsonl` (one line per tick since that snapshot
+//! that carried inputs, and one a second without: the confirmed step and
+//! the inputs stamped in it). The log is appended as the room runs and
+//! synced to disk once a second, so a kill loses at most the last second
+//! of the room; a line cut short by the kill is ignored on the way back. A
+//! new snapshot is written whole before the log is emptied, so a kill
+//! between the two leaves ticks the snapshot already holds, which the way
+//! back skips.
 
 use std::fs::{self, File, OpenOptions};
 use std::io::{self, BufRead, BufReader, Write};
@@ -57,6 +61,8 @@ pub struct Saved {
     pub meta: Meta,
     /// Its scenario's share link payload.
     pub start: String,
+    /// The room at a recent step, as a share link, if one was written.
+    pub snapshot: Option<String>,
     /// Every tick that reached the disk, in order.
     pub ticks: Vec<TickRecord>,
 }
@@ -72,6 +78,7 @@ pub struct RoomFiles {
 const META: &str = "room.json";
 const START: &str = "start.link";
 const TICKS: &str = "ticks.jsonl";
+const SNAPSHOT: &str = "snapshot.link";
 
 /// Writes `bytes` to `path` through a temporary file and a rename, so a
 /// kill leaves the old file or the new one, never half of one.
@@ -144,11 +151,27 @@ impl RoomFiles {
         Ok(())
     }
 
-    /// The room starts over: its log is emptied.
+    /// Writes the room at its confirmed step (`link`, a snapshot) and
+    /// empties the log, which that step holds.
+    ///
+    /// # Errors
+    /// When either cannot be written; a snapshot written with a log not
+    /// emptied is still a room that comes back whole.
+    pub fn save_snapshot(&mut self, link: &str) -> io::Result<()> {
+        replace(&self.dir.join(SNAPSHOT), link.as_bytes())?;
+        *self = Self::open(self.dir.clone(), true)?;
+        self.ticks.sync_all()
+    }
+
+    /// The room starts over: its snapshot goes and its log is emptied.
     ///
     /// # Errors
     /// When the log cannot be recreated.
     pub fn restart(&mut self) -> io::Result<()> {
+        match fs::remove_file(self.dir.join(SNAPSHOT)) {
+            Err(e) if e.kind() != io::ErrorKind::NotFound => return Err(e),
+            _ => {}
+        }
         *self = Self::open(self.dir.clone(), true)?;
         self.ticks.sync_all()
     }
@@ -192,6 +215,11 @@ fn load(dir: &Path) -> io::Result<Saved> {
     let meta: Meta =
         serde_json::from_slice(&fs::read(dir.join(META))?).map_err(io::Error::other)?;
     let start = fs::read_to_string(dir.join(START))?.trim().to_owned();
+    let snapshot = match fs::read_to_string(dir.join(SNAPSHOT)) {
+        Ok(s) => Some(s.trim().to_owned()),
+        Err(e) if e.kind() == io::ErrorKind::NotFound => None,
+        Err(e) => return Err(e),
+    };
     let mut ticks = Vec::new();
     if let Ok(f) = File::open(dir.join(TICKS)) {
         for line in BufReader::new(f).lines() {
@@ -203,7 +231,12 @@ fn load(dir: &Path) -> io::Result<Saved> {
             ticks.push(tick);
         }
     }
-    Ok(Saved { meta, start, ticks })
+    Ok(Saved {
+        meta,
+        start,
+        snapshot,
+        ticks,
+    })
 }
 
 #[cfg(test)]
@@ -259,6 +292,7 @@ mod tests {
         let (saved, _) = &rooms[0];
         assert_eq!(saved.meta, meta());
         assert_eq!(saved.start, "LINK");
+        assert_eq!(saved.snapshot, None);
         assert_eq!(
             saved.ticks,
             vec![
@@ -281,5 +315,27 @@ mod tests {
         assert_eq!(rooms.len(), 1);
         assert_eq!(errors.len(), 1);
         assert!(errors[0].contains("junk"), "{errors:?}");
+    }
+
+    /// A snapshot replaces the log it holds; a restart takes both away.
+    #[test]
+    fn a_snapshot_empties_the_log_and_a_restart_removes_it() {
+        let root = tempfile::tempdir().expect("a folder");
+        let mut files = RoomFiles::create(root.path(), &meta(), "LINK").expect("writes");
+        let tick = |upto| TickRecord {
+            upto,
+            inputs: vec![],
+        };
+        files.append(&tick(5)).expect("appends");
+        files.save_snapshot("SNAP5").expect("writes");
+        files.append(&tick(10)).expect("appends");
+        files.sync().expect("syncs");
+        let (rooms, _) = load_all(root.path());
+        assert_eq!(rooms[0].0.snapshot.as_deref(), Some("SNAP5"));
+        assert_eq!(rooms[0].0.ticks, vec![tick(10)]);
+        files.restart().expect("restarts");
+        let (rooms, _) = load_all(root.path());
+        assert_eq!(rooms[0].0.snapshot, None);
+        assert!(rooms[0].0.ticks.is_empty());
     }
 }
