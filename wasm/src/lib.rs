@@ -587,6 +587,24 @@ impl Formica {
         formica_core::share::encode(&self.session.shared())
     }
 
+    /// The run now as a share-link payload that starts here (format
+    /// version 5): the world and parameters in force, a snapshot of the
+    /// run at this step and only the inputs still to come. Opened with
+    /// [`Formica::from_link`], it goes on as this run does, without
+    /// replaying the past. A snapshot too large for a link (a navigation
+    /// field the world changed under is written whole) is refused by name.
+    ///
+    /// # Errors
+    /// A link over the length limit.
+    #[wasm_bindgen(js_name = snapshotLink)]
+    pub fn snapshot_link(&self) -> Result<String, JsError> {
+        let link = formica_core::share::encode(&self.session.snapshot());
+        formica_core::limits::Limit::LinkBytes
+            .check_count(link.len())
+            .map_err(said)?;
+        Ok(link)
+    }
+
     /// Panics on purpose. A panic is a bug, so no other export can be made to
     /// panic at will; this one is how the browser tests check that the page
     /// survives one (it rebuilds the run from its last good state).

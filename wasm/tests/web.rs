@@ -67,6 +67,24 @@ fn every_controller_and_filter_gives_the_native_hash_in_the_browser() {
     }
 }
 
+/// Each row stopped half-way, saved as a snapshot link and opened again in
+/// the browser ends at the native golden hash: a snapshot's bits are the
+/// same on every target, and so is the run that goes on from it.
+#[wasm_bindgen_test]
+fn a_run_reopened_from_its_snapshot_link_ends_at_the_native_hash() {
+    for &(name, tables, steps, golden) in CONTROLS {
+        let (text, bitmap) = scenario_files(name);
+        let mut f = Formica::from_scenario(&format!("{text}\n{tables}"), bitmap).expect("builds");
+        let steps = u32::try_from(steps).expect("a u32");
+        assert!(f.step(steps / 3).is_ok(), "steps");
+        let link = f.snapshot_link().expect("a snapshot link");
+        let mut g = Formica::from_link(&link).expect("opens");
+        assert_eq!(g.hash(), f.hash(), "{name}: the digest so far");
+        assert!(g.step(steps - steps / 3).is_ok(), "steps");
+        assert_eq!(g.hash(), golden, "{name} with {tables}");
+    }
+}
+
 #[wasm_bindgen_test]
 fn every_preset_loads_and_steps() {
     let list = formica_wasm::presets();
