@@ -12,6 +12,7 @@
 
 mod common;
 
+use formica_core::bitmap::PixelClass;
 use formica_core::config::Config;
 use formica_core::lang::{Explain, Lang};
 use formica_core::session::{ReplayError, Session, SessionError};
@@ -237,6 +238,14 @@ fn a_snapshot_that_does_not_fit_its_world_is_refused_by_name() {
         r.state.steered.push((10_000, DVec2::ONE));
     }
     assert_eq!(refused(steer), SessionError::Snapshot(Misfit::Steered));
+    // A robot far outside the world, and one with no finite speed.
+    for (x, vx) in [(1e9, 0.0), (1.0, f64::NAN)] {
+        let mut far = snap.clone();
+        if let Some(r) = &mut far.resume {
+            (r.state.robots.x[0], r.state.robots.vx[0]) = (x, vx);
+        }
+        assert_eq!(refused(far), SessionError::Snapshot(Misfit::Bodies));
+    }
     // A recording that ends before its snapshot, or has an input before it.
     let mut short = snap.clone();
     short.steps = 10;
@@ -276,4 +285,61 @@ fn snapshot_bytes_cut_short_or_with_more_are_refused() {
     let mut more = bytes.clone();
     more.push(0);
     assert!(formica_core::snapshot::from_bytes(&more).is_err());
+}
+
+/// Every byte of a snapshot set to three other values: whatever reads back
+/// as a snapshot either does not fit and is refused by name, or opens and
+/// steps. Nothing panics (a hostile link's snapshot is its bytes).
+#[test]
+fn no_change_to_a_snapshot_s_bytes_makes_a_step_panic() {
+    // A small world, so each of the many openings is quick: a leader, three
+    // robots, a wall; a short track log, a lossy radio with latency, and
+    // navigation with a wavefront under way.
+    let mut map = formica_core::bitmap::ClassMap::new(60, 40).expect("a size");
+    map.set(30, 20, PixelClass::Leader);
+    for (c, r) in [(20, 12), (22, 28), (40, 30)] {
+        map.set(c, r, PixelClass::Robot);
+    }
+    map.paint_disc(45.0, 12.0, 4.0, PixelClass::Obstacle);
+    let mut config = Config::default();
+    config.tracking.log_len = 12;
+    config.comms.latency_steps = 2;
+    config.comms.loss = 0.2;
+    config.comms.burst = Some(3.0);
+    config.comms.range_m = Some(30.0);
+    navigation(&mut config);
+    config.tracking.nav_cells_per_step = 50;
+    let mut s = Session::new(config, map).expect("opens");
+    run_to(&mut s, 630);
+    let mut shared = s.snapshot();
+    let snap = shared.resume.take().expect("a snapshot");
+    let bytes = formica_core::snapshot::to_bytes(&snap);
+    let (mut opened, mut refused) = (0, 0);
+    for at in 0..bytes.len() {
+        for value in [0x00, 0xff, bytes[at] ^ 0x55] {
+            let mut b = bytes.clone();
+            b[at] = value;
+            let Ok(back) = formica_core::snapshot::from_bytes(&b) else {
+                continue;
+            };
+            let mut one = shared.clone();
+            one.resume = Some(Box::new(back));
+            match Session::from_shared(one) {
+                Ok(mut session) => {
+                    opened += 1;
+                    for _ in 0..3 {
+                        let _ = session.step();
+                    }
+                }
+                Err(e) => {
+                    refused += 1;
+                    assert!(!e.to_string().is_empty());
+                }
+            }
+        }
+    }
+    assert!(
+        opened > 0 && refused > 0,
+        "opened {opened}, refused {refused}"
+    );
 }

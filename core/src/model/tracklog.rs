@@ -93,7 +93,7 @@ impl TrackLog {
                 self.samples.pop_back();
             }
             self.samples.push_front((self.next_seq, p));
-            self.next_seq += 1;
+            self.next_seq = self.next_seq.saturating_add(1);
         }
     }
 

@@ -360,8 +360,14 @@ pub fn safety(ctx: &StepContext, s: &mut State, scratch: &mut Scratch) {
             }
             filter(kind, &me, &near, leader.as_ref(), nominal, &fp, &mut lines)
         };
-        s.safety.interventions += u64::from(out.intervened);
-        s.safety.infeasible += u64::from(out.infeasible);
+        s.safety.interventions = s
+            .safety
+            .interventions
+            .saturating_add(u64::from(out.intervened));
+        s.safety.infeasible = s
+            .safety
+            .infeasible
+            .saturating_add(u64::from(out.infeasible));
         let r = &mut scratch.readout;
         let change = out.force - nominal;
         (r.safety_x[i], r.safety_y[i]) = (change.x, change.y);

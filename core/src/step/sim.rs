@@ -184,7 +184,7 @@ impl Simulation {
         if let (Some(nav), Some(free)) = (&mut state.navigator, self.arena.free()) {
             nav.rebuild(&free.body);
         }
-        state.fits(&self.state)?;
+        state.fits(&self.state, self.params.world_size)?;
         self.state = state;
         self.refresh();
         Ok(())

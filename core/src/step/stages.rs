@@ -127,7 +127,7 @@ pub fn drive_leader(ctx: &StepContext, s: &mut State, scratch: &Scratch) {
         // A fault, counted like a robot's: the leader stays where it was, at rest.
         s.leader.position = before;
         s.leader.velocity = DVec2::ZERO;
-        s.faults += 1;
+        s.faults = s.faults.saturating_add(1);
     }
     // The world's edge is a wall for the leader too.
     let inside = s.leader.position.clamp(DVec2::ZERO, p.world_size);
@@ -569,7 +569,7 @@ pub fn integrate(ctx: &StepContext, s: &mut State, scratch: &mut Scratch) {
         body.advance(u / rc.mass, dt, rc.v_max, rc.mass, rc.inertia);
         if !(body.control_point().is_finite() && body.control_velocity().is_finite()) {
             body = before.at_rest();
-            s.faults += 1;
+            s.faults = s.faults.saturating_add(1);
         }
         if let Some(inside) = body.kept_inside(p.world_size) {
             body = inside;

@@ -161,18 +161,37 @@ pub struct State {
 
 impl State {
     /// Whether this state, read from a snapshot, can go on in the world
-    /// and under the parameters `fresh` was built from (a state at step 0
-    /// of them): the world's robots, a track log, navigation field and
+    /// (`world` metres wide and high) and under the parameters `fresh` was
+    /// built from (a state at step 0 of them): the world's robots, a track log, navigation field and
     /// radio memory of the same shape, steered robots that exist. A state
-    /// that fits cannot make a step index out of its arrays; its numbers
-    /// are the snapshot's own, as a run's are (a non-finite one is a
-    /// fault the step already puts right).
+    /// that fits cannot make a step index out of its arrays, and its
+    /// bodies stand in the world with finite speeds, as a run's do; its
+    /// other numbers are its own (its counters saturate).
     ///
     /// # Errors
     /// What does not fit, in words.
-    pub fn fits(&self, fresh: &Self) -> Result<(), Misfit> {
+    pub fn fits(&self, fresh: &Self, world: DVec2) -> Result<(), Misfit> {
         if !self.robots.fits(&fresh.robots) {
             return Err(Misfit::Robots);
+        }
+        // A run keeps every body in its world and every speed finite (a
+        // fault puts one back at rest); a snapshot's must be so too, and a
+        // world's width of margin leaves room for a body at its edge.
+        let inside = |x: f64, y: f64| {
+            (-world.x..=2.0 * world.x).contains(&x) && (-world.y..=2.0 * world.y).contains(&y)
+        };
+        let r = &self.robots;
+        let l = &self.leader;
+        if !inside(l.position.x, l.position.y)
+            || !l.velocity.is_finite()
+            || (0..r.len()).any(|i| {
+                !inside(r.x[i], r.y[i])
+                    || ![r.vx[i], r.vy[i], r.theta[i], r.v[i], r.omega[i]]
+                        .iter()
+                        .all(|q| q.is_finite())
+            })
+        {
+            return Err(Misfit::Bodies);
         }
         if !self.track.fits(&fresh.track) {
             return Err(Misfit::TrackLog);
@@ -193,6 +212,11 @@ impl State {
         {
             return Err(Misfit::Steered);
         }
+        if let Some(Halt::Law { robot, .. }) = &self.halted {
+            if *robot >= n {
+                return Err(Misfit::Robots);
+            }
+        }
         if let crate::model::leader::Drive::Path { waypoints, next } = &self.leader.drive {
             if *next > waypoints.len() {
                 return Err(Misfit::Route);
@@ -207,6 +231,8 @@ impl State {
 pub enum Misfit {
     /// Another count, kind or group of robots, or a quantity not one per robot.
     Robots,
+    /// A body outside its world, or a speed or heading that is no finite number.
+    Bodies,
     /// A track log of another capacity or spacing, or samples out of order.
     TrackLog,
     /// A navigation field of another grid or tuning, or none where one runs.
@@ -233,6 +259,10 @@ impl Explain for Misfit {
             Self::Robots => (
                 "its robots are not the world's",
                 "os seus robôs não são os do mundo",
+            ),
+            Self::Bodies => (
+                "a body stands outside the world or moves at no finite speed",
+                "um corpo está fora do mundo ou move-se a uma velocidade que não é finita",
             ),
             Self::TrackLog => (
                 "its leader's track log is not one these parameters keep",

@@ -200,7 +200,9 @@ impl Navigator {
     #[must_use]
     pub fn fits(&self, fresh: &Self) -> bool {
         let cells = fresh.dist.len();
-        (self.cols, self.rows, self.mpp.to_bits()) == (fresh.cols, fresh.rows, fresh.mpp.to_bits())
+        self.sources_placed()
+            && (self.cols, self.rows, self.mpp.to_bits())
+                == (fresh.cols, fresh.rows, fresh.mpp.to_bits())
             && (self.budget, self.replan_m.to_bits()) == (fresh.budget, fresh.replan_m.to_bits())
             && self.dist.len() == cells
             && self.wave.as_ref().is_none_or(|w| {
@@ -216,6 +218,10 @@ impl Navigator {
     pub fn rebuild(&mut self, free: &InflatedGrid) {
         let cells = self.cols as usize * self.rows as usize;
         if cells != free.grid.width() as usize * free.grid.height() as usize {
+            return;
+        }
+        if !self.sources_placed() {
+            // Left as read, for `fits` to refuse.
             return;
         }
         let settled = self.settled;
@@ -237,6 +243,17 @@ impl Navigator {
             }
         }
         self.settled = settled;
+    }
+
+    /// Whether the field's and the wavefront's sources stand where a leader
+    /// can: in the world, give or take its width.
+    fn sources_placed(&self) -> bool {
+        let (w, h) = (
+            f64::from(self.cols) * self.mpp,
+            f64::from(self.rows) * self.mpp,
+        );
+        let placed = |p: DVec2| (-w..=2.0 * w).contains(&p.x) && (-h..=2.0 * h).contains(&p.y);
+        placed(self.source) && self.wave.as_ref().is_none_or(|v| placed(v.source))
     }
 
     /// A navigator of this one's grid with an empty field, to compute in.
@@ -372,8 +389,8 @@ impl Navigator {
                 continue;
             }
             done += 1;
-            self.settled += 1;
-            wave.settled += 1;
+            self.settled = self.settled.saturating_add(1);
+            wave.settled = wave.settled.saturating_add(1);
             #[expect(clippy::cast_possible_wrap, reason = "cell indices are small")]
             let (c, r) = (
                 (i % self.cols as usize) as i64,
@@ -444,8 +461,9 @@ impl Navigator {
         let (fx, fy) = (math::floor(gx), math::floor(gy));
         #[expect(clippy::cast_possible_truncation, reason = "grid coordinates")]
         let (c0, y0) = (fx as i64, fy as i64);
-        let row_of = |y: i64| i64::from(self.rows) - 1 - y;
-        let v = |dc: i64, dy: i64| self.at(c0 + dc, row_of(y0 + dy));
+        // Saturating: a body far off the grid reads ∞ there, not an overflow.
+        let row_of = |y: i64| (i64::from(self.rows) - 1).saturating_sub(y);
+        let v = |dc: i64, dy: i64| self.at(c0.saturating_add(dc), row_of(y0.saturating_add(dy)));
         let (v00, v10, v01, v11) = (v(0, 0), v(1, 0), v(0, 1), v(1, 1));
         let (tx, ty) = (gx - fx, gy - fy);
         if [v00, v10, v01, v11].iter().all(|x| x.is_finite()) {
@@ -468,7 +486,7 @@ impl Navigator {
         let mut best: Option<(f64, usize)> = None;
         for dr in -1..=1 {
             for dc in -1..=1 {
-                if let Some(i) = self.index(col + dc, row + dr) {
+                if let Some(i) = self.index(col.saturating_add(dc), row.saturating_add(dr)) {
                     if self.dist[i].is_finite() && best.is_none_or(|(b, _)| self.dist[i] < b) {
                         best = Some((self.dist[i], i));
                     }

@@ -580,6 +580,19 @@ impl Room {
         (link.len() <= formica_core::limits::MAX_LINK_BYTES).then_some(link)
     }
 
+    /// The room starts its recording again from a snapshot at its
+    /// confirmed step, which it returns as a link: what it remembers of
+    /// its inputs (its link when no snapshot fits one, and the count
+    /// [`formica_core::limits::MAX_EVENTS`] bounds) is then only what came
+    /// since. The run goes on bit for bit (a snapshot is the whole state).
+    /// `None`, and nothing changes, when no snapshot fits a link now.
+    pub fn rebase(&mut self) -> Option<String> {
+        let link = self.snapshot_link()?;
+        let shared = share::decode(&link).ok()?;
+        self.session = Session::from_shared(shared).ok()?;
+        Some(link)
+    }
+
     /// What a joining client opens: the room's snapshot, or the room from
     /// its start to the confirmed step when no snapshot fits a link.
     #[must_use]
@@ -625,6 +638,17 @@ mod tests {
 
     fn room(name: &str) -> Room {
         Room::new("ABCD2345".into(), "teacher-token".into(), scenario(name), 5).expect("builds")
+    }
+
+    /// The room's recording started again from its snapshot, and shorter for it.
+    fn rebase(room: &mut Room) {
+        let before = room.session().shared().events.len();
+        assert!(room.rebase().is_some(), "a snapshot of a small world fits");
+        let after = room.session().shared().events.len();
+        assert!(
+            after < before,
+            "the recording starts again: {before} → {after}"
+        );
     }
 
     /// Every client that follows the room's ticks — from the start, or
@@ -686,6 +710,9 @@ mod tests {
             }
             if tick == 60 {
                 room.from_student(b, &Up::Release).expect("lets go");
+            }
+            if tick == 50 || tick == 90 {
+                rebase(&mut room);
             }
             let down = room.tick().expect("running");
             if tick == 70 {

@@ -46,10 +46,11 @@ const TICK: Duration = Duration::from_millis(30);
 /// real time.
 const STEPS_PER_TICK: u64 = 3;
 
-/// Seconds between a room's snapshots on disk: each replaces the log of
-/// ticks before it, so the log a restart replays is at most this long, and
-/// writing one (a share link, kilobytes for a class's world) costs the
-/// clock little.
+/// Seconds between a room's snapshots ([`Room::rebase`]): each replaces
+/// what the room remembers of its inputs, and on disk the log of ticks
+/// before it, so a room's memory and the log a restart replays are at most
+/// this long whatever the class's length, and making one (a share link,
+/// kilobytes for a class's world) costs the clock little.
 const SNAPSHOT_EVERY_S: u32 = 10;
 
 /// Time a new connection has to say which room it is for.
@@ -730,14 +731,16 @@ async fn follow_room(
                 } else if empty_since.elapsed() >= bounds.room_expiry {
                     return Ending::Gone("nobody has been in this room for a long time: it is closed");
                 }
+                seconds_since_snapshot += 1;
+                let snapshot = (seconds_since_snapshot >= SNAPSHOT_EVERY_S)
+                    .then(|| room.rebase())
+                    .flatten();
+                if snapshot.is_some() {
+                    seconds_since_snapshot = 0;
+                }
                 if let Some(f) = files {
-                    seconds_since_snapshot += 1;
-                    let snapshot = (seconds_since_snapshot >= SNAPSHOT_EVERY_S)
-                        .then(|| room.snapshot_link())
-                        .flatten();
-                    if let Some(link) = snapshot {
-                        seconds_since_snapshot = 0;
-                        let _ = f.save_snapshot(&link);
+                    if let Some(link) = &snapshot {
+                        let _ = f.save_snapshot(link);
                     } else {
                         if !logged_this_second {
                             let _ = f.append(&TickRecord { upto: room.upto(), inputs: Vec::new() });
