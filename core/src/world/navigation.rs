@@ -213,8 +213,8 @@ impl Navigator {
     /// Makes again what a snapshot left out (see [`Navigator`]): the
     /// field, and the wavefront up to the cells it had settled, by the same
     /// pops and pushes on `free` — the grid they were computed on, so the
-    /// same bits. What was written whole stays as read; the run's count of
-    /// settled cells is the snapshot's.
+    /// same bits. What was written whole stays as read, and so does the
+    /// run's count of settled cells (the siblings keep their own).
     pub fn rebuild(&mut self, free: &InflatedGrid) {
         let cells = self.cols as usize * self.rows as usize;
         if cells != free.grid.width() as usize * free.grid.height() as usize {
@@ -224,7 +224,6 @@ impl Navigator {
             // Left as read, for `fits` to refuse.
             return;
         }
-        let settled = self.settled;
         if self.dist.is_empty() && self.current {
             let mut whole = self.sibling(cells);
             whole.start(free, self.source);
@@ -237,12 +236,12 @@ impl Navigator {
                 part.start(free, w.source);
                 let done = usize::try_from(w.settled).unwrap_or(usize::MAX);
                 part.advance(free, done);
-                // A wavefront settles at most every cell once: one that
-                // claims more is not this grid's (`fits` says so).
+                // A wavefront settles each cell at most once: one that
+                // claims more is not of this grid and is dropped, so the
+                // run goes on toward the field it has.
                 self.wave = part.wave.filter(|p| p.settled == w.settled);
             }
         }
-        self.settled = settled;
     }
 
     /// Whether the field's and the wavefront's sources stand where a leader
