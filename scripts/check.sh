@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The project's one test command, the same on a laptop and in CI: formatting,
 # lints, docs, the no_std build of the core, every Rust test, the wasm tests in
-# headless Chromium, a class soak on a real class server, a sweep on a real
-# one-node Slurm, and the page's end-to-end tests.
-# Needs rustup, cargo and Node.js with npm; installs the targets, wasm-pack,
+# headless Chromium, the Python package built and tested, a class soak on a
+# real class server, a sweep on a real one-node Slurm, and the page's
+# end-to-end tests.
+# Needs rustup, cargo, Node.js with npm and python3 with venv; installs the targets, wasm-pack,
 # Chromium and ChromeDriver, Slurm and munge (as root), the nightly toolchain
 # and cargo-fuzz (to build the fuzz targets) and the test's npm package when
 # missing.
@@ -34,7 +35,8 @@ section "the core without std"
 cargo build -p formica-core --no-default-features --target thumbv7em-none-eabihf --locked
 
 section "Rust tests"
-cargo test --workspace --locked
+# The Python package's crate has no Rust tests (pytest tests it, below).
+cargo test --workspace --exclude formica-python --locked
 
 section "wasm tests in headless Chromium"
 # The runner gives the whole suite 20 s by default, and a busy machine needs
@@ -48,6 +50,9 @@ scripts/check-kernel-asm.sh "$target_dir/release/formica"
 "$target_dir/release/formica" bench --robots 20000 --steps 2 --warmup 1 --d1 5
 "$target_dir/release/formica" bench --robots 2000 --steps 2 --warmup 1 --d1 10000 --sensors off
 "$target_dir/release/formica" bench --robots 1000 --steps 1 --warmup 0 --d1 10000 --sensors off --baseline
+
+section "the Python package: pip install ./python in a fresh venv, then pytest (scripts/python-test.sh)"
+FORMICA="$(realpath "$target_dir")/release/formica" scripts/python-test.sh
 
 section "a class of 40 simulated students on a real class server (scripts/class-soak.sh)"
 FORMICA="$target_dir/release/formica" scripts/class-soak.sh

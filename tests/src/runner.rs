@@ -18,7 +18,8 @@ pub struct Trajectory {
 }
 
 impl Trajectory {
-    fn record(&mut self, sim: &Simulation) {
+    /// Appends `sim`'s bodies now as a frame.
+    pub fn record(&mut self, sim: &Simulation) {
         let mut frame = Vec::with_capacity(self.bodies);
         let l = sim.leader().position;
         frame.push([l.x, l.y, 0.0]);

@@ -461,8 +461,17 @@ fn rooms_clients_sockets_idle_time_and_failed_joins_are_bounded() {
         assert!(bye(&mut c).await.is_some_and(|w| w.contains("3 clients")));
         // A client that goes silent — not even answering the server's pings,
         // as a phone that lost its network — is closed after 2 s.
+        // The server frees the dropped student's place once it has read
+        // the close; a join that comes first is refused as one too many,
+        // and tried again.
         drop(a);
-        let said = silent_client(&server, &code, Duration::from_secs(4)).await;
+        let mut said = String::new();
+        for _ in 0..5 {
+            said = silent_client(&server, &code, Duration::from_secs(4)).await;
+            if !said.contains("3 clients") {
+                break;
+            }
+        }
         assert!(said.contains("nothing heard"), "{said}");
         assert!(
             said.contains(r#""retry":true"#),

@@ -6,6 +6,7 @@ mod common;
 
 use common::{formica, scenario, scratch_in, world_path};
 use formica_core::controls::{ControllerKind, NamedShape, Shape};
+use formica_core::DVec2;
 use formica_headless::runner::run;
 
 /// Every named shape on Test 8's four robots (d0 = 6 m apart): the RMS
@@ -114,5 +115,50 @@ fn an_endless_script_is_an_error_naming_its_line() {
     assert!(
         err.contains("none.rhai") && err.contains("controller.script"),
         "{err}"
+    );
+}
+
+/// Test 5 (its random forces on) under `external` with every robot given
+/// (3, −1) N runs bit for bit as under a script law returning that force:
+/// the host's force goes through the seam as a law's does. A force never
+/// given, or not finite, is zero; a huge one is clamped to f_max.
+#[test]
+fn the_external_law_gives_each_robot_the_force_the_host_sets() {
+    let force = DVec2::new(3.0, -1.0);
+    let mut by_host = scenario("test5.toml");
+    by_host.config.controller.kind = ControllerKind::External;
+    let mut by_law = scenario("test5.toml");
+    by_law.config.controller.kind = ControllerKind::Script;
+    by_law.config.controller.source =
+        Some("fn control(me, neighbours, leader) { [3.0, -1.0] }".into());
+    let mut host = by_host.simulation().expect("builds");
+    let mut law = by_law.simulation().expect("builds");
+    let n = host.robot_count();
+    host.set_forces(vec![force; n]);
+    assert_eq!(host.forces_given().len(), n);
+    host.run(300);
+    law.run(300);
+    for (i, (a, b)) in host.robots().zip(law.robots()).enumerate() {
+        assert_eq!(a.body, b.body, "robot {i}");
+    }
+    // None given, or not finite: the random force alone.
+    let mut none = by_host.simulation().expect("builds");
+    let mut bad = by_host.simulation().expect("builds");
+    bad.set_forces(vec![DVec2::new(f64::NAN, 1.0); n]);
+    none.run(50);
+    bad.run(50);
+    for (a, b) in none.robots().zip(bad.robots()) {
+        assert_eq!(a.body, b.body);
+    }
+    // Beyond f_max: clamped; given to the first robot only, the others get none.
+    let mut huge = by_host.simulation().expect("builds");
+    huge.set_forces([DVec2::new(1.0e6, 0.0)]);
+    huge.step();
+    let f_max = by_host.config.robot.f_max;
+    let u = huge.robot(0).control;
+    assert!((u.length() - f_max).abs() < 1e-9 * f_max, "{u}");
+    assert!(
+        huge.robot(1).control.length() < f_max,
+        "robot 1 got only noise"
     );
 }

@@ -1015,11 +1015,14 @@ mod tests {
             | TrackingMode::V3
             | TrackingMode::Navigation => m,
         };
+        // `external` is left out of the choices on purpose: its forces come
+        // from a host's program, which no editor offering a menu has.
         let controller = |k: ControllerKind| match k {
             ControllerKind::Potential
             | ControllerKind::Flocking
             | ControllerKind::Rigidity
             | ControllerKind::Script => k,
+            ControllerKind::External => panic!("external is not a choice"),
         };
         let filter = |f: SafetyFilter| match f {
             SafetyFilter::None | SafetyFilter::Cbf | SafetyFilter::Orca => f,

@@ -32,6 +32,12 @@ pub enum ControllerKind {
     Rigidity,
     /// A law the user writes in Rhai: `fn control(me, neighbours, leader)`.
     Script,
+    /// Each robot's force given by the host before each step
+    /// ([`crate::sim::Simulation::set_forces`]): a policy learning in
+    /// Python, say. Zero for a robot given none. Not offered on the page
+    /// (nothing there gives the forces), and a run under it has no share
+    /// link: the forces are not in one.
+    External,
 }
 
 /// A shape by name, built for the robot count (see `model::control::shape`).

@@ -95,6 +95,17 @@ impl fmt::Display for ScenarioError {
 impl std::error::Error for ScenarioError {}
 
 impl ScenarioError {
+    /// A scenario of `file` that names no bitmap.
+    #[must_use]
+    pub fn no_world(file: &Path) -> Self {
+        Self {
+            file: file.to_path_buf(),
+            line: None,
+            key: Some("world".into()),
+            message: "missing: name the bitmap, e.g. world = \"test8.png\"".into(),
+        }
+    }
+
     /// An error about the file as a whole (no line, no key).
     #[must_use]
     pub fn file(file: &Path, message: impl Into<String>) -> Self {
@@ -369,12 +380,7 @@ impl Scenario {
                 let mut config = parse_config(&text, path)?;
                 read_script(&mut config, path)?;
                 let Some(world) = config.world.as_deref() else {
-                    return Err(ScenarioError {
-                        file: path.to_path_buf(),
-                        line: None,
-                        key: Some("world".into()),
-                        message: "missing: name the bitmap, e.g. world = \"test8.png\"".into(),
-                    });
+                    return Err(ScenarioError::no_world(path));
                 };
                 let bitmap_path = path.parent().unwrap_or(Path::new(".")).join(world);
                 let world = load_world(&bitmap_path, &config)?;

@@ -641,6 +641,13 @@ impl Session {
         Ok(self.record(Event::Config(alloc::boxed::Box::new(config)))?)
     }
 
+    /// Gives the robots the host's forces for the steps to come (the
+    /// external law, [`Simulation::set_forces`]). Not recorded: a run
+    /// under that law has no link that replays it.
+    pub fn set_forces(&mut self, forces: impl IntoIterator<Item = DVec2>) {
+        self.sim.set_forces(forces);
+    }
+
     /// Paints obstacle or free space (a disc, in pixels) into the running world.
     pub fn paint(&mut self, col: f64, row: f64, radius: f64, obstacle: bool) {
         #[expect(

@@ -41,6 +41,10 @@ pub enum Controller {
     /// A law written in Rhai, and how far away a neighbour matters to it.
     #[cfg(feature = "script")]
     Script(Box<ScriptLaw>, f64),
+    /// The host's forces ([`crate::sim::Simulation::set_forces`]). Nobody
+    /// listens for it (the host knows where every robot is); a safety
+    /// filter listens for itself.
+    External,
 }
 
 impl Controller {
@@ -66,13 +70,15 @@ impl Controller {
                 topology.len(),
             )?))),
             ControllerKind::Script => script(config),
+            ControllerKind::External => Ok(Self::External),
         }
     }
 
-    /// The law called per robot, unless the kernel runs.
+    /// The law called per robot, unless the kernel runs or the host
+    /// gives the forces.
     fn law(&self) -> Option<&dyn Law> {
         match self {
-            Self::Kernel => None,
+            Self::Kernel | Self::External => None,
             Self::Potential(l) => Some(&**l),
             Self::Flocking(l) => Some(&**l),
             Self::Rigidity(l) => Some(&**l),
@@ -94,6 +100,7 @@ impl Controller {
             Self::Flocking(l) => l.r(),
             #[cfg(feature = "script")]
             Self::Script(_, reach) => *reach,
+            Self::External => 0.0,
         }
     }
 
@@ -129,6 +136,12 @@ impl Controller {
     #[must_use]
     pub fn is_kernel(&self) -> bool {
         matches!(self, Self::Kernel)
+    }
+
+    /// Whether the host gives the forces.
+    #[must_use]
+    pub fn is_external(&self) -> bool {
+        matches!(self, Self::External)
     }
 }
 
@@ -275,9 +288,11 @@ pub fn hear(ctx: &StepContext, s: &mut State, scratch: &mut Scratch) -> Result<(
 /// stops after the step, saying which robot and why.
 pub fn control(ctx: &StepContext, s: &mut State, scratch: &mut Scratch) {
     let p = ctx.params;
-    let Some(law) = p.controller.law() else {
+    let law = p.controller.law();
+    let external = p.controller.is_external();
+    if law.is_none() && !external {
         return;
-    };
+    }
     let [lo, hi] = p.config.noise.force;
     let noisy = lo != 0.0 || hi != 0.0;
     for i in 0..s.robots.len() {
@@ -285,10 +300,16 @@ pub fn control(ctx: &StepContext, s: &mut State, scratch: &mut Scratch) {
         // Once the law has failed the run stops after this step: the
         // other robots are not made to fail too (an endless law would
         // spend its operations limit on every one of them).
-        let f = if s.halted.is_some() {
-            Ok(DVec2::ZERO)
-        } else {
-            law.control(&me(ctx, s, r, i), r.hearing.of(i), &goal(ctx, s, r, i))
+        let f = match law {
+            _ if s.halted.is_some() => Ok(DVec2::ZERO),
+            Some(law) => law.control(&me(ctx, s, r, i), r.hearing.of(i), &goal(ctx, s, r, i)),
+            // The host's force, or none; a force that is not finite is none.
+            None => Ok(scratch
+                .commands
+                .get(i)
+                .copied()
+                .filter(|f| f.is_finite())
+                .unwrap_or(DVec2::ZERO)),
         };
         let f = match f {
             Ok(f) => f,

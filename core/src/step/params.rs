@@ -106,10 +106,12 @@ pub fn pairs_examined(
 
 impl Params {
     /// Whether anyone listens to the communication model this step: a law
-    /// through the seam, or a safety filter.
+    /// through the seam (but the host's, which knows every robot), or a
+    /// safety filter.
     #[must_use]
     pub fn listens(&self) -> bool {
-        !self.controller.is_kernel() || self.config.safety.filter != SafetyFilter::None
+        let law_listens = !(self.controller.is_kernel() || self.controller.is_external());
+        law_listens || self.config.safety.filter != SafetyFilter::None
     }
 
     /// How far away a neighbour matters to whoever listens, metres, while

@@ -26,6 +26,11 @@ pub struct Scratch {
     pub(crate) lines: alloc::vec::Vec<crate::model::safety::HalfPlane>,
     /// The neighbours within the safety filter's reach, reused robot to robot.
     pub(crate) near: alloc::vec::Vec<crate::model::control::Heard>,
+    /// The forces the host gives the robots under the external law
+    /// ([`crate::sim::Simulation::set_forces`]), held from step to step
+    /// until it gives others: a step's input, kept here beside the other
+    /// buffers rather than in the state, since no snapshot or link holds it.
+    pub(crate) commands: alloc::vec::Vec<glam::DVec2>,
 }
 
 impl Scratch {

@@ -523,6 +523,24 @@ impl Simulation {
         &self.state.steered
     }
 
+    /// Gives every robot its force for the next steps, in newtons, robot
+    /// `i` the `i`-th (a robot past the end gets none, zero): the law of
+    /// `controller.kind = "external"`, held until given again. As any
+    /// law's, the force gets the random force added, passes the safety
+    /// filter and is clamped to f_max; a force that is not finite counts
+    /// as none. Under another law the forces wait unused.
+    pub fn set_forces(&mut self, forces: impl IntoIterator<Item = DVec2>) {
+        let commands = &mut self.scratch.commands;
+        commands.clear();
+        commands.extend(forces.into_iter().take(self.state.robots.len()));
+    }
+
+    /// The forces [`Self::set_forces`] gave, robot by robot.
+    #[must_use]
+    pub fn forces_given(&self) -> &[DVec2] {
+        &self.scratch.commands
+    }
+
     /// Replaces the leader's drive.
     pub fn set_drive(&mut self, drive: Drive) {
         self.state.leader.set_drive(drive);
