@@ -25,6 +25,18 @@ use crate::simulation::start_of;
 /// A ray reading this near (metres from the body's edge) counts as touching.
 const TOUCH_M: f64 = 0.01;
 
+/// The most pixels a batch holds over its worlds: each world keeps its own
+/// grid (a byte a pixel at least), so 2³⁰ is a gigabyte of grids.
+const MAX_BATCH_PIXELS: u64 = 1 << 30;
+
+/// The most worlds of `pixels` pixels and `robots` robots a batch may hold:
+/// the pixels above, and the core's robot bound over all its worlds.
+fn most_worlds(pixels: u64, robots: usize) -> u64 {
+    let by_pixels = MAX_BATCH_PIXELS / pixels.max(1);
+    let by_robots = (formica_core::limits::MAX_ROBOTS / robots.max(1)) as u64;
+    by_pixels.min(by_robots)
+}
+
 /// Who the agents are.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Mode {
@@ -518,6 +530,16 @@ impl Worlds {
             .map_err(|e| {
                 errors::ScenarioError::new_err(format!("{}: {e}", start.bitmap_file.display()))
             })?;
+        let (w, h) = (map.width(), map.height());
+        let robots = world.robots.len();
+        let most = most_worlds(u64::from(w) * u64::from(h), robots);
+        if count as u64 > most {
+            return Err(errors::LimitError::new_err(format!(
+                "{count} worlds of {w} × {h} pixels and {robots} robots: a batch holds at most \
+                 {MAX_BATCH_PIXELS} pixels and {} robots over its worlds, so {most} of these",
+                formica_core::limits::MAX_ROBOTS,
+            )));
+        }
         let steps = max_steps
             .unwrap_or_else(|| u64::from(config.steps) / u64::from(substeps))
             .max(1);

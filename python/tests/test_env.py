@@ -128,3 +128,9 @@ def test_bad_actions_and_options_are_refused():
     env.reset(seed=0)
     frame = env.render()
     assert frame.ndim == 3 and frame.shape[2] == 3 and frame.dtype == np.uint8
+
+
+def test_a_batch_is_bounded_by_its_pixels_and_robots():
+    with pytest.raises(formica.LimitError) as e:
+        formica.Worlds("worlds/swarm.toml", 100)
+    assert "10000 robots" in str(e.value) and "so 25 of these" in str(e.value)
