@@ -123,6 +123,11 @@ pub struct BenchReport {
     pub stage_s: Vec<(&'static str, f64)>,
     /// Peak resident memory of the process, bytes (Linux; `None` elsewhere).
     pub peak_memory_bytes: Option<u64>,
+    /// FNV-1a 64 over every position at every step, warm-up and timed, as
+    /// `formica run` hashes a run: the same on every kernel backend and with
+    /// the sensor pass on every core, so a faster run is seen to be the
+    /// same run (`--baseline`, the scalar pass in its own order, has its own).
+    pub trajectory_hash: String,
 }
 
 fn peak_memory() -> Option<u64> {
@@ -168,22 +173,27 @@ pub fn bench(args: &BenchArgs) -> Result<BenchReport, BenchError> {
     }
     sim.set_parallel(args.parallel);
     let radius = extent / 4.0;
+    let mut hash = formica_core::hash::Fnv1a64::new();
     for _ in 0..args.warmup {
         circle_drive(&mut sim, radius);
         sim.step();
+        sim.hash_positions(&mut hash);
     }
     let mut stage_s = [0.0f64; Stage::ALL.len()];
-    let start = Instant::now();
+    // The steps alone are timed: hashing the positions between them is not.
+    let mut elapsed = 0.0;
     for _ in 0..args.steps {
         circle_drive(&mut sim, radius);
-        let mut last = Instant::now();
+        let start = Instant::now();
+        let mut last = start;
         sim.step_observed(&mut |stage| {
             let now = Instant::now();
             stage_s[stage as usize] += (now - last).as_secs_f64();
             last = now;
         });
+        elapsed += start.elapsed().as_secs_f64();
+        sim.hash_positions(&mut hash);
     }
-    let elapsed = start.elapsed().as_secs_f64();
     #[expect(clippy::cast_precision_loss, reason = "counts are far below 2^52")]
     let (n, steps) = (sim.robot_count() as f64, args.steps as f64);
     let ordered_pairs = n * (n - 1.0) * steps;
@@ -215,6 +225,7 @@ pub fn bench(args: &BenchArgs) -> Result<BenchReport, BenchError> {
             .map(|s| (s.name(), stage_s[*s as usize] / steps))
             .collect(),
         peak_memory_bytes: peak_memory(),
+        trajectory_hash: format!("{:016x}", hash.finish()),
     })
 }
 
@@ -243,6 +254,7 @@ impl BenchReport {
         for (name, s) in &self.stage_s {
             let _ = write!(out, " {name} {:.3}", s * 1e3);
         }
+        let _ = write!(out, "\n  trajectory hash {}", self.trajectory_hash);
         if let Some(m) = self.peak_memory_bytes {
             #[expect(clippy::cast_precision_loss, reason = "a readout")]
             let _ = write!(out, "\n  peak memory {:.1} MB", m as f64 / 1e6);

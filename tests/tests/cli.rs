@@ -397,11 +397,29 @@ fn serve_answers_files_with_their_types_and_nothing_outside() {
     assert_bad_input(&missing, "/definitely/not/here", "not a folder");
 }
 
+/// The trajectory hash `formica bench` reports for 300 robots, 2 steps and `extra`.
+fn bench_hash(extra: &[&str]) -> Option<String> {
+    let json = scratch("bench-hash.json");
+    let path = json.to_string_lossy().into_owned();
+    let mut args = vec!["bench", "--robots", "300", "--steps", "2", "--json", &path];
+    args.extend_from_slice(extra);
+    let out = formica(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&json).expect("the report is written");
+    let report: serde_json::Value = serde_json::from_str(&text).expect("the report is JSON");
+    report["trajectory_hash"].as_str().map(String::from)
+}
+
 /// `formica bench` reports what it ran, as the issue defines the fields; its
 /// timings are not checked (benchmarks, not tests).
 #[test]
 fn bench_reports_its_swarm_in_json() {
     let json = scratch("bench.json");
+    let mut hashes = Vec::new();
     for (extra, neighbours, backend_is_baseline) in [
         (&["--d1", "5"][..], "grid", false),
         (&["--baseline"][..], "all_pairs", true),
@@ -438,7 +456,18 @@ fn bench_reports_its_swarm_in_json() {
             report["stage_s"].as_array().map(Vec::len),
             Some(formica_core::step::Stage::ALL.len())
         );
+        hashes.push(report["trajectory_hash"].as_str().map(String::from));
     }
+    // The run's hash: 16 hex digits, the same for the same run, another
+    // for another seed.
+    let again = bench_hash(&["--d1", "5"]);
+    assert_eq!(hashes[0], again);
+    assert!(again
+        .as_deref()
+        .is_some_and(|h| h.len() == 16 && h.bytes().all(|b| b.is_ascii_hexdigit())));
+    assert_ne!(again, bench_hash(&["--d1", "5", "--seed", "2"]));
+    // The sensor pass on every core: the same run, bit for bit.
+    assert_eq!(again, bench_hash(&["--d1", "5", "--parallel"]));
     // A script law is timed from its file; without one it cannot be built.
     let law = common::world_path("laws/follow.rhai");
     let out = formica(&[
