@@ -1,6 +1,8 @@
 //! `formica bench`: a reproducible swarm — robots on a jittered lattice from a
 //! seed, the leader driving a circle through it, a few obstacles when sensors
-//! are on — warmed up, then timed step by step and stage by stage.
+//! are on — warmed up, then timed step by step and stage by stage; with
+//! several thread counts, one swarm per count, stepped in turn so each count
+//! meets the same machine.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -25,6 +27,17 @@ pub enum BenchError {
     /// A link range that is no positive number.
     #[error("--d1 must be a positive number of metres, got {0}")]
     D1(f64),
+    /// `--threads 0`, or no count at all.
+    #[error("--threads takes counts of at least 1 (as 1,2), got {0:?}")]
+    Threads(Vec<usize>),
+    /// The thread pool cannot be made.
+    #[error("a pool of {threads} threads: {why}")]
+    Pool {
+        /// The count asked for.
+        threads: usize,
+        /// Why rayon could not make it.
+        why: String,
+    },
     /// The `--script` file cannot be read.
     #[error(transparent)]
     Script(#[from] ScenarioError),
@@ -60,9 +73,10 @@ pub struct BenchArgs {
     /// Seed of the lattice jitter.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Run the sensor pass on every core (rayon); the same bits as on one.
-    #[arg(long)]
-    pub parallel: bool,
+    /// Threads the step runs on, or several counts (as 1,2): one swarm per
+    /// count, stepped in turn, each reported; every count gives the same bits.
+    #[arg(long, value_delimiter = ',', default_value = "1")]
+    pub threads: Vec<usize>,
     /// Run the pair stage on the straightforward scalar baseline instead of the kernel.
     #[arg(long)]
     pub baseline: bool,
@@ -108,8 +122,8 @@ pub struct BenchReport {
     pub neighbours: &'static str,
     /// The pair kernel's backend.
     pub backend: String,
-    /// Threads the sensor pass may use.
-    pub sensor_threads: usize,
+    /// Threads the step ran on.
+    pub threads: usize,
     /// Whole steps per second.
     pub steps_per_s: f64,
     /// Nanoseconds per robot per step.
@@ -143,11 +157,58 @@ fn circle_drive(sim: &mut Simulation, radius: f64) {
     sim.set_leader_velocity(v);
 }
 
-/// Runs the bench.
+/// Turns the timed steps are taken in when several thread counts are timed.
+const TURNS: u64 = 4;
+
+/// One swarm being timed: its simulation, the pool it steps on (none for
+/// one thread) and what it has measured.
+struct Timed {
+    sim: Simulation,
+    pool: Option<rayon::ThreadPool>,
+    threads: usize,
+    stage_s: [f64; Stage::ALL.len()],
+    elapsed: f64,
+    hash: formica_core::hash::Fnv1a64,
+}
+
+impl Timed {
+    /// One step, timed stage by stage when `timed`, then hashed (untimed).
+    fn step(&mut self, radius: f64, timed: bool) {
+        circle_drive(&mut self.sim, radius);
+        let Self {
+            sim,
+            pool,
+            stage_s,
+            elapsed,
+            ..
+        } = self;
+        let start = Instant::now();
+        let mut last = start;
+        let mut step = || {
+            sim.step_observed(&mut |stage| {
+                let now = Instant::now();
+                stage_s[stage as usize] += (now - last).as_secs_f64();
+                last = now;
+            });
+        };
+        match pool {
+            Some(pool) => pool.install(step),
+            None => step(),
+        }
+        if timed {
+            *elapsed += start.elapsed().as_secs_f64();
+        } else {
+            *stage_s = [0.0; Stage::ALL.len()];
+        }
+        self.sim.hash_positions(&mut self.hash);
+    }
+}
+
+/// Runs the bench: one report per thread count asked for.
 ///
 /// # Errors
-/// A robot count the core refuses, or a report that cannot be written.
-pub fn bench(args: &BenchArgs) -> Result<BenchReport, BenchError> {
+/// A robot count the core refuses, a thread count of 0, or a report that cannot be written.
+pub fn bench(args: &BenchArgs) -> Result<Vec<BenchReport>, BenchError> {
     if args.steps == 0 {
         return Err(BenchError::NoSteps);
     }
@@ -155,9 +216,11 @@ pub fn bench(args: &BenchArgs) -> Result<BenchReport, BenchError> {
     if !(args.d1.is_finite() && args.d1 > 0.0) {
         return Err(BenchError::D1(args.d1));
     }
+    if args.threads.is_empty() || args.threads.contains(&0) {
+        return Err(BenchError::Threads(args.threads.clone()));
+    }
     // Before a placement is made for each: `--robots 1000000000` must not allocate first.
     swarm::check_count(args.robots)?;
-    let (world, extent) = swarm::world(args.robots, sensors, args.seed);
     let mut config = swarm::config(args.d1, sensors);
     config.controller.kind = args.controller;
     config.safety.filter = args.filter;
@@ -167,38 +230,69 @@ pub fn bench(args: &BenchArgs) -> Result<BenchReport, BenchError> {
         // a bare file name has the empty folder, so the path stays as given.
         scenario::read_script(&mut config, Path::new("bench"))?;
     }
-    let mut sim = Simulation::new(&config, world)?;
-    if args.baseline {
-        sim.set_backend(formica_core::pairs::Backend::Baseline);
-    }
-    sim.set_parallel(args.parallel);
-    let radius = extent / 4.0;
-    let mut hash = formica_core::hash::Fnv1a64::new();
-    for _ in 0..args.warmup {
-        circle_drive(&mut sim, radius);
-        sim.step();
-        sim.hash_positions(&mut hash);
-    }
-    let mut stage_s = [0.0f64; Stage::ALL.len()];
-    // The steps alone are timed: hashing the positions between them is not.
-    let mut elapsed = 0.0;
-    for _ in 0..args.steps {
-        circle_drive(&mut sim, radius);
-        let start = Instant::now();
-        let mut last = start;
-        sim.step_observed(&mut |stage| {
-            let now = Instant::now();
-            stage_s[stage as usize] += (now - last).as_secs_f64();
-            last = now;
+    let mut runs = Vec::with_capacity(args.threads.len());
+    let mut extent = 0.0;
+    for &threads in &args.threads {
+        let (world, e) = swarm::world(args.robots, sensors, args.seed);
+        extent = e;
+        let mut sim = Simulation::new(&config, world)?;
+        if args.baseline {
+            sim.set_backend(formica_core::pairs::Backend::Baseline);
+        }
+        sim.set_parallel(threads > 1);
+        let pool = if threads > 1 {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .map_err(|e| BenchError::Pool {
+                    threads,
+                    why: e.to_string(),
+                })?;
+            Some(pool)
+        } else {
+            None
+        };
+        runs.push(Timed {
+            sim,
+            pool,
+            threads,
+            stage_s: [0.0; Stage::ALL.len()],
+            elapsed: 0.0,
+            hash: formica_core::hash::Fnv1a64::new(),
         });
-        elapsed += start.elapsed().as_secs_f64();
-        sim.hash_positions(&mut hash);
     }
+    let radius = extent / 4.0;
+    for run in &mut runs {
+        for _ in 0..args.warmup {
+            run.step(radius, false);
+        }
+    }
+    // In turns of a quarter of the steps: a slow spell of the machine falls
+    // on every count, and each turn is long enough to find its swarm in
+    // the caches (step by step, two swarms would evict each other).
+    let turn = args.steps.div_ceil(TURNS);
+    let mut done = 0;
+    while done < args.steps {
+        let now = turn.min(args.steps - done);
+        for run in &mut runs {
+            for _ in 0..now {
+                run.step(radius, true);
+            }
+        }
+        done += now;
+    }
+    Ok(runs.iter().map(|run| report(args, sensors, run)).collect())
+}
+
+/// What `run` measured.
+fn report(args: &BenchArgs, sensors: bool, run: &Timed) -> BenchReport {
+    let sim = &run.sim;
     #[expect(clippy::cast_precision_loss, reason = "counts are far below 2^52")]
     let (n, steps) = (sim.robot_count() as f64, args.steps as f64);
     let ordered_pairs = n * (n - 1.0) * steps;
-    let pair_s = stage_s[Stage::PairForces as usize];
-    Ok(BenchReport {
+    let pair_s = run.stage_s[Stage::PairForces as usize];
+    let elapsed = run.elapsed;
+    BenchReport {
         robots: sim.robot_count(),
         steps: args.steps,
         d1: args.d1,
@@ -211,22 +305,18 @@ pub fn bench(args: &BenchArgs) -> Result<BenchReport, BenchError> {
             sim.params().pair.neighbours.name()
         },
         backend: format!("{:?}", sim.runtime().backend.resolve()),
-        sensor_threads: if args.parallel {
-            rayon::current_num_threads()
-        } else {
-            1
-        },
+        threads: run.threads,
         steps_per_s: steps / elapsed,
         ns_per_robot_step: elapsed * 1e9 / (steps * n.max(1.0)),
         pairs_per_s: ordered_pairs / elapsed,
         pair_stage_pairs_per_s: (pair_s > 0.0).then(|| ordered_pairs / pair_s),
         stage_s: Stage::ALL
             .iter()
-            .map(|s| (s.name(), stage_s[*s as usize] / steps))
+            .map(|s| (s.name(), run.stage_s[*s as usize] / steps))
             .collect(),
         peak_memory_bytes: peak_memory(),
-        trajectory_hash: format!("{:016x}", hash.finish()),
-    })
+        trajectory_hash: format!("{:016x}", run.hash.finish()),
+    }
 }
 
 impl BenchReport {
@@ -234,7 +324,7 @@ impl BenchReport {
     #[must_use]
     pub fn summary(&self) -> String {
         let mut out = format!(
-            "bench: {} robots, {} steps, d1 {} m, sensors {}, controller {:?}, filter {:?}, {} on {}\n  {:.2} steps/s, {:.1} ns per robot-step, {:.3e} pairs/s ({})\n  stages (ms/step):",
+            "bench: {} robots, {} steps, d1 {} m, sensors {}, controller {:?}, filter {:?}, {} on {}, {} thread{}\n  {:.2} steps/s, {:.1} ns per robot-step, {:.3e} pairs/s ({})\n  stages (ms/step):",
             self.robots,
             self.steps,
             self.d1,
@@ -243,6 +333,8 @@ impl BenchReport {
             self.filter,
             self.neighbours,
             self.backend,
+            self.threads,
+            if self.threads == 1 { "" } else { "s" },
             self.steps_per_s,
             self.ns_per_robot_step,
             self.pairs_per_s,

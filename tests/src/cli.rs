@@ -16,6 +16,8 @@ use formica_core::session::{Session, SessionError};
 use formica_core::share::ShareError;
 
 use crate::arena::ArenaError;
+use std::fmt::Write as _;
+
 use crate::bench::BenchError;
 use crate::figure::{self, FigureOptions};
 use crate::gif::GifError;
@@ -89,6 +91,17 @@ pub enum RunError {
     /// Neither a scenario nor a link.
     #[error("name a SCENARIO file or give --url")]
     NoScenario,
+    /// `--threads 0`.
+    #[error("--threads 0: a step needs at least one thread")]
+    NoThreads,
+    /// The thread pool cannot be made.
+    #[error("--threads {threads}: {why}")]
+    Pool {
+        /// The count asked for.
+        threads: usize,
+        /// Why rayon could not make it.
+        why: String,
+    },
     /// More steps than a run may take.
     #[error("--steps: {0}")]
     Steps(#[source] Exceeded),
@@ -340,6 +353,9 @@ pub struct RunArgs {
     /// Draw the sensor rays in the figure.
     #[arg(long)]
     pub rays: bool,
+    /// Threads each step runs on (the same bits on every count).
+    #[arg(long, default_value_t = 1)]
+    pub threads: usize,
     /// Write the run as an animated GIF here (real time, at most 300 frames of at most 640 px).
     #[arg(long)]
     pub gif: Option<PathBuf>,
@@ -438,13 +454,39 @@ fn run_outputs(args: &RunArgs) -> Vec<(&'static str, &Path)> {
 ///
 /// # Errors
 /// A [`BenchError`] naming what is wrong.
+/// With one thread count the JSON is its report; with several, the list of
+/// them in the order asked, and the summary says each count's speed-up over
+/// the first.
 pub fn bench(args: &crate::bench::BenchArgs) -> Result<String, BenchError> {
-    let report = crate::bench::bench(args)?;
+    let reports = crate::bench::bench(args)?;
     if let Some(path) = &args.json {
-        let json = serde_json::to_string_pretty(&report)?;
+        let json = match reports.as_slice() {
+            [one] => serde_json::to_string_pretty(one)?,
+            all => serde_json::to_string_pretty(all)?,
+        };
         crate::output::write(path, json.as_bytes())?;
     }
-    Ok(report.summary())
+    let mut out: String = reports
+        .iter()
+        .map(crate::bench::BenchReport::summary)
+        .collect();
+    if let [first, rest @ ..] = reports.as_slice() {
+        for r in rest {
+            let same = if r.trajectory_hash == first.trajectory_hash {
+                "the same trajectory hash"
+            } else {
+                "ANOTHER trajectory hash"
+            };
+            let _ = writeln!(
+                out,
+                "{} threads: {:.2} × the steps/s of {}, {same}",
+                r.threads,
+                r.steps_per_s / first.steps_per_s,
+                first.threads
+            );
+        }
+    }
+    Ok(out)
 }
 
 /// Runs `formica run` and returns the human summary.
@@ -452,6 +494,22 @@ pub fn bench(args: &crate::bench::BenchArgs) -> Result<String, BenchError> {
 /// # Errors
 /// A [`RunError`] naming the file or flag and what is wrong.
 pub fn run(args: &RunArgs) -> Result<String, RunError> {
+    match args.threads {
+        0 => Err(RunError::NoThreads),
+        1 => run_on(args, false),
+        threads => rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| RunError::Pool {
+                threads,
+                why: e.to_string(),
+            })?
+            .install(|| run_on(args, true)),
+    }
+}
+
+/// [`run`], its steps on the threads of the pool it is called in when `parallel`.
+fn run_on(args: &RunArgs, parallel: bool) -> Result<String, RunError> {
     let overrides = |config: &mut formica_core::config::Config| {
         if let Some(seed) = args.seed {
             config.seed = seed;
@@ -472,6 +530,7 @@ pub fn run(args: &RunArgs) -> Result<String, RunError> {
         overrides(&mut shared.config);
         let steps = args.steps.unwrap_or(shared.steps);
         let mut session = Session::from_shared(shared).map_err(RunError::Replay)?;
+        session.set_parallel(parallel);
         let outcome = run_and_animate(args, &mut session, steps, record)?;
         law_failure(session.sim())?;
         let mut summary = report(args, &outcome, session.sim())?;
@@ -493,6 +552,7 @@ pub fn run(args: &RunArgs) -> Result<String, RunError> {
     }
     overrides(&mut scenario.config);
     let mut sim = scenario.simulation()?;
+    sim.set_parallel(parallel);
     let steps = args.steps.unwrap_or(u64::from(scenario.config.steps));
     let outcome = run_and_animate(args, &mut sim, steps, record)?;
     law_failure(&sim)?;

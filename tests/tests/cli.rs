@@ -397,12 +397,13 @@ fn serve_answers_files_with_their_types_and_nothing_outside() {
     assert_bad_input(&missing, "/definitely/not/here", "not a folder");
 }
 
-/// The trajectory hash `formica bench` reports for 300 robots, 2 steps and `extra`.
-fn bench_hash(extra: &[&str]) -> Option<String> {
-    let json = scratch("bench-hash.json");
+/// The trajectory hash of the JSON report `formica ARGS --json FILE` writes
+/// to the scratch file `file`.
+fn reported_hash(args: &[&str], file: &str) -> Option<String> {
+    let json = scratch(file);
     let path = json.to_string_lossy().into_owned();
-    let mut args = vec!["bench", "--robots", "300", "--steps", "2", "--json", &path];
-    args.extend_from_slice(extra);
+    let mut args = args.to_vec();
+    args.extend_from_slice(&["--json", &path]);
     let out = formica(&args);
     assert!(
         out.status.success(),
@@ -412,6 +413,84 @@ fn bench_hash(extra: &[&str]) -> Option<String> {
     let text = std::fs::read_to_string(&json).expect("the report is written");
     let report: serde_json::Value = serde_json::from_str(&text).expect("the report is JSON");
     report["trajectory_hash"].as_str().map(String::from)
+}
+
+/// The trajectory hash `formica bench` reports for 300 robots, 2 steps and `extra`.
+fn bench_hash(extra: &[&str]) -> Option<String> {
+    let mut args = vec!["bench", "--robots", "300", "--steps", "2"];
+    args.extend_from_slice(extra);
+    reported_hash(&args, "bench-hash.json")
+}
+
+/// `formica run --threads N` is the run of one thread, hash for hash, on the
+/// swarm world (its pair pass on the neighbour grid); 0 threads is refused.
+#[test]
+fn run_on_several_threads_is_the_same_run() {
+    let world = common::world_path("swarm.toml")
+        .to_string_lossy()
+        .into_owned();
+    let hash = |threads: &str| {
+        let args = ["run", &world, "--steps", "200", "--threads", threads];
+        reported_hash(&args, &format!("run-threads-{threads}.json"))
+    };
+    let one = hash("1");
+    assert!(one.is_some());
+    assert_eq!(hash("2"), one);
+    assert_eq!(hash("3"), one);
+    let zero = formica(&["run", &world, "--threads", "0"]);
+    assert_bad_input(&zero, "--threads 0", "at least one thread");
+}
+
+/// Several thread counts in one bench: a report each, in the order asked,
+/// every one the same run bit for bit — on a swarm large enough for every
+/// per-robot stage to split into blocks and the pair pass into bands; a
+/// count of 0 is refused by name.
+#[test]
+fn bench_times_every_thread_count_asked_for_with_one_hash() {
+    let json = scratch("bench-threads.json");
+    let path = json.to_string_lossy().into_owned();
+    let out = formica(&[
+        "bench",
+        "--robots",
+        "5000",
+        "--d1",
+        "3",
+        "--steps",
+        "3",
+        "--warmup",
+        "1",
+        "--threads",
+        "1,2,3",
+        "--json",
+        &path,
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&json).expect("the report is written");
+    let reports: serde_json::Value = serde_json::from_str(&text).expect("JSON");
+    let reports = reports.as_array().expect("one report per count");
+    let threads: Vec<u64> = reports
+        .iter()
+        .filter_map(|r| r["threads"].as_u64())
+        .collect();
+    assert_eq!(threads, [1, 2, 3]);
+    let hashes: Vec<&str> = reports
+        .iter()
+        .filter_map(|r| r["trajectory_hash"].as_str())
+        .collect();
+    assert_eq!(hashes.len(), 3);
+    assert!(hashes.iter().all(|h| *h == hashes[0]), "{hashes:?}");
+    assert_eq!(reports[0]["neighbours"], "grid");
+    let summary = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        summary.contains("3 threads:") && summary.contains("the same trajectory hash"),
+        "{summary}"
+    );
+    let zero = formica(&["bench", "--robots", "10", "--threads", "1,0"]);
+    assert_bad_input(&zero, "--threads", "at least 1");
 }
 
 /// `formica bench` reports what it ran, as the issue defines the fields; its
@@ -466,8 +545,8 @@ fn bench_reports_its_swarm_in_json() {
         .as_deref()
         .is_some_and(|h| h.len() == 16 && h.bytes().all(|b| b.is_ascii_hexdigit())));
     assert_ne!(again, bench_hash(&["--d1", "5", "--seed", "2"]));
-    // The sensor pass on every core: the same run, bit for bit.
-    assert_eq!(again, bench_hash(&["--d1", "5", "--parallel"]));
+    // The step on two threads: the same run, bit for bit.
+    assert_eq!(again, bench_hash(&["--d1", "5", "--threads", "2"]));
     // A script law is timed from its file; without one it cannot be built.
     let law = common::world_path("laws/follow.rhai");
     let out = formica(&[

@@ -3,6 +3,11 @@
 //! reproduce them (ARCHITECTURE.md, "Determinism"), and any change to the model's arithmetic shows
 //! here first. Update them only for a deliberate change of the model.
 
+#![expect(
+    clippy::expect_used,
+    reason = "a test fails loudly where its setup does"
+)]
+
 mod common;
 
 use common::{scenario, sim};
@@ -58,15 +63,37 @@ fn the_same_run_twice_is_identical_and_the_seed_matters() {
     assert_ne!(a, c, "another seed, other random forces");
 }
 
-/// The sensor pass on every core gives the bits of the serial pass.
+/// `f` run on a rayon pool of `threads` threads, with the step told it may
+/// use them (one thread: the serial step).
+fn on_threads<T: Send>(threads: usize, f: impl FnOnce(bool) -> T + Send) -> T {
+    if threads == 1 {
+        return f(false);
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("a pool");
+    pool.install(|| f(true))
+}
+
+/// The step on every thread count gives the bits of the serial step: a
+/// swarm large enough for every per-robot stage to run in blocks and the
+/// pair pass in bands of cell rows, with obstacles felt, random forces
+/// drawn, link breaking on, and a third of the robots differential.
 #[test]
-fn the_parallel_sensor_pass_gives_the_serial_bits() {
+fn the_step_on_every_thread_count_gives_the_serial_bits() {
     use formica_core::sim::Simulation;
     use formica_core::swarm;
     let run = |parallel: bool| {
-        // An odd count: the threads' blocks are not all the same length.
-        let (world, _) = swarm::world(5001, true, 9);
-        let mut sim = Simulation::new(&swarm::config(5.0, true), world).expect("valid");
+        // An odd count: the blocks are not all the same length.
+        let (mut world, _) = swarm::world(5001, true, 9);
+        for r in world.robots.iter_mut().step_by(3) {
+            r.kind = formica_core::config::RobotKind::Differential;
+        }
+        let mut config = swarm::config(5.0, true);
+        config.noise.force = [-0.3, 0.3];
+        config.tracking.break_links = true;
+        let mut sim = Simulation::new(&config, world).expect("valid");
         sim.set_parallel(parallel);
         let mut h = formica_core::hash::Fnv1a64::new();
         for _ in 0..30 {
@@ -74,14 +101,35 @@ fn the_parallel_sensor_pass_gives_the_serial_bits() {
             sim.step();
             sim.hash_positions(&mut h);
         }
+        let r = sim.readout();
         (
             h.finish(),
-            sim.readout().rep_x.iter().filter(|x| **x != 0.0).count(),
+            r.rep_x.iter().filter(|x| **x != 0.0).count(),
+            sim.params().pair.neighbours.name(),
         )
     };
-    let (serial, felt) = run(false);
-    assert!(felt > 50, "robots feel the obstacles: {felt}");
-    assert_eq!(run(true), (serial, felt));
+    let serial = on_threads(1, run);
+    assert!(serial.1 > 50, "robots feel the obstacles: {}", serial.1);
+    assert_eq!(serial.2, "grid", "the pair pass runs on the neighbour grid");
+    for threads in [2, 3, 4] {
+        assert_eq!(on_threads(threads, run), serial, "{threads} threads");
+    }
+}
+
+/// The golden scenarios keep their golden hashes with the step on two and
+/// three threads.
+#[test]
+fn golden_hashes_hold_on_every_thread_count() {
+    for threads in [2, 3] {
+        for (name, steps, golden) in GOLDEN {
+            let hash = on_threads(threads, |parallel| {
+                let mut s = sim(name);
+                s.set_parallel(parallel);
+                trajectory_hash(&mut s, steps)
+            });
+            assert_eq!(hash, golden, "{name} on {threads} threads");
+        }
+    }
 }
 
 /// The controllers', filters' and communication model's golden table,

@@ -36,11 +36,29 @@ pub fn ln(x: f64) -> f64 {
     libm::log(x)
 }
 
-/// Largest integer not above `x`.
+/// Largest integer not above `x`: exact, as `libm::floor` is, bit for bit
+/// (−0 stays −0), by truncation through `i64`, which the sensor pass's
+/// tile lookups use on every robot and which libm's portable version makes
+/// the costliest part of a clear robot's reading.
 #[must_use]
 #[inline]
+#[expect(
+    clippy::cast_possible_truncation,
+    clippy::cast_precision_loss,
+    reason = "|x| < 2^52 here: the truncation is exact, and so is its way back"
+)]
 pub fn floor(x: f64) -> f64 {
-    libm::floor(x)
+    // From 2^52 on (and for NaN and ±∞) every f64 is whole already.
+    if abs(x) >= 4_503_599_627_370_496.0 || x.is_nan() {
+        return x;
+    }
+    let t = x as i64 as f64;
+    if t > x {
+        t - 1.0
+    } else {
+        // The truncation has x's sign but for a zero: keep x's there.
+        f64::from_bits(t.to_bits() | (x.to_bits() & (1 << 63)))
+    }
 }
 
 /// Smallest integer not below `x`.
@@ -263,6 +281,37 @@ mod tests {
         assert_eq!(ln(1.0), 0.0);
         assert!((ln(core::f64::consts::E) - 1.0).abs() < 1e-15);
         assert_eq!((floor(-1.5), floor(1.5)), (-2.0, 1.0));
+        // floor is libm's, bit for bit: zeros' signs, halves, the edges of
+        // exactness, non-finite values and a spread of magnitudes.
+        let mut edge = alloc::vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            -1e-300,
+            4_503_599_627_370_495.5,
+            -4_503_599_627_370_495.5,
+            4_503_599_627_370_496.0,
+            9.3e18,
+            -9.3e18,
+            1e300,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+            f64::MIN,
+        ];
+        let mut rng = crate::base::rng::Rng::new(9);
+        for _ in 0..20_000 {
+            let e = rng.uniform(-60.0, 60.0);
+            edge.push(rng.uniform(-1.0, 1.0) * libm::exp2(e));
+        }
+        for x in edge {
+            assert_eq!(floor(x).to_bits(), libm::floor(x).to_bits(), "floor({x:e})");
+        }
+        assert!(floor(f64::NAN).is_nan());
         assert_eq!((ceil(-1.5), ceil(1.5)), (-1.0, 2.0));
         assert_eq!((abs(-3.0), abs(3.0)), (3.0, 3.0));
         assert!((tan(core::f64::consts::FRAC_PI_4) - 1.0).abs() < 1e-15);

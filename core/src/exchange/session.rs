@@ -373,6 +373,13 @@ impl Session {
         &self.sim
     }
 
+    /// Lets the steps use every thread of the rayon pool they run in
+    /// ([`Simulation::set_parallel`]): the same bits either way, so the
+    /// recording and its hash do not change.
+    pub fn set_parallel(&mut self, parallel: bool) {
+        self.sim.set_parallel(parallel);
+    }
+
     /// The parameters in force.
     #[must_use]
     pub fn config(&self) -> &Config {

@@ -4,7 +4,7 @@
 //! pair pass, whether the sensor pass may use threads), which are no part of
 //! the scenario and never change its bits.
 
-use crate::step::pairs::Backend;
+use crate::step::pairs::{Backend, Split};
 use crate::step::params::Params;
 use crate::world::arena::Arena;
 
@@ -25,6 +25,26 @@ impl Default for Runtime {
             backend: Backend::Auto,
             parallel: false,
         }
+    }
+}
+
+/// Bands of cell rows per thread in a parallel pair pass: more than one, so
+/// a thread that finishes early takes another band.
+pub const BANDS_PER_THREAD: usize = 2;
+
+impl Runtime {
+    /// How the pair pass may split: [`BANDS_PER_THREAD`] bands a thread of
+    /// rayon's pool when parallel, whole otherwise.
+    #[must_use]
+    pub fn split(&self) -> Split {
+        #[cfg(feature = "parallel")]
+        if self.parallel {
+            return Split {
+                bands: BANDS_PER_THREAD * rayon::current_num_threads(),
+                parallel: true,
+            };
+        }
+        Split::WHOLE
     }
 }
 

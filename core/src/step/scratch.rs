@@ -1,7 +1,7 @@
 //! Per-step buffers: what one stage computes and a later one reads, kept
 //! between steps so a step allocates nothing. What a reader may see of the
 //! last step is its [`Readout`]; the rest (the kernel's lanes, the pair
-//! census) is the step's own, crate-private, read by nothing outside the step.
+//! census' count) is the step's own, crate-private, read by nothing outside the step.
 
 use crate::step::pairs::PairLanes;
 use crate::step::readout::Readout;
@@ -13,13 +13,6 @@ pub struct Scratch {
     pub(crate) readout: Readout,
     /// The pair kernel's lanes.
     pub(crate) lanes: PairLanes,
-    /// The neighbour grid over this step's control points, rebuilt before
-    /// the step to count the pairs its pass would examine (`Simulation::step`).
-    pub(crate) census: crate::world::cells::CellList,
-    /// The control points in `f32`, as the pair kernel sees them, for the census.
-    pub(crate) census_x: alloc::vec::Vec<f32>,
-    /// The census' y.
-    pub(crate) census_y: alloc::vec::Vec<f32>,
     /// The pairs the last census counted (0 before one, and with all pairs).
     pub(crate) census_pairs: u64,
     /// The safety filter's half-planes, reused robot to robot.

@@ -633,6 +633,8 @@ impl Simulation {
         done(Stage::Integrate);
         stages::control_points(&ctx, s, scratch);
         s.step += 1;
+        // The grid sorted ahead was this step's: the next census sorts anew.
+        scratch.lanes.forget_sorted_ahead();
         done(Stage::ControlPoints);
     }
 
@@ -654,19 +656,14 @@ impl Simulation {
             return Ok(());
         }
         let s = &mut self.scratch;
-        #[expect(clippy::cast_possible_truncation, reason = "the kernel's own f32")]
-        let to_f32 = |v: &[f64], out: &mut Vec<f32>| {
-            out.clear();
-            out.extend(v.iter().map(|&a| a as f32));
-        };
-        to_f32(&s.readout.qx, &mut s.census_x);
-        to_f32(&s.readout.qy, &mut s.census_y);
-        s.census.rebuild(
-            &s.census_x,
-            &s.census_y,
+        let parallel = self.runtime.parallel;
+        let cells = s.lanes.sort_ahead(
+            &s.readout.qx,
+            &s.readout.qy,
             pair.rows[0].d1.max(pair.rows[1].d1),
+            parallel,
         );
-        let pairs = s.census.pairs_visited();
+        let pairs = cells.pairs_visited_on(parallel);
         s.census_pairs = pairs;
         if pairs > self.pair_limit {
             return Err(crate::base::limits::Exceeded {

@@ -13,6 +13,7 @@
 
 use glam::DVec2;
 
+use crate::base::blocks::for_blocks;
 use crate::base::config::{RobotKind, TrackingMode};
 use crate::base::math;
 use crate::model::body::psi;
@@ -159,29 +160,36 @@ pub fn plan_navigation(ctx: &StepContext, s: &mut State) {
 pub fn control_points(ctx: &StepContext, s: &State, out: &mut Scratch) {
     let p = ctx.params;
     let r = &s.robots;
-    for i in 0..r.len() {
-        let (q, v) = match r.kind[i] {
-            RobotKind::Holonomic => (DVec2::new(r.x[i], r.y[i]), DVec2::new(r.vx[i], r.vy[i])),
-            RobotKind::Differential => {
-                let hp = psi(
-                    &crate::model::body::DiffState {
-                        center: DVec2::new(r.x[i], r.y[i]),
-                        theta: r.theta[i],
-                        v: r.v[i],
-                        omega: r.omega[i],
-                    },
-                    p.hp_l,
-                );
-                (hp.position, hp.velocity)
-            }
-        };
-        (
-            out.readout.qx[i],
-            out.readout.qy[i],
-            out.readout.qvx[i],
-            out.readout.qvy[i],
-        ) = (q.x, q.y, v.x, v.y);
-    }
+    let o = &mut out.readout;
+    let n = r.len();
+    let view = (
+        &mut o.qx[..n],
+        &mut o.qy[..n],
+        &mut o.qvx[..n],
+        &mut o.qvy[..n],
+    );
+    for_blocks(ctx.runtime.parallel, view, |first, (qx, qy, qvx, qvy)| {
+        for k in 0..qx.len() {
+            let i = first + k;
+            let (q, v) = match r.kind[i] {
+                RobotKind::Holonomic => (DVec2::new(r.x[i], r.y[i]), DVec2::new(r.vx[i], r.vy[i])),
+                RobotKind::Differential => {
+                    let hp = psi(
+                        &crate::model::body::DiffState {
+                            center: DVec2::new(r.x[i], r.y[i]),
+                            theta: r.theta[i],
+                            v: r.v[i],
+                            omega: r.omega[i],
+                        },
+                        p.hp_l,
+                    );
+                    (hp.position, hp.velocity)
+                }
+            };
+            (qx[k], qy[k], qvx[k], qvy[k]) = (q.x, q.y, v.x, v.y);
+        }
+        0
+    });
 }
 
 /// Stage 4: every robot and the leader read their range sensors; the readings give F_rep (eq. 3.3).
@@ -202,34 +210,29 @@ pub fn sense(ctx: &StepContext, s: &State, out: &mut Scratch) {
     if sensors == 0 {
         rep_x.fill(0.0);
         rep_y.fill(0.0);
-    } else if ctx.runtime.parallel && cfg!(feature = "parallel") && r.len() >= PARALLEL_MIN_ROBOTS {
-        #[cfg(feature = "parallel")]
-        {
-            // One contiguous block of robots per thread, each the serial loop.
-            let threads = rayon::current_num_threads().max(1);
-            let block = r.len().div_ceil(threads);
-            rayon::scope(|scope| {
-                let mut rest = (
-                    &mut ray_distance[..],
-                    &mut ray_hit[..],
-                    &mut rep_x[..],
-                    &mut rep_y[..],
-                );
-                let mut first = 0;
-                while first < r.len() {
-                    let len = block.min(r.len() - first);
-                    let (d, d_rest) = core::mem::take(&mut rest.0).split_at_mut(len * sensors);
-                    let (h, h_rest) = core::mem::take(&mut rest.1).split_at_mut(len * sensors);
-                    let (x, x_rest) = core::mem::take(&mut rest.2).split_at_mut(len);
-                    let (y, y_rest) = core::mem::take(&mut rest.3).split_at_mut(len);
-                    rest = (d_rest, h_rest, x_rest, y_rest);
-                    scope.spawn(move |_| sense_block(ctx, r, first, d, h, x, y));
-                    first += len;
-                }
-            });
-        }
     } else {
-        sense_block(ctx, r, 0, ray_distance, ray_hit, rep_x, rep_y);
+        let n = r.len();
+        let rays = Rays {
+            sensors,
+            distances: &mut ray_distance[..n * sensors],
+            hits: &mut ray_hit[..n * sensors],
+        };
+        let view = (rays, &mut rep_x[..n], &mut rep_y[..n]);
+        for_blocks(ctx.runtime.parallel, view, |first, (rays, rep_x, rep_y)| {
+            for k in 0..rep_x.len() {
+                let i = first + k;
+                let span = k * sensors..(k + 1) * sensors;
+                let rep = sense_robot(
+                    ctx,
+                    DVec2::new(r.x[i], r.y[i]),
+                    r.theta[i],
+                    &mut rays.distances[span.clone()],
+                    &mut rays.hits[span],
+                );
+                (rep_x[k], rep_y[k]) = (rep.x, rep.y);
+            }
+            0
+        });
     }
     let radius = p.config.robot.radius;
     if p.config.leader.is_virtual {
@@ -248,30 +251,39 @@ pub fn sense(ctx: &StepContext, s: &State, out: &mut Scratch) {
 }
 
 /// Below this many robots the sensor pass stays on one thread even when parallel.
-pub const PARALLEL_MIN_ROBOTS: usize = 2048;
+pub const PARALLEL_MIN_ROBOTS: usize = crate::base::blocks::PARALLEL_MIN_ROBOTS;
 
-/// The robots `first..first + rep_x.len()`: their readings and F_rep.
-fn sense_block(
-    ctx: &StepContext,
-    r: &crate::step::state::Robots,
-    first: usize,
-    distances: &mut [f64],
-    hits: &mut [bool],
-    rep_x: &mut [f64],
-    rep_y: &mut [f64],
-) {
-    let sensors = ctx.params.robot_ring.bearings.len();
-    for k in 0..rep_x.len() {
-        let i = first + k;
-        let span = k * sensors..(k + 1) * sensors;
-        let rep = sense_robot(
-            ctx,
-            DVec2::new(r.x[i], r.y[i]),
-            r.theta[i],
-            &mut distances[span.clone()],
-            &mut hits[span],
-        );
-        (rep_x[k], rep_y[k]) = (rep.x, rep.y);
+/// The readings of a run of robots, `sensors` rays each, to split into blocks of robots.
+#[cfg_attr(
+    not(feature = "parallel"),
+    allow(dead_code, reason = "only the parallel feature splits")
+)]
+struct Rays<'a> {
+    sensors: usize,
+    distances: &'a mut [f64],
+    hits: &'a mut [bool],
+}
+
+impl crate::base::blocks::Split for Rays<'_> {
+    fn len(&self) -> usize {
+        self.hits.len() / self.sensors
+    }
+    fn split_at(self, mid: usize) -> (Self, Self) {
+        let (d, d_rest) = self.distances.split_at_mut(mid * self.sensors);
+        let (h, h_rest) = self.hits.split_at_mut(mid * self.sensors);
+        let sensors = self.sensors;
+        (
+            Rays {
+                sensors,
+                distances: d,
+                hits: h,
+            },
+            Rays {
+                sensors,
+                distances: d_rest,
+                hits: h_rest,
+            },
+        )
     }
 }
 
@@ -320,44 +332,43 @@ fn sense_robot(
 pub fn choose_caps(ctx: &StepContext, s: &mut State, scratch: &Scratch) {
     let (p, free) = (ctx.params, ctx.arena.free());
     let t = &p.config.tracking;
-    let leader = s.leader.position;
-    for i in 0..s.robots.len() {
-        if p.topology.target[i] != LEADER {
-            continue;
-        }
-        let q = DVec2::new(scratch.readout.qx[i], scratch.readout.qy[i]);
-        let rep = DVec2::new(scratch.readout.rep_x[i], scratch.readout.rep_y[i]);
-        s.robots.cap[i] = match t.mode {
-            // Off follows the leader itself; navigation's field replaces the track log.
-            TrackingMode::Off | TrackingMode::Navigation => crate::model::tracklog::Cap::Leader,
-            TrackingMode::V1 => s.track.search_v1(q, rep, leader, t.xi_max1),
-            TrackingMode::V2 => {
-                s.track
-                    .search_v2(q, rep, leader, s.robots.cap[i], t.xi_max1, t.xi_max2)
-            }
-            TrackingMode::V3 => match free {
-                Some(f) => {
-                    let sees = |a: DVec2, b: DVec2, wide: bool| f.sees(a, b, wide);
-                    let sight = crate::model::tracklog::Sight {
-                        sees: &sees,
-                        min_repulsion: t.v3_min_repulsion,
-                        arrive: 2.0 * p.config.robot.radius,
-                    };
-                    s.track.search_v3(
-                        q,
-                        rep,
-                        leader,
-                        s.robots.cap[i],
-                        (t.xi_max1, t.xi_max2),
-                        &sight,
-                    )
+    let (leader, track) = (s.leader.position, &s.track);
+    let r = &scratch.readout;
+    for_blocks(
+        ctx.runtime.parallel,
+        &mut s.robots.cap[..],
+        |first, caps| {
+            for (k, cap) in caps.iter_mut().enumerate() {
+                let i = first + k;
+                if p.topology.target[i] != LEADER {
+                    continue;
                 }
-                None => s
-                    .track
-                    .search_v2(q, rep, leader, s.robots.cap[i], t.xi_max1, t.xi_max2),
-            },
-        };
-    }
+                let q = DVec2::new(r.qx[i], r.qy[i]);
+                let rep = DVec2::new(r.rep_x[i], r.rep_y[i]);
+                *cap = match t.mode {
+                    // Off follows the leader itself; navigation's field replaces the track log.
+                    TrackingMode::Off | TrackingMode::Navigation => {
+                        crate::model::tracklog::Cap::Leader
+                    }
+                    TrackingMode::V1 => track.search_v1(q, rep, leader, t.xi_max1),
+                    TrackingMode::V2 => track.search_v2(q, rep, leader, *cap, t.xi_max1, t.xi_max2),
+                    TrackingMode::V3 => match free {
+                        Some(f) => {
+                            let sees = |a: DVec2, b: DVec2, wide: bool| f.sees(a, b, wide);
+                            let sight = crate::model::tracklog::Sight {
+                                sees: &sees,
+                                min_repulsion: t.v3_min_repulsion,
+                                arrive: 2.0 * p.config.robot.radius,
+                            };
+                            track.search_v3(q, rep, leader, *cap, (t.xi_max1, t.xi_max2), &sight)
+                        }
+                        None => track.search_v2(q, rep, leader, *cap, t.xi_max1, t.xi_max2),
+                    },
+                };
+            }
+            0
+        },
+    );
 }
 
 /// Stage 6: the pair kernel's lanes — control points in `f32`, and for link
@@ -374,25 +385,41 @@ pub fn judge_links(ctx: &StepContext, scratch: &mut Scratch) {
         rep_y,
         ..
     } = readout;
-    #[expect(
-        clippy::cast_possible_truncation,
-        reason = "the pair kernel works in f32"
-    )]
-    for i in 0..qx.len() {
-        lanes.x[i] = qx[i] as f32;
-        lanes.y[i] = qy[i] as f32;
-        let len = math::sqrt(rep_x[i] * rep_x[i] + rep_y[i] * rep_y[i]);
-        // Eq. 3.5 counts a robot without repulsion as clear in every direction.
-        let judges = on && len > 0.0 && len.is_finite();
-        let (ux, uy) = if judges {
-            (rep_x[i] / len, rep_y[i] / len)
-        } else {
-            (0.0, 0.0)
-        };
-        lanes.rx[i] = ux as f32;
-        lanes.ry[i] = uy as f32;
-        lanes.judges[i] = if judges { 1.0 } else { 0.0 };
-    }
+    let n = qx.len();
+    let view = (
+        &mut lanes.x[..n],
+        &mut lanes.y[..n],
+        &mut lanes.rx[..n],
+        &mut lanes.ry[..n],
+        &mut lanes.judges[..n],
+    );
+    for_blocks(
+        ctx.runtime.parallel,
+        view,
+        |first, (x, y, rx, ry, judges)| {
+            #[expect(
+                clippy::cast_possible_truncation,
+                reason = "the pair kernel works in f32"
+            )]
+            for k in 0..x.len() {
+                let i = first + k;
+                x[k] = qx[i] as f32;
+                y[k] = qy[i] as f32;
+                let len = math::sqrt(rep_x[i] * rep_x[i] + rep_y[i] * rep_y[i]);
+                // Eq. 3.5 counts a robot without repulsion as clear in every direction.
+                let judged = on && len > 0.0 && len.is_finite();
+                let (ux, uy) = if judged {
+                    (rep_x[i] / len, rep_y[i] / len)
+                } else {
+                    (0.0, 0.0)
+                };
+                rx[k] = ux as f32;
+                ry[k] = uy as f32;
+                judges[k] = if judged { 1.0 } else { 0.0 };
+            }
+            0
+        },
+    );
 }
 
 /// Unit vector from `b` to `a`, with a fixed fallback when they coincide.
@@ -420,9 +447,14 @@ pub fn tracking_potential(p: &Params, base: Potential) -> Potential {
 /// Where robot `i`'s one-way link pulls it now.
 #[must_use]
 pub fn attraction_point(p: &Params, s: &State, scratch: &Scratch, i: usize) -> DVec2 {
+    link_target(p, s, &scratch.readout.qx, &scratch.readout.qy, i)
+}
+
+/// [`attraction_point`] from the control points (`qx`, `qy`).
+fn link_target(p: &Params, s: &State, qx: &[f64], qy: &[f64], i: usize) -> DVec2 {
     match p.topology.target[i] {
         LEADER => s.track.position(s.robots.cap[i], s.leader.position),
-        t => DVec2::new(scratch.readout.qx[t - 1], scratch.readout.qy[t - 1]),
+        t => DVec2::new(qx[t - 1], qy[t - 1]),
     }
 }
 
@@ -435,50 +467,90 @@ pub fn base_forces(ctx: &StepContext, s: &mut State, scratch: &mut Scratch) {
     let (p, free) = (ctx.params, ctx.arena.free());
     let rc = &p.config.robot;
     let [lo, hi] = p.config.noise.force;
+    // [0, 0] is no noise (and draws nothing); any other interval, even
+    // one of a single value (a steady push, a wind), is drawn from — first,
+    // robot by robot, from the one stream, so the draws do not depend on
+    // how the robots are split among threads.
+    let noisy = lo != 0.0 || hi != 0.0;
+    let r = &mut scratch.readout;
+    let n = s.robots.len();
+    for i in 0..n {
+        (r.noise_x[i], r.noise_y[i]) = if noisy {
+            (s.rng.uniform(lo, hi), s.rng.uniform(lo, hi))
+        } else {
+            (0.0, 0.0)
+        };
+    }
+    let s = &*s;
+    let Readout {
+        qx,
+        qy,
+        qvx,
+        qvy,
+        rep_x,
+        rep_y,
+        noise_x,
+        noise_y,
+        fx,
+        fy,
+        attr_x,
+        attr_y,
+        damp_x,
+        damp_y,
+        ..
+    } = r;
+    let (qx, qy) = (&qx[..], &qy[..]);
+    let view = (
+        &mut fx[..n],
+        &mut fy[..n],
+        &mut attr_x[..n],
+        &mut attr_y[..n],
+        &mut damp_x[..n],
+        &mut damp_y[..n],
+    );
     // Eq. 3.4 writes −F_rep, but F_rep of eq. 3.3 already points away from the
     // obstacle (ê = θ ± π): obstacles must repel, so F_rep is added here.
-    for i in 0..s.robots.len() {
-        // Each term is kept for the inspector; the sum is formed in the same
-        // order as ever (repulsion, dissipation, noise, link), so the bits of
-        // the total do not depend on the keeping.
-        let damp = -(rc.kappa * DVec2::new(scratch.readout.qvx[i], scratch.readout.qvy[i]));
-        let mut f = DVec2::new(scratch.readout.rep_x[i], scratch.readout.rep_y[i]) + damp;
-        // [0, 0] is no noise (and draws nothing); any other interval, even
-        // one of a single value (a steady push, a wind), is drawn from.
-        let noisy = lo != 0.0 || hi != 0.0;
-        let noise = if noisy {
-            DVec2::new(s.rng.uniform(lo, hi), s.rng.uniform(lo, hi))
-        } else {
-            DVec2::ZERO
-        };
-        if noisy {
-            f += noise;
-        }
-        let base = p.topology.potential(p.topology.leader_class[i]);
-        let potential = if s.robots.cap[i].is_leader() {
-            base
-        } else {
-            tracking_potential(p, base)
-        };
-        let q = DVec2::new(scratch.readout.qx[i], scratch.readout.qy[i]);
-        let pull = match (free, &s.navigator) {
-            (Some(free), Some(nav)) if p.topology.target[i] == LEADER => {
-                nav.pull(&free.body, q, s.leader.position)
+    for_blocks(
+        ctx.runtime.parallel,
+        view,
+        |first, (fx, fy, ax, ay, dx, dy)| {
+            for k in 0..fx.len() {
+                let i = first + k;
+                // Each term is kept for the inspector; the sum is formed in the same
+                // order as ever (repulsion, dissipation, noise, link), so the bits of
+                // the total do not depend on the keeping.
+                let damp = -(rc.kappa * DVec2::new(qvx[i], qvy[i]));
+                let mut f = DVec2::new(rep_x[i], rep_y[i]) + damp;
+                if noisy {
+                    f += DVec2::new(noise_x[i], noise_y[i]);
+                }
+                let base = p.topology.potential(p.topology.leader_class[i]);
+                let potential = if s.robots.cap[i].is_leader() {
+                    base
+                } else {
+                    tracking_potential(p, base)
+                };
+                let q = DVec2::new(qx[i], qy[i]);
+                let pull = match (free, &s.navigator) {
+                    (Some(free), Some(nav)) if p.topology.target[i] == LEADER => {
+                        nav.pull(&free.body, q, s.leader.position)
+                    }
+                    _ => None,
+                };
+                let attr = if let Some(pull) = pull {
+                    potential.force(pull.distance) * pull.towards
+                } else {
+                    let (dist, dir) = direction(q, link_target(p, s, qx, qy, i));
+                    -(potential.force(dist) * dir)
+                };
+                f += attr;
+                (fx[k], fy[k]) = (f.x, f.y);
+                (ax[k], ay[k]) = (attr.x, attr.y);
+                (dx[k], dy[k]) = (damp.x, damp.y);
             }
-            _ => None,
-        };
-        let attr = if let Some(pull) = pull {
-            potential.force(pull.distance) * pull.towards
-        } else {
-            let (dist, dir) = direction(q, attraction_point(p, s, scratch, i));
-            -(potential.force(dist) * dir)
-        };
-        f += attr;
-        (scratch.readout.fx[i], scratch.readout.fy[i]) = (f.x, f.y);
-        (scratch.readout.attr_x[i], scratch.readout.attr_y[i]) = (attr.x, attr.y);
-        (scratch.readout.damp_x[i], scratch.readout.damp_y[i]) = (damp.x, damp.y);
-        (scratch.readout.noise_x[i], scratch.readout.noise_y[i]) = (noise.x, noise.y);
-    }
+            0
+        },
+    );
 }
 
 /// Stage 8: every pair link's force, by the pair kernel, added to the base
@@ -488,11 +560,22 @@ pub fn base_forces(ctx: &StepContext, s: &mut State, scratch: &mut Scratch) {
 /// give it, is taken back out.
 pub fn pair_forces(ctx: &StepContext, scratch: &mut Scratch) {
     let p = ctx.params;
-    pairs::accumulate(&mut scratch.lanes, &p.pair, ctx.runtime.backend);
-    for i in 0..scratch.readout.fx.len() {
-        scratch.readout.fx[i] += f64::from(scratch.lanes.fx[i]);
-        scratch.readout.fy[i] += f64::from(scratch.lanes.fy[i]);
-    }
+    pairs::accumulate_split(
+        &mut scratch.lanes,
+        &p.pair,
+        ctx.runtime.backend,
+        ctx.runtime.split(),
+    );
+    let (r, lanes) = (&mut scratch.readout, &scratch.lanes);
+    let n = r.fx.len();
+    let view = (&mut r.fx[..n], &mut r.fy[..n]);
+    for_blocks(ctx.runtime.parallel, view, |first, (fx, fy)| {
+        for k in 0..fx.len() {
+            fx[k] += f64::from(lanes.fx[first + k]);
+            fy[k] += f64::from(lanes.fy[first + k]);
+        }
+        0
+    });
     let t = &p.config.tracking;
     if !(t.mode == TrackingMode::V3 && t.break_links && ctx.arena.free().is_some()) {
         return;
@@ -558,24 +641,35 @@ pub fn integrate(ctx: &StepContext, s: &mut State, scratch: &mut Scratch) {
     let p = ctx.params;
     let rc = &p.config.robot;
     let dt = p.config.dt;
-    for i in 0..s.robots.len() {
-        let u = math::clamp_length(
-            DVec2::new(scratch.readout.fx[i], scratch.readout.fy[i]),
-            rc.f_max,
-        );
-        (scratch.readout.ux[i], scratch.readout.uy[i]) = (u.x, u.y);
-        let before = s.robots.body(i, p.hp_l);
-        let mut body = before;
-        body.advance(u / rc.mass, dt, rc.v_max, rc.mass, rc.inertia);
-        if !(body.control_point().is_finite() && body.control_velocity().is_finite()) {
-            body = before.at_rest();
-            s.faults = s.faults.saturating_add(1);
+    let r = &mut scratch.readout;
+    let n = s.robots.len();
+    let view = (
+        s.robots.motion(),
+        &r.fx[..n],
+        &r.fy[..n],
+        &mut r.ux[..n],
+        &mut r.uy[..n],
+    );
+    let faults = for_blocks(ctx.runtime.parallel, view, |_, (mut m, fx, fy, ux, uy)| {
+        let mut faults = 0;
+        for k in 0..fx.len() {
+            let u = math::clamp_length(DVec2::new(fx[k], fy[k]), rc.f_max);
+            (ux[k], uy[k]) = (u.x, u.y);
+            let before = m.body(k, p.hp_l);
+            let mut body = before;
+            body.advance(u / rc.mass, dt, rc.v_max, rc.mass, rc.inertia);
+            if !(body.control_point().is_finite() && body.control_velocity().is_finite()) {
+                body = before.at_rest();
+                faults += 1;
+            }
+            if let Some(inside) = body.kept_inside(p.world_size) {
+                body = inside;
+            }
+            m.set_body(k, &body);
         }
-        if let Some(inside) = body.kept_inside(p.world_size) {
-            body = inside;
-        }
-        s.robots.set_body(i, &body);
-    }
+        faults
+    });
+    s.faults = s.faults.saturating_add(faults);
 }
 
 #[cfg(test)]

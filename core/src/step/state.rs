@@ -94,35 +94,141 @@ impl Robots {
     /// Robot `i` as a [`Body`], with holonomic-point offset `l`.
     #[must_use]
     pub fn body(&self, i: usize, l: f64) -> Body {
-        match self.kind[i] {
-            RobotKind::Holonomic => Body::Holonomic {
-                position: DVec2::new(self.x[i], self.y[i]),
-                velocity: DVec2::new(self.vx[i], self.vy[i]),
-            },
-            RobotKind::Differential => Body::Differential {
-                state: DiffState {
-                    center: DVec2::new(self.x[i], self.y[i]),
-                    theta: self.theta[i],
-                    v: self.v[i],
-                    omega: self.omega[i],
-                },
-                l,
-            },
-        }
+        body_of(
+            self.kind[i],
+            [
+                self.x[i],
+                self.y[i],
+                self.vx[i],
+                self.vy[i],
+                self.theta[i],
+                self.v[i],
+                self.omega[i],
+            ],
+            l,
+        )
     }
 
     /// Writes `body` back as robot `i`'s state (its kind does not change).
     pub fn set_body(&mut self, i: usize, body: &Body) {
+        self.motion().set_body(i, body);
+    }
+
+    /// Every robot's motion, borrowed to be split into blocks of robots.
+    pub(crate) fn motion(&mut self) -> Motion<'_> {
+        Motion {
+            kind: &self.kind,
+            x: &mut self.x,
+            y: &mut self.y,
+            vx: &mut self.vx,
+            vy: &mut self.vy,
+            theta: &mut self.theta,
+            v: &mut self.v,
+            omega: &mut self.omega,
+        }
+    }
+}
+
+/// A [`Body`] of `kind` from (x, y, vx, vy, θ, v, ω).
+fn body_of(kind: RobotKind, [x, y, vx, vy, theta, v, omega]: [f64; 7], l: f64) -> Body {
+    match kind {
+        RobotKind::Holonomic => Body::Holonomic {
+            position: DVec2::new(x, y),
+            velocity: DVec2::new(vx, vy),
+        },
+        RobotKind::Differential => Body::Differential {
+            state: DiffState {
+                center: DVec2::new(x, y),
+                theta,
+                v,
+                omega,
+            },
+            l,
+        },
+    }
+}
+
+/// The motion of a run of robots (their kinds read, the rest written),
+/// borrowed from [`Robots`]: what integration changes, split into blocks.
+pub(crate) struct Motion<'a> {
+    kind: &'a [RobotKind],
+    x: &'a mut [f64],
+    y: &'a mut [f64],
+    vx: &'a mut [f64],
+    vy: &'a mut [f64],
+    theta: &'a mut [f64],
+    v: &'a mut [f64],
+    omega: &'a mut [f64],
+}
+
+impl Motion<'_> {
+    /// The run's `k`-th robot as a [`Body`], with holonomic-point offset `l`.
+    pub(crate) fn body(&self, k: usize, l: f64) -> Body {
+        body_of(
+            self.kind[k],
+            [
+                self.x[k],
+                self.y[k],
+                self.vx[k],
+                self.vy[k],
+                self.theta[k],
+                self.v[k],
+                self.omega[k],
+            ],
+            l,
+        )
+    }
+
+    /// Writes `body` back as the run's `k`-th robot (its kind does not change).
+    pub(crate) fn set_body(&mut self, k: usize, body: &Body) {
         match body {
             Body::Holonomic { position, velocity } => {
-                (self.x[i], self.y[i]) = (position.x, position.y);
-                (self.vx[i], self.vy[i]) = (velocity.x, velocity.y);
+                (self.x[k], self.y[k]) = (position.x, position.y);
+                (self.vx[k], self.vy[k]) = (velocity.x, velocity.y);
             }
             Body::Differential { state, .. } => {
-                (self.x[i], self.y[i]) = (state.center.x, state.center.y);
-                (self.theta[i], self.v[i], self.omega[i]) = (state.theta, state.v, state.omega);
+                (self.x[k], self.y[k]) = (state.center.x, state.center.y);
+                (self.theta[k], self.v[k], self.omega[k]) = (state.theta, state.v, state.omega);
             }
         }
+    }
+}
+
+impl crate::base::blocks::Split for Motion<'_> {
+    fn len(&self) -> usize {
+        self.kind.len()
+    }
+    fn split_at(self, mid: usize) -> (Self, Self) {
+        let (kind, kind_b) = self.kind.split_at(mid);
+        let (x, x_b) = self.x.split_at_mut(mid);
+        let (y, y_b) = self.y.split_at_mut(mid);
+        let (vx, vx_b) = self.vx.split_at_mut(mid);
+        let (vy, vy_b) = self.vy.split_at_mut(mid);
+        let (theta, theta_b) = self.theta.split_at_mut(mid);
+        let (v, v_b) = self.v.split_at_mut(mid);
+        let (omega, omega_b) = self.omega.split_at_mut(mid);
+        (
+            Motion {
+                kind,
+                x,
+                y,
+                vx,
+                vy,
+                theta,
+                v,
+                omega,
+            },
+            Motion {
+                kind: kind_b,
+                x: x_b,
+                y: y_b,
+                vx: vx_b,
+                vy: vy_b,
+                theta: theta_b,
+                v: v_b,
+                omega: omega_b,
+            },
+        )
     }
 }
 

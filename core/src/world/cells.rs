@@ -7,6 +7,8 @@
 
 use alloc::vec::Vec;
 
+use crate::base::blocks::{fold_blocks, for_blocks};
+
 /// Points sorted by cell.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct CellList {
@@ -20,8 +22,31 @@ pub struct CellList {
     order: Vec<u32>,
     /// Sorted position → its cell.
     sorted_cell: Vec<u32>,
-    /// Point index → its cell (scratch of the sort).
-    cell_of: Vec<u32>,
+    /// Point index → its cell while sorting, then its sorted position.
+    rank: Vec<u32>,
+    /// Per cell: the next free position while scattering (scratch of the sort).
+    next: Vec<u32>,
+}
+
+/// A coordinate as the grid sorts it: a value that is not finite at 0.
+fn finite(v: f32) -> f32 {
+    if v.is_finite() {
+        v
+    } else {
+        0.0
+    }
+}
+
+/// The cell of (`x`, `y`) in the grid (minimum corner, cell side, columns, rows).
+#[expect(
+    clippy::cast_possible_truncation,
+    clippy::cast_sign_loss,
+    reason = "non-negative, clamped to the grid"
+)]
+fn cell_at((min, cell, cols, rows): ([f32; 2], f32, usize, usize), x: f32, y: f32) -> usize {
+    let col = (((x - min[0]) / cell) as usize).min(cols - 1);
+    let row = (((y - min[1]) / cell) as usize).min(rows - 1);
+    row * cols + col
 }
 
 /// The forward half of a cell's neighbourhood: with the cell itself, every
@@ -35,25 +60,47 @@ impl CellList {
     ///
     /// # Panics
     /// When `x` and `y` differ in length or hold more than `u32::MAX` points.
+    pub fn rebuild(&mut self, x: &[f32], y: &[f32], cell: f32) {
+        self.rebuild_on(x, y, cell, false);
+    }
+
+    /// [`Self::rebuild`], with the bounds and each point's cell found on
+    /// every core of rayon's pool when `parallel` (the `parallel` feature):
+    /// the same grid either way.
+    ///
+    /// # Panics
+    /// As [`Self::rebuild`].
     #[expect(
         clippy::cast_possible_truncation,
         clippy::cast_sign_loss,
         clippy::cast_precision_loss,
         reason = "cell indices are bounded by the cell count, itself O(N)"
     )]
-    pub fn rebuild(&mut self, x: &[f32], y: &[f32], cell: f32) {
+    pub fn rebuild_on(&mut self, x: &[f32], y: &[f32], cell: f32, parallel: bool) {
         assert_eq!(x.len(), y.len(), "one y per x");
         let n = x.len();
         assert!(u32::try_from(n).is_ok(), "at most u32::MAX points");
-        let finite = |v: f32| if v.is_finite() { v } else { 0.0 };
-        let (mut lo, mut hi) = ([f32::MAX; 2], [f32::MIN; 2]);
-        for i in 0..n {
-            let p = [finite(x[i]), finite(y[i])];
-            for a in 0..2 {
-                lo[a] = if p[a] < lo[a] { p[a] } else { lo[a] };
-                hi[a] = if p[a] > hi[a] { p[a] } else { hi[a] };
+        let bounds = |_, (x, y): (&[f32], &[f32])| {
+            let (mut lo, mut hi) = ([f32::MAX; 2], [f32::MIN; 2]);
+            for i in 0..x.len() {
+                let p = [finite(x[i]), finite(y[i])];
+                for a in 0..2 {
+                    lo[a] = if p[a] < lo[a] { p[a] } else { lo[a] };
+                    hi[a] = if p[a] > hi[a] { p[a] } else { hi[a] };
+                }
             }
-        }
+            (lo, hi)
+        };
+        // Minima and maxima of finite values, by the loop's own comparisons:
+        // the same in any order.
+        let least = |a: f32, b: f32| if b < a { b } else { a };
+        let most = |a: f32, b: f32| if b > a { b } else { a };
+        let (mut lo, mut hi) = fold_blocks(parallel, (x, y), bounds, |a, b| {
+            (
+                [least(a.0[0], b.0[0]), least(a.0[1], b.0[1])],
+                [most(a.1[0], b.1[0]), most(a.1[1], b.1[1])],
+            )
+        });
         if n == 0 {
             (lo, hi) = ([0.0; 2], [0.0; 2]);
         }
@@ -75,11 +122,18 @@ impl CellList {
         let cells = self.cols * self.rows;
         self.start.clear();
         self.start.resize(cells + 1, 0);
-        self.cell_of.clear();
-        for i in 0..n {
-            let c = self.cell_at(finite(x[i]), finite(y[i]));
-            self.cell_of.push(c as u32);
-            self.start[c + 1] += 1;
+        self.rank.clear();
+        self.rank.resize(n, 0);
+        let grid = (self.min, self.cell, self.cols, self.rows);
+        for_blocks(parallel, &mut self.rank[..], |first, rank| {
+            for (k, r) in rank.iter_mut().enumerate() {
+                let i = first + k;
+                *r = cell_at(grid, finite(x[i]), finite(y[i])) as u32;
+            }
+            0
+        });
+        for &c in &self.rank {
+            self.start[c as usize + 1] += 1;
         }
         for c in 0..cells {
             self.start[c + 1] += self.start[c];
@@ -89,25 +143,33 @@ impl CellList {
         self.sorted_cell.clear();
         self.sorted_cell.resize(n, 0);
         // Scatter in point order, so each cell keeps its points in index order.
-        let mut next: Vec<u32> = self.start[..cells].to_vec();
+        self.next.clear();
+        self.next.extend_from_slice(&self.start[..cells]);
         for i in 0..n {
-            let c = self.cell_of[i] as usize;
-            let at = next[c] as usize;
+            let c = self.rank[i] as usize;
+            let at = self.next[c] as usize;
             self.order[at] = i as u32;
             self.sorted_cell[at] = c as u32;
-            next[c] += 1;
+            self.rank[i] = at as u32;
+            self.next[c] += 1;
         }
     }
 
-    #[expect(
-        clippy::cast_possible_truncation,
-        clippy::cast_sign_loss,
-        reason = "non-negative, clamped to the grid"
-    )]
-    fn cell_at(&self, x: f32, y: f32) -> usize {
-        let col = (((x - self.min[0]) / self.cell) as usize).min(self.cols - 1);
-        let row = (((y - self.min[1]) / self.cell) as usize).min(self.rows - 1);
-        row * self.cols + col
+    /// Rows of cells in the grid.
+    #[must_use]
+    pub fn cell_rows(&self) -> usize {
+        self.rows
+    }
+
+    /// The first sorted position of cell row `r`: cells are sorted row by
+    /// row, so row `r`'s points are `row_start(r)..row_start(r + 1)`; past
+    /// the last row, the point count.
+    #[must_use]
+    pub fn row_start(&self, r: usize) -> usize {
+        match self.start.len() {
+            0 => 0,
+            len => self.start[r.saturating_mul(self.cols).min(len - 1)] as usize,
+        }
     }
 
     /// The cell side in use, metres (at least the one asked for).
@@ -120,6 +182,12 @@ impl CellList {
     #[must_use]
     pub fn order(&self) -> &[u32] {
         &self.order
+    }
+
+    /// Point index → sorted position: the inverse of [`Self::order`].
+    #[must_use]
+    pub fn rank(&self) -> &[u32] {
+        &self.rank
     }
 
     /// Points sorted.
@@ -169,15 +237,25 @@ impl CellList {
     /// neighbours. O(cells), with no point touched.
     #[must_use]
     pub fn pairs_visited(&self) -> u64 {
-        let count = |c: usize| u64::from(self.start[c + 1] - self.start[c]);
-        let mut pairs = 0u64;
-        for row in 0..self.rows {
-            for col in 0..self.cols {
-                let k = count(row * self.cols + col);
+        self.pairs_visited_on(false)
+    }
+
+    /// [`Self::pairs_visited`], counted on every core of rayon's pool when
+    /// `parallel` (the `parallel` feature).
+    #[must_use]
+    pub fn pairs_visited_on(&self, parallel: bool) -> u64 {
+        let cells = self.cols * self.rows;
+        let counts = self.start.get(..cells).unwrap_or_default();
+        for_blocks(parallel, counts, |first, block| {
+            let count = |c: usize| u64::from(self.start[c + 1] - self.start[c]);
+            let mut pairs = 0u64;
+            for c in first..first + block.len() {
+                let k = count(c);
                 if k == 0 {
                     continue;
                 }
                 pairs = pairs.saturating_add(k * (k - 1) / 2);
+                let (col, row) = (c % self.cols, c / self.cols);
                 for (dc, dr) in FORWARD {
                     let (Some(nc), Some(nr)) =
                         (col.checked_add_signed(dc), row.checked_add_signed(dr))
@@ -189,8 +267,8 @@ impl CellList {
                     }
                 }
             }
-        }
-        pairs
+            pairs
+        })
     }
 
     /// Calls `pair(i, j)` once for every pair of points (by point index) in
@@ -508,7 +586,11 @@ mod tests {
             let cell = list.sorted_cell[s] as usize;
             let fx = if x[i].is_finite() { x[i] } else { 0.0 };
             let fy = if y[i].is_finite() { y[i] } else { 0.0 };
-            assert_eq!(cell, list.cell_at(fx, fy), "point {i} in its own cell");
+            assert_eq!(
+                cell,
+                super::cell_at((list.min, list.cell, list.cols, list.rows), fx, fy),
+                "point {i} in its own cell"
+            );
             assert!(
                 list.start[cell] as usize <= s && s < list.start[cell + 1] as usize,
                 "point {i} inside its cell's span"

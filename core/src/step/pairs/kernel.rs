@@ -11,7 +11,9 @@
 //! k-th of every eight partners of a span), the force on `j` is added to
 //! `j`'s slot at once.
 //! Both orders are fixed by the indices alone, so the sums have the same bits
-//! on every backend and every lane width.
+//! on every backend and every lane width. Where the forces go is the
+//! [`Sink`]'s business: straight into the output arrays for a whole pass, or
+//! a band's own buffer and logs when bands of rows run at once (`bands`).
 #![expect(
     clippy::inline_always,
     reason = "lane operations must inline into the function compiled with the lanes' target feature, or each would be a call through a frame without it"
@@ -19,6 +21,7 @@
 
 use super::lanes::Lanes;
 use super::{PairInput, PairOutput, PairParams, RowParams, Shape};
+
 use crate::model::potential::SIN_TAYLOR;
 
 /// f(q)/q for one potential shape, from q and 1/q.
@@ -149,44 +152,112 @@ impl Partners for AllAfter {
     }
 }
 
-/// Adds every pair's force to `out`, on the backend `L`, for the partners `P` gives.
+/// Where a pass's forces go, in the order the pass makes them: each
+/// span's chunks of forces on eight partners, and each row's own sum once
+/// its partners are done.
+pub(crate) trait Sink {
+    /// Runs `chunks.next(at)` for `at` = `from`, `from + 8`, … below `to`
+    /// and adds the forces it returns to partners `at..at + 8`. The sink
+    /// runs the loop, so where a span's forces go is settled once, outside it.
+    fn span<L: Lanes, C: Chunks<L>>(&mut self, t: L::Token, from: usize, to: usize, chunks: &mut C);
+    /// Takes row `i`'s own sum off its force (the force on `i` is −f q̂).
+    fn end_row(&mut self, i: usize, sx: f32, sy: f32);
+}
+
+/// A span's chunks, one after another. A trait with an always-inlined
+/// method rather than a closure: a closure is a function of its own,
+/// compiled without the lanes' target feature.
+pub(crate) trait Chunks<L: Lanes> {
+    /// The forces on partners `at..at + 8`, the row's sums taking theirs.
+    fn next(&mut self, at: usize) -> (L, L);
+}
+
+/// Runs the chunks of the span `from..to` and adds their forces in place to
+/// `out`, whose entry 0 is partner `first`.
 #[inline(always)]
-pub(crate) fn accumulate<L: Lanes, P: Partners>(
+pub(crate) fn add_span<L: Lanes, C: Chunks<L>>(
+    t: L::Token,
+    (fx_out, fy_out): (&mut [f32], &mut [f32]),
+    first: usize,
+    from: usize,
+    to: usize,
+    chunks: &mut C,
+) {
+    let mut at = from;
+    while at < to {
+        let (fx, fy) = chunks.next(at);
+        let k = at - first;
+        L::load(t, fx_out, k).add(fx).store(fx_out, k);
+        L::load(t, fy_out, k).add(fy).store(fy_out, k);
+        at += 8;
+    }
+}
+
+/// The whole pass's output: every force added in place.
+impl Sink for PairOutput<'_> {
+    #[inline(always)]
+    fn span<L: Lanes, C: Chunks<L>>(
+        &mut self,
+        t: L::Token,
+        from: usize,
+        to: usize,
+        chunks: &mut C,
+    ) {
+        add_span(t, (self.fx, self.fy), 0, from, to, chunks);
+    }
+    #[inline(always)]
+    fn end_row(&mut self, i: usize, sx: f32, sy: f32) {
+        self.fx[i] -= sx;
+        self.fy[i] -= sy;
+    }
+}
+
+/// Runs rows `rows` of the pass on the backend `L`, for the partners `P`
+/// gives, with their forces going to `sink`.
+#[inline(always)]
+pub(crate) fn accumulate<L: Lanes, P: Partners, K: Sink>(
     t: L::Token,
     partners: &P,
     input: &PairInput<'_>,
     params: &PairParams,
-    out: &mut PairOutput<'_>,
+    rows: core::ops::Range<usize>,
+    sink: &mut K,
 ) {
+    let job = Job {
+        partners,
+        input,
+        params,
+        rows,
+    };
     match (params.shape, params.bump) {
-        (Shape::Spring, false) => {
-            by_breaking::<L, P, Spring, false>(t, partners, input, params, out);
-        }
-        (Shape::Spring, true) => by_breaking::<L, P, Spring, true>(t, partners, input, params, out),
-        (Shape::Constant, false) => {
-            by_breaking::<L, P, Constant, false>(t, partners, input, params, out);
-        }
-        (Shape::Constant, true) => {
-            by_breaking::<L, P, Constant, true>(t, partners, input, params, out);
-        }
-        (Shape::Log, false) => by_breaking::<L, P, Log, false>(t, partners, input, params, out),
-        (Shape::Log, true) => by_breaking::<L, P, Log, true>(t, partners, input, params, out),
+        (Shape::Spring, false) => by_breaking::<L, P, K, Spring, false>(t, &job, sink),
+        (Shape::Spring, true) => by_breaking::<L, P, K, Spring, true>(t, &job, sink),
+        (Shape::Constant, false) => by_breaking::<L, P, K, Constant, false>(t, &job, sink),
+        (Shape::Constant, true) => by_breaking::<L, P, K, Constant, true>(t, &job, sink),
+        (Shape::Log, false) => by_breaking::<L, P, K, Log, false>(t, &job, sink),
+        (Shape::Log, true) => by_breaking::<L, P, K, Log, true>(t, &job, sink),
     }
+}
+
+/// What a run of rows reads.
+struct Job<'a, 'b, P> {
+    partners: &'a P,
+    input: &'a PairInput<'b>,
+    params: &'a PairParams,
+    rows: core::ops::Range<usize>,
 }
 
 /// Link breaking is a compile-time switch: without it the clearance lanes are never read.
 #[inline(always)]
-fn by_breaking<L: Lanes, P: Partners, S: ShapeFn, const BUMP: bool>(
+fn by_breaking<L: Lanes, P: Partners, K: Sink, S: ShapeFn, const BUMP: bool>(
     t: L::Token,
-    partners: &P,
-    input: &PairInput<'_>,
-    params: &PairParams,
-    out: &mut PairOutput<'_>,
+    job: &Job<'_, '_, P>,
+    sink: &mut K,
 ) {
-    if params.breaking {
-        rows::<L, P, S, BUMP, true>(t, partners, input, params, out);
+    if job.params.breaking {
+        rows::<L, P, K, S, BUMP, true>(t, job, sink);
     } else {
-        rows::<L, P, S, BUMP, false>(t, partners, input, params, out);
+        rows::<L, P, K, S, BUMP, false>(t, job, sink);
     }
 }
 
@@ -218,13 +289,17 @@ struct PassConsts<L> {
     clippy::cast_precision_loss,
     reason = "indices stay below 2^24 (MAX_ROBOTS)"
 )]
-fn rows<L: Lanes, P: Partners, S: ShapeFn, const BUMP: bool, const BREAKING: bool>(
+fn rows<L: Lanes, P: Partners, K: Sink, S: ShapeFn, const BUMP: bool, const BREAKING: bool>(
     t: L::Token,
-    partners: &P,
-    input: &PairInput<'_>,
-    params: &PairParams,
-    out: &mut PairOutput<'_>,
+    job: &Job<'_, '_, P>,
+    sink: &mut K,
 ) {
+    let Job {
+        partners,
+        input,
+        params,
+        ..
+    } = *job;
     let n = input.len;
     // Every array holds the padding the last chunk of a span reads.
     let padded = n + super::LANES;
@@ -236,8 +311,6 @@ fn rows<L: Lanes, P: Partners, S: ShapeFn, const BUMP: bool, const BREAKING: boo
             input.rx,
             input.ry,
             input.judges,
-            &*out.fx,
-            &*out.fy
         ]
         .iter()
         .all(|a| a.len() >= padded),
@@ -256,7 +329,7 @@ fn rows<L: Lanes, P: Partners, S: ShapeFn, const BUMP: bool, const BREAKING: boo
         eight: L::splat(t, 8.0),
     };
     let mut spans = [(0, 0); 5];
-    for i in 0..n {
+    for i in job.rows.clone() {
         let c = &row_consts[usize::from(input.set[i] == super::LEADERS_SET_LANE)];
         let mut row = Row {
             x: L::splat(t, input.x[i]),
@@ -275,39 +348,62 @@ fn rows<L: Lanes, P: Partners, S: ShapeFn, const BUMP: bool, const BREAKING: boo
         let count = partners.spans(i, n, &mut spans);
         for &(from, to) in &spans[..count] {
             assert!(to <= n, "spans stay inside the robots");
-            let end = L::splat(t, to as f32);
-            // Lane indices as f32 (exact below 2^24), stepped by eight.
-            let mut index = L::splat(t, from as f32).add(k.iota);
-            let mut at = from;
-            while at < to {
-                let inside = index.lt(end);
-                chunk::<L, S, BUMP, BREAKING>(t, c, &k, &mut row, input, out, at, inside);
-                index = index.add(k.eight);
-                at += 8;
-            }
+            let mut chunks = SpanChunks::<L, S, BUMP, BREAKING> {
+                t,
+                c,
+                k: &k,
+                row: &mut row,
+                input,
+                end: L::splat(t, to as f32),
+                // Lane indices as f32 (exact below 2^24), stepped by eight.
+                index: L::splat(t, from as f32).add(k.iota),
+                shape: core::marker::PhantomData,
+            };
+            sink.span(t, from, to, &mut chunks);
         }
         // Force on i is −f q̂: subtract the row's sum, reduced in a fixed tree.
-        out.fx[i] -= reduce(row.acc_x.to_array());
-        out.fy[i] -= reduce(row.acc_y.to_array());
+        let (sx, sy) = (reduce(row.acc_x.to_array()), reduce(row.acc_y.to_array()));
+        sink.end_row(i, sx, sy);
     }
 }
 
-/// Eight partners `at..at + 8` of one row; lanes outside `inside` take no part.
+/// The chunks of one span of a row's partners.
+struct SpanChunks<'a, 'b, L: Lanes, S, const BUMP: bool, const BREAKING: bool> {
+    t: L::Token,
+    c: &'a RowConsts<L>,
+    k: &'a PassConsts<L>,
+    row: &'a mut Row<L>,
+    input: &'a PairInput<'b>,
+    /// The span's end, on every lane.
+    end: L,
+    /// The partner index of each lane of the next chunk.
+    index: L,
+    shape: core::marker::PhantomData<S>,
+}
+
+impl<L: Lanes, S: ShapeFn, const BUMP: bool, const BREAKING: bool> Chunks<L>
+    for SpanChunks<'_, '_, L, S, BUMP, BREAKING>
+{
+    #[inline(always)]
+    fn next(&mut self, at: usize) -> (L, L) {
+        let inside = self.index.lt(self.end);
+        self.index = self.index.add(self.k.eight);
+        chunk::<L, S, BUMP, BREAKING>(self.t, self.c, self.k, self.row, self.input, at, inside)
+    }
+}
+
+/// Eight partners `at..at + 8` of one row, added to the row's sums; returns
+/// the forces on the partners (+0 in lanes outside `inside`, which take no part).
 #[inline(always)]
-#[expect(
-    clippy::too_many_arguments,
-    reason = "the kernel's inner loop, inlined"
-)]
 fn chunk<L: Lanes, S: ShapeFn, const BUMP: bool, const BREAKING: bool>(
     t: L::Token,
     c: &RowConsts<L>,
     k: &PassConsts<L>,
     row: &mut Row<L>,
     input: &PairInput<'_>,
-    out: &mut PairOutput<'_>,
     at: usize,
     inside: L,
-) {
+) -> (L, L) {
     let dx = row.x.sub(L::load(t, input.x, at));
     let dy = row.y.sub(L::load(t, input.y, at));
     let r2 = dx.mul(dx).add(dy.mul(dy));
@@ -344,8 +440,7 @@ fn chunk<L: Lanes, S: ShapeFn, const BUMP: bool, const BREAKING: bool>(
     // A mask and a value: the value where set, +0 elsewhere.
     row.acc_x = row.acc_x.add(on_i.and(fx));
     row.acc_y = row.acc_y.add(on_i.and(fy));
-    L::load(t, out.fx, at).add(on_j.and(fx)).store(out.fx, at);
-    L::load(t, out.fy, at).add(on_j.and(fy)).store(out.fy, at);
+    (on_j.and(fx), on_j.and(fy))
 }
 
 /// The fixed reduction of eight partial sums: halves, then quarters, then the pair.

@@ -6,6 +6,7 @@
     reason = "lane operations must inline into the function compiled with the lanes' target feature, or each would be a call through a frame without it"
 )]
 
+mod bands;
 mod kernel;
 mod lanes;
 #[cfg(target_arch = "wasm32")]
@@ -15,6 +16,7 @@ mod x86;
 
 use alloc::vec::Vec;
 
+use crate::base::blocks::for_blocks;
 use crate::base::config::PotentialKind;
 use crate::model::formation::{Topology, GROUP_LEADERS_SET};
 use crate::model::potential::Potential;
@@ -177,6 +179,29 @@ pub struct PairLanes {
     pub cells: CellList,
     /// The lanes in cell order (used by [`Neighbours::Grid`]).
     sorted: Option<alloc::boxed::Box<PairLanes>>,
+    /// The grid pass's bands, when it runs in bands.
+    bands: bands::Bands,
+    /// Whether `cells` holds this step's robots already ([`Self::sort_ahead`]).
+    sorted_ahead: bool,
+}
+
+/// How the neighbour grid's pass may split its rows: every split gives the
+/// bits of the whole pass on one thread.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Split {
+    /// At most this many bands of cell rows (1: the pass whole).
+    pub bands: usize,
+    /// Whether the bands run on every core of rayon's pool (with the
+    /// `parallel` feature; one after another without it).
+    pub parallel: bool,
+}
+
+impl Split {
+    /// The pass whole, on one thread.
+    pub const WHOLE: Self = Self {
+        bands: 1,
+        parallel: false,
+    };
 }
 
 impl PairLanes {
@@ -207,6 +232,38 @@ impl PairLanes {
     #[must_use]
     pub fn len(&self) -> usize {
         self.len
+    }
+
+    /// Sets the control points (`qx`, `qy`) in the kernel's `f32` and sorts
+    /// them into the neighbour grid of cells of `cell` metres, ahead of the
+    /// step: the census counts the grid's pairs, and the step's pass, whose
+    /// lanes hold these same points, sorts by this grid rather than building
+    /// it again.
+    pub(crate) fn sort_ahead(
+        &mut self,
+        qx: &[f64],
+        qy: &[f64],
+        cell: f32,
+        parallel: bool,
+    ) -> &CellList {
+        let n = self.len.min(qx.len()).min(qy.len());
+        let view = (&mut self.x[..n], &mut self.y[..n]);
+        for_blocks(parallel, view, |first, (x, y)| {
+            #[expect(clippy::cast_possible_truncation, reason = "the kernel works in f32")]
+            for k in 0..x.len() {
+                (x[k], y[k]) = (qx[first + k] as f32, qy[first + k] as f32);
+            }
+            0
+        });
+        self.cells
+            .rebuild_on(&self.x[..n], &self.y[..n], cell, parallel);
+        self.sorted_ahead = true;
+        &self.cells
+    }
+
+    /// Drops the grid sorted ahead: the next pass sorts its own.
+    pub(crate) fn forget_sorted_ahead(&mut self) {
+        self.sorted_ahead = false;
     }
 
     /// Whether there is no robot.
@@ -295,12 +352,23 @@ fn avx_available() -> bool {
 /// Computes every pair force of `lanes` into `lanes.fx`, `lanes.fy` on `backend`
 /// (an unavailable backend falls back to the portable one).
 pub fn accumulate(lanes: &mut PairLanes, params: &PairParams, backend: Backend) {
+    accumulate_split(lanes, params, backend, Split::WHOLE);
+}
+
+/// [`accumulate`], with the neighbour grid's pass split as `split` says:
+/// the same bits for every split.
+pub fn accumulate_split(
+    lanes: &mut PairLanes,
+    params: &PairParams,
+    backend: Backend,
+    split: Split,
+) {
     if backend == Backend::Baseline {
         return accumulate_baseline(lanes, params);
     }
     match params.neighbours {
         Neighbours::AllPairs => pass(lanes, params, backend, &kernel::AllAfter),
-        Neighbours::Grid => grid_pass(lanes, params, backend),
+        Neighbours::Grid => grid_pass(lanes, params, backend, split),
     }
 }
 
@@ -315,11 +383,16 @@ impl kernel::Partners for CellPartners<'_> {
 }
 
 /// Sorts the lanes into cells of side d1, runs the pass over the sorted lanes
-/// with [`CellPartners`], and writes the forces back in robot order.
-fn grid_pass(lanes: &mut PairLanes, params: &PairParams, backend: Backend) {
+/// with [`CellPartners`] (whole, or in the bands `split` allows), and writes
+/// the forces back in robot order.
+fn grid_pass(lanes: &mut PairLanes, params: &PairParams, backend: Backend, split: Split) {
     let n = lanes.len;
     let d1 = params.rows[0].d1.max(params.rows[1].d1);
-    lanes.cells.rebuild(&lanes.x[..n], &lanes.y[..n], d1);
+    if !core::mem::take(&mut lanes.sorted_ahead) {
+        lanes
+            .cells
+            .rebuild_on(&lanes.x[..n], &lanes.y[..n], d1, split.parallel);
+    }
     let sorted = lanes.sorted.get_or_insert_with(Default::default);
     sorted.len = n;
     for v in [
@@ -334,20 +407,53 @@ fn grid_pass(lanes: &mut PairLanes, params: &PairParams, backend: Backend) {
         v.resize(n + LANES, 0.0);
     }
     sorted.set.resize(n + LANES, PAD_SET);
-    for (s, &i) in lanes.cells.order().iter().enumerate() {
-        let i = i as usize;
-        sorted.x[s] = lanes.x[i];
-        sorted.y[s] = lanes.y[i];
-        sorted.set[s] = lanes.set[i];
-        sorted.rx[s] = lanes.rx[i];
-        sorted.ry[s] = lanes.ry[i];
-        sorted.judges[s] = lanes.judges[i];
+    let order = lanes.cells.order();
+    let view = (
+        &mut sorted.x[..n],
+        &mut sorted.y[..n],
+        &mut sorted.set[..n],
+        &mut sorted.rx[..n],
+        &mut sorted.ry[..n],
+        &mut sorted.judges[..n],
+    );
+    for_blocks(
+        split.parallel,
+        view,
+        |first, (x, y, set, rx, ry, judges)| {
+            for k in 0..x.len() {
+                let i = order[first + k] as usize;
+                (x[k], y[k], set[k]) = (lanes.x[i], lanes.y[i], lanes.set[i]);
+                (rx[k], ry[k], judges[k]) = (lanes.rx[i], lanes.ry[i], lanes.judges[i]);
+            }
+            0
+        },
+    );
+    let partners = CellPartners(&lanes.cells);
+    if split.bands <= 1 || lanes.cells.cell_rows() < bands::MIN_ROWS {
+        pass(sorted, params, backend, &partners);
+    } else {
+        let (input, out) = sorted.io();
+        let run = |rows: core::ops::Range<usize>, band: &mut bands::BandSink<'_>| {
+            run(backend, &partners, &input, params, rows, band);
+        };
+        bands::pass(
+            &mut lanes.bands,
+            &lanes.cells,
+            split.bands,
+            split.parallel,
+            (out.fx, out.fy),
+            &run,
+        );
     }
-    pass(sorted, params, backend, &CellPartners(&lanes.cells));
-    for (s, &i) in lanes.cells.order().iter().enumerate() {
-        lanes.fx[i as usize] = sorted.fx[s];
-        lanes.fy[i as usize] = sorted.fy[s];
-    }
+    let rank = lanes.cells.rank();
+    let view = (&mut lanes.fx[..n], &mut lanes.fy[..n]);
+    for_blocks(split.parallel, view, |first, (fx, fy)| {
+        for k in 0..fx.len() {
+            let s = rank[first + k] as usize;
+            (fx[k], fy[k]) = (sorted.fx[s], sorted.fy[s]);
+        }
+        0
+    });
 }
 
 fn pass<P: kernel::Partners>(
@@ -356,38 +462,52 @@ fn pass<P: kernel::Partners>(
     backend: Backend,
     partners: &P,
 ) {
-    let PairLanes {
-        len,
-        x,
-        y,
-        set,
-        rx,
-        ry,
-        judges,
-        fx,
-        fy,
-        ..
-    } = lanes;
-    fx.fill(0.0);
-    fy.fill(0.0);
-    let input = PairInput {
-        len: *len,
-        x,
-        y,
-        set,
-        rx,
-        ry,
-        judges,
-    };
-    let mut out = PairOutput { fx, fy };
+    let (input, mut out) = lanes.io();
+    out.fx.fill(0.0);
+    out.fy.fill(0.0);
+    let rows = 0..input.len;
+    run(backend, partners, &input, params, rows, &mut out);
+}
+
+impl PairLanes {
+    /// The pass's input and its output, borrowed apart.
+    fn io(&mut self) -> (PairInput<'_>, PairOutput<'_>) {
+        let input = PairInput {
+            len: self.len,
+            x: &self.x,
+            y: &self.y,
+            set: &self.set,
+            rx: &self.rx,
+            ry: &self.ry,
+            judges: &self.judges,
+        };
+        (
+            input,
+            PairOutput {
+                fx: &mut self.fx,
+                fy: &mut self.fy,
+            },
+        )
+    }
+}
+
+/// Rows `rows` of the pass on `backend`, their forces going to `sink`.
+fn run<P: kernel::Partners, K: kernel::Sink>(
+    backend: Backend,
+    partners: &P,
+    input: &PairInput<'_>,
+    params: &PairParams,
+    rows: core::ops::Range<usize>,
+    sink: &mut K,
+) {
     match backend.resolve() {
         #[cfg(target_arch = "x86_64")]
-        Backend::Avx if avx_available() => x86::accumulate_avx(partners, &input, params, &mut out),
+        Backend::Avx if avx_available() => x86::accumulate_avx(partners, input, params, rows, sink),
         #[cfg(target_arch = "x86_64")]
-        Backend::Sse2 => x86::accumulate_sse2(partners, &input, params, &mut out),
+        Backend::Sse2 => x86::accumulate_sse2(partners, input, params, rows, sink),
         #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
-        Backend::Simd128 => wasm::accumulate_simd128(partners, &input, params, &mut out),
-        _ => kernel::accumulate::<lanes::Scalar8, _>((), partners, &input, params, &mut out),
+        Backend::Simd128 => wasm::accumulate_simd128(partners, input, params, rows, sink),
+        _ => kernel::accumulate::<lanes::Scalar8, _, _>((), partners, input, params, rows, sink),
     }
 }
 

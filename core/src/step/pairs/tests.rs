@@ -421,3 +421,89 @@ fn the_scalar_bump_is_the_polynomial_bump() {
         assert!((got - want).abs() < 1e-6, "q {q}: {got} against {want}");
     }
 }
+
+/// `c`'s robots moved to a 200 m × 150 m field, so the 12 m grid has 13
+/// cell rows: most spread out, a quarter in three tight clusters, none in
+/// a gap of 30 m (empty rows), and a thin row of five by itself.
+fn spread(c: &mut Case, seed: u64) {
+    let mut rng = Rng::new(seed);
+    let n = c.lanes.len();
+    let clusters = [(20.0, 10.0), (150.0, 40.0), (90.0, 130.0)];
+    for i in 0..n {
+        let (x, y) = match i % 8 {
+            0 | 1 => {
+                let (cx, cy) = clusters[i % 3];
+                (cx + rng.uniform(-2.0, 2.0), cy + rng.uniform(-2.0, 2.0))
+            }
+            _ if i < 5 => (rng.uniform(0.0, 200.0), 100.0),
+            _ => {
+                let y = rng.uniform(0.0, 120.0);
+                (rng.uniform(0.0, 200.0), if y > 60.0 { y + 30.0 } else { y })
+            }
+        };
+        #[expect(clippy::cast_possible_truncation, reason = "lanes are f32")]
+        {
+            c.lanes.x[i] = x as f32;
+            c.lanes.y[i] = y as f32;
+        }
+    }
+    c.params.neighbours = super::Neighbours::Grid;
+    // The group-leader class reaches as far as the vehicles' (its own range
+    // would make the cells as tall as the field).
+    let vv = c.params.rows[0];
+    c.params.rows[1] = super::RowParams {
+        xi: 2.0 * vv.xi,
+        ..vv
+    };
+}
+
+/// Every split of the grid pass into bands — two bands to more bands than
+/// rows allow, one after another or on every core — gives the whole pass's
+/// bits, on every backend.
+#[test]
+fn splitting_the_grid_pass_into_bands_keeps_its_bits() {
+    let mut seed = 40;
+    for kind in [
+        PotentialKind::Spring,
+        PotentialKind::Constant,
+        PotentialKind::Log,
+    ] {
+        for (bump, hierarchy, breaking) in [(false, false, false), (true, true, true)] {
+            let mut c = case(700, kind, bump, hierarchy, breaking, seed);
+            spread(&mut c, seed);
+            seed += 1;
+            for backend in [Backend::Portable, Backend::Auto] {
+                let mut whole = c.lanes.clone();
+                accumulate(&mut whole, &c.params, backend);
+                assert!(
+                    whole.cells.cell_rows() >= 12,
+                    "the test's premise: {} rows",
+                    whole.cells.cell_rows()
+                );
+                assert!(whole.fx.iter().filter(|f| **f != 0.0).count() > 600);
+                for bands in [2, 3, 4, 5, 7, 12, 100] {
+                    for parallel in [false, true] {
+                        let mut split = c.lanes.clone();
+                        let how = super::Split { bands, parallel };
+                        super::accumulate_split(&mut split, &c.params, backend, how);
+                        let planned = split.bands.len();
+                        assert!(
+                            planned >= 2 && planned <= bands.min(6),
+                            "{bands} bands wanted, {planned} planned"
+                        );
+                        let n = whole.len();
+                        let same = whole.fx[..n]
+                            .iter()
+                            .zip(&split.fx[..n])
+                            .chain(whole.fy[..n].iter().zip(&split.fy[..n]))
+                            .all(|(a, b)| a.to_bits() == b.to_bits());
+                        assert!(
+                            same,
+                            "{kind:?} {backend:?}: {bands} bands, parallel {parallel}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+}

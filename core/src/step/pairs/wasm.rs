@@ -16,9 +16,9 @@ use core::arch::wasm32::{
     f32x4_sub, v128, v128_and, v128_bitselect, v128_load, v128_or, v128_store,
 };
 
-use super::kernel::{self, Partners};
+use super::kernel::{self, Partners, Sink};
 use super::lanes::Lanes;
-use super::{PairInput, PairOutput, PairParams};
+use super::{PairInput, PairParams};
 
 /// Two SIMD128 vectors: lanes 0–3 and 4–7.
 #[derive(Clone, Copy)]
@@ -111,12 +111,13 @@ impl Lanes for Simd128x2 {
     }
 }
 
-/// The pass on SIMD128.
-pub(crate) fn accumulate_simd128<P: Partners>(
+/// Rows `rows` of the pass on SIMD128.
+pub(crate) fn accumulate_simd128<P: Partners, K: Sink>(
     partners: &P,
     input: &PairInput<'_>,
     params: &PairParams,
-    out: &mut PairOutput<'_>,
+    rows: core::ops::Range<usize>,
+    sink: &mut K,
 ) {
-    kernel::accumulate::<Simd128x2, _>((), partners, input, params, out);
+    kernel::accumulate::<Simd128x2, _, _>((), partners, input, params, rows, sink);
 }

@@ -17,9 +17,11 @@ use core::arch::x86_64::{
     _mm_sub_ps, _CMP_EQ_OQ, _CMP_LE_OQ, _CMP_LT_OQ,
 };
 
-use super::kernel::{self, Partners};
+use core::ops::Range;
+
+use super::kernel::{self, Partners, Sink};
 use super::lanes::Lanes;
-use super::{PairInput, PairOutput, PairParams};
+use super::{PairInput, PairParams};
 
 /// Two SSE2 vectors: lanes 0–3 and 4–7.
 #[derive(Clone, Copy)]
@@ -113,14 +115,15 @@ impl Lanes for Sse2x2 {
     }
 }
 
-/// The pass on SSE2.
-pub(crate) fn accumulate_sse2<P: Partners>(
+/// Rows `rows` of the pass on SSE2.
+pub(crate) fn accumulate_sse2<P: Partners, K: Sink>(
     partners: &P,
     input: &PairInput<'_>,
     params: &PairParams,
-    out: &mut PairOutput<'_>,
+    rows: Range<usize>,
+    sink: &mut K,
 ) {
-    kernel::accumulate::<Sse2x2, _>(Sse2Token, partners, input, params, out);
+    kernel::accumulate::<Sse2x2, _, _>(Sse2Token, partners, input, params, rows, sink);
 }
 
 /// One AVX vector of eight.
@@ -212,26 +215,28 @@ impl Lanes for Avx {
 }
 
 #[target_feature(enable = "avx")]
-fn avx_pass<P: Partners>(
+fn avx_pass<P: Partners, K: Sink>(
     partners: &P,
     input: &PairInput<'_>,
     params: &PairParams,
-    out: &mut PairOutput<'_>,
+    rows: Range<usize>,
+    sink: &mut K,
 ) {
-    kernel::accumulate::<Avx, _>(AvxToken(()), partners, input, params, out);
+    kernel::accumulate::<Avx, _, _>(AvxToken(()), partners, input, params, rows, sink);
 }
 
-/// The pass on AVX; falls back to SSE2 on a CPU without it.
-pub(crate) fn accumulate_avx<P: Partners>(
+/// Rows `rows` of the pass on AVX; falls back to SSE2 on a CPU without it.
+pub(crate) fn accumulate_avx<P: Partners, K: Sink>(
     partners: &P,
     input: &PairInput<'_>,
     params: &PairParams,
-    out: &mut PairOutput<'_>,
+    rows: Range<usize>,
+    sink: &mut K,
 ) {
     if super::avx_available() {
         // SAFETY: the CPU has AVX, checked just above.
-        unsafe { avx_pass(partners, input, params, out) }
+        unsafe { avx_pass(partners, input, params, rows, sink) }
     } else {
-        accumulate_sse2(partners, input, params, out);
+        accumulate_sse2(partners, input, params, rows, sink);
     }
 }
