@@ -10,8 +10,11 @@ use std::time::Instant;
 
 use formica_core::controls::{ControllerKind, SafetyFilter};
 use formica_core::error::BuildError;
+use formica_core::pairs::Backend;
+use formica_core::readout::Account;
 use formica_core::scenario::{self, ScenarioError};
 use formica_core::sim::Simulation;
+use formica_core::step::Runtime;
 use formica_core::step::Stage;
 use formica_core::swarm;
 use serde::Serialize;
@@ -89,6 +92,11 @@ pub struct BenchArgs {
     /// The Rhai law of `--controller script` (for instance worlds/laws/follow.rhai).
     #[arg(long)]
     pub script: Option<PathBuf>,
+    /// How much of each step the readout keeps: `lean` (what the step
+    /// itself needs, as a headless run at scale would) or `full` (every
+    /// force term and ray, as the page's inspector reads). The same bits.
+    #[arg(long, value_enum, default_value_t = Keep::Lean)]
+    pub account: Keep,
     /// Write the report as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -101,6 +109,25 @@ pub enum OnOff {
     On,
     /// Off.
     Off,
+}
+
+/// How much of each step the readout keeps ([`Account`]), on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Keep {
+    /// Every force term and ray.
+    Full,
+    /// What the step itself needs.
+    Lean,
+}
+
+impl From<Keep> for Account {
+    fn from(k: Keep) -> Self {
+        match k {
+            Keep::Full => Self::Full,
+            Keep::Lean => Self::Lean,
+        }
+    }
 }
 
 /// What a bench run measured.
@@ -124,6 +151,8 @@ pub struct BenchReport {
     pub backend: String,
     /// Threads the step ran on.
     pub threads: usize,
+    /// How much of each step the readout kept.
+    pub account: Keep,
     /// Whole steps per second.
     pub steps_per_s: f64,
     /// Nanoseconds per robot per step.
@@ -235,11 +264,16 @@ pub fn bench(args: &BenchArgs) -> Result<Vec<BenchReport>, BenchError> {
     for &threads in &args.threads {
         let (world, e) = swarm::world(args.robots, sensors, args.seed);
         extent = e;
-        let mut sim = Simulation::new(&config, world)?;
-        if args.baseline {
-            sim.set_backend(formica_core::pairs::Backend::Baseline);
-        }
-        sim.set_parallel(threads > 1);
+        let runtime = Runtime {
+            backend: if args.baseline {
+                Backend::Baseline
+            } else {
+                Backend::Auto
+            },
+            parallel: threads > 1,
+            account: args.account.into(),
+        };
+        let sim = Simulation::with_runtime(&config, world, runtime)?;
         let pool = if threads > 1 {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
@@ -306,6 +340,7 @@ fn report(args: &BenchArgs, sensors: bool, run: &Timed) -> BenchReport {
         },
         backend: format!("{:?}", sim.runtime().backend.resolve()),
         threads: run.threads,
+        account: args.account,
         steps_per_s: steps / elapsed,
         ns_per_robot_step: elapsed * 1e9 / (steps * n.max(1.0)),
         pairs_per_s: ordered_pairs / elapsed,
@@ -324,7 +359,7 @@ impl BenchReport {
     #[must_use]
     pub fn summary(&self) -> String {
         let mut out = format!(
-            "bench: {} robots, {} steps, d1 {} m, sensors {}, controller {:?}, filter {:?}, {} on {}, {} thread{}\n  {:.2} steps/s, {:.1} ns per robot-step, {:.3e} pairs/s ({})\n  stages (ms/step):",
+            "bench: {} robots, {} steps, d1 {} m, sensors {}, controller {:?}, filter {:?}, {} on {}, {} thread{}, {} account\n  {:.2} steps/s, {:.1} ns per robot-step, {:.3e} pairs/s ({})\n  stages (ms/step):",
             self.robots,
             self.steps,
             self.d1,
@@ -335,6 +370,10 @@ impl BenchReport {
             self.backend,
             self.threads,
             if self.threads == 1 { "" } else { "s" },
+            match self.account {
+                Keep::Full => "full",
+                Keep::Lean => "lean",
+            },
             self.steps_per_s,
             self.ns_per_robot_step,
             self.pairs_per_s,

@@ -524,6 +524,10 @@ fn bench_reports_its_swarm_in_json() {
         assert_eq!(report["robots"], 300);
         assert_eq!(report["steps"], 2);
         assert_eq!(report["neighbours"], neighbours);
+        assert_eq!(
+            report["account"], "lean",
+            "a bench keeps what the step needs"
+        );
         assert_eq!(report["backend"] == "Baseline", backend_is_baseline);
         for key in ["steps_per_s", "ns_per_robot_step", "pairs_per_s"] {
             assert!(
@@ -545,9 +549,16 @@ fn bench_reports_its_swarm_in_json() {
         .as_deref()
         .is_some_and(|h| h.len() == 16 && h.bytes().all(|b| b.is_ascii_hexdigit())));
     assert_ne!(again, bench_hash(&["--d1", "5", "--seed", "2"]));
-    // The step on two threads: the same run, bit for bit.
+    // The step on two threads, and with every term kept: the same run, bit for bit.
     assert_eq!(again, bench_hash(&["--d1", "5", "--threads", "2"]));
-    // A script law is timed from its file; without one it cannot be built.
+    assert_eq!(again, bench_hash(&["--d1", "5", "--account", "full"]));
+}
+
+/// `formica bench` times a script law from its file and keeps the rays it
+/// reads; what it cannot run it refuses by name.
+#[test]
+fn bench_times_a_script_law_and_refuses_what_it_cannot_run() {
+    let json = scratch("bench-law.json");
     let law = common::world_path("laws/follow.rhai");
     let out = formica(&[
         "bench",
@@ -590,16 +601,20 @@ fn bench_reports_its_swarm_in_json() {
     let out = formica(&[
         "bench",
         "--robots",
-        "250001",
+        "2000001",
         "--steps",
         "1",
         "--sensors",
         "off",
     ]);
-    assert_bad_input(&out, "250001 robots", "limit of 250000 (MAX_ROBOTS)");
+    assert_bad_input(&out, "2000001 robots", "limit of 2000000 (MAX_ROBOTS)");
     // Refused before a placement is made for each, so this is no allocation abort.
     let out = formica(&["bench", "--robots", "1000000000000", "--steps", "1"]);
-    assert_bad_input(&out, "1000000000000 robots", "limit of 250000 (MAX_ROBOTS)");
+    assert_bad_input(
+        &out,
+        "1000000000000 robots",
+        "limit of 2000000 (MAX_ROBOTS)",
+    );
 }
 
 /// A link whose world holds more robots than the core accepts is refused,
@@ -607,11 +622,11 @@ fn bench_reports_its_swarm_in_json() {
 #[test]
 fn a_link_over_the_robot_limit_is_refused_with_its_count() {
     use formica_core::bitmap::{ClassMap, PixelClass};
-    let mut map = ClassMap::new(1100, 1000).expect("size");
+    let mut map = ClassMap::new(2910, 2910).expect("size");
     map.set(2, 2, PixelClass::Leader);
     let mut robots = 0;
-    for row in (6..996).step_by(2) {
-        for col in (4..1096).step_by(2) {
+    for row in (6..2906).step_by(2) {
+        for col in (4..2904).step_by(2) {
             map.set(col, row, PixelClass::Robot);
             robots += 1;
         }
@@ -626,7 +641,11 @@ fn a_link_over_the_robot_limit_is_refused_with_its_count() {
     };
     let link = format!("#s={}", formica_core::share::encode(&shared));
     let out = formica(&["run", "--url", &link]);
-    assert_bad_input(&out, "more robots than the limit", "of 250000 (MAX_ROBOTS)");
+    assert_bad_input(
+        &out,
+        "more robots than the limit",
+        "of 2000000 (MAX_ROBOTS)",
+    );
 }
 
 #[test]

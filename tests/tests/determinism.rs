@@ -165,3 +165,100 @@ fn every_controller_and_filter_gives_its_golden_hash() {
     }
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));
 }
+
+/// The golden scenarios keep their golden hashes when the readout keeps
+/// only what the step itself needs.
+#[test]
+fn golden_hashes_hold_under_the_lean_account() {
+    for (name, steps, golden) in GOLDEN {
+        let mut s = sim(name);
+        s.set_account(formica_core::readout::Account::Lean);
+        assert_eq!(trajectory_hash(&mut s, steps), golden, "{name}, lean");
+    }
+}
+
+/// Under every law and filter, with random forces and obstacles, the lean
+/// account gives the full account's bits; it keeps the rays only while a
+/// law or a filter reads them, and nothing the inspector shows; switching
+/// to it and back in the middle of a run changes nothing either.
+#[test]
+fn the_lean_account_gives_the_full_bits_and_keeps_only_what_the_step_reads() {
+    use formica_core::controls::{ControllerKind, SafetyFilter};
+    use formica_core::readout::Account;
+    use formica_core::sim::Simulation;
+    use formica_core::swarm;
+    let build = |law: ControllerKind, filter: SafetyFilter| {
+        let (world, _) = swarm::world(600, true, 4);
+        let mut config = swarm::config(5.0, true);
+        config.noise.force = [-0.2, 0.2];
+        config.controller.kind = law;
+        config.safety.filter = filter;
+        Simulation::new(&config, world).expect("valid")
+    };
+    let steps = |sim: &mut Simulation, from: u64, to: u64, h: &mut formica_core::hash::Fnv1a64| {
+        for k in from..to {
+            #[expect(clippy::cast_precision_loss, reason = "a small step count")]
+            let turn = k as f64 * 0.05;
+            sim.set_leader_velocity(formica_core::DVec2::new(turn.cos(), turn.sin()));
+            sim.step();
+            sim.hash_positions(h);
+        }
+    };
+    for (law, filter) in [
+        (ControllerKind::Potential, SafetyFilter::None),
+        (ControllerKind::Potential, SafetyFilter::Cbf),
+        (ControllerKind::Flocking, SafetyFilter::None),
+        (ControllerKind::Flocking, SafetyFilter::Orca),
+    ] {
+        let case = format!("{law:?} with {filter:?}");
+        let mut full = build(law, filter);
+        let mut h_full = formica_core::hash::Fnv1a64::new();
+        steps(&mut full, 0, 40, &mut h_full);
+        let mut lean = build(law, filter);
+        lean.set_account(Account::Lean);
+        let mut h_lean = formica_core::hash::Fnv1a64::new();
+        steps(&mut lean, 0, 40, &mut h_lean);
+        assert_eq!(h_lean.finish(), h_full.finish(), "{case}");
+        let (n, sensors) = (lean.robot_count(), lean.params().robot_ring.bearings.len());
+        let (f, l) = (full.readout(), lean.readout());
+        let reads_rays = law != ControllerKind::Potential || filter != SafetyFilter::None;
+        assert_eq!(f.ray_distance.len(), n * sensors, "{case}");
+        let lean_rays = if reads_rays { n * sensors } else { 0 };
+        assert_eq!(l.ray_distance.len(), lean_rays, "{case}");
+        assert_eq!(l.ray_hit.len(), lean_rays, "{case}");
+        assert_eq!(lean.readings(0).count(), lean_rays / n, "{case}");
+        assert!(l.attr_x.is_empty() && l.damp_y.is_empty(), "{case}");
+        assert!(l.law_x.is_empty() && l.safety_y.is_empty(), "{case}");
+        assert_eq!(
+            l.noise_x.len(),
+            n,
+            "{case}: the random forces are drawn into it"
+        );
+        assert_eq!(f.attr_x.len(), n, "{case}");
+        let law_kept = if law == ControllerKind::Potential {
+            0
+        } else {
+            n
+        };
+        assert_eq!(f.law_x.len(), law_kept, "{case}");
+        let filter_kept = if filter == SafetyFilter::None { 0 } else { n };
+        assert_eq!(f.safety_x.len(), filter_kept, "{case}");
+        assert_eq!((l.fx.len(), l.ux.len(), l.rep_x.len()), (n, n, n), "{case}");
+        assert!(lean.inspect(0).is_none(), "{case}: nothing to inspect");
+        assert!(full.inspect(0).is_some(), "{case}");
+        // Lean for a while in the middle of a run, then full again.
+        let mut switched = build(law, filter);
+        let mut h_switched = formica_core::hash::Fnv1a64::new();
+        steps(&mut switched, 0, 10, &mut h_switched);
+        switched.set_account(Account::Lean);
+        steps(&mut switched, 10, 25, &mut h_switched);
+        switched.set_account(Account::Full);
+        steps(&mut switched, 25, 40, &mut h_switched);
+        assert_eq!(h_switched.finish(), h_full.finish(), "{case}, switched");
+        assert_eq!(
+            switched.inspect(7).map(|i| i.total),
+            full.inspect(7).map(|i| i.total),
+            "{case}: the terms are back after a step"
+        );
+    }
+}

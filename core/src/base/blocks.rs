@@ -33,6 +33,22 @@ impl<T: Sync> Split for &[T] {
     }
 }
 
+/// Arrays that may be absent (a buffer nobody keeps): absent in every block.
+impl<T: Split> Split for Option<T> {
+    fn len(&self) -> usize {
+        self.as_ref().map_or(0, Split::len)
+    }
+    fn split_at(self, mid: usize) -> (Self, Self) {
+        match self {
+            Some(v) => {
+                let (a, b) = v.split_at(mid);
+                (Some(a), Some(b))
+            }
+            None => (None, None),
+        }
+    }
+}
+
 macro_rules! split_tuple {
     ($($t:ident $i:tt),+) => {
         impl<$($t: Split),+> Split for ($($t,)+) {

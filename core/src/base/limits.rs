@@ -23,10 +23,12 @@ pub const MAX_SCENARIO_FILE_BYTES: u64 = 1024 * 1024;
 
 /// The most robots (followers, the leader not counted) a world may hold.
 ///
-/// Memory grows linearly with the robot count — about 0.5 kB per robot with
-/// the thesis' eight sensors — so this bound keeps a world well inside a
-/// browser's 32-bit address space while leaving room for swarm studies.
-pub const MAX_ROBOTS: usize = 250_000;
+/// Memory grows linearly with the robot count: about 0.45 kB per robot
+/// with the thesis' eight sensors and every term kept, about 0.27 kB under
+/// the lean account (BENCHMARKS.md). At this bound a world still fits a
+/// browser's 32-bit address space with every term kept, and the pair
+/// kernel's `f32` lane indices stay exact (below 2²⁴).
+pub const MAX_ROBOTS: usize = 2_000_000;
 
 /// Most robot pairs the pair pass may examine in a step, estimated from
 /// where the robots start ([`crate::step::params::pairs_examined`]): 10⁹ pairs is
@@ -425,10 +427,10 @@ mod tests {
 
     #[test]
     fn a_refusal_reads_as_the_value_what_it_counts_and_the_bound() {
-        let e = Limit::Robots.check_count(250_001).expect_err("one over");
+        let e = Limit::Robots.check_count(2_000_001).expect_err("one over");
         assert_eq!(
             alloc::format!("{e}"),
-            "250001 robots, over the limit of 250000 (MAX_ROBOTS)"
+            "2000001 robots, over the limit of 2000000 (MAX_ROBOTS)"
         );
         let e = Limit::Sensors.check(65).expect_err("one over");
         assert_eq!(

@@ -91,10 +91,11 @@ pub const MAX_LISTED_LINKS: usize = 64;
 
 impl Simulation {
     /// The inspector's account of robot `i`'s last step, or `None` when there
-    /// is no such robot. Before the first step every force is zero.
+    /// is no such robot or the lean account keeps no terms. Before the first
+    /// step every force is zero.
     #[must_use]
     pub fn inspect(&self, i: usize) -> Option<Inspection> {
-        if i >= self.robot_count() {
+        if i >= self.robot_count() || !self.readout().kept.terms {
             return None;
         }
         let s = self.readout();

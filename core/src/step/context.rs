@@ -1,11 +1,12 @@
 //! What every stage of a step reads and none changes, bundled as Box2D's
 //! `b2StepContext` bundles a step's inputs: the parameters derived from the
 //! scenario, the arena, and the host's run-time choices (which code runs the
-//! pair pass, whether the sensor pass may use threads), which are no part of
-//! the scenario and never change its bits.
+//! pair pass, whether the stages may use threads, how much of each step the
+//! readout keeps), which are no part of the scenario and never change its bits.
 
 use crate::step::pairs::{Backend, Split};
 use crate::step::params::Params;
+use crate::step::readout::Account;
 use crate::world::arena::Arena;
 
 /// The host's choices of how a step runs; every choice gives the same bits.
@@ -16,14 +17,17 @@ pub struct Runtime {
     /// Whether the sensor pass may use every core (only with the `parallel`
     /// feature; the bits are the same either way).
     pub parallel: bool,
+    /// How much of each step the readout keeps.
+    pub account: Account,
 }
 
 impl Default for Runtime {
-    /// The fastest pair pass this machine has, on one thread.
+    /// The fastest pair pass this machine has, on one thread, keeping every term.
     fn default() -> Self {
         Self {
             backend: Backend::Auto,
             parallel: false,
+            account: Account::Full,
         }
     }
 }

@@ -326,9 +326,15 @@ pub fn control(ctx: &StepContext, s: &mut State, scratch: &mut Scratch) {
             DVec2::ZERO
         };
         let r = &mut scratch.readout;
-        (r.law_x[i], r.law_y[i]) = (f.x, f.y);
-        (r.noise_x[i], r.noise_y[i]) = (noise.x, noise.y);
-        (r.attr_x[i], r.attr_y[i], r.damp_x[i], r.damp_y[i]) = (0.0, 0.0, 0.0, 0.0);
+        if r.kept.law {
+            (r.law_x[i], r.law_y[i]) = (f.x, f.y);
+        }
+        if r.kept.noise {
+            (r.noise_x[i], r.noise_y[i]) = (noise.x, noise.y);
+        }
+        if r.kept.terms {
+            (r.attr_x[i], r.attr_y[i], r.damp_x[i], r.damp_y[i]) = (0.0, 0.0, 0.0, 0.0);
+        }
         let total = if noisy { f + noise } else { f };
         (r.fx[i], r.fy[i]) = (total.x, total.y);
     }
@@ -391,7 +397,9 @@ pub fn safety(ctx: &StepContext, s: &mut State, scratch: &mut Scratch) {
             .saturating_add(u64::from(out.infeasible));
         let r = &mut scratch.readout;
         let change = out.force - nominal;
-        (r.safety_x[i], r.safety_y[i]) = (change.x, change.y);
+        if r.kept.safety {
+            (r.safety_x[i], r.safety_y[i]) = (change.x, change.y);
+        }
         (r.fx[i], r.fy[i]) = (out.force.x, out.force.y);
     }
     (scratch.lines, scratch.near) = (lines, near);

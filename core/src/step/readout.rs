@@ -3,6 +3,10 @@
 //! filled by the stages as they go and read by the inspector, the energy, the
 //! view and the plots. The step's own temporaries live apart, in
 //! [`crate::step::scratch`], where nothing outside the step reads them.
+//!
+//! Under the lean [`Account`] the readout keeps only what the step itself
+//! hands from stage to stage; the terms only readers read stay empty, which
+//! is most of a robot's memory in a swarm of a million.
 
 use alloc::vec::Vec;
 use glam::DVec2;
@@ -10,9 +14,68 @@ use glam::DVec2;
 use crate::model::formation::BodyIndex;
 use crate::model::sensors::Reading;
 
-/// The last step's account, indexed by robot (rays: robot × sensor).
+/// How much of each step the readout keeps. Either gives the same bits.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Account {
+    /// Every force term and every ray of every robot, for the inspector,
+    /// the view and the plots.
+    #[default]
+    Full,
+    /// Only what the step hands from stage to stage: the control points, the
+    /// repulsion, the force and the control force (and the rays, while a
+    /// control law or a safety filter reads them). For headless runs at
+    /// scale: the inspector has nothing to show then.
+    Lean,
+}
+
+/// Which of the readout's buffers that not every step needs are sized; the
+/// others stay empty.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[expect(
+    clippy::struct_excessive_bools,
+    reason = "one independent yes or no per buffer, read where each is written"
+)]
+pub struct Kept {
+    /// The one-way link's force and the dissipation (`attr_*`, `damp_*`).
+    pub terms: bool,
+    /// The random force (`noise_*`): with the full account, or while the
+    /// forces are drawn (they are drawn into it before the robots' blocks).
+    pub noise: bool,
+    /// The control law's force (`law_*`): with the full account, while a
+    /// law runs through the seam.
+    pub law: bool,
+    /// The safety filter's change (`safety_*`): with the full account,
+    /// while a filter runs.
+    pub safety: bool,
+    /// The rays (`ray_distance`, `ray_hit`): with the full account, or while
+    /// a control law or a safety filter reads them.
+    pub rays: bool,
+}
+
+impl Kept {
+    /// What `account` keeps of a step under these parameters.
+    #[must_use]
+    pub fn of(account: Account, p: &crate::step::params::Params) -> Self {
+        let full = account == Account::Full;
+        let law = !p.controller.is_kernel();
+        let filter = p.config.safety.filter != crate::base::controls::SafetyFilter::None;
+        let [lo, hi] = p.config.noise.force;
+        Self {
+            terms: full,
+            noise: full || lo != 0.0 || hi != 0.0,
+            law: full && law,
+            safety: full && filter,
+            rays: full || law || filter,
+        }
+    }
+}
+
+/// The last step's account, indexed by robot (rays: robot × sensor). A
+/// buffer that [`Kept`] leaves out is empty.
 #[derive(Clone, Debug, Default)]
 pub struct Readout {
+    /// Which optional buffers are sized.
+    pub kept: Kept,
     /// Control point (the HP of a differential robot), x.
     pub qx: Vec<f64>,
     /// Control point, y.
@@ -66,35 +129,49 @@ pub struct Readout {
     pub leader_repulsion: DVec2,
 }
 
+/// `v` holding `len` entries (new ones `fill`), or no memory at all when `len` is 0.
+fn size<T: Clone>(v: &mut Vec<T>, len: usize, fill: T) {
+    if len == 0 {
+        *v = Vec::new();
+    } else {
+        v.resize(len, fill);
+        v.shrink_to_fit();
+    }
+}
+
 impl Readout {
-    /// Sizes every buffer for `n` robots with `sensors` rays each.
-    pub fn resize(&mut self, n: usize, sensors: usize) {
-        for v in [
-            &mut self.qx,
-            &mut self.qy,
-            &mut self.qvx,
-            &mut self.qvy,
-            &mut self.rep_x,
-            &mut self.rep_y,
-            &mut self.attr_x,
-            &mut self.attr_y,
-            &mut self.damp_x,
-            &mut self.damp_y,
-            &mut self.noise_x,
-            &mut self.noise_y,
-            &mut self.fx,
-            &mut self.fy,
-            &mut self.law_x,
-            &mut self.law_y,
-            &mut self.safety_x,
-            &mut self.safety_y,
-            &mut self.ux,
-            &mut self.uy,
+    /// Sizes every buffer `kept` keeps for `n` robots with `sensors` rays
+    /// each, and frees the others.
+    pub fn resize(&mut self, n: usize, sensors: usize, kept: Kept) {
+        self.kept = kept;
+        let only = |keep: bool| if keep { n } else { 0 };
+        for (v, len) in [
+            (&mut self.qx, n),
+            (&mut self.qy, n),
+            (&mut self.qvx, n),
+            (&mut self.qvy, n),
+            (&mut self.rep_x, n),
+            (&mut self.rep_y, n),
+            (&mut self.fx, n),
+            (&mut self.fy, n),
+            (&mut self.ux, n),
+            (&mut self.uy, n),
+            (&mut self.attr_x, only(kept.terms)),
+            (&mut self.attr_y, only(kept.terms)),
+            (&mut self.damp_x, only(kept.terms)),
+            (&mut self.damp_y, only(kept.terms)),
+            (&mut self.noise_x, only(kept.noise)),
+            (&mut self.noise_y, only(kept.noise)),
+            (&mut self.law_x, only(kept.law)),
+            (&mut self.law_y, only(kept.law)),
+            (&mut self.safety_x, only(kept.safety)),
+            (&mut self.safety_y, only(kept.safety)),
         ] {
-            v.resize(n, 0.0);
+            size(v, len, 0.0);
         }
-        self.ray_distance.resize(n * sensors, 0.0);
-        self.ray_hit.resize(n * sensors, false);
+        let rays = if kept.rays { n * sensors } else { 0 };
+        size(&mut self.ray_distance, rays, 0.0);
+        size(&mut self.ray_hit, rays, false);
     }
 }
 

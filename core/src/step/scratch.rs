@@ -27,9 +27,9 @@ pub struct Scratch {
 }
 
 impl Scratch {
-    /// Sizes every buffer for `n` robots with `sensors` rays each.
-    pub fn resize(&mut self, n: usize, sensors: usize) {
-        self.readout.resize(n, sensors);
+    /// Sizes every buffer `kept` keeps for `n` robots with `sensors` rays each.
+    pub fn resize(&mut self, n: usize, sensors: usize, kept: crate::step::readout::Kept) {
+        self.readout.resize(n, sensors, kept);
     }
 
     /// What the step leaves for readers.

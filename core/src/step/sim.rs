@@ -20,7 +20,7 @@ use crate::step::context::{Runtime, StepContext};
 use crate::step::control;
 use crate::step::pairs::Backend;
 use crate::step::params::Params;
-use crate::step::readout::{PairLinks, Readout};
+use crate::step::readout::{Account, Kept, PairLinks, Readout};
 use crate::step::scratch::Scratch;
 use crate::step::stages::{self, Stage};
 use crate::step::state::{Halt, Misfit, Robots, State};
@@ -95,18 +95,40 @@ impl Simulation {
     /// An invalid parameter, more robots than [`crate::base::limits::MAX_ROBOTS`], or hierarchy
     /// groups the world does not paint.
     pub fn new(config: &Config, world: World) -> Result<Self, BuildError> {
+        Self::with_runtime(config, world, Runtime::default())
+    }
+
+    /// [`Self::new`], run as `runtime` says from the start: a lean account
+    /// never sizes the buffers it does not keep, so a swarm of a million
+    /// does not hold them even while it is built.
+    ///
+    /// # Errors
+    /// As [`Self::new`].
+    pub fn with_runtime(
+        config: &Config,
+        world: World,
+        runtime: Runtime,
+    ) -> Result<Self, BuildError> {
         crate::base::limits::Limit::Robots
             .check_count(world.robots.len())
             .map_err(BuildError::Limit)?;
         let params = Params::new(config, &world.robots, world.grid.size())?;
         let heading = math::radians(config.robot.heading_deg);
-        let mut robots = Robots::default();
-        for p in &world.robots {
+        let World {
+            grid,
+            leader,
+            robots: placements,
+        } = world;
+        let mut robots = Robots::with_capacity(placements.len());
+        for p in &placements {
             robots.push(p.kind, p.group, p.position, heading);
         }
+        // The placements are done with: a swarm of a million need not hold
+        // them beside its state while its buffers are sized.
+        drop(placements);
         let t = &config.tracking;
         let state = State {
-            leader: Leader::new(world.leader, Drive::scripted(&config.leader.path)),
+            leader: Leader::new(leader, Drive::scripted(&config.leader.path)),
             robots,
             track: TrackLog::new(t.log_len as usize, t.log_spacing),
             rng: Rng::new(config.seed),
@@ -118,11 +140,10 @@ impl Simulation {
             safety: crate::step::state::SafetyCounts::default(),
             steered: Vec::new(),
         };
-        let arena =
-            Arena::new(world.grid, params.sensor_reach(), config).map_err(BuildError::Limit)?;
+        let arena = Arena::new(grid, params.sensor_reach(), config).map_err(BuildError::Limit)?;
         let mut sim = Self {
             arena,
-            runtime: Runtime::default(),
+            runtime,
             params,
             state,
             scratch: Scratch::default(),
@@ -210,8 +231,9 @@ impl Simulation {
     /// only observe (control points, sensors), so readouts are current.
     fn refresh(&mut self) {
         let n = self.state.robots.len();
+        let kept = Kept::of(self.runtime.account, &self.params);
         self.scratch
-            .resize(n, self.params.robot_ring.bearings.len());
+            .resize(n, self.params.robot_ring.bearings.len(), kept);
         self.scratch.lanes.reset(&self.params.topology);
         let ctx = StepContext {
             params: &self.params,
@@ -243,6 +265,24 @@ impl Simulation {
     /// result is the same bits as on one thread).
     pub fn set_parallel(&mut self, parallel: bool) {
         self.runtime.parallel = parallel;
+    }
+
+    /// Chooses how much of each step the readout keeps (either gives the
+    /// same bits). Under [`Account::Lean`] the force terms and the rays
+    /// only readers read are freed and no longer kept: [`Self::inspect`]
+    /// has nothing to show and [`Self::readings`] reads nothing, until the
+    /// full account is chosen again and a step has run.
+    pub fn set_account(&mut self, account: Account) {
+        if self.runtime.account != account {
+            self.runtime.account = account;
+            self.refresh();
+        }
+    }
+
+    /// How much of each step the readout keeps.
+    #[must_use]
+    pub fn account(&self) -> Account {
+        self.runtime.account
     }
 
     /// The host's choices of how a step runs (pair backend, threads).
@@ -418,23 +458,28 @@ impl Simulation {
         (0..self.robot_count()).map(|i| self.robot(i))
     }
 
-    /// Follower `i`'s sensor readings of the last step.
+    /// Follower `i`'s sensor readings of the last step (none while the
+    /// lean account does not keep the rays).
     #[must_use]
     pub fn readings(&self, i: usize) -> impl ExactSizeIterator<Item = Reading> + '_ {
         let ring = &self.params.robot_ring;
         let n = ring.bearings.len();
+        let kept = if self.scratch.readout.kept.rays { n } else { 0 };
         let center = DVec2::new(self.state.robots.x[i], self.state.robots.y[i]);
         let heading = self.state.robots.theta[i];
         let radius = self.params.config.robot.radius;
-        ring.bearings.iter().enumerate().map(move |(k, &b)| {
-            let dir = math::unit(heading + b);
-            Reading {
-                origin: center + radius * dir,
-                dir,
-                distance: self.scratch.readout.ray_distance[i * n + k],
-                hit: self.scratch.readout.ray_hit[i * n + k],
-            }
-        })
+        ring.bearings[..kept]
+            .iter()
+            .enumerate()
+            .map(move |(k, &b)| {
+                let dir = math::unit(heading + b);
+                Reading {
+                    origin: center + radius * dir,
+                    dir,
+                    distance: self.scratch.readout.ray_distance[i * n + k],
+                    hit: self.scratch.readout.ray_hit[i * n + k],
+                }
+            })
     }
 
     /// Who is linked to whom.
@@ -593,6 +638,7 @@ impl Simulation {
             self.state.halted = Some(Halt::Limit(e));
             return;
         }
+        done(Stage::Census);
         let ctx = StepContext {
             params: &self.params,
             arena: &self.arena,
@@ -1025,7 +1071,8 @@ mod tests {
             s.runtime(),
             Runtime {
                 backend: Backend::Portable,
-                parallel: true
+                parallel: true,
+                account: Account::Full,
             }
         );
         s.set_backend(Backend::Baseline);
@@ -1308,6 +1355,17 @@ mod limit_tests {
         }
     }
 
+    /// `n` robots 0.4 m apart in rows of 1 500 over a 600 m square: room
+    /// for the robot limit.
+    fn wide_crowd(n: usize) -> World {
+        let robots = crate::world::fixtures::lattice(n, 1500, 0.4, DVec2::new(0.2, 0.2));
+        World {
+            grid: ObstacleGrid::new(2400, 2400, 0.25),
+            leader: DVec2::splat(300.0),
+            robots,
+        }
+    }
+
     /// A swarm that gathers after the start: 400 robots 0.8 m apart pulled
     /// to a leader at their centre, each cell of the neighbour grid filling.
     fn gathering() -> Simulation {
@@ -1448,9 +1506,17 @@ mod limit_tests {
         for link in [&mut c.potential.leader, &mut c.potential.vehicle] {
             (link.d0, link.d1) = (0.5, 1.0);
         }
-        let at_limit = Simulation::new(&c, crowd(MAX_ROBOTS)).expect("at the limit");
+        // Lean: two million robots with every term kept would be most of
+        // a gigabyte in a unit test.
+        let lean = Runtime {
+            account: Account::Lean,
+            ..Runtime::default()
+        };
+        let at_limit =
+            Simulation::with_runtime(&c, wide_crowd(MAX_ROBOTS), lean).expect("at the limit");
         assert_eq!(at_limit.robot_count(), MAX_ROBOTS);
-        let over = Simulation::new(&c, crowd(MAX_ROBOTS + 1)).map(|_| ());
+        drop(at_limit);
+        let over = Simulation::with_runtime(&c, wide_crowd(MAX_ROBOTS + 1), lean).map(|_| ());
         assert_eq!(
             over,
             Err(BuildError::Limit(crate::base::limits::Exceeded {
@@ -1463,7 +1529,7 @@ mod limit_tests {
             .map(|e| alloc::format!("{e}"))
             .unwrap_or_default();
         assert!(
-            message.contains("250001") && message.contains("250000"),
+            message.contains("2000001") && message.contains("2000000"),
             "{message}"
         );
     }

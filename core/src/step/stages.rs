@@ -15,6 +15,7 @@ use glam::DVec2;
 
 use crate::base::blocks::for_blocks;
 use crate::base::config::{RobotKind, TrackingMode};
+use crate::base::limits::MAX_SENSORS;
 use crate::base::math;
 use crate::model::body::psi;
 use crate::model::formation::LEADER;
@@ -30,6 +31,9 @@ use crate::step::state::State;
 /// The stages of a step, in the order they run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Stage {
+    /// The census before the step: the pairs in reach counted against
+    /// their bound, and the neighbour grid sorted for the pair pass.
+    Census,
     /// [`crate::step::control::hear`].
     Hear,
     /// [`drive_leader`].
@@ -62,7 +66,8 @@ pub enum Stage {
 
 impl Stage {
     /// Every stage, in order.
-    pub const ALL: [Self; 14] = [
+    pub const ALL: [Self; 15] = [
+        Self::Census,
         Self::Hear,
         Self::Leader,
         Self::TrackLog,
@@ -83,6 +88,7 @@ impl Stage {
     #[must_use]
     pub fn name(self) -> &'static str {
         match self {
+            Self::Census => "census",
             Self::Hear => "hear",
             Self::Leader => "leader",
             Self::TrackLog => "track_log",
@@ -212,27 +218,35 @@ pub fn sense(ctx: &StepContext, s: &State, out: &mut Scratch) {
         rep_y.fill(0.0);
     } else {
         let n = r.len();
-        let rays = Rays {
+        // Rays the readout does not keep are read into one robot's worth of
+        // room on the stack, and forgotten once they have given F_rep.
+        let rays = (!ray_hit.is_empty()).then(|| Rays {
             sensors,
             distances: &mut ray_distance[..n * sensors],
             hits: &mut ray_hit[..n * sensors],
-        };
-        let view = (rays, &mut rep_x[..n], &mut rep_y[..n]);
-        for_blocks(ctx.runtime.parallel, view, |first, (rays, rep_x, rep_y)| {
-            for k in 0..rep_x.len() {
-                let i = first + k;
-                let span = k * sensors..(k + 1) * sensors;
-                let rep = sense_robot(
-                    ctx,
-                    DVec2::new(r.x[i], r.y[i]),
-                    r.theta[i],
-                    &mut rays.distances[span.clone()],
-                    &mut rays.hits[span],
-                );
-                (rep_x[k], rep_y[k]) = (rep.x, rep.y);
-            }
-            0
         });
+        let view = (&mut rep_x[..n], &mut rep_y[..n], rays);
+        for_blocks(
+            ctx.runtime.parallel,
+            view,
+            |first, (rep_x, rep_y, mut rays)| {
+                let mut room = ([0.0; MAX_SENSORS], [false; MAX_SENSORS]);
+                for k in 0..rep_x.len() {
+                    let i = first + k;
+                    let (distances, hits) = match &mut rays {
+                        Some(rays) => {
+                            let span = k * sensors..(k + 1) * sensors;
+                            (&mut rays.distances[span.clone()], &mut rays.hits[span])
+                        }
+                        None => (&mut room.0[..sensors], &mut room.1[..sensors]),
+                    };
+                    let rep =
+                        sense_robot(ctx, DVec2::new(r.x[i], r.y[i]), r.theta[i], distances, hits);
+                    (rep_x[k], rep_y[k]) = (rep.x, rep.y);
+                }
+                0
+            },
+        );
     }
     let radius = p.config.robot.radius;
     if p.config.leader.is_virtual {
@@ -474,12 +488,13 @@ pub fn base_forces(ctx: &StepContext, s: &mut State, scratch: &mut Scratch) {
     let noisy = lo != 0.0 || hi != 0.0;
     let r = &mut scratch.readout;
     let n = s.robots.len();
-    for i in 0..n {
-        (r.noise_x[i], r.noise_y[i]) = if noisy {
-            (s.rng.uniform(lo, hi), s.rng.uniform(lo, hi))
-        } else {
-            (0.0, 0.0)
-        };
+    if noisy {
+        for i in 0..n {
+            (r.noise_x[i], r.noise_y[i]) = (s.rng.uniform(lo, hi), s.rng.uniform(lo, hi));
+        }
+    } else {
+        r.noise_x.fill(0.0);
+        r.noise_y.fill(0.0);
     }
     let s = &*s;
     let Readout {
@@ -500,57 +515,56 @@ pub fn base_forces(ctx: &StepContext, s: &mut State, scratch: &mut Scratch) {
         ..
     } = r;
     let (qx, qy) = (&qx[..], &qy[..]);
-    let view = (
-        &mut fx[..n],
-        &mut fy[..n],
-        &mut attr_x[..n],
-        &mut attr_y[..n],
-        &mut damp_x[..n],
-        &mut damp_y[..n],
-    );
+    let terms = (!attr_x.is_empty()).then(|| {
+        (
+            &mut attr_x[..n],
+            &mut attr_y[..n],
+            &mut damp_x[..n],
+            &mut damp_y[..n],
+        )
+    });
+    let view = (&mut fx[..n], &mut fy[..n], terms);
     // Eq. 3.4 writes −F_rep, but F_rep of eq. 3.3 already points away from the
     // obstacle (ê = θ ± π): obstacles must repel, so F_rep is added here.
-    for_blocks(
-        ctx.runtime.parallel,
-        view,
-        |first, (fx, fy, ax, ay, dx, dy)| {
-            for k in 0..fx.len() {
-                let i = first + k;
-                // Each term is kept for the inspector; the sum is formed in the same
-                // order as ever (repulsion, dissipation, noise, link), so the bits of
-                // the total do not depend on the keeping.
-                let damp = -(rc.kappa * DVec2::new(qvx[i], qvy[i]));
-                let mut f = DVec2::new(rep_x[i], rep_y[i]) + damp;
-                if noisy {
-                    f += DVec2::new(noise_x[i], noise_y[i]);
+    for_blocks(ctx.runtime.parallel, view, |first, (fx, fy, mut terms)| {
+        for k in 0..fx.len() {
+            let i = first + k;
+            // Each term is kept for the inspector; the sum is formed in the same
+            // order as ever (repulsion, dissipation, noise, link), so the bits of
+            // the total do not depend on the keeping.
+            let damp = -(rc.kappa * DVec2::new(qvx[i], qvy[i]));
+            let mut f = DVec2::new(rep_x[i], rep_y[i]) + damp;
+            if noisy {
+                f += DVec2::new(noise_x[i], noise_y[i]);
+            }
+            let base = p.topology.potential(p.topology.leader_class[i]);
+            let potential = if s.robots.cap[i].is_leader() {
+                base
+            } else {
+                tracking_potential(p, base)
+            };
+            let q = DVec2::new(qx[i], qy[i]);
+            let pull = match (free, &s.navigator) {
+                (Some(free), Some(nav)) if p.topology.target[i] == LEADER => {
+                    nav.pull(&free.body, q, s.leader.position)
                 }
-                let base = p.topology.potential(p.topology.leader_class[i]);
-                let potential = if s.robots.cap[i].is_leader() {
-                    base
-                } else {
-                    tracking_potential(p, base)
-                };
-                let q = DVec2::new(qx[i], qy[i]);
-                let pull = match (free, &s.navigator) {
-                    (Some(free), Some(nav)) if p.topology.target[i] == LEADER => {
-                        nav.pull(&free.body, q, s.leader.position)
-                    }
-                    _ => None,
-                };
-                let attr = if let Some(pull) = pull {
-                    potential.force(pull.distance) * pull.towards
-                } else {
-                    let (dist, dir) = direction(q, link_target(p, s, qx, qy, i));
-                    -(potential.force(dist) * dir)
-                };
-                f += attr;
-                (fx[k], fy[k]) = (f.x, f.y);
+                _ => None,
+            };
+            let attr = if let Some(pull) = pull {
+                potential.force(pull.distance) * pull.towards
+            } else {
+                let (dist, dir) = direction(q, link_target(p, s, qx, qy, i));
+                -(potential.force(dist) * dir)
+            };
+            f += attr;
+            (fx[k], fy[k]) = (f.x, f.y);
+            if let Some((ax, ay, dx, dy)) = &mut terms {
                 (ax[k], ay[k]) = (attr.x, attr.y);
                 (dx[k], dy[k]) = (damp.x, damp.y);
             }
-            0
-        },
-    );
+        }
+        0
+    });
 }
 
 /// Stage 8: every pair link's force, by the pair kernel, added to the base

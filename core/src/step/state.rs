@@ -73,6 +73,24 @@ impl Robots {
             && self.cap.len() == n
     }
 
+    /// Room for `n` robots, exactly: a swarm built once is not given a
+    /// doubling's slack in each of its arrays.
+    #[must_use]
+    pub fn with_capacity(n: usize) -> Self {
+        Self {
+            kind: Vec::with_capacity(n),
+            group: Vec::with_capacity(n),
+            x: Vec::with_capacity(n),
+            y: Vec::with_capacity(n),
+            vx: Vec::with_capacity(n),
+            vy: Vec::with_capacity(n),
+            theta: Vec::with_capacity(n),
+            v: Vec::with_capacity(n),
+            omega: Vec::with_capacity(n),
+            cap: Vec::with_capacity(n),
+        }
+    }
+
     /// Adds a robot at rest.
     pub fn push(&mut self, kind: RobotKind, group: Option<u8>, center: DVec2, heading: f64) {
         self.kind.push(kind);

@@ -937,7 +937,7 @@ mod tests {
         // Robots on every other pixel of every other row (each its own
         // blob), the leader in the last pixel.
         let max = crate::base::limits::MAX_ROBOTS;
-        let side = 1002_u32;
+        let side = 2832_u32;
         let robot_pixels = (0..side)
             .step_by(2)
             .flat_map(|r| (0..side).step_by(2).map(move |c| (r * side + c) as usize));
