@@ -117,8 +117,9 @@ def main():
     write(BAD, "unknown-event.link", link(body({}, 40, 30, c, 10, events=varint(0) + b"\x09", count=1)))
     change = json.dumps({"robot": {"radius": 0.1}}).encode()
     write(BAD, "event-changes-radius.link", link(body({}, 40, 30, c, 10, events=varint(3) + b"\x01" + varint(len(change)) + change, count=1)))
-    many = codes(1100, 1000, leader=(2, 2), robots=[(col, row) for row in range(6, 996, 2) for col in range(4, 1096, 2)])
-    write(BAD, "robots-over-limit.link", link(body({}, 1100, 1000, many, 1)))
+    # 1450 × 1450 robots, over the native bound of 2 000 000 (and the page's 250 000).
+    many = codes(2910, 2910, leader=(2, 2), robots=[(col, row) for row in range(6, 2906, 2) for col in range(4, 2904, 2)])
+    write(BAD, "robots-over-limit.link", link(body({}, 2910, 2910, many, 1)))
     # Derived sizes: each of these once grew the obstacle grid by a disc of
     # radius / meters_per_pixel pixels (gigabytes) or cast every pair's sight.
     write(BAD, "v3-margin-1000.link", link(body({"tracking": {"mode": "v3", "v3_margin": 1000}}, 40, 30, c, 10)))

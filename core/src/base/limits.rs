@@ -21,14 +21,22 @@ pub const MAX_DECODED_BYTES: u64 = 256 * 1024 * 1024;
 /// Largest scenario (TOML) file, bytes: a hand-edited file is a few kB.
 pub const MAX_SCENARIO_FILE_BYTES: u64 = 1024 * 1024;
 
-/// The most robots (followers, the leader not counted) a world may hold.
+/// The most robots (followers, the leader not counted) a world may hold
+/// natively: the harness, Python, the class server.
 ///
-/// Memory grows linearly with the robot count: about 0.45 kB per robot
-/// with the thesis' eight sensors and every term kept, about 0.27 kB under
-/// the lean account (BENCHMARKS.md). At this bound a world still fits a
-/// browser's 32-bit address space with every term kept, and the pair
-/// kernel's `f32` lane indices stay exact (below 2²⁴).
+/// Memory grows linearly with the robot count: about 0.37 kB per robot at a
+/// million with the thesis' eight sensors and every term kept, about
+/// 0.26 kB under the lean account (BENCHMARKS.md, "A million robots"). The
+/// pair kernel's `f32` lane indices stay exact far past it (below 2²⁴).
+#[cfg(not(target_arch = "wasm32"))]
 pub const MAX_ROBOTS: usize = 2_000_000;
+
+/// The most robots a world may hold in the page (wasm32): a link or an
+/// upload of more is refused before it is built, since the page keeps
+/// every term for its inspector and draws every robot each frame, and a
+/// browser gives a tab one 32-bit address space.
+#[cfg(target_arch = "wasm32")]
+pub const MAX_ROBOTS: usize = 250_000;
 
 /// Most robot pairs the pair pass may examine in a step, estimated from
 /// where the robots start ([`crate::step::params::pairs_examined`]): 10⁹ pairs is
