@@ -5,6 +5,7 @@
 
 pub mod arena;
 pub mod bitmap;
+pub mod buckets;
 pub mod cells;
 #[cfg(test)]
 pub(crate) mod fixtures;

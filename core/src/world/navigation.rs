@@ -9,12 +9,11 @@
 //! robot reports is its distance to that source plus the source's straight
 //! distance to the leader.
 
-use alloc::collections::BinaryHeap;
 use alloc::vec::Vec;
-use core::cmp::Reverse;
 use glam::DVec2;
 
 use crate::base::math;
+use crate::world::buckets::BucketQueue;
 use crate::world::inflate::InflatedGrid;
 
 /// A wavefront in progress.
@@ -22,19 +21,19 @@ use crate::world::inflate::InflatedGrid;
 struct Wave {
     source: DVec2,
     dist: Vec<f64>,
-    /// (distance bits, cell): positive `f64`s order as their bits do.
-    heap: BinaryHeap<Reverse<(u64, u32)>>,
+    /// (distance bits, cell), in buckets of distance one cell wide.
+    heap: BucketQueue,
     /// Cells it settled so far.
     settled: u64,
 }
 
 impl PartialEq for Wave {
     fn eq(&self, other: &Self) -> bool {
-        // The same pushes and pops leave the same heap layout.
+        // The same pushes and pops leave the same buckets.
         self.source == other.source
             && self.settled == other.settled
             && self.dist == other.dist
-            && self.heap.as_slice() == other.heap.as_slice()
+            && self.heap == other.heap
     }
 }
 
@@ -75,7 +74,8 @@ pub struct Pull {
     pub towards: DVec2,
 }
 
-const NEIGHBOURS: [(i32, i32); 8] = [
+/// The eight moves: the four sides first (the order [`Navigator::advance`] reads them in).
+const NEIGHBOURS: [(isize, isize); 8] = [
     (1, 0),
     (-1, 0),
     (0, 1),
@@ -130,7 +130,7 @@ impl From<Navigator> for Saved {
                     settled: w.settled,
                     dist: if whole { w.dist } else { Vec::new() },
                     heap: if whole {
-                        w.heap.into_vec().into_iter().map(|Reverse(e)| e).collect()
+                        w.heap.entries().collect()
                     } else {
                         Vec::new()
                     },
@@ -156,9 +156,8 @@ impl From<Saved> for Navigator {
             wave: s.wave.map(|w| Wave {
                 source: w.source,
                 dist: w.dist,
-                // The heap's layout as it was: a valid heap read in order
-                // is rebuilt without a move.
-                heap: BinaryHeap::from(w.heap.into_iter().map(Reverse).collect::<Vec<_>>()),
+                // The buckets as they were, each in the order it was filled.
+                heap: BucketQueue::from_entries(BucketQueue::for_step(s.mpp).width(), w.heap),
                 settled: w.settled,
             }),
             stale: s.stale,
@@ -206,7 +205,7 @@ impl Navigator {
             && (self.budget, self.replan_m.to_bits()) == (fresh.budget, fresh.replan_m.to_bits())
             && self.dist.len() == cells
             && self.wave.as_ref().is_none_or(|w| {
-                w.dist.len() == cells && w.heap.iter().all(|Reverse((_, i))| (*i as usize) < cells)
+                w.dist.len() == cells && w.heap.entries().all(|(_, i)| (i as usize) < cells)
             })
     }
 
@@ -331,7 +330,7 @@ impl Navigator {
         let mut wave = Wave {
             source: leader,
             dist: alloc::vec![f64::INFINITY; self.dist.len()],
-            heap: BinaryHeap::new(),
+            heap: BucketQueue::for_step(self.mpp),
             settled: 0,
         };
         let (col, row) = g.pixel_at(leader);
@@ -347,7 +346,7 @@ impl Navigator {
                             clippy::cast_possible_truncation,
                             reason = "cell indices fit u32"
                         )]
-                        wave.heap.push(Reverse((d.to_bits(), i as u32)));
+                        wave.heap.push(d, i as u32);
                     }
                 }
             }
@@ -368,12 +367,12 @@ impl Navigator {
     /// done, its field replaces the current one.
     fn advance(&mut self, free: &InflatedGrid, budget: usize) {
         let Some(wave) = &mut self.wave else { return };
-        let g = &free.grid;
-        let (cols, rows) = (i64::from(self.cols), i64::from(self.rows));
+        let cells = free.grid.cells();
+        let (cols, rows) = (self.cols as usize, self.rows as usize);
         let diagonal = self.mpp * core::f64::consts::SQRT_2;
         let mut done = 0;
         while done < budget {
-            let Some(Reverse((bits, i))) = wave.heap.pop() else {
+            let Some((bits, i)) = wave.heap.pop() else {
                 self.dist = core::mem::take(&mut wave.dist);
                 self.source = wave.source;
                 self.wave = None;
@@ -390,34 +389,32 @@ impl Navigator {
             done += 1;
             self.settled = self.settled.saturating_add(1);
             wave.settled = wave.settled.saturating_add(1);
-            #[expect(clippy::cast_possible_wrap, reason = "cell indices are small")]
-            let (c, r) = (
-                (i % self.cols as usize) as i64,
-                (i / self.cols as usize) as i64,
-            );
-            for (dc, dr) in NEIGHBOURS {
-                let (nc, nr) = (c + i64::from(dc), r + i64::from(dr));
-                if nc < 0 || nr < 0 || nc >= cols || nr >= rows || g.is_obstacle(nc, nr) {
-                    continue;
-                }
-                let diag = dc != 0 && dr != 0;
-                // No corner cutting: a diagonal move needs both sides free.
-                if diag
-                    && (g.is_obstacle(c + i64::from(dc), r) || g.is_obstacle(c, r + i64::from(dr)))
-                {
-                    continue;
-                }
-                #[expect(
-                    clippy::cast_sign_loss,
-                    clippy::cast_possible_truncation,
-                    reason = "checked to lie inside the grid"
-                )]
-                let j = nr as usize * self.cols as usize + nc as usize;
-                let nd = d + if diag { diagonal } else { self.mpp };
+            let (c, r) = (i % cols, i / cols);
+            // Each neighbour's cell when it is inside the grid and free: the
+            // four sides once, for their own moves and the diagonals' corners.
+            let open = |dc: isize, dr: isize| -> Option<usize> {
+                let (nc, nr) = (c.checked_add_signed(dc)?, r.checked_add_signed(dr)?);
+                let j = nr * cols + nc;
+                (nc < cols && nr < rows && !cells[j]).then_some(j)
+            };
+            let sides = [open(1, 0), open(-1, 0), open(0, 1), open(0, -1)];
+            for (k, (dc, dr)) in NEIGHBOURS.into_iter().enumerate() {
+                let (j, step) = if k < 4 {
+                    (sides[k], self.mpp)
+                } else {
+                    // No corner cutting: a diagonal move needs both sides free.
+                    // sides: +c, −c, +r, −r.
+                    let side_c = sides[usize::from(dc < 0)];
+                    let side_r = sides[2 + usize::from(dr < 0)];
+                    let j = side_c.and(side_r).and_then(|_| open(dc, dr));
+                    (j, diagonal)
+                };
+                let Some(j) = j else { continue };
+                let nd = d + step;
                 if nd < wave.dist[j] {
                     wave.dist[j] = nd;
                     #[expect(clippy::cast_possible_truncation, reason = "cell indices fit u32")]
-                    wave.heap.push(Reverse((nd.to_bits(), j as u32)));
+                    wave.heap.push(nd, j as u32);
                 }
             }
         }
@@ -748,7 +745,8 @@ mod tests {
                         continue;
                     }
                     for (dc, dr) in NEIGHBOURS {
-                        let (pc, pr) = (c + i64::from(dc), r + i64::from(dr));
+                        let (dc, dr) = (dc as i64, dr as i64);
+                        let (pc, pr) = (c + dc, r + dr);
                         let blocked_side =
                             dc != 0 && dr != 0 && (g.is_obstacle(pc, r) || g.is_obstacle(c, pr));
                         if g.is_obstacle(pc, pr) || blocked_side {
@@ -869,12 +867,7 @@ mod tests {
         other_dist.wave.as_mut().expect("running").dist[0] = 1.0;
         assert_ne!(a.wave, other_dist.wave);
         let mut other_heap = b.clone();
-        other_heap
-            .wave
-            .as_mut()
-            .expect("running")
-            .heap
-            .push(Reverse((0, 0)));
+        other_heap.wave.as_mut().expect("running").heap.push(0.0, 0);
         assert_ne!(a.wave, other_heap.wave);
     }
 
