@@ -156,16 +156,7 @@ mod tests {
                 continue;
             }
             let (c, r) = (i % cols, i / cols);
-            for (dc, dr) in [
-                (1, 0),
-                (-1, 0),
-                (0, 1),
-                (0, -1),
-                (1, 1),
-                (1, -1),
-                (-1, 1),
-                (-1, -1),
-            ] {
+            for (dc, dr) in crate::world::navigation::NEIGHBOURS {
                 let (Some(nc), Some(nr)) = (c.checked_add_signed(dc), r.checked_add_signed(dr))
                 else {
                     continue;

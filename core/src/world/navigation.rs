@@ -75,7 +75,7 @@ pub struct Pull {
 }
 
 /// The eight moves: the four sides first (the order [`Navigator::advance`] reads them in).
-const NEIGHBOURS: [(isize, isize); 8] = [
+pub(crate) const NEIGHBOURS: [(isize, isize); 8] = [
     (1, 0),
     (-1, 0),
     (0, 1),
