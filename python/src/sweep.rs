@@ -123,7 +123,7 @@ pub fn sweep_csv(
         let (study, todo, stop) = (&study, &todo, &stop);
         let worker = scope.spawn(move || -> Result<exec::Finished, ExecError> {
             let mut table = TableWriter::new(Box::new(out), &header)?;
-            exec::execute(study, todo, jobs, &mut table, stop)
+            exec::execute(study, todo, (jobs, 1), &mut table, stop)
         });
         loop {
             if worker.is_finished() {

@@ -73,13 +73,18 @@ fn test5_steps(steps: &str, extra: &[&str]) -> Vec<String> {
 /// Four runs of Test 5 long enough (10⁵ steps, about a second each) to be
 /// stopped in the middle.
 fn slow_study(extra: &[&str]) -> Vec<String> {
+    one_axis("test5.toml", "potential.leader.xi=1:5:4", "100000", extra)
+}
+
+/// `formica sweep` of `world` along one `--param`, `steps` steps a run.
+fn one_axis(world: &str, param: &str, steps: &str, extra: &[&str]) -> Vec<String> {
     let mut a: Vec<String> = [
         "sweep",
-        world_path("test5.toml").to_str().expect("utf-8"),
+        world_path(world).to_str().expect("utf-8"),
         "--param",
-        "potential.leader.xi=1:5:4",
+        param,
         "--steps",
-        "100000",
+        steps,
     ]
     .map(String::from)
     .to_vec();
@@ -171,6 +176,40 @@ fn the_table_is_the_same_bits_whatever_jobs() {
     assert_eq!(one, three);
     let runs: Vec<String> = rows(&one)[1..].iter().map(|r| r[0].clone()).collect();
     assert_eq!(runs, ["0", "1", "2", "3", "4", "5", "6", "7"]);
+}
+
+/// Runs that step on several threads give the rows of one thread: the
+/// 10 000-robot swarm, past the size where the step splits into blocks
+/// and bands. The Slurm task then asks for the CPUs of all of them.
+#[test]
+fn the_table_is_the_same_bits_whatever_threads_each_run_steps_on() {
+    let study = |extra: &[&str]| one_axis("swarm.toml", "robot.kappa=1,3", "6", extra);
+    let one = ok(&sweep(&study(&["--jobs", "1"])));
+    assert_eq!(rows(&one).len(), 3, "a header and two runs: {one}");
+    for extra in [
+        &["--threads", "2"][..],
+        &["--threads", "3", "--jobs", "2"][..],
+    ] {
+        assert_eq!(ok(&sweep(&study(extra))), one, "{extra:?}");
+    }
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("sweep/slurm-threads");
+    let _ = std::fs::remove_dir_all(&dir);
+    let dir_arg = dir.to_str().expect("utf-8");
+    ok(&sweep(&study(&[
+        "--slurm",
+        dir_arg,
+        "--tasks",
+        "2",
+        "--jobs",
+        "3",
+        "--threads",
+        "2",
+    ])));
+    let array = read(&dir.join("sweep.sbatch"));
+    assert!(array.contains("#SBATCH --cpus-per-task=6"), "{array}");
+    assert!(array.contains("--threads 2"), "{array}");
+    run_slurm_array(&dir, "sweep.sbatch", 2);
+    assert_eq!(read(&dir.join("sweep.csv")), one);
 }
 
 #[test]
@@ -393,6 +432,7 @@ fn bad_sweeps_are_refused_naming_what_is_wrong() {
         ),
         (vec!["--shard", "3/3"], "K from 0 to N−1"),
         (vec!["--jobs", "0"], "--jobs 0"),
+        (vec!["--threads", "0"], "--threads 0"),
         (vec!["--seeds", "2000000"], "MAX_SWEEP_RUNS"),
         (
             vec![

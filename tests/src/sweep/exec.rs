@@ -1,6 +1,7 @@
 //! Running a study's runs on every core: J workers on a rayon pool take runs
-//! in order from a shared counter, and this thread writes their rows in run
-//! order as they come in, whatever J is. Ctrl-C (or SIGTERM) stops the
+//! in order from a shared counter (each run stepping on a pool of its
+//! worker's own when it has more than one thread), and this thread writes
+//! their rows in run order as they come in, whatever J is. Ctrl-C (or SIGTERM) stops the
 //! workers between two steps; the rows finished by then are written.
 
 use std::collections::BTreeMap;
@@ -63,17 +64,17 @@ pub struct Finished {
     pub interrupted: bool,
 }
 
-/// Runs `todo` (run numbers, ascending) of `study` on `jobs` threads and
-/// writes their rows to `out` in that order: a row as soon as every row
-/// before it is. After a stop, the rows that finished are written, in order,
-/// with gaps where runs did not finish.
+/// Runs `todo` (run numbers, ascending) of `study`, `jobs` at a time each
+/// on `threads` threads, and writes their rows to `out` in that order: a
+/// row as soon as every row before it is. After a stop, the rows that
+/// finished are written, in order, with gaps where runs did not finish.
 ///
 /// # Errors
-/// The thread pool cannot start, or the table cannot be written.
+/// A thread pool cannot start, or the table cannot be written.
 pub fn execute(
     study: &Study,
     todo: &[u64],
-    jobs: usize,
+    (jobs, threads): (usize, usize),
     out: &mut TableWriter,
     stop: &AtomicBool,
 ) -> Result<Finished, ExecError> {
@@ -84,6 +85,23 @@ pub fn execute(
         .thread_name(|i| format!("sweep-{i}"))
         .build()
         .map_err(|source| ExecError::Threads { jobs, source })?;
+    // A pool of its own for each worker whose runs step on several threads.
+    let steppers = (0..jobs)
+        .map(|w| {
+            (threads > 1)
+                .then(|| {
+                    rayon::ThreadPoolBuilder::new()
+                        .num_threads(threads)
+                        .thread_name(move |i| format!("sweep-{w}-step-{i}"))
+                        .build()
+                        .map_err(|source| ExecError::Threads {
+                            jobs: threads,
+                            source,
+                        })
+                })
+                .transpose()
+        })
+        .collect::<Result<Vec<_>, _>>()?;
     let progress = progress_bar(todo.len() as u64);
     let next = AtomicUsize::new(0);
     let mut done: BTreeMap<u64, Vec<String>> = BTreeMap::new();
@@ -106,7 +124,7 @@ pub fn execute(
     let (tx, rx) = mpsc::channel::<(u64, Vec<String>)>();
     let mut failure = None;
     pool.in_place_scope(|scope| {
-        for _ in 0..jobs {
+        for stepper in &steppers {
             let tx = tx.clone();
             let next = &next;
             scope.spawn(move |_| loop {
@@ -115,7 +133,11 @@ pub fn execute(
                 if stop.load(Ordering::Relaxed) {
                     break;
                 }
-                match study.run(run, stop) {
+                let row = match stepper {
+                    Some(pool) => pool.install(|| study.run(run, stop, true)),
+                    None => study.run(run, stop, false),
+                };
+                match row {
                     Some(row) => {
                         if tx.send((run, row)).is_err() {
                             break;

@@ -43,6 +43,9 @@ pub enum SweepError {
     /// `--jobs 0`.
     #[error("--jobs 0: at least one run at a time")]
     NoJobs,
+    /// `--threads 0`.
+    #[error("--threads 0: a run steps on at least one thread")]
+    NoThreads,
     /// The table to resume is not this study's, or does not read.
     #[error(transparent)]
     Resume(#[from] ResumeError),
@@ -126,9 +129,13 @@ pub struct StudyArgs {
     /// Steps each run takes (default: each point's `steps`).
     #[arg(long)]
     pub steps: Option<u64>,
-    /// Runs at once (default: every core).
+    /// Runs at once (default: every core, or the cores over --threads).
     #[arg(long, value_name = "J")]
     pub jobs: Option<usize>,
+    /// Threads each run steps on (default 1: the runs share the cores, a
+    /// core each). Every count gives the same rows.
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
     /// The table (CSV) to write (default: standard output).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -276,10 +283,15 @@ pub fn run(study: &Study, how: &StudyArgs) -> Result<Outcome, SweepError> {
     let order: Vec<u64> = (k..study.runs())
         .step_by(usize::try_from(n).unwrap_or(usize::MAX))
         .collect();
+    let threads = match how.threads {
+        Some(0) => return Err(SweepError::NoThreads),
+        t => t.unwrap_or(1),
+    };
     let jobs = match how.jobs {
         Some(0) => return Err(SweepError::NoJobs),
         Some(j) => j,
-        None => std::thread::available_parallelism().map_or(1, std::num::NonZero::get),
+        None => (std::thread::available_parallelism().map_or(1, std::num::NonZero::get) / threads)
+            .max(1),
     };
     let existing = match (&how.out, how.resume) {
         (Some(path), true) => resume::existing(study, path)?,
@@ -304,7 +316,7 @@ pub fn run(study: &Study, how: &StudyArgs) -> Result<Outcome, SweepError> {
             TableWriter::new(Box::new(std::io::BufWriter::new(file)), &study.header())?
         }
     };
-    let finished = exec::execute(study, &todo, jobs, &mut out, stop)?;
+    let finished = exec::execute(study, &todo, (jobs, threads), &mut out, stop)?;
     drop(out);
     let written_to = how
         .out

@@ -20,6 +20,9 @@ pub enum SlurmError {
     /// `--jobs 0`.
     #[error("--jobs 0: a task needs at least one thread")]
     NoJobs,
+    /// `--threads 0`.
+    #[error("--threads 0: a run steps on at least one thread")]
+    NoThreads,
     /// The folder cannot be made.
     #[error("{}: cannot create: {source}", .dir.display())]
     Create {
@@ -86,8 +89,11 @@ pub struct Job {
     pub command: Vec<String>,
     /// Tasks of the array (`--tasks`).
     pub tasks: Option<u64>,
-    /// Threads of a task (`--jobs`).
+    /// Runs at once in a task (`--jobs`).
     pub jobs: Option<usize>,
+    /// Threads each run steps on (`--threads`): a task asks for jobs ×
+    /// threads CPUs.
+    pub threads: Option<usize>,
     /// Commands run on the merged table once it holds every run (words
     /// after the binary, in the folder of the scripts).
     pub then: Vec<Vec<String>>,
@@ -109,6 +115,7 @@ impl Job {
             command,
             tasks: how.tasks,
             jobs: how.jobs,
+            threads: how.threads,
             then: Vec::new(),
         }
     }
@@ -185,6 +192,22 @@ pub fn write(study: &Study, job: &Job, dir: &Path) -> Result<String, SlurmError>
     }
     let tasks = job.tasks.unwrap_or(DEFAULT_TASKS).clamp(1, study.runs());
     let jobs = job.jobs.unwrap_or(1);
+    let threads = match job.threads {
+        Some(0) => return Err(SlurmError::NoThreads),
+        t => t.unwrap_or(1),
+    };
+    // A task's runs at once: its CPUs over the threads each run steps on.
+    let (cpus, task_jobs) = if threads == 1 {
+        (jobs, format!("\"${{SLURM_CPUS_PER_TASK:-{jobs}}}\""))
+    } else {
+        let cpus = jobs * threads;
+        (
+            cpus,
+            format!(
+                "\"$(( ${{SLURM_CPUS_PER_TASK:-{cpus}}} / {threads} > 0 ? ${{SLURM_CPUS_PER_TASK:-{cpus}}} / {threads} : 1 ))\" --threads {threads}"
+            ),
+        )
+    };
     std::fs::create_dir_all(dir.join("logs")).map_err(|source| SlurmError::Create {
         dir: dir.to_path_buf(),
         source,
@@ -212,13 +235,13 @@ pub fn write(study: &Study, job: &Job, dir: &Path) -> Result<String, SlurmError>
 # Submit it with submit.sh, which queues the merge after it.
 #SBATCH --job-name=formica-{name}-{short}
 #SBATCH --array=0-{last}
-#SBATCH --cpus-per-task={jobs}
+#SBATCH --cpus-per-task={cpus}
 #SBATCH --output={at}/logs/{name}-%A_%a.out
 set -euo pipefail
 shard=\"${{SLURM_ARRAY_TASK_ID:?run this as a task of a Slurm job array}}\"
 # --resume: a task that is requeued keeps the rows it had finished.
 exec {command} \\
-  --jobs \"${{SLURM_CPUS_PER_TASK:-{jobs}}}\" --shard \"$shard/{tasks}\" \\
+  --jobs {task_jobs} --shard \"$shard/{tasks}\" \\
   --out {dir}/shard-\"$shard\".csv --resume
 ",
         runs = study.runs(),

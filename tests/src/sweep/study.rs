@@ -316,9 +316,10 @@ impl Study {
     }
 
     /// Runs run `run`, returning its row; `None` when `stop` was raised
-    /// before it finished (Ctrl-C).
+    /// before it finished (Ctrl-C). `parallel`: the step may use every
+    /// thread of the rayon pool it runs in (the same row either way).
     #[must_use]
-    pub fn run(&self, run: u64, stop: &AtomicBool) -> Option<Vec<String>> {
+    pub fn run(&self, run: u64, stop: &AtomicBool, parallel: bool) -> Option<Vec<String>> {
         let (s, at) = self.point(run);
         let source = &self.sources[s];
         let mut row = vec![run.to_string(), self.runs().to_string(), self.id.clone()];
@@ -326,7 +327,7 @@ impl Study {
             row.push(source.label.clone());
         }
         row.extend(source.axes.iter().zip(&at).map(|(a, &i)| a.cell(i)));
-        match self.metrics_at(s, &at, stop) {
+        match self.metrics_at(s, &at, stop, parallel) {
             Ok(Some(cells)) => {
                 row.extend(cells);
                 row.push(String::new());
@@ -377,9 +378,11 @@ impl Study {
         s: usize,
         at: &[usize],
         stop: &AtomicBool,
+        parallel: bool,
     ) -> Result<Option<Vec<String>>, PointError> {
         let scenario = self.scenario_at(s, at)?;
         let mut sim = scenario.simulation()?;
+        sim.set_parallel(parallel);
         let steps = self.steps.unwrap_or(u64::from(scenario.config.steps));
         let mut interrupted = |_: &formica_core::sim::Simulation| {
             if stop.load(Ordering::Relaxed) {
