@@ -654,7 +654,7 @@ impl Simulation {
         done(Stage::Leader);
         stages::log_track(s);
         done(Stage::TrackLog);
-        stages::plan_navigation(&ctx, s);
+        stages::plan_navigation(&ctx, s, scratch);
         done(Stage::Navigation);
         stages::sense(&ctx, s, scratch);
         done(Stage::Sense);

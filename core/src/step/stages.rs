@@ -155,10 +155,18 @@ pub fn log_track(s: &mut State) {
 }
 
 /// Stage 3 (navigation only): the navigation field's wavefront advances by
-/// its budget, starting anew when the leader has moved far enough.
-pub fn plan_navigation(ctx: &StepContext, s: &mut State) {
+/// its budget, starting anew when the leader has moved far enough while a
+/// robot that follows it does not see it (only such a robot reads the
+/// field: one in sight is pulled straight).
+pub fn plan_navigation(ctx: &StepContext, s: &mut State, scratch: &Scratch) {
     if let (Some(free), Some(nav)) = (ctx.arena.free(), &mut s.navigator) {
-        nav.plan(&free.body, s.leader.position);
+        let r = &scratch.readout;
+        let leader = s.leader.position;
+        let needed = (0..s.robots.len()).any(|i| {
+            ctx.params.topology.target[i] == LEADER
+                && !free.body.sees(DVec2::new(r.qx[i], r.qy[i]), leader)
+        });
+        nav.plan(&free.body, leader, needed);
     }
 }
 
