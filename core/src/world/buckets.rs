@@ -16,6 +16,10 @@ use alloc::vec::Vec;
 pub struct BucketQueue {
     /// Keys each bucket spans.
     width: f64,
+    /// 1 / `width`: a key's bucket by a product, not a division (rounding
+    /// moves a key across a bucket's edge by parts in 10¹⁶, far inside the
+    /// margin [`Self::for_step`] leaves).
+    per_width: f64,
     /// Bucket `first + k` is `buckets[k]`.
     buckets: VecDeque<Vec<(u64, u32)>>,
     first: u64,
@@ -29,6 +33,7 @@ impl BucketQueue {
     pub fn new(width: f64) -> Self {
         Self {
             width,
+            per_width: 1.0 / width,
             buckets: VecDeque::new(),
             first: 0,
             len: 0,
@@ -64,13 +69,15 @@ impl BucketQueue {
 
     /// Adds `cell` at distance `key` (finite and not negative). A key below
     /// the bucket coming out (which Dijkstra never pushes) joins that bucket.
+    #[inline]
     pub fn push(&mut self, key: f64, cell: u32) {
+        // Truncation is the floor of a key that is not negative.
         #[expect(
             clippy::cast_possible_truncation,
             clippy::cast_sign_loss,
             reason = "a distance over the width: a grid's diagonal in cells at most"
         )]
-        let bucket = crate::base::math::floor(key / self.width) as u64;
+        let bucket = (key * self.per_width) as u64;
         let k = usize::try_from(bucket.saturating_sub(self.first)).unwrap_or(usize::MAX);
         if self.buckets.len() <= k {
             self.buckets.resize_with(k + 1, Vec::new);
@@ -80,6 +87,7 @@ impl BucketQueue {
     }
 
     /// An entry of the lowest bucket (the last pushed into it), if any.
+    #[inline]
     pub fn pop(&mut self) -> Option<(u64, u32)> {
         while let Some(lowest) = self.buckets.front_mut() {
             if let Some(e) = lowest.pop() {
