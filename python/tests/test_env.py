@@ -131,6 +131,8 @@ def test_bad_actions_and_options_are_refused():
 
 
 def test_a_batch_is_bounded_by_its_pixels_and_robots():
+    # 10 000 robots a world against the core's 2 000 000: 200 worlds (the
+    # 2000 × 1300-pixel grids would allow 412).
     with pytest.raises(formica.LimitError) as e:
-        formica.Worlds("worlds/swarm.toml", 100)
-    assert "10000 robots" in str(e.value) and "so 25 of these" in str(e.value)
+        formica.Worlds("worlds/swarm.toml", 201)
+    assert "10000 robots" in str(e.value) and "so 200 of these" in str(e.value)
