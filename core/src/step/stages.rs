@@ -162,10 +162,13 @@ pub fn plan_navigation(ctx: &StepContext, s: &mut State, scratch: &Scratch) {
     if let (Some(free), Some(nav)) = (ctx.arena.free(), &mut s.navigator) {
         let r = &scratch.readout;
         let leader = s.leader.position;
-        let needed = (0..s.robots.len()).any(|i| {
-            ctx.params.topology.target[i] == LEADER
-                && !free.body.sees(DVec2::new(r.qx[i], r.qy[i]), leader)
-        });
+        let robots = s.robots.len();
+        let needed = || {
+            (0..robots).any(|i| {
+                ctx.params.topology.target[i] == LEADER
+                    && !free.body.sees(DVec2::new(r.qx[i], r.qy[i]), leader)
+            })
+        };
         nav.plan(&free.body, leader, needed);
     }
 }

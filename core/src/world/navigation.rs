@@ -423,11 +423,12 @@ impl Navigator {
     /// One step's planning: a new wavefront when none runs and the world
     /// changed, or the leader has moved far enough from the field's source
     /// while the field is `needed` (some robot does not see the leader, so
-    /// the field is read); then `budget` cells of it. While every robot
-    /// sees the leader no robot reads the field, and it is not replanned.
-    pub fn plan(&mut self, free: &InflatedGrid, leader: DVec2, needed: bool) {
+    /// the field is read: asked only when the answer decides, since it
+    /// casts a line per robot); then `budget` cells of it. While every
+    /// robot sees the leader no robot reads the field, and it is not replanned.
+    pub fn plan(&mut self, free: &InflatedGrid, leader: DVec2, needed: impl FnOnce() -> bool) {
         let moved = math::length(leader - self.source) >= self.replan_m;
-        if self.wave.is_none() && (self.stale || (moved && needed)) {
+        if self.wave.is_none() && (self.stale || (moved && needed())) {
             self.start(free, leader);
         }
         self.advance(free, self.budget);
@@ -711,14 +712,14 @@ mod tests {
         let free = room();
         let mut nav = Navigator::new(&free, DVec2::new(15.0, 2.0), 5000, 0.5);
         let full = nav.settled;
-        nav.plan(&free, DVec2::new(15.2, 2.0), true);
+        nav.plan(&free, DVec2::new(15.2, 2.0), || true);
         assert!(!nav.computing(), "0.2 m is below the replanning distance");
         let moved = DVec2::new(16.0, 5.0);
-        nav.plan(&free, moved, true);
+        nav.plan(&free, moved, || true);
         assert!(nav.computing());
         let mut steps = 1u64;
         while nav.computing() {
-            nav.plan(&free, moved, true);
+            nav.plan(&free, moved, || true);
             steps += 1;
         }
         assert_eq!(nav.source(), moved);
@@ -737,13 +738,13 @@ mod tests {
         let free = room();
         let mut nav = Navigator::new(&free, DVec2::new(15.0, 2.0), 5000, 0.5);
         let moved = DVec2::new(16.0, 5.0);
-        nav.plan(&free, moved, false);
+        nav.plan(&free, moved, || false);
         assert!(!nav.computing(), "every robot sees the leader");
         assert_eq!(nav.source(), DVec2::new(15.0, 2.0));
-        nav.plan(&free, moved, true);
+        nav.plan(&free, moved, || true);
         assert!(nav.computing(), "a robot reads the field");
         while nav.computing() {
-            nav.plan(&free, moved, false);
+            nav.plan(&free, moved, || false);
         }
         assert_eq!(
             nav.source(),
@@ -751,7 +752,7 @@ mod tests {
             "a wavefront once begun runs to its end"
         );
         nav.world_changed();
-        nav.plan(&free, moved, false);
+        nav.plan(&free, moved, || false);
         assert!(nav.computing(), "the world changed under the field");
     }
 
@@ -860,19 +861,19 @@ mod tests {
         let leader = DVec2::new(15.0, 2.0);
         let mut nav = Navigator::new(&free, leader, 700, 0.5);
         let full = nav.settled;
-        nav.plan(&free, leader, true);
+        nav.plan(&free, leader, || true);
         assert!(!nav.computing(), "nothing moved, nothing changed");
         nav.world_changed();
-        nav.plan(&free, leader, true);
+        nav.plan(&free, leader, || true);
         assert!(nav.computing(), "a changed world starts a wavefront");
         assert_eq!(nav.settled, full + 700);
         let same = nav.clone();
         assert_eq!(nav, same);
-        nav.plan(&free, leader, true);
+        nav.plan(&free, leader, || true);
         assert_eq!(nav.settled, full + 1400);
         assert_ne!(nav, same, "a wavefront that went on is another state");
         while nav.computing() {
-            nav.plan(&free, leader, true);
+            nav.plan(&free, leader, || true);
         }
         assert_eq!(
             nav.settled,
@@ -885,7 +886,7 @@ mod tests {
     fn wavefronts_are_equal_only_when_their_source_field_and_heap_are() {
         let free = room();
         let mut a = Navigator::new(&free, DVec2::new(15.0, 2.0), 50, 0.5);
-        a.plan(&free, DVec2::new(16.0, 2.0), true);
+        a.plan(&free, DVec2::new(16.0, 2.0), || true);
         let b = a.clone();
         assert_eq!(a.wave, b.wave);
         let mut other_source = b.clone();
