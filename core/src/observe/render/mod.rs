@@ -7,6 +7,7 @@
 
 pub mod camera;
 pub mod scene;
+pub mod shapes;
 pub mod style;
 pub mod trails;
 
