@@ -338,7 +338,7 @@ impl Painter for DisplayList {
                         };
                         outline(&mut seg, s);
                         self.push(seg);
-                        along += (b[0] - a[0]).hypot(b[1] - a[1]);
+                        along += libm::hypotf(b[0] - a[0], b[1] - a[1]);
                     }
                 }
             }
