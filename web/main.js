@@ -17,6 +17,7 @@ import { describeFormation } from './describe.js';
 import { saveLessonStep, registerLessonFiles } from './authoring.js';
 import { ClassView, classAddress, typedCode } from './class_view.js';
 import { FAR_BEHIND } from './class.js';
+import { Surface, RENDERERS } from './surface.js';
 import {
   page, moduleLoaded, adoptRun, dropRuns, beginCompare, endCompare, play, pause, changeSpeed, frameBegins,
   stepsThisFrame, viewsMoved, viewsBuilt, openedLink, leftLink, showOverlays, panelBuilt, panelSynced, goodKept,
@@ -46,6 +47,12 @@ const CONTROL_TABLES = ['controller', 'safety', 'comms'];
 
 const canvasB = $('world-b');
 const ctxB = canvasB.getContext('2d');
+// Each world's surface: WebGL2 for a big swarm (or when asked), the 2D canvas otherwise.
+const surfaceA = new Surface(canvas, $('world-gl'));
+const surfaceB = new Surface(canvasB, $('world-b-gl'));
+/** What draws the worlds: 'auto', 'webgl' or 'canvas' (the `renderer` link parameter, the Overlays menu). */
+let renderer = RENDERERS.includes(query.get('renderer')) ? query.get('renderer') : 'auto';
+for (const s of [surfaceA, surfaceB]) s.onFail = (why) => notice(t('status.glFallback', { why }));
 /** Calls `f` on the main run and, while comparing, on the second. */
 const both = (f) => { f(page.sim); if (page.other) f(page.other); };
 const fpsText = () => (page.fps === null ? '…' : page.fps < 10 ? number(page.fps, 1) : String(Math.round(page.fps)));
@@ -453,8 +460,8 @@ function drawPlots() {
 function render(now) {
   const t0 = performance.now();
   try {
-    page.sim.draw(ctx, page.overlays);
-    if (page.other) page.other.draw(ctxB, page.overlays);
+    surfaceA.draw(page.sim, page.overlays, renderer);
+    if (page.other) surfaceB.draw(page.other, page.overlays, renderer);
     if ($('show-comms').checked) { drawComms(page.sim, ctx); if (page.other) drawComms(page.other, ctxB); }
     room?.ring(ctx, stateViews());
   } catch (e) { showError(e); }
@@ -464,7 +471,8 @@ function render(now) {
   if (now === undefined || now - page.shownAt > 250) {
     readoutsShown(now);
     readouts();
-    $('perf').textContent = t('readout.perf', { step: number(page.stepMs, 2), draw: number(page.drawMs, 1), fps: fpsText() });
+    $('perf').textContent = t('readout.perf', { step: number(page.stepMs, 2), draw: number(page.drawMs, 1), fps: fpsText() })
+      + (surfaceA.drawn === 'webgl' ? (surfaceA.software ? ' · WebGL2 (software)' : ' · WebGL2') : '');
   }
 }
 
@@ -840,6 +848,8 @@ for (const box of document.querySelectorAll('[data-overlay]')) {
   };
 }
 
+$('renderer').value = renderer;
+$('renderer').onchange = () => { renderer = $('renderer').value; render(); };
 // The comms overlay is the page's own (drawComms draws it over the core's picture).
 $('show-comms').onchange = () => { render(); readouts(); };
 
@@ -1147,6 +1157,8 @@ async function boot() {
     get overlays() { return page.overlays; }, get other() { return page.other; },
     get lastGood() { return page.lastGood; }, get lesson() { return lesson; }, plotWords: PLOT_WORDS,
     get room() { return room?.client ?? null; },
+    // What drew the last frame ('webgl' or 'canvas'), and a redraw now (the draw benchmark's).
+    get drawnWith() { return surfaceA.drawn; }, redraw: () => render(),
   };
 }
 

@@ -32,7 +32,7 @@ pub enum CanvasError {
 }
 
 /// A CSS colour for `c`.
-fn css(c: Rgba) -> String {
+pub(crate) fn css(c: Rgba) -> String {
     let [r, g, b, _] = c.0;
     format!("rgba({r},{g},{b},{:.3})", c.alpha())
 }
@@ -170,13 +170,26 @@ impl Painter for CanvasPainter<'_> {
     }
 
     fn text(&mut self, x: f64, y: f64, text: &str, size: f64, colour: Rgba, align: Align) {
-        self.ctx
-            .set_font(&format!("{size}px system-ui, sans-serif"));
-        self.ctx.set_text_align(match align {
-            Align::Left => "left",
-            Align::Centre => "center",
-        });
-        self.ctx.set_fill_style_str(&css(colour));
-        let _ = self.ctx.fill_text(text, x, y);
+        label(self.ctx, x, y, text, size, colour, align);
     }
+}
+
+/// Writes a label of `size` pixels on `ctx`, its baseline at `y`.
+pub(crate) fn label(
+    ctx: &CanvasRenderingContext2d,
+    x: f64,
+    y: f64,
+    text: &str,
+    size: f64,
+    colour: Rgba,
+    align: Align,
+) {
+    ctx.set_font(&format!("{size}px system-ui, sans-serif"));
+    ctx.set_text_align(match align {
+        Align::Left => "left",
+        Align::Centre => "center",
+    });
+    ctx.set_fill_style_str(&css(colour));
+    // fill_text fails only on non-finite coordinates: nothing is written then.
+    let _ = ctx.fill_text(text, x, y);
 }

@@ -13,7 +13,10 @@ mod look;
 mod plots;
 mod presets;
 mod tools;
+mod webgl;
 mod words;
+
+pub use webgl::GlRenderer;
 
 use formica_core::bitmap::{ClassMap, Palette};
 use formica_core::config::Config;
@@ -178,8 +181,10 @@ pub struct Formica {
     session: Session,
     view: View,
     trails: Trails,
-    obstacles: Option<HtmlCanvasElement>,
-    obstacles_stale: bool,
+    /// The obstacle image for the 2D canvas and the generation it shows.
+    obstacles: Option<(u64, HtmlCanvasElement)>,
+    /// Changes whenever the obstacles do; unique across every run of the page.
+    obstacles_generation: u64,
     /// What the view holds: rays only while the rays overlay is on.
     view_options: ViewOptions,
     /// How the world is looked at: camera, selection, fields, plots.
@@ -209,7 +214,7 @@ impl Formica {
             view: View::default(),
             trails: Trails::default(),
             obstacles: None,
-            obstacles_stale: true,
+            obstacles_generation: look::next_generation(),
             view_options: ViewOptions::default(),
             look: look::Look::default(),
             energy_now: std::cell::Cell::new(None),
@@ -415,7 +420,7 @@ impl Formica {
         let map = class_map(bitmap, &config)?;
         self.session.restart(config, map).map_err(said)?;
         self.trails.clear();
-        self.obstacles_stale = true;
+        self.obstacles_changed();
         self.refresh();
         Ok(())
     }
@@ -448,8 +453,7 @@ impl Formica {
         }
         if self.session.world_revision() != revision {
             // A replayed stroke changed the world: draw it, sample the fields again.
-            self.obstacles_stale = true;
-            self.look.world_changed();
+            self.obstacles_changed();
             self.world_hash_now.set(None);
         }
         self.readouts_stale();
@@ -538,7 +542,7 @@ impl Formica {
             // A world-shaping change restarted the run.
             self.trails.clear();
         }
-        self.obstacles_stale = true;
+        self.obstacles_changed();
         self.refresh();
         Ok(())
     }
@@ -565,7 +569,7 @@ impl Formica {
             self.trails.clear();
             self.look.deselect_missing(self.session.sim());
         }
-        self.obstacles_stale = true;
+        self.obstacles_changed();
         self.refresh();
         Ok(())
     }
@@ -643,9 +647,15 @@ impl Formica {
 
     /// After the session began again at step 0: the trails and the obstacle
     /// image start again too (the history starts a new run by itself).
+    /// The obstacles changed (painted, a new world): their images are stale.
+    fn obstacles_changed(&mut self) {
+        self.obstacles_generation = look::next_generation();
+        self.look.world_changed();
+    }
+
     fn restarted(&mut self) {
         self.trails.clear();
-        self.obstacles_stale = true;
+        self.obstacles_changed();
         self.refresh();
     }
 

@@ -7,7 +7,7 @@ use formica_core::bitmap::PixelClass;
 use formica_core::cells::CellList;
 use formica_core::render::scene::{self, FieldLayer, Scene};
 use formica_core::render::style::force;
-use formica_core::render::{layer, Camera, Rgba};
+use formica_core::render::{layer, Camera, Painter, Rgba};
 use formica_core::sim::Simulation;
 use formica_core::DVec2;
 use serde::Serialize;
@@ -15,6 +15,7 @@ use wasm_bindgen::prelude::*;
 use web_sys::{CanvasRenderingContext2d, HtmlCanvasElement};
 
 use crate::draw::{CanvasPainter, FieldImage};
+use crate::webgl::GlRenderer;
 use crate::{js_err, Formica};
 
 /// The leader moves this far (metres) before the fields are sampled again.
@@ -107,7 +108,7 @@ impl Look {
             let (lo, hi) = key.visible;
             let (lo, hi) = (lo.max(DVec2::ZERO), hi.min(sim.grid().size()));
             let cell = ((hi.x - lo.x) / FIELD_SAMPLES_ACROSS).max(sim.grid().meters_per_pixel());
-            let generation = self.field.as_ref().map_or(1, |f| f.generation + 1);
+            let generation = next_generation();
             self.field = Some(FieldLayer::new(sim.field(lo, hi, cell), generation));
             self.field_key = Some(key);
         }
@@ -317,41 +318,54 @@ impl Formica {
         self.look.drag_target = None;
     }
 
-    fn obstacle_canvas(&mut self) -> Result<HtmlCanvasElement, JsError> {
-        if let (Some(c), false) = (&self.obstacles, self.obstacles_stale) {
-            return Ok(c.clone());
-        }
+    /// The obstacles as one byte a bitmap pixel (255 for an obstacle),
+    /// top row first, with the bitmap's width and height.
+    fn obstacle_mask(&self) -> (Vec<u8>, usize, usize) {
         let map = self.session.map();
-        let mut rgba = vec![0u8; map.width() as usize * map.height() as usize * 4];
-        for (i, code) in map.codes().iter().enumerate() {
-            if *code == PixelClass::Obstacle.code() {
-                rgba[4 * i + 3] = 255;
+        let mask = map
+            .codes()
+            .iter()
+            .map(|&code| {
+                if code == PixelClass::Obstacle.code() {
+                    255
+                } else {
+                    0
+                }
+            })
+            .collect();
+        (mask, map.width() as usize, map.height() as usize)
+    }
+
+    fn obstacle_canvas(&mut self) -> Result<HtmlCanvasElement, JsError> {
+        if let Some((generation, c)) = &self.obstacles {
+            if *generation == self.obstacles_generation {
+                return Ok(c.clone());
             }
         }
-        let canvas = crate::draw::image_canvas(&rgba, map.width(), map.height()).map_err(js_err)?;
-        self.obstacles = Some(canvas.clone());
-        self.obstacles_stale = false;
-        self.look.world += 1;
+        let (mask, width, height) = self.obstacle_mask();
+        let rgba: Vec<u8> = mask.iter().flat_map(|&a| [0, 0, 0, a]).collect();
+        #[expect(clippy::cast_possible_truncation, reason = "a bitmap's sides fit u32")]
+        let canvas =
+            crate::draw::image_canvas(&rgba, width as u32, height as u32).map_err(js_err)?;
+        self.obstacles = Some((self.obstacles_generation, canvas.clone()));
         Ok(canvas)
     }
 
-    /// Draws the scene on `ctx`, scaled to its canvas; `overlays` is a sum of
-    /// [`crate::Overlay`] values.
-    ///
-    /// # Errors
-    /// When the page offers no canvas to draw the world with.
-    pub fn draw(&mut self, ctx: &CanvasRenderingContext2d, overlays: u32) -> Result<(), JsError> {
+    /// Hands the scene of a `size`-pixel surface `css_width` CSS pixels wide
+    /// to `painter`.
+    fn paint_scene(
+        &mut self,
+        painter: &mut dyn Painter,
+        size: (f64, f64),
+        css_width: f64,
+        overlays: u32,
+    ) {
         let rays = overlays & layer::RAYS != 0;
         if rays != self.view_options.rays {
             // A swarm's rays are many: the view lists them only while they are drawn.
             self.view_options.rays = rays;
             self.view.fill_with(self.session.sim(), self.view_options);
         }
-        let obstacles = self.obstacle_canvas()?;
-        let canvas = ctx
-            .canvas()
-            .ok_or_else(|| JsError::new("the context has no canvas"))?;
-        let size = (f64::from(canvas.width()), f64::from(canvas.height()));
         let sim = self.session.sim();
         let camera = self.look.camera_for(sim.grid().size(), size.0, size.1);
         let goal = scene::goal_of(sim.config());
@@ -364,7 +378,6 @@ impl Formica {
         let look = &mut self.look;
         look.radius_px = f64::from(self.view.radius) * camera.scale;
         // The canvas's own density, not the window's: 1 before it is laid out.
-        let css_width = f64::from(canvas.client_width());
         look.ui_scale = if css_width > 0.0 {
             size.0 / css_width
         } else {
@@ -386,13 +399,71 @@ impl Formica {
             drag_target: look.drag_target,
             ui_scale: look.ui_scale,
         };
+        scene::draw(painter, &scene);
+    }
+
+    /// Draws the scene on `ctx`, scaled to its canvas; `overlays` is a sum of
+    /// [`crate::Overlay`] values.
+    ///
+    /// # Errors
+    /// When the page offers no canvas to draw the world with.
+    pub fn draw(&mut self, ctx: &CanvasRenderingContext2d, overlays: u32) -> Result<(), JsError> {
+        let obstacles = self.obstacle_canvas()?;
+        let (size, css_width) = surface(ctx)?;
+        let mut field = core::mem::take(&mut self.look.field_image);
         let mut painter = CanvasPainter {
             ctx,
             obstacles: &obstacles,
-            field: &mut look.field_image,
+            field: &mut field,
             size,
         };
-        scene::draw(&mut painter, &scene);
+        self.paint_scene(&mut painter, size, css_width, overlays);
+        self.look.field_image = field;
         Ok(())
     }
+
+    /// Draws the scene with WebGL2 on `gl`'s canvas, sized to the 2D canvas
+    /// of `labels` laid over it, which gets the labels.
+    ///
+    /// # Errors
+    /// When the GL context is lost, or the world is larger than the GPU's
+    /// textures: the page then draws with the 2D canvas.
+    #[wasm_bindgen(js_name = drawGl)]
+    pub fn draw_gl(
+        &mut self,
+        gl: &mut GlRenderer,
+        labels: &CanvasRenderingContext2d,
+        overlays: u32,
+    ) -> Result<(), JsError> {
+        let (size, css_width) = surface(labels)?;
+        gl.fit(size);
+        if gl.wants_obstacles(self.obstacles_generation) {
+            let (mask, width, height) = self.obstacle_mask();
+            gl.upload_obstacles(&mask, width, height, self.obstacles_generation)
+                .map_err(js_err)?;
+        }
+        let mut list = core::mem::take(&mut gl.list);
+        list.begin();
+        self.paint_scene(&mut list, size, css_width, overlays);
+        gl.list = list;
+        gl.render(size, labels).map_err(js_err)
+    }
+}
+
+/// A canvas context's surface: its pixels, and its width in CSS pixels.
+fn surface(ctx: &CanvasRenderingContext2d) -> Result<((f64, f64), f64), JsError> {
+    let canvas = ctx
+        .canvas()
+        .ok_or_else(|| JsError::new("the context has no canvas"))?;
+    let size = (f64::from(canvas.width()), f64::from(canvas.height()));
+    Ok((size, f64::from(canvas.client_width())))
+}
+
+/// A number no other image of this page had: obstacle and field images are
+/// keyed by it, so a renderer that moves to another run never shows the old
+/// run's pixels.
+pub fn next_generation() -> u64 {
+    use core::sync::atomic::{AtomicU64, Ordering};
+    static NEXT: AtomicU64 = AtomicU64::new(1);
+    NEXT.fetch_add(1, Ordering::Relaxed)
 }

@@ -289,6 +289,12 @@ pub const PRESETS: &[Preset] = &[
         "Swarm · 10 000 robots follow the leader through obstacles",
         "beyond the thesis"
     ),
+    preset!(
+        "swarm-100k",
+        "swarm-100k.png",
+        "Swarm · 100 000 robots, drawn with WebGL2",
+        "beyond the thesis"
+    ),
 ];
 
 /// The preset called `name`.

@@ -1,6 +1,7 @@
 //! Draws the bitmaps of `worlds/` from their descriptions here, so each world
 //! can be read as code and regenerated: `cargo run -p formica-headless --bin make-worlds -- worlds`.
-//! Coordinates are in metres in the world frame (x right, y up); 0.1 m per pixel.
+//! Coordinates are in metres in the world frame (x right, y up); 0.1 m per
+//! pixel but where a world says otherwise (the 100 000-robot swarm's 0.25 m).
 
 use std::path::{Path, PathBuf};
 
@@ -12,6 +13,9 @@ enum MakeError {
     /// The pixels do not fill the picture (a bug in a world's drawing).
     #[error("{}: the pixels do not match the size", .0.display())]
     Size(PathBuf),
+    /// An indexed world has more colours than a palette holds.
+    #[error("{}: more than 256 colours for an indexed PNG", .0.display())]
+    Palette(PathBuf),
     /// The image cannot be encoded or saved.
     #[error("{}: {source}", .path.display())]
     Save {
@@ -26,23 +30,31 @@ struct World {
     w: u32,
     h: u32,
     px: Vec<u8>,
+    /// Metres a pixel.
+    mpp: f64,
 }
 
 impl World {
     fn new(width_m: f64, height_m: f64) -> Self {
+        Self::with_mpp(width_m, height_m, MPP)
+    }
+
+    /// A world of `mpp` metres a pixel.
+    fn with_mpp(width_m: f64, height_m: f64, mpp: f64) -> Self {
         #[expect(
             clippy::cast_possible_truncation,
             clippy::cast_sign_loss,
             reason = "the value fits the narrower type here; the value is not negative here"
         )]
         let (w, h) = (
-            (width_m / MPP).round() as u32,
-            (height_m / MPP).round() as u32,
+            (width_m / mpp).round() as u32,
+            (height_m / mpp).round() as u32,
         );
         Self {
             w,
             h,
             px: vec![255; (w * h * 4) as usize],
+            mpp,
         }
     }
 
@@ -65,8 +77,8 @@ impl World {
     )]
     fn pixel(&self, x: f64, y: f64) -> (i64, i64) {
         (
-            (x / MPP).floor() as i64,
-            i64::from(self.h) - 1 - (y / MPP).floor() as i64,
+            (x / self.mpp).floor() as i64,
+            i64::from(self.h) - 1 - (y / self.mpp).floor() as i64,
         )
     }
 
@@ -92,8 +104,8 @@ impl World {
                     reason = "counts and indices stay far below 2^52"
                 )]
                 let (x, y) = (
-                    (c as f64 + 0.5) * MPP,
-                    (f64::from(self.h) - r as f64 - 0.5) * MPP,
+                    (c as f64 + 0.5) * self.mpp,
+                    (f64::from(self.h) - r as f64 - 0.5) * self.mpp,
                 );
                 if (x - cx).hypot(y - cy) <= radius {
                     self.put(c, r, [0, 0, 0]);
@@ -168,6 +180,41 @@ impl World {
                 }
             }
         }
+    }
+
+    /// Writes the world as an indexed PNG: one byte a pixel and a palette
+    /// of its colours (a large world's file shrinks tenfold; it decodes to
+    /// the same pixels).
+    fn save_indexed(&self, dir: &Path, name: &str) -> Result<(), MakeError> {
+        let path = dir.join(name);
+        let mut palette: Vec<[u8; 3]> = Vec::new();
+        let mut indices = Vec::with_capacity(self.px.len() / 4);
+        for p in self.px.chunks_exact(4) {
+            let c = [p[0], p[1], p[2]];
+            let k = palette.iter().position(|&q| q == c).unwrap_or_else(|| {
+                palette.push(c);
+                palette.len() - 1
+            });
+            let Ok(k) = u8::try_from(k) else {
+                return Err(MakeError::Palette(path));
+            };
+            indices.push(k);
+        }
+        let save = |path: &Path| -> Result<(), png::EncodingError> {
+            let file = std::io::BufWriter::new(std::fs::File::create(path)?);
+            let mut enc = png::Encoder::new(file, self.w, self.h);
+            enc.set_color(png::ColorType::Indexed);
+            enc.set_depth(png::BitDepth::Eight);
+            enc.set_palette(palette.concat());
+            enc.set_compression(png::Compression::High);
+            enc.write_header()?.write_image_data(&indices)
+        };
+        save(&path).map_err(|e| MakeError::Save {
+            path: path.clone(),
+            source: image::ImageError::IoError(std::io::Error::other(e)),
+        })?;
+        println!("wrote {}", path.display());
+        Ok(())
     }
 
     fn save(&self, dir: &Path, name: &str) -> Result<(), MakeError> {
@@ -349,7 +396,35 @@ fn make(dir: &Path) -> Result<(), MakeError> {
     w.leader(118.0, 65.0);
     w.cloud(60.0, 65.0, 10_000, 1.0, GREEN);
     w.save(dir, "swarm.png")?;
+    swarm_100k(dir)?;
     trap_worlds(dir)
+}
+
+/// The 100 000-robot swarm: the Swarm preset three times as wide, in
+/// pixels of a quarter metre (so its bitmap stays within every GPU's
+/// textures, 2 400 × 1 560 pixels).
+fn swarm_100k(dir: &Path) -> Result<(), MakeError> {
+    let mut w = World::with_mpp(600.0, 390.0, 0.25);
+    border(&mut w);
+    for (k, (x, y, r)) in [
+        (420.0, 120.0, 15.0),
+        (450.0, 255.0, 18.0),
+        (504.0, 180.0, 12.0),
+        (546.0, 90.0, 15.0),
+        (555.0, 300.0, 13.5),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        if k % 2 == 0 {
+            w.disc(x, y, r);
+        } else {
+            w.rect(x - r, y - r, x + r, y + r);
+        }
+    }
+    w.leader(354.0, 195.0);
+    w.cloud(180.0, 195.0, 100_000, 1.0, GREEN);
+    w.save_indexed(dir, "swarm-100k.png")
 }
 
 /// The trap worlds of the tracking study: Fig. 5.17 as the thesis tells it,
@@ -465,7 +540,7 @@ fn trap_world(
 
 /// A one-pixel wall around the world.
 fn border(w: &mut World) {
-    let (wm, hm) = (f64::from(w.w) * MPP, f64::from(w.h) * MPP);
+    let (wm, hm) = (f64::from(w.w) * w.mpp, f64::from(w.h) * w.mpp);
     w.rect(0.0, 0.0, wm, 0.2);
     w.rect(0.0, hm - 0.2, wm, hm);
     w.rect(0.0, 0.0, 0.2, hm);

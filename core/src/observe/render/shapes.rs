@@ -65,6 +65,51 @@ pub struct Shape {
 /// Four-byte words per [`Shape`].
 pub const SHAPE_WORDS: usize = core::mem::size_of::<Shape>() / 4;
 
+/// Pixels drawn beyond a shape's edge (its outline's half width added), for
+/// the edge's smoothing over a pixel.
+pub const EDGE_PX: f32 = 1.0;
+
+impl Shape {
+    /// The square on screen that holds the shape and its smoothed edge:
+    /// its top-left corner and its side, pixels. A backend that draws shapes
+    /// as point sprites draws this square.
+    #[must_use]
+    pub fn bounds(&self) -> ([f32; 2], f32) {
+        let pad = 0.5 * self.line + EDGE_PX;
+        let (lo, hi) = match self.kind {
+            k if k == ShapeKind::Disc as u32 => {
+                let e = self.radius + pad;
+                (
+                    [self.a[0] - e, self.a[1] - e],
+                    [self.a[0] + e, self.a[1] + e],
+                )
+            }
+            k if k == ShapeKind::Triangle as u32 => (
+                [
+                    self.a[0].min(self.b[0]).min(self.c[0]) - pad,
+                    self.a[1].min(self.b[1]).min(self.c[1]) - pad,
+                ],
+                [
+                    self.a[0].max(self.b[0]).max(self.c[0]) + pad,
+                    self.a[1].max(self.b[1]).max(self.c[1]) + pad,
+                ],
+            ),
+            _ => (
+                [
+                    self.a[0].min(self.b[0]) - pad,
+                    self.a[1].min(self.b[1]) - pad,
+                ],
+                [
+                    self.a[0].max(self.b[0]) + pad,
+                    self.a[1].max(self.b[1]) + pad,
+                ],
+            ),
+        };
+        let side = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+        (lo, side)
+    }
+}
+
 /// One step of a frame, in drawing order.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Op {
@@ -428,6 +473,38 @@ mod tests {
                 _ => None,
             })
             .collect()
+    }
+
+    #[test]
+    fn a_shape_s_square_holds_it_and_its_smoothed_edge() {
+        let disc = Shape {
+            kind: ShapeKind::Disc as u32,
+            a: [10.0, 20.0],
+            radius: 3.0,
+            line: 2.0,
+            ..Shape::default()
+        };
+        assert_eq!(
+            disc.bounds(),
+            ([5.0, 15.0], 10.0),
+            "3 + 1 (half the outline) + 1"
+        );
+        let seg = Shape {
+            kind: ShapeKind::Segment as u32,
+            a: [10.0, 0.0],
+            b: [0.0, 4.0],
+            line: 2.0,
+            ..Shape::default()
+        };
+        assert_eq!(seg.bounds(), ([-2.0, -2.0], 14.0), "the longer side");
+        let tri = Shape {
+            kind: ShapeKind::Triangle as u32,
+            a: [0.0, 0.0],
+            b: [4.0, 0.0],
+            c: [2.0, -6.0],
+            ..Shape::default()
+        };
+        assert_eq!(tri.bounds(), ([-1.0, -7.0], 8.0));
     }
 
     #[test]
