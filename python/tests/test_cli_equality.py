@@ -16,11 +16,15 @@ import pytest
 import formica
 from conftest import WORLDS, run_cli
 
-SCENARIOS = sorted(p.name for p in WORLDS.glob("*.toml") if p.stem != "swarm")
+# The swarms (10 000 and 100 000 robots) are left out: their runs are the
+# benchmarks' and the browser tests', not a test's minute each.
+SWARMS = {"swarm", "swarm-100k"}
+SCENARIOS = sorted(p.name for p in WORLDS.glob("*.toml") if p.stem not in SWARMS)
 
 
-def test_every_scenario_but_the_swarm_is_checked():
+def test_every_scenario_but_the_swarms_is_checked():
     assert len(SCENARIOS) >= 20 and "test11.toml" in SCENARIOS
+    assert not {f"{s}.toml" for s in SWARMS} & set(SCENARIOS)
 
 
 def test_run_gives_the_metrics_of_formica_run_for_every_scenario(cli, tmp_path):

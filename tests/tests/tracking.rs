@@ -68,7 +68,7 @@ fn version_two_cycles_in_the_bottle_and_version_three_gets_out() {
     }
 }
 
-/// Every scenario of `worlds/` with a goal (the swarm aside: it is a benchmark).
+/// Every scenario of `worlds/` with a goal (the swarms aside: they are benchmarks).
 fn goal_worlds() -> Vec<String> {
     let mut names: Vec<String> = std::fs::read_dir(world_path(""))
         .expect("worlds/")
@@ -77,7 +77,7 @@ fn goal_worlds() -> Vec<String> {
             std::path::Path::new(n)
                 .extension()
                 .is_some_and(|e| e.eq_ignore_ascii_case("toml"))
-                && n != "swarm.toml"
+                && !n.starts_with("swarm")
         })
         .filter(|n| scenario(n).config.goal.is_some())
         .collect();
