@@ -179,6 +179,7 @@ export default {
   'overlays.comms': 'who hears whom',
   'overlays.renderer': 'Drawn with',
   'overlays.rendererAuto': 'auto (WebGL2 from 20 000 robots)',
+  'overlays.rendererWebgl': 'WebGL2',
   'overlays.rendererCanvas': '2D canvas',
   'overlays.commsNote': 'Nobody listens now: the thesis\' potentials with ideal comms need no messages. Set a comms range, loss or latency, or a safety filter, in the Controller group.',
   'overlays.fieldKey': 'Fields: what one more robot would feel at each point — its pull to the leader plus obstacle repulsion (dark low, yellow high; white contours).',

@@ -177,6 +177,7 @@ export default {
   'overlays.comms': 'quem ouve quem',
   'overlays.renderer': 'Desenhado com',
   'overlays.rendererAuto': 'automático (WebGL2 a partir de 20 000 robôs)',
+  'overlays.rendererWebgl': 'WebGL2',
   'overlays.rendererCanvas': 'canvas 2D',
   'overlays.commsNote': 'Ninguém escuta agora: os potenciais da tese com comunicações ideais não precisam de mensagens. Defina um alcance, perdas ou latência das comunicações, ou um filtro de segurança, no grupo Controlador.',
   'overlays.fieldKey': 'Campos: o que mais um robô sentiria em cada ponto — a atração ao líder mais a repulsão dos obstáculos (escuro baixo, amarelo alto; contornos brancos).',
