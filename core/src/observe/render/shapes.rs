@@ -1,8 +1,8 @@
 //! A display list for GPU backends: a [`Painter`] that turns the scene's
-//! paths into instanced shapes — discs, boxes, round-capped segments and
+//! paths into shapes — discs, boxes, round-capped segments and
 //! triangles, each with its own fill, outline and dash — so that a backend
 //! draws every run of shapes between two images or labels with one
-//! instanced call (a swarm's bodies are one run, its links another).
+//! call (a swarm's bodies are one run, its links another).
 //!
 //! Where this differs from a 2D canvas, by design:
 //! - an outline is folded into the disc or box it outlines, so a body's
@@ -34,7 +34,7 @@ pub enum ShapeKind {
     Triangle = 3,
 }
 
-/// One instanced shape in pixels (y down): 14 four-byte words without
+/// One shape in pixels (y down): 14 four-byte words without
 /// padding, so a backend hands a slice of them to the GPU as they are.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
