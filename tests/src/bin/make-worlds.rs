@@ -377,6 +377,17 @@ fn make(dir: &Path) -> Result<(), MakeError> {
     // The Swarm preset: 10 000 robots a metre apart, an obstacle field to the east.
     let mut w = World::new(200.0, 130.0);
     border(&mut w);
+    swarm_obstacles(&mut w, 1.0);
+    w.leader(118.0, 65.0);
+    w.cloud(60.0, 65.0, 10_000, 1.0, GREEN);
+    w.save(dir, "swarm.png")?;
+    swarm_100k(dir)?;
+    trap_worlds(dir)
+}
+
+/// The Swarm preset's obstacle field east of the robots, its places and
+/// sizes times `scale`: discs and boxes in turn.
+fn swarm_obstacles(w: &mut World, scale: f64) {
     for (k, (x, y, r)) in [
         (140.0, 40.0, 5.0),
         (150.0, 85.0, 6.0),
@@ -387,17 +398,13 @@ fn make(dir: &Path) -> Result<(), MakeError> {
     .into_iter()
     .enumerate()
     {
+        let (x, y, r) = (x * scale, y * scale, r * scale);
         if k % 2 == 0 {
             w.disc(x, y, r);
         } else {
             w.rect(x - r, y - r, x + r, y + r);
         }
     }
-    w.leader(118.0, 65.0);
-    w.cloud(60.0, 65.0, 10_000, 1.0, GREEN);
-    w.save(dir, "swarm.png")?;
-    swarm_100k(dir)?;
-    trap_worlds(dir)
 }
 
 /// The 100 000-robot swarm: the Swarm preset three times as wide, in
@@ -406,22 +413,7 @@ fn make(dir: &Path) -> Result<(), MakeError> {
 fn swarm_100k(dir: &Path) -> Result<(), MakeError> {
     let mut w = World::with_mpp(600.0, 390.0, 0.25);
     border(&mut w);
-    for (k, (x, y, r)) in [
-        (420.0, 120.0, 15.0),
-        (450.0, 255.0, 18.0),
-        (504.0, 180.0, 12.0),
-        (546.0, 90.0, 15.0),
-        (555.0, 300.0, 13.5),
-    ]
-    .into_iter()
-    .enumerate()
-    {
-        if k % 2 == 0 {
-            w.disc(x, y, r);
-        } else {
-            w.rect(x - r, y - r, x + r, y + r);
-        }
-    }
+    swarm_obstacles(&mut w, 3.0);
     w.leader(354.0, 195.0);
     w.cloud(180.0, 195.0, 100_000, 1.0, GREEN);
     w.save_indexed(dir, "swarm-100k.png")
