@@ -202,6 +202,9 @@ pub struct Session {
     replay_end: u64,
     /// Counts the paints that changed the world (see [`Session::world_revision`]).
     world_revision: u64,
+    /// Counts every change but a step (see [`Session::edits`]); carried
+    /// across a restart and a rewind.
+    edits: u64,
 }
 
 /// Whether `e` drives the leader (a velocity command or a return to its route).
@@ -270,6 +273,7 @@ impl Session {
             hash: Fnv1a64::new(),
             replay_end: 0,
             world_revision: 0,
+            edits: 0,
         })
     }
 
@@ -521,6 +525,7 @@ impl Session {
     fn record(&mut self, event: Event) -> Result<(), BuildError> {
         self.apply(&event)?;
         self.recorded.push((self.sim.step_count(), event));
+        self.edits += 1;
         Ok(())
     }
 
@@ -528,6 +533,7 @@ impl Session {
     fn record_input(&mut self, event: Event) {
         self.apply_input(&event);
         self.recorded.push((self.sim.step_count(), event));
+        self.edits += 1;
     }
 
     /// Drives the leader with a velocity command (m/s), rounded to 1/128 m/s
@@ -608,6 +614,7 @@ impl Session {
             }
         }
         self.pending.push((step, event));
+        self.edits += 1;
         Ok(())
     }
 
@@ -653,6 +660,7 @@ impl Session {
     /// under that law has no link that replays it.
     pub fn set_forces(&mut self, forces: impl IntoIterator<Item = DVec2>) {
         self.sim.set_forces(forces);
+        self.edits += 1;
     }
 
     /// Paints obstacle or free space (a disc, in pixels) into the running world.
@@ -744,7 +752,9 @@ impl Session {
     /// # Errors
     /// When they do not build; nothing changes then.
     pub fn restart(&mut self, config: Config, map: ClassMap) -> Result<(), SessionError> {
+        let edits = self.edits + 1;
         *self = Self::new(config, map)?;
+        self.edits = edits;
         Ok(())
     }
 
@@ -768,6 +778,7 @@ impl Session {
         // Inputs of step 0 (a stroke painted before the first step) are the
         // world at step 0: applied now, not at the first step.
         fresh.apply_due()?;
+        fresh.edits = self.edits + 1;
         *self = fresh;
         Ok(())
     }
@@ -793,6 +804,7 @@ impl Session {
         self.pending
             .extend(later.into_iter().filter(|(_, e)| !is_drive(e)));
         self.replay_end = 0;
+        self.edits += 1;
     }
 
     /// Applies every replayed input due by now (stamped with the step the
@@ -844,6 +856,70 @@ impl Session {
         for _ in 0..n {
             self.step()?;
         }
+        Ok(())
+    }
+
+    /// The run at its step — its state and trajectory digest — as
+    /// [`Self::adopt`] takes it: what a worker that steps a copy of this
+    /// session hands back.
+    #[must_use]
+    pub fn progress(&self) -> Snapshot {
+        Snapshot {
+            state: self.sim.state().clone(),
+            digest: self.hash.finish(),
+        }
+    }
+
+    /// Counts every change of this session but a step: each input applied,
+    /// recorded or scheduled, a take-over, a restart, a rewind. It never
+    /// goes back, so a host that handed the run to another thread to step
+    /// knows whether what comes back is still this run's ([`Self::adopt`]).
+    #[must_use]
+    pub fn edits(&self) -> u64 {
+        self.edits
+    }
+
+    /// Takes on the run at a later step: `snapshot` is this session stepped
+    /// on elsewhere — a copy made from [`Self::snapshot`] and given the same
+    /// inputs at the same steps since (a page's worker). The replayed inputs
+    /// due by the snapshot's step apply here as they did there, stamped with
+    /// their own steps; then the bodies, the digest and the step count are
+    /// the snapshot's. The last step's account (forces, who heard whom) is
+    /// not carried: the readout holds the control points and readings of
+    /// the state taken on, as after a resume.
+    ///
+    /// # Errors
+    /// A snapshot at an earlier step than this session's, or one that does
+    /// not fit its world ([`Misfit`]); a replayed parameter change that does
+    /// not apply (checked when the session was made from a link, so not met
+    /// in practice). Inputs due are applied before the state is checked, so
+    /// after an error the session is the caller's to drop or restart.
+    pub fn adopt(&mut self, snapshot: Snapshot) -> Result<(), SessionError> {
+        // Everything a step changes is in the state (the parameters and the
+        // world change only by inputs, applied here too): taking the state
+        // on takes the steps on.
+        let at = snapshot.state.step;
+        if at < self.sim.step_count() {
+            return Err(SessionError::Snapshot(Misfit::Earlier));
+        }
+        while let Some((due, _)) = self.pending.get(self.next_pending) {
+            if *due > at {
+                break;
+            }
+            let (step, event) = self.pending[self.next_pending].clone();
+            let index = self.next_pending;
+            self.next_pending += 1;
+            self.apply(&event).map_err(|e| SessionError::Replay {
+                event: index,
+                step,
+                reason: ReplayError::Build(e),
+            })?;
+            self.recorded.push((step.max(self.sim.step_count()), event));
+        }
+        self.sim
+            .resume(snapshot.state)
+            .map_err(SessionError::Snapshot)?;
+        self.hash = Fnv1a64::resumed(snapshot.digest);
         Ok(())
     }
 
@@ -1565,5 +1641,115 @@ mod tests {
                 (10, Event::Release { robot: 2 }),
             ]
         );
+    }
+
+    /// A session kept in lockstep with a copy that does its steps — the
+    /// same inputs at the same steps, the copy's progress taken on after
+    /// each batch — has the bits, the recording and the world of one that
+    /// stepped itself, even when a replayed parameter change and stroke
+    /// fall inside a batch.
+    #[test]
+    fn a_session_that_adopts_its_copys_steps_is_the_one_that_took_them() {
+        let mut recorded = Session::new(Config::default(), map()).expect("valid");
+        drive_around(&mut recorded);
+        let mut own = recorded.clone();
+        own.rewind().expect("rewinds");
+        own.run_steps(100).expect("steps");
+        let mut page = own.clone();
+        let mut worker = Session::from_shared(page.snapshot()).expect("opens");
+        let mut step = 100;
+        while step < 700 {
+            // Batches of 7 steps: the change of step 200 and the stroke of
+            // step 300 land inside one.
+            if step == 401 {
+                for s in [&mut own, &mut page, &mut worker] {
+                    s.take_over();
+                    s.drive(DVec2::new(-0.75, 0.5));
+                }
+            }
+            own.run_steps(7).expect("steps");
+            worker.run_steps(7).expect("steps");
+            let edits = page.edits();
+            page.adopt(worker.progress()).expect("adopts");
+            assert_eq!(page.edits(), edits, "taking steps on is no edit");
+            step += 7;
+            assert_eq!(page.sim().step_count(), step);
+            assert_eq!(page.hash(), own.hash(), "step {step}");
+        }
+        assert_eq!(page.sim().state(), own.sim().state());
+        assert_eq!(page.config(), own.config(), "the change of step 200");
+        assert_eq!(page.map(), own.map(), "the stroke of step 300");
+        assert_eq!(page.world_revision(), own.world_revision());
+        assert_eq!(page.shared(), own.shared(), "the same link");
+        // And it steps on by itself from there, as the other does.
+        page.run_steps(20).expect("steps");
+        own.run_steps(20).expect("steps");
+        assert_eq!(page.hash(), own.hash());
+    }
+
+    /// A run that comes back at an earlier step, or from another world, is
+    /// refused by name and the session keeps its own.
+    #[test]
+    fn adopting_an_earlier_or_foreign_run_is_refused() {
+        let mut s = Session::new(Config::default(), map()).expect("valid");
+        s.run_steps(10).expect("steps");
+        let mut earlier = s.clone();
+        earlier.rewind().expect("rewinds");
+        earlier.run_steps(4).expect("steps");
+        let (state, hash) = (s.sim().state().clone(), s.hash());
+        assert_eq!(
+            s.adopt(earlier.progress()),
+            Err(SessionError::Snapshot(Misfit::Earlier))
+        );
+        let mut other = map();
+        other.set(100, 100, PixelClass::Robot);
+        let mut foreign = Session::new(Config::default(), other).expect("valid");
+        foreign.run_steps(12).expect("steps");
+        assert_eq!(
+            s.adopt(foreign.progress()),
+            Err(SessionError::Snapshot(Misfit::Robots))
+        );
+        assert_eq!((s.sim().state(), s.hash()), (&state, hash));
+    }
+
+    /// Every change but a step counts, and a restart or a rewind does not
+    /// put the count back.
+    #[test]
+    fn edits_count_every_change_and_never_go_back() {
+        let mut s = Session::new(Config::default(), map()).expect("valid");
+        let mut last = s.edits();
+        let mut changed = |s: &Session, what: &str| {
+            assert!(s.edits() > last, "{what} counts");
+            last = s.edits();
+        };
+        s.drive(DVec2::new(1.0, 0.0));
+        changed(&s, "a drive");
+        let before = s.edits();
+        s.run_steps(3).expect("steps");
+        assert_eq!(s.edits(), before, "a step is not an edit");
+        s.paint(80.0, 40.0, 2.0, true);
+        changed(&s, "a stroke");
+        let mut c = s.config().clone();
+        c.potential.vehicle.xi *= 2.0;
+        s.set_config(c).expect("valid");
+        changed(&s, "a parameter change");
+        s.steer(1, DVec2::new(0.5, 0.0));
+        changed(&s, "a steer");
+        s.release(1);
+        changed(&s, "a release");
+        s.resume_route();
+        changed(&s, "a return to the route");
+        s.schedule(9, Event::Drive { vx: 0.0, vy: 1.0 })
+            .expect("in time");
+        changed(&s, "a scheduled input");
+        s.take_over();
+        changed(&s, "a take-over");
+        s.rewind().expect("rewinds");
+        changed(&s, "a rewind");
+        s.start_over().expect("starts over");
+        changed(&s, "a start over");
+        s.paint_at(Brush::Robot, DVec2::new(5.0, 5.0), 0.2)
+            .expect("places");
+        changed(&s, "a placed robot");
     }
 }

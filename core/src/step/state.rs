@@ -369,6 +369,9 @@ pub enum Misfit {
     Route,
     /// A snapshot past the step its recording ends at.
     PastEnd,
+    /// A run taken on elsewhere that comes back at a step before this
+    /// one's ([`crate::exchange::session::Session::adopt`]).
+    Earlier,
 }
 
 impl core::fmt::Display for Misfit {
@@ -411,6 +414,10 @@ impl Explain for Misfit {
             Self::PastEnd => (
                 "its step is past the end of the recording",
                 "o seu passo está para lá do fim da gravação",
+            ),
+            Self::Earlier => (
+                "its step is before the run's",
+                "o seu passo é anterior ao da execução",
             ),
         };
         match lang {
