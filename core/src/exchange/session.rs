@@ -1752,4 +1752,36 @@ mod tests {
             .expect("places");
         changed(&s, "a placed robot");
     }
+
+    /// A snapshot taken between steps, after a stroke by the leader or a
+    /// change of its sensors, goes on with the bits of the run it was taken
+    /// from: the leader is pushed by the world and parameters in force,
+    /// never by readings the snapshot does not hold.
+    #[test]
+    fn a_snapshot_after_a_stroke_or_a_change_goes_on_as_the_run() {
+        let mut m = ClassMap::new(200, 120).expect("size");
+        m.set(50, 60, PixelClass::Leader);
+        for (c, r) in [(20, 40), (30, 80), (25, 60), (45, 62)] {
+            m.set(c, r, PixelClass::Robot);
+        }
+        m.paint_disc(50.0, 70.0, 3.0, PixelClass::Obstacle);
+        for edit in 0..2 {
+            let mut run = Session::new(Config::default(), m.clone()).expect("valid");
+            run.run_steps(10).expect("steps");
+            if edit == 0 {
+                // Half a metre ahead of the resting leader.
+                run.paint(56.0, 60.0, 2.0, true);
+            } else {
+                let mut c = run.config().clone();
+                c.leader.eta *= 4.0;
+                run.set_config(c).expect("valid");
+            }
+            let mut resumed = Session::from_shared(run.snapshot()).expect("opens");
+            for step in 0..40 {
+                run.step().expect("steps");
+                resumed.step().expect("steps");
+                assert_eq!(resumed.sim().state(), run.sim().state(), "edit {edit}, step {step}");
+            }
+        }
+    }
 }

@@ -80,6 +80,27 @@ impl SensorRing {
         -dir * magnitude
     }
 
+    /// Total repulsion F_rep (eq. 3.1) of a body at `center` with `radius`
+    /// and `heading`: [`Self::read`] then [`Self::total_repulsion`], the
+    /// same sums in the same order, without keeping the readings.
+    #[must_use]
+    pub fn repulsion_at(
+        &self,
+        grid: &ObstacleGrid,
+        center: DVec2,
+        radius: f64,
+        heading: f64,
+    ) -> DVec2 {
+        self.bearings
+            .iter()
+            .map(|&bearing| {
+                let dir = math::unit(heading + bearing);
+                let hit = grid.raycast(center + radius * dir, dir, self.range);
+                self.repulsion_of(hit.distance, hit.hit, dir)
+            })
+            .fold(DVec2::ZERO, |a, b| a + b)
+    }
+
     /// Total repulsion F_rep of a set of readings (eq. 3.1).
     #[must_use]
     pub fn total_repulsion(&self, readings: &[Reading]) -> DVec2 {

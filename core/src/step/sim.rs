@@ -650,7 +650,7 @@ impl Simulation {
             return;
         }
         done(Stage::Hear);
-        stages::drive_leader(&ctx, s, scratch);
+        stages::drive_leader(&ctx, s);
         done(Stage::Leader);
         stages::log_track(s);
         done(Stage::TrackLog);
@@ -1312,7 +1312,7 @@ mod tests {
                 arena: &s.arena,
                 runtime: s.runtime,
             };
-            stages::drive_leader(&ctx, &mut s.state, &Scratch::default());
+            stages::drive_leader(&ctx, &mut s.state);
             assert_eq!(s.leader().position, before, "{spoiled}");
             assert_eq!(s.leader().velocity, DVec2::ZERO, "{spoiled}");
             assert_eq!(s.faults(), faults + k as u64 + 1, "{spoiled}");
@@ -1325,7 +1325,7 @@ mod tests {
             arena: &s.arena,
             runtime: s.runtime,
         };
-        stages::drive_leader(&ctx, &mut s.state, &Scratch::default());
+        stages::drive_leader(&ctx, &mut s.state);
         assert_eq!(s.faults(), faults + 3);
         assert_eq!(s.leader().velocity, DVec2::ZERO);
     }

@@ -108,7 +108,7 @@ impl Stage {
 }
 
 /// Stage 1: the leader follows its command, pushed off obstacles unless virtual.
-pub fn drive_leader(ctx: &StepContext, s: &mut State, scratch: &Scratch) {
+pub fn drive_leader(ctx: &StepContext, s: &mut State) {
     let p = ctx.params;
     let lc = &p.config.leader;
     #[expect(
@@ -123,9 +123,19 @@ pub fn drive_leader(ctx: &StepContext, s: &mut State, scratch: &Scratch) {
         s.leader.command(lc.speed)
     };
     let before = s.leader.position;
+    // The repulsion where the leader stands in the world as it is now: the
+    // last step's sensing saw the same unless a stroke or a parameter
+    // change came since, and a run resumed from a snapshot (which keeps no
+    // readings) must push the leader as the run it was taken from does.
+    let repulsion = if p.config.leader.is_virtual {
+        DVec2::ZERO
+    } else {
+        p.leader_ring
+            .repulsion_at(ctx.arena.grid(), before, p.config.robot.radius, 0.0)
+    };
     s.leader.advance(
         v_cmd,
-        scratch.readout.leader_repulsion,
+        repulsion,
         lc.response,
         p.config.robot.f_max,
         p.config.dt,
