@@ -18,6 +18,7 @@ import { saveLessonStep, registerLessonFiles } from './authoring.js';
 import { ClassView, classAddress, typedCode } from './class_view.js';
 import { FAR_BEHIND } from './class.js';
 import { Surface, RENDERERS } from './surface.js';
+import { Stepper } from './stepper.js';
 import {
   page, moduleLoaded, adoptRun, dropRuns, beginCompare, endCompare, play, pause, changeSpeed, frameBegins,
   stepsThisFrame, viewsMoved, viewsBuilt, openedLink, leftLink, showOverlays, panelBuilt, panelSynced, goodKept,
@@ -53,6 +54,8 @@ const surfaceB = new Surface(canvasB, $('world-b-gl'));
 /** What draws the worlds: 'auto', 'webgl' or 'canvas' (the `renderer` link parameter, the Overlays menu). */
 let renderer = RENDERERS.includes(query.get('renderer')) ? query.get('renderer') : 'auto';
 for (const s of [surfaceA, surfaceB]) s.onFail = (why) => notice(t('status.glFallback', { why }));
+/** Where the run steps: in a worker for a big swarm (or when asked), on the page otherwise (the `step` link parameter, the Overlays menu). */
+const stepper = new Stepper(query.get('step') ?? 'auto', (why) => notice(t('status.workerFallback', { why })));
 /** Calls `f` on the main run and, while comparing, on the second. */
 const both = (f) => { f(page.sim); if (page.other) f(page.other); };
 const fpsText = () => (page.fps === null ? '…' : page.fps < 10 ? number(page.fps, 1) : String(Math.round(page.fps)));
@@ -432,7 +435,15 @@ const SCALE_READOUT_MS = 1000;
 function measuredReadouts() {
   const now = performance.now();
   const step = page.sim.steps();
-  if (stateViews().center.length / 2 <= SCALE_BODIES || now - page.measuredAt >= SCALE_READOUT_MS) {
+  const fromWorker = stepper.tookLast(page.sim) ? stepper.measures : null;
+  if (fromWorker) {
+    // The worker worked them out on its copy (see advanceInWorker).
+    if (fromWorker.step !== page.measuredStep) {
+      measured(now, fromWorker.step);
+      $('r-energy').dataset.value = precise(fromWorker.energy, 5);
+      $('r-sep').dataset.value = Number.isFinite(fromWorker.separation) ? `${number(fromWorker.separation, 2)} m` : '—';
+    }
+  } else if (stateViews().center.length / 2 <= SCALE_BODIES || now - page.measuredAt >= SCALE_READOUT_MS) {
     measured(now, step);
     $('r-energy').dataset.value = precise(page.sim.energy(), 5);
     const sep = page.sim.minSeparation();
@@ -472,13 +483,16 @@ function render(now) {
     readoutsShown(now);
     readouts();
     $('perf').textContent = t('readout.perf', { step: number(page.stepMs, 2), draw: number(page.drawMs, 1), fps: fpsText() })
-      + (surfaceA.drawn === 'webgl' ? (surfaceA.software ? ' · WebGL2 (software)' : ' · WebGL2') : '');
+      + (surfaceA.drawn === 'webgl' ? (surfaceA.software ? ' · WebGL2 (software)' : ' · WebGL2') : '')
+      + (stepper.tookLast(page.sim) ? ` · ${t('readout.inWorker')}` : '');
   }
 }
 
 /** Pauses at the end of a replayed recording and says whether it came out as recorded. */
 function replayFinished(end) {
   pause();
+  // The run ends where the recording does: no step is taken to settle it.
+  stepper.left = null;
   announce(verdict(end, page.sim.hash(), page.sim.worldHash(), page.linkCheck));
   readouts();
 }
@@ -510,24 +524,11 @@ function advance(now) {
   const elapsed = frameBegins(now);
   const marker = driver.target ?? keyCursor.at;
   if (marker) page.sim.setDragTarget(marker[0], marker[1]); else page.sim.clearDragTarget();
-  if (page.playing) {
-    const v = stateViews();
-    const cmd = driver.command([v.center[0], v.center[1]], page.leaderSpeed);
-    // Any input during a replay takes the drive over: the recorded drive is
-    // cut here (recorded strokes and parameter changes still come).
-    if (cmd && page.sim.replayingDrive()) {
-      both((h) => h.takeOver());
-      leftLink();
-      announce(t('status.tookOver'));
-    }
-    if (!page.sim.replayingDrive()) {
-      if (cmd) {
-        const wasOnRoute = page.sim.onRoute();
-        both((h) => h.drive(cmd[0], cmd[1]));
-        driver.active = true;
-        if (wasOnRoute && !page.sim.onRoute()) leftRoute();
-      } else if (driver.active) { both((h) => h.drive(0, 0)); driver.active = false; }
-    }
+  if (page.playing && stepsInWorker()) {
+    advanceInWorker(now, elapsed);
+    render(now);
+  } else if (page.playing) {
+    driveThisFrame((name, ...args) => both((h) => h[name](...args)));
     // A replay stops exactly where its recording ends.
     const end = page.sim.replayEnd();
     const n = stepsThisFrame(elapsed, page.sim.dt(), end > 0 ? end - page.sim.steps() : Infinity);
@@ -541,15 +542,101 @@ function advance(now) {
         return;
       }
       stepTimed((performance.now() - t0) / n);
-      if (end > 0 && page.sim.steps() >= end) replayFinished(end);
-      stopIfHalted();
-      keepGood(now);
+      afterSteps(now, end);
     }
     render(now);
-  } else if (now - page.shownAt > 250) {
+  } else {
+    if (stepper.tookLast(page.sim)) settle();
     // Paused: nothing moves, so nothing is redrawn but the readouts.
-    render(now);
+    if (now - page.shownAt > 250) render(now);
   }
+}
+
+/**
+ * Drives the leader as the pointer, keys or pad ask this frame, through
+ * `input(method, ...arguments)`, which applies it to the run (and records it).
+ */
+function driveThisFrame(input) {
+  const v = stateViews();
+  const cmd = driver.command([v.center[0], v.center[1]], page.leaderSpeed);
+  // Any input during a replay takes the drive over: the recorded drive is
+  // cut here (recorded strokes and parameter changes still come).
+  if (cmd && page.sim.replayingDrive()) {
+    input('takeOver');
+    leftLink();
+    announce(t('status.tookOver'));
+  }
+  if (page.sim.replayingDrive()) return;
+  if (cmd) {
+    const wasOnRoute = page.sim.onRoute();
+    input('drive', cmd[0], cmd[1]);
+    driver.active = true;
+    if (wasOnRoute && !page.sim.onRoute()) leftRoute();
+  } else if (driver.active) { input('drive', 0, 0); driver.active = false; }
+}
+
+/**
+ * What follows steps, taken here or by the worker: the end of a replay
+ * (`end`, the step it ends at as known before the steps), a halt, a kept
+ * good state.
+ */
+function afterSteps(now, end) {
+  if (end > 0 && page.sim.steps() >= end) replayFinished(end);
+  stopIfHalted();
+  keepGood(now);
+}
+
+/**
+ * Whether this frame's steps go to the step worker. Not while the page
+ * reads what only a step it took itself leaves (the inspector's forces, who
+ * heard whom), nor with a second run or a lesson beside it.
+ */
+function stepsInWorker() {
+  return stepper.wanted(page.sim.robotCount()) && !page.other && !lesson
+    && page.sim.selected() < 0 && !$('show-comms').checked;
+}
+
+/** Simulated seconds owed while the worker stepped the last batch. */
+let owedInWorker = 0;
+
+/**
+ * One frame with the worker: the batch it finished is taken on, and the
+ * next is asked for with the drive this frame records. Input and drawing
+ * go on while a batch is stepped.
+ */
+function advanceInWorker(now, elapsed) {
+  owedInWorker += elapsed;
+  const ended = page.sim.replayEnd();
+  const back = stepper.takeBack(page.sim);
+  if (back) {
+    stepTimed(back.msPerStep);
+    afterSteps(now, ended);
+  }
+  if (!page.playing || stepper.busy || !stepper.seed(page.sim, language())) return;
+  const inputs = [];
+  driveThisFrame((name, ...args) => { page.sim[name](...args); inputs.push([name, ...args]); });
+  const end = page.sim.replayEnd();
+  const n = stepsThisFrame(owedInWorker, page.sim.dt(), end > 0 ? end - page.sim.steps() : Infinity);
+  owedInWorker = 0;
+  // The energy and separation of the state reached, as often as the page
+  // would work them out itself.
+  const measure = page.sim.robotCount() < SCALE_BODIES || !stepper.measures || now - stepper.measures.at >= SCALE_READOUT_MS;
+  // Inputs recorded at this step go with the batch, even a batch of none.
+  if (n > 0 || inputs.length) stepper.ask(page.sim, inputs, n, measure);
+}
+
+/**
+ * Paused after steps the worker took: the page takes one step itself, so
+ * what only a step leaves (the inspector's forces, who heard whom) is there
+ * to read — except at a halt (and at a replay's end, see replayFinished),
+ * where no step is taken.
+ */
+function settle() {
+  stepper.left = null;
+  stepper.drop();
+  if (page.sim.halted()) return;
+  try { page.sim.step(1); } catch (e) { showError(e); }
+  render();
 }
 
 /**
@@ -721,7 +808,7 @@ canvas.addEventListener('pointermove', (e) => {
     return;
   }
   const name = toolName();
-  if (name === 'drive') { if (driver.target) driver.dragTo(e); return; }
+  if (name === 'drive') { if (driver.target) { driver.dragTo(e); stepper.inputHandled(); } return; }
   if (page.painting && (name === 'obstacle' || name === 'erase')) { paintAt(e); render(); }
 });
 const up = (e) => {
@@ -848,6 +935,8 @@ for (const box of document.querySelectorAll('[data-overlay]')) {
   };
 }
 
+$('stepper').value = stepper.choice;
+$('stepper').onchange = () => { stepper.choice = $('stepper').value; };
 $('renderer').value = renderer;
 $('renderer').onchange = () => { renderer = $('renderer').value; render(); };
 // The comms overlay is the page's own (drawComms draws it over the core's picture).
@@ -1159,6 +1248,8 @@ async function boot() {
     get room() { return room?.client ?? null; },
     // What drew the last frame ('webgl' or 'canvas'), and a redraw now (the draw benchmark's).
     get drawnWith() { return surfaceA.drawn; }, redraw: () => render(),
+    // Where the last steps were taken, and drags handled while the worker stepped.
+    get steppedIn() { return stepper.tookLast(page.sim) ? 'worker' : 'page'; }, get dragsDuringSteps() { return stepper.inputsDuringSteps; },
   };
 }
 

@@ -15,6 +15,7 @@ mod presets;
 mod tools;
 mod webgl;
 mod words;
+mod worker;
 
 pub use webgl::GlRenderer;
 
@@ -451,6 +452,13 @@ impl Formica {
                 run.observe(self.session.sim(), &params);
             }
         }
+        self.after_steps(revision);
+        result
+    }
+
+    /// What follows steps taken here or by a worker, the world having had
+    /// `revision` before them.
+    fn after_steps(&mut self, revision: u64) {
         if self.session.world_revision() != revision {
             // A replayed stroke changed the world: draw it, sample the fields again.
             self.obstacles_changed();
@@ -458,7 +466,6 @@ impl Formica {
         }
         self.readouts_stale();
         self.view.fill_with(self.session.sim(), self.view_options);
-        result
     }
 
     /// Drives the leader with a velocity command in m/s (drag, keys, gamepad).

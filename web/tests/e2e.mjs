@@ -32,5 +32,6 @@ import authoring from './authoring.mjs';
 import courses from './courses.mjs';
 import classes from './class.mjs';
 import webgl from './webgl.mjs';
+import worker from './worker.mjs';
 
-await run([presets, drive, draw, paint, files, params, share, embed, scale, access, phone, teaching, hostile, trust, controllers, editors, lessons, axe, teacher, i18n, offline, authoring, courses, classes, webgl]);
+await run([presets, drive, draw, paint, files, params, share, embed, scale, access, phone, teaching, hostile, trust, controllers, editors, lessons, axe, teacher, i18n, offline, authoring, courses, classes, webgl, worker]);

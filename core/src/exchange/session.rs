@@ -1780,7 +1780,11 @@ mod tests {
             for step in 0..40 {
                 run.step().expect("steps");
                 resumed.step().expect("steps");
-                assert_eq!(resumed.sim().state(), run.sim().state(), "edit {edit}, step {step}");
+                assert_eq!(
+                    resumed.sim().state(),
+                    run.sim().state(),
+                    "edit {edit}, step {step}"
+                );
             }
         }
     }
