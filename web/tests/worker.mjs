@@ -1,5 +1,5 @@
-// End-to-end tests of the step worker: a run it steps — driven, and
-// painted on while it runs — is the run a fresh page and `formica run`
+// End-to-end tests of the step worker: a run it steps — driven, painted
+// on and retuned while it runs — is the run a fresh page and `formica run`
 // replay from its link; the leader is dragged while the worker takes slow
 // steps, the drag handled in the middle of them; and a worker that cannot
 // load leaves the page stepping, with a notice saying why.
@@ -7,13 +7,14 @@
 
 import { execFileSync } from 'node:child_process';
 import assert from 'node:assert/strict';
-import { open, waitForSteps, driveLeader, toPage, PATIENCE, formica, base } from './harness.mjs';
+import { open, waitForSteps, driveLeader, toPage, setField, core, PATIENCE, formica, base } from './harness.mjs';
 
 const steppedIn = (page) => page.evaluate(() => window.formica.steppedIn);
 const leader = (page) => page.evaluate(() => [...window.formica.views().center.slice(0, 2)]);
 
 export default {
   async 'a run stepped in the worker is the run its link replays, on a page and natively'() {
+    // Test 8: the leader has a body, so the stroke painted beside it pushes it.
     const page = await open('/?preset=test8&step=worker');
     await page.click('#play');
     await page.waitForFunction(() => window.formica.steppedIn === 'worker', null, PATIENCE);
@@ -26,6 +27,11 @@ export default {
     await page.mouse.click(at[0], at[1]);
     const painted = await page.evaluate(() => window.formica.sim.worldHash());
     await page.check('input[name=tool][value=drive]');
+    await waitForSteps(page, await page.evaluate(() => window.formica.sim.steps()) + 20);
+    // And a parameter changed while it steps: recorded at the page's step.
+    await page.waitForFunction(() => window.formica.steppedIn === 'worker', null, PATIENCE);
+    await setField(page, 'potential.vehicle.xi', '0.07');
+    assert.equal((await core(page)).potential.vehicle.xi, 0.07);
     await waitForSteps(page, await page.evaluate(() => window.formica.sim.steps()) + 40);
     await page.waitForFunction(() => window.formica.steppedIn === 'worker', null, PATIENCE);
     await page.click('#play');
