@@ -810,18 +810,27 @@ impl Session {
     /// Applies every replayed input due by now (stamped with the step the
     /// run is at, or earlier).
     fn apply_due(&mut self) -> Result<(), SessionError> {
+        self.apply_due_by(self.sim.step_count())
+    }
+
+    /// Applies every replayed input stamped with step `by` or earlier, each
+    /// recorded at its own step or the run's, whichever is later — the step
+    /// a run that took each step itself applies it at. A replayed input is
+    /// part of the run's steps, not an edit ([`Self::edits`]).
+    fn apply_due_by(&mut self, by: u64) -> Result<(), SessionError> {
         while let Some((at, _)) = self.pending.get(self.next_pending) {
-            if *at > self.sim.step_count() {
+            if *at > by {
                 break;
             }
             let (step, event) = self.pending[self.next_pending].clone();
             let index = self.next_pending;
             self.next_pending += 1;
-            self.record(event).map_err(|e| SessionError::Replay {
+            self.apply(&event).map_err(|e| SessionError::Replay {
                 event: index,
                 step,
                 reason: ReplayError::Build(e),
             })?;
+            self.recorded.push((step.max(self.sim.step_count()), event));
         }
         Ok(())
     }
@@ -870,8 +879,9 @@ impl Session {
         }
     }
 
-    /// Counts every change of this session but a step: each input applied,
-    /// recorded or scheduled, a take-over, a restart, a rewind. It never
+    /// Counts every change of this session but a step: each input the host
+    /// gives (applied and recorded, or scheduled), a take-over, a restart, a
+    /// rewind. A replayed input is part of the steps and is not counted. It never
     /// goes back, so a host that handed the run to another thread to step
     /// knows whether what comes back is still this run's ([`Self::adopt`]).
     #[must_use]
@@ -902,20 +912,7 @@ impl Session {
         if at < self.sim.step_count() {
             return Err(SessionError::Snapshot(Misfit::Earlier));
         }
-        while let Some((due, _)) = self.pending.get(self.next_pending) {
-            if *due > at {
-                break;
-            }
-            let (step, event) = self.pending[self.next_pending].clone();
-            let index = self.next_pending;
-            self.next_pending += 1;
-            self.apply(&event).map_err(|e| SessionError::Replay {
-                event: index,
-                step,
-                reason: ReplayError::Build(e),
-            })?;
-            self.recorded.push((step.max(self.sim.step_count()), event));
-        }
+        self.apply_due_by(at)?;
         self.sim
             .resume(snapshot.state)
             .map_err(SessionError::Snapshot)?;
