@@ -278,7 +278,7 @@ export default {
   'status.presetParams': 'The preset\'s parameters are back in force.',
   'status.defaults': 'Thesis defaults in force.',
   'overlays.stepper': 'Steps taken',
-  'overlays.stepperAuto': 'auto (in a worker from 20 000 robots)',
+  'overlays.stepperAuto': 'auto (a worker from 20 000 robots)',
   'overlays.stepperWorker': 'in a worker',
   'overlays.stepperPage': 'on the page',
   'status.workerFallback': 'The step worker cannot run here ({why}): the run steps on the page.',
